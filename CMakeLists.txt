@@ -1,0 +1,46 @@
+# surf4: sampling and rendering implicit surfaces F^-1(0,0) in R4.
+# Top level: core/ (expressions, intervals, sampling, view, shading, I/O), raster/ (CPU splatter),
+# gl/ (OSMesa/OpenGL mirror), app/ (the surf4 program), tests/, bench/, fuzz/.
+cmake_minimum_required(VERSION 3.25)
+project(surf4 VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SURF4_NATIVE "Compile for the host CPU (-march=native)" ON)
+option(SURF4_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SURF4_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(SURF4_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Warnings on everywhere; no FMA contraction anywhere: the interval code relies on each
+# operation rounding once, and the raster backend must reproduce GL's float arithmetic.
+add_compile_options(-Wall -Wextra -ffp-contract=off)
+if(SURF4_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(SURF4_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+
+include(CTest)
+
+add_subdirectory(core)
+add_subdirectory(raster)
+add_subdirectory(gl)
+add_subdirectory(app)
+if(SURF4_BUILD_TESTS AND BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+if(SURF4_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,4 @@
+# The surf4 command-line program: thin subcommands over the libraries.
+file(GLOB SURF4_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(surf4 ${SURF4_APP_SOURCES})
+target_link_libraries(surf4 PRIVATE surf4_core surf4_raster surf4_gl CLI11::CLI11)

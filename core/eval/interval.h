@@ -1,0 +1,32 @@
+// The interval type of surf4: closed intervals [lo, hi] with double endpoints, and the
+// rigorous scalar operations on them (outward-rounded, natural-domain semantics).
+#pragma once
+
+#include <cstdint>
+
+#include "core/expr/opcode.h"
+
+namespace surf4 {
+
+struct Interval {
+  double lo = 0.0, hi = 0.0;
+
+  constexpr Interval() = default;
+  constexpr Interval(double v) : lo(v), hi(v) {}  // NOLINT: a point is an interval
+  constexpr Interval(double l, double h) : lo(l), hi(h) {}
+
+  constexpr bool contains(double v) const { return lo <= v && v <= hi; }
+  constexpr bool contains_zero() const { return lo <= 0.0 && 0.0 <= hi; }
+  constexpr double width() const { return hi - lo; }
+  constexpr bool empty() const { return lo > hi; }
+  static constexpr Interval make_empty() { return {__builtin_inf(), -__builtin_inf()}; }
+};
+
+// Rigorous enclosure of op(a, b) (b ignored by unary ops; imm is PowInt's exponent).
+// Never returns a NaN bound. Sets `clipped` when part of an operand lay outside the op's
+// natural domain (sqrt/log of negatives, asin/acos outside [-1,1], ...) and was dropped.
+// An operand entirely outside the domain gives the empty interval (lo = +inf, hi = -inf),
+// which contains nothing; every operation on an empty operand returns empty.
+Interval apply_interval(Opcode op, Interval a, Interval b, int32_t imm, bool& clipped);
+
+}  // namespace surf4

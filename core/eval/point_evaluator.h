@@ -1,0 +1,41 @@
+// Point evaluation of a tape in double or float: one point per call, and many points per
+// call in structure-of-arrays layout, written so the compiler vectorises the inner loops.
+#pragma once
+
+#include <vector>
+
+#include "core/expr/tape.h"
+
+namespace surf4 {
+
+template <typename T>
+class PointEvaluator {
+ public:
+  explicit PointEvaluator(const Tape& tape);
+  // x[num_vars] -> out[num_outputs]
+  void eval(const T* x, T* out);
+
+ private:
+  const Tape* tape_;
+  std::vector<T> slots_;
+};
+
+template <typename T>
+class BatchPointEvaluator {
+ public:
+  static constexpr int kMaxBatch = 256;
+  explicit BatchPointEvaluator(const Tape& tape);
+  // count <= kMaxBatch points; x[v][i] = variable v of point i; out[k][i] = F_k(point i).
+  void eval(int count, const T* const* x, T* const* out);
+
+ private:
+  const Tape* tape_;
+  std::vector<T> slots_;  // num_slots x kMaxBatch
+};
+
+extern template class PointEvaluator<double>;
+extern template class PointEvaluator<float>;
+extern template class BatchPointEvaluator<double>;
+extern template class BatchPointEvaluator<float>;
+
+}  // namespace surf4

@@ -1,0 +1,24 @@
+# One GoogleTest executable per folder under tests/ (tests/core -> surf4_core_tests, ...).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+find_library(MPFI_LIBRARY mpfi REQUIRED)
+find_library(MPFR_LIBRARY mpfr REQUIRED)
+find_library(GMP_LIBRARY gmp REQUIRED)
+
+file(GLOB SURF4_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${SURF4_TEST_DIRS})
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(module ${dir} NAME)
+    file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+    if(sources)
+      set(target surf4_${module}_tests)
+      add_executable(${target} ${sources})
+      target_link_libraries(${target} PRIVATE surf4_core surf4_raster surf4_gl
+        GTest::gtest GTest::gtest_main ${MPFI_LIBRARY} ${MPFR_LIBRARY} ${GMP_LIBRARY})
+      target_compile_definitions(${target} PRIVATE SURF4_BINARY="$<TARGET_FILE:surf4>"
+        SURF4_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+      add_dependencies(${target} surf4)
+      gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+    endif()
+  endif()
+endforeach()
