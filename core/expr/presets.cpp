@@ -13,7 +13,7 @@ constexpr std::array<Preset, 13> kPresets = {{
     {"d", "x^2 + y^2 - 1, z^2 + w^2 - 1", "Clifford torus (no boundary in the domain)"},
     {"e", "x - exp(z)*cos(w), y - exp(z)*sin(w)", "graph of the complex exponential U = exp(V)"},
     {"f", "x^2 + 3*x*z + cos(x*w) - 3*w + 1, 2*w*z + y^3 + x*y", "a transcendental surface"},
-    {"g", "x^2*y^2 + z*w, z^2*w^2 + x*y", "a singular quartic surface"},
+    {"g", "x^2*y^2 + z*w, z^2*w^2 + x*y", "a quartic surface"},
     {"h", "x^3 - 3*x*y^2 - z, 3*x^2*y - y^3 - w", "graph of the complex cube V = U^3"},
     {"i", "x^2 - y^2 - z^2 + w^2 - 1, 2*x*y - 2*z*w - 1", "complex curve U^2 - V^2 = 1 + i"},
     {"j", "x^2 + z^2 + w^2 - 0.64, y^2 + z^2 + w^2 - 0.64", "intersection of two spherical cylinders"},
