@@ -1,0 +1,59 @@
+// The surf4 program: dispatches to the registered subcommands and maps failures to exit
+// statuses (0 success, 2 bad usage or input, 1 anything else).
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <vector>
+
+#include "app/command.h"
+#include "core/expr/compile.h"
+#include "core/sample/sampler.h"
+
+namespace surf4::app {
+
+static std::vector<CommandSpec>& registry() {
+  static std::vector<CommandSpec> commands;
+  return commands;
+}
+
+CommandRegistration::CommandRegistration(CommandSpec spec) { registry().push_back(std::move(spec)); }
+
+}  // namespace surf4::app
+
+int main(int argc, char** argv) {
+  using namespace surf4::app;
+  CLI::App app{
+      "surf4: sample and render implicit surfaces S = F^-1(0,0) in R4, F: R4 -> R2.\n"
+      "Try `surf4 demo`, `surf4 presets`, or `surf4 render --preset a -o a.png`."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "surf4 0.1.0");
+  auto& commands = registry();
+  std::sort(commands.begin(), commands.end(),
+            [](const CommandSpec& a, const CommandSpec& b) { return a.order < b.order; });
+  for (const CommandSpec& c : commands) c.setup(*app.add_subcommand(c.name, c.summary));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  } catch (const surf4::ExprError& e) {
+    std::fprintf(stderr, "surf4: %s\n", e.what());
+    return 2;
+  } catch (const surf4::SampleError& e) {
+    std::fprintf(stderr, "surf4: %s\n", e.what());
+    return 2;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "surf4: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "surf4: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
