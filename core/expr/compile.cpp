@@ -1,0 +1,44 @@
+// compile_map / compile_scalar: parse, build the deduplicated graph, flatten to a tape.
+#include "core/expr/compile.h"
+
+#include "core/expr/graph.h"
+#include "core/expr/parser.h"
+
+namespace surf4 {
+namespace {
+
+std::string render_error(const std::string& message, const std::string& expression, int column) {
+  // One line for the message, then the expression and a caret under the fault. Control
+  // characters are shown as spaces so the caret stays aligned.
+  std::string shown = expression;
+  for (char& c : shown)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+  return "error at column " + std::to_string(column + 1) + ": " + message + "\n  " + shown + "\n  " +
+         std::string(static_cast<size_t>(column), ' ') + "^";
+}
+
+}  // namespace
+
+ExprError::ExprError(std::string message, std::string expression, int column)
+    : std::runtime_error(render_error(message, expression, column)),
+      message_(std::move(message)),
+      expression_(std::move(expression)),
+      column_(column) {}
+
+Tape compile_map(std::string_view text, int num_vars) {
+  if (num_vars < 1 || num_vars > 64) throw std::invalid_argument("compile_map: bad number of variables");
+  ExprGraph graph(num_vars);
+  std::vector<NodeId> outputs = parse_map(text, graph);
+  return graph.flatten(outputs, variable_names(num_vars));
+}
+
+Tape compile_scalar(std::string_view text, int num_vars) {
+  Tape t = compile_map(text, num_vars);
+  if (t.num_outputs() != 1)
+    throw ExprError("expected one expression, found " + std::to_string(t.num_outputs()) +
+                        " comma-separated components",
+                    std::string(text), static_cast<int>(text.find(',')));
+  return t;
+}
+
+}  // namespace surf4
