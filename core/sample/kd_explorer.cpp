@@ -1,0 +1,192 @@
+// The KD-tree explorer: breadth-first, one level at a time, children of all surviving boxes
+// tested with the batched rigorous interval evaluator. Breadth-first order with the left
+// child first is the depth-first leaf order, so the output is canonical for any threads.
+#include "core/sample/kd_explorer.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/eval/interval_evaluator.h"
+#include "core/eval/interval_jacobian_evaluator.h"
+#include "core/sample/sampler.h"
+
+namespace surf4 {
+namespace {
+
+// Number of splits of axis `axis` among levels 0..level-1 (level l splits axis l mod n).
+int splits_before(int level, int axis, int n) { return level > axis ? (level - axis + n - 1) / n : 0; }
+
+constexpr int kParentsPerChunk = BatchIntervalEvaluator::kMaxBatch / 2;
+
+}  // namespace
+
+double cell_coordinate(const Box& domain, int axis, uint64_t k, int splits) {
+  const uint64_t cells = uint64_t{1} << splits;
+  if (k >= cells) return domain.hi[axis];
+  const double h = std::ldexp(domain.hi[axis] - domain.lo[axis], -splits);
+  return domain.lo[axis] + static_cast<double>(k) * h;
+}
+
+KdExplorer::KdExplorer(const Tape& F, const Box& domain, int depth, uint64_t max_leaves)
+    : F_(&F), domain_(domain), depth_(depth), max_leaves_(max_leaves) {}
+
+Box KdExplorer::cell_box(const Cell& c) const {
+  Box b;
+  b.dim = domain_.dim;
+  for (int i = 0; i < b.dim; ++i) {
+    int s = splits_before(depth_, i, b.dim);
+    b.lo[i] = cell_coordinate(domain_, i, c.index[i], s);
+    b.hi[i] = cell_coordinate(domain_, i, c.index[i] + 1, s);
+  }
+  return b;
+}
+
+double KdExplorer::leaf_diagonal() const {
+  double s = 0;
+  for (int i = 0; i < domain_.dim; ++i) {
+    double side = std::ldexp(domain_.hi[i] - domain_.lo[i], -splits_before(depth_, i, domain_.dim));
+    s += side * side;
+  }
+  return std::sqrt(s);
+}
+
+namespace {
+
+// Tests the boxes of `cells` at `level`; writes survive[i] = 1 when every component's
+// enclosure contains 0 (closed test).
+class LevelTester {
+ public:
+  LevelTester(const Tape& F, const Box& domain) : eval_(F), domain_(domain), m_(F.num_outputs()) {}
+
+  void test(const Cell* cells, int count, int level, uint8_t* survive) {
+    const int n = domain_.dim;
+    const double* lo_ptr[kMaxDim];
+    const double* hi_ptr[kMaxDim];
+    for (int i = 0; i < n; ++i) {
+      const int s = splits_before(level, i, n);
+      for (int b = 0; b < count; ++b) {
+        lo_[i][b] = cell_coordinate(domain_, i, cells[b].index[i], s);
+        hi_[i][b] = cell_coordinate(domain_, i, cells[b].index[i] + 1, s);
+      }
+      lo_ptr[i] = lo_[i];
+      hi_ptr[i] = hi_[i];
+    }
+    double* olo[kMaxOutputs];
+    double* ohi[kMaxOutputs];
+    for (int k = 0; k < m_; ++k) olo[k] = out_lo_[k], ohi[k] = out_hi_[k];
+    eval_.eval(count, lo_ptr, hi_ptr, olo, ohi);
+    for (int b = 0; b < count; ++b) survive[b] = 1;
+    for (int k = 0; k < m_; ++k)
+      for (int b = 0; b < count; ++b) survive[b] &= static_cast<uint8_t>(out_lo_[k][b] <= 0.0 && 0.0 <= out_hi_[k][b]);
+  }
+
+  static constexpr int kMaxOutputs = kMaxDim;
+
+ private:
+  static constexpr int B = BatchIntervalEvaluator::kMaxBatch;
+  BatchIntervalEvaluator eval_;
+  Box domain_;
+  int m_;
+  double lo_[kMaxDim][B], hi_[kMaxDim][B];
+  double out_lo_[kMaxOutputs][B], out_hi_[kMaxOutputs][B];
+};
+
+// Certificate: some m x m minor of the interval Jacobian excludes 0 (m = 1: a partial; m = 2:
+// a 2x2 minor), so the zero set is a graph over those coordinates inside the box.
+bool certify_box(const Interval* jac, int n, int m) {
+  auto excl = [](Interval v) { return !v.empty() && (v.lo > 0.0 || v.hi < 0.0); };
+  if (m == 1) {
+    for (int j = 0; j < n; ++j)
+      if (excl(jac[j])) return true;
+    return false;
+  }
+  if (m == 2) {
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) {
+        bool c = false;
+        Interval p = apply_interval(Opcode::Mul, jac[i], jac[n + j], 0, c);
+        Interval q = apply_interval(Opcode::Mul, jac[j], jac[n + i], 0, c);
+        if (excl(apply_interval(Opcode::Sub, p, q, 0, c))) return true;
+      }
+    return false;
+  }
+  return false;  // m >= 3: not certified (documented in SampleStats)
+}
+
+}  // namespace
+
+ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& progress) const {
+  const int n = domain_.dim;
+  ExploreResult result;
+  std::vector<Cell> level_cells(1);  // the root
+  {
+    LevelTester root_tester(*F_, domain_);
+    uint8_t ok = 0;
+    root_tester.test(level_cells.data(), 1, 0, &ok);
+    result.boxes_evaluated = 1;
+    if (!ok) level_cells.clear();
+  }
+  tbb::enumerable_thread_specific<LevelTester> testers([&] { return LevelTester(*F_, domain_); });
+
+  for (int level = 0; level < depth_ && !level_cells.empty(); ++level) {
+    const int axis = level % n;
+    const size_t parents = level_cells.size();
+    const size_t chunks = (parents + kParentsPerChunk - 1) / kParentsPerChunk;
+    std::vector<std::vector<Cell>> survivors(chunks);
+    tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {
+      LevelTester& tester = testers.local();
+      const size_t begin = c * kParentsPerChunk;
+      const size_t end = std::min(parents, begin + kParentsPerChunk);
+      Cell children[BatchIntervalEvaluator::kMaxBatch];
+      uint8_t survive[BatchIntervalEvaluator::kMaxBatch];
+      int count = 0;
+      for (size_t p = begin; p < end; ++p) {
+        Cell left = level_cells[p];
+        left.index[axis] *= 2;
+        Cell right = left;
+        right.index[axis] += 1;
+        children[count++] = left;
+        children[count++] = right;
+      }
+      tester.test(children, count, level + 1, survive);
+      std::vector<Cell>& out = survivors[c];
+      for (int b = 0; b < count; ++b)
+        if (survive[b]) out.push_back(children[b]);
+    });
+    size_t total = 0;
+    for (const auto& s : survivors) total += s.size();
+    result.boxes_evaluated += 2 * parents;
+    if (total > max_leaves_)
+      throw SampleError("the zero set looks thick: " + std::to_string(total) + " boxes survive at depth " +
+                        std::to_string(level + 1) + " of " + std::to_string(depth_) + " (limit " +
+                        std::to_string(max_leaves_) +
+                        "); F may vanish on a whole region, or lower --depth");
+    std::vector<Cell> next;
+    next.reserve(total);
+    for (auto& s : survivors) next.insert(next.end(), s.begin(), s.end());
+    level_cells = std::move(next);
+    if (progress) progress(static_cast<double>(level + 1) / depth_);
+  }
+  result.leaves = std::move(level_cells);
+
+  if (certify && !result.leaves.empty()) {
+    const int m = F_->num_outputs();
+    result.certified.assign(result.leaves.size(), 0);
+    tbb::enumerable_thread_specific<IntervalJacobianEvaluator> jevals([&] { return IntervalJacobianEvaluator(*F_); });
+    tbb::parallel_for(size_t{0}, result.leaves.size(), [&](size_t i) {
+      IntervalJacobianEvaluator& je = jevals.local();
+      Box b = cell_box(result.leaves[i]);
+      Interval box[kMaxDim], value[kMaxDim], jac[kMaxDim * kMaxDim];
+      for (int d = 0; d < n; ++d) box[d] = Interval(b.lo[d], b.hi[d]);
+      je.eval(box, value, jac);
+      result.certified[i] = certify_box(jac, n, m);
+    });
+    for (uint8_t c : result.certified) result.certified_count += c;
+  }
+  return result;
+}
+
+}  // namespace surf4

@@ -1,0 +1,54 @@
+// Algorithm 1 of the paper as SPEC §2 fixes it: a KD-tree over the domain box, splitting
+// across axis depth mod n, discarding boxes where some component's interval excludes 0,
+// keeping every other box down to the maximum depth. Level by level, in parallel.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "core/expr/tape.h"
+#include "core/sample/box.h"
+
+namespace surf4 {
+
+// A leaf at depth D: its integer cell coordinates; axis i has 2^splits(i) cells, where
+// splits(i) = the number of levels < D with level mod n == i.
+struct Cell {
+  std::array<uint32_t, kMaxDim> index{};
+};
+
+struct ExploreResult {
+  std::vector<Cell> leaves;       // in KD-tree order (left child first)
+  std::vector<uint8_t> certified; // per leaf, when certification was asked for
+  uint64_t boxes_evaluated = 0;
+  uint64_t certified_count = 0;
+};
+
+class KdExplorer {
+ public:
+  // F: n = domain.dim inputs. Throws SampleError when more than max_leaves boxes survive
+  // at any level (a thick zero set would exhaust memory).
+  KdExplorer(const Tape& F, const Box& domain, int depth, uint64_t max_leaves);
+
+  // progress(level fraction) is called on the calling thread between levels.
+  ExploreResult run(bool certify, const std::function<void(double)>& progress = {}) const;
+
+  // Geometry of cells at this explorer's depth.
+  Box cell_box(const Cell& c) const;
+  double leaf_diagonal() const;
+  int depth() const { return depth_; }
+
+ private:
+  const Tape* F_;
+  Box domain_;
+  int depth_;
+  uint64_t max_leaves_;
+};
+
+// Geometry of a cell at an arbitrary level: coordinate k on axis i lies at lo + k*h with
+// h = (hi - lo) / 2^s, evaluated the same way by neighbours so adjacent boxes share their
+// faces exactly and the cells cover the domain.
+double cell_coordinate(const Box& domain, int axis, uint64_t k, int splits);
+
+}  // namespace surf4

@@ -1,0 +1,216 @@
+// sample(): validates the request, explores the domain, projects the leaf centres (seeds,
+// P_0) and refines P_i -> P_{i+1} in tangent-space orthants (SPEC §2-4). Work is split into
+// fixed blocks whose outputs are appended in block order: canonical for any thread count.
+#include "core/sample/sampler.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "core/sample/counter_rng.h"
+#include "core/sample/kd_explorer.h"
+#include "core/sample/projector.h"
+
+namespace surf4 {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+void validate(const Tape& F, const Box& domain, const SampleOptions& o) {
+  const int n = F.num_vars, m = F.num_outputs();
+  if (domain.dim != n)
+    throw SampleError("the domain has " + std::to_string(domain.dim) + " dimensions but F has " +
+                      std::to_string(n) + " variables");
+  if (n < 2 || n > kMaxDim) throw SampleError("surf4 samples in 2 to 6 dimensions, not " + std::to_string(n));
+  if (m < 1 || m >= n)
+    throw SampleError("F must have between 1 and " + std::to_string(n - 1) + " components for " +
+                      std::to_string(n) + " variables (it has " + std::to_string(m) + ")");
+  if (!domain.valid()) throw SampleError("the domain box needs finite lo < hi on every axis");
+  if (o.depth < 0 || o.depth > 60) throw SampleError("--depth must be between 0 and 60, not " + std::to_string(o.depth));
+  if (o.refine < 0 || o.refine > 8) throw SampleError("--refine must be between 0 and 8, not " + std::to_string(o.refine));
+  if (o.threads < 0) throw SampleError("--threads must be >= 0");
+}
+
+// How many leaves fit in half the machine's memory once each has grown into its points.
+uint64_t default_max_leaves(int stride, int orthants, int refine) {
+  const double phys = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  double per_leaf = 64.0 + 4.0 * stride * std::pow(orthants, refine) * 1.25;
+  double n = 0.5 * phys / per_leaf;
+  return static_cast<uint64_t>(std::fmax(1e4, std::fmin(n, 4e9)));
+}
+
+// Appends, block by block in order, the points each block produces. produce(block, buf, ok)
+// fills up to slots_per_block points of `stride` floats into buf with ok flags.
+template <class Produce>
+void generate_in_order(size_t blocks, int slots_per_block, size_t stride, std::vector<float>& out, Produce produce) {
+  constexpr size_t kBlocksPerRound = 64;  // bounds the staging buffer (cache-sized rounds)
+  std::vector<float> staging(kBlocksPerRound * slots_per_block * stride);
+  std::vector<uint8_t> ok(kBlocksPerRound * slots_per_block);
+  for (size_t first = 0; first < blocks; first += kBlocksPerRound) {
+    const size_t count = std::min(kBlocksPerRound, blocks - first);
+    tbb::parallel_for(size_t{0}, count, [&](size_t b) {
+      produce(first + b, staging.data() + b * slots_per_block * stride, ok.data() + b * slots_per_block);
+    });
+    for (size_t s = 0; s < count * slots_per_block; ++s)
+      if (ok[s]) out.insert(out.end(), staging.begin() + s * stride, staging.begin() + (s + 1) * stride);
+  }
+}
+
+struct Batch {
+  double x[kMaxDim][Projector::kMaxBatch];
+  double t[kMaxDim * kMaxDim][Projector::kMaxBatch];
+  uint8_t ok[Projector::kMaxBatch];
+  double* xp[kMaxDim];
+  double* tp[kMaxDim * kMaxDim];
+  Batch() {
+    for (int j = 0; j < kMaxDim; ++j) xp[j] = x[j];
+    for (int e = 0; e < kMaxDim * kMaxDim; ++e) tp[e] = t[e];
+  }
+  // Writes lane i as a point record (position, then k tangents) of floats.
+  void store(int i, int n, int k, float* rec) const {
+    for (int j = 0; j < n; ++j) rec[j] = static_cast<float>(x[j][i]);
+    for (int e = 0; e < k * n; ++e) rec[n + e] = static_cast<float>(t[e][i]);
+  }
+};
+
+struct Worker {
+  std::unique_ptr<Projector> projector;
+  Batch batch;
+  ProjectionStats stats;
+};
+
+}  // namespace
+
+PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, SampleStats* stats_out) {
+  validate(F, domain, o);
+  const auto t_all = Clock::now();
+  const int n = F.num_vars, m = F.num_outputs(), k = n - m;
+  const int orthants = 1 << k;
+  PointSet ps;
+  ps.dim = n;
+  ps.tangent_dim = k;
+  const size_t stride = ps.stride();
+  SampleStats st;
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(tbb::info::default_concurrency());
+  st.threads = threads;
+  const uint64_t max_leaves = o.max_leaves ? o.max_leaves : default_max_leaves(static_cast<int>(stride), orthants, o.refine);
+
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    KdExplorer explorer(F, domain, o.depth, max_leaves);
+    const double diag = explorer.leaf_diagonal();
+    ps.leaf_diagonal = diag;
+    ProjectorConfig pc;
+    pc.kind = o.projector;
+    pc.max_distance = 3 * diag;
+    tbb::enumerable_thread_specific<Worker> workers([&] { return Worker{Projector::create(F, pc), {}, {}}; });
+    const double total_stages = 2.0 + o.refine;
+
+    // Exploration.
+    auto t0 = Clock::now();
+    ExploreResult ex = explorer.run(o.certify, [&](double f) {
+      if (o.progress) o.progress(f / total_stages, "explore");
+    });
+    st.ms_explore = ms_since(t0);
+    st.leaves = ex.leaves.size();
+    st.certified = ex.certified_count;
+
+    // Seeds: leaf centres projected onto S.
+    t0 = Clock::now();
+    constexpr int B = Projector::kMaxBatch;
+    const size_t leaf_blocks = (ex.leaves.size() + B - 1) / B;
+    ps.data.reserve(ex.leaves.size() * stride);
+    generate_in_order(leaf_blocks, B, stride, ps.data, [&](size_t blk, float* buf, uint8_t* ok) {
+      Worker& w = workers.local();
+      const size_t begin = blk * B;
+      const int count = static_cast<int>(std::min<size_t>(B, ex.leaves.size() - begin));
+      for (int i = 0; i < count; ++i) {
+        Box b = explorer.cell_box(ex.leaves[begin + i]);
+        for (int j = 0; j < n; ++j) w.batch.x[j][i] = 0.5 * (b.lo[j] + b.hi[j]);
+      }
+      w.projector->project(count, w.batch.xp, w.batch.tp, w.batch.ok, w.stats);
+      for (int i = 0; i < B; ++i) {
+        ok[i] = i < count && w.batch.ok[i];
+        if (ok[i]) w.batch.store(i, n, k, buf + i * stride);
+      }
+    });
+    st.seeds = ps.size();
+    st.ms_seed = ms_since(t0);
+    if (o.progress) o.progress(2.0 / total_stages, "seeds");
+
+    // Refinement: P_{i+1} = the converged candidates p ± l μ u ± l μ v (one per orthant),
+    // preceded by p itself with --refine-keep.
+    const CounterRng rng{o.seed};
+    const int per_parent = orthants + (o.refine_keep ? 1 : 0);
+    const int parents_per_block = B / orthants;
+    for (int gen = 0; gen < o.refine; ++gen) {
+      t0 = Clock::now();
+      PointSet parents = std::move(ps);
+      ps = PointSet{};
+      ps.dim = n;
+      ps.tangent_dim = k;
+      ps.leaf_diagonal = diag;
+      const size_t np = parents.size();
+      ps.data.reserve(np * orthants * stride);
+      const size_t blocks = (np + parents_per_block - 1) / parents_per_block;
+      generate_in_order(blocks, parents_per_block * per_parent, stride, ps.data,
+                        [&](size_t blk, float* buf, uint8_t* ok) {
+        Worker& w = workers.local();
+        const size_t begin = blk * parents_per_block;
+        const int count = static_cast<int>(std::min<size_t>(parents_per_block, np - begin));
+        for (int p = 0; p < count; ++p) {
+          const float* rec = parents.point(begin + p);
+          for (int q = 0; q < orthants; ++q) {
+            const int lane = p * orthants + q;
+            const int gray = q ^ (q >> 1);  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
+            for (int j = 0; j < n; ++j) w.batch.x[j][lane] = rec[j];
+            for (int t = 0; t < k; ++t) {
+              double mu = rng.uniform(static_cast<uint32_t>(gen), begin + p, static_cast<uint32_t>(q), static_cast<uint32_t>(t));
+              double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
+              const float* u = rec + n * (1 + t);
+              for (int j = 0; j < n; ++j) w.batch.x[j][lane] += s * u[j];
+            }
+          }
+        }
+        w.projector->project(count * orthants, w.batch.xp, w.batch.tp, w.batch.ok, w.stats);
+        for (int p = 0; p < parents_per_block; ++p) {
+          uint8_t* okp = ok + p * per_parent;
+          float* out = buf + static_cast<size_t>(p) * per_parent * stride;
+          int slot = 0;
+          if (o.refine_keep) {
+            okp[slot] = p < count;
+            if (p < count) std::copy_n(parents.point(begin + p), stride, out);
+            ++slot;
+          }
+          for (int q = 0; q < orthants; ++q, ++slot) {
+            const int lane = p * orthants + q;
+            okp[slot] = p < count && w.batch.ok[lane];
+            if (okp[slot]) w.batch.store(lane, n, k, out + slot * stride);
+          }
+        }
+      });
+      st.ms_refine.push_back(ms_since(t0));
+      st.refine_points.push_back(ps.size());
+      if (o.progress) o.progress((3.0 + gen) / total_stages, "refine");
+    }
+    ProjectionStats total;
+    for (const Worker& w : workers) total += w.stats;
+    st.seed_steps = total.steps;
+  });
+  st.points = ps.size();
+  st.ms_sample = ms_since(t_all);
+  if (stats_out) *stats_out = st;
+  return ps;
+}
+
+}  // namespace surf4
