@@ -27,4 +27,7 @@ struct CommandRegistration {
   explicit CommandRegistration(CommandSpec spec);
 };
 
+// The whole command line as typed (for metadata in output files), set by main().
+const std::string& command_line();
+
 }  // namespace surf4::app

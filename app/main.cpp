@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <string>
 #include <vector>
 
 #include "app/command.h"
@@ -18,10 +19,18 @@ static std::vector<CommandSpec>& registry() {
 
 CommandRegistration::CommandRegistration(CommandSpec spec) { registry().push_back(std::move(spec)); }
 
+static std::string g_command_line;
+const std::string& command_line() { return g_command_line; }
+
 }  // namespace surf4::app
 
 int main(int argc, char** argv) {
   using namespace surf4::app;
+  for (int i = 0; i < argc; ++i) {
+    std::string arg = argv[i];
+    bool quote = arg.find_first_of(" \t\"'*;|&$") != std::string::npos;
+    g_command_line += (i ? " " : "") + (quote ? "'" + arg + "'" : arg);
+  }
   CLI::App app{
       "surf4: sample and render implicit surfaces S = F^-1(0,0) in R4, F: R4 -> R2.\n"
       "Try `surf4 demo`, `surf4 presets`, or `surf4 render --preset a -o a.png`."};

@@ -1,0 +1,95 @@
+// `surf4 sample`: sample S = F^-1(0) into a PLY or CSV point file (SPEC §9), with --stats.
+#include <cstdio>
+#include <string>
+
+#include "app/command.h"
+#include "app/json_writer.h"
+#include "app/progress.h"
+#include "app/sampling_args.h"
+#include "core/io/point_io.h"
+
+namespace surf4::app {
+namespace {
+
+struct SampleArgs {
+  SamplingArgs sampling;
+  std::string output;
+  bool stats = false;
+  std::string command_line;
+};
+
+std::string stats_json(const SampleStats& st, double ms_total, bool certify) {
+  JsonObject j;
+  j.add("leaves", static_cast<double>(st.leaves));
+  if (certify) j.add("certified", static_cast<double>(st.certified));
+  j.add("seeds", static_cast<double>(st.seeds));
+  j.add("points", static_cast<double>(st.points));
+  j.add("ms_explore", st.ms_explore);
+  j.add("ms_seed", st.ms_seed);
+  j.add("ms_refine", st.ms_refine);
+  j.add("ms_sample", st.ms_sample);
+  j.add("ms_boundary", 0.0);
+  j.add("ms_render", 0.0);
+  j.add("ms_total", ms_total);
+  j.add("threads", static_cast<double>(st.threads));
+  return j.str();
+}
+
+void run_sample(const SampleArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string& out = a.output;
+  auto ends_with = [&](const char* ext) {
+    std::string e(ext);
+    if (out.size() < e.size()) return false;
+    std::string tail = out.substr(out.size() - e.size());
+    for (char& c : tail) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return tail == e;
+  };
+  if (!ends_with(".ply") && !ends_with(".csv"))
+    throw UsageError("-o must name a .ply or .csv file, got '" + out + "'");
+  Tape tape = a.sampling.tape();
+  Box box = a.sampling.box();
+  SampleOptions opt = a.sampling.options();
+  ProgressBar bar("sampling");
+  opt.progress = [&bar](double f, const char* stage) { bar.update(f, stage); };
+  SampleStats st;
+  PointSet ps = sample(tape, box, opt, &st);
+  bar.finish();
+  try {
+    write_points(ps, out, a.command_line);
+  } catch (const PointFileError& e) {
+    throw UsageError(e.what());
+  }
+  const double ms_total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (a.stats) {
+    std::printf("%s\n", stats_json(st, ms_total, opt.certify).c_str());
+  } else {
+    std::fprintf(stderr, "surf4: %llu points (%llu leaves, %llu seeds) in %.0f ms -> %s\n",
+                 static_cast<unsigned long long>(st.points), static_cast<unsigned long long>(st.leaves),
+                 static_cast<unsigned long long>(st.seeds), st.ms_sample, out.c_str());
+  }
+  if (st.points == 0)
+    std::fprintf(stderr, "surf4: warning: no points: F has no zero in the domain at this depth\n");
+}
+
+const CommandRegistration kSample{{
+    "sample", "sample S = F^-1(0,0) into a point file (PLY or CSV)", 10,
+    [](CLI::App& cmd) {
+      auto a = std::make_shared<SampleArgs>();
+      cmd.description(
+          "Sample the implicit surface S = F^-1(0,0): interval KD-tree exploration to --depth,\n"
+          "leaf centres projected onto S, then --refine tangent-plane refinement steps.\n"
+          "  surf4 sample --preset a -o a.ply --stats\n"
+          "  surf4 sample --f \"x^2 + y^2 - 1, z^2 + w^2 - 1\" --depth 24 -o torus.csv\n"
+          "  surf4 sample --vars 3 --f \"x^2 + y^2 + z^2 - 1\" --domain -1.5,1.5 -o sphere.ply");
+      a->sampling.add_to(cmd);
+      cmd.add_option("-o,--output", a->output, "output file: points.ply (binary) or points.csv")->required();
+      cmd.add_flag("--stats", a->stats, "print one JSON object of counts and timings on stdout");
+      cmd.callback([a] {
+        a->command_line = command_line();
+        run_sample(*a);
+      });
+    }}};
+
+}  // namespace
+}  // namespace surf4::app
