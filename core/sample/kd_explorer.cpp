@@ -129,6 +129,7 @@ ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& p
     result.boxes_evaluated = 1;
     if (!ok) level_cells.clear();
   }
+  std::vector<uint64_t> counts{level_cells.size()};  // survivors per level
   tbb::enumerable_thread_specific<LevelTester> testers([&] { return LevelTester(*F_, domain_); });
 
   for (int level = 0; level < depth_ && !level_cells.empty(); ++level) {
@@ -164,6 +165,19 @@ ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& p
                         std::to_string(level + 1) + " of " + std::to_string(depth_) + " (limit " +
                         std::to_string(max_leaves_) +
                         "); F may vanish on a whole region, or lower --depth");
+    // A k-manifold's boxes multiply by about 2^k every n levels; a zero set of higher
+    // dimension (F vanishing on a region) by more. Stop early instead of filling memory
+    // with a volume of boxes that all converge to nothing meaningful.
+    counts.push_back(total);
+    const int lvl = level + 1, k = n - F_->num_outputs();
+    if (lvl >= 3 * n && total >= (1u << 17) && counts[lvl - n] > 0) {
+      const double growth = std::log2(static_cast<double>(total) / static_cast<double>(counts[lvl - n]));
+      if (growth > k + 0.8)
+        throw SampleError("the zero set looks thick: " + std::to_string(total) + " boxes survive at depth " +
+                          std::to_string(lvl) + " of " + std::to_string(depth_) + ", growing like a set of dimension " +
+                          std::to_string(static_cast<int>(std::lround(growth))) + " instead of " + std::to_string(k) +
+                          "; F may vanish on a whole region, or its components may be dependent");
+    }
     std::vector<Cell> next;
     next.reserve(total);
     for (auto& s : survivors) next.insert(next.end(), s.begin(), s.end());

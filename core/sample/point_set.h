@@ -16,6 +16,9 @@ struct PointSet {
   // Diagonal of the KD-tree leaves the points descend from (all leaves share one depth);
   // 0 when unknown (points read from a file).
   double leaf_diagonal = 0.0;
+  // Optional: the positions in double precision (dim per point) before rounding to float,
+  // filled by the sampler when asked (SampleOptions::double_positions); empty otherwise.
+  std::vector<double> positions64;
 
   std::size_t stride() const { return static_cast<std::size_t>(dim) * (1 + tangent_dim); }
   std::size_t size() const { return stride() ? data.size() / stride() : 0; }

@@ -49,20 +49,36 @@ uint64_t default_max_leaves(int stride, int orthants, int refine) {
   return static_cast<uint64_t>(std::fmax(1e4, std::fmin(n, 4e9)));
 }
 
-// Appends, block by block in order, the points each block produces. produce(block, buf, ok)
-// fills up to slots_per_block points of `stride` floats into buf with ok flags.
+// Appends, block by block in order, the points each block produces: produce(block, slots)
+// fills up to slots_per_block records (stride floats, plus dim doubles when the set keeps
+// double positions) with ok flags. Staging is bounded to a cache-sized round of blocks.
+struct Slots {
+  float* rec;
+  double* pos64;  // nullptr unless double positions are kept
+  uint8_t* ok;
+};
+
 template <class Produce>
-void generate_in_order(size_t blocks, int slots_per_block, size_t stride, std::vector<float>& out, Produce produce) {
-  constexpr size_t kBlocksPerRound = 64;  // bounds the staging buffer (cache-sized rounds)
-  std::vector<float> staging(kBlocksPerRound * slots_per_block * stride);
-  std::vector<uint8_t> ok(kBlocksPerRound * slots_per_block);
+void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool keep64, Produce produce) {
+  constexpr size_t kBlocksPerRound = 64;
+  const size_t stride = out.stride(), dim = static_cast<size_t>(out.dim);
+  const size_t round_slots = kBlocksPerRound * slots_per_block;
+  std::vector<float> staging(round_slots * stride);
+  std::vector<double> staging64(keep64 ? round_slots * dim : 0);
+  std::vector<uint8_t> ok(round_slots);
   for (size_t first = 0; first < blocks; first += kBlocksPerRound) {
     const size_t count = std::min(kBlocksPerRound, blocks - first);
     tbb::parallel_for(size_t{0}, count, [&](size_t b) {
-      produce(first + b, staging.data() + b * slots_per_block * stride, ok.data() + b * slots_per_block);
+      const size_t s0 = b * slots_per_block;
+      produce(first + b, Slots{staging.data() + s0 * stride, keep64 ? staging64.data() + s0 * dim : nullptr,
+                               ok.data() + s0});
     });
-    for (size_t s = 0; s < count * slots_per_block; ++s)
-      if (ok[s]) out.insert(out.end(), staging.begin() + s * stride, staging.begin() + (s + 1) * stride);
+    for (size_t s = 0; s < count * slots_per_block; ++s) {
+      if (!ok[s]) continue;
+      out.data.insert(out.data.end(), staging.begin() + s * stride, staging.begin() + (s + 1) * stride);
+      if (keep64)
+        out.positions64.insert(out.positions64.end(), staging64.begin() + s * dim, staging64.begin() + (s + 1) * dim);
+    }
   }
 }
 
@@ -76,17 +92,20 @@ struct Batch {
     for (int j = 0; j < kMaxDim; ++j) xp[j] = x[j];
     for (int e = 0; e < kMaxDim * kMaxDim; ++e) tp[e] = t[e];
   }
-  // Writes lane i as a point record (position, then k tangents) of floats.
-  void store(int i, int n, int k, float* rec) const {
+  // Writes lane i as a point record (position, then k tangents) of floats, and its double
+  // position when pos64 is given.
+  void store(int i, int n, int k, float* rec, double* pos64) const {
     for (int j = 0; j < n; ++j) rec[j] = static_cast<float>(x[j][i]);
     for (int e = 0; e < k * n; ++e) rec[n + e] = static_cast<float>(t[e][i]);
+    if (pos64)
+      for (int j = 0; j < n; ++j) pos64[j] = x[j][i];
   }
 };
 
 struct Worker {
   std::unique_ptr<Projector> projector;
   Batch batch;
-  ProjectionStats stats;
+  ProjectionStats seed_stats, refine_stats;
 };
 
 }  // namespace
@@ -113,7 +132,7 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
     ProjectorConfig pc;
     pc.kind = o.projector;
     pc.max_distance = 3 * diag;
-    tbb::enumerable_thread_specific<Worker> workers([&] { return Worker{Projector::create(F, pc), {}, {}}; });
+    tbb::enumerable_thread_specific<Worker> workers([&] { return Worker{Projector::create(F, pc), {}, {}, {}}; });
     const double total_stages = 2.0 + o.refine;
 
     // Exploration.
@@ -130,7 +149,8 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
     constexpr int B = Projector::kMaxBatch;
     const size_t leaf_blocks = (ex.leaves.size() + B - 1) / B;
     ps.data.reserve(ex.leaves.size() * stride);
-    generate_in_order(leaf_blocks, B, stride, ps.data, [&](size_t blk, float* buf, uint8_t* ok) {
+    const bool keep64 = o.double_positions;
+    generate_in_order(leaf_blocks, B, ps, keep64, [&](size_t blk, Slots out) {
       Worker& w = workers.local();
       const size_t begin = blk * B;
       const int count = static_cast<int>(std::min<size_t>(B, ex.leaves.size() - begin));
@@ -138,10 +158,10 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
         Box b = explorer.cell_box(ex.leaves[begin + i]);
         for (int j = 0; j < n; ++j) w.batch.x[j][i] = 0.5 * (b.lo[j] + b.hi[j]);
       }
-      w.projector->project(count, w.batch.xp, w.batch.tp, w.batch.ok, w.stats);
+      w.projector->project(count, w.batch.xp, w.batch.tp, w.batch.ok, w.seed_stats);
       for (int i = 0; i < B; ++i) {
-        ok[i] = i < count && w.batch.ok[i];
-        if (ok[i]) w.batch.store(i, n, k, buf + i * stride);
+        out.ok[i] = i < count && w.batch.ok[i];
+        if (out.ok[i]) w.batch.store(i, n, k, out.rec + i * stride, out.pos64 ? out.pos64 + i * n : nullptr);
       }
     });
     st.seeds = ps.size();
@@ -161,10 +181,10 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
       ps.tangent_dim = k;
       ps.leaf_diagonal = diag;
       const size_t np = parents.size();
-      ps.data.reserve(np * orthants * stride);
+      ps.data.reserve(np * per_parent * stride);
+      if (keep64) ps.positions64.reserve(np * per_parent * n);
       const size_t blocks = (np + parents_per_block - 1) / parents_per_block;
-      generate_in_order(blocks, parents_per_block * per_parent, stride, ps.data,
-                        [&](size_t blk, float* buf, uint8_t* ok) {
+      generate_in_order(blocks, parents_per_block * per_parent, ps, keep64, [&](size_t blk, Slots out) {
         Worker& w = workers.local();
         const size_t begin = blk * parents_per_block;
         const int count = static_cast<int>(std::min<size_t>(parents_per_block, np - begin));
@@ -173,7 +193,7 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
           for (int q = 0; q < orthants; ++q) {
             const int lane = p * orthants + q;
             const int gray = q ^ (q >> 1);  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
-            for (int j = 0; j < n; ++j) w.batch.x[j][lane] = rec[j];
+            for (int j = 0; j < n; ++j) w.batch.x[j][lane] = keep64 ? parents.positions64[(begin + p) * n + j] : rec[j];
             for (int t = 0; t < k; ++t) {
               double mu = rng.uniform(static_cast<uint32_t>(gen), begin + p, static_cast<uint32_t>(q), static_cast<uint32_t>(t));
               double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
@@ -182,20 +202,23 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
             }
           }
         }
-        w.projector->project(count * orthants, w.batch.xp, w.batch.tp, w.batch.ok, w.stats);
+        w.projector->project(count * orthants, w.batch.xp, w.batch.tp, w.batch.ok, w.refine_stats);
         for (int p = 0; p < parents_per_block; ++p) {
-          uint8_t* okp = ok + p * per_parent;
-          float* out = buf + static_cast<size_t>(p) * per_parent * stride;
+          const size_t slot0 = static_cast<size_t>(p) * per_parent;
           int slot = 0;
           if (o.refine_keep) {
-            okp[slot] = p < count;
-            if (p < count) std::copy_n(parents.point(begin + p), stride, out);
+            out.ok[slot0] = p < count;
+            if (p < count) {
+              std::copy_n(parents.point(begin + p), stride, out.rec + slot0 * stride);
+              if (out.pos64) std::copy_n(&parents.positions64[(begin + p) * n], n, out.pos64 + slot0 * n);
+            }
             ++slot;
           }
           for (int q = 0; q < orthants; ++q, ++slot) {
             const int lane = p * orthants + q;
-            okp[slot] = p < count && w.batch.ok[lane];
-            if (okp[slot]) w.batch.store(lane, n, k, out + slot * stride);
+            const size_t s = slot0 + slot;
+            out.ok[s] = p < count && w.batch.ok[lane];
+            if (out.ok[s]) w.batch.store(lane, n, k, out.rec + s * stride, out.pos64 ? out.pos64 + s * n : nullptr);
           }
         }
       });
@@ -203,9 +226,12 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
       st.refine_points.push_back(ps.size());
       if (o.progress) o.progress((3.0 + gen) / total_stages, "refine");
     }
-    ProjectionStats total;
-    for (const Worker& w : workers) total += w.stats;
-    st.seed_steps = total.steps;
+    for (const Worker& w : workers) {
+      st.seed_attempts += w.seed_stats.attempted;
+      st.seed_steps += w.seed_stats.steps;
+      st.refine_attempts += w.refine_stats.attempted;
+      st.refine_steps += w.refine_stats.steps;
+    }
   });
   st.points = ps.size();
   st.ms_sample = ms_since(t_all);

@@ -24,6 +24,7 @@ struct SampleOptions {
   uint64_t seed = 1;
   int threads = 0;           // 0 = all cores
   bool certify = false;      // compute the per-leaf Jacobian-minor certificate
+  bool double_positions = false;  // also keep PointSet::positions64 (8 n more bytes a point)
   // Exploration stops with SampleError when more leaves than this would be kept
   // (a "thick" zero set); 0 = derive from available memory.
   uint64_t max_leaves = 0;
@@ -36,7 +37,8 @@ struct SampleStats {
   double ms_explore = 0, ms_seed = 0, ms_sample = 0;
   std::vector<double> ms_refine;            // one per refinement step
   std::vector<uint64_t> refine_points;      // |P_i| after each step
-  uint64_t seed_steps = 0;                  // total projector steps for the seeds
+  uint64_t seed_attempts = 0, seed_steps = 0;  // projector steps summed over converged seeds
+  uint64_t refine_attempts = 0, refine_steps = 0;
   int threads = 0;
 };
 
