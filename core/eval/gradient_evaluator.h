@@ -4,10 +4,13 @@
 
 #include <vector>
 
+#include "core/eval/point_program.h"
 #include "core/expr/tape.h"
 
 namespace surf4 {
 
+// Both classes throw std::invalid_argument for tapes with more than
+// PointProgram::kMaxMaskVars variables.
 template <typename T>
 class GradientEvaluator {
  public:
@@ -17,7 +20,8 @@ class GradientEvaluator {
 
  private:
   const Tape* tape_;
-  std::vector<T> slots_;  // num_slots x (1 + n)
+  PointProgram program_;
+  std::vector<T> slots_;  // registers x (1 + n), then scratch
 };
 
 template <typename T>
@@ -29,8 +33,12 @@ class BatchGradientEvaluator {
   void eval(int count, const T* const* x, T* const* value, T* const* jac);
 
  private:
+  // Points are evaluated kChunk at a time, so that the live registers of even a long tape
+  // (value and n partials each) stay in L1.
+  static constexpr int kChunk = 64;
   const Tape* tape_;
-  std::vector<T> slots_;  // num_slots x (1 + n) x kMaxBatch
+  PointProgram program_;
+  AlignedVector<T> slots_;  // registers x (1 + n) x kChunk, then scratch lanes
 };
 
 extern template class GradientEvaluator<double>;

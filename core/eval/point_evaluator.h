@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "core/eval/point_program.h"
 #include "core/expr/tape.h"
 
 namespace surf4 {
@@ -17,7 +18,8 @@ class PointEvaluator {
 
  private:
   const Tape* tape_;
-  std::vector<T> slots_;
+  PointProgram program_;
+  std::vector<T> slots_;  // one per register of program_
 };
 
 template <typename T>
@@ -30,7 +32,8 @@ class BatchPointEvaluator {
 
  private:
   const Tape* tape_;
-  std::vector<T> slots_;  // num_slots x kMaxBatch
+  PointProgram program_;
+  AlignedVector<T> slots_;  // registers x kMaxBatch, then scratch lanes
 };
 
 extern template class PointEvaluator<double>;

@@ -1,0 +1,348 @@
+// Forward-mode gradients of a PointProgram: each register holds a value and its n partials,
+// of which only those in the instruction's sparsity mask are computed. One kernel serves the
+// single-point evaluator (one lane) and the batched one (kChunk lanes, vectorised).
+#include "core/eval/gradient_evaluator.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/eval/point_ops.h"
+
+namespace surf4 {
+namespace {
+
+using namespace point_ops;
+
+// Component c (0 = value, 1 + j = d/dx_j) of register r.
+template <typename T>
+struct Registers {
+  T* base;
+  size_t reg_stride, lane_stride;
+  SURF4_LANE_INLINE T* operator()(uint32_t r, int c) const {
+    return base + r * reg_stride + size_t(c) * lane_stride;
+  }
+};
+
+template <typename T>
+SURF4_LANE_INLINE void scale(int m, const T* __restrict f, const T* __restrict x, T* __restrict c) {
+  for (int i = 0; i < m; ++i) c[i] = f[i] * x[i];
+}
+template <typename T>
+SURF4_LANE_INLINE void combine(int m, const T* __restrict fa, const T* __restrict xa, const T* __restrict fb,
+                               const T* __restrict xb, T* __restrict c) {
+  for (int i = 0; i < m; ++i) c[i] = fa[i] * xa[i] + fb[i] * xb[i];
+}
+
+// d out = f * d a, for every partial of `out` (a unary op's mask is its operand's).
+template <typename T>
+SURF4_LANE_INLINE void chain1(int m, const Registers<T>& R, uint64_t mask, uint32_t out, uint32_t a,
+                              const T* f) {
+  for (uint64_t mm = mask; mm; mm &= mm - 1) {
+    const int j = std::countr_zero(mm);
+    scale(m, f, R(a, j + 1), R(out, j + 1));
+  }
+}
+
+// d out = fa * d a + fb * d b, skipping the terms whose partial is structurally zero.
+template <typename T>
+SURF4_LANE_INLINE void chain2(int m, const Registers<T>& R, const PointInstr& in, const T* fa, const T* fb) {
+  for (uint64_t mm = in.mask; mm; mm &= mm - 1) {
+    const int j = std::countr_zero(mm);
+    const uint64_t bit = uint64_t(1) << j;
+    T* cj = R(in.out, j + 1);
+    if ((in.mask_a & bit) && (in.mask_b & bit))
+      combine(m, fa, R(in.a, j + 1), fb, R(in.b, j + 1), cj);
+    else if (in.mask_a & bit)
+      scale(m, fa, R(in.a, j + 1), cj);
+    else
+      scale(m, fb, R(in.b, j + 1), cj);
+  }
+}
+
+// d out = d a + sign * d b: the partials of + and -, without multiplications.
+template <typename T, int kSign>
+SURF4_LANE_INLINE void sum_partials(int m, const Registers<T>& R, const PointInstr& in) {
+  for (uint64_t mm = in.mask; mm; mm &= mm - 1) {
+    const int j = std::countr_zero(mm);
+    const uint64_t bit = uint64_t(1) << j;
+    T* __restrict cj = R(in.out, j + 1);
+    const T* __restrict aj = R(in.a, j + 1);
+    const T* __restrict bj = R(in.b, j + 1);
+    if ((in.mask_a & bit) && (in.mask_b & bit)) {
+      for (int i = 0; i < m; ++i) cj[i] = kSign > 0 ? aj[i] + bj[i] : aj[i] - bj[i];
+    } else if (in.mask_a & bit) {
+      for (int i = 0; i < m; ++i) cj[i] = aj[i];
+    } else {
+      for (int i = 0; i < m; ++i) cj[i] = kSign > 0 ? bj[i] : -bj[i];
+    }
+  }
+}
+
+// d out = sel ? d a : d b (min and max: the partials of the selected operand).
+template <typename T>
+SURF4_LANE_INLINE void select_partials(int m, const Registers<T>& R, const PointInstr& in,
+                                       const T* __restrict sel) {
+  for (uint64_t mm = in.mask; mm; mm &= mm - 1) {
+    const int j = std::countr_zero(mm);
+    const uint64_t bit = uint64_t(1) << j;
+    T* __restrict cj = R(in.out, j + 1);
+    const T* __restrict aj = R(in.a, j + 1);
+    const T* __restrict bj = R(in.b, j + 1);
+    if ((in.mask_a & bit) && (in.mask_b & bit)) {
+      for (int i = 0; i < m; ++i) cj[i] = sel[i] != T(0) ? aj[i] : bj[i];
+    } else if (in.mask_a & bit) {
+      for (int i = 0; i < m; ++i) cj[i] = sel[i] != T(0) ? aj[i] : T(0);
+    } else {
+      for (int i = 0; i < m; ++i) cj[i] = sel[i] != T(0) ? T(0) : bj[i];
+    }
+  }
+}
+
+// kLanes > 0 fixes the lane count at compile time (1 for the single-point evaluator); 0 takes
+// m at run time. s0, s1, s2: m lanes of scratch each.
+template <typename T, int kLanes>
+SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& R, int m_runtime, T* s0,
+                                     T* s1, T* s2) {
+  const int m = kLanes > 0 ? kLanes : m_runtime;
+  for (const PointInstr& in : p.code) {
+    T* c = R(in.out, 0);
+    const T* a = R(in.a, 0);
+    const T* b = R(in.b, 0);
+    switch (in.op) {
+      case Opcode::Const:
+      case Opcode::Var:
+        map1(m, a, c, [](T x) { return x; });
+        fill(m, T(1), s0);
+        chain1(m, R, in.mask, in.out, in.a, s0);
+        break;
+      case Opcode::Neg:
+        map1(m, a, c, [](T x) { return -x; });
+        for (uint64_t mm = in.mask; mm; mm &= mm - 1) {
+          const int j = std::countr_zero(mm);
+          map1(m, R(in.a, j + 1), R(in.out, j + 1), [](T x) { return -x; });
+        }
+        break;
+      case Opcode::Add:
+        map2(m, a, b, c, [](T x, T y) { return x + y; });
+        sum_partials<T, +1>(m, R, in);
+        break;
+      case Opcode::Sub:
+        map2(m, a, b, c, [](T x, T y) { return x - y; });
+        sum_partials<T, -1>(m, R, in);
+        break;
+      case Opcode::Mul:
+        map2(m, a, b, c, [](T x, T y) { return x * y; });
+        chain2(m, R, in, b, a);
+        break;
+      case Opcode::Div:
+        map2(m, a, b, c, [](T x, T y) { return x / y; });
+        map1(m, b, s0, [](T y) { return T(1) / y; });
+        map2(m, c, s0, s1, [](T q, T r) { return -(q * r); });
+        chain2(m, R, in, s0, s1);
+        break;
+      case Opcode::Square:
+        map1(m, a, c, [](T x) { return x * x; });
+        map1(m, a, s0, [](T x) { return x + x; });
+        chain1(m, R, in.mask, in.out, in.a, s0);
+        break;
+      case Opcode::PowInt:
+        powi_lanes(m, a, in.imm, c, s2);
+        if (in.mask) {
+          powi_lanes(m, a, int64_t(in.imm) - 1, s0, s2);
+          const T n = static_cast<T>(in.imm);
+          map1(m, s0, s1, [n](T x) { return n * x; });
+          chain1(m, R, in.mask, in.out, in.a, s1);
+        }
+        break;
+      case Opcode::Pow:
+        map2(m, a, b, c, [](T x, T y) { return std::pow(x, y); });
+        // d a^b = b a^(b-1) da + log(a) a^b db; the db term only where a > 0 (elsewhere a^b
+        // is defined at integer b alone, where it has no derivative in b).
+        if (in.mask_a) map2(m, a, b, s0, [](T x, T y) { return y * std::pow(x, y - T(1)); });
+        if (in.mask_b) map2(m, a, c, s1, [](T x, T v) { return x > T(0) ? std::log(x) * v : T(0); });
+        chain2(m, R, in, s0, s1);
+        break;
+      case Opcode::Sqrt:
+        map1(m, a, c, [](T x) { return std::sqrt(x); });
+        map1(m, c, s0, [](T v) { return T(0.5) / v; });
+        chain1(m, R, in.mask, in.out, in.a, s0);
+        break;
+      case Opcode::Exp:
+        map1(m, a, c, [](T x) { return std::exp(x); });
+        chain1(m, R, in.mask, in.out, in.a, c);
+        break;
+      case Opcode::Log:
+        map1(m, a, c, [](T x) { return std::log(x); });
+        map1(m, a, s0, [](T x) { return T(1) / x; });
+        chain1(m, R, in.mask, in.out, in.a, s0);
+        break;
+      case Opcode::Sin:
+        if (in.out2 != kNoRegister) {
+          // Fused with cos(a) of the tape: out2 = cos a, d out = cos a da, d out2 = -sin a da.
+          T* c2 = R(in.out2, 0);
+          for (int i = 0; i < m; ++i) point_ops::sincos(a[i], &c[i], &c2[i]);
+          map1(m, c, s1, [](T s) { return -s; });
+          chain1(m, R, in.mask, in.out, in.a, c2);
+          chain1(m, R, in.mask, in.out2, in.a, s1);
+        } else {
+          for (int i = 0; i < m; ++i) point_ops::sincos(a[i], &c[i], &s0[i]);
+          chain1(m, R, in.mask, in.out, in.a, s0);
+        }
+        break;
+      case Opcode::Cos:
+        for (int i = 0; i < m; ++i) point_ops::sincos(a[i], &s0[i], &c[i]);
+        map1(m, s0, s1, [](T s) { return -s; });
+        chain1(m, R, in.mask, in.out, in.a, s1);
+        break;
+      case Opcode::Tan:
+        map1(m, a, c, [](T x) { return std::tan(x); });
+        map1(m, c, s0, [](T t) { return T(1) + t * t; });
+        chain1(m, R, in.mask, in.out, in.a, s0);
+        break;
+      case Opcode::Sinh:
+        map1(m, a, c, [](T x) { return std::sinh(x); });
+        if (in.out2 != kNoRegister) {
+          // Fused with cosh(a): each is the other's derivative.
+          T* c2 = R(in.out2, 0);
+          map1(m, a, c2, [](T x) { return std::cosh(x); });
+          chain1(m, R, in.mask, in.out, in.a, c2);
+          chain1(m, R, in.mask, in.out2, in.a, c);
+        } else {
+          map1(m, a, s0, [](T x) { return std::cosh(x); });
+          chain1(m, R, in.mask, in.out, in.a, s0);
+        }
+        break;
+      case Opcode::Cosh:
+        map1(m, a, c, [](T x) { return std::cosh(x); });
+        map1(m, a, s0, [](T x) { return std::sinh(x); });
+        chain1(m, R, in.mask, in.out, in.a, s0);
+        break;
+      case Opcode::Tanh:
+        map1(m, a, c, [](T x) { return std::tanh(x); });
+        map1(m, c, s0, [](T t) { return T(1) - t * t; });
+        chain1(m, R, in.mask, in.out, in.a, s0);
+        break;
+      case Opcode::Asin:
+        map1(m, a, c, [](T x) { return std::asin(x); });
+        map1(m, a, s0, [](T x) { return T(1) / std::sqrt(T(1) - x * x); });
+        chain1(m, R, in.mask, in.out, in.a, s0);
+        break;
+      case Opcode::Acos:
+        map1(m, a, c, [](T x) { return std::acos(x); });
+        map1(m, a, s0, [](T x) { return T(-1) / std::sqrt(T(1) - x * x); });
+        chain1(m, R, in.mask, in.out, in.a, s0);
+        break;
+      case Opcode::Atan:
+        map1(m, a, c, [](T x) { return std::atan(x); });
+        map1(m, a, s0, [](T x) { return T(1) / (T(1) + x * x); });
+        chain1(m, R, in.mask, in.out, in.a, s0);
+        break;
+      case Opcode::Atan2:
+        // atan2(y, x): d = (x dy - y dx) / (x^2 + y^2)
+        map2(m, a, b, c, [](T y, T x) { return std::atan2(y, x); });
+        map2(m, a, b, s2, [](T y, T x) { return y * y + x * x; });
+        map2(m, b, s2, s0, [](T x, T d) { return x / d; });
+        map2(m, a, s2, s1, [](T y, T d) { return -(y / d); });
+        chain2(m, R, in, s0, s1);
+        break;
+      case Opcode::Abs:
+        map1(m, a, c, [](T x) { return std::fabs(x); });
+        map1(m, a, s0, [](T x) { return point_ops::sign(x); });
+        chain1(m, R, in.mask, in.out, in.a, s0);
+        break;
+      case Opcode::Min:
+        map2(m, a, b, c, [](T x, T y) { return point_ops::min(x, y); });
+        map2(m, a, b, s0, [](T x, T y) { return min_selects_a(x, y) ? T(1) : T(0); });
+        select_partials(m, R, in, s0);
+        break;
+      case Opcode::Max:
+        map2(m, a, b, c, [](T x, T y) { return point_ops::max(x, y); });
+        map2(m, a, b, s0, [](T x, T y) { return max_selects_a(x, y) ? T(1) : T(0); });
+        select_partials(m, R, in, s0);
+        break;
+    }
+  }
+}
+
+// Lanes past a batch's count are computed too (on whatever the registers hold: earlier
+// points, or zeros), so that loops run over whole vectors of 16 floats / 8 doubles.
+constexpr int kLaneGranule = 16;
+
+void check_vars(const Tape& tape) {
+  if (tape.num_vars > PointProgram::kMaxMaskVars)
+    throw std::invalid_argument("gradient evaluation supports at most 64 variables");
+}
+
+}  // namespace
+
+template <typename T>
+GradientEvaluator<T>::GradientEvaluator(const Tape& tape)
+    : tape_(&tape), program_((check_vars(tape), PointProgram::build(tape))) {
+  const size_t width = size_t(program_.num_vars) + 1;
+  slots_.assign(program_.num_registers * width + 3, T(0));
+  for (int v = 0; v < program_.num_vars; ++v) slots_[v * width + 1 + v] = T(1);
+  for (size_t k = 0; k < program_.constants.size(); ++k)
+    slots_[(program_.num_vars + k) * width] = static_cast<T>(program_.constants[k]);
+}
+
+template <typename T>
+void GradientEvaluator<T>::eval(const T* x, T* value, T* jac) {
+  const int n = program_.num_vars;
+  const size_t width = size_t(n) + 1;
+  T* regs = slots_.data();
+  for (int v = 0; v < n; ++v) regs[v * width] = x[v];
+  T* s = regs + program_.num_registers * width;
+  run_gradients<T, 1>(program_, Registers<T>{regs, width, 1}, 1, s, s + 1, s + 2);
+  for (size_t k = 0; k < program_.outputs.size(); ++k) {
+    const T* r = regs + program_.outputs[k] * width;
+    value[k] = r[0];
+    for (int j = 0; j < n; ++j) jac[k * n + j] = (program_.output_masks[k] >> j) & 1 ? r[1 + j] : T(0);
+  }
+}
+
+template <typename T>
+BatchGradientEvaluator<T>::BatchGradientEvaluator(const Tape& tape)
+    : tape_(&tape), program_((check_vars(tape), PointProgram::build(tape))) {
+  static_assert(kChunk % kLaneGranule == 0);
+  const size_t width = size_t(program_.num_vars) + 1;
+  slots_.assign((program_.num_registers * width + 3) * kChunk, T(0));
+  Registers<T> R{slots_.data(), width * kChunk, kChunk};
+  for (int v = 0; v < program_.num_vars; ++v) std::fill_n(R(v, 1 + v), kChunk, T(1));
+  for (size_t k = 0; k < program_.constants.size(); ++k)
+    std::fill_n(R(program_.num_vars + k, 0), kChunk, static_cast<T>(program_.constants[k]));
+}
+
+template <typename T>
+void BatchGradientEvaluator<T>::eval(int count, const T* const* x, T* const* value, T* const* jac) {
+  const int n = program_.num_vars;
+  const size_t width = size_t(n) + 1;
+  Registers<T> R{slots_.data(), width * kChunk, kChunk};
+  T* s = slots_.data() + program_.num_registers * width * kChunk;
+  // Any count is accepted; kChunk points at a time.
+  for (int start = 0; start < count; start += kChunk) {
+    const int mc = std::min(kChunk, count - start);
+    const int m = std::min(kChunk, (mc + kLaneGranule - 1) / kLaneGranule * kLaneGranule);
+    for (int v = 0; v < n; ++v) std::copy(x[v] + start, x[v] + start + mc, R(v, 0));
+    run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk);
+    for (size_t k = 0; k < program_.outputs.size(); ++k) {
+      const uint32_t r = program_.outputs[k];
+      std::copy(R(r, 0), R(r, 0) + mc, value[k] + start);
+      for (int j = 0; j < n; ++j) {
+        T* dst = jac[k * n + j] + start;
+        if ((program_.output_masks[k] >> j) & 1)
+          std::copy(R(r, 1 + j), R(r, 1 + j) + mc, dst);
+        else
+          std::fill_n(dst, mc, T(0));
+      }
+    }
+  }
+}
+
+template class GradientEvaluator<double>;
+template class GradientEvaluator<float>;
+template class BatchGradientEvaluator<double>;
+template class BatchGradientEvaluator<float>;
+
+}  // namespace surf4
