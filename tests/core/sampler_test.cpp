@@ -1,0 +1,267 @@
+// The sampler: points on S with orthonormal tangent frames, every component found, dense
+// coverage, the paper's counts, determinism across thread counts, and bad input rejected.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/eval/gradient_evaluator.h"
+#include "core/expr/compile.h"
+#include "core/expr/presets.h"
+#include "core/sample/sampler.h"
+
+namespace surf4 {
+namespace {
+
+SampleOptions opts(int depth, int refine, int threads = 0) {
+  SampleOptions o;
+  o.depth = depth;
+  o.refine = refine;
+  o.threads = threads;
+  o.double_positions = true;
+  return o;
+}
+
+// Every point satisfies ||F|| <= 1e-7 at its double position, lies within float rounding of
+// its float position, and has an orthonormal frame tangent to S: ||J v|| <= 1e-5 ||J||.
+void expect_on_surface(const Tape& F, const PointSet& ps) {
+  const int n = ps.dim, m = F.num_outputs(), k = ps.tangent_dim;
+  ASSERT_EQ(k, n - m);
+  ASSERT_EQ(ps.positions64.size(), ps.size() * n);
+  GradientEvaluator<double> g(F);
+  std::vector<double> val(m), jac(m * n);
+  size_t bad_f = 0, bad_frame = 0;
+  for (size_t i = 0; i < ps.size(); ++i) {
+    const double* x = &ps.positions64[i * n];
+    g.eval(x, val.data(), jac.data());
+    double f2 = 0, j2 = 0;
+    for (int c = 0; c < m; ++c) f2 += val[c] * val[c];
+    for (double v : jac) j2 += v * v;
+    if (!(std::sqrt(f2) <= 1e-7)) ++bad_f;
+    for (int j = 0; j < n; ++j)
+      if (std::fabs(ps.point(i)[j] - static_cast<float>(x[j])) != 0) ++bad_f;
+    for (int a = 0; a < k; ++a) {
+      const float* va = ps.tangent(i, a);
+      for (int b = 0; b < k; ++b) {
+        const float* vb = ps.tangent(i, b);
+        double d = 0;
+        for (int j = 0; j < n; ++j) d += double(va[j]) * vb[j];
+        if (std::fabs(d - (a == b ? 1.0 : 0.0)) > 1e-6) ++bad_frame;
+      }
+      for (int c = 0; c < m; ++c) {
+        double jv = 0;
+        for (int j = 0; j < n; ++j) jv += jac[c * n + j] * va[j];
+        if (!(std::fabs(jv) <= 1e-5 * std::sqrt(j2))) ++bad_frame;
+      }
+    }
+  }
+  EXPECT_EQ(bad_f, 0u) << "points off the surface, of " << ps.size();
+  EXPECT_EQ(bad_frame, 0u) << "bad frames, of " << ps.size();
+}
+
+TEST(Sampler, PresetsLieOnTheSurfaceWithTangentFrames) {
+  for (const Preset& p : presets()) {
+    Tape F = compile_map(p.map);
+    SampleStats st;
+    PointSet ps = sample(F, Box::cube(4, -2, 2), opts(16, 1), &st);
+    EXPECT_GT(ps.size(), 100u) << p.name;
+    EXPECT_EQ(st.points, ps.size());
+    SCOPED_TRACE(std::string(p.name));
+    expect_on_surface(F, ps);
+  }
+}
+
+TEST(Sampler, CurvesAndSurfacesInOtherDimensions) {
+  struct Case { const char* map; int n; double lo, hi; };
+  for (Case c : {Case{"x^2 + y^2 - 1", 2, -1.5, 1.5},                 // circle in R2
+                 Case{"x^2 + y^2 + z^2 - 1", 3, -1.5, 1.5},           // sphere in R3
+                 Case{"x^2 + y^2 - 1, z - x*y", 3, -1.5, 1.5},        // space curve
+                 Case{"x1^2 + x2^2 + x3^2 + x4^2 + x5^2 - 1, x5 - x1*x2", 5, -1.2, 1.2},  // 3-fold in R5
+                 Case{"x^2 + y^2 + z^2 + w^2 - 1", 4, -1.5, 1.5}}) {  // 3-sphere
+    Tape F = compile_map(c.map, c.n);
+    PointSet ps = sample(F, Box::cube(c.n, c.lo, c.hi), opts(c.n * 4, 1));
+    SCOPED_TRACE(c.map);
+    EXPECT_GT(ps.size(), 50u);
+    expect_on_surface(F, ps);
+  }
+  // The circle: every point at radius 1.
+  Tape circle = compile_map("x^2 + y^2 - 1", 2);
+  PointSet ps = sample(circle, Box::cube(2, -2, 2), opts(12, 2));
+  for (size_t i = 0; i < ps.size(); ++i)
+    EXPECT_NEAR(std::hypot(ps.positions64[2 * i], ps.positions64[2 * i + 1]), 1.0, 1e-9);
+}
+
+// Labels each point with the nearest of the given centres and counts points per label.
+std::vector<size_t> count_by_nearest(const PointSet& ps, const std::vector<std::array<double, 4>>& centres) {
+  std::vector<size_t> counts(centres.size());
+  for (size_t i = 0; i < ps.size(); ++i) {
+    size_t best = 0;
+    double bd = INFINITY;
+    for (size_t c = 0; c < centres.size(); ++c) {
+      double d = 0;
+      for (int j = 0; j < 4; ++j) d += std::pow(ps.positions64[i * 4 + j] - centres[c][j], 2);
+      if (d < bd) bd = d, best = c;
+    }
+    counts[best]++;
+  }
+  return counts;
+}
+
+TEST(Sampler, FindsEveryComponent) {
+  // Three 2-spheres of radius 0.5 in the hyperplanes w = -1, 0, 1.
+  {
+    Tape F = compile_map("x^2 + y^2 + z^2 - 0.25, w*(w - 1)*(w + 1)");
+    PointSet ps = sample(F, Box::cube(4, -2, 2), opts(16, 0));
+    auto c = count_by_nearest(ps, {{0, 0, 0, -1}, {0, 0, 0, 0}, {0, 0, 0, 1}});
+    for (size_t n : c) EXPECT_GT(n, 10u);
+  }
+  // A torus beside a sphere in the hyperplane w = 0.3.
+  {
+    Tape F = compile_map(
+        "w - 0.3, ((sqrt((x + 1)^2 + y^2) - 0.6)^2 + z^2 - 0.04) * ((x - 1.1)^2 + y^2 + z^2 - 0.25)");
+    PointSet ps = sample(F, Box::cube(4, -2, 2), opts(16, 1));
+    auto c = count_by_nearest(ps, {{-1, 0, 0, 0.3}, {1.1, 0, 0, 0.3}});
+    for (size_t n : c) EXPECT_GT(n, 10u);
+  }
+  // A tiny sphere (radius 0.004) next to a big one, at depth 28 where a leaf's side (1/32)
+  // is eight times the tiny sphere's diameter: rigour keeps its box; its centre projects.
+  {
+    Tape F = compile_map("w - 0.01, ((x + 0.5)^2 + y^2 + z^2 - 1) * ((x - 1.2)^2 + (y - 0.3)^2 + (z - 0.1)^2 - 0.000016)");
+    SampleStats st;
+    PointSet ps = sample(F, Box::cube(4, -2, 2), opts(28, 0), &st);
+    size_t tiny = 0, big = 0;
+    for (size_t i = 0; i < ps.size(); ++i) {
+      const double* p = &ps.positions64[i * 4];
+      double dt = std::sqrt(std::pow(p[0] - 1.2, 2) + std::pow(p[1] - 0.3, 2) + std::pow(p[2] - 0.1, 2));
+      if (std::fabs(dt - 0.004) < 1e-6) ++tiny;
+      else ++big;
+    }
+    EXPECT_GE(tiny, 1u) << "the tiny component was lost";
+    EXPECT_GT(big, 1000u);
+  }
+}
+
+TEST(Sampler, CoversTheGraphOfPresetA) {
+  // Preset a is the graph x = z^2 - w^2, y = 2zw over (z, w); every point of a dense
+  // parametric sample inside the domain has a sample point within one leaf diagonal.
+  Tape F = compile_map(find_preset("a")->map);
+  PointSet ps = sample(F, Box::cube(4, -2, 2), opts(20, 2));
+  const double diag = ps.leaf_diagonal;
+  ASSERT_GT(diag, 0);
+  // Bucket the points on a (z, w) grid of cell size diag for the nearest-point search.
+  const int G = static_cast<int>(std::ceil(4 / diag));
+  std::vector<std::vector<size_t>> grid(G * G);
+  auto cell = [&](double v) { return std::clamp(static_cast<int>((v + 2) / diag), 0, G - 1); };
+  for (size_t i = 0; i < ps.size(); ++i) grid[cell(ps.positions64[i * 4 + 2]) * G + cell(ps.positions64[i * 4 + 3])].push_back(i);
+  double worst = 0;
+  int checked = 0;
+  for (int a = 0; a <= 200; ++a)
+    for (int b = 0; b <= 200; ++b) {
+      double z = -2 + 4.0 * a / 200, w = -2 + 4.0 * b / 200;
+      double q[4] = {z * z - w * w, 2 * z * w, z, w};
+      if (std::fabs(q[0]) > 2 || std::fabs(q[1]) > 2) continue;
+      double best = INFINITY;
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dw = -1; dw <= 1; ++dw) {
+          int cz = cell(z) + dz, cw = cell(w) + dw;
+          if (cz < 0 || cw < 0 || cz >= G || cw >= G) continue;
+          for (size_t i : grid[cz * G + cw]) {
+            double d = 0;
+            for (int j = 0; j < 4; ++j) d += std::pow(ps.positions64[i * 4 + j] - q[j], 2);
+            best = std::min(best, d);
+          }
+        }
+      worst = std::max(worst, std::sqrt(best));
+      ++checked;
+    }
+  EXPECT_GT(checked, 5000);
+  EXPECT_LT(worst, diag) << "a part of the surface has no point within a leaf diagonal";
+}
+
+TEST(Sampler, MatchesThePapersCounts) {
+  // SPEC §2: depth 28 with 2 refinements reproduces Table 4 within a few percent.
+  struct Row { const char* name; double paper; };
+  for (Row r : {Row{"a", 1574720}, Row{"d", 1016064}}) {
+    Tape F = compile_map(find_preset(r.name)->map);
+    SampleOptions o = opts(28, 2);
+    o.double_positions = false;
+    SampleStats st;
+    PointSet ps = sample(F, Box::cube(4, -2, 2), o, &st);
+    EXPECT_NEAR(static_cast<double>(ps.size()) / r.paper, 1.0, 0.03)
+        << r.name << ": " << ps.size() << " points, paper " << r.paper << " (" << st.leaves << " leaves)";
+    EXPECT_EQ(st.refine_points.size(), 2u);
+  }
+}
+
+TEST(Sampler, SameBitsForAnyThreadCount) {
+  Tape F = compile_map(find_preset("f")->map);
+  SampleOptions o1 = opts(18, 2, 1), o2 = opts(18, 2, 2), o8 = opts(18, 2, 8);
+  PointSet a = sample(F, Box::cube(4, -2, 2), o1);
+  PointSet b = sample(F, Box::cube(4, -2, 2), o2);
+  PointSet c = sample(F, Box::cube(4, -2, 2), o8);
+  ASSERT_GT(a.size(), 1000u);
+  EXPECT_EQ(a.data, b.data);
+  EXPECT_EQ(a.data, c.data);
+  EXPECT_EQ(a.positions64, c.positions64);
+  // A different seed moves the refined points.
+  SampleOptions o3 = o2;
+  o3.seed = 7;
+  EXPECT_NE(sample(F, Box::cube(4, -2, 2), o3).data, a.data);
+}
+
+TEST(Sampler, RefineKeepAndPaperProjector) {
+  Tape F = compile_map(find_preset("d")->map);
+  SampleStats s0, s1;
+  PointSet plain = sample(F, Box::cube(4, -2, 2), opts(16, 1), &s0);
+  SampleOptions keep = opts(16, 1);
+  keep.refine_keep = true;
+  PointSet kept = sample(F, Box::cube(4, -2, 2), keep, &s1);
+  EXPECT_EQ(kept.size(), plain.size() + s1.seeds);
+  SampleOptions paper = opts(16, 1);
+  paper.projector = ProjectorKind::Paper;
+  PointSet pp = sample(F, Box::cube(4, -2, 2), paper);
+  EXPECT_GT(pp.size(), 0u);
+  expect_on_surface(F, pp);
+}
+
+TEST(Sampler, CertifiesRegularLeaves) {
+  Tape F = compile_map(find_preset("d")->map);
+  SampleOptions o = opts(20, 0);
+  o.certify = true;
+  SampleStats st;
+  sample(F, Box::cube(4, -2, 2), o, &st);
+  EXPECT_GT(st.certified, st.leaves / 2);  // the Clifford torus is regular everywhere
+  EXPECT_LE(st.certified, st.leaves);
+}
+
+TEST(Sampler, RejectsBadInput) {
+  Tape F = compile_map(find_preset("a")->map);
+  SampleOptions o = opts(10, 0);
+  EXPECT_THROW(sample(F, Box::cube(3, -2, 2), o), SampleError);        // dimension mismatch
+  Box bad = Box::cube(4, -2, 2);
+  bad.hi[2] = bad.lo[2];
+  EXPECT_THROW(sample(F, bad, o), SampleError);                        // lo >= hi
+  SampleOptions deep = o;
+  deep.depth = 61;
+  EXPECT_THROW(sample(F, Box::cube(4, -2, 2), deep), SampleError);     // depth over 60
+  Tape three = compile_map("x, y, z, w");
+  EXPECT_THROW(sample(three, Box::cube(4, -2, 2), o), SampleError);    // m >= n
+}
+
+TEST(Sampler, StopsOnThickZeroSets) {
+  for (const char* map : {"x*0, y*0", "max(x, 0), y"}) {
+    Tape F = compile_map(map);
+    SampleOptions o = opts(28, 2);
+    try {
+      sample(F, Box::cube(4, -2, 2), o);
+      FAIL() << map << " was sampled";
+    } catch (const SampleError& e) {
+      std::string what = e.what();
+      EXPECT_NE(what.find("thick"), std::string::npos) << what;
+      EXPECT_NE(what.find("boxes survive"), std::string::npos) << what;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace surf4
