@@ -366,7 +366,7 @@ std::vector<std::string> variable_names(int num_vars) {
   std::vector<std::string> out;
   static constexpr const char* kXyzw[] = {"x", "y", "z", "w"};
   for (int i = 0; i < num_vars; ++i)
-    out.push_back(num_vars <= 4 ? kXyzw[i] : "x" + std::to_string(i + 1));
+    out.push_back(num_vars <= 4 ? std::string(kXyzw[i]) : std::string("x").append(std::to_string(i + 1)));
   return out;
 }
 
