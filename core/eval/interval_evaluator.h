@@ -2,6 +2,7 @@
 // boxes per call in structure-of-arrays layout (BatchIntervalEvaluator).
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "core/eval/interval.h"
@@ -28,12 +29,16 @@ class BatchIntervalEvaluator {
   explicit BatchIntervalEvaluator(const Tape& tape);
   // count <= kMaxBatch boxes. lo[v][i], hi[v][i]: variable v of box i.
   // out_lo[k][i], out_hi[k][i]: component k of F over box i.
+  // Results are bit for bit those of IntervalEvaluator on each box.
   void eval(int count, const double* const* lo, const double* const* hi, double* const* out_lo,
             double* const* out_hi);
+  // After eval: whether box i (i < count) clipped, as IntervalEvaluator::eval would return.
+  bool clipped(int i) const { return clip_[i] != 0; }
 
  private:
   const Tape* tape_;
   std::vector<double> lo_, hi_;  // num_slots x kMaxBatch
+  std::vector<uint8_t> clip_;    // kMaxBatch flags of the last eval
 };
 
 }  // namespace surf4

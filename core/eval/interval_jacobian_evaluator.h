@@ -2,6 +2,7 @@
 // over a box, one box per call and batched.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "core/eval/interval.h"
@@ -24,13 +25,16 @@ class BatchIntervalJacobianEvaluator {
  public:
   static constexpr int kMaxBatch = 128;
   explicit BatchIntervalJacobianEvaluator(const Tape& tape);
+  // Results are bit for bit those of IntervalJacobianEvaluator on each box.
   // SoA like BatchIntervalEvaluator; jac_lo[k*n + j][i] = lower bound of dF_k/dx_j on box i.
   void eval(int count, const double* const* lo, const double* const* hi, double* const* value_lo,
             double* const* value_hi, double* const* jac_lo, double* const* jac_hi);
 
  private:
   const Tape* tape_;
-  std::vector<double> lo_, hi_;  // num_slots x (1 + n) x kMaxBatch
+  std::vector<double> lo_, hi_;    // num_slots x (1 + n) x kMaxBatch
+  std::vector<double> tlo_, thi_;  // scratch rows of the chain rules, x kMaxBatch
+  std::vector<uint8_t> flags_;     // clip flags of the value pass (not reported)
 };
 
 }  // namespace surf4

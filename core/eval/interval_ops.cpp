@@ -1,0 +1,573 @@
+// The rigorous interval operations: per-lane kernels, the structure-of-arrays loops over them
+// (ivl::run and friends) and apply_interval, which is the same loop run on one lane.
+//
+// Rounding. Every bound is computed in round-to-nearest and then pushed outward:
+//  - exactly rounded + - (sums never underflow: a subnormal sum is exact, and a sum rounds to 0
+//    only when it is 0), and sqrt: by |x|*2^-52, which is >= 1 ulp of x for normal x;
+//  - exactly rounded * and / (which may underflow): by |x|*2^-52 + denorm_min;
+//  - glibc results (faithful to ~2 ulps, but not directed): by |x|*2^-49 (>= 8 ulps) + 2^-1070.
+// Proof sketch for the lower bound d(x) = x - |x|*2^-52: for normal x in [2^e, 2^(e+1)) the
+// product |x|*2^-52 >= 2^(e-52) = ulp(x) (exact, or rounded but never below the representable
+// ulp), so x - |x|*2^-52 <= pred(x) exactly, and round-to-nearest is monotone, so the computed
+// d(x) <= pred(x) <= the exact value that rounded to x. Upper bounds are symmetric. Results the
+// sign of an operand decides (a product of non-negatives, sqrt, exp, cosh, even powers) are
+// clamped back to their sign after widening, so that sqrt(x^2*y^2) is not flagged as clipped.
+//
+// Invariants (see canonical()): non-empty results have lo < +inf and hi > -inf (widening a
+// lower bound that overflowed to +inf gives DBL_MAX), so inf - inf never arises; inf * 0 in a
+// product of bounds is 0; every kernel maps an empty operand to the canonical empty interval.
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "core/eval/interval.h"
+#include "core/eval/interval_ops_lanes.h"
+
+namespace surf4 {
+namespace ivl {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMax = std::numeric_limits<double>::max();
+constexpr double kTiny = std::numeric_limits<double>::denorm_min();
+constexpr double kUlp = 0x1p-52;        // |x| * kUlp >= 1 ulp of x
+constexpr double kLibmRel = 0x1p-49;    // >= 8 ulps: glibc's worst documented error is ~2
+constexpr double kLibmAbs = 0x1p-1070;  // 16 subnormal ulps, for results near underflow
+constexpr double kHugeArg = 0x1p40;     // beyond this, trig arguments are not reduced here
+
+inline double min2(double a, double b) { return b < a ? b : a; }
+inline double max2(double a, double b) { return a < b ? b : a; }
+
+// Outward widening of round-to-nearest bounds (see the file comment).
+inline double down_exact(double x) {
+  const double m = min2(x, kMax);
+  return m - std::fabs(m) * kUlp;
+}
+inline double up_exact(double x) {
+  const double m = max2(x, -kMax);
+  return m + std::fabs(m) * kUlp;
+}
+inline double down_uf(double x) {
+  const double m = min2(x, kMax);
+  return m - std::fabs(m) * kUlp - kTiny;
+}
+inline double up_uf(double x) {
+  const double m = max2(x, -kMax);
+  return m + std::fabs(m) * kUlp + kTiny;
+}
+inline double down_libm(double x) {
+  const double m = min2(x, kMax);
+  return m - std::fabs(m) * kLibmRel - kLibmAbs;
+}
+inline double up_libm(double x) {
+  const double m = max2(x, -kMax);
+  return m + std::fabs(m) * kLibmRel + kLibmAbs;
+}
+
+inline bool is_empty(double lo, double hi) { return lo > hi; }
+inline Interval empty_if(bool e, double lo, double hi) {
+  return {e ? kInf : lo, e ? -kInf : hi};
+}
+
+// A product of two bounds with inf * 0 = 0 (the only NaN a product of non-NaN bounds gives):
+// the bound of a factor that is exactly 0 contributes 0 whatever the other factor's bound is.
+inline double mul0(double x, double y) {
+  const double p = x * y;
+  return p == p ? p : 0.0;
+}
+
+// ---- exact and arithmetic kernels (branch-free: these loops vectorise) ----
+
+inline Interval neg_k(double alo, double ahi) { return {-ahi, -alo}; }
+
+inline Interval add_k(double alo, double ahi, double blo, double bhi) {
+  const bool e = is_empty(alo, ahi) | is_empty(blo, bhi);
+  return empty_if(e, down_exact(alo + blo), up_exact(ahi + bhi));
+}
+
+inline Interval sub_k(double alo, double ahi, double blo, double bhi) {
+  const bool e = is_empty(alo, ahi) | is_empty(blo, bhi);
+  return empty_if(e, down_exact(alo - bhi), up_exact(ahi - blo));
+}
+
+inline Interval mul_k(double alo, double ahi, double blo, double bhi) {
+  const bool e = is_empty(alo, ahi) | is_empty(blo, bhi);
+  // A factor [0,0] makes the product exactly 0 (no underflow widening): partials through
+  // variables an expression does not use stay exactly 0 in the interval Jacobian.
+  const bool zero = (alo == 0.0 & ahi == 0.0) | (blo == 0.0 & bhi == 0.0);
+  const double p1 = mul0(alo, blo), p2 = mul0(alo, bhi), p3 = mul0(ahi, blo), p4 = mul0(ahi, bhi);
+  double lo = down_uf(min2(min2(p1, p2), min2(p3, p4)));
+  double hi = up_uf(max2(max2(p1, p2), max2(p3, p4)));
+  // The operands' signs fix the product's sign: keep an underflow widening from crossing 0.
+  const bool nonneg = (alo >= 0.0 & blo >= 0.0) | (ahi <= 0.0 & bhi <= 0.0);
+  const bool nonpos = (alo >= 0.0 & bhi <= 0.0) | (ahi <= 0.0 & blo >= 0.0);
+  lo = nonneg ? max2(lo, 0.0) : lo;
+  hi = nonpos ? min2(hi, 0.0) : hi;
+  lo = zero ? 0.0 : lo;
+  hi = zero ? 0.0 : hi;
+  return empty_if(e, lo, hi);
+}
+
+// |a| over a: the least and greatest magnitude.
+inline double mig(double alo, double ahi) { return alo > 0.0 ? alo : (ahi < 0.0 ? -ahi : 0.0); }
+inline double mag(double alo, double ahi) { return max2(-alo, ahi); }
+
+inline Interval square_k(double alo, double ahi) {
+  const double lo_m = mig(alo, ahi), hi_m = mag(alo, ahi);
+  const double lo = max2(down_uf(lo_m * lo_m), 0.0);
+  return empty_if(is_empty(alo, ahi), lo, up_uf(hi_m * hi_m));
+}
+
+inline Interval abs_k(double alo, double ahi) {
+  return empty_if(is_empty(alo, ahi), mig(alo, ahi), mag(alo, ahi));
+}
+
+inline Interval min_k(double alo, double ahi, double blo, double bhi) {
+  const bool e = is_empty(alo, ahi) | is_empty(blo, bhi);
+  return empty_if(e, min2(alo, blo), min2(ahi, bhi));
+}
+
+inline Interval max_k(double alo, double ahi, double blo, double bhi) {
+  const bool e = is_empty(alo, ahi) | is_empty(blo, bhi);
+  return empty_if(e, max2(alo, blo), max2(ahi, bhi));
+}
+
+// Division with natural-domain semantics: the hull of a/b over the non-zero b in the divisor.
+// The divisor is first made to have a positive upper bound (a/b = (-a)/(-b)); then
+//  - b > 0: lo = a.lo/b.hi or a.lo/b.lo by a.lo's sign, hi likewise (no inf/inf can arise);
+//  - b = [0, h]: the same formulas give the half-lines (x/+0 = +-inf);
+//  - b straddles 0: the whole line, unless a = [0,0];
+//  - b = [0, 0]: empty.
+// clip is set whenever b contains 0.
+inline Interval div_k(double alo, double ahi, double blo, double bhi, bool& clip) {
+  const bool e = is_empty(alo, ahi) | is_empty(blo, bhi);
+  const bool flip = bhi <= 0.0;
+  const double Alo = flip ? -ahi : alo, Ahi = flip ? -alo : ahi;
+  const double Blo = (flip ? -bhi : blo) + 0.0;  // + 0.0 turns -0 into +0: x/+0 has x's sign
+  const double Bhi = flip ? -blo : bhi;
+  const bool zero_divisor = blo == 0.0 & bhi == 0.0;
+  const bool straddle = Blo < 0.0;
+  const bool zero_num = Alo == 0.0 & Ahi == 0.0;
+  double lo = down_uf(Alo < 0.0 ? Alo / Blo : Alo / Bhi);
+  double hi = up_uf(Ahi > 0.0 ? Ahi / Blo : Ahi / Bhi);
+  lo = Alo >= 0.0 ? max2(lo, 0.0) : lo;
+  hi = Ahi <= 0.0 ? min2(hi, 0.0) : hi;
+  lo = straddle ? (zero_num ? 0.0 : -kInf) : lo;
+  hi = straddle ? (zero_num ? 0.0 : kInf) : hi;
+  clip = !e & (blo <= 0.0) & (bhi >= 0.0);
+  return empty_if(e | zero_divisor, lo, hi);
+}
+
+inline Interval div_k(double alo, double ahi, double blo, double bhi) {
+  bool clip;
+  return div_k(alo, ahi, blo, bhi, clip);
+}
+
+inline Interval sqrt_k(double alo, double ahi, bool& clip) {
+  const bool e = is_empty(alo, ahi);
+  clip = !e & (alo < 0.0);
+  const double lo = max2(down_exact(std::sqrt(max2(alo, 0.0))), 0.0);
+  const double hi = up_exact(std::sqrt(max2(ahi, 0.0)));
+  return empty_if(e | (ahi < 0.0), lo, hi);
+}
+
+// ---- libm kernels (one lane at a time: glibc has no vector entry points we could trust) ----
+
+inline Interval exp_k(double alo, double ahi) {
+  if (is_empty(alo, ahi)) return Interval::make_empty();
+  return {max2(down_libm(std::exp(alo)), 0.0), up_libm(std::exp(ahi))};
+}
+
+inline Interval log_k(double alo, double ahi, bool& clip) {
+  if (is_empty(alo, ahi)) return Interval::make_empty();
+  clip = alo <= 0.0;
+  if (ahi <= 0.0) return Interval::make_empty();
+  double lo = alo > 0.0 ? down_libm(std::log(alo)) : -kInf;
+  double hi = up_libm(std::log(ahi));
+  if (alo >= 1.0) lo = max2(lo, 0.0);  // log >= 0 on [1, inf): keeps sqrt(log(x)) unclipped
+  if (ahi <= 1.0) hi = min2(hi, 0.0);
+  return {lo, hi};
+}
+
+// Monotone increasing odd functions with f(x) of x's sign: clamp to the sign and the range.
+template <class F>
+inline Interval odd_increasing(double alo, double ahi, F f, double range) {
+  if (is_empty(alo, ahi)) return Interval::make_empty();
+  double lo = max2(down_libm(f(alo)), -range), hi = min2(up_libm(f(ahi)), range);
+  if (alo >= 0.0) lo = max2(lo, 0.0);
+  if (ahi <= 0.0) hi = min2(hi, 0.0);
+  return {lo, hi};
+}
+
+inline Interval cosh_k(double alo, double ahi) {
+  if (is_empty(alo, ahi)) return Interval::make_empty();
+  const double lo = alo > 0.0 || ahi < 0.0 ? down_libm(std::cosh(mig(alo, ahi))) : 1.0;
+  return {max2(lo, 1.0), up_libm(std::cosh(mag(alo, ahi)))};
+}
+
+inline Interval asin_k(double alo, double ahi, bool& clip) {
+  if (is_empty(alo, ahi)) return Interval::make_empty();
+  clip = alo < -1.0 || ahi > 1.0;
+  if (ahi < -1.0 || alo > 1.0) return Interval::make_empty();
+  return odd_increasing(max2(alo, -1.0), min2(ahi, 1.0), [](double x) { return std::asin(x); },
+                        kHalfPiHi);
+}
+
+inline Interval acos_k(double alo, double ahi, bool& clip) {
+  if (is_empty(alo, ahi)) return Interval::make_empty();
+  clip = alo < -1.0 || ahi > 1.0;
+  if (ahi < -1.0 || alo > 1.0) return Interval::make_empty();
+  const double lo = max2(down_libm(std::acos(min2(ahi, 1.0))), 0.0);
+  const double hi = min2(up_libm(std::acos(max2(alo, -1.0))), kPiHi);
+  return {lo, hi};
+}
+
+// ---- trigonometry: where are the extrema and poles? ----
+// t = x / (pi/2) counts quarter turns: sin has its maxima at t = 1 (mod 4), minima at 3 (mod 4);
+// cos at 0 and 2; tan has poles at odd t. [tlo, thi] is a rigorous enclosure of t over the
+// argument interval, computed by outward-rounded division by [kHalfPiLo, kHalfPiHi].
+struct Turns {
+  double lo, hi;
+};
+
+inline Turns quarter_turns(double alo, double ahi) {
+  return {down_uf(alo < 0.0 ? alo / kHalfPiLo : alo / kHalfPiHi),
+          up_uf(ahi > 0.0 ? ahi / kHalfPiLo : ahi / kHalfPiHi)};
+}
+
+// Whether some integer m = r (mod period) may lie in [t.lo, t.hi]. The rounding of t.lo - r
+// can only lower the candidate m0 (the multiples of period are representable, rounding is
+// monotone), so a false answer is certain; |t| < 2^40 keeps every integer here exact.
+inline bool may_contain(Turns t, double r, double period) {
+  const double m0 = period * std::ceil((t.lo - r) / period) + r;
+  return m0 <= t.hi;
+}
+
+// Whether [t.lo, t.hi] lies within [base, base + len] for some base = r (mod period): the
+// candidate base from a rounded floor is checked against t.lo exactly before it is trusted.
+inline bool within(Turns t, double r, double len, double period) {
+  double base = period * std::floor((t.lo - r) / period) + r;
+  if (base > t.lo) base -= period;
+  return base <= t.lo && t.hi <= base + len;
+}
+
+inline bool huge_arg(double alo, double ahi) {
+  return !(std::fabs(alo) <= kHugeArg && std::fabs(ahi) <= kHugeArg);
+}
+
+// sin and cos share this: max_r/min_r are the residues (mod 4) of the maxima and minima,
+// pos_r the residue at which a half turn of non-negative values begins.
+template <class F>
+inline Interval periodic_k(double alo, double ahi, F f, double max_r, double min_r,
+                           double pos_r) {
+  if (is_empty(alo, ahi)) return Interval::make_empty();
+  if (huge_arg(alo, ahi)) return {-1.0, 1.0};
+  const Turns t = quarter_turns(alo, ahi);
+  const double fa = f(alo), fb = f(ahi);
+  double hi = may_contain(t, max_r, 4.0) ? 1.0 : min2(up_libm(max2(fa, fb)), 1.0);
+  double lo = may_contain(t, min_r, 4.0) ? -1.0 : max2(down_libm(min2(fa, fb)), -1.0);
+  if (within(t, pos_r, 2.0, 4.0)) lo = max2(lo, 0.0);
+  if (within(t, pos_r + 2.0, 2.0, 4.0)) hi = min2(hi, 0.0);
+  return {lo, hi};
+}
+
+inline Interval sin_k(double alo, double ahi) {
+  return periodic_k(alo, ahi, [](double x) { return std::sin(x); }, 1.0, 3.0, 0.0);
+}
+
+inline Interval cos_k(double alo, double ahi) {
+  return periodic_k(alo, ahi, [](double x) { return std::cos(x); }, 0.0, 2.0, -1.0);
+}
+
+// tan: the whole line (and clip) when the argument may contain a pole, else monotone.
+inline Interval tan_k(double alo, double ahi, bool& clip) {
+  if (is_empty(alo, ahi)) return Interval::make_empty();
+  if (huge_arg(alo, ahi)) {
+    clip = true;
+    return Interval::whole();
+  }
+  const Turns t = quarter_turns(alo, ahi);
+  if (may_contain(t, 1.0, 2.0)) {
+    clip = true;
+    return Interval::whole();
+  }
+  double lo = down_libm(std::tan(alo)), hi = up_libm(std::tan(ahi));
+  if (within(t, 0.0, 1.0, 2.0)) lo = max2(lo, 0.0);
+  if (within(t, 1.0, 1.0, 2.0)) hi = min2(hi, 0.0);
+  return {lo, hi};
+}
+
+// atan2(y, x) over the box y x x. The angle is continuous on a box that does not meet the
+// branch cut {x < 0, y = 0} (approached from y >= 0, where atan2 = pi) nor contain the origin,
+// and its extremes are then at corners. A box crossing the cut (x.lo < 0, y.lo < 0 <= y.hi)
+// gives [-pi, pi]. The origin is outside the domain (clip): as a corner it is skipped (the
+// adjacent corners bound the angles of the edges leaving it); alone, the result is empty.
+inline Interval atan2_k(double ylo, double yhi, double xlo, double xhi, bool& clip) {
+  if (is_empty(ylo, yhi) || is_empty(xlo, xhi)) return Interval::make_empty();
+  clip = ylo <= 0.0 && 0.0 <= yhi && xlo <= 0.0 && 0.0 <= xhi;
+  if (xlo < 0.0 && ylo < 0.0 && 0.0 <= yhi) return {-kPiHi, kPiHi};
+  double lo = kInf, hi = -kInf;
+  const double ys[2] = {ylo + 0.0, yhi + 0.0}, xs[2] = {xlo + 0.0, xhi + 0.0};
+  for (double y : ys) {
+    for (double x : xs) {
+      if (y == 0.0 && x == 0.0) continue;
+      const double v = std::atan2(y, x);
+      lo = min2(lo, v);
+      hi = max2(hi, v);
+    }
+  }
+  if (lo > hi) return Interval::make_empty();  // the box is the origin
+  lo = max2(down_libm(lo), -kPiHi);
+  hi = min2(up_libm(hi), kPiHi);
+  if (ylo >= 0.0) lo = max2(lo, 0.0);
+  if (yhi <= 0.0 && xlo >= 0.0) hi = min2(hi, 0.0);
+  return {lo, hi};
+}
+
+// ---- integer powers ----
+// x^m for x >= 0 by repeated squaring, every product widened in the lane's direction d
+// (+1: an upper bound, -1: a lower bound). Lanes run in lockstep, so the loops vectorise.
+inline double mul_dir(double p, double q, double d) {
+  const double t = p * q;
+  const double m = d < 0.0 ? min2(t, kMax) : t;
+  return max2(m + d * (std::fabs(m) * kUlp + kTiny), 0.0);
+}
+
+void pow_chain(uint32_t m, int len, double* __restrict x, const double* __restrict d,
+               double* __restrict r) {
+  bool have = false;
+  for (;;) {
+    if (m & 1u) {
+      if (!have) {
+        for (int i = 0; i < len; ++i) r[i] = x[i];
+        have = true;
+      } else {
+        for (int i = 0; i < len; ++i) r[i] = mul_dir(r[i], x[i], d[i]);
+      }
+    }
+    m >>= 1;
+    if (m == 0) break;
+    for (int i = 0; i < len; ++i) x[i] = mul_dir(x[i], x[i], d[i]);
+  }
+}
+
+constexpr int kChunk = 256;
+
+// a^n for |n| >= 2. Each bound is sign * |bound|^m, rounded in the direction that bound needs:
+// even m: lo = mig^m (down), hi = mag^m (up); odd m (monotone): the bound's own magnitude,
+// rounded up when the bound is negative. Negative n: 1 / a^|n| with division's semantics.
+void powi_lanes(int32_t n, int count, const Rows& rw, uint8_t* clip) {
+  const uint32_t m = n < 0 ? 0u - static_cast<uint32_t>(n) : static_cast<uint32_t>(n);
+  const bool odd = (m & 1u) != 0;
+  for (int base = 0; base < count; base += kChunk) {
+    const int c = count - base < kChunk ? count - base : kChunk;
+    const double* __restrict alo = rw.alo + base;
+    const double* __restrict ahi = rw.ahi + base;
+    double* __restrict olo = rw.olo + base;
+    double* __restrict ohi = rw.ohi + base;
+    double x[2 * kChunk], d[2 * kChunk], r[2 * kChunk];
+    for (int i = 0; i < c; ++i) {
+      const double l = alo[i], h = ahi[i];
+      x[i] = odd ? std::fabs(l) : mig(l, h);
+      d[i] = odd ? (l >= 0.0 ? -1.0 : 1.0) : -1.0;
+      x[c + i] = odd ? std::fabs(h) : mag(l, h);
+      d[c + i] = odd ? (h >= 0.0 ? 1.0 : -1.0) : 1.0;
+    }
+    pow_chain(m, 2 * c, x, d, r);
+    for (int i = 0; i < c; ++i) {
+      const double l = alo[i], h = ahi[i];
+      const double lo = odd && l < 0.0 ? -r[i] : r[i];
+      const double hi = odd && h < 0.0 ? -r[c + i] : r[c + i];
+      const Interval v = empty_if(is_empty(l, h), lo, hi);
+      olo[i] = v.lo;
+      ohi[i] = v.hi;
+    }
+    if (n < 0) {
+      for (int i = 0; i < c; ++i) {
+        bool cl = false;
+        const Interval v = div_k(1.0, 1.0, olo[i], ohi[i], cl);
+        olo[i] = v.lo;
+        ohi[i] = v.hi;
+        if (cl) clip[base + i] = 1;
+      }
+    }
+  }
+}
+
+inline Interval powi_one(int32_t n, double alo, double ahi, bool& clip) {
+  double olo, ohi;
+  uint8_t c = 0;
+  powi_lanes(n, 1, Rows{&alo, &ahi, nullptr, nullptr, &olo, &ohi}, &c);
+  clip = c != 0;
+  return {olo, ohi};
+}
+
+// Real power a^b = exp(b log a) on its natural domain a > 0 (and a = 0 for b > 0); the part
+// of a below 0 is dropped. b log a is bilinear in (b, log a), so the extremes over the box are
+// at its corners (pow's limits at a = 0 or infinite b included). A point integer exponent
+// keeps the integer power's meaning, negative bases included: pow(-2, 3) = -8.
+inline Interval pow_k(double alo, double ahi, double blo, double bhi, bool& clip) {
+  if (is_empty(alo, ahi) || is_empty(blo, bhi)) return Interval::make_empty();
+  if (blo == bhi && std::fabs(blo) <= 2147483647.0 && blo == std::floor(blo))
+    return powi_one(static_cast<int32_t>(blo), alo, ahi, clip);
+  clip = alo < 0.0 || (alo <= 0.0 && blo <= 0.0);
+  if (ahi < 0.0 || (ahi == 0.0 && bhi <= 0.0)) return Interval::make_empty();
+  if (ahi == 0.0) return {0.0, 0.0};  // 0^b for the b > 0 part
+  const double al = max2(alo, 0.0);
+  const double c1 = std::pow(al, blo), c2 = std::pow(al, bhi);
+  const double c3 = std::pow(ahi, blo), c4 = std::pow(ahi, bhi);
+  const double lo = max2(down_libm(min2(min2(c1, c2), min2(c3, c4))), 0.0);
+  const double hi = up_libm(max2(max2(c1, c2), max2(c3, c4)));
+  return {lo, hi};
+}
+
+// ---- loops ----
+
+template <class K>
+inline void unary_loop(int count, const Rows& rw, K k) {
+  const double* __restrict alo = rw.alo;
+  const double* __restrict ahi = rw.ahi;
+  double* __restrict olo = rw.olo;
+  double* __restrict ohi = rw.ohi;
+  for (int i = 0; i < count; ++i) {
+    const Interval v = k(alo[i], ahi[i]);
+    olo[i] = v.lo;
+    ohi[i] = v.hi;
+  }
+}
+
+template <class K>
+inline void binary_loop(int count, const Rows& rw, K k) {
+  const double* __restrict alo = rw.alo;
+  const double* __restrict ahi = rw.ahi;
+  const double* __restrict blo = rw.blo;
+  const double* __restrict bhi = rw.bhi;
+  double* __restrict olo = rw.olo;
+  double* __restrict ohi = rw.ohi;
+  for (int i = 0; i < count; ++i) {
+    const Interval v = k(alo[i], ahi[i], blo[i], bhi[i]);
+    olo[i] = v.lo;
+    ohi[i] = v.hi;
+  }
+}
+
+// Kernels with a clip output; these loops are not expected to vectorise.
+template <class K>
+inline void unary_clip_loop(int count, const Rows& rw, uint8_t* clip, K k) {
+  for (int i = 0; i < count; ++i) {
+    bool c = false;
+    const Interval v = k(rw.alo[i], rw.ahi[i], c);
+    rw.olo[i] = v.lo;
+    rw.ohi[i] = v.hi;
+    if (c) clip[i] = 1;
+  }
+}
+
+template <class K>
+inline void binary_clip_loop(int count, const Rows& rw, uint8_t* clip, K k) {
+  for (int i = 0; i < count; ++i) {
+    bool c = false;
+    const Interval v = k(rw.alo[i], rw.ahi[i], rw.blo[i], rw.bhi[i], c);
+    rw.olo[i] = v.lo;
+    rw.ohi[i] = v.hi;
+    if (c) clip[i] = 1;
+  }
+}
+
+void copy(int count, const Rows& rw) {
+  std::memcpy(rw.olo, rw.alo, sizeof(double) * count);
+  std::memcpy(rw.ohi, rw.ahi, sizeof(double) * count);
+}
+
+}  // namespace
+
+void validate_tape(const Tape& tape) {
+  const uint32_t first = tape.first_clause_slot();
+  for (size_t i = 0; i < tape.clauses.size(); ++i) {
+    const Clause& c = tape.clauses[i];
+    const uint32_t out = first + static_cast<uint32_t>(i);
+    const bool bad = c.op == Opcode::Const || c.op == Opcode::Var || c.out != out || c.a >= out ||
+                     (arity(c.op) == 2 && c.b >= out);
+    if (bad) throw std::invalid_argument("malformed tape: clause " + std::to_string(i));
+  }
+  for (uint32_t s : tape.outputs)
+    if (s >= tape.num_slots()) throw std::invalid_argument("malformed tape: output slot");
+  if (tape.num_vars < 0) throw std::invalid_argument("malformed tape: num_vars");
+}
+
+void neg(int count, const Rows& r) { unary_loop(count, r, neg_k); }
+void add(int count, const Rows& r) { binary_loop(count, r, add_k); }
+void sub(int count, const Rows& r) { binary_loop(count, r, sub_k); }
+void mul(int count, const Rows& r) { binary_loop(count, r, mul_k); }
+void square(int count, const Rows& r) { unary_loop(count, r, square_k); }
+void div(int count, const Rows& r) {
+  binary_loop(count, r, [](double alo, double ahi, double blo, double bhi) {
+    return div_k(alo, ahi, blo, bhi);
+  });
+}
+
+void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
+  switch (op) {
+    case Opcode::Const:
+    case Opcode::Var: return copy(count, r);
+    case Opcode::Neg: return neg(count, r);
+    case Opcode::Add: return add(count, r);
+    case Opcode::Sub: return sub(count, r);
+    case Opcode::Mul: return mul(count, r);
+    case Opcode::Div:
+      return binary_clip_loop(count, r, clip, [](double alo, double ahi, double blo, double bhi,
+                                                 bool& c) { return div_k(alo, ahi, blo, bhi, c); });
+    case Opcode::Square: return square(count, r);
+    case Opcode::PowInt:
+      if (imm == 0) {
+        return unary_loop(count, r, [](double alo, double ahi) {
+          return empty_if(is_empty(alo, ahi), 1.0, 1.0);
+        });
+      }
+      if (imm == 1) return copy(count, r);
+      if (imm == 2) return square(count, r);
+      return powi_lanes(imm, count, r, clip);
+    case Opcode::Pow: return binary_clip_loop(count, r, clip, pow_k);
+    case Opcode::Sqrt: return unary_clip_loop(count, r, clip, sqrt_k);
+    case Opcode::Exp: return unary_loop(count, r, exp_k);
+    case Opcode::Log: return unary_clip_loop(count, r, clip, log_k);
+    case Opcode::Sin: return unary_loop(count, r, sin_k);
+    case Opcode::Cos: return unary_loop(count, r, cos_k);
+    case Opcode::Tan: return unary_clip_loop(count, r, clip, tan_k);
+    case Opcode::Sinh:
+      return unary_loop(count, r, [](double alo, double ahi) {
+        return odd_increasing(alo, ahi, [](double x) { return std::sinh(x); }, kInf);
+      });
+    case Opcode::Cosh: return unary_loop(count, r, cosh_k);
+    case Opcode::Tanh:
+      return unary_loop(count, r, [](double alo, double ahi) {
+        return odd_increasing(alo, ahi, [](double x) { return std::tanh(x); }, 1.0);
+      });
+    case Opcode::Asin: return unary_clip_loop(count, r, clip, asin_k);
+    case Opcode::Acos: return unary_clip_loop(count, r, clip, acos_k);
+    case Opcode::Atan:
+      return unary_loop(count, r, [](double alo, double ahi) {
+        return odd_increasing(alo, ahi, [](double x) { return std::atan(x); }, kHalfPiHi);
+      });
+    case Opcode::Atan2: return binary_clip_loop(count, r, clip, atan2_k);
+    case Opcode::Abs: return unary_loop(count, r, abs_k);
+    case Opcode::Min: return binary_loop(count, r, min_k);
+    case Opcode::Max: return binary_loop(count, r, max_k);
+  }
+}
+
+}  // namespace ivl
+
+Interval apply_interval(Opcode op, Interval a, Interval b, int32_t imm, bool& clipped) {
+  a = canonical(a);
+  b = canonical(b);
+  Interval out;
+  uint8_t clip = 0;
+  ivl::run(op, imm, 1, ivl::Rows{&a.lo, &a.hi, &b.lo, &b.hi, &out.lo, &out.hi}, &clip);
+  if (clip) clipped = true;
+  return out;
+}
+
+}  // namespace surf4
