@@ -32,11 +32,12 @@ std::vector<double> parse_numbers(const std::string& text, const std::string& op
 }
 
 void SamplingArgs::add_to(CLI::App& cmd, bool require_map) {
-  auto* g = cmd.add_option_group("Surface", "The map F and how it is sampled");
-  auto* fo = g->add_option("--f", f, "the map F as comma-separated expressions in x y z w, e.g. \"y - 2*z*w, x - z^2 + w^2\"");
-  auto* po = g->add_option("--preset", preset, "a gallery preset by name (see `surf4 presets`)");
+  auto* m = cmd.add_option_group("Surface", "The map F (one of these)");
+  auto* fo = m->add_option("--f", f, "the map F as comma-separated expressions in x y z w, e.g. \"y - 2*z*w, x - z^2 + w^2\"");
+  auto* po = m->add_option("--preset", preset, "a gallery preset by name (see `surf4 presets`)");
   fo->excludes(po);
-  if (require_map) g->require_option(1);
+  if (require_map) m->require_option(1);
+  auto* g = cmd.add_option_group("Sampling", "How S is sampled");
   g->add_option("--domain", domain, "the box: lo,hi for every axis or x0,x1,y0,y1,z0,z1,w0,w1")->capture_default_str();
   g->add_option("--vars", vars, "number of variables n (2..6; x1..xn, or x y z w)")->capture_default_str()->check(CLI::Range(2, 6));
   g->add_option("--depth", depth, "KD-tree depth: binary splits from the root (a leaf at 28 has sides 4/2^7 on [-2,2]^4)")->capture_default_str();
