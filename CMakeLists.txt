@@ -19,7 +19,8 @@ option(SURF4_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 
 # Warnings on everywhere; no FMA contraction anywhere: the interval code relies on each
 # operation rounding once, and the raster backend must reproduce GL's float arithmetic.
-add_compile_options(-Wall -Wextra -ffp-contract=off)
+# No errno from libm: it changes no value, and lets loops with sqrt vectorise.
+add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 if(SURF4_NATIVE)
   add_compile_options(-march=native)
 endif()

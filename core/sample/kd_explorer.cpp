@@ -66,10 +66,15 @@ class LevelTester {
     const double* lo_ptr[kMaxDim];
     const double* hi_ptr[kMaxDim];
     for (int i = 0; i < n; ++i) {
+      // cell_coordinate, unrolled: the same lo + k*h (h = (hi-lo)/2^s, exact) in a loop.
       const int s = splits_before(level, i, n);
+      const uint64_t cells_on_axis = uint64_t{1} << s;
+      const double lo = domain_.lo[i], hi = domain_.hi[i];
+      const double h = std::ldexp(hi - lo, -s);
       for (int b = 0; b < count; ++b) {
-        lo_[i][b] = cell_coordinate(domain_, i, cells[b].index[i], s);
-        hi_[i][b] = cell_coordinate(domain_, i, cells[b].index[i] + 1, s);
+        const uint64_t k = cells[b].index[i];
+        lo_[i][b] = lo + static_cast<double>(k) * h;
+        hi_[i][b] = k + 1 >= cells_on_axis ? hi : lo + static_cast<double>(k + 1) * h;
       }
       lo_ptr[i] = lo_[i];
       hi_ptr[i] = hi_[i];

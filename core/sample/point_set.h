@@ -6,19 +6,21 @@
 #include <cstddef>
 #include <vector>
 
+#include "core/sample/bulk_allocator.h"
+
 namespace surf4 {
 
 struct PointSet {
   int dim = 4;          // n: coordinates per point
   int tangent_dim = 2;  // k = n - m: tangent vectors per point
   // Per point: dim position floats, then tangent_dim vectors of dim floats each.
-  std::vector<float> data;
+  std::vector<float, BulkAllocator<float>> data;
   // Diagonal of the KD-tree leaves the points descend from (all leaves share one depth);
   // 0 when unknown (points read from a file).
   double leaf_diagonal = 0.0;
   // Optional: the positions in double precision (dim per point) before rounding to float,
   // filled by the sampler when asked (SampleOptions::double_positions); empty otherwise.
-  std::vector<double> positions64;
+  std::vector<double, BulkAllocator<double>> positions64;
 
   std::size_t stride() const { return static_cast<std::size_t>(dim) * (1 + tangent_dim); }
   std::size_t size() const { return stride() ? data.size() / stride() : 0; }

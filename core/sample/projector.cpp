@@ -2,6 +2,7 @@
 // loops vectorise. Converged lanes leave the batch; the rest are compacted and iterated.
 #include "core/sample/projector.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -13,85 +14,71 @@
 namespace surf4 {
 namespace {
 
-// Solves the m x m symmetric positive (semi)definite system A y = f in place (Gaussian
-// elimination without pivoting is safe for SPD; a vanishing pivot returns false).
-template <int M>
-bool solve_spd(double (&a)[M][M], double (&f)[M]) {
-  for (int k = 0; k < M; ++k) {
-    if (!(std::fabs(a[k][k]) > 0)) return false;
-    for (int r = k + 1; r < M; ++r) {
-      double l = a[r][k] / a[k][k];
-      for (int c = k; c < M; ++c) a[r][c] -= l * a[k][c];
-      f[r] -= l * f[k];
-    }
-  }
-  for (int k = M - 1; k >= 0; --k) {
-    double s = f[k];
-    for (int c = k + 1; c < M; ++c) s -= a[k][c] * f[c];
-    f[k] = s / a[k][k];
-  }
-  return true;
-}
-
 template <int N, int M>
 class ProjectorNM final : public Projector {
  public:
   ProjectorNM(const Tape& F, const ProjectorConfig& cfg) : grad_(F), point_(F), cfg_(cfg) {}
 
+  // Lanes iterate in lockstep with masks instead of branches: each step is one batched
+  // F + J evaluation and a few loops over all lanes that the compiler vectorises. A lane is
+  // frozen once it converges (keeping its J for the frame) or fails; the loop ends when
+  // every lane is frozen. Frames are computed once, for all lanes, at the end.
   void project(int count, double* const* x, double* const* tangents, uint8_t* ok,
                ProjectionStats& stats) override {
     if (count > kMaxBatch) throw std::invalid_argument("Projector::project: batch too large");
-    // Active lanes are compacted to the front of xa; lane_[a] is the caller's index.
-    int active = count;
-    for (int i = 0; i < count; ++i) {
-      lane_[i] = i;
-      ok[i] = 0;
-      for (int j = 0; j < N; ++j) xa_[j][i] = x0_[j][i] = x[j][i];
-    }
+    const int n = count;
+    for (int j = 0; j < N; ++j)
+      for (int a = 0; a < n; ++a) xa_[j][a] = x0_[j][a] = x[j][a];
+    for (int a = 0; a < n; ++a) done_[a] = conv_[a] = stalled_[a] = 0.0, steps_[a] = 0.0;
     stats.attempted += static_cast<uint64_t>(count);
     const double tol2 = cfg_.tolerance * cfg_.tolerance;
     const double maxd2 = cfg_.max_distance > 0 ? cfg_.max_distance * cfg_.max_distance : INFINITY;
 
-    for (int step = 0; step <= cfg_.max_steps && active > 0; ++step) {
-      evaluate(active);
-      int kept = 0;
-      for (int a = 0; a < active; ++a) {
-        double f2 = 0;
-        for (int k = 0; k < M; ++k) f2 += val_[k][a] * val_[k][a];
-        const int i = lane_[a];
-        if (f2 < tol2 || (step > 0 && stalled_[a])) {
-          if (finish(a, i, x, tangents)) {
-            ok[i] = 1;
-            stats.converged++;
-            stats.steps += static_cast<uint64_t>(step);
-          }
-          continue;
-        }
-        if (step == cfg_.max_steps || !std::isfinite(f2)) continue;  // did not converge
-        double dx[N];
-        if (!step_direction(a, f2, dx)) continue;
-        double d2 = 0, move2 = 0, scale2 = 0;
-        double xn[N];
-        for (int j = 0; j < N; ++j) {
-          xn[j] = xa_[j][a] - dx[j];
-          double off = xn[j] - x0_[j][a];
-          d2 += off * off;
-          move2 += dx[j] * dx[j];
-          scale2 += xn[j] * xn[j];
-        }
-        if (!(d2 <= maxd2)) continue;  // wandered off (or NaN)
-        // A step at the rounding level of x means F cannot get smaller in double: accept the
-        // point at the next evaluation if F is then small relative to its own scale.
-        const bool stalled = move2 <= 1e-28 * (1.0 + scale2);
-        for (int j = 0; j < N; ++j) {
-          xa_[j][kept] = xn[j];
-          x0_[j][kept] = x0_[j][a];
-        }
-        stalled_[kept] = stalled && f2 < 1e6 * tol2;
-        lane_[kept++] = i;
+    for (int step = 0; step <= cfg_.max_steps; ++step) {
+      evaluate(n);
+      residuals(n);
+      // Converged now: keep x and J (for the frame) and freeze.
+      const double stepd = step;
+      for (int a = 0; a < n; ++a) {
+        const double now = done_[a] == 0.0 && (f2_[a] < tol2 || stalled_[a] != 0.0) ? 1.0 : 0.0;
+        newly_[a] = now;
+        conv_[a] = std::max(conv_[a], now);
+        steps_[a] = now != 0.0 ? stepd : steps_[a];
+        done_[a] = std::max(done_[a], now);
       }
-      active = kept;
+      for (int e = 0; e < M * N; ++e)
+        for (int a = 0; a < n; ++a) jsave_[e][a] = newly_[a] != 0.0 ? jac_[e][a] : jsave_[e][a];
+      const double last = step == cfg_.max_steps ? 1.0 : 0.0;
+      int remaining = 0;
+      for (int a = 0; a < n; ++a) {
+        const double fail = done_[a] == 0.0 && (last != 0.0 || !(f2_[a] <= 1e300)) ? 1.0 : 0.0;
+        done_[a] = std::max(done_[a], fail);
+        remaining += done_[a] == 0.0 ? 1 : 0;
+      }
+      if (remaining == 0) break;
+      if (cfg_.kind == ProjectorKind::Newton) newton_steps(n);
+      else paper_steps(n, tol2);
+      for (int a = 0; a < n; ++a) {
+        const bool fail = done_[a] == 0.0 && !(good_[a] != 0.0 && d2_[a] <= maxd2);
+        done_[a] = fail ? 1.0 : done_[a];
+        // A step at the rounding level of x cannot make F smaller in double: accept the
+        // point at the next evaluation if F is then small for its own scale.
+        stalled_[a] = move2_[a] <= 1e-28 * (1.0 + scale2_[a]) && f2_[a] < 1e6 * tol2 ? 1.0 : 0.0;
+      }
+      for (int j = 0; j < N; ++j)
+        for (int a = 0; a < n; ++a) xa_[j][a] = done_[a] != 0.0 ? xa_[j][a] : xn_[j][a];
     }
+    frames_.run(n, jsave_, tg_, frame_ok_);
+    for (int a = 0; a < n; ++a) {
+      ok[a] = conv_[a] != 0.0 && frame_ok_[a] != 0.0;
+      if (!ok[a]) continue;
+      stats.converged++;
+      stats.steps += static_cast<uint64_t>(steps_[a]);
+    }
+    for (int j = 0; j < N; ++j)
+      for (int a = 0; a < n; ++a) x[j][a] = xa_[j][a];
+    for (int e = 0; e < (N - M) * N; ++e)
+      for (int a = 0; a < n; ++a) tangents[e][a] = tg_[e][a];
   }
 
  private:
@@ -107,71 +94,115 @@ class ProjectorNM final : public Projector {
     grad_.eval(active, xp, vp, jp);
   }
 
-  // The step to subtract from x at lane a.
-  bool step_direction(int a, double f2, double (&dx)[N]) {
-    if (cfg_.kind == ProjectorKind::Newton) {
-      // Minimum-norm Gauss-Newton: dx = J^T (J J^T)^-1 F.
-      double A[M][M], y[M];
-      for (int k = 0; k < M; ++k) {
-        y[k] = val_[k][a];
-        for (int l = 0; l <= k; ++l) {
-          double s = 0;
-          for (int j = 0; j < N; ++j) s += jac_[k * N + j][a] * jac_[l * N + j][a];
-          A[k][l] = A[l][k] = s;
-        }
-      }
-      if (!solve_spd<M>(A, y)) return false;
-      for (int j = 0; j < N; ++j) {
-        double s = 0;
-        for (int k = 0; k < M; ++k) s += jac_[k * N + j][a] * y[k];
-        dx[j] = s;
-      }
-      return true;
-    }
-    // Paper, eq. 1: f = ||F||, grad f = J^T F / f; x_new = x - δ^i f grad f / ||grad f||^2
-    // = x - δ^i f^2 g / ||g||^2 with g = J^T F; i the least integer >= 0 such that
-    // f^2(x_new) <= f^2(x) (1 - 2 σ δ^i).
-    double g[N], g2 = 0;
-    for (int j = 0; j < N; ++j) {
-      double s = 0;
-      for (int k = 0; k < M; ++k) s += jac_[k * N + j][a] * val_[k][a];
-      g[j] = s;
-      g2 += s * s;
-    }
-    if (!(g2 > 0)) return false;
-    double t = f2 / g2;  // δ^0
-    for (int i = 0; i < 40; ++i, t *= cfg_.delta) {
-      double xn[N], fn[M];
-      for (int j = 0; j < N; ++j) xn[j] = xa_[j][a] - t * g[j];
-      point_.eval(xn, fn);
-      double fn2 = 0;
-      for (int k = 0; k < M; ++k) fn2 += fn[k] * fn[k];
-      if (fn2 <= f2 * (1 - 2 * cfg_.sigma * std::pow(cfg_.delta, i))) {
-        for (int j = 0; j < N; ++j) dx[j] = t * g[j];
-        return true;
-      }
-    }
-    return false;
+  void residuals(int active) {
+    for (int a = 0; a < active; ++a) f2_[a] = 0;
+    for (int k = 0; k < M; ++k)
+      for (int a = 0; a < active; ++a) f2_[a] += val_[k][a] * val_[k][a];
   }
 
-  // Converged lane a (caller index i): write x and the tangent frame from J at x.
-  bool finish(int a, int i, double* const* x, double* const* tangents) {
-    double J[M * N], T[(N - M) * N];
-    for (int e = 0; e < M * N; ++e) J[e] = jac_[e][a];
-    if (!tangent_frame<N, M>(J, T)) return false;
-    for (int j = 0; j < N; ++j) x[j][i] = xa_[j][a];
-    for (int e = 0; e < (N - M) * N; ++e) tangents[e][i] = T[e];
-    return true;
+  // Minimum-norm Gauss-Newton, x_new = x - J^T (J J^T)^-1 F, for every lane at once; each
+  // statement loops over the lanes so it vectorises across them.
+  void newton_steps(int n) {
+    for (int k = 0; k < M; ++k)
+      for (int l = 0; l <= k; ++l) {
+        double* A = A_[k][l];
+        for (int a = 0; a < n; ++a) A[a] = 0;
+        for (int j = 0; j < N; ++j) {
+          const double* jk = jac_[k * N + j];
+          const double* jl = jac_[l * N + j];
+          for (int a = 0; a < n; ++a) A[a] += jk[a] * jl[a];
+        }
+      }
+    for (int k = 0; k < M; ++k)
+      for (int a = 0; a < n; ++a) y_[k][a] = val_[k][a];
+    for (int a = 0; a < n; ++a) good_[a] = 1.0;
+    // Gaussian elimination without pivoting (J J^T is symmetric positive semidefinite); a
+    // vanishing pivot marks the lane failed instead of branching.
+    for (int k = 0; k < M; ++k) {
+      for (int a = 0; a < n; ++a) {
+        good_[a] = A_[k][k][a] > 0 ? good_[a] : 0.0;
+        inv_[k][a] = A_[k][k][a] > 0 ? 1.0 / A_[k][k][a] : 0.0;
+      }
+      for (int r = k + 1; r < M; ++r) {
+        for (int a = 0; a < n; ++a) l_[a] = A_[r][k][a] * inv_[k][a];  // A_[r][k] = A_[k][r] (symmetric)
+        for (int c = r; c < M; ++c)
+          for (int a = 0; a < n; ++a) A_[c][r][a] -= l_[a] * A_[c][k][a];
+        for (int a = 0; a < n; ++a) y_[r][a] -= l_[a] * y_[k][a];
+      }
+    }
+    for (int k = M - 1; k >= 0; --k) {
+      for (int c = k + 1; c < M; ++c)
+        for (int a = 0; a < n; ++a) y_[k][a] -= A_[c][k][a] * y_[c][a];
+      for (int a = 0; a < n; ++a) y_[k][a] *= inv_[k][a];
+    }
+    for (int a = 0; a < n; ++a) d2_[a] = move2_[a] = scale2_[a] = 0;
+    for (int j = 0; j < N; ++j) {
+      for (int a = 0; a < n; ++a) {
+        double dx = 0;
+        for (int k = 0; k < M; ++k) dx += jac_[k * N + j][a] * y_[k][a];
+        const double xn = xa_[j][a] - dx;
+        const double off = xn - x0_[j][a];
+        xn_[j][a] = xn;
+        d2_[a] += off * off;
+        move2_[a] += dx * dx;
+        scale2_[a] += xn * xn;
+      }
+    }
+  }
+
+  // The paper's eq. 1 with its step-size rule, lane by lane (kept for comparison, not speed):
+  // f = ||F||, g = J^T F; x_new = x - δ^i f^2 g / ||g||^2 with i the least integer >= 0 such
+  // that f^2(x_new) <= f^2(x) (1 - 2 σ δ^i).
+  void paper_steps(int active, double tol2) {
+    for (int a = 0; a < active; ++a) {
+      good_[a] = 0.0;
+      d2_[a] = move2_[a] = scale2_[a] = 0;
+      for (int j = 0; j < N; ++j) xn_[j][a] = xa_[j][a];
+      const double f2 = f2_[a];
+      if (done_[a] != 0.0 || f2 < tol2 || !std::isfinite(f2)) continue;
+      double g[N], g2 = 0;
+      for (int j = 0; j < N; ++j) {
+        double s = 0;
+        for (int k = 0; k < M; ++k) s += jac_[k * N + j][a] * val_[k][a];
+        g[j] = s;
+        g2 += s * s;
+      }
+      if (!(g2 > 0)) continue;
+      double t = f2 / g2, di = 1.0;
+      for (int i = 0; i < 40; ++i, t *= cfg_.delta, di *= cfg_.delta) {
+        double xn[N], fn[M];
+        for (int j = 0; j < N; ++j) xn[j] = xa_[j][a] - t * g[j];
+        point_.eval(xn, fn);
+        double fn2 = 0;
+        for (int k = 0; k < M; ++k) fn2 += fn[k] * fn[k];
+        if (fn2 <= f2 * (1 - 2 * cfg_.sigma * di)) {
+          good_[a] = 1.0;
+          for (int j = 0; j < N; ++j) {
+            const double off = xn[j] - x0_[j][a];
+            xn_[j][a] = xn[j];
+            d2_[a] += off * off;
+            move2_[a] += (t * g[j]) * (t * g[j]);
+            scale2_[a] += xn[j] * xn[j];
+          }
+          break;
+        }
+      }
+    }
   }
 
   BatchGradientEvaluator<double> grad_;
   PointEvaluator<double> point_;
   ProjectorConfig cfg_;
-  int lane_[B];
-  bool stalled_[B];
-  double xa_[N][B], x0_[N][B];
+  // Per-lane state as doubles (0/1 flags) so masks and data share one vector width.
+  double done_[B], newly_[B], conv_[B], stalled_[B], steps_[B], good_[B], frame_ok_[B];
+  double f2_[B], d2_[B], move2_[B], scale2_[B];
+  double xa_[N][B], x0_[N][B], xn_[N][B];
   double val_[M][B];
-  double jac_[M * N][B];
+  double jac_[M * N][B], jsave_[M * N][B], tg_[(N - M) * N][B];
+  // Gauss-Newton scratch: the lower triangle of J J^T (A_[k][l], l <= k), right-hand side,
+  // pivot inverses, multipliers.
+  double A_[M][M][B], y_[M][B], inv_[M][B], l_[B];
+  TangentFrameBatch<N, M, B> frames_;
 };
 
 template <int N, int M>

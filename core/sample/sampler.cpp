@@ -63,23 +63,40 @@ void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool k
   constexpr size_t kBlocksPerRound = 64;
   const size_t stride = out.stride(), dim = static_cast<size_t>(out.dim);
   const size_t round_slots = kBlocksPerRound * slots_per_block;
+  // The output is sized for every slot at once (uninitialised, untouched memory costs
+  // nothing), filled at running offsets, and trimmed at the end.
+  size_t total = out.size();
+  out.data.resize((total + blocks * slots_per_block) * stride);
+  if (keep64) out.positions64.resize((total + blocks * slots_per_block) * dim);
   std::vector<float> staging(round_slots * stride);
   std::vector<double> staging64(keep64 ? round_slots * dim : 0);
   std::vector<uint8_t> ok(round_slots);
+  std::vector<size_t> offset(kBlocksPerRound + 1);
   for (size_t first = 0; first < blocks; first += kBlocksPerRound) {
     const size_t count = std::min(kBlocksPerRound, blocks - first);
     tbb::parallel_for(size_t{0}, count, [&](size_t b) {
       const size_t s0 = b * slots_per_block;
       produce(first + b, Slots{staging.data() + s0 * stride, keep64 ? staging64.data() + s0 * dim : nullptr,
                                ok.data() + s0});
+      size_t n = 0;
+      for (int s = 0; s < slots_per_block; ++s) n += ok[s0 + s];
+      offset[b + 1] = n;
     });
-    for (size_t s = 0; s < count * slots_per_block; ++s) {
-      if (!ok[s]) continue;
-      out.data.insert(out.data.end(), staging.begin() + s * stride, staging.begin() + (s + 1) * stride);
-      if (keep64)
-        out.positions64.insert(out.positions64.end(), staging64.begin() + s * dim, staging64.begin() + (s + 1) * dim);
-    }
+    offset[0] = total;
+    for (size_t b = 0; b < count; ++b) offset[b + 1] += offset[b];
+    tbb::parallel_for(size_t{0}, count, [&](size_t b) {
+      size_t dst = offset[b];
+      for (size_t s = b * slots_per_block; s < (b + 1) * slots_per_block; ++s) {
+        if (!ok[s]) continue;
+        std::copy_n(staging.data() + s * stride, stride, out.data.data() + dst * stride);
+        if (keep64) std::copy_n(staging64.data() + s * dim, dim, out.positions64.data() + dst * dim);
+        ++dst;
+      }
+    });
+    total = offset[count];
   }
+  out.data.resize(total * stride);
+  if (keep64) out.positions64.resize(total * dim);
 }
 
 struct Batch {
@@ -148,7 +165,6 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
     t0 = Clock::now();
     constexpr int B = Projector::kMaxBatch;
     const size_t leaf_blocks = (ex.leaves.size() + B - 1) / B;
-    ps.data.reserve(ex.leaves.size() * stride);
     const bool keep64 = o.double_positions;
     generate_in_order(leaf_blocks, B, ps, keep64, [&](size_t blk, Slots out) {
       Worker& w = workers.local();
@@ -181,9 +197,8 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
       ps.tangent_dim = k;
       ps.leaf_diagonal = diag;
       const size_t np = parents.size();
-      ps.data.reserve(np * per_parent * stride);
-      if (keep64) ps.positions64.reserve(np * per_parent * n);
       const size_t blocks = (np + parents_per_block - 1) / parents_per_block;
+      const uint64_t gen_key = rng.generation_key(static_cast<uint32_t>(gen));
       generate_in_order(blocks, parents_per_block * per_parent, ps, keep64, [&](size_t blk, Slots out) {
         Worker& w = workers.local();
         const size_t begin = blk * parents_per_block;
@@ -193,10 +208,15 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
           for (int q = 0; q < orthants; ++q) {
             const int lane = p * orthants + q;
             const int gray = q ^ (q >> 1);  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
-            for (int j = 0; j < n; ++j) w.batch.x[j][lane] = keep64 ? parents.positions64[(begin + p) * n + j] : rec[j];
+            if (keep64)
+              for (int j = 0; j < n; ++j) w.batch.x[j][lane] = parents.positions64[(begin + p) * n + j];
+            else
+              for (int j = 0; j < n; ++j) w.batch.x[j][lane] = rec[j];
+            uint64_t bits = 0;
             for (int t = 0; t < k; ++t) {
-              double mu = rng.uniform(static_cast<uint32_t>(gen), begin + p, static_cast<uint32_t>(q), static_cast<uint32_t>(t));
-              double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
+              if (t % 2 == 0) bits = CounterRng::bits(gen_key, begin + p, static_cast<uint32_t>(q), static_cast<uint32_t>(t / 2));
+              const double mu = CounterRng::uniform32(bits, t % 2);
+              const double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
               const float* u = rec + n * (1 + t);
               for (int j = 0; j < n; ++j) w.batch.x[j][lane] += s * u[j];
             }

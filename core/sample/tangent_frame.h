@@ -8,29 +8,28 @@ namespace surf4 {
 
 // jac: m rows of n (row-major, jac[k*n + j]). Writes n - m orthonormal vectors of length n
 // into tangents (vector t at tangents[t*n]). Returns false when J is rank deficient (a
-// Householder column vanished), leaving the frame undefined.
+// Householder column vanished), leaving the frame meaningless. Branch-free, so a loop of
+// calls over a batch of points vectorises.
 template <int N, int M>
 inline bool tangent_frame(const double* jac, double* tangents) {
   static_assert(M >= 1 && M < N);
-  // A = J^T, column k = gradient of F_k. Householder vectors v_k reflect column k onto e_k.
-  double a[M][N];
+  double a[M][N];  // A = J^T, column k = the gradient of F_k
   for (int k = 0; k < M; ++k)
     for (int j = 0; j < N; ++j) a[k][j] = jac[k * N + j];
-  double v[M][N];
+  double v[M][N];  // Householder vectors: H_k = I - 2 v_k v_k^T maps column k onto e_k
+  bool ok = true;
   for (int k = 0; k < M; ++k) {
     double norm2 = 0;
     for (int j = k; j < N; ++j) norm2 += a[k][j] * a[k][j];
-    double norm = std::sqrt(norm2);
-    if (!(norm > 0) || !std::isfinite(norm)) return false;
-    double alpha = a[k][k] >= 0 ? -norm : norm;
+    const double norm = std::sqrt(norm2);
+    const double alpha = -std::copysign(norm, a[k][k]);
     for (int j = 0; j < N; ++j) v[k][j] = j < k ? 0.0 : a[k][j];
     v[k][k] -= alpha;
     double vnorm2 = 0;
     for (int j = k; j < N; ++j) vnorm2 += v[k][j] * v[k][j];
-    if (!(vnorm2 > 0)) return false;
-    double inv = 1.0 / std::sqrt(vnorm2);
+    ok = ok && norm > 0 && vnorm2 > 0 && std::isfinite(vnorm2);
+    const double inv = vnorm2 > 0 ? 1.0 / std::sqrt(vnorm2) : 0.0;
     for (int j = k; j < N; ++j) v[k][j] *= inv;
-    // Apply H_k = I - 2 v v^T to the remaining columns.
     for (int c = k + 1; c < M; ++c) {
       double d = 0;
       for (int j = k; j < N; ++j) d += v[k][j] * a[c][j];
@@ -48,7 +47,68 @@ inline bool tangent_frame(const double* jac, double* tangents) {
     }
     for (int j = 0; j < N; ++j) tangents[t * N + j] = q[j];
   }
-  return true;
+  return ok;
 }
+
+}  // namespace surf4
+
+namespace surf4 {
+
+// The same frames for `count` points at once in structure-of-arrays layout, every
+// statement a loop over the points so the compiler vectorises across them:
+// jac[k*N + j][i] -> tangents[t*N + j][i]; ok[i] = 1.0, or 0.0 where J is rank deficient.
+template <int N, int M, int B>
+struct TangentFrameBatch {
+  double a[M][N][B];
+  double v[M][N][B];
+  double s0[B], s1[B];
+
+  void run(int count, const double (*jac)[B], double (*tangents)[B], double* ok) {
+    for (int i = 0; i < count; ++i) ok[i] = 1.0;
+    for (int k = 0; k < M; ++k)
+      for (int j = 0; j < N; ++j)
+        for (int i = 0; i < count; ++i) a[k][j][i] = jac[k * N + j][i];
+    for (int k = 0; k < M; ++k) {
+      for (int i = 0; i < count; ++i) s0[i] = 0;
+      for (int j = k; j < N; ++j)
+        for (int i = 0; i < count; ++i) s0[i] += a[k][j][i] * a[k][j][i];
+      for (int j = 0; j < N; ++j)
+        for (int i = 0; i < count; ++i) v[k][j][i] = j < k ? 0.0 : a[k][j][i];
+      for (int i = 0; i < count; ++i) {
+        const double norm = std::sqrt(s0[i]);
+        ok[i] = norm > 0 ? ok[i] : 0.0;
+        v[k][k][i] += std::copysign(norm, a[k][k][i]);  // v = a - alpha e_k, alpha = -sign(a_kk)|a|
+      }
+      for (int i = 0; i < count; ++i) s1[i] = 0;
+      for (int j = k; j < N; ++j)
+        for (int i = 0; i < count; ++i) s1[i] += v[k][j][i] * v[k][j][i];
+      for (int i = 0; i < count; ++i) {
+        ok[i] = s1[i] > 0 && s1[i] <= 1e300 ? ok[i] : 0.0;
+        s1[i] = s1[i] > 0 ? 1.0 / std::sqrt(s1[i]) : 0.0;
+      }
+      for (int j = k; j < N; ++j)
+        for (int i = 0; i < count; ++i) v[k][j][i] *= s1[i];
+      for (int c = k + 1; c < M; ++c) {
+        for (int i = 0; i < count; ++i) s0[i] = 0;
+        for (int j = k; j < N; ++j)
+          for (int i = 0; i < count; ++i) s0[i] += v[k][j][i] * a[c][j][i];
+        for (int j = k; j < N; ++j)
+          for (int i = 0; i < count; ++i) a[c][j][i] -= 2 * s0[i] * v[k][j][i];
+      }
+    }
+    for (int t = 0; t < N - M; ++t) {
+      double (*q)[B] = tangents + t * N;
+      for (int j = 0; j < N; ++j)
+        for (int i = 0; i < count; ++i) q[j][i] = j == M + t ? 1.0 : 0.0;
+      for (int k = M - 1; k >= 0; --k) {
+        for (int i = 0; i < count; ++i) s0[i] = 0;
+        for (int j = k; j < N; ++j)
+          for (int i = 0; i < count; ++i) s0[i] += v[k][j][i] * q[j][i];
+        for (int j = k; j < N; ++j)
+          for (int i = 0; i < count; ++i) q[j][i] -= 2 * s0[i] * v[k][j][i];
+      }
+    }
+  }
+};
 
 }  // namespace surf4
