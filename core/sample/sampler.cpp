@@ -208,18 +208,21 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
           for (int q = 0; q < orthants; ++q) {
             const int lane = p * orthants + q;
             const int gray = q ^ (q >> 1);  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
+            // Built in registers, stored once: the SoA rows are 2 KB apart.
+            double c[kMaxDim];
             if (keep64)
-              for (int j = 0; j < n; ++j) w.batch.x[j][lane] = parents.positions64[(begin + p) * n + j];
+              for (int j = 0; j < n; ++j) c[j] = parents.positions64[(begin + p) * n + j];
             else
-              for (int j = 0; j < n; ++j) w.batch.x[j][lane] = rec[j];
+              for (int j = 0; j < n; ++j) c[j] = rec[j];
             uint64_t bits = 0;
             for (int t = 0; t < k; ++t) {
               if (t % 2 == 0) bits = CounterRng::bits(gen_key, begin + p, static_cast<uint32_t>(q), static_cast<uint32_t>(t / 2));
               const double mu = CounterRng::uniform32(bits, t % 2);
               const double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
               const float* u = rec + n * (1 + t);
-              for (int j = 0; j < n; ++j) w.batch.x[j][lane] += s * u[j];
+              for (int j = 0; j < n; ++j) c[j] += s * u[j];
             }
+            for (int j = 0; j < n; ++j) w.batch.x[j][lane] = c[j];
           }
         }
         w.projector->project(count * orthants, w.batch.xp, w.batch.tp, w.batch.ok, w.refine_stats);
