@@ -96,13 +96,13 @@ inline Interval mul_k(double alo, double ahi, double blo, double bhi) {
   const bool e = is_empty(alo, ahi) | is_empty(blo, bhi);
   // A factor [0,0] makes the product exactly 0 (no underflow widening): partials through
   // variables an expression does not use stay exactly 0 in the interval Jacobian.
-  const bool zero = (alo == 0.0 & ahi == 0.0) | (blo == 0.0 & bhi == 0.0);
+  const bool zero = ((alo == 0.0) & (ahi == 0.0)) | ((blo == 0.0) & (bhi == 0.0));
   const double p1 = mul0(alo, blo), p2 = mul0(alo, bhi), p3 = mul0(ahi, blo), p4 = mul0(ahi, bhi);
   double lo = down_uf(min2(min2(p1, p2), min2(p3, p4)));
   double hi = up_uf(max2(max2(p1, p2), max2(p3, p4)));
   // The operands' signs fix the product's sign: keep an underflow widening from crossing 0.
-  const bool nonneg = (alo >= 0.0 & blo >= 0.0) | (ahi <= 0.0 & bhi <= 0.0);
-  const bool nonpos = (alo >= 0.0 & bhi <= 0.0) | (ahi <= 0.0 & blo >= 0.0);
+  const bool nonneg = ((alo >= 0.0) & (blo >= 0.0)) | ((ahi <= 0.0) & (bhi <= 0.0));
+  const bool nonpos = ((alo >= 0.0) & (bhi <= 0.0)) | ((ahi <= 0.0) & (blo >= 0.0));
   lo = nonneg ? max2(lo, 0.0) : lo;
   hi = nonpos ? min2(hi, 0.0) : hi;
   lo = zero ? 0.0 : lo;
@@ -117,7 +117,8 @@ inline double mag(double alo, double ahi) { return max2(-alo, ahi); }
 inline Interval square_k(double alo, double ahi) {
   const double lo_m = mig(alo, ahi), hi_m = mag(alo, ahi);
   const double lo = max2(down_uf(lo_m * lo_m), 0.0);
-  return empty_if(is_empty(alo, ahi), lo, up_uf(hi_m * hi_m));
+  const double hi = hi_m == 0.0 ? 0.0 : up_uf(hi_m * hi_m);  // [0,0]^2 is exactly 0
+  return empty_if(is_empty(alo, ahi), lo, hi);
 }
 
 inline Interval abs_k(double alo, double ahi) {
@@ -147,9 +148,9 @@ inline Interval div_k(double alo, double ahi, double blo, double bhi, bool& clip
   const double Alo = flip ? -ahi : alo, Ahi = flip ? -alo : ahi;
   const double Blo = (flip ? -bhi : blo) + 0.0;  // + 0.0 turns -0 into +0: x/+0 has x's sign
   const double Bhi = flip ? -blo : bhi;
-  const bool zero_divisor = blo == 0.0 & bhi == 0.0;
+  const bool zero_divisor = (blo == 0.0) & (bhi == 0.0);
   const bool straddle = Blo < 0.0;
-  const bool zero_num = Alo == 0.0 & Ahi == 0.0;
+  const bool zero_num = (Alo == 0.0) & (Ahi == 0.0);
   double lo = down_uf(Alo < 0.0 ? Alo / Blo : Alo / Bhi);
   double hi = up_uf(Ahi > 0.0 ? Ahi / Blo : Ahi / Bhi);
   lo = Alo >= 0.0 ? max2(lo, 0.0) : lo;
@@ -232,9 +233,24 @@ struct Turns {
   double lo, hi;
 };
 
+// x / d for d > 0, rounded down or up exactly: the residual q*d - x (one rounding in fma, so
+// its sign is exact) tells on which side of x/d the nearest quotient q fell. Quotients near
+// underflow, where that argument needs care, are widened by a subnormal ulp instead. Exact
+// bounds matter here: sin over [0, pi] (pi the double below pi) must see t <= 2 exactly.
+inline double div_down(double x, double d) {
+  const double q = x / d;
+  if (std::fabs(q) < 0x1p-1000) return q == 0.0 && x == 0.0 ? 0.0 : q - kTiny;
+  return std::fma(q, d, -x) > 0.0 ? std::nextafter(q, -kInf) : q;
+}
+inline double div_up(double x, double d) {
+  const double q = x / d;
+  if (std::fabs(q) < 0x1p-1000) return q == 0.0 && x == 0.0 ? 0.0 : q + kTiny;
+  return std::fma(q, d, -x) < 0.0 ? std::nextafter(q, kInf) : q;
+}
+
 inline Turns quarter_turns(double alo, double ahi) {
-  return {down_uf(alo < 0.0 ? alo / kHalfPiLo : alo / kHalfPiHi),
-          up_uf(ahi > 0.0 ? ahi / kHalfPiLo : ahi / kHalfPiHi)};
+  return {alo < 0.0 ? div_down(alo, kHalfPiLo) : div_down(alo, kHalfPiHi),
+          ahi > 0.0 ? div_up(ahi, kHalfPiLo) : div_up(ahi, kHalfPiHi)};
 }
 
 // Whether some integer m = r (mod period) may lie in [t.lo, t.hi]. The rounding of t.lo - r
@@ -332,7 +348,8 @@ inline Interval atan2_k(double ylo, double yhi, double xlo, double xhi, bool& cl
 inline double mul_dir(double p, double q, double d) {
   const double t = p * q;
   const double m = d < 0.0 ? min2(t, kMax) : t;
-  return max2(m + d * (std::fabs(m) * kUlp + kTiny), 0.0);
+  const double r = max2(m + d * (std::fabs(m) * kUlp + kTiny), 0.0);
+  return (p == 0.0) | (q == 0.0) ? 0.0 : r;  // 0^m is exactly 0: [0,0]^-3 stays empty
 }
 
 void pow_chain(uint32_t m, int len, double* __restrict x, const double* __restrict d,
@@ -396,7 +413,11 @@ void powi_lanes(int32_t n, int count, const Rows& rw, uint8_t* clip) {
   }
 }
 
+// The PowInt opcode for one lane (run() dispatches n = 0, 1, 2 the same way).
 inline Interval powi_one(int32_t n, double alo, double ahi, bool& clip) {
+  if (n == 0) return empty_if(is_empty(alo, ahi), 1.0, 1.0);
+  if (n == 1) return {alo, ahi};
+  if (n == 2) return square_k(alo, ahi);
   double olo, ohi;
   uint8_t c = 0;
   powi_lanes(n, 1, Rows{&alo, &ahi, nullptr, nullptr, &olo, &ohi}, &c);
