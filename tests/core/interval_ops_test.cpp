@@ -33,7 +33,7 @@ struct OpSpec {
 
 std::string label(OpSpec s) {
   std::string l(name(s.op));
-  if (s.op == Opcode::PowInt) l += " " + std::to_string(s.imm);
+  if (s.op == Opcode::PowInt) l.append(" ").append(std::to_string(s.imm));
   return l;
 }
 

@@ -229,15 +229,18 @@ inline bool tight_range(Opcode op, int32_t imm, Interval a, Interval b, mpfi_ptr
 
 // Forward-mode derivatives of a tape at a point in 256-bit arithmetic, with each opcode's
 // derivative written out by hand. Constants take the value `constant_pick` chooses from
-// their enclosure (0: lo, 1: value, 2: hi). Returns false when the point is outside F's
-// natural domain or a derivative does not exist there (abs at 0, min/max at a tie, ...).
+// their enclosure (0: lo, 1: value, 2: hi). eval tells whether the point is outside F's
+// natural domain, inside it, or inside with all derivatives existing (not so for abs at 0,
+// min/max at a tie, sqrt at 0, ...).
 class MpfrJacobian {
  public:
+  enum Status { kOutside, kValueOnly, kSmooth };
   explicit MpfrJacobian(const Tape& t) : t_(t), n_(t.num_vars) {
     val_.resize(t.num_slots());
     der_.resize(size_t(t.num_slots()) * n_);
   }
-  bool eval(const double* x, int constant_pick) {
+  Status eval(const double* x, int constant_pick) {
+    bool smooth = true;
     for (int v = 0; v < n_; ++v) {
       mpfr_set_d(val_[v], x[v] + 0.0, MPFR_RNDN);
       for (int j = 0; j < n_; ++j) mpfr_set_si(d(v, j), v == j ? 1 : 0, MPFR_RNDN);
@@ -253,7 +256,8 @@ class MpfrJacobian {
     for (const Clause& c : t_.clauses) {
       Mp& a = val_[c.a];
       Mp& b = val_[arity(c.op) == 2 ? c.b : c.a];
-      if (!exact_op(c.op, c.imm, a, b, val_[c.out])) return false;
+      if (!exact_op(c.op, c.imm, a, b, val_[c.out])) return kOutside;
+      if (!smooth) continue;  // values only from here on
       const Mp& v = val_[c.out];
       // f = d out / d a, g = d out / d b.
       mpfr_set_zero(g, 1);
@@ -279,7 +283,7 @@ class MpfrJacobian {
           }
           break;
         case Opcode::Pow:
-          if (mpfr_sgn(a.v) <= 0) return false;
+          if (mpfr_sgn(a.v) <= 0) { smooth = false; continue; }
           mpfr_sub_ui(t1, b, 1, r);
           mpfr_pow(f, a, t1, r);
           mpfr_mul(f, f, b, r);
@@ -287,7 +291,7 @@ class MpfrJacobian {
           mpfr_mul(g, g, v, r);
           break;
         case Opcode::Sqrt:
-          if (mpfr_zero_p(v)) return false;
+          if (mpfr_zero_p(v)) { smooth = false; continue; }
           mpfr_mul_ui(f, v, 2, r);
           mpfr_ui_div(f, 1, f, r);
           break;
@@ -303,7 +307,7 @@ class MpfrJacobian {
         case Opcode::Acos:
           mpfr_sqr(t1, a, r);
           mpfr_ui_sub(t1, 1, t1, r);
-          if (mpfr_sgn(t1.v) <= 0) return false;
+          if (mpfr_sgn(t1.v) <= 0) { smooth = false; continue; }
           mpfr_rec_sqrt(f, t1, r);
           if (c.op == Opcode::Acos) mpfr_neg(f, f, r);
           break;
@@ -317,13 +321,13 @@ class MpfrJacobian {
           mpfr_neg(g, g, r);
           break;
         case Opcode::Abs:
-          if (mpfr_zero_p(a)) return false;
+          if (mpfr_zero_p(a)) { smooth = false; continue; }
           mpfr_set_si(f, mpfr_sgn(a.v), r);
           break;
         case Opcode::Min:
         case Opcode::Max: {
           const int cmp = mpfr_cmp(a, b);
-          if (cmp == 0) return false;
+          if (cmp == 0) { smooth = false; continue; }
           const bool pick_a = c.op == Opcode::Min ? cmp < 0 : cmp > 0;
           mpfr_set_ui(pick_a ? f : g, 1, r);
           mpfr_set_zero(pick_a ? g : f, 1);
@@ -340,7 +344,7 @@ class MpfrJacobian {
         mpfr_set(d(c.out, j), t1, r);
       }
     }
-    return true;
+    return smooth ? kSmooth : kValueOnly;
   }
   mpfr_srcptr value(int k) const { return val_[t_.outputs[k]]; }
   mpfr_srcptr partial(int k, int j) const { return der_[size_t(t_.outputs[k]) * n_ + j]; }
