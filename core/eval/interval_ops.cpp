@@ -5,7 +5,10 @@
 //  - exactly rounded + - (sums never underflow: a subnormal sum is exact, and a sum rounds to 0
 //    only when it is 0), and sqrt: by |x|*2^-52, which is >= 1 ulp of x for normal x;
 //  - exactly rounded * and / (which may underflow): by |x|*2^-52 + denorm_min;
-//  - glibc results (faithful to ~2 ulps, but not directed): by |x|*2^-49 (>= 8 ulps) + 2^-1070.
+//  - glibc results (faithful to ~2 ulps, but not directed): by |x|*2^-49 (>= 8 ulps) + 2^-1070;
+//  - exp, sinh, cosh, sin, cos of our own (interval_ops_elementary.h, where their error bounds
+//    are derived; branch-free so these loops vectorise): by |x|*2^-44 + 2^-1070, and for sin
+//    and cos |k|*2^-84 more for k quarter turns reduced (arguments beyond 2^20 use glibc).
 // Proof sketch for the lower bound d(x) = x - |x|*2^-52: for normal x in [2^e, 2^(e+1)) the
 // product |x|*2^-52 >= 2^(e-52) = ulp(x) (exact, or rounded but never below the representable
 // ulp), so x - |x|*2^-52 <= pred(x) exactly, and round-to-nearest is monotone, so the computed
@@ -16,6 +19,7 @@
 // Invariants (see canonical()): non-empty results have lo < +inf and hi > -inf (widening a
 // lower bound that overflowed to +inf gives DBL_MAX), so inf - inf never arises; inf * 0 in a
 // product of bounds is 0; every kernel maps an empty operand to the canonical empty interval.
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -23,6 +27,7 @@
 #include <string>
 
 #include "core/eval/interval.h"
+#include "core/eval/interval_ops_elementary.h"
 #include "core/eval/interval_ops_lanes.h"
 
 namespace surf4 {
@@ -174,12 +179,36 @@ inline Interval sqrt_k(double alo, double ahi, bool& clip) {
   return empty_if(e | (ahi < 0.0), lo, hi);
 }
 
-// ---- libm kernels (one lane at a time: glibc has no vector entry points we could trust) ----
+// ---- exp, sinh, cosh on the branch-free approximations (these loops vectorise) ----
 
-inline Interval exp_k(double alo, double ahi) {
-  if (is_empty(alo, ahi)) return Interval::make_empty();
-  return {max2(down_libm(std::exp(alo)), 0.0), up_libm(std::exp(ahi))};
+[[gnu::always_inline]] inline double down_elem(double y, double extra) {
+  const double m = min2(y, kMax);
+  return m - std::fabs(m) * elem::kElemRel - (elem::kElemAbs + extra);
 }
+[[gnu::always_inline]] inline double up_elem(double y, double extra) {
+  const double m = max2(y, -kMax);
+  return m + std::fabs(m) * elem::kElemRel + (elem::kElemAbs + extra);
+}
+
+[[gnu::always_inline]] inline Interval exp_k(double alo, double ahi) {
+  const double lo = max2(down_elem(elem::exp_approx(alo), 0.0), 0.0);
+  return empty_if(is_empty(alo, ahi), lo, up_elem(elem::exp_approx(ahi), 0.0));
+}
+
+[[gnu::always_inline]] inline Interval sinh_k(double alo, double ahi) {
+  double lo = down_elem(elem::sinh_approx(alo), 0.0), hi = up_elem(elem::sinh_approx(ahi), 0.0);
+  lo = alo >= 0.0 ? max2(lo, 0.0) : lo;  // sinh has x's sign
+  hi = ahi <= 0.0 ? min2(hi, 0.0) : hi;
+  return empty_if(is_empty(alo, ahi), lo, hi);
+}
+
+[[gnu::always_inline]] inline Interval cosh_k(double alo, double ahi) {
+  const bool straddle = alo <= 0.0 && ahi >= 0.0;
+  const double lo = straddle ? 1.0 : max2(down_elem(elem::cosh_approx(mig(alo, ahi)), 0.0), 1.0);
+  return empty_if(is_empty(alo, ahi), lo, up_elem(elem::cosh_approx(mag(alo, ahi)), 0.0));
+}
+
+// ---- libm kernels (one lane at a time: glibc has no vector entry points we could trust) ----
 
 inline Interval log_k(double alo, double ahi, bool& clip) {
   if (is_empty(alo, ahi)) return Interval::make_empty();
@@ -200,12 +229,6 @@ inline Interval odd_increasing(double alo, double ahi, F f, double range) {
   if (alo >= 0.0) lo = max2(lo, 0.0);
   if (ahi <= 0.0) hi = min2(hi, 0.0);
   return {lo, hi};
-}
-
-inline Interval cosh_k(double alo, double ahi) {
-  if (is_empty(alo, ahi)) return Interval::make_empty();
-  const double lo = alo > 0.0 || ahi < 0.0 ? down_libm(std::cosh(mig(alo, ahi))) : 1.0;
-  return {max2(lo, 1.0), up_libm(std::cosh(mag(alo, ahi)))};
 }
 
 inline Interval asin_k(double alo, double ahi, bool& clip) {
@@ -233,40 +256,60 @@ struct Turns {
   double lo, hi;
 };
 
+// The neighbouring doubles of a finite q, by its bit pattern (vectorises, unlike nextafter).
+[[gnu::always_inline]] inline double next_up(double q) {
+  const uint64_t b = std::bit_cast<uint64_t>(q);
+  const double n = std::bit_cast<double>(q > 0.0 ? b + 1 : b - 1);
+  return q == 0.0 ? kTiny : n;
+}
+[[gnu::always_inline]] inline double next_down(double q) { return -next_up(-q); }
+
 // x / d for d > 0, rounded down or up exactly: the residual q*d - x (one rounding in fma, so
 // its sign is exact) tells on which side of x/d the nearest quotient q fell. Quotients near
 // underflow, where that argument needs care, are widened by a subnormal ulp instead. Exact
 // bounds matter here: sin over [0, pi] (pi the double below pi) must see t <= 2 exactly.
-inline double div_down(double x, double d) {
+[[gnu::always_inline]] inline double div_down(double x, double d) {
   const double q = x / d;
-  if (std::fabs(q) < 0x1p-1000) return q == 0.0 && x == 0.0 ? 0.0 : q - kTiny;
-  return std::fma(q, d, -x) > 0.0 ? std::nextafter(q, -kInf) : q;
+  const double tiny = (q == 0.0) & (x == 0.0) ? 0.0 : q - kTiny;
+  const double exact = std::fma(q, d, -x) > 0.0 ? next_down(q) : q;
+  return std::fabs(q) < 0x1p-1000 ? tiny : exact;
 }
-inline double div_up(double x, double d) {
+[[gnu::always_inline]] inline double div_up(double x, double d) {
   const double q = x / d;
-  if (std::fabs(q) < 0x1p-1000) return q == 0.0 && x == 0.0 ? 0.0 : q + kTiny;
-  return std::fma(q, d, -x) < 0.0 ? std::nextafter(q, kInf) : q;
+  const double tiny = (q == 0.0) & (x == 0.0) ? 0.0 : q + kTiny;
+  const double exact = std::fma(q, d, -x) < 0.0 ? next_up(q) : q;
+  return std::fabs(q) < 0x1p-1000 ? tiny : exact;
 }
 
-inline Turns quarter_turns(double alo, double ahi) {
+[[gnu::always_inline]] inline Turns quarter_turns(double alo, double ahi) {
   return {alo < 0.0 ? div_down(alo, kHalfPiLo) : div_down(alo, kHalfPiHi),
           ahi > 0.0 ? div_up(ahi, kHalfPiLo) : div_up(ahi, kHalfPiHi)};
+}
+
+// floor and ceil for |x| < 2^51 by the rounding constant (std::floor/ceil do not vectorise).
+inline double floor_int(double x) {
+  const double r = elem::round_int(x);
+  return r > x ? r - 1.0 : r;
+}
+inline double ceil_int(double x) {
+  const double r = elem::round_int(x);
+  return r < x ? r + 1.0 : r;
 }
 
 // Whether some integer m = r (mod period) may lie in [t.lo, t.hi]. The rounding of t.lo - r
 // can only lower the candidate m0 (the multiples of period are representable, rounding is
 // monotone), so a false answer is certain; |t| < 2^40 keeps every integer here exact.
-inline bool may_contain(Turns t, double r, double period) {
-  const double m0 = period * std::ceil((t.lo - r) / period) + r;
+[[gnu::always_inline]] inline bool may_contain(Turns t, double r, double period) {
+  const double m0 = period * ceil_int((t.lo - r) / period) + r;
   return m0 <= t.hi;
 }
 
 // Whether [t.lo, t.hi] lies within [base, base + len] for some base = r (mod period): the
 // candidate base from a rounded floor is checked against t.lo exactly before it is trusted.
-inline bool within(Turns t, double r, double len, double period) {
-  double base = period * std::floor((t.lo - r) / period) + r;
-  if (base > t.lo) base -= period;
-  return base <= t.lo && t.hi <= base + len;
+[[gnu::always_inline]] inline bool within(Turns t, double r, double len, double period) {
+  double base = period * floor_int((t.lo - r) / period) + r;
+  base = base > t.lo ? base - period : base;
+  return (base <= t.lo) & (t.hi <= base + len);
 }
 
 inline bool huge_arg(double alo, double ahi) {
@@ -289,13 +332,37 @@ inline Interval periodic_k(double alo, double ahi, F f, double max_r, double min
   return {lo, hi};
 }
 
-inline Interval sin_k(double alo, double ahi) {
+inline Interval sin_glibc(double alo, double ahi) {
   return periodic_k(alo, ahi, [](double x) { return std::sin(x); }, 1.0, 3.0, 0.0);
 }
 
-inline Interval cos_k(double alo, double ahi) {
+inline Interval cos_glibc(double alo, double ahi) {
   return periodic_k(alo, ahi, [](double x) { return std::cos(x); }, 0.0, 2.0, -1.0);
 }
+
+// Arguments the branch-free sin and cos reduce; other lanes are redone by the glibc kernels.
+inline bool trig_reducible(double alo, double ahi) {
+  return std::fabs(alo) <= elem::kTrigMaxArg && std::fabs(ahi) <= elem::kTrigMaxArg;
+}
+
+// periodic_k's logic, branch-free, on elem::sincos_approx (valid for reducible arguments).
+template <bool Cos>
+[[gnu::always_inline]] inline Interval trig_k(double alo, double ahi) {
+  constexpr double max_r = Cos ? 0.0 : 1.0, min_r = Cos ? 2.0 : 3.0, pos_r = Cos ? -1.0 : 0.0;
+  const double xa = max2(alo, -elem::kTrigMaxArg), xb = min2(ahi, elem::kTrigMaxArg);
+  const Turns t = quarter_turns(xa, xb);
+  double ka, kb;
+  const double fa = elem::sincos_approx<Cos>(xa, &ka), fb = elem::sincos_approx<Cos>(xb, &kb);
+  const double ea = ka * elem::kElemPerTurn, eb = kb * elem::kElemPerTurn;
+  double hi = may_contain(t, max_r, 4.0) ? 1.0 : min2(max2(up_elem(fa, ea), up_elem(fb, eb)), 1.0);
+  double lo = may_contain(t, min_r, 4.0) ? -1.0 : max2(min2(down_elem(fa, ea), down_elem(fb, eb)), -1.0);
+  lo = within(t, pos_r, 2.0, 4.0) ? max2(lo, 0.0) : lo;
+  hi = within(t, pos_r + 2.0, 2.0, 4.0) ? min2(hi, 0.0) : hi;
+  return empty_if(is_empty(alo, ahi), lo, hi);
+}
+
+template <bool Cos>
+void trig_lanes(int count, const Rows& rw);
 
 // tan: the whole line (and clip) when the argument may contain a pole, else monotone.
 inline Interval tan_k(double alo, double ahi, bool& clip) {
@@ -497,6 +564,18 @@ inline void binary_clip_loop(int count, const Rows& rw, uint8_t* clip, K k) {
   }
 }
 
+template <bool Cos>
+void trig_lanes(int count, const Rows& rw) {
+  unary_loop(count, rw, trig_k<Cos>);
+  for (int i = 0; i < count; ++i) {
+    const double alo = rw.alo[i], ahi = rw.ahi[i];
+    if (trig_reducible(alo, ahi) || is_empty(alo, ahi)) continue;
+    const Interval v = Cos ? cos_glibc(alo, ahi) : sin_glibc(alo, ahi);
+    rw.olo[i] = v.lo;
+    rw.ohi[i] = v.hi;
+  }
+}
+
 void copy(int count, const Rows& rw) {
   std::memcpy(rw.olo, rw.alo, sizeof(double) * count);
   std::memcpy(rw.ohi, rw.ahi, sizeof(double) * count);
@@ -554,13 +633,10 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
     case Opcode::Sqrt: return unary_clip_loop(count, r, clip, sqrt_k);
     case Opcode::Exp: return unary_loop(count, r, exp_k);
     case Opcode::Log: return unary_clip_loop(count, r, clip, log_k);
-    case Opcode::Sin: return unary_loop(count, r, sin_k);
-    case Opcode::Cos: return unary_loop(count, r, cos_k);
+    case Opcode::Sin: return trig_lanes<false>(count, r);
+    case Opcode::Cos: return trig_lanes<true>(count, r);
     case Opcode::Tan: return unary_clip_loop(count, r, clip, tan_k);
-    case Opcode::Sinh:
-      return unary_loop(count, r, [](double alo, double ahi) {
-        return odd_increasing(alo, ahi, [](double x) { return std::sinh(x); }, kInf);
-      });
+    case Opcode::Sinh: return unary_loop(count, r, sinh_k);
     case Opcode::Cosh: return unary_loop(count, r, cosh_k);
     case Opcode::Tanh:
       return unary_loop(count, r, [](double alo, double ahi) {

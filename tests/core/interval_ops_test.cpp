@@ -3,6 +3,7 @@
 // (extrema, poles, branch cut, division by intervals containing 0, domains), empties, no NaN.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -11,6 +12,8 @@
 #include <vector>
 
 #include "core/eval/interval.h"
+#include "core/eval/interval_ops_elementary.h"
+#include "core/eval/interval_ops_lanes.h"
 #include "tests/core/interval_test_oracle.h"
 
 namespace surf4 {
@@ -226,9 +229,10 @@ TEST(IntervalOps, TightOnSmallBoxes) {
   }
 }
 
-// Exactly the interval [lo, hi] up to the outward widening (a few ulps).
-void expect_near(Interval r, double lo, double hi, const char* what) {
-  const double slack_lo = 16 * std::fabs(lo) * 0x1p-52 + 1e-300, slack_hi = 16 * std::fabs(hi) * 0x1p-52 + 1e-300;
+// Exactly the interval [lo, hi] up to the outward widening: 16 ulps by default (arithmetic,
+// glibc), 2^-42 relative for exp, sinh, cosh, sin and cos (widened by 2^-44).
+void expect_near(Interval r, double lo, double hi, const char* what, double rel = 16 * 0x1p-52) {
+  const double slack_lo = rel * std::fabs(lo) + 1e-300, slack_hi = rel * std::fabs(hi) + 1e-300;
   EXPECT_TRUE(r.lo <= lo && r.lo >= lo - slack_lo && r.hi >= hi && r.hi <= hi + slack_hi)
       << what << ": " << show(r) << " expected about " << show({lo, hi});
 }
@@ -276,7 +280,7 @@ TEST(IntervalOps, SinAndCosReachTheirExtremaExactly) {
   EXPECT_GT(c.lo, 0.87);
   EXPECT_EQ(apply({Opcode::Cos, 0}, {3, 3.5}).lo, -1.0);
   const Interval mono = apply({Opcode::Sin, 0}, {0.1, 0.2});
-  expect_near(mono, std::sin(0.1), std::sin(0.2), "sin [0.1, 0.2]");
+  expect_near(mono, std::sin(0.1), std::sin(0.2), "sin [0.1, 0.2]", 0x1p-42);
   for (Interval wide : {Interval(-10, 10), Interval(1e300, 2e300), Interval(-kInf, 0), Interval(5, 5 + 2 * kPi)}) {
     const Interval s = apply({Opcode::Sin, 0}, wide), k = apply({Opcode::Cos, 0}, wide);
     EXPECT_EQ(s.lo, -1.0);
@@ -287,7 +291,7 @@ TEST(IntervalOps, SinAndCosReachTheirExtremaExactly) {
   // A large but reducible argument still gets a tight range.
   const double x = 1e6;
   const Interval big = apply({Opcode::Sin, 0}, {x, x});
-  EXPECT_LT(big.width(), 1e-14);
+  EXPECT_LT(big.width(), 1e-12);
   EXPECT_TRUE(big.contains(std::sin(x)));
 }
 
@@ -305,8 +309,8 @@ TEST(IntervalOps, TanPolesCoshMinimumAndMonotonePieces) {
   expect_near(r, std::tan(2.0), std::tan(4.0), "tan [2,4]");
   r = apply({Opcode::Cosh, 0}, {-1, 2});
   EXPECT_EQ(r.lo, 1.0);
-  expect_near(r, 1.0, std::cosh(2.0), "cosh [-1,2]");
-  expect_near(apply({Opcode::Cosh, 0}, {-3, -2}), std::cosh(2.0), std::cosh(3.0), "cosh [-3,-2]");
+  expect_near(r, 1.0, std::cosh(2.0), "cosh [-1,2]", 0x1p-42);
+  expect_near(apply({Opcode::Cosh, 0}, {-3, -2}), std::cosh(2.0), std::cosh(3.0), "cosh [-3,-2]", 0x1p-42);
   expect_near(apply({Opcode::Abs, 0}, {-3, 2}), 0, 3, "abs [-3,2]");
   EXPECT_EQ(apply({Opcode::Abs, 0}, {-3, 2}).lo, 0.0);
   const Interval mn = apply({Opcode::Min, 0}, {-1, 5}, {2, 3}), mx = apply({Opcode::Max, 0}, {-1, 5}, {2, 3});
@@ -466,6 +470,79 @@ TEST(IntervalOps, NeverNaNAndEmptiesPropagate) {
           ADD_FAILURE() << "empty operand: " << label(s) << " " << show(a) << " " << show(b) << " -> " << show(r);
       }
     }
+  }
+  EXPECT_EQ(failures, 0);
+}
+
+// The constants the error analysis of interval_ops_elementary.h rests on.
+TEST(IntervalOps, ElementaryConstantsAreWhatTheErrorBoundsAssume) {
+  namespace el = ivl::elem;
+  auto low_bits_zero = [](double c, int bits) {
+    return (std::bit_cast<uint64_t>(c) & ((uint64_t{1} << bits) - 1)) == 0;
+  };
+  EXPECT_TRUE(low_bits_zero(el::kC1, 20));     // k * kC1 exact for |k| < 2^20
+  EXPECT_TRUE(low_bits_zero(el::kC2, 20));
+  EXPECT_TRUE(low_bits_zero(el::kLn2Hi, 11));  // k * kLn2Hi exact for |k| <= 1100
+  Mp pi, t, c;
+  mpfr_const_pi(pi, MPFR_RNDN);
+  mpfr_div_ui(t, pi, 2, MPFR_RNDN);  // pi/2 - C1 - C2 - C3
+  for (double k : {el::kC1, el::kC2, el::kC3}) mpfr_sub_d(t, t, k, MPFR_RNDN);
+  EXPECT_LT(std::fabs(mpfr_get_d(t, MPFR_RNDN)), 2e-37);
+  mpfr_const_log2(t, MPFR_RNDN);
+  mpfr_sub_d(t, t, el::kLn2Hi, MPFR_RNDN);
+  mpfr_sub_d(t, t, el::kLn2Lo, MPFR_RNDN);
+  EXPECT_LT(std::fabs(mpfr_get_d(t, MPFR_RNDN)), 2e-26);
+  // The pi enclosures of the trigonometric kernels.
+  EXPECT_GT(mpfr_cmp_d(pi, ivl::kPiLo), 0);
+  EXPECT_LT(mpfr_cmp_d(pi, ivl::kPiHi), 0);
+  mpfr_div_ui(c, pi, 2, MPFR_RNDN);
+  EXPECT_GT(mpfr_cmp_d(c, ivl::kHalfPiLo), 0);
+  EXPECT_LT(mpfr_cmp_d(c, ivl::kHalfPiHi), 0);
+  // 1/ln2 and 2/pi only pick k: any double near them works, but they are the nearest.
+  mpfr_ui_div(t, 2, pi, MPFR_RNDN);
+  EXPECT_EQ(mpfr_get_d(t, MPFR_RNDN), el::kTwoOverPi);
+  mpfr_const_log2(t, MPFR_RNDN);
+  mpfr_ui_div(t, 1, t, MPFR_RNDN);
+  EXPECT_EQ(mpfr_get_d(t, MPFR_RNDN), el::kInvLn2);
+}
+
+// The branch-free elementary functions against MPFR, within their claimed bounds (a sixth of
+// the widening the interval operations apply), across their whole argument ranges.
+TEST(IntervalOps, ElementaryFunctionsMeetTheirErrorBounds) {
+  namespace el = ivl::elem;
+  BoxGen g(31);
+  Mp x, ref, diff;
+  int failures = 0;
+  for (int i = 0; i < 50000; ++i) {
+    const int kind = g.pick(4);
+    double v = kind == 0 ? g.uniform(-1, 1) : kind == 1 ? g.uniform(-40, 40) : kind == 2 ? g.sign() * g.log_uniform(1e-300, 1e6) : g.uniform(-750, 712);
+    if (g.pick(10) == 0) v = std::round(g.uniform(-5e5, 5e5)) * (kPi / 2);  // near the zeros of sin and cos
+    mpfr_set_d(x, v, MPFR_RNDN);
+    const int which = i % 5;
+    double got, turns = 0.0;
+    switch (which) {
+      case 0: got = el::exp_approx(v), mpfr_exp(ref, x, MPFR_RNDN); break;
+      case 1: got = el::sinh_approx(v), mpfr_sinh(ref, x, MPFR_RNDN); break;
+      case 2: got = el::cosh_approx(v), mpfr_cosh(ref, x, MPFR_RNDN); break;
+      case 3:
+        if (std::fabs(v) > el::kTrigMaxArg) continue;
+        got = el::sincos_approx<false>(v, &turns), mpfr_sin(ref, x, MPFR_RNDN);
+        break;
+      default:
+        if (std::fabs(v) > el::kTrigMaxArg) continue;
+        got = el::sincos_approx<true>(v, &turns), mpfr_cos(ref, x, MPFR_RNDN);
+        break;
+    }
+    if (mpfr_inf_p(ref) || std::isinf(got)) {
+      if (mpfr_cmpabs(ref, Mp(kMax)) <= 0 && std::isinf(got) && ++failures <= 5)
+        ADD_FAILURE() << "overflow where the value is finite, op " << which << " at " << v;
+      continue;
+    }
+    mpfr_sub_d(diff, ref, got, MPFR_RNDN);
+    const double err = std::fabs(mpfr_get_d(diff, MPFR_RNDN));
+    const double bound = (std::fabs(mpfr_get_d(ref, MPFR_RNDN)) * el::kElemRel + el::kElemAbs + turns * el::kElemPerTurn) / 6;
+    if (!(err <= bound) && ++failures <= 5)
+      ADD_FAILURE() << "op " << which << " at " << v << ": error " << err << " > " << bound;
   }
   EXPECT_EQ(failures, 0);
 }
