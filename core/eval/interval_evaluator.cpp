@@ -1,6 +1,6 @@
 // Interval evaluation of a tape, one box per call and batched. Both walk the tape once and
-// run the same ivl:: loops (the single evaluator through apply_interval, one lane), so their
-// results agree bit for bit; the batched one shares each clause's dispatch among its boxes.
+// run the same ivl:: per-lane kernels (the single evaluator directly, the batched one in
+// loops over its boxes that vectorise), so their results agree bit for bit.
 #include "core/eval/interval_evaluator.h"
 
 #include <cstring>
@@ -25,7 +25,7 @@ bool IntervalEvaluator::eval(const Interval* box, Interval* out) {
   for (const Clause& c : t.clauses) {
     const Opcode op = ivl::effective_op(c);
     const Interval b = arity(op) == 2 ? slots_[c.b] : Interval();
-    slots_[c.out] = apply_interval(op, slots_[c.a], b, c.imm, clipped);
+    slots_[c.out] = ivl::one(op, c.imm, slots_[c.a], b, clipped);  // slots are canonical
   }
   for (int k = 0; k < t.num_outputs(); ++k) out[k] = slots_[t.outputs[k]];
   return clipped;

@@ -1,6 +1,6 @@
 // Forward-mode interval derivatives: every slot carries its value interval and n partial
 // intervals, and each clause applies its chain rule with the rigorous ivl:: operations.
-// One clause walker serves the single-box (one lane) and batched evaluators alike.
+// One clause walker serves the single-box and batched evaluators alike (same kernels).
 //
 // Non-smooth and singular points: abs' over a box containing 0 is [-1,1]; min/max take the
 // hull of both partials where the operands overlap; where a derivative coefficient has no
@@ -21,6 +21,7 @@ namespace surf4 {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMax = std::numeric_limits<double>::max();
 
 // A (lo, hi) pair of row pointers: one value or partial row, or one scratch row.
 struct Row {
@@ -35,12 +36,45 @@ inline ivl::Rows rows(Row a, Row out) { return {a.lo, a.hi, nullptr, nullptr, ou
 enum Temp { kT0, kT1, kT2, kT3, kP0, kP1, kOnes, kNumTemps };
 
 // Runs every clause over `count` lanes. Store gives rows: value(s) and partial(s, j) of slot
-// s, temp(k) of scratch k, and clip() (a scratch flag row: the Jacobian does not report clips).
+// s, temp(k) of scratch k, clip() (a scratch flag row: the Jacobian does not report clips),
+// and apply(op, imm, count, rows, clip), which runs one interval operation on rows: the
+// batched store loops (ivl::run), the single store calls the same kernels once (ivl::one).
+// Which variables each slot depends on (bit j: x_j), all bits for more than 64 variables.
+// The partials outside a slot's set are exactly [0, 0] and are not computed.
+std::vector<uint64_t> dependency_masks(const Tape& tape) {
+  std::vector<uint64_t> deps(tape.num_slots(), 0);
+  const bool all = tape.num_vars > 64;
+  for (int v = 0; v < tape.num_vars; ++v) deps[v] = all ? ~uint64_t{0} : uint64_t{1} << v;
+  for (const Clause& c : tape.clauses)
+    deps[c.out] = deps[c.a] | (arity(c.op) == 2 ? deps[c.b] : 0);
+  return deps;
+}
+
+// The variables a clause's partials are computed for (no allocation up to 64 variables).
+class ActiveSet {
+ public:
+  explicit ActiveSet(int n) : big_(n > 64 ? n : 0), index_(n > 64 ? big_.data() : small_) {}
+  const int* begin() const { return index_; }
+  const int* end() const { return index_ + size_; }
+  void set(uint64_t mask, int n) {
+    size_ = 0;
+    for (int j = 0; j < n; ++j)
+      if (n > 64 || ((mask >> j) & 1)) index_[size_++] = j;
+  }
+
+ private:
+  int small_[64];
+  std::vector<int> big_;
+  int* index_;
+  int size_ = 0;
+};
+
 template <class Store>
-void walk_clauses(const Tape& tape, int count, Store& st) {
+void walk_clauses(const Tape& tape, const std::vector<uint64_t>& deps, int count, Store& st) {
   const int n = tape.num_vars;
   uint8_t* clip = st.clip();
-  auto run = [&](Opcode op, int32_t imm, const ivl::Rows& r) { ivl::run(op, imm, count, r, clip); };
+  ActiveSet active(n);
+  auto run = [&](Opcode op, int32_t imm, const ivl::Rows& r) { st.apply(op, imm, count, r, clip); };
   auto fill = [&](Row r, double lo, double hi) {
     for (int i = 0; i < count; ++i) {
       r.lo[i] = lo;
@@ -49,7 +83,7 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
   };
   // coef * partial(a, j) for every j: the chain rule of a unary op f, coef = f'(a).
   auto scale_partials = [&](Row coef, uint32_t a, uint32_t out) {
-    for (int j = 0; j < n; ++j) ivl::mul(count, rows(coef, st.partial(a, j), st.partial(out, j)));
+    for (int j : active) run(Opcode::Mul, 0, rows(coef, st.partial(a, j), st.partial(out, j)));
   };
   // A coefficient that came out empty while the clause has a value: the derivative is
   // unbounded there (e.g. sqrt' at 0), so use the whole line.
@@ -60,10 +94,13 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
       coef.hi[i] = e ? kInf : coef.hi[i];
     }
   };
+  // 2a: exact, except that a doubled lower bound beyond DBL_MAX stays DBL_MAX (canonical).
   auto twice = [&](Row a, Row out) {
     for (int i = 0; i < count; ++i) {
-      out.lo[i] = 2.0 * a.lo[i];  // exact (or an overflow to the right infinity)
-      out.hi[i] = 2.0 * a.hi[i];
+      const bool e = a.lo[i] > a.hi[i];
+      const double l = 2.0 * a.lo[i], h = 2.0 * a.hi[i];
+      out.lo[i] = e ? kInf : (l < kMax ? l : kMax);
+      out.hi[i] = e ? -kInf : (h > -kMax ? h : -kMax);
     }
   };
   const Row ones = st.temp(kOnes);
@@ -72,6 +109,7 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
 
   for (const Clause& c : tape.clauses) {
     const Opcode op = ivl::effective_op(c);
+    active.set(deps[c.out], n);
     const bool binary = arity(op) == 2;
     const Row va = st.value(c.a), vout = st.value(c.out);
     const Row vb = binary ? st.value(c.b) : Row{nullptr, nullptr};
@@ -80,30 +118,30 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
     switch (op) {
       case Opcode::Const:
       case Opcode::Var:
-        for (int j = 0; j < n; ++j) run(Opcode::Var, 0, rows(st.partial(c.a, j), st.partial(c.out, j)));
+        for (int j : active) run(Opcode::Var, 0, rows(st.partial(c.a, j), st.partial(c.out, j)));
         break;
       case Opcode::Neg:
-        for (int j = 0; j < n; ++j) ivl::neg(count, rows(st.partial(c.a, j), st.partial(c.out, j)));
+        for (int j : active) run(Opcode::Neg, 0, rows(st.partial(c.a, j), st.partial(c.out, j)));
         break;
       case Opcode::Add:
       case Opcode::Sub:
-        for (int j = 0; j < n; ++j) {
+        for (int j : active) {
           const ivl::Rows r = rows(st.partial(c.a, j), st.partial(c.b, j), st.partial(c.out, j));
-          op == Opcode::Add ? ivl::add(count, r) : ivl::sub(count, r);
+          run(op, 0, r);
         }
         break;
       case Opcode::Mul:  // a' b + a b'
-        for (int j = 0; j < n; ++j) {
-          ivl::mul(count, rows(st.partial(c.a, j), vb, p0));
-          ivl::mul(count, rows(va, st.partial(c.b, j), p1));
-          ivl::add(count, rows(p0, p1, st.partial(c.out, j)));
+        for (int j : active) {
+          run(Opcode::Mul, 0, rows(st.partial(c.a, j), vb, p0));
+          run(Opcode::Mul, 0, rows(va, st.partial(c.b, j), p1));
+          run(Opcode::Add, 0, rows(p0, p1, st.partial(c.out, j)));
         }
         break;
       case Opcode::Div:  // (a' - q b') / b with q = a / b
-        for (int j = 0; j < n; ++j) {
-          ivl::mul(count, rows(vout, st.partial(c.b, j), p0));
-          ivl::sub(count, rows(st.partial(c.a, j), p0, p1));
-          ivl::div(count, rows(p1, vb, st.partial(c.out, j)));
+        for (int j : active) {
+          run(Opcode::Mul, 0, rows(vout, st.partial(c.b, j), p0));
+          run(Opcode::Sub, 0, rows(st.partial(c.a, j), p0, p1));
+          run(Opcode::Div, 0, rows(p1, vb, st.partial(c.out, j)));
         }
         break;
       case Opcode::Square:  // 2 a a'
@@ -112,7 +150,7 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
         break;
       case Opcode::PowInt: {  // n a^(n-1) a'
         if (c.imm == 0) {
-          for (int j = 0; j < n; ++j) fill(st.partial(c.out, j), 0.0, 0.0);
+          for (int j : active) fill(st.partial(c.out, j), 0.0, 0.0);
           break;
         }
         if (c.imm == std::numeric_limits<int32_t>::min()) {
@@ -120,7 +158,7 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
         } else {
           run(Opcode::PowInt, c.imm - 1, rows(va, t0));
           fill(t1, c.imm, c.imm);
-          ivl::mul(count, rows(t0, t1, t2));
+          run(Opcode::Mul, 0, rows(t0, t1, t2));
         }
         unbounded_if_empty(t2, vout);
         scale_partials(t2, c.a, c.out);
@@ -128,28 +166,28 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
       }
       case Opcode::Pow: {  // b a^(b-1) a' + log(a) a^b b'
         // b - 1, exactly when b is a point integer so that a^(b-1) keeps pow's integer meaning.
-        ivl::sub(count, rows(vb, ones, t0));
+        run(Opcode::Sub, 0, rows(vb, ones, t0));
         for (int i = 0; i < count; ++i) {
           const double b = vb.lo[i];
           if (b == vb.hi[i] && std::fabs(b) <= 2147483647.0 && b == std::floor(b))
             t0.lo[i] = t0.hi[i] = b - 1.0;
         }
         run(Opcode::Pow, 0, rows(va, t0, t1));
-        ivl::mul(count, rows(vb, t1, t2));  // t2 = b a^(b-1)
+        run(Opcode::Mul, 0, rows(vb, t1, t2));  // t2 = b a^(b-1)
         unbounded_if_empty(t2, vout);
         run(Opcode::Log, 0, rows(va, t0));
-        ivl::mul(count, rows(t0, vout, t3));  // t3 = log(a) a^b
+        run(Opcode::Mul, 0, rows(t0, vout, t3));  // t3 = log(a) a^b
         unbounded_if_empty(t3, vout);
-        for (int j = 0; j < n; ++j) {
-          ivl::mul(count, rows(t2, st.partial(c.a, j), p0));
-          ivl::mul(count, rows(t3, st.partial(c.b, j), p1));
-          ivl::add(count, rows(p0, p1, st.partial(c.out, j)));
+        for (int j : active) {
+          run(Opcode::Mul, 0, rows(t2, st.partial(c.a, j), p0));
+          run(Opcode::Mul, 0, rows(t3, st.partial(c.b, j), p1));
+          run(Opcode::Add, 0, rows(p0, p1, st.partial(c.out, j)));
         }
         break;
       }
       case Opcode::Sqrt:  // a' / (2 sqrt a)
         twice(vout, t0);
-        ivl::div(count, rows(ones, t0, t1));
+        run(Opcode::Div, 0, rows(ones, t0, t1));
         unbounded_if_empty(t1, vout);
         scale_partials(t1, c.a, c.out);
         break;
@@ -161,7 +199,7 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
           t0.lo[i] = va.lo[i] < 0.0 ? 0.0 : va.lo[i];
           t0.hi[i] = va.hi[i];
         }
-        ivl::div(count, rows(ones, t0, t1));
+        run(Opcode::Div, 0, rows(ones, t0, t1));
         unbounded_if_empty(t1, vout);
         scale_partials(t1, c.a, c.out);
         break;
@@ -171,12 +209,12 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
         break;
       case Opcode::Cos:
         run(Opcode::Sin, 0, rows(va, t1));
-        ivl::neg(count, rows(t1, t0));
+        run(Opcode::Neg, 0, rows(t1, t0));
         scale_partials(t0, c.a, c.out);
         break;
       case Opcode::Tan:  // (1 + tan^2) a'
-        ivl::square(count, rows(vout, t1));
-        ivl::add(count, rows(ones, t1, t0));
+        run(Opcode::Square, 0, rows(vout, t1));
+        run(Opcode::Add, 0, rows(ones, t1, t0));
         scale_partials(t0, c.a, c.out);
         break;
       case Opcode::Sinh:
@@ -188,8 +226,8 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
         scale_partials(t0, c.a, c.out);
         break;
       case Opcode::Tanh:  // (1 - tanh^2) a'
-        ivl::square(count, rows(vout, t1));
-        ivl::sub(count, rows(ones, t1, t0));
+        run(Opcode::Square, 0, rows(vout, t1));
+        run(Opcode::Sub, 0, rows(ones, t1, t0));
         scale_partials(t0, c.a, c.out);
         break;
       case Opcode::Asin:
@@ -198,13 +236,13 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
           t0.lo[i] = va.lo[i] < -1.0 ? -1.0 : va.lo[i];
           t0.hi[i] = va.hi[i] > 1.0 ? 1.0 : va.hi[i];
         }
-        ivl::square(count, rows(t0, t1));
-        ivl::sub(count, rows(ones, t1, t2));
+        run(Opcode::Square, 0, rows(t0, t1));
+        run(Opcode::Sub, 0, rows(ones, t1, t2));
         run(Opcode::Sqrt, 0, rows(t2, t3));
-        ivl::div(count, rows(ones, t3, t0));
+        run(Opcode::Div, 0, rows(ones, t3, t0));
         unbounded_if_empty(t0, vout);
         if (op == Opcode::Acos) {
-          ivl::neg(count, rows(t0, t1));
+          run(Opcode::Neg, 0, rows(t0, t1));
           scale_partials(t1, c.a, c.out);
         } else {
           scale_partials(t0, c.a, c.out);
@@ -212,23 +250,23 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
         break;
       }
       case Opcode::Atan:  // a' / (1 + a^2)
-        ivl::square(count, rows(va, t1));
-        ivl::add(count, rows(ones, t1, t2));
-        ivl::div(count, rows(ones, t2, t0));
+        run(Opcode::Square, 0, rows(va, t1));
+        run(Opcode::Add, 0, rows(ones, t1, t2));
+        run(Opcode::Div, 0, rows(ones, t2, t0));
         scale_partials(t0, c.a, c.out);
         break;
       case Opcode::Atan2:  // y = a, x = b: (x y' - y x') / (x^2 + y^2)
-        ivl::square(count, rows(vb, t0));
-        ivl::square(count, rows(va, t1));
-        ivl::add(count, rows(t0, t1, t2));
-        ivl::div(count, rows(vb, t2, t0));  // x / r^2
-        ivl::div(count, rows(va, t2, t1));  // y / r^2
+        run(Opcode::Square, 0, rows(vb, t0));
+        run(Opcode::Square, 0, rows(va, t1));
+        run(Opcode::Add, 0, rows(t0, t1, t2));
+        run(Opcode::Div, 0, rows(vb, t2, t0));  // x / r^2
+        run(Opcode::Div, 0, rows(va, t2, t1));  // y / r^2
         unbounded_if_empty(t0, vout);
         unbounded_if_empty(t1, vout);
-        for (int j = 0; j < n; ++j) {
-          ivl::mul(count, rows(t0, st.partial(c.a, j), p0));
-          ivl::mul(count, rows(t1, st.partial(c.b, j), p1));
-          ivl::sub(count, rows(p0, p1, st.partial(c.out, j)));
+        for (int j : active) {
+          run(Opcode::Mul, 0, rows(t0, st.partial(c.a, j), p0));
+          run(Opcode::Mul, 0, rows(t1, st.partial(c.b, j), p1));
+          run(Opcode::Sub, 0, rows(p0, p1, st.partial(c.out, j)));
         }
         break;
       case Opcode::Abs:
@@ -243,7 +281,7 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
       case Opcode::Max:
         // Which operand is the result: a alone where a lies strictly on the chosen side of b,
         // b alone where b does, the hull of both partials where they overlap.
-        for (int j = 0; j < n; ++j) {
+        for (int j : active) {
           const Row pa = st.partial(c.a, j), pb = st.partial(c.b, j), po = st.partial(c.out, j);
           for (int i = 0; i < count; ++i) {
             const bool a_only = op == Opcode::Min ? va.hi[i] < vb.lo[i] : va.lo[i] > vb.hi[i];
@@ -256,6 +294,9 @@ void walk_clauses(const Tape& tape, int count, Store& st) {
         }
         break;
     }
+    // Partials through variables the clause does not depend on are exactly 0.
+    for (int j = 0; j < n; ++j)
+      if (n <= 64 && !((deps[c.out] >> j) & 1)) fill(st.partial(c.out, j), 0.0, 0.0);
     // No value, no derivative.
     for (int j = 0; j < n; ++j) {
       const Row po = st.partial(c.out, j);
@@ -292,12 +333,20 @@ struct SingleStore {
   Row temp(int k) { return at(temps[k]); }
   uint8_t* clip() { return flag; }
   static Row at(Interval& v) { return {&v.lo, &v.hi}; }
+  void apply(Opcode op, int32_t imm, int, const ivl::Rows& r, uint8_t*) {
+    const Interval b = r.blo ? Interval(*r.blo, *r.bhi) : Interval();
+    bool clipped = false;
+    const Interval v = ivl::one(op, imm, Interval(*r.alo, *r.ahi), b, clipped);
+    *r.olo = v.lo;
+    *r.ohi = v.hi;
+  }
 };
 }  // namespace
 
 IntervalJacobianEvaluator::IntervalJacobianEvaluator(const Tape& tape)
     : tape_(&tape), slots_(static_cast<size_t>(tape.num_slots()) * (1 + tape.num_vars)) {
   ivl::validate_tape(tape);
+  deps_ = dependency_masks(tape);
   const int n = tape.num_vars;
   for (size_t k = 0; k < tape.constants.size(); ++k) {
     const TapeConstant& c = tape.constants[k];
@@ -317,7 +366,7 @@ void IntervalJacobianEvaluator::eval(const Interval* box, Interval* value, Inter
   temps[kOnes] = Interval(1.0, 1.0);
   uint8_t flag = 0;
   SingleStore st{slots_.data(), 1 + n, temps, &flag};
-  walk_clauses(t, 1, st);
+  walk_clauses(t, deps_, 1, st);
   for (int k = 0; k < t.num_outputs(); ++k) {
     const Interval* s = &slots_[size_t{t.outputs[k]} * (1 + n)];
     value[k] = s[0];
@@ -341,6 +390,9 @@ struct BatchStore {
   Row partial(uint32_t s, int j) { return row(size_t{s} * stride + 1 + j); }
   Row temp(int k) { return {tlo + size_t(k) * kLanes, thi + size_t(k) * kLanes}; }
   uint8_t* clip() { return flags; }
+  void apply(Opcode op, int32_t imm, int count, const ivl::Rows& r, uint8_t* clip) {
+    ivl::run(op, imm, count, r, clip);
+  }
 };
 }  // namespace
 
@@ -352,6 +404,7 @@ BatchIntervalJacobianEvaluator::BatchIntervalJacobianEvaluator(const Tape& tape)
       thi_(size_t{kNumTemps} * kMaxBatch),
       flags_(kMaxBatch, 0) {
   ivl::validate_tape(tape);
+  deps_ = dependency_masks(tape);
   const int n = tape.num_vars;
   BatchStore st{lo_.data(), hi_.data(), 1 + n, tlo_.data(), thi_.data(), flags_.data()};
   for (size_t k = 0; k < tape.constants.size(); ++k) {
@@ -400,7 +453,7 @@ void BatchIntervalJacobianEvaluator::eval(int count, const double* const* lo,
       }
     }
   }
-  walk_clauses(t, count, st);
+  walk_clauses(t, deps_, count, st);
   for (int k = 0; k < t.num_outputs(); ++k) {
     const uint32_t s = t.outputs[k];
     std::memcpy(value_lo[k], st.value(s).lo, sizeof(double) * count);

@@ -19,6 +19,7 @@ class IntervalJacobianEvaluator {
  private:
   const Tape* tape_;
   std::vector<Interval> slots_;  // num_slots x (1 + n)
+  std::vector<uint64_t> deps_;   // per slot: the variables it depends on (bit j)
 };
 
 class BatchIntervalJacobianEvaluator {
@@ -35,6 +36,7 @@ class BatchIntervalJacobianEvaluator {
   std::vector<double> lo_, hi_;    // num_slots x (1 + n) x kMaxBatch
   std::vector<double> tlo_, thi_;  // scratch rows of the chain rules, x kMaxBatch
   std::vector<uint8_t> flags_;     // clip flags of the value pass (not reported)
+  std::vector<uint64_t> deps_;     // per slot: the variables it depends on (bit j)
 };
 
 }  // namespace surf4

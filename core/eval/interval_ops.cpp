@@ -231,6 +231,14 @@ inline Interval odd_increasing(double alo, double ahi, F f, double range) {
   return {lo, hi};
 }
 
+inline Interval tanh_k(double alo, double ahi) {
+  return odd_increasing(alo, ahi, [](double x) { return std::tanh(x); }, 1.0);
+}
+
+inline Interval atan_k(double alo, double ahi) {
+  return odd_increasing(alo, ahi, [](double x) { return std::atan(x); }, kHalfPiHi);
+}
+
 inline Interval asin_k(double alo, double ahi, bool& clip) {
   if (is_empty(alo, ahi)) return Interval::make_empty();
   clip = alo < -1.0 || ahi > 1.0;
@@ -480,9 +488,11 @@ void powi_lanes(int32_t n, int count, const Rows& rw, uint8_t* clip) {
   }
 }
 
+inline Interval powi0_k(double alo, double ahi) { return empty_if(is_empty(alo, ahi), 1.0, 1.0); }
+
 // The PowInt opcode for one lane (run() dispatches n = 0, 1, 2 the same way).
 inline Interval powi_one(int32_t n, double alo, double ahi, bool& clip) {
-  if (n == 0) return empty_if(is_empty(alo, ahi), 1.0, 1.0);
+  if (n == 0) return powi0_k(alo, ahi);
   if (n == 1) return {alo, ahi};
   if (n == 2) return square_k(alo, ahi);
   double olo, ohi;
@@ -564,6 +574,7 @@ inline void binary_clip_loop(int count, const Rows& rw, uint8_t* clip, K k) {
   }
 }
 
+// Vectorised over all lanes, then the few lanes beyond the reducible range redone by glibc.
 template <bool Cos>
 void trig_lanes(int count, const Rows& rw) {
   unary_loop(count, rw, trig_k<Cos>);
@@ -574,6 +585,12 @@ void trig_lanes(int count, const Rows& rw) {
     rw.olo[i] = v.lo;
     rw.ohi[i] = v.hi;
   }
+}
+
+template <bool Cos>
+Interval trig_one(double alo, double ahi) {
+  if (trig_reducible(alo, ahi) || is_empty(alo, ahi)) return trig_k<Cos>(alo, ahi);
+  return Cos ? cos_glibc(alo, ahi) : sin_glibc(alo, ahi);
 }
 
 void copy(int count, const Rows& rw) {
@@ -621,11 +638,7 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
                                                  bool& c) { return div_k(alo, ahi, blo, bhi, c); });
     case Opcode::Square: return square(count, r);
     case Opcode::PowInt:
-      if (imm == 0) {
-        return unary_loop(count, r, [](double alo, double ahi) {
-          return empty_if(is_empty(alo, ahi), 1.0, 1.0);
-        });
-      }
+      if (imm == 0) return unary_loop(count, r, powi0_k);
       if (imm == 1) return copy(count, r);
       if (imm == 2) return square(count, r);
       return powi_lanes(imm, count, r, clip);
@@ -638,16 +651,10 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
     case Opcode::Tan: return unary_clip_loop(count, r, clip, tan_k);
     case Opcode::Sinh: return unary_loop(count, r, sinh_k);
     case Opcode::Cosh: return unary_loop(count, r, cosh_k);
-    case Opcode::Tanh:
-      return unary_loop(count, r, [](double alo, double ahi) {
-        return odd_increasing(alo, ahi, [](double x) { return std::tanh(x); }, 1.0);
-      });
+    case Opcode::Tanh: return unary_loop(count, r, tanh_k);
     case Opcode::Asin: return unary_clip_loop(count, r, clip, asin_k);
     case Opcode::Acos: return unary_clip_loop(count, r, clip, acos_k);
-    case Opcode::Atan:
-      return unary_loop(count, r, [](double alo, double ahi) {
-        return odd_increasing(alo, ahi, [](double x) { return std::atan(x); }, kHalfPiHi);
-      });
+    case Opcode::Atan: return unary_loop(count, r, atan_k);
     case Opcode::Atan2: return binary_clip_loop(count, r, clip, atan2_k);
     case Opcode::Abs: return unary_loop(count, r, abs_k);
     case Opcode::Min: return binary_loop(count, r, min_k);
@@ -655,16 +662,47 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
   }
 }
 
+// The same kernels as run(), one box, without the loops (the single-box evaluator's path).
+Interval one(Opcode op, int32_t imm, Interval a, Interval b, bool& clipped) {
+  const double al = a.lo, ah = a.hi, bl = b.lo, bh = b.hi;
+  bool c = false;
+  Interval v;
+  switch (op) {
+    case Opcode::Const:
+    case Opcode::Var: v = a; break;
+    case Opcode::Neg: v = neg_k(al, ah); break;
+    case Opcode::Add: v = add_k(al, ah, bl, bh); break;
+    case Opcode::Sub: v = sub_k(al, ah, bl, bh); break;
+    case Opcode::Mul: v = mul_k(al, ah, bl, bh); break;
+    case Opcode::Div: v = div_k(al, ah, bl, bh, c); break;
+    case Opcode::Square: v = square_k(al, ah); break;
+    case Opcode::PowInt: v = powi_one(imm, al, ah, c); break;
+    case Opcode::Pow: v = pow_k(al, ah, bl, bh, c); break;
+    case Opcode::Sqrt: v = sqrt_k(al, ah, c); break;
+    case Opcode::Exp: v = exp_k(al, ah); break;
+    case Opcode::Log: v = log_k(al, ah, c); break;
+    case Opcode::Sin: v = trig_one<false>(al, ah); break;
+    case Opcode::Cos: v = trig_one<true>(al, ah); break;
+    case Opcode::Tan: v = tan_k(al, ah, c); break;
+    case Opcode::Sinh: v = sinh_k(al, ah); break;
+    case Opcode::Cosh: v = cosh_k(al, ah); break;
+    case Opcode::Tanh: v = tanh_k(al, ah); break;
+    case Opcode::Asin: v = asin_k(al, ah, c); break;
+    case Opcode::Acos: v = acos_k(al, ah, c); break;
+    case Opcode::Atan: v = atan_k(al, ah); break;
+    case Opcode::Atan2: v = atan2_k(al, ah, bl, bh, c); break;
+    case Opcode::Abs: v = abs_k(al, ah); break;
+    case Opcode::Min: v = min_k(al, ah, bl, bh); break;
+    case Opcode::Max: v = max_k(al, ah, bl, bh); break;
+  }
+  if (c) clipped = true;
+  return v;
+}
+
 }  // namespace ivl
 
 Interval apply_interval(Opcode op, Interval a, Interval b, int32_t imm, bool& clipped) {
-  a = canonical(a);
-  b = canonical(b);
-  Interval out;
-  uint8_t clip = 0;
-  ivl::run(op, imm, 1, ivl::Rows{&a.lo, &a.hi, &b.lo, &b.hi, &out.lo, &out.hi}, &clip);
-  if (clip) clipped = true;
-  return out;
+  return ivl::one(op, imm, canonical(a), canonical(b), clipped);
 }
 
 }  // namespace surf4

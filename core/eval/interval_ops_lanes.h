@@ -31,6 +31,10 @@ struct Rows {
 // Any opcode (Const and Var copy a). imm is PowInt's exponent.
 void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip);
 
+// run() for one box, straight to the per-lane kernels (the same ones run()'s loops call, so
+// the results are the same bits). Operands must be canonical; sets clipped (never clears it).
+Interval one(Opcode op, int32_t imm, Interval a, Interval b, bool& clipped);
+
 // The arithmetic the interval Jacobian composes its chain rules from (no clip output; div
 // drops its clip flag: the value pass reports domain trouble already).
 void neg(int count, const Rows& r);
