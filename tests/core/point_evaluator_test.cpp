@@ -15,6 +15,8 @@
 namespace surf4 {
 namespace {
 
+using testing::composite_tapes;
+using testing::random_points;
 using testing::TapeBuilder;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -196,59 +198,6 @@ TEST(PointEvaluator, SincosMatchesSinAndCos) {
       ASSERT_TRUE(same(sf, std::sin(xf)) && same(cf, std::cos(xf))) << xf;
     }
   }
-}
-
-// A few composite tapes: preset f and the complex cosine (sin/cos and sinh/cosh of one
-// argument: the fused pairs), and one with every other operation.
-std::vector<Tape> composite_tapes() {
-  std::vector<Tape> tapes;
-  {  // f: x^2 + 3xz + cos(xw) - 3w + 1, 2wz + y^3 + xy
-    TapeBuilder tb(4);
-    auto x = tb.var(0), y = tb.var(1), z = tb.var(2), w = tb.var(3);
-    auto three = tb.constant(3), one = tb.constant(1), two = tb.constant(2);
-    auto f1 = tb.op(Opcode::Add,
-                    tb.op(Opcode::Sub,
-                          tb.op(Opcode::Add, tb.op(Opcode::Add, tb.op(Opcode::Square, x), tb.op(Opcode::Mul, tb.op(Opcode::Mul, three, x), z)),
-                                tb.op(Opcode::Cos, tb.op(Opcode::Mul, x, w))),
-                          tb.op(Opcode::Mul, three, w)),
-                    one);
-    auto f2 = tb.op(Opcode::Add, tb.op(Opcode::Add, tb.op(Opcode::Mul, tb.op(Opcode::Mul, two, w), z), tb.op(Opcode::PowInt, y, 3)),
-                    tb.op(Opcode::Mul, x, y));
-    tapes.push_back(tb.build({f1, f2}));
-  }
-  {  // cos: z - cos(x)cosh(y), w + sin(x)sinh(y)
-    TapeBuilder tb(4);
-    auto x = tb.var(0), y = tb.var(1), z = tb.var(2), w = tb.var(3);
-    auto f1 = tb.op(Opcode::Sub, z, tb.op(Opcode::Mul, tb.op(Opcode::Cos, x), tb.op(Opcode::Cosh, y)));
-    auto f2 = tb.op(Opcode::Add, w, tb.op(Opcode::Mul, tb.op(Opcode::Sin, x), tb.op(Opcode::Sinh, y)));
-    tapes.push_back(tb.build({f1, f2}));
-  }
-  {  // everything else, in a 3-component map over 4 variables
-    TapeBuilder tb(4);
-    auto x = tb.var(0), y = tb.var(1), z = tb.var(2), w = tb.var(3);
-    auto half = tb.constant(0.5);
-    auto r = tb.op(Opcode::Sqrt, tb.op(Opcode::Add, tb.op(Opcode::Square, x), tb.op(Opcode::Square, y)));
-    auto g1 = tb.op(Opcode::Add, tb.op(Opcode::Atan2, y, x), tb.op(Opcode::Div, tb.op(Opcode::Exp, tb.op(Opcode::Neg, z)), tb.op(Opcode::Add, r, half)));
-    auto g2 = tb.op(Opcode::Sub, tb.op(Opcode::Tanh, tb.op(Opcode::Mul, z, w)), tb.op(Opcode::Pow, tb.op(Opcode::Abs, w), half));
-    auto g3 = tb.op(Opcode::Max, tb.op(Opcode::Min, tb.op(Opcode::Atan, x), tb.op(Opcode::Tan, y)),
-                    tb.op(Opcode::Add, tb.op(Opcode::Log, tb.op(Opcode::Add, r, half)),
-                          tb.op(Opcode::Mul, tb.op(Opcode::Asin, tb.op(Opcode::Mul, half, tb.op(Opcode::Sin, z))),
-                                tb.op(Opcode::Acos, tb.op(Opcode::Mul, half, tb.op(Opcode::Cos, w))))));
-    auto g4 = tb.op(Opcode::PowInt, tb.op(Opcode::Sub, x, w), -3);
-    tapes.push_back(tb.build({g1, g2, g3, g4, x}));
-  }
-  return tapes;
-}
-
-// Random points in [-2, 2]^n, plus a few special values.
-std::vector<std::vector<double>> random_points(int n, int count, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> d(-2, 2);
-  std::vector<std::vector<double>> pts(count, std::vector<double>(n));
-  for (auto& p : pts)
-    for (double& v : p) v = d(rng);
-  if (count > 4) pts[1].assign(n, 0.0), pts[2].assign(n, kNaN), pts[3].assign(n, 1e300);
-  return pts;
 }
 
 template <typename T>
