@@ -30,8 +30,8 @@ SURF4_LANE_INLINE void scale(int m, const T* __restrict f, const T* __restrict x
   for (int i = 0; i < m; ++i) c[i] = f[i] * x[i];
 }
 template <typename T>
-SURF4_LANE_INLINE void combine(int m, const T* __restrict fa, const T* __restrict xa, const T* __restrict fb,
-                               const T* __restrict xb, T* __restrict c) {
+SURF4_LANE_INLINE void combine(int m, const T* __restrict fa, const T* __restrict xa,
+                               const T* __restrict fb, const T* __restrict xb, T* __restrict c) {
   for (int i = 0; i < m; ++i) c[i] = fa[i] * xa[i] + fb[i] * xb[i];
 }
 
@@ -47,7 +47,8 @@ SURF4_LANE_INLINE void chain1(int m, const Registers<T>& R, uint64_t mask, uint3
 
 // d out = fa * d a + fb * d b, skipping the terms whose partial is structurally zero.
 template <typename T>
-SURF4_LANE_INLINE void chain2(int m, const Registers<T>& R, const PointInstr& in, const T* fa, const T* fb) {
+SURF4_LANE_INLINE void chain2(int m, const Registers<T>& R, const PointInstr& in, const T* fa,
+                              const T* fb) {
   for (uint64_t mm = in.mask; mm; mm &= mm - 1) {
     const int j = std::countr_zero(mm);
     const uint64_t bit = uint64_t(1) << j;
@@ -102,9 +103,10 @@ SURF4_LANE_INLINE void select_partials(int m, const Registers<T>& R, const Point
 
 // kLanes > 0 fixes the lane count at compile time (1 for the single-point evaluator); 0 takes
 // m at run time. s0, s1, s2: m lanes of scratch each.
-template <typename T, int kLanes>
-SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& R, int m_runtime, T* s0,
-                                     T* s1, T* s2) {
+template <typename T, int kLanes, bool kVector>
+SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& R, int m_runtime,
+                                     T* s0, T* s1, T* s2) {
+  using M = LaneMath<T, kVector>;
   const int m = kLanes > 0 ? kLanes : m_runtime;
   for (const PointInstr& in : p.code) {
     T* c = R(in.out, 0);
@@ -157,11 +159,18 @@ SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& 
         }
         break;
       case Opcode::Pow:
-        map2(m, a, b, c, [](T x, T y) { return std::pow(x, y); });
+        M::pow(m, a, b, c);
         // d a^b = b a^(b-1) da + log(a) a^b db; the db term only where a > 0 (elsewhere a^b
         // is defined at integer b alone, where it has no derivative in b).
-        if (in.mask_a) map2(m, a, b, s0, [](T x, T y) { return y * std::pow(x, y - T(1)); });
-        if (in.mask_b) map2(m, a, c, s1, [](T x, T v) { return x > T(0) ? std::log(x) * v : T(0); });
+        if (in.mask_a) {
+          map1(m, b, s2, [](T y) { return y - T(1); });
+          M::pow(m, a, s2, s1);
+          map2(m, b, s1, s0, [](T y, T p) { return y * p; });
+        }
+        if (in.mask_b) {
+          M::log(m, a, s2);
+          for (int i = 0; i < m; ++i) s1[i] = a[i] > T(0) ? s2[i] * c[i] : T(0);
+        }
         chain2(m, R, in, s0, s1);
         break;
       case Opcode::Sqrt:
@@ -170,11 +179,11 @@ SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& 
         chain1(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Exp:
-        map1(m, a, c, [](T x) { return std::exp(x); });
+        M::exp(m, a, c);
         chain1(m, R, in.mask, in.out, in.a, c);
         break;
       case Opcode::Log:
-        map1(m, a, c, [](T x) { return std::log(x); });
+        M::log(m, a, c);
         map1(m, a, s0, [](T x) { return T(1) / x; });
         chain1(m, R, in.mask, in.out, in.a, s0);
         break;
@@ -182,66 +191,66 @@ SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& 
         if (in.out2 != kNoRegister) {
           // Fused with cos(a) of the tape: out2 = cos a, d out = cos a da, d out2 = -sin a da.
           T* c2 = R(in.out2, 0);
-          for (int i = 0; i < m; ++i) point_ops::sincos(a[i], &c[i], &c2[i]);
+          M::sincos(m, a, c, c2);
           map1(m, c, s1, [](T s) { return -s; });
           chain1(m, R, in.mask, in.out, in.a, c2);
           chain1(m, R, in.mask, in.out2, in.a, s1);
         } else {
-          for (int i = 0; i < m; ++i) point_ops::sincos(a[i], &c[i], &s0[i]);
+          M::sincos(m, a, c, s0);
           chain1(m, R, in.mask, in.out, in.a, s0);
         }
         break;
       case Opcode::Cos:
-        for (int i = 0; i < m; ++i) point_ops::sincos(a[i], &s0[i], &c[i]);
+        M::sincos(m, a, s0, c);
         map1(m, s0, s1, [](T s) { return -s; });
         chain1(m, R, in.mask, in.out, in.a, s1);
         break;
       case Opcode::Tan:
-        map1(m, a, c, [](T x) { return std::tan(x); });
+        M::tan(m, a, c);
         map1(m, c, s0, [](T t) { return T(1) + t * t; });
         chain1(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Sinh:
-        map1(m, a, c, [](T x) { return std::sinh(x); });
+        M::sinh(m, a, c);
         if (in.out2 != kNoRegister) {
           // Fused with cosh(a): each is the other's derivative.
           T* c2 = R(in.out2, 0);
-          map1(m, a, c2, [](T x) { return std::cosh(x); });
+          M::cosh(m, a, c2);
           chain1(m, R, in.mask, in.out, in.a, c2);
           chain1(m, R, in.mask, in.out2, in.a, c);
         } else {
-          map1(m, a, s0, [](T x) { return std::cosh(x); });
+          M::cosh(m, a, s0);
           chain1(m, R, in.mask, in.out, in.a, s0);
         }
         break;
       case Opcode::Cosh:
-        map1(m, a, c, [](T x) { return std::cosh(x); });
-        map1(m, a, s0, [](T x) { return std::sinh(x); });
+        M::cosh(m, a, c);
+        M::sinh(m, a, s0);
         chain1(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Tanh:
-        map1(m, a, c, [](T x) { return std::tanh(x); });
+        M::tanh(m, a, c);
         map1(m, c, s0, [](T t) { return T(1) - t * t; });
         chain1(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Asin:
-        map1(m, a, c, [](T x) { return std::asin(x); });
+        M::asin(m, a, c);
         map1(m, a, s0, [](T x) { return T(1) / std::sqrt(T(1) - x * x); });
         chain1(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Acos:
-        map1(m, a, c, [](T x) { return std::acos(x); });
+        M::acos(m, a, c);
         map1(m, a, s0, [](T x) { return T(-1) / std::sqrt(T(1) - x * x); });
         chain1(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Atan:
-        map1(m, a, c, [](T x) { return std::atan(x); });
+        M::atan(m, a, c);
         map1(m, a, s0, [](T x) { return T(1) / (T(1) + x * x); });
         chain1(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Atan2:
         // atan2(y, x): d = (x dy - y dx) / (x^2 + y^2)
-        map2(m, a, b, c, [](T y, T x) { return std::atan2(y, x); });
+        M::atan2(m, a, b, c);
         map2(m, a, b, s2, [](T y, T x) { return y * y + x * x; });
         map2(m, b, s2, s0, [](T x, T d) { return x / d; });
         map2(m, a, s2, s1, [](T y, T d) { return -(y / d); });
@@ -279,7 +288,11 @@ void check_vars(const Tape& tape) {
 
 template <typename T>
 GradientEvaluator<T>::GradientEvaluator(const Tape& tape)
-    : tape_(&tape), program_((check_vars(tape), PointProgram::build(tape))) {
+    : GradientEvaluator(tape, PointMath::Libm) {}
+
+template <typename T>
+GradientEvaluator<T>::GradientEvaluator(const Tape& tape, PointMath math)
+    : tape_(&tape), math_(math), program_((check_vars(tape), PointProgram::build(tape))) {
   const size_t width = size_t(program_.num_vars) + 1;
   slots_.assign(program_.num_registers * width + 3, T(0));
   for (int v = 0; v < program_.num_vars; ++v) slots_[v * width + 1 + v] = T(1);
@@ -294,17 +307,26 @@ void GradientEvaluator<T>::eval(const T* x, T* value, T* jac) {
   T* regs = slots_.data();
   for (int v = 0; v < n; ++v) regs[v * width] = x[v];
   T* s = regs + program_.num_registers * width;
-  run_gradients<T, 1>(program_, Registers<T>{regs, width, 1}, 1, s, s + 1, s + 2);
+  const Registers<T> R{regs, width, 1};
+  if (math_ == PointMath::Vector)
+    run_gradients<T, 1, true>(program_, R, 1, s, s + 1, s + 2);
+  else
+    run_gradients<T, 1, false>(program_, R, 1, s, s + 1, s + 2);
   for (size_t k = 0; k < program_.outputs.size(); ++k) {
     const T* r = regs + program_.outputs[k] * width;
     value[k] = r[0];
-    for (int j = 0; j < n; ++j) jac[k * n + j] = (program_.output_masks[k] >> j) & 1 ? r[1 + j] : T(0);
+    for (int j = 0; j < n; ++j)
+      jac[k * n + j] = (program_.output_masks[k] >> j) & 1 ? r[1 + j] : T(0);
   }
 }
 
 template <typename T>
 BatchGradientEvaluator<T>::BatchGradientEvaluator(const Tape& tape)
-    : tape_(&tape), program_((check_vars(tape), PointProgram::build(tape))) {
+    : BatchGradientEvaluator(tape, PointMath::Libm) {}
+
+template <typename T>
+BatchGradientEvaluator<T>::BatchGradientEvaluator(const Tape& tape, PointMath math)
+    : tape_(&tape), math_(math), program_((check_vars(tape), PointProgram::build(tape))) {
   static_assert(kChunk % kLaneGranule == 0);
   const size_t width = size_t(program_.num_vars) + 1;
   slots_.assign((program_.num_registers * width + 3) * kChunk, T(0));
@@ -325,7 +347,10 @@ void BatchGradientEvaluator<T>::eval(int count, const T* const* x, T* const* val
     const int mc = std::min(kChunk, count - start);
     const int m = std::min(kChunk, (mc + kLaneGranule - 1) / kLaneGranule * kLaneGranule);
     for (int v = 0; v < n; ++v) std::copy(x[v] + start, x[v] + start + mc, R(v, 0));
-    run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk);
+    if (math_ == PointMath::Vector)
+      run_gradients<T, 0, true>(program_, R, m, s, s + kChunk, s + 2 * kChunk);
+    else
+      run_gradients<T, 0, false>(program_, R, m, s, s + kChunk, s + 2 * kChunk);
     for (size_t k = 0; k < program_.outputs.size(); ++k) {
       const uint32_t r = program_.outputs[k];
       std::copy(R(r, 0), R(r, 0) + mc, value[k] + start);

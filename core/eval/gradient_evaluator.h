@@ -15,11 +15,13 @@ template <typename T>
 class GradientEvaluator {
  public:
   explicit GradientEvaluator(const Tape& tape);
+  GradientEvaluator(const Tape& tape, PointMath math);
   // x[n] -> value[m], jac[m*n] row-major (jac[k*n + j] = dF_k/dx_j).
   void eval(const T* x, T* value, T* jac);
 
  private:
   const Tape* tape_;
+  PointMath math_;
   PointProgram program_;
   std::vector<T> slots_;  // registers x (1 + n), then scratch
 };
@@ -29,7 +31,9 @@ class BatchGradientEvaluator {
  public:
   static constexpr int kMaxBatch = 256;
   explicit BatchGradientEvaluator(const Tape& tape);
-  // x[v][i]; value[k][i]; jac[k*n + j][i] = dF_k/dx_j at point i.
+  BatchGradientEvaluator(const Tape& tape, PointMath math);
+  // x[v][i]; value[k][i]; jac[k*n + j][i] = dF_k/dx_j at point i. count <= kMaxBatch
+  // (larger counts are accepted too).
   void eval(int count, const T* const* x, T* const* value, T* const* jac);
 
  private:
@@ -37,6 +41,7 @@ class BatchGradientEvaluator {
   // (value and n partials each) stay in L1.
   static constexpr int kChunk = 64;
   const Tape* tape_;
+  PointMath math_;
   PointProgram program_;
   AlignedVector<T> slots_;  // registers x (1 + n) x kChunk, then scratch lanes
 };

@@ -15,9 +15,10 @@ using namespace point_ops;
 
 // Register r's lanes start at regs + r * stride. kLanes > 0 fixes the lane count at compile
 // time (1 for the single-point evaluator); 0 takes m at run time. tmp: m lanes of scratch.
-template <typename T, int kLanes>
+template <typename T, int kLanes, bool kVector>
 SURF4_LANE_INLINE void run_values(const PointProgram& p, T* regs, size_t stride, int m_runtime,
                                   T* tmp) {
+  using M = LaneMath<T, kVector>;
   const int m = kLanes > 0 ? kLanes : m_runtime;
   for (const PointInstr& in : p.code) {
     T* c = regs + in.out * stride;
@@ -25,41 +26,85 @@ SURF4_LANE_INLINE void run_values(const PointProgram& p, T* regs, size_t stride,
     const T* b = regs + in.b * stride;
     switch (in.op) {
       case Opcode::Const:
-      case Opcode::Var: map1(m, a, c, [](T x) { return x; }); break;
-      case Opcode::Neg: map1(m, a, c, [](T x) { return -x; }); break;
-      case Opcode::Add: map2(m, a, b, c, [](T x, T y) { return x + y; }); break;
-      case Opcode::Sub: map2(m, a, b, c, [](T x, T y) { return x - y; }); break;
-      case Opcode::Mul: map2(m, a, b, c, [](T x, T y) { return x * y; }); break;
-      case Opcode::Div: map2(m, a, b, c, [](T x, T y) { return x / y; }); break;
-      case Opcode::Square: map1(m, a, c, [](T x) { return x * x; }); break;
-      case Opcode::PowInt: powi_lanes(m, a, in.imm, c, tmp); break;
-      case Opcode::Pow: map2(m, a, b, c, [](T x, T y) { return std::pow(x, y); }); break;
-      case Opcode::Sqrt: map1(m, a, c, [](T x) { return std::sqrt(x); }); break;
-      case Opcode::Exp: map1(m, a, c, [](T x) { return std::exp(x); }); break;
-      case Opcode::Log: map1(m, a, c, [](T x) { return std::log(x); }); break;
+      case Opcode::Var:
+        map1(m, a, c, [](T x) { return x; });
+        break;
+      case Opcode::Neg:
+        map1(m, a, c, [](T x) { return -x; });
+        break;
+      case Opcode::Add:
+        map2(m, a, b, c, [](T x, T y) { return x + y; });
+        break;
+      case Opcode::Sub:
+        map2(m, a, b, c, [](T x, T y) { return x - y; });
+        break;
+      case Opcode::Mul:
+        map2(m, a, b, c, [](T x, T y) { return x * y; });
+        break;
+      case Opcode::Div:
+        map2(m, a, b, c, [](T x, T y) { return x / y; });
+        break;
+      case Opcode::Square:
+        map1(m, a, c, [](T x) { return x * x; });
+        break;
+      case Opcode::PowInt:
+        powi_lanes(m, a, in.imm, c, tmp);
+        break;
+      case Opcode::Pow:
+        M::pow(m, a, b, c);
+        break;
+      case Opcode::Sqrt:
+        map1(m, a, c, [](T x) { return std::sqrt(x); });
+        break;
+      case Opcode::Exp:
+        M::exp(m, a, c);
+        break;
+      case Opcode::Log:
+        M::log(m, a, c);
+        break;
       case Opcode::Sin:
-        if (in.out2 != kNoRegister) {
-          T* c2 = regs + in.out2 * stride;
-          for (int i = 0; i < m; ++i) point_ops::sincos(a[i], &c[i], &c2[i]);
-        } else {
-          map1(m, a, c, [](T x) { return std::sin(x); });
-        }
+        if (in.out2 != kNoRegister)
+          M::sincos(m, a, c, regs + in.out2 * stride);
+        else
+          M::sin(m, a, c);
         break;
-      case Opcode::Cos: map1(m, a, c, [](T x) { return std::cos(x); }); break;
-      case Opcode::Tan: map1(m, a, c, [](T x) { return std::tan(x); }); break;
+      case Opcode::Cos:
+        M::cos(m, a, c);
+        break;
+      case Opcode::Tan:
+        M::tan(m, a, c);
+        break;
       case Opcode::Sinh:
-        map1(m, a, c, [](T x) { return std::sinh(x); });
-        if (in.out2 != kNoRegister) map1(m, a, regs + in.out2 * stride, [](T x) { return std::cosh(x); });
+        M::sinh(m, a, c);
+        if (in.out2 != kNoRegister) M::cosh(m, a, regs + in.out2 * stride);
         break;
-      case Opcode::Cosh: map1(m, a, c, [](T x) { return std::cosh(x); }); break;
-      case Opcode::Tanh: map1(m, a, c, [](T x) { return std::tanh(x); }); break;
-      case Opcode::Asin: map1(m, a, c, [](T x) { return std::asin(x); }); break;
-      case Opcode::Acos: map1(m, a, c, [](T x) { return std::acos(x); }); break;
-      case Opcode::Atan: map1(m, a, c, [](T x) { return std::atan(x); }); break;
-      case Opcode::Atan2: map2(m, a, b, c, [](T y, T x) { return std::atan2(y, x); }); break;
-      case Opcode::Abs: map1(m, a, c, [](T x) { return std::fabs(x); }); break;
-      case Opcode::Min: map2(m, a, b, c, [](T x, T y) { return point_ops::min(x, y); }); break;
-      case Opcode::Max: map2(m, a, b, c, [](T x, T y) { return point_ops::max(x, y); }); break;
+      case Opcode::Cosh:
+        M::cosh(m, a, c);
+        break;
+      case Opcode::Tanh:
+        M::tanh(m, a, c);
+        break;
+      case Opcode::Asin:
+        M::asin(m, a, c);
+        break;
+      case Opcode::Acos:
+        M::acos(m, a, c);
+        break;
+      case Opcode::Atan:
+        M::atan(m, a, c);
+        break;
+      case Opcode::Atan2:
+        M::atan2(m, a, b, c);
+        break;
+      case Opcode::Abs:
+        map1(m, a, c, [](T x) { return std::fabs(x); });
+        break;
+      case Opcode::Min:
+        map2(m, a, b, c, [](T x, T y) { return point_ops::min(x, y); });
+        break;
+      case Opcode::Max:
+        map2(m, a, b, c, [](T x, T y) { return point_ops::max(x, y); });
+        break;
     }
   }
 }
@@ -71,8 +116,14 @@ constexpr int kLaneGranule = 16;
 }  // namespace
 
 template <typename T>
-PointEvaluator<T>::PointEvaluator(const Tape& tape)
-    : tape_(&tape), program_(PointProgram::build(tape)), slots_(program_.num_registers + 1, T(0)) {
+PointEvaluator<T>::PointEvaluator(const Tape& tape) : PointEvaluator(tape, PointMath::Libm) {}
+
+template <typename T>
+PointEvaluator<T>::PointEvaluator(const Tape& tape, PointMath math)
+    : tape_(&tape),
+      math_(math),
+      program_(PointProgram::build(tape)),
+      slots_(program_.num_registers + 1, T(0)) {
   for (size_t k = 0; k < program_.constants.size(); ++k)
     slots_[program_.num_vars + k] = static_cast<T>(program_.constants[k]);
 }
@@ -81,13 +132,21 @@ template <typename T>
 void PointEvaluator<T>::eval(const T* x, T* out) {
   T* regs = slots_.data();
   std::copy(x, x + program_.num_vars, regs);
-  run_values<T, 1>(program_, regs, 1, 1, regs + program_.num_registers);
+  if (math_ == PointMath::Vector)
+    run_values<T, 1, true>(program_, regs, 1, 1, regs + program_.num_registers);
+  else
+    run_values<T, 1, false>(program_, regs, 1, 1, regs + program_.num_registers);
   for (size_t k = 0; k < program_.outputs.size(); ++k) out[k] = regs[program_.outputs[k]];
 }
 
 template <typename T>
 BatchPointEvaluator<T>::BatchPointEvaluator(const Tape& tape)
+    : BatchPointEvaluator(tape, PointMath::Libm) {}
+
+template <typename T>
+BatchPointEvaluator<T>::BatchPointEvaluator(const Tape& tape, PointMath math)
     : tape_(&tape),
+      math_(math),
       program_(PointProgram::build(tape)),
       slots_(size_t(program_.num_registers + 1) * kMaxBatch, T(0)) {
   for (size_t k = 0; k < program_.constants.size(); ++k)
@@ -105,7 +164,10 @@ void BatchPointEvaluator<T>::eval(int count, const T* const* x, T* const* out) {
     const int m = std::min(kMaxBatch, (mc + kLaneGranule - 1) / kLaneGranule * kLaneGranule);
     for (int v = 0; v < program_.num_vars; ++v)
       std::copy(x[v] + start, x[v] + start + mc, regs + size_t(v) * kMaxBatch);
-    run_values<T, 0>(program_, regs, kMaxBatch, m, tmp);
+    if (math_ == PointMath::Vector)
+      run_values<T, 0, true>(program_, regs, kMaxBatch, m, tmp);
+    else
+      run_values<T, 0, false>(program_, regs, kMaxBatch, m, tmp);
     for (size_t k = 0; k < program_.outputs.size(); ++k) {
       const T* r = regs + size_t(program_.outputs[k]) * kMaxBatch;
       std::copy(r, r + mc, out[k] + start);

@@ -13,11 +13,13 @@ template <typename T>
 class PointEvaluator {
  public:
   explicit PointEvaluator(const Tape& tape);
+  PointEvaluator(const Tape& tape, PointMath math);
   // x[num_vars] -> out[num_outputs]
   void eval(const T* x, T* out);
 
  private:
   const Tape* tape_;
+  PointMath math_;
   PointProgram program_;
   std::vector<T> slots_;  // one per register of program_
 };
@@ -27,11 +29,14 @@ class BatchPointEvaluator {
  public:
   static constexpr int kMaxBatch = 256;
   explicit BatchPointEvaluator(const Tape& tape);
+  BatchPointEvaluator(const Tape& tape, PointMath math);
   // count <= kMaxBatch points; x[v][i] = variable v of point i; out[k][i] = F_k(point i).
+  // (Larger counts are evaluated kMaxBatch points at a time.)
   void eval(int count, const T* const* x, T* const* out);
 
  private:
   const Tape* tape_;
+  PointMath math_;
   PointProgram program_;
   AlignedVector<T> slots_;  // registers x kMaxBatch, then scratch lanes
 };

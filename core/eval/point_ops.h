@@ -7,6 +7,38 @@
 
 #include "core/expr/opcode.h"
 
+// glibc's libmvec (linked through libm's AS_NEEDED): AVX2 versions of every transcendental
+// function surf4 uses, in glibc 2.35 and later.
+#if defined(__x86_64__) && defined(__AVX2__) && defined(__GLIBC__) && defined(__GLIBC_PREREQ)
+#if __GLIBC_PREREQ(2, 35)
+#define SURF4_HAVE_LIBMVEC 1
+#endif
+#endif
+#ifdef SURF4_HAVE_LIBMVEC
+#include <immintrin.h>
+extern "C" {
+#define SURF4_DECLARE_MVEC(fn)    \
+  __m256d _ZGVdN4v_##fn(__m256d); \
+  __m256 _ZGVdN8v_##fn##f(__m256);
+SURF4_DECLARE_MVEC(sin)
+SURF4_DECLARE_MVEC(cos)
+SURF4_DECLARE_MVEC(tan)
+SURF4_DECLARE_MVEC(exp)
+SURF4_DECLARE_MVEC(log)
+SURF4_DECLARE_MVEC(sinh)
+SURF4_DECLARE_MVEC(cosh)
+SURF4_DECLARE_MVEC(tanh)
+SURF4_DECLARE_MVEC(asin)
+SURF4_DECLARE_MVEC(acos)
+SURF4_DECLARE_MVEC(atan)
+#undef SURF4_DECLARE_MVEC
+__m256d _ZGVdN4vv_atan2(__m256d, __m256d);
+__m256 _ZGVdN8vv_atan2f(__m256, __m256);
+__m256d _ZGVdN4vv_pow(__m256d, __m256d);
+__m256 _ZGVdN8vv_powf(__m256, __m256);
+}
+#endif
+
 namespace surf4::point_ops {
 
 // x^n by binary exponentiation, 1/x^|n| for negative n, 1 for n == 0 (even for NaN x, as
@@ -61,31 +93,56 @@ template <typename T>
 inline T value(Opcode op, T a, T b, int32_t imm) {
   switch (op) {
     case Opcode::Const:
-    case Opcode::Var: return a;
-    case Opcode::Neg: return -a;
-    case Opcode::Add: return a + b;
-    case Opcode::Sub: return a - b;
-    case Opcode::Mul: return a * b;
-    case Opcode::Div: return a / b;
-    case Opcode::Square: return a * a;
-    case Opcode::PowInt: return powi(a, imm);
-    case Opcode::Pow: return std::pow(a, b);
-    case Opcode::Sqrt: return std::sqrt(a);
-    case Opcode::Exp: return std::exp(a);
-    case Opcode::Log: return std::log(a);
-    case Opcode::Sin: return std::sin(a);
-    case Opcode::Cos: return std::cos(a);
-    case Opcode::Tan: return std::tan(a);
-    case Opcode::Sinh: return std::sinh(a);
-    case Opcode::Cosh: return std::cosh(a);
-    case Opcode::Tanh: return std::tanh(a);
-    case Opcode::Asin: return std::asin(a);
-    case Opcode::Acos: return std::acos(a);
-    case Opcode::Atan: return std::atan(a);
-    case Opcode::Atan2: return std::atan2(a, b);
-    case Opcode::Abs: return std::fabs(a);
-    case Opcode::Min: return min(a, b);
-    case Opcode::Max: return max(a, b);
+    case Opcode::Var:
+      return a;
+    case Opcode::Neg:
+      return -a;
+    case Opcode::Add:
+      return a + b;
+    case Opcode::Sub:
+      return a - b;
+    case Opcode::Mul:
+      return a * b;
+    case Opcode::Div:
+      return a / b;
+    case Opcode::Square:
+      return a * a;
+    case Opcode::PowInt:
+      return powi(a, imm);
+    case Opcode::Pow:
+      return std::pow(a, b);
+    case Opcode::Sqrt:
+      return std::sqrt(a);
+    case Opcode::Exp:
+      return std::exp(a);
+    case Opcode::Log:
+      return std::log(a);
+    case Opcode::Sin:
+      return std::sin(a);
+    case Opcode::Cos:
+      return std::cos(a);
+    case Opcode::Tan:
+      return std::tan(a);
+    case Opcode::Sinh:
+      return std::sinh(a);
+    case Opcode::Cosh:
+      return std::cosh(a);
+    case Opcode::Tanh:
+      return std::tanh(a);
+    case Opcode::Asin:
+      return std::asin(a);
+    case Opcode::Acos:
+      return std::acos(a);
+    case Opcode::Atan:
+      return std::atan(a);
+    case Opcode::Atan2:
+      return std::atan2(a, b);
+    case Opcode::Abs:
+      return std::fabs(a);
+    case Opcode::Min:
+      return min(a, b);
+    case Opcode::Max:
+      return max(a, b);
   }
   return a;
 }
@@ -105,7 +162,8 @@ SURF4_LANE_INLINE void map1(int m, const T* __restrict a, T* __restrict c, F f) 
   for (int i = 0; i < m; ++i) c[i] = f(a[i]);
 }
 template <typename T, typename F>
-SURF4_LANE_INLINE void map2(int m, const T* __restrict a, const T* __restrict b, T* __restrict c, F f) {
+SURF4_LANE_INLINE void map2(int m, const T* __restrict a, const T* __restrict b, T* __restrict c,
+                            F f) {
   for (int i = 0; i < m; ++i) c[i] = f(a[i], b[i]);
 }
 template <typename T>
@@ -144,5 +202,145 @@ SURF4_LANE_INLINE void powi_lanes(int m, const T* __restrict a, int64_t n, T* __
   if (n < 0)
     for (int i = 0; i < m; ++i) r[i] = T(1) / r[i];
 }
+
+// ---- Transcendental functions over lanes, in the two PointMath modes.
+
+#ifdef SURF4_HAVE_LIBMVEC
+inline constexpr bool kHaveLibmvec = true;
+template <typename T>
+struct Vec;
+template <>
+struct Vec<double> {
+  using V = __m256d;
+  static constexpr int W = 4;
+  static V load(const double* p) { return _mm256_loadu_pd(p); }
+  static void store(double* p, V v) { _mm256_storeu_pd(p, v); }
+#define SURF4_VEC_FN(fn) \
+  static V fn(V x) { return _ZGVdN4v_##fn(x); }
+  SURF4_VEC_FN(sin);
+  SURF4_VEC_FN(cos);
+  SURF4_VEC_FN(tan);
+  SURF4_VEC_FN(exp);
+  SURF4_VEC_FN(log);
+  SURF4_VEC_FN(sinh);
+  SURF4_VEC_FN(cosh);
+  SURF4_VEC_FN(tanh);
+  SURF4_VEC_FN(asin);
+  SURF4_VEC_FN(acos);
+  SURF4_VEC_FN(atan);
+#undef SURF4_VEC_FN
+  static V atan2(V y, V x) { return _ZGVdN4vv_atan2(y, x); }
+  static V pow(V x, V y) { return _ZGVdN4vv_pow(x, y); }
+};
+template <>
+struct Vec<float> {
+  using V = __m256;
+  static constexpr int W = 8;
+  static V load(const float* p) { return _mm256_loadu_ps(p); }
+  static void store(float* p, V v) { _mm256_storeu_ps(p, v); }
+#define SURF4_VEC_FN(fn) \
+  static V fn(V x) { return _ZGVdN8v_##fn##f(x); }
+  SURF4_VEC_FN(sin);
+  SURF4_VEC_FN(cos);
+  SURF4_VEC_FN(tan);
+  SURF4_VEC_FN(exp);
+  SURF4_VEC_FN(log);
+  SURF4_VEC_FN(sinh);
+  SURF4_VEC_FN(cosh);
+  SURF4_VEC_FN(tanh);
+  SURF4_VEC_FN(asin);
+  SURF4_VEC_FN(acos);
+  SURF4_VEC_FN(atan);
+#undef SURF4_VEC_FN
+  static V atan2(V y, V x) { return _ZGVdN8vv_atan2f(y, x); }
+  static V pow(V x, V y) { return _ZGVdN8vv_powf(x, y); }
+};
+
+// c = f(a) (or f(a, b)) a vector at a time. A partial last vector is padded with lane i's
+// operand, so that a batch of one point (the single-point evaluators) gives the same bits
+// as that point in any batch: libmvec computes every lane independently.
+template <typename T, typename F>
+SURF4_LANE_INLINE void vmap1(int m, const T* __restrict a, T* __restrict c, F f) {
+  using VT = Vec<T>;
+  int i = 0;
+  for (; i + VT::W <= m; i += VT::W) VT::store(c + i, f(VT::load(a + i)));
+  if (i < m) {
+    T in[VT::W], out[VT::W];
+    for (int k = 0; k < VT::W; ++k) in[k] = a[i + (i + k < m ? k : 0)];
+    VT::store(out, f(VT::load(in)));
+    for (int k = 0; k < VT::W && i + k < m; ++k) c[i + k] = out[k];
+  }
+}
+template <typename T, typename F>
+SURF4_LANE_INLINE void vmap2(int m, const T* __restrict a, const T* __restrict b, T* __restrict c,
+                             F f) {
+  using VT = Vec<T>;
+  int i = 0;
+  for (; i + VT::W <= m; i += VT::W) VT::store(c + i, f(VT::load(a + i), VT::load(b + i)));
+  if (i < m) {
+    T ia[VT::W], ib[VT::W], out[VT::W];
+    for (int k = 0; k < VT::W; ++k)
+      ia[k] = a[i + (i + k < m ? k : 0)], ib[k] = b[i + (i + k < m ? k : 0)];
+    VT::store(out, f(VT::load(ia), VT::load(ib)));
+    for (int k = 0; k < VT::W && i + k < m; ++k) c[i + k] = out[k];
+  }
+}
+#define SURF4_LANE_FN1(fn)                                                \
+  static SURF4_LANE_INLINE void fn(int m, const T* a, T* c) {             \
+    if constexpr (kVector)                                                \
+      vmap1(m, a, c, [](typename Vec<T>::V x) { return Vec<T>::fn(x); }); \
+    else                                                                  \
+      map1(m, a, c, [](T x) { return std::fn(x); });                      \
+  }
+#define SURF4_LANE_FN2(fn)                                                                \
+  static SURF4_LANE_INLINE void fn(int m, const T* a, const T* b, T* c) {                 \
+    if constexpr (kVector)                                                                \
+      vmap2(m, a, b, c,                                                                   \
+            [](typename Vec<T>::V x, typename Vec<T>::V y) { return Vec<T>::fn(x, y); }); \
+    else                                                                                  \
+      map2(m, a, b, c, [](T x, T y) { return std::fn(x, y); });                           \
+  }
+#else
+inline constexpr bool kHaveLibmvec = false;
+#define SURF4_LANE_FN1(fn)                                    \
+  static SURF4_LANE_INLINE void fn(int m, const T* a, T* c) { \
+    map1(m, a, c, [](T x) { return std::fn(x); });            \
+  }
+#define SURF4_LANE_FN2(fn)                                                \
+  static SURF4_LANE_INLINE void fn(int m, const T* a, const T* b, T* c) { \
+    map2(m, a, b, c, [](T x, T y) { return std::fn(x, y); });             \
+  }
+#endif
+
+// kVector false: std:: functions lane by lane (libm's scalar results, < 1 ulp in glibc).
+// kVector true: libmvec, several lanes per call (at most 4 ulp, about ten times faster);
+// without libmvec the same as false.
+template <typename T, bool kVector>
+struct LaneMath {
+  SURF4_LANE_FN1(sin)
+  SURF4_LANE_FN1(cos)
+  SURF4_LANE_FN1(tan)
+  SURF4_LANE_FN1(exp)
+  SURF4_LANE_FN1(log)
+  SURF4_LANE_FN1(sinh)
+  SURF4_LANE_FN1(cosh)
+  SURF4_LANE_FN1(tanh)
+  SURF4_LANE_FN1(asin)
+  SURF4_LANE_FN1(acos)
+  SURF4_LANE_FN1(atan)
+  SURF4_LANE_FN2(atan2)
+  SURF4_LANE_FN2(pow)
+  // s = sin a, c = cos a: one sincos call per lane with libm, two vector calls with libmvec.
+  static SURF4_LANE_INLINE void sincos(int m, const T* a, T* s, T* c) {
+    if constexpr (kVector && kHaveLibmvec) {
+      sin(m, a, s);
+      cos(m, a, c);
+    } else {
+      for (int i = 0; i < m; ++i) point_ops::sincos(a[i], &s[i], &c[i]);
+    }
+  }
+};
+#undef SURF4_LANE_FN1
+#undef SURF4_LANE_FN2
 
 }  // namespace surf4::point_ops

@@ -13,6 +13,14 @@ namespace surf4 {
 
 inline constexpr uint32_t kNoRegister = ~uint32_t(0);
 
+// How the point and gradient evaluators compute transcendental functions (sin ... pow).
+// Libm: std:: functions lane by lane, libm's scalar results exactly (the default).
+// Vector: glibc's libmvec, 4 doubles or 8 floats per call: at most 4 ulp from the exact
+// value and about ten times faster; where libmvec is unavailable it is Libm.
+// Arithmetic, sqrt and integer powers are the same in both. In either mode the batched and
+// single-point evaluators agree bit for bit.
+enum class PointMath { Libm, Vector };
+
 // Register files are 64-byte aligned so that vector loads never split a cache line.
 template <typename T>
 struct CacheAlignedAllocator {
@@ -21,10 +29,14 @@ struct CacheAlignedAllocator {
   CacheAlignedAllocator() = default;
   template <typename U>
   CacheAlignedAllocator(const CacheAlignedAllocator<U>&) {}
-  T* allocate(std::size_t count) { return static_cast<T*>(::operator new(count * sizeof(T), kAlign)); }
+  T* allocate(std::size_t count) {
+    return static_cast<T*>(::operator new(count * sizeof(T), kAlign));
+  }
   void deallocate(T* p, std::size_t) { ::operator delete(p, kAlign); }
   template <typename U>
-  bool operator==(const CacheAlignedAllocator<U>&) const { return true; }
+  bool operator==(const CacheAlignedAllocator<U>&) const {
+    return true;
+  }
 };
 template <typename T>
 using AlignedVector = std::vector<T, CacheAlignedAllocator<T>>;
@@ -47,10 +59,10 @@ struct PointInstr {
 struct PointProgram {
   int num_vars = 0;
   uint32_t num_registers = 0;
-  std::vector<double> constants;        // register num_vars + k holds constants[k]
+  std::vector<double> constants;  // register num_vars + k holds constants[k]
   std::vector<PointInstr> code;
-  std::vector<uint32_t> outputs;        // register of each component of F
-  std::vector<uint64_t> output_masks;   // gradient sparsity of each component
+  std::vector<uint32_t> outputs;       // register of each component of F
+  std::vector<uint64_t> output_masks;  // gradient sparsity of each component
 
   // Throws std::invalid_argument for a malformed tape (an operand that is not an earlier
   // slot, an output out of range). Masks are computed for num_vars <= kMaxMaskVars (the

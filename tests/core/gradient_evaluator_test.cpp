@@ -1,13 +1,14 @@
 // Forward-mode gradients: every opcode and composite tapes against 256-bit MPFR central
 // differences, batched against single bit for bit, the derivative conventions at kinks and
 // domain edges, and the structural zeros of sparse Jacobians.
+#include "core/eval/gradient_evaluator.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <random>
 
-#include "core/eval/gradient_evaluator.h"
 #include "core/eval/point_evaluator.h"
 #include "tests/core/point_test_support.h"
 
@@ -53,13 +54,19 @@ const std::vector<int> kPowIntExponents = {-5, -3, -2, -1, 0, 1, 3, 4, 7, 12};
 
 bool near_singularity(Opcode op, double a, double b) {
   switch (op) {
-    case Opcode::Div: return std::abs(b) < 0.1;
-    case Opcode::PowInt: return std::abs(a) < 0.05;
-    case Opcode::Atan2: return std::hypot(a, b) < 0.1;
-    case Opcode::Abs: return std::abs(a) < 1e-3;
+    case Opcode::Div:
+      return std::abs(b) < 0.1;
+    case Opcode::PowInt:
+      return std::abs(a) < 0.05;
+    case Opcode::Atan2:
+      return std::hypot(a, b) < 0.1;
+    case Opcode::Abs:
+      return std::abs(a) < 1e-3;
     case Opcode::Min:
-    case Opcode::Max: return std::abs(a - b) < 1e-3;
-    default: return false;
+    case Opcode::Max:
+      return std::abs(a - b) < 1e-3;
+    default:
+      return false;
   }
 }
 
@@ -80,12 +87,12 @@ void expect_jacobian_near(const std::vector<T>& got, const std::vector<double>& 
 }
 
 template <typename T>
-void check_op_gradients(double rel) {
+void check_op_gradients(double rel, PointMath math) {
   std::mt19937_64 rng(21);
   for (const GradCase& c : grad_cases()) {
     for (int imm : c.op == Opcode::PowInt ? kPowIntExponents : std::vector<int>{0}) {
       const Tape tape = op_tape(c.op, imm);
-      GradientEvaluator<T> ev(tape);
+      GradientEvaluator<T> ev(tape, math);
       MpfrTape ref(tape);
       std::uniform_real_distribution<double> da(c.lo, c.hi), db(c.blo, c.bhi);
       for (int i = 0; i < 300; ++i) {
@@ -95,52 +102,67 @@ void check_op_gradients(double rel) {
         T value;
         std::vector<T> jac(2);
         ev.eval(xt, &value, jac.data());
-        const std::string where = std::string(name(c.op)) + " imm " + std::to_string(imm) + " at (" +
-                                  std::to_string(x[0]) + ", " + std::to_string(x[1]) + ")";
+        const std::string where = std::string(name(c.op)) + " imm " + std::to_string(imm) +
+                                  " at (" + std::to_string(x[0]) + ", " + std::to_string(x[1]) +
+                                  ")";
         expect_jacobian_near(jac, ref.jacobian(x), rel, where);
-        ASSERT_NEAR(double(value), ref.value(x)[0], rel * std::max(1.0, std::abs(ref.value(x)[0]))) << where;
+        ASSERT_NEAR(double(value), ref.value(x)[0], rel * std::max(1.0, std::abs(ref.value(x)[0])))
+            << where;
       }
     }
   }
 }
-TEST(GradientEvaluator, EveryOpcodeMatchesMpfrDouble) { check_op_gradients<double>(1e-12); }
-TEST(GradientEvaluator, EveryOpcodeMatchesMpfrFloat) { check_op_gradients<float>(2e-5); }
+TEST(GradientEvaluator, EveryOpcodeMatchesMpfrDouble) {
+  check_op_gradients<double>(1e-12, PointMath::Libm);
+}
+TEST(GradientEvaluator, EveryOpcodeMatchesMpfrFloat) {
+  check_op_gradients<float>(2e-5, PointMath::Libm);
+}
+TEST(GradientEvaluator, VectorMathMatchesMpfrDouble) {
+  check_op_gradients<double>(1e-12, PointMath::Vector);
+}
+TEST(GradientEvaluator, VectorMathMatchesMpfrFloat) {
+  check_op_gradients<float>(2e-5, PointMath::Vector);
+}
 
 TEST(GradientEvaluator, CompositeTapesMatchMpfr) {
-  for (const Tape& t : composite_tapes()) {
-    GradientEvaluator<double> ev(t);
-    MpfrTape ref(t);
-    const int n = t.num_vars, m = t.num_outputs();
-    for (const auto& p : random_points(n, 300, 17)) {
-      if (!std::isfinite(p[0]) || std::abs(p[0]) > 10 || std::abs(p[0] - p[3]) < 0.05 || std::abs(p[3]) < 0.01)
-        continue;  // (x - w)^-3 and |w|^0.5 are singular there
-      std::vector<double> value(m), jac(size_t(m) * n);
-      ev.eval(p.data(), value.data(), jac.data());
-      expect_jacobian_near(jac, ref.jacobian(p), 1e-11, "composite");
+  for (const Tape& t : composite_tapes())
+    for (PointMath math : {PointMath::Libm, PointMath::Vector}) {
+      GradientEvaluator<double> ev(t, math);
+      MpfrTape ref(t);
+      const int n = t.num_vars, m = t.num_outputs();
+      for (const auto& p : random_points(n, 300, 17)) {
+        if (!std::isfinite(p[0]) || std::abs(p[0]) > 10 || std::abs(p[0] - p[3]) < 0.05 ||
+            std::abs(p[3]) < 0.01)
+          continue;  // (x - w)^-3 and |w|^0.5 are singular there
+        std::vector<double> value(m), jac(size_t(m) * n);
+        ev.eval(p.data(), value.data(), jac.data());
+        expect_jacobian_near(jac, ref.jacobian(p), 1e-11, "composite");
+      }
     }
-  }
 }
 
 // Values from the gradient evaluators are the point evaluators' values, bit for bit.
 TEST(GradientEvaluator, ValuesEqualPointValues) {
-  for (const Tape& t : composite_tapes()) {
-    GradientEvaluator<double> g(t);
-    PointEvaluator<double> p(t);
-    const int n = t.num_vars, m = t.num_outputs();
-    for (const auto& x : random_points(n, 500, 4)) {
-      std::vector<double> v(m), jac(size_t(m) * n), pv(m);
-      g.eval(x.data(), v.data(), jac.data());
-      p.eval(x.data(), pv.data());
-      for (int k = 0; k < m; ++k) ASSERT_TRUE(same(v[k], pv[k]));
+  for (const Tape& t : composite_tapes())
+    for (PointMath math : {PointMath::Libm, PointMath::Vector}) {
+      GradientEvaluator<double> g(t, math);
+      PointEvaluator<double> p(t, math);
+      const int n = t.num_vars, m = t.num_outputs();
+      for (const auto& x : random_points(n, 500, 4)) {
+        std::vector<double> v(m), jac(size_t(m) * n), pv(m);
+        g.eval(x.data(), v.data(), jac.data());
+        p.eval(x.data(), pv.data());
+        for (int k = 0; k < m; ++k) ASSERT_TRUE(same(v[k], pv[k]));
+      }
     }
-  }
 }
 
 template <typename T>
-void check_batch_equals_single(const Tape& tape) {
+void check_batch_equals_single(const Tape& tape, PointMath math = PointMath::Libm) {
   const int n = tape.num_vars, m = tape.num_outputs();
-  GradientEvaluator<T> single(tape);
-  BatchGradientEvaluator<T> batch(tape);
+  GradientEvaluator<T> single(tape, math);
+  BatchGradientEvaluator<T> batch(tape, math);
   for (int count : {1, 7, 63, 64, 65, 200, 256, 1000}) {
     auto pts = random_points(n, count, 100 + count);
     std::vector<std::vector<T>> xs(n, std::vector<T>(count)), vals(m, std::vector<T>(count)),
@@ -158,9 +180,11 @@ void check_batch_equals_single(const Tape& tape) {
     for (int i = 0; i < count; ++i) {
       for (int v = 0; v < n; ++v) x[v] = xs[v][i];
       single.eval(x.data(), value.data(), jac.data());
-      for (int k = 0; k < m; ++k) ASSERT_TRUE(same(value[k], vals[k][i])) << "count " << count << " point " << i;
+      for (int k = 0; k < m; ++k)
+        ASSERT_TRUE(same(value[k], vals[k][i])) << "count " << count << " point " << i;
       for (size_t e = 0; e < jac.size(); ++e)
-        ASSERT_TRUE(same(jac[e], jacs[e][i])) << "count " << count << " point " << i << " entry " << e;
+        ASSERT_TRUE(same(jac[e], jacs[e][i]))
+            << "count " << count << " point " << i << " entry " << e;
     }
   }
 }
@@ -169,16 +193,19 @@ TEST(BatchGradientEvaluator, EqualsSingleBitForBitOnEveryOpcode) {
   for (const GradCase& c : grad_cases())
     for (int imm : c.op == Opcode::PowInt ? kPowIntExponents : std::vector<int>{0}) {
       SCOPED_TRACE(std::string(name(c.op)) + " " + std::to_string(imm));
-      check_batch_equals_single<double>(op_tape(c.op, imm));
-      check_batch_equals_single<float>(op_tape(c.op, imm));
+      for (PointMath math : {PointMath::Libm, PointMath::Vector}) {
+        check_batch_equals_single<double>(op_tape(c.op, imm), math);
+        check_batch_equals_single<float>(op_tape(c.op, imm), math);
+      }
     }
 }
 
 TEST(BatchGradientEvaluator, EqualsSingleBitForBitOnCompositeTapes) {
-  for (const Tape& t : composite_tapes()) {
-    check_batch_equals_single<double>(t);
-    check_batch_equals_single<float>(t);
-  }
+  for (const Tape& t : composite_tapes())
+    for (PointMath math : {PointMath::Libm, PointMath::Vector}) {
+      check_batch_equals_single<double>(t, math);
+      check_batch_equals_single<float>(t, math);
+    }
 }
 
 TEST(GradientEvaluator, FloatAgreesWithDouble) {
@@ -187,13 +214,15 @@ TEST(GradientEvaluator, FloatAgreesWithDouble) {
     GradientEvaluator<float> f(t);
     const int n = t.num_vars, m = t.num_outputs();
     for (const auto& p : random_points(n, 1000, 8)) {
-      if (!std::isfinite(p[0]) || std::abs(p[0]) > 10 || std::abs(p[0] - p[3]) < 0.2 || std::abs(p[3]) < 0.05)
+      if (!std::isfinite(p[0]) || std::abs(p[0]) > 10 || std::abs(p[0] - p[3]) < 0.2 ||
+          std::abs(p[3]) < 0.05)
         continue;
       std::vector<float> xf(p.begin(), p.end()), vf(m), jf(size_t(m) * n);
       std::vector<double> xd(xf.begin(), xf.end()), vd(m), jd(size_t(m) * n);
       d.eval(xd.data(), vd.data(), jd.data());
       f.eval(xf.data(), vf.data(), jf.data());
-      for (size_t e = 0; e < jd.size(); ++e) EXPECT_NEAR(jf[e], jd[e], 1e-4 * (1 + std::abs(jd[e])));
+      for (size_t e = 0; e < jd.size(); ++e)
+        EXPECT_NEAR(jf[e], jd[e], 1e-4 * (1 + std::abs(jd[e])));
     }
   }
 }
@@ -254,14 +283,16 @@ TEST(GradientEvaluator, StructuralZerosAreExactZeros) {
     double v[3], j[12];
     ev.eval(x.data(), v, j);
     for (int e = 0; e < 12; ++e) {
-      if (!nonzero[e]) EXPECT_TRUE(j[e] == 0 && !std::signbit(j[e])) << e;
+      if (!nonzero[e]) {
+        EXPECT_TRUE(j[e] == 0 && !std::signbit(j[e])) << e;
+      }
     }
     EXPECT_EQ(j[1 * 4 + 2], x[3]);
     EXPECT_EQ(j[2 * 4 + 1], 1.0);
   }
   // The batched Jacobian overwrites every entry, structural zeros included.
-  std::vector<std::vector<double>> xs(4, std::vector<double>(70, 0.5)), vs(3, std::vector<double>(70)),
-      js(12, std::vector<double>(70, kNaN));
+  std::vector<std::vector<double>> xs(4, std::vector<double>(70, 0.5)),
+      vs(3, std::vector<double>(70)), js(12, std::vector<double>(70, kNaN));
   std::vector<const double*> xp;
   std::vector<double*> vp, jp;
   for (auto& a : xs) xp.push_back(a.data());
@@ -269,7 +300,8 @@ TEST(GradientEvaluator, StructuralZerosAreExactZeros) {
   for (auto& a : js) jp.push_back(a.data());
   bev.eval(70, xp.data(), vp.data(), jp.data());
   for (int e = 0; e < 12; ++e)
-    for (int i = 0; i < 70; ++i) EXPECT_EQ(js[e][i], nonzero[e] ? (e == 0 ? 1.0 : e == 9 ? 1.0 : 0.5) : 0.0);
+    for (int i = 0; i < 70; ++i)
+      EXPECT_EQ(js[e][i], nonzero[e] ? (e == 0 ? 1.0 : e == 9 ? 1.0 : 0.5) : 0.0);
 }
 
 TEST(GradientEvaluator, OtherDimensions) {
@@ -277,7 +309,9 @@ TEST(GradientEvaluator, OtherDimensions) {
   for (int n : {1, 2, 6}) {
     TapeBuilder tb(n);
     auto acc = tb.op(Opcode::Sin, tb.var(0));
-    for (int v = 1; v < n; ++v) acc = tb.op(Opcode::Add, acc, tb.op(Opcode::Mul, tb.constant(v + 1), tb.op(Opcode::Square, tb.var(v))));
+    for (int v = 1; v < n; ++v)
+      acc = tb.op(Opcode::Add, acc,
+                  tb.op(Opcode::Mul, tb.constant(v + 1), tb.op(Opcode::Square, tb.var(v))));
     const Tape t = tb.build({acc, tb.op(Opcode::Exp, tb.var(n - 1))});
     GradientEvaluator<double> ev(t);
     MpfrTape ref(t);

@@ -1,5 +1,7 @@
 // Point evaluation: every opcode against libm, IEEE edge cases, batched against single bit
 // for bit, float against double, and the register program the evaluators run.
+#include "core/eval/point_evaluator.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <random>
 #include <set>
 
-#include "core/eval/point_evaluator.h"
 #include "core/eval/point_ops.h"
 #include "core/eval/point_program.h"
 #include "tests/core/point_test_support.h"
@@ -29,18 +30,18 @@ struct OpCase {
 };
 const std::vector<OpCase>& op_cases() {
   static const std::vector<OpCase> cases = {
-      {Opcode::Neg, -10, 10, 0, 0},      {Opcode::Add, -10, 10, -10, 10},
-      {Opcode::Sub, -10, 10, -10, 10},   {Opcode::Mul, -10, 10, -10, 10},
-      {Opcode::Div, -10, 10, -3, 3},     {Opcode::Square, -10, 10, 0, 0},
-      {Opcode::PowInt, -3, 3, 0, 0},     {Opcode::Pow, -1, 4, -3, 3},
-      {Opcode::Sqrt, -1, 9, 0, 0},       {Opcode::Exp, -20, 20, 0, 0},
-      {Opcode::Log, -1, 10, 0, 0},       {Opcode::Sin, -50, 50, 0, 0},
-      {Opcode::Cos, -50, 50, 0, 0},      {Opcode::Tan, -5, 5, 0, 0},
-      {Opcode::Sinh, -10, 10, 0, 0},     {Opcode::Cosh, -10, 10, 0, 0},
-      {Opcode::Tanh, -5, 5, 0, 0},       {Opcode::Asin, -1.2, 1.2, 0, 0},
-      {Opcode::Acos, -1.2, 1.2, 0, 0},   {Opcode::Atan, -20, 20, 0, 0},
-      {Opcode::Atan2, -3, 3, -3, 3},     {Opcode::Abs, -10, 10, 0, 0},
-      {Opcode::Min, -10, 10, -10, 10},   {Opcode::Max, -10, 10, -10, 10},
+      {Opcode::Neg, -10, 10, 0, 0},    {Opcode::Add, -10, 10, -10, 10},
+      {Opcode::Sub, -10, 10, -10, 10}, {Opcode::Mul, -10, 10, -10, 10},
+      {Opcode::Div, -10, 10, -3, 3},   {Opcode::Square, -10, 10, 0, 0},
+      {Opcode::PowInt, -3, 3, 0, 0},   {Opcode::Pow, -1, 4, -3, 3},
+      {Opcode::Sqrt, -1, 9, 0, 0},     {Opcode::Exp, -20, 20, 0, 0},
+      {Opcode::Log, -1, 10, 0, 0},     {Opcode::Sin, -50, 50, 0, 0},
+      {Opcode::Cos, -50, 50, 0, 0},    {Opcode::Tan, -5, 5, 0, 0},
+      {Opcode::Sinh, -10, 10, 0, 0},   {Opcode::Cosh, -10, 10, 0, 0},
+      {Opcode::Tanh, -5, 5, 0, 0},     {Opcode::Asin, -1.2, 1.2, 0, 0},
+      {Opcode::Acos, -1.2, 1.2, 0, 0}, {Opcode::Atan, -20, 20, 0, 0},
+      {Opcode::Atan2, -3, 3, -3, 3},   {Opcode::Abs, -10, 10, 0, 0},
+      {Opcode::Min, -10, 10, -10, 10}, {Opcode::Max, -10, 10, -10, 10},
   };
   return cases;
 }
@@ -50,31 +51,57 @@ const std::vector<int> kPowIntExponents = {-5, -3, -2, -1, 0, 1, 3, 4, 5, 7, 10,
 template <typename T>
 T reference(Opcode op, T a, T b, int imm) {
   switch (op) {
-    case Opcode::Neg: return -a;
-    case Opcode::Add: return a + b;
-    case Opcode::Sub: return a - b;
-    case Opcode::Mul: return a * b;
-    case Opcode::Div: return a / b;
-    case Opcode::Square: return a * a;
-    case Opcode::PowInt: return std::pow(a, T(imm));  // compared within ulps, see below
-    case Opcode::Pow: return std::pow(a, b);
-    case Opcode::Sqrt: return std::sqrt(a);
-    case Opcode::Exp: return std::exp(a);
-    case Opcode::Log: return std::log(a);
-    case Opcode::Sin: return std::sin(a);
-    case Opcode::Cos: return std::cos(a);
-    case Opcode::Tan: return std::tan(a);
-    case Opcode::Sinh: return std::sinh(a);
-    case Opcode::Cosh: return std::cosh(a);
-    case Opcode::Tanh: return std::tanh(a);
-    case Opcode::Asin: return std::asin(a);
-    case Opcode::Acos: return std::acos(a);
-    case Opcode::Atan: return std::atan(a);
-    case Opcode::Atan2: return std::atan2(a, b);
-    case Opcode::Abs: return std::fabs(a);
-    case Opcode::Min: return std::fmin(a, b);  // no NaN operands in the random sweep
-    case Opcode::Max: return std::fmax(a, b);
-    default: ADD_FAILURE() << "no reference for " << name(op); return a;
+    case Opcode::Neg:
+      return -a;
+    case Opcode::Add:
+      return a + b;
+    case Opcode::Sub:
+      return a - b;
+    case Opcode::Mul:
+      return a * b;
+    case Opcode::Div:
+      return a / b;
+    case Opcode::Square:
+      return a * a;
+    case Opcode::PowInt:
+      return std::pow(a, T(imm));  // compared within ulps, see below
+    case Opcode::Pow:
+      return std::pow(a, b);
+    case Opcode::Sqrt:
+      return std::sqrt(a);
+    case Opcode::Exp:
+      return std::exp(a);
+    case Opcode::Log:
+      return std::log(a);
+    case Opcode::Sin:
+      return std::sin(a);
+    case Opcode::Cos:
+      return std::cos(a);
+    case Opcode::Tan:
+      return std::tan(a);
+    case Opcode::Sinh:
+      return std::sinh(a);
+    case Opcode::Cosh:
+      return std::cosh(a);
+    case Opcode::Tanh:
+      return std::tanh(a);
+    case Opcode::Asin:
+      return std::asin(a);
+    case Opcode::Acos:
+      return std::acos(a);
+    case Opcode::Atan:
+      return std::atan(a);
+    case Opcode::Atan2:
+      return std::atan2(a, b);
+    case Opcode::Abs:
+      return std::fabs(a);
+    case Opcode::Min:
+      return std::fmin(a, b);  // no NaN operands in the random sweep
+    case Opcode::Max:
+      return std::fmax(a, b);
+    default:
+      ADD_FAILURE() << "no reference for " << name(op);
+      return a;
   }
 }
 
@@ -100,14 +127,26 @@ TEST(PointEvaluator, EveryOpcodeHasATestCase) {
   }
 }
 
+// Distance in units in the last place (0 for equal values and for two NaNs).
 template <typename T>
-void check_against_libm() {
+double ulps(T got, T want) {
+  if (std::isnan(got) && std::isnan(want)) return 0;
+  if (std::isnan(got) || std::isnan(want)) return std::numeric_limits<double>::infinity();
+  if (got == want) return 0;
+  const T scale = std::max(std::abs(want), std::numeric_limits<T>::min());
+  return std::abs(double(got) - double(want)) / double(scale * std::numeric_limits<T>::epsilon());
+}
+
+// Libm mode: libm's bits exactly. Vector mode: libmvec's documented bound (4 ulp from the
+// exact value, so within 5 of libm's result).
+template <typename T>
+void check_against_libm(PointMath math) {
   std::mt19937_64 rng(7);
   for (const OpCase& c : op_cases()) {
     const std::vector<int> imms = c.op == Opcode::PowInt ? kPowIntExponents : std::vector<int>{0};
     for (int imm : imms) {
       const Tape tape = op_tape(c.op, imm);
-      PointEvaluator<T> ev(tape);
+      PointEvaluator<T> ev(tape, math);
       std::uniform_real_distribution<double> da(c.lo, c.hi), db(c.blo, c.bhi);
       for (int i = 0; i < 2000; ++i) {
         const T x[2] = {T(da(rng)), T(db(rng))};
@@ -118,20 +157,29 @@ void check_against_libm() {
           // Products round once per step: a few ulps from pow's correctly rounded result.
           const T tol = 4 * std::abs(imm) * std::numeric_limits<T>::epsilon() * std::abs(want);
           ASSERT_NEAR(out, want, tol) << "x^" << imm << " at x = " << x[0];
-        } else {
+        } else if (math == PointMath::Libm) {
           ASSERT_TRUE(same(out, want)) << name(c.op) << "(" << x[0] << ", " << x[1] << ") = " << out
                                        << ", libm says " << want;
+        } else {
+          ASSERT_LE(ulps(out, want), 5.0) << name(c.op) << "(" << x[0] << ", " << x[1]
+                                          << ") = " << out << ", libm says " << want;
         }
       }
     }
   }
 }
-TEST(PointEvaluator, EveryOpcodeMatchesLibmDouble) { check_against_libm<double>(); }
-TEST(PointEvaluator, EveryOpcodeMatchesLibmFloat) { check_against_libm<float>(); }
+TEST(PointEvaluator, EveryOpcodeMatchesLibmDouble) { check_against_libm<double>(PointMath::Libm); }
+TEST(PointEvaluator, EveryOpcodeMatchesLibmFloat) { check_against_libm<float>(PointMath::Libm); }
+TEST(PointEvaluator, VectorMathWithinUlpsOfLibmDouble) {
+  check_against_libm<double>(PointMath::Vector);
+}
+TEST(PointEvaluator, VectorMathWithinUlpsOfLibmFloat) {
+  check_against_libm<float>(PointMath::Vector);
+}
 
-double eval1(Opcode op, double a, double b = 0, int imm = 0) {
+double eval1(Opcode op, double a, double b = 0, int imm = 0, PointMath math = PointMath::Libm) {
   const Tape t = op_tape(op, imm);
-  PointEvaluator<double> ev(t);
+  PointEvaluator<double> ev(t, math);
   const double x[2] = {a, b};
   double out;
   ev.eval(x, &out);
@@ -139,29 +187,37 @@ double eval1(Opcode op, double a, double b = 0, int imm = 0) {
 }
 
 TEST(PointEvaluator, IeeeEdgeCases) {
-  EXPECT_TRUE(std::isnan(eval1(Opcode::Sqrt, -1)));
-  EXPECT_TRUE(std::isnan(eval1(Opcode::Log, -1)));
-  EXPECT_EQ(eval1(Opcode::Log, 0), -kInf);
-  EXPECT_EQ(eval1(Opcode::Div, 1, 0), kInf);
-  EXPECT_EQ(eval1(Opcode::Div, -1, 0), -kInf);
-  EXPECT_TRUE(std::isnan(eval1(Opcode::Div, 0, 0)));
-  EXPECT_TRUE(std::isnan(eval1(Opcode::Asin, 1.5)));
-  EXPECT_TRUE(std::isnan(eval1(Opcode::Acos, -1.5)));
-  EXPECT_TRUE(std::isnan(eval1(Opcode::Pow, -2, 0.5)));
-  EXPECT_EQ(eval1(Opcode::Atan2, 0, 0), 0.0);
-  EXPECT_EQ(eval1(Opcode::Atan2, 1, 0), M_PI / 2);
-  // min/max propagate NaN from either side.
-  EXPECT_TRUE(std::isnan(eval1(Opcode::Min, kNaN, 1)));
-  EXPECT_TRUE(std::isnan(eval1(Opcode::Min, 1, kNaN)));
-  EXPECT_TRUE(std::isnan(eval1(Opcode::Max, kNaN, 1)));
-  EXPECT_TRUE(std::isnan(eval1(Opcode::Max, 1, kNaN)));
-  EXPECT_EQ(eval1(Opcode::Min, -kInf, 1), -kInf);
-  EXPECT_EQ(eval1(Opcode::Max, -kInf, 1), 1);
+  for (PointMath math : {PointMath::Libm, PointMath::Vector}) {
+    SCOPED_TRACE(math == PointMath::Libm ? "libm" : "vector");
+    auto f = [math](Opcode op, double a, double b = 0) { return eval1(op, a, b, 0, math); };
+    EXPECT_TRUE(std::isnan(f(Opcode::Sqrt, -1)));
+    EXPECT_TRUE(std::isnan(f(Opcode::Log, -1)));
+    EXPECT_EQ(f(Opcode::Log, 0), -kInf);
+    EXPECT_EQ(f(Opcode::Div, 1, 0), kInf);
+    EXPECT_EQ(f(Opcode::Div, -1, 0), -kInf);
+    EXPECT_TRUE(std::isnan(f(Opcode::Div, 0, 0)));
+    EXPECT_TRUE(std::isnan(f(Opcode::Asin, 1.5)));
+    EXPECT_TRUE(std::isnan(f(Opcode::Acos, -1.5)));
+    EXPECT_TRUE(std::isnan(f(Opcode::Pow, -2, 0.5)));
+    EXPECT_EQ(f(Opcode::Pow, -2, 3), -8);
+    EXPECT_EQ(f(Opcode::Exp, -kInf), 0);
+    EXPECT_EQ(f(Opcode::Exp, 1000), kInf);
+    EXPECT_EQ(f(Opcode::Atan2, 0, 0), 0.0);
+    EXPECT_NEAR(f(Opcode::Atan2, 1, 0), M_PI / 2, 1e-15);
+    // min/max propagate NaN from either side.
+    EXPECT_TRUE(std::isnan(f(Opcode::Min, kNaN, 1)));
+    EXPECT_TRUE(std::isnan(f(Opcode::Min, 1, kNaN)));
+    EXPECT_TRUE(std::isnan(f(Opcode::Max, kNaN, 1)));
+    EXPECT_TRUE(std::isnan(f(Opcode::Max, 1, kNaN)));
+    EXPECT_EQ(f(Opcode::Min, -kInf, 1), -kInf);
+    EXPECT_EQ(f(Opcode::Max, -kInf, 1), 1);
+  }
 }
 
 TEST(PointEvaluator, IntegerPowers) {
   // x^0 = 1 everywhere, as pow has it (NaN and inf included).
-  for (double x : {0.0, -0.0, 2.5, -7.0, kInf, -kInf, kNaN}) EXPECT_EQ(eval1(Opcode::PowInt, x, 0, 0), 1.0) << x;
+  for (double x : {0.0, -0.0, 2.5, -7.0, kInf, -kInf, kNaN})
+    EXPECT_EQ(eval1(Opcode::PowInt, x, 0, 0), 1.0) << x;
   // Negative exponents are reciprocals of the products: x^-2 = 1/(x*x).
   for (double x : {0.1, -0.3, 3.0, 1e-5, 7.25}) {
     EXPECT_EQ(eval1(Opcode::PowInt, x, 0, -2), 1 / (x * x));
@@ -201,10 +257,10 @@ TEST(PointEvaluator, SincosMatchesSinAndCos) {
 }
 
 template <typename T>
-void check_batch_equals_single(const Tape& tape) {
+void check_batch_equals_single(const Tape& tape, PointMath math) {
   const int n = tape.num_vars, m = tape.num_outputs();
-  PointEvaluator<T> single(tape);
-  BatchPointEvaluator<T> batch(tape);
+  PointEvaluator<T> single(tape, math);
+  BatchPointEvaluator<T> batch(tape, math);
   for (int count : {1, 5, 16, 17, 255, 256, 300, 1000}) {
     auto pts = random_points(n, count, 11 + count);
     std::vector<std::vector<T>> xs(n, std::vector<T>(count)), outs(m, std::vector<T>(count));
@@ -221,7 +277,8 @@ void check_batch_equals_single(const Tape& tape) {
       for (int v = 0; v < n; ++v) x[v] = xs[v][i];
       single.eval(x.data(), out.data());
       for (int k = 0; k < m; ++k)
-        ASSERT_TRUE(same(out[k], outs[k][i])) << "count " << count << " point " << i << " output " << k;
+        ASSERT_TRUE(same(out[k], outs[k][i]))
+            << "count " << count << " point " << i << " output " << k;
     }
   }
 }
@@ -230,16 +287,19 @@ TEST(BatchPointEvaluator, EqualsSingleBitForBitOnEveryOpcode) {
   for (const OpCase& c : op_cases())
     for (int imm : c.op == Opcode::PowInt ? kPowIntExponents : std::vector<int>{0}) {
       SCOPED_TRACE(std::string(name(c.op)) + " " + std::to_string(imm));
-      check_batch_equals_single<double>(op_tape(c.op, imm));
-      check_batch_equals_single<float>(op_tape(c.op, imm));
+      for (PointMath math : {PointMath::Libm, PointMath::Vector}) {
+        check_batch_equals_single<double>(op_tape(c.op, imm), math);
+        check_batch_equals_single<float>(op_tape(c.op, imm), math);
+      }
     }
 }
 
 TEST(BatchPointEvaluator, EqualsSingleBitForBitOnCompositeTapes) {
-  for (const Tape& t : composite_tapes()) {
-    check_batch_equals_single<double>(t);
-    check_batch_equals_single<float>(t);
-  }
+  for (const Tape& t : composite_tapes())
+    for (PointMath math : {PointMath::Libm, PointMath::Vector}) {
+      check_batch_equals_single<double>(t, math);
+      check_batch_equals_single<float>(t, math);
+    }
 }
 
 TEST(PointEvaluator, FloatAgreesWithDouble) {
@@ -265,9 +325,12 @@ TEST(PointEvaluator, FloatAgreesWithDouble) {
 TEST(PointEvaluator, FusedPairsGiveTheUnfusedValues) {
   // cos(x)*cosh(y) with and without sin(x), sinh(y) elsewhere in the tape.
   TapeBuilder alone(2), paired(2);
-  auto a1 = alone.op(Opcode::Mul, alone.op(Opcode::Cos, alone.var(0)), alone.op(Opcode::Cosh, alone.var(1)));
-  auto p1 = paired.op(Opcode::Mul, paired.op(Opcode::Cos, paired.var(0)), paired.op(Opcode::Cosh, paired.var(1)));
-  auto p2 = paired.op(Opcode::Mul, paired.op(Opcode::Sin, paired.var(0)), paired.op(Opcode::Sinh, paired.var(1)));
+  auto a1 = alone.op(Opcode::Mul, alone.op(Opcode::Cos, alone.var(0)),
+                     alone.op(Opcode::Cosh, alone.var(1)));
+  auto p1 = paired.op(Opcode::Mul, paired.op(Opcode::Cos, paired.var(0)),
+                      paired.op(Opcode::Cosh, paired.var(1)));
+  auto p2 = paired.op(Opcode::Mul, paired.op(Opcode::Sin, paired.var(0)),
+                      paired.op(Opcode::Sinh, paired.var(1)));
   const Tape ta = alone.build({a1}), tp = paired.build({p1, p2});
   PointProgram prog = PointProgram::build(tp);
   int fused = 0;
@@ -290,7 +353,8 @@ TEST(PointProgram, ReusesRegistersOfDeadValues) {
   auto acc = tb.op(Opcode::Square, tb.var(0));
   double want_at_half = 0.25;
   for (int k = 1; k < 500; ++k) {
-    acc = tb.op(Opcode::Add, acc, tb.op(Opcode::Square, tb.op(Opcode::Add, tb.var(0), tb.constant(k))));
+    acc = tb.op(Opcode::Add, acc,
+                tb.op(Opcode::Square, tb.op(Opcode::Add, tb.var(0), tb.constant(k))));
     want_at_half += (0.5 + k) * (0.5 + k);
   }
   const Tape t = tb.build({acc});

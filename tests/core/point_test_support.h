@@ -38,11 +38,13 @@ class TapeBuilder {
     Tape t;
     t.num_vars = num_vars_;
     static const char* names[] = {"x", "y", "z", "w"};
-    for (int i = 0; i < num_vars_; ++i) t.var_names.push_back(i < 4 ? names[i] : "x" + std::to_string(i + 1));
+    for (int i = 0; i < num_vars_; ++i)
+      t.var_names.push_back(i < 4 ? names[i] : "x" + std::to_string(i + 1));
     for (double c : constants_) t.constants.push_back({c, c, c});
     for (size_t i = 0; i < clauses_.size(); ++i) {
       const auto& c = clauses_[i];
-      t.clauses.push_back({c.op, c.imm, t.first_clause_slot() + static_cast<uint32_t>(i), slot(t, c.a), slot(t, c.b)});
+      t.clauses.push_back({c.op, c.imm, t.first_clause_slot() + static_cast<uint32_t>(i),
+                           slot(t, c.a), slot(t, c.b)});
     }
     for (Ref r : outputs) t.outputs.push_back(slot(t, r));
     return t;
@@ -55,7 +57,9 @@ class TapeBuilder {
     Ref a, b;
   };
   uint32_t slot(const Tape& t, Ref r) const {
-    return r.kind == 0 ? r.index : r.kind == 1 ? t.first_constant_slot() + r.index : t.first_clause_slot() + r.index;
+    return r.kind == 0   ? r.index
+           : r.kind == 1 ? t.first_constant_slot() + r.index
+                         : t.first_clause_slot() + r.index;
   }
   int num_vars_;
   std::vector<double> constants_;
@@ -119,37 +123,88 @@ class MpfrTape {
       if (v == j && dir > 0) mpfr_add(&slots_[v], &slots_[v], h_, r);
       if (v == j && dir < 0) mpfr_sub(&slots_[v], &slots_[v], h_, r);
     }
-    for (size_t k = 0; k < t_.constants.size(); ++k) mpfr_set_d(&slots_[t_.first_constant_slot() + k], t_.constants[k].value, r);
+    for (size_t k = 0; k < t_.constants.size(); ++k)
+      mpfr_set_d(&slots_[t_.first_constant_slot() + k], t_.constants[k].value, r);
     for (const Clause& c : t_.clauses) {
       mpfr_ptr o = &slots_[c.out];
       mpfr_srcptr a = &slots_[c.a], b = &slots_[c.b];
       switch (c.op) {
         case Opcode::Const:
-        case Opcode::Var: mpfr_set(o, a, r); break;
-        case Opcode::Neg: mpfr_neg(o, a, r); break;
-        case Opcode::Add: mpfr_add(o, a, b, r); break;
-        case Opcode::Sub: mpfr_sub(o, a, b, r); break;
-        case Opcode::Mul: mpfr_mul(o, a, b, r); break;
-        case Opcode::Div: mpfr_div(o, a, b, r); break;
-        case Opcode::Square: mpfr_sqr(o, a, r); break;
-        case Opcode::PowInt: mpfr_pow_si(o, a, c.imm, r); break;
-        case Opcode::Pow: mpfr_pow(o, a, b, r); break;
-        case Opcode::Sqrt: mpfr_sqrt(o, a, r); break;
-        case Opcode::Exp: mpfr_exp(o, a, r); break;
-        case Opcode::Log: mpfr_log(o, a, r); break;
-        case Opcode::Sin: mpfr_sin(o, a, r); break;
-        case Opcode::Cos: mpfr_cos(o, a, r); break;
-        case Opcode::Tan: mpfr_tan(o, a, r); break;
-        case Opcode::Sinh: mpfr_sinh(o, a, r); break;
-        case Opcode::Cosh: mpfr_cosh(o, a, r); break;
-        case Opcode::Tanh: mpfr_tanh(o, a, r); break;
-        case Opcode::Asin: mpfr_asin(o, a, r); break;
-        case Opcode::Acos: mpfr_acos(o, a, r); break;
-        case Opcode::Atan: mpfr_atan(o, a, r); break;
-        case Opcode::Atan2: mpfr_atan2(o, a, b, r); break;
-        case Opcode::Abs: mpfr_abs(o, a, r); break;
-        case Opcode::Min: mpfr_min(o, a, b, r); break;
-        case Opcode::Max: mpfr_max(o, a, b, r); break;
+        case Opcode::Var:
+          mpfr_set(o, a, r);
+          break;
+        case Opcode::Neg:
+          mpfr_neg(o, a, r);
+          break;
+        case Opcode::Add:
+          mpfr_add(o, a, b, r);
+          break;
+        case Opcode::Sub:
+          mpfr_sub(o, a, b, r);
+          break;
+        case Opcode::Mul:
+          mpfr_mul(o, a, b, r);
+          break;
+        case Opcode::Div:
+          mpfr_div(o, a, b, r);
+          break;
+        case Opcode::Square:
+          mpfr_sqr(o, a, r);
+          break;
+        case Opcode::PowInt:
+          mpfr_pow_si(o, a, c.imm, r);
+          break;
+        case Opcode::Pow:
+          mpfr_pow(o, a, b, r);
+          break;
+        case Opcode::Sqrt:
+          mpfr_sqrt(o, a, r);
+          break;
+        case Opcode::Exp:
+          mpfr_exp(o, a, r);
+          break;
+        case Opcode::Log:
+          mpfr_log(o, a, r);
+          break;
+        case Opcode::Sin:
+          mpfr_sin(o, a, r);
+          break;
+        case Opcode::Cos:
+          mpfr_cos(o, a, r);
+          break;
+        case Opcode::Tan:
+          mpfr_tan(o, a, r);
+          break;
+        case Opcode::Sinh:
+          mpfr_sinh(o, a, r);
+          break;
+        case Opcode::Cosh:
+          mpfr_cosh(o, a, r);
+          break;
+        case Opcode::Tanh:
+          mpfr_tanh(o, a, r);
+          break;
+        case Opcode::Asin:
+          mpfr_asin(o, a, r);
+          break;
+        case Opcode::Acos:
+          mpfr_acos(o, a, r);
+          break;
+        case Opcode::Atan:
+          mpfr_atan(o, a, r);
+          break;
+        case Opcode::Atan2:
+          mpfr_atan2(o, a, b, r);
+          break;
+        case Opcode::Abs:
+          mpfr_abs(o, a, r);
+          break;
+        case Opcode::Min:
+          mpfr_min(o, a, b, r);
+          break;
+        case Opcode::Max:
+          mpfr_max(o, a, b, r);
+          break;
       }
     }
   }
@@ -169,32 +224,44 @@ inline std::vector<Tape> composite_tapes() {
     auto three = tb.constant(3), one = tb.constant(1), two = tb.constant(2);
     auto f1 = tb.op(Opcode::Add,
                     tb.op(Opcode::Sub,
-                          tb.op(Opcode::Add, tb.op(Opcode::Add, tb.op(Opcode::Square, x), tb.op(Opcode::Mul, tb.op(Opcode::Mul, three, x), z)),
+                          tb.op(Opcode::Add,
+                                tb.op(Opcode::Add, tb.op(Opcode::Square, x),
+                                      tb.op(Opcode::Mul, tb.op(Opcode::Mul, three, x), z)),
                                 tb.op(Opcode::Cos, tb.op(Opcode::Mul, x, w))),
                           tb.op(Opcode::Mul, three, w)),
                     one);
-    auto f2 = tb.op(Opcode::Add, tb.op(Opcode::Add, tb.op(Opcode::Mul, tb.op(Opcode::Mul, two, w), z), tb.op(Opcode::PowInt, y, 3)),
+    auto f2 = tb.op(Opcode::Add,
+                    tb.op(Opcode::Add, tb.op(Opcode::Mul, tb.op(Opcode::Mul, two, w), z),
+                          tb.op(Opcode::PowInt, y, 3)),
                     tb.op(Opcode::Mul, x, y));
     tapes.push_back(tb.build({f1, f2}));
   }
   {  // cos: z - cos(x)cosh(y), w + sin(x)sinh(y)
     TapeBuilder tb(4);
     auto x = tb.var(0), y = tb.var(1), z = tb.var(2), w = tb.var(3);
-    auto f1 = tb.op(Opcode::Sub, z, tb.op(Opcode::Mul, tb.op(Opcode::Cos, x), tb.op(Opcode::Cosh, y)));
-    auto f2 = tb.op(Opcode::Add, w, tb.op(Opcode::Mul, tb.op(Opcode::Sin, x), tb.op(Opcode::Sinh, y)));
+    auto f1 =
+        tb.op(Opcode::Sub, z, tb.op(Opcode::Mul, tb.op(Opcode::Cos, x), tb.op(Opcode::Cosh, y)));
+    auto f2 =
+        tb.op(Opcode::Add, w, tb.op(Opcode::Mul, tb.op(Opcode::Sin, x), tb.op(Opcode::Sinh, y)));
     tapes.push_back(tb.build({f1, f2}));
   }
   {  // everything else, in a 3-component map over 4 variables
     TapeBuilder tb(4);
     auto x = tb.var(0), y = tb.var(1), z = tb.var(2), w = tb.var(3);
     auto half = tb.constant(0.5);
-    auto r = tb.op(Opcode::Sqrt, tb.op(Opcode::Add, tb.op(Opcode::Square, x), tb.op(Opcode::Square, y)));
-    auto g1 = tb.op(Opcode::Add, tb.op(Opcode::Atan2, y, x), tb.op(Opcode::Div, tb.op(Opcode::Exp, tb.op(Opcode::Neg, z)), tb.op(Opcode::Add, r, half)));
-    auto g2 = tb.op(Opcode::Sub, tb.op(Opcode::Tanh, tb.op(Opcode::Mul, z, w)), tb.op(Opcode::Pow, tb.op(Opcode::Abs, w), half));
-    auto g3 = tb.op(Opcode::Max, tb.op(Opcode::Min, tb.op(Opcode::Atan, x), tb.op(Opcode::Tan, y)),
-                    tb.op(Opcode::Add, tb.op(Opcode::Log, tb.op(Opcode::Add, r, half)),
-                          tb.op(Opcode::Mul, tb.op(Opcode::Asin, tb.op(Opcode::Mul, half, tb.op(Opcode::Sin, z))),
-                                tb.op(Opcode::Acos, tb.op(Opcode::Mul, half, tb.op(Opcode::Cos, w))))));
+    auto r =
+        tb.op(Opcode::Sqrt, tb.op(Opcode::Add, tb.op(Opcode::Square, x), tb.op(Opcode::Square, y)));
+    auto g1 = tb.op(
+        Opcode::Add, tb.op(Opcode::Atan2, y, x),
+        tb.op(Opcode::Div, tb.op(Opcode::Exp, tb.op(Opcode::Neg, z)), tb.op(Opcode::Add, r, half)));
+    auto g2 = tb.op(Opcode::Sub, tb.op(Opcode::Tanh, tb.op(Opcode::Mul, z, w)),
+                    tb.op(Opcode::Pow, tb.op(Opcode::Abs, w), half));
+    auto g3 =
+        tb.op(Opcode::Max, tb.op(Opcode::Min, tb.op(Opcode::Atan, x), tb.op(Opcode::Tan, y)),
+              tb.op(Opcode::Add, tb.op(Opcode::Log, tb.op(Opcode::Add, r, half)),
+                    tb.op(Opcode::Mul,
+                          tb.op(Opcode::Asin, tb.op(Opcode::Mul, half, tb.op(Opcode::Sin, z))),
+                          tb.op(Opcode::Acos, tb.op(Opcode::Mul, half, tb.op(Opcode::Cos, w))))));
     auto g4 = tb.op(Opcode::PowInt, tb.op(Opcode::Sub, x, w), -3);
     tapes.push_back(tb.build({g1, g2, g3, g4, x}));
   }
@@ -208,7 +275,9 @@ inline std::vector<std::vector<double>> random_points(int n, int count, uint64_t
   std::vector<std::vector<double>> pts(count, std::vector<double>(n));
   for (auto& p : pts)
     for (double& v : p) v = d(rng);
-  if (count > 4) pts[1].assign(n, 0.0), pts[2].assign(n, std::numeric_limits<double>::quiet_NaN()), pts[3].assign(n, 1e300);
+  if (count > 4)
+    pts[1].assign(n, 0.0), pts[2].assign(n, std::numeric_limits<double>::quiet_NaN()),
+        pts[3].assign(n, 1e300);
   return pts;
 }
 
