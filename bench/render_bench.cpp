@@ -1,0 +1,112 @@
+// Frame time of the splatter alone (points already in memory, view and uniforms resolved) for
+// 0.25-3 M points at 1024x1024, per thread count, compositing mode and point size: min and
+// median over repeated frames. Usage: render_bench [--frames N] [--quick]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/shade/colormap.h"
+#include "core/view/view.h"
+#include "raster/splatter.h"
+
+namespace {
+
+using namespace surf4;
+
+// The Clifford torus (preset d) sampled at random parameters, in random order: the least
+// cache-friendly order a point set can have (the sampler's KD-tree order is coherent).
+PointSet clifford_torus(std::size_t n, uint64_t seed) {
+  PointSet ps;
+  ps.data.resize(n * 12);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u = angle(rng), v = angle(rng);
+    const float p[12] = {float(std::cos(u)), float(std::sin(u)), float(std::cos(v)), float(std::sin(v)),
+                         float(-std::sin(u)), float(std::cos(u)), 0.0f, 0.0f,
+                         0.0f, 0.0f, float(-std::sin(v)), float(std::cos(v))};
+    std::memcpy(ps.point(i), p, sizeof p);
+  }
+  return ps;
+}
+
+struct Timing {
+  double min_ms, median_ms, cpu_ms;  // wall min and median; process CPU time per frame (median)
+};
+
+double process_cpu_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+Timing time_frames(Splatter& splatter, const SplatPoints& pts, const FrameUniforms& u, const SplatSettings& s,
+                   int frames) {
+  std::vector<double> ms, cpu;
+  Image im;
+  splatter.render_into(pts, u, s, im);  // warm-up: buffers sized, pages touched
+  for (int f = 0; f < frames; ++f) {
+    const double c0 = process_cpu_ms();
+    const auto t0 = std::chrono::steady_clock::now();
+    splatter.render_into(pts, u, s, im);
+    const auto t1 = std::chrono::steady_clock::now();
+    cpu.push_back(process_cpu_ms() - c0);
+    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  std::sort(cpu.begin(), cpu.end());
+  return {ms.front(), ms[ms.size() / 2], cpu[cpu.size() / 2]};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 15;
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--quick")) quick = true;
+  }
+  const std::vector<double> millions = quick ? std::vector<double>{1.5, 3.0} : std::vector<double>{0.25, 1.0, 1.5, 3.0};
+  const std::vector<int> thread_counts = {1, 2};
+  const std::vector<Composite> modes = quick ? std::vector<Composite>{Composite::Over}
+                                             : std::vector<Composite>{Composite::Over, Composite::Add, Composite::Max};
+  const std::vector<int> sizes = quick ? std::vector<int>{1} : std::vector<int>{1, 3};
+
+  ViewSpec spec;
+  spec.angles_deg = {30, 20, 40, 10, 25, 15};
+  std::printf("| points | threads | composite | size | min ms | median ms | CPU ms/frame |\n|---|---|---|---|---|---|---|\n");
+  for (double m : millions) {
+    const std::size_t n = static_cast<std::size_t>(m * 1e6);
+    const PointSet ps = clifford_torus(n, 7);
+    std::vector<float> t(n), d(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      t[i] = ps.point(i)[0] + ps.point(i)[3];
+      d[i] = 0.05f + 0.5f * static_cast<float>(i % 97) / 97.0f;  // finite: exercises fb
+    }
+    const SplatPoints pts = make_splat_points(ps, t, d);
+    const View view = resolve_view(spec, &ps);
+    const FrameUniforms u = frame_uniforms(view, shade::Illumination{}, *shade::find_colormap("viridis"), -2.0, 2.0);
+    for (int threads : thread_counts) {
+      Splatter splatter(threads);
+      for (Composite mode : modes)
+        for (int size : sizes) {
+          SplatSettings s;
+          s.composite = mode;
+          s.point_size = size;
+          const Timing tm = time_frames(splatter, pts, u, s, frames);
+          std::printf("| %.2f M | %d | %s | %d | %.2f | %.2f | %.2f |\n", m, threads,
+                      std::string(composite_name(mode)).c_str(), size, tm.min_ms, tm.median_ms, tm.cpu_ms);
+          std::fflush(stdout);
+        }
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,56 @@
+// The renderer's image type and its files: PNG, EXR and TIFF through OpenImageIO, chosen by
+// extension, with metadata (command line and parameters), written to a temporary name first.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace surf4 {
+
+// RGBA pixels, row 0 at the bottom (GL's window origin): files are flipped once, on writing
+// and on reading, so an Image always has GL's orientation.
+struct Image {
+  enum class Format { RGBA8, RGBAF32 };
+  int width = 0, height = 0;
+  Format format = Format::RGBA8;
+  std::vector<uint8_t> rgba8;  // 4·width·height bytes when format is RGBA8, else empty
+  std::vector<float> rgbaf;    // 4·width·height floats when format is RGBAF32, else empty
+
+  static Image make(int width, int height, Format format);
+  std::size_t pixels() const { return static_cast<std::size_t>(width) * static_cast<std::size_t>(height); }
+  // Channel c of pixel (x, y) (y from the bottom) in [0, 1], whatever the format.
+  float channel(int x, int y, int c) const;
+};
+
+// What an image file says about how it was made.
+struct ImageMetadata {
+  std::string command_line;                                    // stored as ImageDescription
+  std::vector<std::pair<std::string, std::string>> parameters;  // stored as "surf4:<name>"
+};
+
+// A file that cannot be written or read: unknown extension, I/O failure, corrupt data.
+class ImageFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The pixel format a file of this name stores: RGBAF32 for .exr, RGBA8 for .png and
+// .tif/.tiff. Throws ImageFileError for any other extension or one OpenImageIO cannot write,
+// so a command can refuse before it does any work.
+Image::Format file_format_for(const std::string& path);
+
+// Writes `image` (converted to the file's pixel format) with `meta`: ImageDescription,
+// Software "surf4 <version>", and one "surf4:<name>" attribute per parameter (PNG text
+// chunks and EXR string attributes keep them; TIFF keeps ImageDescription and Software).
+// Written to "<path>.tmp" then renamed: nothing is left at `path` on failure.
+void write_image(const Image& image, const std::string& path, const ImageMetadata& meta = {});
+
+// Reads any 1-4 channel image OpenImageIO can read into an RGBA Image (RGBA8 for 8-bit files,
+// RGBAF32 otherwise; missing alpha = 1, gray replicated). Fills `meta` when given.
+Image read_image(const std::string& path, ImageMetadata* meta = nullptr);
+
+}  // namespace surf4

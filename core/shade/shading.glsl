@@ -1,0 +1,221 @@
+// surf4's vertex and fragment math (SPEC §5-7), written once in the common subset of GLSL 4.50
+// and GLM C++: core/shade/shading.h compiles it into the splatter; the GL backend pastes it in.
+//
+// The subset, so that both compilers read this file alike and round alike:
+//  - types float, int, vec2, vec4 and structs of them; + - * / on floats, comparisons,
+//    & | >> << and ?: on non-negative ints; float choices only through surf4_select; constructors vec2(..), vec4(..), float(int), int(float);
+//    floatBitsToInt and intBitsToFloat. No other built-in function: GLSL leaves min/max/clamp
+//    of NaN undefined, and pow, exp2, log2, atan and determinant differ between glibc, glm and
+//    Mesa (llvmpipe's pow is off by up to ~150 ulp, its determinant sums in another order), so
+//    what is needed is written out here in plain arithmetic with a fixed evaluation order.
+//  - Every float literal carries an f suffix (an unsuffixed literal is a double in C++) and is
+//    given to 9 significant digits, so both parsers read the same float.
+//  - SURF4_PRECISE marks each variable whose rounding must match: `precise` in GLSL (forbids
+//    fusing a*b+c into an FMA); empty in C++, where -ffp-contract=off does the same.
+//  - SURF4_FN opens every function: `inline` in C++ (this file is included by headers), empty
+//    in GLSL.
+//  - The colormap table is read with SURF4_COLORMAP_FETCH(i) (a vec4, rgb used), and reaches
+//    the functions that read it through SURF4_COLORMAP_PARAM / SURF4_COLORMAP_ARG: in C++ an
+//    extra pointer parameter, in GLSL empty (the table is a uniform array or a texture there).
+//  - Both operands of every choice are computed before it, so nothing is evaluated on one side
+//    only (no division by zero, and the C++ loop has no branches to vectorise around).
+//  - The caller guarantees: the frame (v1, v2) and the point are finite; t is not NaN (the CPU
+//    evaluates t for both backends and replaces NaN by -inf); D >= 0 or D >= 3e38 for "none".
+
+// ---- Scalar helpers with NaN behaviour fixed by IEEE comparisons (NaN compares false).
+
+// surf4_select(a, b, c) = c ? b : a, a pure selection (GLSL's mix with a bool). Every choice in
+// this file goes through it: in C++ it is bitwise, so the optimiser cannot turn it back into
+// branches (jump threading across chained ?: defeats if-conversion and the loop stays scalar).
+#ifdef __cplusplus
+SURF4_FN float surf4_select(float a, float b, bool c) {
+  int mask = -int(c);
+  return intBitsToFloat((floatBitsToInt(a) & ~mask) | (floatBitsToInt(b) & mask));
+}
+#else
+float surf4_select(float a, float b, bool c) { return mix(a, b, c); }
+#endif
+
+SURF4_FN float surf4_min(float a, float b) { return surf4_select(b, a, a < b); }
+SURF4_FN float surf4_abs(float a) { return surf4_select(a, -a, a < 0.0f); }
+// Clamp to [0, 1]; NaN -> 0.
+SURF4_FN float surf4_clamp01(float a) {
+  float lo = surf4_select(0.0f, a, a > 0.0f);
+  return surf4_select(1.0f, lo, lo < 1.0f);
+}
+
+// ⟨a, b⟩ summed left to right: ((x + y) + z) + w.
+SURF4_FN float surf4_dot(vec4 a, vec4 b) {
+  SURF4_PRECISE float s = a.x * b.x;
+  s = s + a.y * b.y;
+  s = s + a.z * b.z;
+  s = s + a.w * b.w;
+  return s;
+}
+
+// ---- Vertex stage (SPEC §5): Φ(p) = Π(γR(p − c)) in normalised device coordinates.
+
+struct Surf4View {
+  vec4 m1;         // rows 1 and 2 of R: the screen axes
+  vec4 m2;
+  vec4 center;     // c
+  vec2 ndc_scale;  // γ times the screen-to-NDC factor per axis (core/view/view.h)
+};
+
+SURF4_FN vec2 surf4_ndc(vec4 p, Surf4View v) {
+  SURF4_PRECISE vec4 d = p - v.center;
+  SURF4_PRECISE float x = surf4_dot(v.m1, d) * v.ndc_scale.x;
+  SURF4_PRECISE float y = surf4_dot(v.m2, d) * v.ndc_scale.y;
+  return vec2(x, y);
+}
+
+// What GL's fixed-function viewport transform computes for viewport (0, 0, W, H), with
+// half_size = (W/2, H/2): window = ndc·half + half, origin bottom-left. The GL vertex shader
+// does not call this (GL does it after the shader); the splatter does, to land where GL lands.
+SURF4_FN vec2 surf4_window(vec2 ndc, vec2 half_size) {
+  SURF4_PRECISE float x = ndc.x * half_size.x + half_size.x;
+  SURF4_PRECISE float y = ndc.y * half_size.y + half_size.y;
+  return vec2(x, y);
+}
+
+// ---- pow(x, k) for x in [0, 1], k >= 0, as exp2(k·log2 x) written out (no library calls, so
+// the splatter's loop vectorises and both backends round the same). Relative error < 1e-6.
+
+// log2 x for a normal float x > 0: x = 2^e·m, m moved into [√½, √2), ln m = 2·atanh z with
+// z = (m − 1)/(m + 1), |z| < 0.172, by its series to z⁹ (next term < 3e-9 relative).
+SURF4_FN float surf4_log2_positive(float x) {
+  int bits = floatBitsToInt(x);
+  int e = (bits >> 23) - 127;
+  float m = intBitsToFloat((bits & 8388607) | 1065353216);
+  bool high = m > 1.41421354f;
+  float m_half = m * 0.5f;
+  m = surf4_select(m, m_half, high);
+  float ef = float(e) + surf4_select(0.0f, 1.0f, high);
+  SURF4_PRECISE float z = (m - 1.0f) / (m + 1.0f);
+  SURF4_PRECISE float z2 = z * z;
+  SURF4_PRECISE float series = 0.222222224f;            // 2/9
+  series = series * z2 + 0.285714298f;                   // 2/7
+  series = series * z2 + 0.400000006f;                   // 2/5
+  series = series * z2 + 0.666666687f;                   // 2/3
+  series = series * z2 + 2.0f;
+  SURF4_PRECISE float ln_m = series * z;
+  SURF4_PRECISE float result = ef + ln_m * 1.44269502f;  // 1/ln 2
+  return result;
+}
+
+// 2^y for y <= 0 (y below -126 gives 2^-126 times the fraction; NaN gives 2^-126): y = n + f
+// with n = round(y), f in (-½, ½]; 2^f = e^u, u = f·ln 2, by Taylor to u⁷ (error < 6e-9).
+SURF4_FN float surf4_exp2_nonpositive(float y) {
+  float yc = surf4_select(-126.0f, y, y > -126.0f);
+  yc = surf4_select(0.0f, yc, yc < 0.0f);
+  int n = int(yc - 0.5f);  // truncation toward zero: n in [-126, 0]
+  SURF4_PRECISE float f = yc - float(n);
+  SURF4_PRECISE float u = f * 0.693147182f;
+  SURF4_PRECISE float p = 0.000198412701f;  // 1/7!
+  p = p * u + 0.00138888892f;               // 1/6!
+  p = p * u + 0.00833333377f;               // 1/5!
+  p = p * u + 0.0416666679f;                // 1/4!
+  p = p * u + 0.166666672f;                 // 1/3!
+  p = p * u + 0.5f;
+  p = p * u + 1.0f;
+  p = p * u + 1.0f;
+  SURF4_PRECISE float result = p * intBitsToFloat((n + 127) << 23);
+  return result;
+}
+
+// x^k for x in [0, 1] (clamped; NaN -> 0), k >= 0. 0^k = 0 for k > 0 and x^0 = 1 (also 0^0,
+// as C's pow). Subnormal x counts as 0, as on GPUs that flush them.
+SURF4_FN float surf4_pow01(float x, float k) {
+  float xc = surf4_clamp01(x);
+  bool positive = xc >= 1.17549435e-38f;
+  SURF4_PRECISE float y = k * surf4_log2_positive(surf4_select(1.0f, xc, positive));
+  float r = surf4_exp2_nonpositive(y);
+  r = surf4_select(0.0f, r, positive);
+  return surf4_select(1.0f, r, k > 0.0f);
+}
+
+// ---- Fragment stage (SPEC §6, §7).
+
+struct Surf4Shading {
+  vec4 r1;            // first observer vector: row 4 of R (W)
+  vec4 r2;            // second observer vector: row 3 of R (Z)
+  float ambient;      // Ia
+  float specular;     // ks >= 0
+  float silhouette;   // ki >= 0
+  float boundary;     // kb >= 0
+  float range_lo;     // colormap coordinate u = clamp((t − range_lo)·range_scale, 0, 1)
+  float range_scale;
+};
+
+// cos²α for the angle α between r and the tangent plane spanned by the orthonormal frame
+// (v1, v2). SPEC §6 defines r̃ = ⟨r,v1⟩v1 + ⟨r,v2⟩v2 and cos α = ⟨r, r̃⟩/‖r̃‖ (0 when r̃ = 0);
+// for an orthonormal frame ⟨r, r̃⟩ = ‖r̃‖² = a² + b² with a = ⟨r,v1⟩, b = ⟨r,v2⟩, so
+// cos²α = a² + b² (clamped to 1 against rounding; exactly 0 when r̃ = 0). The splatter's input
+// frames are orthonormalised once (raster/splat_points.h), and so must the GL backend's be.
+SURF4_FN float surf4_cos2_to_plane(vec4 r, vec4 v1, vec4 v2) {
+  SURF4_PRECISE float a = surf4_dot(r, v1);
+  SURF4_PRECISE float b = surf4_dot(r, v2);
+  SURF4_PRECISE float c2 = a * a + b * b;
+  return surf4_min(c2, 1.0f);
+}
+
+// det[v1 v2 r1 r2] (columns), by Laplace expansion along the first two columns: the sum over
+// the six row pairs (i, j) of ± (v1_i v2_j − v1_j v2_i)·(r1_k r2_l − r1_l r2_k), {k, l} the
+// complementary rows, summed in the order written.
+SURF4_FN float surf4_det_frame_observers(vec4 v1, vec4 v2, vec4 r1, vec4 r2) {
+  SURF4_PRECISE float p12 = v1.x * v2.y - v1.y * v2.x;
+  SURF4_PRECISE float p13 = v1.x * v2.z - v1.z * v2.x;
+  SURF4_PRECISE float p14 = v1.x * v2.w - v1.w * v2.x;
+  SURF4_PRECISE float p23 = v1.y * v2.z - v1.z * v2.y;
+  SURF4_PRECISE float p24 = v1.y * v2.w - v1.w * v2.y;
+  SURF4_PRECISE float p34 = v1.z * v2.w - v1.w * v2.z;
+  SURF4_PRECISE float q12 = r1.x * r2.y - r1.y * r2.x;
+  SURF4_PRECISE float q13 = r1.x * r2.z - r1.z * r2.x;
+  SURF4_PRECISE float q14 = r1.x * r2.w - r1.w * r2.x;
+  SURF4_PRECISE float q23 = r1.y * r2.z - r1.z * r2.y;
+  SURF4_PRECISE float q24 = r1.y * r2.w - r1.w * r2.y;
+  SURF4_PRECISE float q34 = r1.z * r2.w - r1.w * r2.z;
+  SURF4_PRECISE float det = p12 * q34;
+  det = det - p13 * q24;
+  det = det + p14 * q23;
+  det = det + p23 * q14;
+  det = det - p24 * q13;
+  det = det + p34 * q12;
+  return det;
+}
+
+// I = Ia + Is·fs·fb clamped to [0, 1] (SPEC §6), D the boundary distance (>= 3e38: none).
+SURF4_FN float surf4_illumination(vec4 v1, vec4 v2, float D, Surf4Shading s) {
+  float c1 = surf4_cos2_to_plane(s.r1, v1, v2);
+  float c2 = surf4_cos2_to_plane(s.r2, v1, v2);
+  SURF4_PRECISE float one_minus = 1.0f - c1 * c2;
+  float specular = surf4_pow01(one_minus, s.specular);
+  float det = surf4_abs(surf4_det_frame_observers(v1, v2, s.r1, s.r2));
+  SURF4_PRECISE float fs = surf4_min(1.0f, s.silhouette * det);
+  // "No boundary" is fb = 1 outright: kb·∞ would be NaN for kb = 0.
+  SURF4_PRECISE float fb_finite = surf4_clamp01(s.boundary * D);
+  float fb = surf4_select(fb_finite, 1.0f, D >= 3.0e38f);
+  SURF4_PRECISE float lit = s.ambient + specular * fs * fb;
+  return surf4_clamp01(lit);
+}
+
+// g(t): the colormap at u = clamp((t − lo)·scale, 0, 1), linear between its 256 entries.
+SURF4_FN vec4 surf4_colormap(float t, Surf4Shading s SURF4_COLORMAP_PARAM) {
+  SURF4_PRECISE float u = surf4_clamp01((t - s.range_lo) * s.range_scale);
+  SURF4_PRECISE float x = u * 255.0f;
+  int i0 = int(x);
+  int i1 = i0 < 255 ? i0 + 1 : 255;
+  SURF4_PRECISE float f = x - float(i0);
+  vec4 c0 = SURF4_COLORMAP_FETCH(i0);
+  vec4 c1 = SURF4_COLORMAP_FETCH(i1);
+  SURF4_PRECISE vec4 c = c0 + (c1 - c0) * f;
+  return c;
+}
+
+// The fragment colour: T(p)·I (SPEC §7), alpha 1.
+SURF4_FN vec4 surf4_shade(vec4 v1, vec4 v2, float t, float D, Surf4Shading s SURF4_COLORMAP_PARAM) {
+  float lit = surf4_illumination(v1, v2, D, s);
+  vec4 c = surf4_colormap(t, s SURF4_COLORMAP_ARG);
+  SURF4_PRECISE vec4 shaded = vec4(c.x * lit, c.y * lit, c.z * lit, 1.0f);
+  return shaded;
+}

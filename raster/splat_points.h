@@ -1,0 +1,32 @@
+// The splatter's input: a point set transposed once into structure-of-arrays planes (position,
+// the two tangent vectors, the transfer value t and the boundary distance D per point).
+#pragma once
+
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "core/sample/point_set.h"
+
+namespace surf4 {
+
+// Planes of `count` floats each. The per-frame loop reads them with unit stride, which is
+// what lets it vectorise; the order of points is the point set's (the `over` order).
+struct SplatPoints {
+  std::size_t count = 0;
+  std::vector<float> px, py, pz, pw;  // position
+  std::vector<float> ax, ay, az, aw;  // tangent v1, orthonormalised with v2 (Gram–Schmidt)
+  std::vector<float> bx, by, bz, bw;  // tangent v2
+  std::vector<float> t;               // transfer value (NaN already replaced by -inf)
+  std::vector<float> d;               // boundary distance D(p); >= 3e38 means none
+};
+
+// `points` must be a surface in R4 (dim 4, tangent_dim 2). `transfer` and `distance` hold
+// one value per point or are empty (t = 0, D = none). Throws std::invalid_argument otherwise.
+// Frames are orthonormalised in double (the shading's cos²α = ⟨r,v1⟩² + ⟨r,v2⟩² needs it; the
+// sampler's QR frames change only by rounding); a degenerate or non-finite frame becomes zero,
+// which shades the point with the ambient term alone. A GL backend uploads these planes.
+SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer,
+                              std::span<const float> distance);
+
+}  // namespace surf4

@@ -1,0 +1,433 @@
+// The splatter's frame: (1) per fixed-size chunk of points, in parallel, a vectorised loop runs
+// the shared vertex and fragment code and GL's point rule, then a counting sort files each
+// visible point into the chunk's per-band bucket; (2) per band of image rows, in parallel, the
+// buckets are replayed chunk by chunk in buffer order. Chunks and bands do not depend on the
+// thread count, so every thread count replays every pixel's points in the same (buffer) order:
+// `over` and `add` come out exactly as GL draws them, with no atomics, and a band stays in cache.
+#include "raster/splatter.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+#include <vector>
+
+namespace surf4 {
+
+using shade::vec2;
+using shade::vec4;
+
+std::string_view composite_name(Composite c) {
+  switch (c) {
+    case Composite::Over: return "over";
+    case Composite::Add: return "add";
+    case Composite::Max: return "max";
+  }
+  return "over";
+}
+
+std::optional<Composite> parse_composite(std::string_view name) {
+  if (name == "over") return Composite::Over;
+  if (name == "add") return Composite::Add;
+  if (name == "max") return Composite::Max;
+  return std::nullopt;
+}
+
+FrameUniforms frame_uniforms(const View& view, const shade::Illumination& light,
+                             const shade::Colormap& colormap, double range_lo, double range_hi) {
+  FrameUniforms u;
+  u.view = shade::view_uniforms(view);
+  u.shading = shade::shading_uniforms(view, light, range_lo, range_hi);
+  u.colormap = &colormap.table[0].x;
+  u.width = view.width;
+  u.height = view.height;
+  return u;
+}
+
+namespace {
+
+constexpr std::size_t kChunk = 16384;   // points per chunk: its scratch stays in L2
+constexpr uint32_t kHidden = 0xFFFFFFFFu;
+constexpr int kKeyBias = 32;            // keys hold x0 + 32, y0 + 32 (x0, y0 >= -15)
+
+// round(256·w) to nearest, ties to even (the FPU's rounding): adding and removing 1.5·2^23
+// leaves an integer for |256·w| <= 2^22, i.e. window coordinates up to 16384.
+inline int snap_256(float w) {
+  const float v = w * 256.0f;
+  const float r = (v + 12582912.0f) - 12582912.0f;
+  return static_cast<int>(r);
+}
+
+// ceil((X − 128(s + 1))/256): the first pixel whose centre is >= xs − s/2, X = 256·xs.
+inline int first_pixel(int snapped, int bias) { return (snapped - bias) >> 8; }
+inline int pixel_bias(int point_size) { return 128 * (point_size + 1) - 255; }
+
+inline uint32_t pack_unorm8(vec4 c) {
+  auto q = [](float v) { return static_cast<uint32_t>(static_cast<int>(shade::surf4_clamp01(v) * 255.0f + 0.5f)); };
+  return q(c.x) | (q(c.y) << 8) | (q(c.z) << 16) | (q(c.w) << 24);
+}
+
+struct Entry8 {
+  uint32_t key, rgba;
+};
+struct EntryF {
+  uint32_t key;
+  float r, g, b;
+};
+
+// Per-thread scratch for one chunk: keys and colours of its points in order.
+struct Scratch {
+  std::vector<uint32_t> key, rgba;
+  std::vector<float> r, g, b;
+  void reserve(bool floats) {
+    key.resize(kChunk);
+    if (floats) {
+      r.resize(kChunk), g.resize(kChunk), b.resize(kChunk);
+    } else {
+      rgba.resize(kChunk);
+    }
+  }
+};
+
+// The vectorised loop: window position, GL's point rule, visibility, shading. kFloat selects
+// float colours (add, max, float output) over packed RGBA8.
+template <bool kFloat>
+[[gnu::noinline]] void shade_chunk(const SplatPoints& P, std::size_t begin, std::size_t n, const FrameUniforms& U,
+                 int point_size, Scratch& out) {
+  const shade::Surf4View view = U.view;
+  const shade::Surf4Shading sh = U.shading;
+  const float* const table = U.colormap;
+  const vec2 half(0.5f * static_cast<float>(U.width), 0.5f * static_cast<float>(U.height));
+  const int W = U.width, H = U.height, s = point_size, bias = pixel_bias(point_size);
+  const float* __restrict px = P.px.data() + begin;
+  const float* __restrict py = P.py.data() + begin;
+  const float* __restrict pz = P.pz.data() + begin;
+  const float* __restrict pw = P.pw.data() + begin;
+  const float* __restrict ax = P.ax.data() + begin;
+  const float* __restrict ay = P.ay.data() + begin;
+  const float* __restrict az = P.az.data() + begin;
+  const float* __restrict aw = P.aw.data() + begin;
+  const float* __restrict bx = P.bx.data() + begin;
+  const float* __restrict by = P.by.data() + begin;
+  const float* __restrict bz = P.bz.data() + begin;
+  const float* __restrict bw = P.bw.data() + begin;
+  const float* __restrict tv = P.t.data() + begin;
+  const float* __restrict dv = P.d.data() + begin;
+  uint32_t* __restrict key = out.key.data();
+  uint32_t* __restrict rgba = kFloat ? nullptr : out.rgba.data();
+  float* __restrict rr = kFloat ? out.r.data() : nullptr;
+  float* __restrict gg = kFloat ? out.g.data() : nullptr;
+  float* __restrict bb = kFloat ? out.b.data() : nullptr;
+  // The outputs are this thread's scratch, never the inputs: no runtime alias checks needed.
+#pragma GCC ivdep
+  for (std::size_t k = 0; k < n; ++k) {
+    const vec2 ndc = shade::surf4_ndc(vec4(px[k], py[k], pz[k], pw[k]), view);
+    // GL clips a point by its centre against the clip volume; NaN fails too.
+    // Non-short-circuit &: all four comparisons are made, so the loop has no branches.
+    const bool inside = (ndc.x >= -1.0f) & (ndc.x <= 1.0f) & (ndc.y >= -1.0f) & (ndc.y <= 1.0f);
+    const vec2 win = shade::surf4_window(
+        vec2(shade::surf4_select(0.0f, ndc.x, inside), shade::surf4_select(0.0f, ndc.y, inside)), half);
+    const int x0 = first_pixel(snap_256(win.x), bias);
+    const int y0 = first_pixel(snap_256(win.y), bias);
+    const bool visible = inside & (x0 < W) & (x0 + s > 0) & (y0 < H) & (y0 + s > 0);
+    // Hidden points get all bits set (kHidden), by a mask rather than a branch.
+    const uint32_t hidden_mask = static_cast<uint32_t>(-static_cast<int>(!visible));
+    key[k] = ((static_cast<uint32_t>(y0 + kKeyBias) << 16) | static_cast<uint32_t>(x0 + kKeyBias)) | hidden_mask;
+    const vec4 c = shade::surf4_shade(vec4(ax[k], ay[k], az[k], aw[k]), vec4(bx[k], by[k], bz[k], bw[k]),
+                                      tv[k], dv[k], sh, table);
+    if constexpr (kFloat) {
+      rr[k] = c.x;
+      gg[k] = c.y;
+      bb[k] = c.z;
+    } else {
+      rgba[k] = pack_unorm8(c);
+    }
+  }
+}
+
+inline int key_x(uint32_t key) { return static_cast<int>(key & 0xFFFFu) - kKeyBias; }
+inline int key_y(uint32_t key) { return static_cast<int>(key >> 16) - kKeyBias; }
+
+// Bands of 2^shift image rows, at least 16 so a point (<= 16 rows) touches at most two.
+struct Bands {
+  int shift = 5, count = 1, height = 0;
+  int lo(int b) const { return b << shift; }
+  int hi(int b) const { return std::min(height, (b + 1) << shift); }
+};
+
+Bands make_bands(int width, int height, std::size_t bytes_per_pixel) {
+  Bands bands;
+  bands.height = height;
+  // About 128 KiB of pixels per band: replaying a band stays in L2.
+  const std::size_t target = 128 * 1024;
+  int shift = 4;
+  while (shift < 12 && (static_cast<std::size_t>(width) * bytes_per_pixel << (shift + 1)) <= target) ++shift;
+  bands.shift = shift;
+  bands.count = (height + (1 << shift) - 1) >> shift;
+  return bands;
+}
+
+// Counting sort of one chunk's visible points into its per-band buckets, in point order.
+// offsets[b]..offsets[b+1] delimit band b's bucket in `out` (bands.count + 2 offsets: the last
+// bucket collects hidden points, so size-1 points sort without a branch). Returns the visible count.
+template <typename Entry, typename MakeEntry>
+std::size_t bucket_chunk(const Scratch& sc, std::size_t n, int point_size, const Bands& bands, uint32_t* offsets,
+                         Entry* out, MakeEntry make_entry) {
+  const int nb = bands.count;
+  std::fill(offsets, offsets + nb + 2, 0u);
+  uint32_t* count = offsets + 1;
+  const uint32_t* key = sc.key.data();
+  if (point_size == 1) {
+    // One band per point: y0 >> shift, and kHidden's huge y0 clamps to the hidden bucket nb.
+    auto band_of = [&](uint32_t k) {
+      return std::min(static_cast<uint32_t>(key_y(k)) >> bands.shift, static_cast<uint32_t>(nb));
+    };
+    for (std::size_t k = 0; k < n; ++k) ++count[band_of(key[k])];
+    for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
+    uint32_t cursor[4097];
+    std::copy(offsets, offsets + nb + 1, cursor);
+    for (std::size_t k = 0; k < n; ++k) out[cursor[band_of(key[k])]++] = make_entry(key[k], k);
+    return offsets[nb];
+  }
+  // Larger points may straddle two bands (never more: bands have >= 16 rows).
+  const int s = point_size, H = bands.height;
+  auto band_span = [&](uint32_t k, int& b0, int& b1) {
+    const int y0 = key_y(k);
+    b0 = std::max(y0, 0) >> bands.shift;
+    b1 = (std::min(y0 + s, H) - 1) >> bands.shift;
+  };
+  std::size_t visible = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (key[k] == kHidden) continue;
+    ++visible;
+    int b0, b1;
+    band_span(key[k], b0, b1);
+    ++count[b0];
+    if (b1 != b0) ++count[b1];
+  }
+  for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
+  uint32_t cursor[4097];
+  std::copy(offsets, offsets + nb + 1, cursor);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (key[k] == kHidden) continue;
+    int b0, b1;
+    band_span(key[k], b0, b1);
+    const Entry e = make_entry(key[k], k);
+    out[cursor[b0]++] = e;
+    if (b1 != b0) out[cursor[b1]++] = e;
+  }
+  return visible;
+}
+
+// Calls write(pixel_index) for each pixel of the s×s block of `key` inside rows [row_lo, row_hi).
+template <typename Write>
+inline void for_block(uint32_t key, int s, int W, int row_lo, int row_hi, Write write) {
+  const int x0 = key_x(key), y0 = key_y(key);
+  const int xa = std::max(x0, 0), xb = std::min(x0 + s, W);
+  const int ya = std::max(y0, row_lo), yb = std::min(y0 + s, row_hi);
+  for (int y = ya; y < yb; ++y)
+    for (int x = xa; x < xb; ++x) write(static_cast<std::size_t>(y) * W + x);
+}
+
+}  // namespace
+
+int first_covered_pixel(float window_coordinate, int point_size) {
+  return first_pixel(snap_256(window_coordinate), pixel_bias(point_size));
+}
+
+struct Splatter::Impl {
+  explicit Impl(int threads) : arena(threads > 0 ? threads : tbb::task_arena::automatic) {}
+  tbb::task_arena arena;
+  std::vector<Entry8> entries8;
+  std::vector<EntryF> entriesf;
+  std::vector<uint32_t> offsets;  // per chunk: bands.count + 1
+  std::vector<std::size_t> visible;
+  std::vector<float> accum;       // RGBA32F accumulation for add and max
+  std::vector<double> band_sum;   // add's automatic exposure, per band
+  std::vector<std::size_t> band_covered;
+};
+
+Splatter::Splatter(int threads) : impl_(std::make_unique<Impl>(threads)) {}
+Splatter::~Splatter() = default;
+int Splatter::threads() const { return impl_->arena.max_concurrency(); }
+
+Image Splatter::render(const SplatPoints& P, const FrameUniforms& U, const SplatSettings& settings,
+                       SplatStats* stats) {
+  Image image;
+  render_into(P, U, settings, image, stats);
+  return image;
+}
+
+void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const SplatSettings& settings,
+                           Image& image, SplatStats* stats) {
+  const int W = U.width, H = U.height, s = settings.point_size;
+  if (W <= 0 || H <= 0 || W > 16384 || H > 16384)
+    throw std::invalid_argument("image size must be 1..16384 on each side");
+  if (s < 1 || s > kMaxPointSize) throw std::invalid_argument("point size must be 1..16");
+  if (U.colormap == nullptr) throw std::invalid_argument("no colormap");
+  Impl& m = *impl_;
+  const Composite mode = settings.composite;
+  const bool over8 = mode == Composite::Over && settings.format == Image::Format::RGBA8;
+  const bool accumulate = mode != Composite::Over;
+  const Bands bands = make_bands(W, H, accumulate ? 16 : (over8 ? 4 : 16));
+  const std::size_t n = P.count;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  const std::size_t cap = 2 * kChunk;  // a point lands in at most two bands
+  const std::size_t stride = static_cast<std::size_t>(bands.count) + 2;
+  m.offsets.assign(chunks * stride, 0);
+  m.visible.assign(chunks, 0);
+  if (over8) {
+    if (m.entries8.size() < chunks * cap) m.entries8.resize(chunks * cap);
+  } else if (m.entriesf.size() < chunks * cap) {
+    m.entriesf.resize(chunks * cap);
+  }
+
+  if (image.width != W || image.height != H || image.format != settings.format) image = Image::make(W, H, settings.format);
+  const auto bg = settings.background;
+  if (accumulate) m.accum.resize(4 * image.pixels());
+
+  m.arena.execute([&] {
+    // (1) Shade and bucket, chunk by chunk.
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, chunks, 1),
+        [&](const tbb::blocked_range<std::size_t>& range) {
+          thread_local Scratch scratch;
+          scratch.reserve(!over8);
+          for (std::size_t c = range.begin(); c != range.end(); ++c) {
+            const std::size_t begin = c * kChunk, count = std::min(kChunk, n - begin);
+            uint32_t* offsets = m.offsets.data() + c * stride;
+            if (over8) {
+              shade_chunk<false>(P, begin, count, U, s, scratch);
+              m.visible[c] = bucket_chunk(scratch, count, s, bands, offsets, m.entries8.data() + c * cap,
+                                          [&](uint32_t key, std::size_t k) { return Entry8{key, scratch.rgba[k]}; });
+            } else {
+              shade_chunk<true>(P, begin, count, U, s, scratch);
+              m.visible[c] = bucket_chunk(scratch, count, s, bands, offsets, m.entriesf.data() + c * cap,
+                                          [&](uint32_t key, std::size_t k) {
+                                            return EntryF{key, scratch.r[k], scratch.g[k], scratch.b[k]};
+                                          });
+            }
+          }
+        },
+        tbb::simple_partitioner());
+
+    // (2) Replay band by band; within a band, chunk by chunk, each bucket in point order.
+    if (accumulate) {
+      m.band_sum.assign(bands.count, 0.0);
+      m.band_covered.assign(bands.count, 0);
+    }
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, bands.count, 1),
+        [&](const tbb::blocked_range<int>& range) {
+          for (int b = range.begin(); b != range.end(); ++b) {
+            const int row_lo = bands.lo(b), row_hi = bands.hi(b);
+            const std::size_t p_lo = static_cast<std::size_t>(row_lo) * W, p_hi = static_cast<std::size_t>(row_hi) * W;
+            if (over8) {
+              uint8_t* img = image.rgba8.data();
+              uint8_t bg8[4];
+              for (int c = 0; c < 4; ++c)
+                bg8[c] = static_cast<uint8_t>(static_cast<int>(shade::surf4_clamp01(bg[c]) * 255.0f + 0.5f));
+              for (std::size_t p = p_lo; p < p_hi; ++p) std::memcpy(img + 4 * p, bg8, 4);
+              for (std::size_t c = 0; c < chunks; ++c) {
+                const uint32_t* off = m.offsets.data() + c * stride;
+                const Entry8* e = m.entries8.data() + c * cap;
+                if (s == 1) {
+                  for (uint32_t k = off[b]; k < off[b + 1]; ++k) {
+                    const std::size_t p = static_cast<std::size_t>(key_y(e[k].key)) * W + key_x(e[k].key);
+                    std::memcpy(img + 4 * p, &e[k].rgba, 4);
+                  }
+                } else {
+                  for (uint32_t k = off[b]; k < off[b + 1]; ++k)
+                    for_block(e[k].key, s, W, row_lo, row_hi, [&](std::size_t p) { std::memcpy(img + 4 * p, &e[k].rgba, 4); });
+                }
+              }
+            } else {
+              float* dst = accumulate ? m.accum.data() : image.rgbaf.data();
+              for (std::size_t p = p_lo; p < p_hi; ++p)
+                for (int c = 0; c < 4; ++c) dst[4 * p + c] = accumulate ? 0.0f : bg[c];
+              for (std::size_t c = 0; c < chunks; ++c) {
+                const uint32_t* off = m.offsets.data() + c * stride;
+                const EntryF* e = m.entriesf.data() + c * cap;
+                for (uint32_t k = off[b]; k < off[b + 1]; ++k) {
+                  const EntryF& en = e[k];
+                  auto write = [&](std::size_t p) {
+                    float* px = dst + 4 * p;
+                    if (mode == Composite::Over) {
+                      px[0] = en.r, px[1] = en.g, px[2] = en.b, px[3] = 1.0f;
+                    } else if (mode == Composite::Add) {
+                      px[0] += en.r, px[1] += en.g, px[2] += en.b, px[3] += 1.0f;
+                    } else {
+                      px[0] = std::max(px[0], en.r), px[1] = std::max(px[1], en.g);
+                      px[2] = std::max(px[2], en.b), px[3] = 1.0f;
+                    }
+                  };
+                  if (s == 1)
+                    write(static_cast<std::size_t>(key_y(en.key)) * W + key_x(en.key));
+                  else
+                    for_block(en.key, s, W, row_lo, row_hi, write);
+                }
+              }
+              if (mode == Composite::Add) {
+                double sum = 0.0;
+                std::size_t covered = 0;
+                for (std::size_t p = p_lo; p < p_hi; ++p)
+                  if (dst[4 * p + 3] > 0.0f) {
+                    sum += std::max({dst[4 * p], dst[4 * p + 1], dst[4 * p + 2]});
+                    ++covered;
+                  }
+                m.band_sum[b] = sum;
+                m.band_covered[b] = covered;
+              }
+            }
+          }
+        },
+        tbb::simple_partitioner());
+
+    // (3) Add and max: resolve the accumulation into the output (tone map, background).
+    if (accumulate) {
+      float k = settings.exposure;
+      if (mode == Composite::Add && !(k > 0.0f)) {
+        double sum = 0.0;
+        std::size_t covered = 0;
+        for (int b = 0; b < bands.count; ++b) sum += m.band_sum[b], covered += m.band_covered[b];
+        k = (covered > 0 && sum > 0.0) ? static_cast<float>(covered / sum) : 1.0f;
+      }
+      // 1 − exp(−k·v) = 1 − 2^(−k·log2(e)·v), with the shared (vectorisable) exp2.
+      const float k2 = k * 1.44269504f;
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(0, image.pixels(), 1 << 14),
+          [&](const tbb::blocked_range<std::size_t>& range) {
+            const float* a = m.accum.data();
+            for (std::size_t p = range.begin(); p != range.end(); ++p) {
+              const bool covered = a[4 * p + 3] > 0.0f;
+              float out[4];
+              for (int c = 0; c < 3; ++c) {
+                const float v = a[4 * p + c];
+                const float mapped = mode == Composite::Add ? 1.0f - shade::surf4_exp2_nonpositive(-k2 * v) : v;
+                out[c] = covered ? mapped : bg[c];
+              }
+              out[3] = covered ? 1.0f : bg[3];
+              if (image.format == Image::Format::RGBA8) {
+                for (int c = 0; c < 4; ++c)
+                  image.rgba8[4 * p + c] =
+                      static_cast<uint8_t>(static_cast<int>(shade::surf4_clamp01(out[c]) * 255.0f + 0.5f));
+              } else {
+                for (int c = 0; c < 4; ++c) image.rgbaf[4 * p + c] = out[c];
+              }
+            }
+          });
+    }
+  });
+
+  if (stats) {
+    stats->drawn = 0;
+    for (std::size_t v : m.visible) stats->drawn += v;
+  }
+}
+
+}  // namespace surf4
