@@ -1,0 +1,95 @@
+// `surf4 render`: sample (or read) S, shade and splat it, write PNG/EXR/TIFF (SPEC §9).
+#include <chrono>
+#include <cstdio>
+
+#include "app/command.h"
+#include "app/json_writer.h"
+#include "app/progress.h"
+#include "app/scene_render.h"
+
+namespace surf4::app {
+namespace {
+
+struct RenderArgs {
+  RenderOptions options;
+  std::string output;
+  bool stats = false;
+};
+
+void run_render(const RenderArgs& a, const CLI::App& cmd) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Scene scene = a.options.resolve(cmd);
+  validate_scene(scene);
+  // Refuse an unwritable format before any work is done.
+  Image::Format format;
+  try {
+    format = file_format_for(a.output);
+  } catch (const ImageFileError& e) {
+    throw UsageError(e.what());
+  }
+  if (!a.options.save_scene.empty()) {
+    try {
+      write_scene(scene, a.options.save_scene);
+    } catch (const SceneFileError& e) {
+      throw UsageError(e.what());
+    }
+  }
+
+  SampleStats st;
+  PointSet points;
+  {
+    ProgressBar bar("sampling");
+    points = scene_points(scene, &st, [&bar](double f, const char* stage) { bar.update(f, stage); });
+    bar.finish();
+  }
+  if (points.empty()) std::fprintf(stderr, "surf4: warning: no points to render (the image is background only)\n");
+  RenderTimings rt;
+  const Image image = render_points(scene, points, format, &rt);
+  try {
+    write_image(image, a.output, scene_metadata(scene, command_line()));
+  } catch (const ImageFileError& e) {
+    throw UsageError(e.what());
+  }
+  const double ms_total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (a.stats) {
+    JsonObject j;
+    j.add("leaves", static_cast<double>(st.leaves));
+    j.add("seeds", static_cast<double>(st.seeds));
+    j.add("points", static_cast<double>(points.size()));
+    j.add("drawn", static_cast<double>(rt.drawn));
+    j.add("ms_explore", st.ms_explore);
+    j.add("ms_seed", st.ms_seed);
+    j.add("ms_refine", st.ms_refine);
+    j.add("ms_sample", st.ms_sample);
+    j.add("ms_transfer", rt.ms_transfer);
+    j.add("ms_boundary", rt.ms_boundary);
+    j.add("ms_view", rt.ms_view);
+    j.add("ms_render", rt.ms_render);
+    j.add("ms_total", ms_total);
+    j.add("threads", static_cast<double>(rt.threads));
+    std::printf("%s\n", j.str().c_str());
+  } else {
+    std::fprintf(stderr, "surf4: %zu points, %zu drawn, rendered in %.1f ms -> %s\n", points.size(), rt.drawn,
+                 rt.ms_render, a.output.c_str());
+  }
+}
+
+const CommandRegistration kRender{{
+    "render", "sample (or read) S and render it to PNG, EXR or TIFF", 20,
+    [](CLI::App& cmd) {
+      auto a = std::make_shared<RenderArgs>();
+      cmd.description(
+          "Render S = F^-1(0,0) with the CPU point splatter: rotate by six Euler angles, project to the\n"
+          "screen plane, light with I = Ia + Is*fs*fb and colour with a transfer function.\n"
+          "  surf4 render --preset a -o a.png\n"
+          "  surf4 render --preset cos --transfer \"atan2(y,x)\" --colormap twilight --angles 0,30,0,20,0,0 -o cos.png\n"
+          "  surf4 render --points a.ply --composite add --size 2048x2048 -o a.exr --stats");
+      a->options.add_to(cmd);
+      cmd.add_option("-o,--output", a->output, "output image: .png (8-bit RGBA), .exr (float RGBA) or .tif")->required();
+      cmd.add_flag("--stats", a->stats, "print one JSON object of counts and timings on stdout");
+      CLI::App* self = &cmd;
+      cmd.callback([a, self] { run_render(*a, *self); });
+    }}};
+
+}  // namespace
+}  // namespace surf4::app

@@ -1,0 +1,54 @@
+// What `render` and `demo` share (and `animate`/`diff` will): the render options bound to a
+// Scene (a --scene file first, then the command line on top), and Scene -> Image.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "app/sampling_args.h"
+#include "core/io/image_io.h"
+#include "core/io/scene.h"
+#include "core/sample/point_set.h"
+#include "core/sample/sampler.h"
+
+namespace surf4::app {
+
+// The command-line side of a Scene: raw option values and the options themselves, so that
+// only options actually given override a --scene file.
+struct RenderOptions {
+  SamplingArgs sampling;
+  std::string points, scene_file, save_scene;
+  std::string angles, size, scale, center, range, background;
+  int point_size = 1;
+  std::string composite = "over";
+  double ambient = 0.15, specular = 2.0, silhouette = 6.0, boundary = 4.0, exposure = 0.0;
+  std::string boundary_distance = "box", transfer = "atan2(y, x)", colormap = "twilight", backend = "raster";
+
+  void add_to(CLI::App& cmd);
+  // Defaults, then --scene, then every option given on `cmd`. Throws UsageError.
+  Scene resolve(const CLI::App& cmd) const;
+};
+
+// Throws UsageError for anything a user can fix: names (colormap, composite, boundary mode,
+// backend), ranges (size 1..16384, point size 1..16, ks/ki/kb >= 0), the transfer expression
+// (ExprError propagates), a surface given zero or several ways.
+void validate_scene(const Scene& scene);
+
+// Points of a scene: read from scene.points, or sampled (sampling statistics into `stats`).
+PointSet scene_points(const Scene& scene, SampleStats* stats, const std::function<void(double, const char*)>& progress);
+
+struct RenderTimings {
+  double ms_transfer = 0, ms_boundary = 0, ms_view = 0, ms_render = 0;
+  std::size_t drawn = 0;
+  int threads = 0;
+};
+
+// Renders `points` as `scene` says, in the image format `format`.
+Image render_points(const Scene& scene, const PointSet& points, Image::Format format, RenderTimings* timings);
+
+// The image metadata of a render: the command line and the scene as TOML.
+ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line);
+
+}  // namespace surf4::app

@@ -1,0 +1,55 @@
+// A render's every parameter as one value (Scene), and its TOML file form: `surf4 render
+// --save-scene` writes one, `--scene` reads one back (command-line options override it).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace surf4 {
+
+struct Scene {
+  // [surface]: exactly one of f, preset, points
+  std::string f, preset, points;
+  // [sampling] (ignored with points)
+  std::string domain = "-2,2";
+  int depth = 28, refine = 2;
+  bool refine_keep = false;
+  std::string projector = "newton";
+  uint64_t seed = 1;
+  // [view]
+  std::array<double, 6> angles{};              // θ1..θ6 in degrees
+  int width = 1024, height = 1024;
+  std::optional<double> scale;                 // unset: fit to the image
+  std::optional<std::array<double, 4>> center; // unset: fit to the image
+  // [light] (SPEC §6)
+  double ambient = 0.15, specular = 2.0, silhouette = 6.0, boundary = 4.0;
+  std::string boundary_distance = "box";       // embree | box | off
+  // [colour] (SPEC §7)
+  std::string transfer = "atan2(y, x)";
+  std::string colormap = "twilight";
+  std::optional<std::array<double, 2>> range;  // unset: min and max over the points
+  // [image]
+  int point_size = 1;
+  std::string composite = "over";
+  std::array<double, 4> background{0.0, 0.0, 0.0, 1.0};
+  double exposure = 0.0;                       // add's tone map; 0 = automatic
+  std::string backend = "raster";
+  int threads = 0;
+};
+
+// Unreadable file, TOML syntax error (with line and column), unknown key, wrong type.
+class SceneFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+std::string scene_to_toml(const Scene& scene);
+// Writes atomically (temporary name, then rename). Throws SceneFileError.
+void write_scene(const Scene& scene, const std::string& path);
+// Keys absent from the file keep their defaults. Throws SceneFileError.
+Scene read_scene(const std::string& path);
+
+}  // namespace surf4

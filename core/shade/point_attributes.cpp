@@ -1,0 +1,73 @@
+// Transfer values through the batch point evaluator, in parallel, and the box distance.
+#include "core/shade/point_attributes.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "core/eval/point_evaluator.h"
+
+namespace surf4::shade {
+
+std::vector<float> evaluate_transfer(const Tape& transfer, const PointSet& points) {
+  if (transfer.num_outputs() != 1) throw std::invalid_argument("a transfer function has one component");
+  if (transfer.num_vars > points.dim)
+    throw std::invalid_argument("the transfer function has more variables than the points");
+  constexpr int kBatch = BatchPointEvaluator<float>::kMaxBatch;
+  const std::size_t n = points.size();
+  const int nv = transfer.num_vars;
+  std::vector<float> t(n);
+  tbb::enumerable_thread_specific<BatchPointEvaluator<float>> evaluators([&] { return BatchPointEvaluator<float>(transfer); });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, (n + kBatch - 1) / kBatch), [&](const tbb::blocked_range<std::size_t>& r) {
+    BatchPointEvaluator<float>& ev = evaluators.local();
+    float planes[kMaxDim][kBatch];
+    const float* x[kMaxDim];
+    for (int v = 0; v < kMaxDim; ++v) x[v] = planes[v];
+    for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      const std::size_t begin = b * kBatch;
+      const int count = static_cast<int>(std::min<std::size_t>(kBatch, n - begin));
+      for (int i = 0; i < count; ++i) {
+        const float* p = points.point(begin + i);
+        for (int v = 0; v < nv; ++v) planes[v][i] = p[v];
+      }
+      float* out[1] = {t.data() + begin};
+      ev.eval(count, x, out);
+      for (int i = 0; i < count; ++i)
+        if (std::isnan(out[0][i])) out[0][i] = -std::numeric_limits<float>::infinity();
+    }
+  });
+  return t;
+}
+
+std::pair<double, double> finite_range(std::span<const float> values) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (float v : values)
+    if (std::isfinite(v)) lo = std::min<double>(lo, v), hi = std::max<double>(hi, v);
+  if (!(lo <= hi)) return {0.0, 0.0};
+  return {lo, hi};
+}
+
+std::vector<float> box_boundary_distance(const PointSet& points, const Box& domain) {
+  const std::size_t n = points.size();
+  const int dim = std::min(points.dim, domain.dim);
+  double shortest = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < dim; ++k) shortest = std::min(shortest, domain.hi[k] - domain.lo[k]);
+  const double margin = 0.1 * shortest / 4.0;
+  std::vector<float> d(n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const float* p = points.point(i);
+      double m = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < dim; ++k) m = std::min({m, p[k] - domain.lo[k], domain.hi[k] - p[k]});
+      d[i] = static_cast<float>(std::max(0.0, m + margin));
+    }
+  });
+  return d;
+}
+
+}  // namespace surf4::shade
