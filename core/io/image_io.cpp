@@ -2,6 +2,8 @@
 // top-left one happens here and only here, through a negative row stride.
 #include "core/io/image_io.h"
 
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -64,6 +66,8 @@ void write_image(const Image& image, const std::string& path, const ImageMetadat
   OIIO::ImageSpec spec(image.width, image.height, 4,
                        file_format == Image::Format::RGBA8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
   spec.attribute("Software", "surf4 0.1.0");
+  // Our RGBA is straight (unassociated) alpha: without this OIIO would un-premultiply PNGs.
+  spec.attribute("oiio:UnassociatedAlpha", 1);
   if (!meta.command_line.empty()) spec.attribute("ImageDescription", meta.command_line);
   for (const auto& [name, value] : meta.parameters) spec.attribute("surf4:" + name, value);
 
@@ -95,7 +99,9 @@ void write_image(const Image& image, const std::string& path, const ImageMetadat
 }
 
 Image read_image(const std::string& path, ImageMetadata* meta) {
-  auto in = OIIO::ImageInput::open(path);
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);  // keep straight alpha as stored
+  auto in = OIIO::ImageInput::open(path, &config);
   if (!in) throw ImageFileError("cannot read image '" + path + "': " + OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
   const int w = spec.width, h = spec.height, nc = spec.nchannels;
@@ -138,6 +144,63 @@ Image read_image(const std::string& path, ImageMetadata* meta) {
     }
   }
   return im;
+}
+
+namespace {
+
+// An ImageBuf in file orientation (top row first), RGBA float.
+OIIO::ImageBuf to_imagebuf(const Image& im) {
+  OIIO::ImageBuf buf(OIIO::ImageSpec(im.width, im.height, 4, OIIO::TypeDesc::FLOAT));
+  std::vector<float> row(4 * static_cast<std::size_t>(im.width));
+  for (int y = 0; y < im.height; ++y) {
+    for (int x = 0; x < im.width; ++x)
+      for (int c = 0; c < 4; ++c) row[4 * x + c] = im.channel(x, im.height - 1 - y, c);
+    buf.set_pixels(OIIO::ROI(0, im.width, y, y + 1, 0, 1, 0, 4), OIIO::TypeDesc::FLOAT, row.data());
+  }
+  return buf;
+}
+
+}  // namespace
+
+Image contact_sheet(const std::vector<const Image*>& images, const std::vector<std::string>& captions,
+                    int columns, int tile, const float background[4]) {
+  const int n = static_cast<int>(images.size());
+  const int cols = std::max(1, std::min(columns, n));
+  const int rows = (n + cols - 1) / cols;
+  const int caption_h = std::max(16, tile / 10), gap = std::max(4, tile / 40);
+  const int cell_w = tile + gap, cell_h = tile + caption_h + gap;
+  const int W = cols * cell_w + gap, H = rows * cell_h + gap;
+  OIIO::ImageBuf sheet(OIIO::ImageSpec(W, H, 4, OIIO::TypeDesc::FLOAT));
+  OIIO::ImageBufAlgo::fill(sheet, {background[0], background[1], background[2], background[3]});
+  bool warned = false;
+  for (int i = 0; i < n; ++i) {
+    const int x0 = gap + (i % cols) * cell_w, y0 = gap + (i / cols) * cell_h;
+    const Image& im = *images[i];
+    const double s = static_cast<double>(tile) / std::max(im.width, im.height);
+    const int w = std::max(1, static_cast<int>(im.width * s + 0.5)), h = std::max(1, static_cast<int>(im.height * s + 0.5));
+    OIIO::ImageBuf scaled;
+    OIIO::ImageBufAlgo::resize(scaled, to_imagebuf(im), "", 0.0f, OIIO::ROI(0, w, 0, h, 0, 1, 0, 4));
+    OIIO::ImageBufAlgo::paste(sheet, x0 + (tile - w) / 2, y0 + (tile - h) / 2, 0, 0, scaled);
+    if (i < static_cast<int>(captions.size()) && !captions[i].empty()) {
+      const float white[4] = {0.92f, 0.92f, 0.92f, 1.0f};
+      if (!OIIO::ImageBufAlgo::render_text(sheet, x0 + 4, y0 + tile + caption_h * 3 / 4, captions[i], caption_h * 2 / 3,
+                                           "DejaVuSans", white) &&
+          !warned) {
+        std::fprintf(stderr, "surf4: warning: contact sheet without captions (%s)\n", sheet.geterror().c_str());
+        warned = true;
+      }
+    }
+  }
+  Image out = Image::make(W, H, Image::Format::RGBA8);
+  std::vector<float> px(4 * static_cast<std::size_t>(W) * H);
+  sheet.get_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 4), OIIO::TypeDesc::FLOAT, px.data());
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (int c = 0; c < 4; ++c) {
+        const float v = std::clamp(px[4 * (static_cast<std::size_t>(H - 1 - y) * W + x) + c], 0.0f, 1.0f);
+        out.rgba8[4 * (static_cast<std::size_t>(y) * W + x) + c] = static_cast<uint8_t>(v * 255.0f + 0.5f);
+      }
+  return out;
 }
 
 }  // namespace surf4

@@ -53,4 +53,10 @@ void write_image(const Image& image, const std::string& path, const ImageMetadat
 // RGBAF32 otherwise; missing alpha = 1, gray replicated). Fills `meta` when given.
 Image read_image(const std::string& path, ImageMetadata* meta = nullptr);
 
+// A contact sheet: the images scaled to tile×tile pixels (aspect kept, centred) in a grid of
+// `columns`, each with its caption beneath in DejaVu Sans (fonts-dejavu-core); `background`
+// fills the rest. Captions are skipped, with a warning on stderr, when no font can be found.
+Image contact_sheet(const std::vector<const Image*>& images, const std::vector<std::string>& captions,
+                    int columns, int tile, const float background[4]);
+
 }  // namespace surf4

@@ -79,7 +79,8 @@ SURF4_FN vec2 surf4_window(vec2 ndc, vec2 half_size) {
 }
 
 // ---- pow(x, k) for x in [0, 1], k >= 0, as exp2(k·log2 x) written out (no library calls, so
-// the splatter's loop vectorises and both backends round the same). Relative error < 1e-6.
+// the splatter's loop vectorises and both backends round the same). Relative error below
+// 1e-6 + 1.2e-7·|k·log2 x|, the second term being y = k·log2 x's own float rounding.
 
 // log2 x for a normal float x > 0: x = 2^e·m, m moved into [√½, √2), ln m = 2·atanh z with
 // z = (m − 1)/(m + 1), |z| < 0.172, by its series to z⁹ (next term < 3e-9 relative).
