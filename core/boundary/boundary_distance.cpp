@@ -1,0 +1,373 @@
+// BoundaryDistance from samples: segments per facet in a NearestPointIndex, and parallel,
+// exact queries bounded by max_radius that share Embree gathers between nearby points.
+#include "core/boundary/boundary_distance.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace surf4 {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+// Sharing radii of the queries, as fractions of the domain diagonal (see run_block).
+constexpr double kCoarseShare = 1.0 / 32, kFineShare = 1.0 / 256;
+
+// Clips the segment a + s(b - a), s in [0,1], to the box [lo,hi] (dim coordinates, grown by
+// a relative hair so that samples exactly on a facet edge stay). False when nothing is left.
+bool clip(float* a, float* b, const float* lo, const float* hi, int dim) {
+  float s0 = 0.0f, s1 = 1.0f;
+  for (int j = 0; j < dim; ++j) {
+    const float tol = 1e-5f * (hi[j] - lo[j]);
+    const float l = lo[j] - tol, h = hi[j] + tol, d = b[j] - a[j];
+    if (d == 0.0f) {
+      if (a[j] < l || a[j] > h) return false;
+      continue;
+    }
+    float t0 = (l - a[j]) / d, t1 = (h - a[j]) / d;
+    if (t0 > t1) std::swap(t0, t1);
+    s0 = std::max(s0, t0);
+    s1 = std::min(s1, t1);
+    if (s0 > s1) return false;
+  }
+  float na[3], nb[3];
+  for (int j = 0; j < dim; ++j) {
+    na[j] = a[j] + s0 * (b[j] - a[j]);
+    nb[j] = a[j] + s1 * (b[j] - a[j]);
+  }
+  for (int j = 0; j < dim; ++j) a[j] = na[j], b[j] = nb[j];
+  return true;
+}
+
+}  // namespace
+
+BoundaryDistance BoundaryDistance::from_samples(const Box& domain, std::vector<FacetSamples> facets, int threads) {
+  const int n = domain.dim;
+  if (n < 2 || n > 4) throw std::invalid_argument("BoundaryDistance: the domain must have 2 to 4 dimensions");
+  if (!domain.valid()) throw std::invalid_argument("BoundaryDistance: invalid domain box");
+  BoundaryDistance bd;
+  bd.dim_ = n;
+  bd.threads_ = threads;
+  // Sharing radii (see the queries below): the fine one a few point spacings, the coarse
+  // one several fine ones. Only speed depends on them, never the result.
+  bd.delta_coarse_ = static_cast<float>(domain.diagonal() * kCoarseShare);
+  bd.delta_fine_ = static_cast<float>(domain.diagonal() * kFineShare);
+  std::vector<std::vector<Segment3>> sets;
+  for (const FacetSamples& f : facets) {
+    if (f.axis < 0 || f.axis >= n) throw std::invalid_argument("BoundaryDistance: facet axis out of range");
+    if (f.samples.dim != n) throw std::invalid_argument("BoundaryDistance: facet samples must have the domain's dimension");
+    Facet fac{f.axis, static_cast<float>(f.value), -1, {-1, -1, -1}};
+    float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    for (int j = 0, k = 0; j < n; ++j)
+      if (j != f.axis) {
+        fac.other[k] = j;
+        lo[k] = static_cast<float>(domain.lo[j]);
+        hi[k] = static_cast<float>(domain.hi[j]);
+        ++k;
+      }
+    const int fd = n - 1;  // the facet's own dimension (<= 3)
+    const bool segments = f.samples.tangent_dim >= 1 && f.half_length > 0.0;
+    const float h = static_cast<float>(f.half_length);
+    std::vector<Segment3> segs;
+    segs.reserve(f.samples.size());
+    for (std::size_t i = 0; i < f.samples.size(); ++i) {
+      const float* p = f.samples.point(i);
+      Segment3 s{{0, 0, 0}, {0, 0, 0}};
+      for (int k = 0; k < fd; ++k) s.a[k] = s.b[k] = p[fac.other[k]];
+      if (segments) {
+        const float* t = f.samples.tangent(i, 0);
+        for (int k = 0; k < fd; ++k) {
+          s.a[k] -= h * t[fac.other[k]];
+          s.b[k] += h * t[fac.other[k]];
+        }
+      }
+      bool finite = true;
+      for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(s.a[k]) && std::isfinite(s.b[k]);
+      // Only what lies in the facet is boundary: S continues outside Ω, ∂S does not.
+      if (finite && clip(s.a, s.b, lo, hi, fd)) segs.push_back(s);
+    }
+    if (segs.empty()) continue;
+    bd.sample_count_ += segs.size();
+    // Several FacetSamples for one facet share its set (the query keeps one per facet).
+    auto same = std::find_if(bd.facets_.begin(), bd.facets_.end(),
+                             [&](const Facet& g) { return g.axis == fac.axis && g.value == fac.value; });
+    if (same != bd.facets_.end()) {
+      auto& set = sets[static_cast<std::size_t>(same->set)];
+      set.insert(set.end(), segs.begin(), segs.end());
+      continue;
+    }
+    if (bd.facets_.size() == 2 * static_cast<std::size_t>(n))
+      throw std::invalid_argument("BoundaryDistance: samples on more than 2n facets (a value off the box?)");
+    fac.set = static_cast<int>(sets.size());
+    bd.facets_.push_back(fac);
+    sets.push_back(std::move(segs));
+  }
+  // The same segments in R4 (the facet coordinate fixed, n = 3 padded with a zero axis),
+  // in the form the exact distance loop reads.
+  for (const Facet& fac : bd.facets_) {
+    bd.set_offset_.push_back(static_cast<uint32_t>(bd.seg4_.size()));
+    for (const Segment3& s : sets[static_cast<std::size_t>(fac.set)]) {
+      Seg4 g{};
+      g.a[fac.axis] = fac.value;
+      for (int k = 0; k < 3; ++k)
+        if (fac.other[k] >= 0) {
+          g.a[fac.other[k]] = s.a[k];
+          g.d[fac.other[k]] = s.b[k] - s.a[k];
+        }
+      const float dd = g.d[0] * g.d[0] + g.d[1] * g.d[1] + g.d[2] * g.d[2] + g.d[3] * g.d[3];
+      g.inv_dd = dd > 0.0f ? 1.0f / dd : 0.0f;
+      bd.seg4_.push_back(g);
+    }
+  }
+  bd.index_ = NearestPointIndex(std::move(sets));
+  return bd;
+}
+
+// ---------------------------------------------------------------------------------------
+// Queries. One Embree query per point costs 1-3 µs here (a query ball of radius ~D meets
+// many BVH boxes of a curve), i.e. several times the whole budget for 1.5 M points. But the
+// points arrive in a spatially coherent order (the sampler's leaf order), so the search is
+// shared, exactly:
+//   The sampled distance D̃(p) = min over all segments is 1-Lipschitz. Take a reference
+//   point c, any U >= D̃(c) (a real segment's distance), a sharing radius Δ, and
+//   G = {segments t : |c − t| <= ρ}, ρ = min(U + 2Δ, R + Δ). For p with |p − c| <= Δ and
+//   D̃(p) < R, p's nearest segment t has |c − t| <= D̃(p) + Δ <= min(D̃(c) + 2Δ, R + Δ) <= ρ,
+//   so t ∈ G and min over G is D̃(p) exactly (and >= R when D̃(p) >= R).
+// Two levels: an Embree gather G_B around a coarse reference C (Δ_B), then for fine
+// references c (Δ_s) with |p − C| <= Δ_B too, G_s ⊂ G_B filtered by the same rule with
+// brute force — G_B contains every segment G_s needs. Each point then scans only G_s. Every
+// output is the same min-over-segments loop, so the bits do not depend on which references
+// a point got: any thread count and block split give the same result.
+
+namespace {
+
+// Gathered segments, in groups of kLanes: each group holds 9 rows of kLanes floats (a.x,
+// a.y, a.z, a.w, d.x, .., d.w, 1/|d|²), so the distance loop runs over fixed-width groups that
+// the compiler turns into SIMD code. The last group is padded with segments far away
+// (never nearest).
+constexpr int kLanes = 8;
+constexpr int kGroup = 9 * kLanes;
+constexpr float kFar = 1e30f;  // its squared distance overflows to +inf: never a minimum
+
+struct Gathered {
+  std::vector<float> buf;
+  std::size_t count = 0;  // real segments
+  std::size_t size() const { return count; }
+  std::size_t groups() const { return buf.size() / kGroup; }
+  const float* group(std::size_t g) const { return buf.data() + g * kGroup; }
+  void clear() {
+    buf.clear();
+    count = 0;
+  }
+  void push(const float* a, const float* d, float inv) {
+    const std::size_t lane = count % kLanes;
+    if (lane == 0) buf.resize(buf.size() + kGroup);
+    float* g = buf.data() + (count / kLanes) * kGroup;
+    for (int j = 0; j < 4; ++j) g[j * kLanes + lane] = a[j], g[(4 + j) * kLanes + lane] = d[j];
+    g[8 * kLanes + lane] = inv;
+    ++count;
+  }
+  void pad() {
+    if (count % kLanes == 0) return;
+    float* g = buf.data() + (count / kLanes) * kGroup;
+    for (std::size_t lane = count % kLanes; lane < kLanes; ++lane) {
+      for (int j = 0; j < 4; ++j) g[j * kLanes + lane] = kFar, g[(4 + j) * kLanes + lane] = 0.0f;
+      g[8 * kLanes + lane] = 0.0f;
+    }
+  }
+};
+
+// Squared distances from p to the kLanes segments of a group, into e. This is the one
+// formula every output value comes from.
+inline void lane_squared_distances(const float* g, const float* p, float* e) {
+  const float *ax = g, *ay = g + kLanes, *az = g + 2 * kLanes, *aw = g + 3 * kLanes;
+  const float *dx = g + 4 * kLanes, *dy = g + 5 * kLanes, *dz = g + 6 * kLanes, *dw = g + 7 * kLanes;
+  const float* inv = g + 8 * kLanes;
+  for (int l = 0; l < kLanes; ++l) {
+    const float vx = p[0] - ax[l], vy = p[1] - ay[l], vz = p[2] - az[l], vw = p[3] - aw[l];
+    float t = (vx * dx[l] + vy * dy[l] + vz * dz[l] + vw * dw[l]) * inv[l];
+    t = t < 0.0f ? 0.0f : t;
+    t = t > 1.0f ? 1.0f : t;
+    const float ex = vx - t * dx[l], ey = vy - t * dy[l], ez = vz - t * dz[l], ew = vw - t * dw[l];
+    e[l] = ex * ex + ey * ey + ez * ez + ew * ew;
+  }
+}
+
+// min over G of the squared distance from p to each segment; with `e`, also every distance.
+float min_squared_distance(const Gathered& g, const float* p, float* e_all = nullptr) {
+  float best[kLanes], e[kLanes];
+  for (int l = 0; l < kLanes; ++l) best[l] = kInf;
+  for (std::size_t k = 0; k < g.groups(); ++k) {
+    float* ek = e_all ? e_all + k * kLanes : e;
+    lane_squared_distances(g.group(k), p, ek);
+    for (int l = 0; l < kLanes; ++l) best[l] = ek[l] < best[l] ? ek[l] : best[l];
+  }
+  float m = kInf;
+  for (int l = 0; l < kLanes; ++l) m = best[l] < m ? best[l] : m;
+  return m;
+}
+
+// out = the segments of `in` whose squared distance e (from min_squared_distance) is <= rho2.
+void select(const Gathered& in, const float* e, float rho2, Gathered& out) {
+  out.clear();
+  for (std::size_t k = 0; k < in.size(); ++k)
+    if (e[k] <= rho2) {
+      const float* g = in.group(k / kLanes);
+      const std::size_t lane = k % kLanes;
+      const float a[4] = {g[lane], g[kLanes + lane], g[2 * kLanes + lane], g[3 * kLanes + lane]};
+      const float d[4] = {g[4 * kLanes + lane], g[5 * kLanes + lane], g[6 * kLanes + lane], g[7 * kLanes + lane]};
+      out.push(a, d, g[8 * kLanes + lane]);
+    }
+  out.pad();
+}
+
+}  // namespace
+
+struct BoundaryDistance::Workspace {
+  Gathered coarse, fine;
+  std::vector<uint32_t> found;
+  std::vector<float> e;
+};
+
+float BoundaryDistance::nearest_squared(const float* p, float d2) const {
+  const int nf = static_cast<int>(facets_.size());
+  float off2[8];
+  int order[8];
+  for (int f = 0; f < nf; ++f) {
+    const float d = p[facets_[f].axis] - facets_[f].value;
+    off2[f] = d * d;
+    order[f] = f;
+  }
+  for (int i = 1; i < nf; ++i)  // insertion sort: at most 8 facets
+    for (int j = i; j > 0 && off2[order[j]] < off2[order[j - 1]]; --j) std::swap(order[j], order[j - 1]);
+  // Nearest facets first: a facet whose offset alone exceeds the best cannot improve it.
+  for (int oi = 0; oi < nf; ++oi) {
+    const int f = order[oi];
+    if (!(off2[f] < d2)) break;
+    const Facet& fac = facets_[f];
+    float q[3];
+    for (int k = 0; k < 3; ++k) q[k] = fac.other[k] >= 0 ? p[fac.other[k]] : 0.0f;
+    NearestPointIndex::Nearest nb{d2 - off2[f], 0};
+    if (index_.nearest(fac.set, q, nb)) d2 = std::min(d2, off2[f] + nb.d2);
+  }
+  return d2;
+}
+
+void BoundaryDistance::gather(const float* p, float rho2, Workspace& ws) const {
+  ws.coarse.clear();
+  for (std::size_t f = 0; f < facets_.size(); ++f) {
+    const Facet& fac = facets_[f];
+    const float off = p[fac.axis] - fac.value;
+    if (!(off * off <= rho2)) continue;
+    float q[3];
+    for (int k = 0; k < 3; ++k) q[k] = fac.other[k] >= 0 ? p[fac.other[k]] : 0.0f;
+    ws.found.clear();
+    index_.gather(fac.set, q, rho2 - off * off, ws.found);
+    for (uint32_t i : ws.found) {
+      const Seg4& s = seg4_[set_offset_[f] + i];
+      ws.coarse.push(s.a, s.d, s.inv_dd);
+    }
+  }
+  ws.coarse.pad();
+}
+
+// Points [begin, end) into out, sharing gathers between nearby points (see above).
+void BoundaryDistance::run_block(const PointSet& points, std::size_t begin, std::size_t end, float r, float* out,
+                                 Workspace& ws) const {
+  const float r2 = r * r;
+  const float dB = delta_coarse_, dB2 = dB * dB, ds = delta_fine_, ds2 = ds * ds;
+  // Radii get a relative hair of slack: Embree's and the filters' float arithmetic differ
+  // from the output loop's by rounding.
+  constexpr float kSlack = 1.0f + 0x1p-14f;
+  auto dist2 = [](const float* a, const float* b) {
+    return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]) +
+           (a[3] - b[3]) * (a[3] - b[3]);
+  };
+  float C[4] = {0, 0, 0, 0}, c[4] = {0, 0, 0, 0};
+  bool have_coarse = false, have_fine = false;
+  const int n = dim_;
+  for (std::size_t i = begin; i < end; ++i) {
+    float p[4] = {0, 0, 0, 0};
+    const float* src = points.point(i);
+    for (int j = 0; j < n; ++j) p[j] = src[j];
+    // A facet's offset bounds the distance to its samples from below: far from every
+    // facet that has boundary, the answer is "at least r" at once.
+    float min_off2 = kInf;
+    for (const Facet& fac : facets_) {
+      const float d = p[fac.axis] - fac.value;
+      min_off2 = std::min(min_off2, d * d);
+    }
+    if (min_off2 >= r2) {
+      out[i] = r;
+      continue;
+    }
+    if (!have_coarse || dist2(p, C) > dB2) {
+      // New coarse reference. U >= D̃(p): from the fine set when p is near it (a real
+      // segment's distance), else an Embree nearest search bounded by R + Δ_B.
+      float u2 = kInf;
+      if (have_fine && ws.fine.size() && dist2(p, c) <= 4.0f * ds2) u2 = min_squared_distance(ws.fine, p);
+      const float lim = (r + dB) * (r + dB);
+      if (!(u2 < lim)) u2 = nearest_squared(p, lim * kSlack);
+      const float rho = std::min(std::sqrt(u2) + 2.0f * dB, r + dB) * kSlack;
+      gather(p, rho * rho, ws);
+      std::copy(p, p + 4, C);
+      have_coarse = true;
+      have_fine = false;
+    }
+    if (!have_fine || dist2(p, c) > ds2) {
+      // New fine reference: U = min over G_B (exact D̃(p) when it is < R).
+      ws.e.resize(ws.coarse.groups() * kLanes);
+      const float u2 = min_squared_distance(ws.coarse, p, ws.e.data());
+      const float rho = std::min(std::sqrt(u2) + 2.0f * ds, r + ds) * kSlack;
+      select(ws.coarse, ws.e.data(), rho * rho, ws.fine);
+      std::copy(p, p + 4, c);
+      have_fine = true;
+    }
+    const float d2 = ws.fine.size() ? min_squared_distance(ws.fine, p) : kInf;
+    out[i] = d2 < r2 ? std::sqrt(d2) : r;
+  }
+}
+
+double BoundaryDistance::distance(const float* p, double max_radius) const {
+  if (facets_.empty()) return max_radius;
+  PointSet one;
+  one.dim = dim_;
+  one.tangent_dim = 0;
+  one.data.assign(p, p + dim_);
+  float out;
+  Workspace ws;
+  run_block(one, 0, 1, static_cast<float>(max_radius), &out, ws);
+  return out;
+}
+
+void BoundaryDistance::distances(const PointSet& points, double max_radius, float* out) const {
+  if (points.dim != dim_ && !facets_.empty())
+    throw std::invalid_argument("BoundaryDistance: points of dimension " + std::to_string(points.dim) +
+                                ", boundary of dimension " + std::to_string(dim_));
+  const std::size_t count = points.size();
+  const float r = static_cast<float>(max_radius);
+  if (facets_.empty()) {
+    std::fill(out, out + count, r);
+    return;
+  }
+  auto run = [&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
+      Workspace ws;
+      run_block(points, range.begin(), range.end(), r, out, ws);
+    });
+  };
+  if (threads_ > 0) {
+    tbb::task_arena arena(threads_);
+    arena.execute(run);
+  } else {
+    run();
+  }
+}
+
+}  // namespace surf4

@@ -1,0 +1,120 @@
+// D(p): the distance from a point of S to the boundary of S, i.e. to S ∩ ∂Ω (SPEC §6), for
+// the boundary attenuation fb = min(1, kb·D). Curves on the facets of Ω, sampled once,
+// indexed per facet with Embree, queried for whole point sets in parallel.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "core/boundary/nearest_point_index.h"
+#include "core/expr/tape.h"
+#include "core/sample/box.h"
+#include "core/sample/point_set.h"
+
+namespace surf4 {
+
+struct BoundaryOptions {
+  // Target spacing h of the boundary samples: the facet sampling goes to the first depth
+  // whose leaf diagonal is <= h, and each sample becomes a segment of half-length h along
+  // its tangent. 0 = automatic: the domain diagonal / 128 (1/16 on [-2,2]^4), where the
+  // error is ~1e-4 (see the accuracy note below): invisible in fb even for kb = 20.
+  double spacing = 0.0;
+  uint64_t seed = 1;  // for the facet sampler
+  int threads = 0;    // 0 = all cores (sampling and queries)
+};
+
+struct BoundaryStats {
+  int facets_with_boundary = 0;     // of the 2n facets
+  uint64_t samples = 0;             // boundary samples indexed (all facets)
+  int facet_depth = 0;              // sampler depth used on the facets
+  double spacing = 0.0;             // its leaf diagonal (= segment half-length)
+  double ms_sample = 0, ms_index = 0;
+};
+
+// The boundary samples of one facet x_axis = value of the domain box: points of ∂S in R^n
+// (dim = n; their coordinate `axis` is ignored and taken as `value`) with unit tangents to
+// the boundary curve (tangent_dim 1), or without (tangent_dim 0: bare points).
+struct FacetSamples {
+  int axis = 0;
+  double value = 0.0;
+  PointSet samples;
+  // Each sample stands for the segment p ± half_length·t (clipped to the facet), so the
+  // curve between samples is covered; 0 (or no tangents) indexes bare points.
+  double half_length = 0.0;
+};
+
+// Distances to the boundary of S.
+// Accuracy: each boundary sample p with unit tangent t is indexed as the segment p ± h·t
+// (h = the facet leaf diagonal), clipped to the facet. Where consecutive samples along the
+// curve are at most ~2h apart (the facet sampler puts about one per leaf the curve
+// crosses), the segments lie within ~κh²/2 of the curve (κ its curvature) and cover it to
+// within the same, so D_estimate − D is O(κh²) and mostly negative (a tangent reaches a
+// little outside a convex curve). Measured on preset a's boundary (closed form, tests):
+// |error| <= 9e-6 at h = 1/64, 1.3e-4 at h = 1/16, 4e-4 at h = 1/8; bare points (no
+// tangents) instead overestimate by up to half the gap: 2.5e-2 at h = 1/16. The distance
+// itself is Euclidean in R^n: for a sample on the facet x_i = c,
+// d² = (p_i − c)² + the 3-D distance in the other coordinates. The search over the samples
+// is exact (no approximation beyond float rounding, identical for any thread count).
+// Speed: queries share their Embree searches between nearby points, which is what makes
+// 1.5 M points cost tens of milliseconds; this relies on a spatially coherent point order
+// (the sampler's, or a file written from it). Any order gives the same answers; a random
+// order is several times slower.
+// Supports n = 2..4 in from_samples and n = 3, 4 in build (the facets must be at most
+// 3-dimensional for Embree), for surfaces (m = n − 2: the boundary is a set of curves).
+class BoundaryDistance {
+ public:
+  // No boundary: D = +inf everywhere.
+  BoundaryDistance() = default;
+
+  // Samples S ∩ ∂Ω: on each of the 2n facets, F restricted to the facet (bind_variable)
+  // is sampled with surf4::sample (n-1 variables, m = n-2 equations: a curve), the points
+  // are lifted back to R^n and indexed. Throws SampleError when a facet cannot be sampled
+  // (e.g. S lies in a facet: a thick zero set there), std::invalid_argument for an F or
+  // domain it does not support.
+  static BoundaryDistance build(const Tape& F, const Box& domain, const BoundaryOptions& options = {},
+                                BoundaryStats* stats = nullptr);
+
+  // From boundary samples already computed (tests, synthetic curves, other samplers).
+  static BoundaryDistance from_samples(const Box& domain, std::vector<FacetSamples> facets, int threads = 0);
+
+  // out[i] = min(D(p_i), max_radius) as float, for every point of `points` (dim = n).
+  // Beyond max_radius the exact value does not matter (fb = min(1, kb·D) = 1 for
+  // max_radius = 1/kb), and bounding the search there lets most queries end at once.
+  // max_radius may be +inf (exact D; +inf where S has no boundary). Thread-safe.
+  void distances(const PointSet& points, double max_radius, float* out) const;
+
+  // D for one point p[0..n), same rules.
+  double distance(const float* p, double max_radius) const;
+
+  bool has_boundary() const { return sample_count() > 0; }
+  std::size_t sample_count() const { return sample_count_; }
+  int dim() const { return dim_; }
+
+ private:
+  struct Facet {
+    int axis;
+    float value;
+    int set;            // index set in index_
+    int other[3];       // the facet's own coordinates, -1 = padding (n = 3)
+  };
+  struct Seg4 {  // a segment in R4: a + t·d, t in [0,1]; inv_dd = 1/|d|² (0 for a point)
+    float a[4], d[4], inv_dd;
+  };
+  struct Workspace;
+  float nearest_squared(const float* p, float d2) const;
+  void gather(const float* p, float rho2, Workspace& ws) const;
+  void run_block(const PointSet& points, std::size_t begin, std::size_t end, float r, float* out,
+                 Workspace& ws) const;
+
+  int dim_ = 0;
+  int threads_ = 0;
+  std::size_t sample_count_ = 0;
+  float delta_coarse_ = 0.0f, delta_fine_ = 0.0f;  // sharing radii (see run_block)
+  std::vector<Facet> facets_;  // only facets with samples
+  std::vector<Seg4> seg4_;     // all segments, facet by facet
+  std::vector<uint32_t> set_offset_;  // first seg4_ of each facet
+  NearestPointIndex index_;
+};
+
+}  // namespace surf4
