@@ -39,7 +39,17 @@ int main(int argc, char** argv) {
   auto& commands = registry();
   std::sort(commands.begin(), commands.end(),
             [](const CommandSpec& a, const CommandSpec& b) { return a.order < b.order; });
-  for (const CommandSpec& c : commands) c.setup(*app.add_subcommand(c.name, c.summary));
+  for (const CommandSpec& c : commands) {
+    CLI::App* sub = app.add_subcommand(c.name, c.summary);
+    c.setup(*sub);
+    // `surf4 --help` lists the one-line summaries; a command's own --help ends with its
+    // longer description and examples.
+    const std::string details = sub->get_description();
+    if (details != c.summary) {
+      sub->description(c.summary);
+      sub->footer("\n" + details);
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,153 @@
+// `surf4 eval` and `surf4 sample` end to end: the JSON shapes of SPEC §9, the point file
+// written, and every kind of bad input refused with exit status 2 and no file left behind.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "core/io/point_io.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string out, err;
+};
+
+Result run(const std::string& args) {
+  const std::string err_path = (fs::temp_directory_path() / "surf4_cli_test_stderr.txt").string();
+  const std::string cmd = std::string(SURF4_BINARY) + " " + args + " 2>" + err_path;
+  Result r{0, {}, {}};
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  if (FILE* e = std::fopen(err_path.c_str(), "r")) {
+    while ((n = fread(buf, 1, sizeof buf, e)) > 0) r.err.append(buf, n);
+    std::fclose(e);
+  }
+  return r;
+}
+
+// All numbers of a JSON text, in order ("inf"-style strings excluded).
+std::vector<double> numbers(const std::string& json) {
+  std::vector<double> out;
+  std::regex num(R"(-?[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?)");
+  for (auto it = std::sregex_iterator(json.begin(), json.end(), num); it != std::sregex_iterator(); ++it)
+    out.push_back(std::stod(it->str()));
+  return out;
+}
+
+std::string tmp(const std::string& name) { return (fs::temp_directory_path() / ("surf4_cli_test_" + name)).string(); }
+
+TEST(EvalCommand, PointJsonHasValuesAndJacobian) {
+  // Preset a at (1, 0.5, 0.3, -0.2): F = (y - 2zw, x - z^2 + w^2), J = [[0,1,-2w,-2z],[1,0,-2z,2w]].
+  Result r = run("eval --f \"y - 2*z*w, x - z^2 + w^2\" --at 1,0.5,0.3,-0.2 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("{\"F\": [", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("\"J\": [["), std::string::npos) << r.out;
+  std::vector<double> v = numbers(r.out);
+  ASSERT_EQ(v.size(), 2u + 8u) << r.out;
+  EXPECT_NEAR(v[0], 0.5 - 2 * 0.3 * -0.2, 1e-15);
+  EXPECT_NEAR(v[1], 1 - 0.09 + 0.04, 1e-15);
+  const double J[8] = {0, 1, 0.4, -0.6, 1, 0, -0.6, -0.4};
+  for (int i = 0; i < 8; ++i) EXPECT_NEAR(v[2 + i], J[i], 1e-15) << i;
+}
+
+TEST(EvalCommand, BoxJsonEnclosesThePointValues) {
+  Result r = run("eval --f \"sin(x)*y, x + w^2\" --box 0,1,0,1,0,1,-1,1 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::vector<double> v = numbers(r.out);
+  ASSERT_EQ(v.size(), 2u * (2 + 8)) << r.out;  // every number an interval
+  for (size_t i = 0; i < v.size(); i += 2) EXPECT_LE(v[i], v[i + 1]);
+  EXPECT_LE(v[0], 0.0);                  // sin(x)*y over the box: [0, sin 1]
+  EXPECT_GE(v[1], std::sin(1.0));
+  EXPECT_LE(v[2], 0.0);                  // x + w^2: [0, 2]
+  EXPECT_GE(v[3], 2.0);
+  EXPECT_LT(v[1], std::sin(1.0) + 1e-9);  // and tight
+}
+
+TEST(EvalCommand, HumanReadableAndOtherDimensions) {
+  Result r = run("eval --f \"x^2 + y^2 - 1\" --at 0.6,0.8");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("F1 = "), std::string::npos) << r.out;
+}
+
+TEST(EvalCommand, BadInputExitsTwoWithACaret) {
+  Result r = run("eval --f \"2x + y, z\" --at 0,0,0,0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("column 2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("implicit multiplication"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("\n  2x + y, z\n   ^"), std::string::npos) << r.err;  // the caret under x
+  EXPECT_EQ(run("eval --f \"x\" --at 1,2 --box 0,1,0,1").status, 2);
+  EXPECT_EQ(run("eval --f \"x\"").status, 2);
+  EXPECT_EQ(run("eval --f \"x\" --at 1,a").status, 2);
+  EXPECT_EQ(run("eval --f \"x\" --box 1,0").status, 2);
+  EXPECT_EQ(run("eval --f \"w\" --at 1,2").status, 2);  // w is not a variable in R2
+  EXPECT_EQ(run("eval --at 1,2").status, 2);             // --f is required
+}
+
+TEST(SampleCommand, WritesPointsAndStats) {
+  const std::string out = tmp("a.ply");
+  fs::remove(out);
+  Result r = run("sample --preset a --depth 16 --refine 1 -o " + out + " --stats");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* key : {"\"leaves\"", "\"seeds\"", "\"points\"", "\"ms_explore\"", "\"ms_seed\"", "\"ms_refine\": [",
+                          "\"ms_sample\"", "\"ms_boundary\"", "\"ms_render\"", "\"ms_total\"", "\"threads\""})
+    EXPECT_NE(r.out.find(key), std::string::npos) << key << " missing from " << r.out;
+  EXPECT_EQ(r.out.front(), '{');
+  EXPECT_EQ(r.out.find('\n'), r.out.size() - 1) << "stdout must hold only the JSON object";
+  surf4::PointSet ps = surf4::read_points(out);
+  EXPECT_EQ(ps.dim, 4);
+  EXPECT_EQ(ps.tangent_dim, 2);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"points\": ([0-9]+)")));
+  EXPECT_EQ(ps.size(), std::stoull(m[1]));
+  // The same run as CSV holds the same points.
+  const std::string csv = tmp("a.csv");
+  ASSERT_EQ(run("sample --preset a --depth 16 --refine 1 -o " + csv).status, 0);
+  surf4::PointSet pc = surf4::read_points(csv);
+  EXPECT_EQ(pc.data, ps.data);
+  fs::remove(out);
+  fs::remove(csv);
+}
+
+TEST(SampleCommand, BadInputExitsTwoAndWritesNothing) {
+  const std::string out = tmp("bad.ply");
+  struct Case { std::string args, message; };
+  const std::vector<Case> cases = {
+      {"--preset nope", "unknown preset"},
+      {"--preset a --domain 1,-1", "lo >= hi"},
+      {"--preset a --domain -2,2,-2,2,-2,2,1,1", "lo >= hi"},
+      {"--preset a --domain -2,2,-2", "--domain needs"},
+      {"--preset a --depth 61", "--depth"},
+      {"--preset a --projector fast", "--projector"},
+      {"--f \"x, y, z, w\"", "components"},
+      {"--f \"x +\"", "column"},
+      {"--f \"x*0, y*0\"", "thick"},
+  };
+  for (const Case& c : cases) {
+    fs::remove(out);
+    Result r = run("sample " + c.args + " -o " + out);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+  Result unwritable = run("sample --preset a --depth 12 -o /nonexistent-dir/x.ply");
+  EXPECT_EQ(unwritable.status, 2) << unwritable.err;
+  EXPECT_NE(unwritable.err.find("/nonexistent-dir/x.ply"), std::string::npos) << unwritable.err;
+  Result ext = run("sample --preset a --depth 12 -o " + tmp("x.txt"));
+  EXPECT_EQ(ext.status, 2);
+  EXPECT_FALSE(fs::exists(tmp("x.txt")));
+}
+
+}  // namespace
