@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include "core/eval/interval_evaluator.h"
@@ -126,7 +127,7 @@ bool certify_box(const Interval* jac, int n, int m) {
 ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& progress) const {
   const int n = domain_.dim;
   ExploreResult result;
-  std::vector<Cell> level_cells(1);  // the root
+  std::vector<Cell, BulkAllocator<Cell>> level_cells(1);  // the root
   {
     LevelTester root_tester(*F_, domain_);
     uint8_t ok = 0;
@@ -137,11 +138,16 @@ ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& p
   std::vector<uint64_t> counts{level_cells.size()};  // survivors per level
   tbb::enumerable_thread_specific<LevelTester> testers([&] { return LevelTester(*F_, domain_); });
 
+  // Children are written next to where their parents' chunk would put them at most
+  // (2 per parent), then slid down in chunk order: no per-chunk vectors, no allocation per
+  // level beyond two reused buffers.
+  std::vector<Cell, BulkAllocator<Cell>> next;
   for (int level = 0; level < depth_ && !level_cells.empty(); ++level) {
     const int axis = level % n;
     const size_t parents = level_cells.size();
     const size_t chunks = (parents + kParentsPerChunk - 1) / kParentsPerChunk;
-    std::vector<std::vector<Cell>> survivors(chunks);
+    next.resize(2 * parents);
+    std::vector<size_t> kept(chunks);
     tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {
       LevelTester& tester = testers.local();
       const size_t begin = c * kParentsPerChunk;
@@ -158,12 +164,20 @@ ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& p
         children[count++] = right;
       }
       tester.test(children, count, level + 1, survive);
-      std::vector<Cell>& out = survivors[c];
+      Cell* out = next.data() + 2 * begin;
+      size_t m = 0;
       for (int b = 0; b < count; ++b)
-        if (survive[b]) out.push_back(children[b]);
+        if (survive[b]) out[m++] = children[b];
+      kept[c] = m;
     });
     size_t total = 0;
-    for (const auto& s : survivors) total += s.size();
+    for (size_t c = 0; c < chunks; ++c) {
+      // Destination <= source, so moving chunks in order never overwrites unread cells.
+      if (total != 2 * c * kParentsPerChunk)
+        std::memmove(next.data() + total, next.data() + 2 * c * kParentsPerChunk, kept[c] * sizeof(Cell));
+      total += kept[c];
+    }
+    next.resize(total);
     result.boxes_evaluated += 2 * parents;
     if (total > max_leaves_)
       throw SampleError("the zero set looks thick: " + std::to_string(total) + " boxes survive at depth " +
@@ -183,10 +197,7 @@ ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& p
                           std::to_string(static_cast<int>(std::lround(growth))) + " instead of " + std::to_string(k) +
                           "; F may vanish on a whole region, or its components may be dependent");
     }
-    std::vector<Cell> next;
-    next.reserve(total);
-    for (auto& s : survivors) next.insert(next.end(), s.begin(), s.end());
-    level_cells = std::move(next);
+    level_cells.swap(next);
     if (progress) progress(static_cast<double>(level + 1) / depth_);
   }
   result.leaves = std::move(level_cells);

@@ -9,6 +9,7 @@
 
 #include "core/expr/tape.h"
 #include "core/sample/box.h"
+#include "core/sample/bulk_allocator.h"
 
 namespace surf4 {
 
@@ -19,7 +20,7 @@ struct Cell {
 };
 
 struct ExploreResult {
-  std::vector<Cell> leaves;       // in KD-tree order (left child first)
+  std::vector<Cell, BulkAllocator<Cell>> leaves;  // in KD-tree order (left child first)
   std::vector<uint8_t> certified; // per leaf, when certification was asked for
   uint64_t boxes_evaluated = 0;
   uint64_t certified_count = 0;

@@ -68,8 +68,8 @@ void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool k
   size_t total = out.size();
   out.data.resize((total + blocks * slots_per_block) * stride);
   if (keep64) out.positions64.resize((total + blocks * slots_per_block) * dim);
-  std::vector<float> staging(round_slots * stride);
-  std::vector<double> staging64(keep64 ? round_slots * dim : 0);
+  std::vector<float, BulkAllocator<float>> staging(round_slots * stride);
+  std::vector<double, BulkAllocator<double>> staging64(keep64 ? round_slots * dim : 0);
   std::vector<uint8_t> ok(round_slots);
   std::vector<size_t> offset(kBlocksPerRound + 1);
   for (size_t first = 0; first < blocks; first += kBlocksPerRound) {
