@@ -69,12 +69,16 @@ class ProjectorNM final : public Projector {
         for (int a = 0; a < n; ++a) xa_[j][a] = done_[a] != 0.0 ? xa_[j][a] : xn_[j][a];
     }
     frames_.run(n, jsave_, tg_, frame_ok_);
+    // Local sums: ok is a byte pointer, which may alias stats, so accumulate in registers.
+    double converged = 0, steps = 0;
     for (int a = 0; a < n; ++a) {
-      ok[a] = conv_[a] != 0.0 && frame_ok_[a] != 0.0;
-      if (!ok[a]) continue;
-      stats.converged++;
-      stats.steps += static_cast<uint64_t>(steps_[a]);
+      const double good = conv_[a] != 0.0 && frame_ok_[a] != 0.0 ? 1.0 : 0.0;
+      converged += good;
+      steps += good * steps_[a];
+      ok[a] = good != 0.0;
     }
+    stats.converged += static_cast<uint64_t>(converged);
+    stats.steps += static_cast<uint64_t>(steps);
     for (int j = 0; j < N; ++j)
       for (int a = 0; a < n; ++a) x[j][a] = xa_[j][a];
     for (int e = 0; e < (N - M) * N; ++e)

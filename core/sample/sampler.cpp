@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -51,7 +52,9 @@ uint64_t default_max_leaves(int stride, int orthants, int refine) {
 
 // Appends, block by block in order, the points each block produces: produce(block, slots)
 // fills up to slots_per_block records (stride floats, plus dim doubles when the set keeps
-// double positions) with ok flags. Staging is bounded to a cache-sized round of blocks.
+// double positions) with ok flags. Blocks write straight into the output at their slots;
+// after each round of blocks the round's points (still in cache) slide down over the
+// failed slots, so when every point converges nothing is copied at all.
 struct Slots {
   float* rec;
   double* pos64;  // nullptr unless double positions are kept
@@ -62,38 +65,29 @@ template <class Produce>
 void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool keep64, Produce produce) {
   constexpr size_t kBlocksPerRound = 64;
   const size_t stride = out.stride(), dim = static_cast<size_t>(out.dim);
-  const size_t round_slots = kBlocksPerRound * slots_per_block;
-  // The output is sized for every slot at once (uninitialised, untouched memory costs
-  // nothing), filled at running offsets, and trimmed at the end.
-  size_t total = out.size();
-  out.data.resize((total + blocks * slots_per_block) * stride);
-  if (keep64) out.positions64.resize((total + blocks * slots_per_block) * dim);
-  std::vector<float, BulkAllocator<float>> staging(round_slots * stride);
-  std::vector<double, BulkAllocator<double>> staging64(keep64 ? round_slots * dim : 0);
-  std::vector<uint8_t> ok(round_slots);
-  std::vector<size_t> offset(kBlocksPerRound + 1);
+  const size_t base = out.size();
+  size_t total = base;
+  out.data.resize((base + blocks * slots_per_block) * stride);  // uninitialised, untouched: free
+  if (keep64) out.positions64.resize((base + blocks * slots_per_block) * dim);
+  std::vector<uint8_t> ok(kBlocksPerRound * slots_per_block);
+  float* rec = out.data.data();
+  double* pos = keep64 ? out.positions64.data() : nullptr;
   for (size_t first = 0; first < blocks; first += kBlocksPerRound) {
     const size_t count = std::min(kBlocksPerRound, blocks - first);
+    const size_t round_slot = base + first * slots_per_block;
     tbb::parallel_for(size_t{0}, count, [&](size_t b) {
-      const size_t s0 = b * slots_per_block;
-      produce(first + b, Slots{staging.data() + s0 * stride, keep64 ? staging64.data() + s0 * dim : nullptr,
-                               ok.data() + s0});
-      size_t n = 0;
-      for (int s = 0; s < slots_per_block; ++s) n += ok[s0 + s];
-      offset[b + 1] = n;
+      const size_t s0 = round_slot + b * slots_per_block;
+      produce(first + b, Slots{rec + s0 * stride, pos ? pos + s0 * dim : nullptr, ok.data() + b * slots_per_block});
     });
-    offset[0] = total;
-    for (size_t b = 0; b < count; ++b) offset[b + 1] += offset[b];
-    tbb::parallel_for(size_t{0}, count, [&](size_t b) {
-      size_t dst = offset[b];
-      for (size_t s = b * slots_per_block; s < (b + 1) * slots_per_block; ++s) {
-        if (!ok[s]) continue;
-        std::copy_n(staging.data() + s * stride, stride, out.data.data() + dst * stride);
-        if (keep64) std::copy_n(staging64.data() + s * dim, dim, out.positions64.data() + dst * dim);
-        ++dst;
+    for (size_t s = 0; s < count * slots_per_block; ++s) {
+      if (!ok[s]) continue;
+      const size_t src = round_slot + s;
+      if (src != total) {
+        std::memmove(rec + total * stride, rec + src * stride, stride * sizeof(float));
+        if (pos) std::memmove(pos + total * dim, pos + src * dim, dim * sizeof(double));
       }
-    });
-    total = offset[count];
+      ++total;
+    }
   }
   out.data.resize(total * stride);
   if (keep64) out.positions64.resize(total * dim);
