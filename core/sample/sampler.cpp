@@ -63,7 +63,7 @@ struct Slots {
 
 template <class Produce>
 void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool keep64, Produce produce) {
-  constexpr size_t kBlocksPerRound = 64;
+  constexpr size_t kBlocksPerRound = 256;
   const size_t stride = out.stride(), dim = static_cast<size_t>(out.dim);
   const size_t base = out.size();
   size_t total = base;
@@ -157,6 +157,7 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
 
     // Seeds: leaf centres projected onto S.
     t0 = Clock::now();
+    // Lanes per projector call (64, 128 and 256 measured alike here).
     constexpr int B = Projector::kMaxBatch;
     const size_t leaf_blocks = (ex.leaves.size() + B - 1) / B;
     const bool keep64 = o.double_positions;
