@@ -633,9 +633,13 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
     case Opcode::Add: return add(count, r);
     case Opcode::Sub: return sub(count, r);
     case Opcode::Mul: return mul(count, r);
-    case Opcode::Div:
-      return binary_clip_loop(count, r, clip, [](double alo, double ahi, double blo, double bhi,
-                                                 bool& c) { return div_k(alo, ahi, blo, bhi, c); });
+    case Opcode::Div:  // the quotients vectorise; div_k's clip condition in a second pass
+      div(count, r);
+      for (int i = 0; i < count; ++i) {
+        const bool e = is_empty(r.alo[i], r.ahi[i]) | is_empty(r.blo[i], r.bhi[i]);
+        clip[i] |= !e & (r.blo[i] <= 0.0) & (r.bhi[i] >= 0.0);
+      }
+      return;
     case Opcode::Square: return square(count, r);
     case Opcode::PowInt:
       if (imm == 0) return unary_loop(count, r, powi0_k);
@@ -643,7 +647,13 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
       if (imm == 2) return square(count, r);
       return powi_lanes(imm, count, r, clip);
     case Opcode::Pow: return binary_clip_loop(count, r, clip, pow_k);
-    case Opcode::Sqrt: return unary_clip_loop(count, r, clip, sqrt_k);
+    case Opcode::Sqrt:  // likewise
+      unary_loop(count, r, [](double alo, double ahi) {
+        bool c;
+        return sqrt_k(alo, ahi, c);
+      });
+      for (int i = 0; i < count; ++i) clip[i] |= !is_empty(r.alo[i], r.ahi[i]) & (r.alo[i] < 0.0);
+      return;
     case Opcode::Exp: return unary_loop(count, r, exp_k);
     case Opcode::Log: return unary_clip_loop(count, r, clip, log_k);
     case Opcode::Sin: return trig_lanes<false>(count, r);
