@@ -33,15 +33,16 @@ constexpr Interval canonical(Interval a) {
   return valid ? a : Interval::make_empty();
 }
 
-// Rigorous enclosure of op(a, b) (b ignored by unary ops; imm is PowInt's exponent).
-// Operands are passed through canonical() first. Division by an interval containing 0 sets
-// `clipped` and returns the hull of the quotients over the non-zero part of the divisor
-// ([1,2]/[0,3] = [1/3, inf], [1,2]/[-1,3] = whole line); a divisor [0,0] gives empty.
-// Const and Var return a unchanged. See interval_ops.cpp for each operation's semantics.
-// Never returns a NaN bound. Sets `clipped` when part of an operand lay outside the op's
-// natural domain (sqrt/log of negatives, asin/acos outside [-1,1], ...) and was dropped.
-// An operand entirely outside the domain gives the empty interval (lo = +inf, hi = -inf),
-// which contains nothing; every operation on an empty operand returns empty.
+// Rigorous enclosure of op(a, b) (b ignored by unary ops; imm is PowInt's exponent), after
+// passing both operands through canonical(). Never returns a NaN bound.
+// Natural-domain semantics: when part of an operand lies outside the op's domain (sqrt/log of
+// negatives, asin/acos outside [-1,1], a divisor or a negative power's base containing 0, a
+// tan pole, pow's negative bases, atan2 at the origin) that part is dropped and `clipped` is
+// set; an operand entirely outside gives the empty interval, which contains nothing and which
+// every operation maps to empty. Division by an interval containing 0 is the hull over the
+// divisor's non-zero part: [1,2]/[0,3] = [1/3, inf], [1,2]/[-1,3] = the whole line, and a
+// divisor [0,0] gives empty. `clipped` is only ever set, never cleared.
+// Const and Var return a. interval_ops.cpp lists each operation's semantics.
 Interval apply_interval(Opcode op, Interval a, Interval b, int32_t imm, bool& clipped);
 
 }  // namespace surf4

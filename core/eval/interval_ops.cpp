@@ -1,5 +1,16 @@
 // The rigorous interval operations: per-lane kernels, the structure-of-arrays loops over them
-// (ivl::run and friends) and apply_interval, which is the same loop run on one lane.
+// (ivl::run and friends), ivl::one (the same kernels for one box) and apply_interval.
+//
+// Semantics beyond the obvious (natural domains: the part of an operand outside the domain is
+// dropped and clip is set; an operand wholly outside gives empty):
+//  - division: the hull over the non-zero part of the divisor (see div_k); [0,0] gives empty;
+//  - powi: exact in sign ([-1,2]^2 = [0,4]), n = 0 gives [1,1], n < 0 is 1 / a^|n|;
+//  - pow: base > 0 (and base 0 for exponents > 0); a point integer exponent is powi;
+//  - sin, cos: extrema found with a rigorous enclosure of pi; |x| > 2^40 gives [-1,1];
+//  - tan: the whole line (and clip) when the argument may contain a pole;
+//  - atan2(y, x): [-pi, pi] when the box crosses the branch cut x < 0, y = 0; the origin
+//    is outside the domain;
+//  - min, max, abs, neg: exact (no rounding).
 //
 // Rounding. Every bound is computed in round-to-nearest and then pushed outward:
 //  - exactly rounded + - (sums never underflow: a subnormal sum is exact, and a sum rounds to 0
@@ -357,7 +368,9 @@ inline bool trig_reducible(double alo, double ahi) {
 template <bool Cos>
 [[gnu::always_inline]] inline Interval trig_k(double alo, double ahi) {
   constexpr double max_r = Cos ? 0.0 : 1.0, min_r = Cos ? 2.0 : 3.0, pos_r = Cos ? -1.0 : 0.0;
-  const double xa = max2(alo, -elem::kTrigMaxArg), xb = min2(ahi, elem::kTrigMaxArg);
+  // Clamped both ways (empty lanes have infinite bounds): the lanes outside are redone anyway.
+  constexpr double m = elem::kTrigMaxArg;
+  const double xa = min2(max2(alo, -m), m), xb = min2(max2(ahi, -m), m);
   const Turns t = quarter_turns(xa, xb);
   double ka, kb;
   const double fa = elem::sincos_approx<Cos>(xa, &ka), fb = elem::sincos_approx<Cos>(xb, &kb);

@@ -47,8 +47,9 @@ inline constexpr double kRoundMagic = 0x1.8p52;        // (t + M) - M rounds |t|
 SURF4_ELEM_INLINE double round_int(double t) { return (t + kRoundMagic) - kRoundMagic; }
 
 // The integer value of round_int's result, as an int64.
+// (In unsigned arithmetic, so that no input, however wild, is undefined behaviour.)
 SURF4_ELEM_INLINE int64_t to_int(double k) {
-  return std::bit_cast<int64_t>(k + kRoundMagic) - std::bit_cast<int64_t>(kRoundMagic);
+  return static_cast<int64_t>(std::bit_cast<uint64_t>(k + kRoundMagic) - std::bit_cast<uint64_t>(kRoundMagic));
 }
 
 // 2^e for -1022 <= e <= 1023.
