@@ -36,9 +36,10 @@ SURF4_LANE_INLINE void combine(int m, const T* __restrict fa, const T* __restric
 }
 
 // d out = f * d a, for every partial of `out` (a unary op's mask is its operand's).
-template <typename T>
-SURF4_LANE_INLINE void chain1(int m, const Registers<T>& R, uint64_t mask, uint32_t out, uint32_t a,
-                              const T* f) {
+template <typename T, int kLanes>
+void chain1(int m_runtime, const Registers<T>& R, uint64_t mask, uint32_t out, uint32_t a,
+            const T* f) {
+  const int m = kLanes > 0 ? kLanes : m_runtime;
   for (uint64_t mm = mask; mm; mm &= mm - 1) {
     const int j = std::countr_zero(mm);
     scale(m, f, R(a, j + 1), R(out, j + 1));
@@ -46,9 +47,9 @@ SURF4_LANE_INLINE void chain1(int m, const Registers<T>& R, uint64_t mask, uint3
 }
 
 // d out = fa * d a + fb * d b, skipping the terms whose partial is structurally zero.
-template <typename T>
-SURF4_LANE_INLINE void chain2(int m, const Registers<T>& R, const PointInstr& in, const T* fa,
-                              const T* fb) {
+template <typename T, int kLanes>
+void chain2(int m_runtime, const Registers<T>& R, const PointInstr& in, const T* fa, const T* fb) {
+  const int m = kLanes > 0 ? kLanes : m_runtime;
   for (uint64_t mm = in.mask; mm; mm &= mm - 1) {
     const int j = std::countr_zero(mm);
     const uint64_t bit = uint64_t(1) << j;
@@ -63,8 +64,9 @@ SURF4_LANE_INLINE void chain2(int m, const Registers<T>& R, const PointInstr& in
 }
 
 // d out = d a + sign * d b: the partials of + and -, without multiplications.
-template <typename T, int kSign>
-SURF4_LANE_INLINE void sum_partials(int m, const Registers<T>& R, const PointInstr& in) {
+template <typename T, int kLanes, int kSign>
+void sum_partials(int m_runtime, const Registers<T>& R, const PointInstr& in) {
+  const int m = kLanes > 0 ? kLanes : m_runtime;
   for (uint64_t mm = in.mask; mm; mm &= mm - 1) {
     const int j = std::countr_zero(mm);
     const uint64_t bit = uint64_t(1) << j;
@@ -82,9 +84,10 @@ SURF4_LANE_INLINE void sum_partials(int m, const Registers<T>& R, const PointIns
 }
 
 // d out = sel ? d a : d b (min and max: the partials of the selected operand).
-template <typename T>
-SURF4_LANE_INLINE void select_partials(int m, const Registers<T>& R, const PointInstr& in,
-                                       const T* __restrict sel) {
+template <typename T, int kLanes>
+void select_partials(int m_runtime, const Registers<T>& R, const PointInstr& in,
+                     const T* __restrict sel) {
+  const int m = kLanes > 0 ? kLanes : m_runtime;
   for (uint64_t mm = in.mask; mm; mm &= mm - 1) {
     const int j = std::countr_zero(mm);
     const uint64_t bit = uint64_t(1) << j;
@@ -103,10 +106,9 @@ SURF4_LANE_INLINE void select_partials(int m, const Registers<T>& R, const Point
 
 // kLanes > 0 fixes the lane count at compile time (1 for the single-point evaluator); 0 takes
 // m at run time. s0, s1, s2: m lanes of scratch each.
-template <typename T, int kLanes, bool kVector>
+template <typename T, int kLanes>
 SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& R, int m_runtime,
-                                     T* s0, T* s1, T* s2) {
-  using M = LaneMath<T, kVector>;
+                                     T* s0, T* s1, T* s2, LaneMathSwitch<T> M) {
   const int m = kLanes > 0 ? kLanes : m_runtime;
   for (const PointInstr& in : p.code) {
     T* c = R(in.out, 0);
@@ -117,7 +119,7 @@ SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& 
       case Opcode::Var:
         map1(m, a, c, [](T x) { return x; });
         fill(m, T(1), s0);
-        chain1(m, R, in.mask, in.out, in.a, s0);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Neg:
         map1(m, a, c, [](T x) { return -x; });
@@ -128,26 +130,26 @@ SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& 
         break;
       case Opcode::Add:
         map2(m, a, b, c, [](T x, T y) { return x + y; });
-        sum_partials<T, +1>(m, R, in);
+        sum_partials<T, kLanes, +1>(m, R, in);
         break;
       case Opcode::Sub:
         map2(m, a, b, c, [](T x, T y) { return x - y; });
-        sum_partials<T, -1>(m, R, in);
+        sum_partials<T, kLanes, -1>(m, R, in);
         break;
       case Opcode::Mul:
         map2(m, a, b, c, [](T x, T y) { return x * y; });
-        chain2(m, R, in, b, a);
+        chain2<T, kLanes>(m, R, in, b, a);
         break;
       case Opcode::Div:
         map2(m, a, b, c, [](T x, T y) { return x / y; });
         map1(m, b, s0, [](T y) { return T(1) / y; });
         map2(m, c, s0, s1, [](T q, T r) { return -(q * r); });
-        chain2(m, R, in, s0, s1);
+        chain2<T, kLanes>(m, R, in, s0, s1);
         break;
       case Opcode::Square:
         map1(m, a, c, [](T x) { return x * x; });
         map1(m, a, s0, [](T x) { return x + x; });
-        chain1(m, R, in.mask, in.out, in.a, s0);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::PowInt:
         powi_lanes(m, a, in.imm, c, s2);
@@ -155,121 +157,121 @@ SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& 
           powi_lanes(m, a, int64_t(in.imm) - 1, s0, s2);
           const T n = static_cast<T>(in.imm);
           map1(m, s0, s1, [n](T x) { return n * x; });
-          chain1(m, R, in.mask, in.out, in.a, s1);
+          chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s1);
         }
         break;
       case Opcode::Pow:
-        M::pow(m, a, b, c);
+        M.pow(m, a, b, c);
         // d a^b = b a^(b-1) da + log(a) a^b db; the db term only where a > 0 (elsewhere a^b
         // is defined at integer b alone, where it has no derivative in b).
         if (in.mask_a) {
           map1(m, b, s2, [](T y) { return y - T(1); });
-          M::pow(m, a, s2, s1);
+          M.pow(m, a, s2, s1);
           map2(m, b, s1, s0, [](T y, T p) { return y * p; });
         }
         if (in.mask_b) {
-          M::log(m, a, s2);
+          M.log(m, a, s2);
           for (int i = 0; i < m; ++i) s1[i] = a[i] > T(0) ? s2[i] * c[i] : T(0);
         }
-        chain2(m, R, in, s0, s1);
+        chain2<T, kLanes>(m, R, in, s0, s1);
         break;
       case Opcode::Sqrt:
         map1(m, a, c, [](T x) { return std::sqrt(x); });
         map1(m, c, s0, [](T v) { return T(0.5) / v; });
-        chain1(m, R, in.mask, in.out, in.a, s0);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Exp:
-        M::exp(m, a, c);
-        chain1(m, R, in.mask, in.out, in.a, c);
+        M.exp(m, a, c);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, c);
         break;
       case Opcode::Log:
-        M::log(m, a, c);
+        M.log(m, a, c);
         map1(m, a, s0, [](T x) { return T(1) / x; });
-        chain1(m, R, in.mask, in.out, in.a, s0);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Sin:
         if (in.out2 != kNoRegister) {
           // Fused with cos(a) of the tape: out2 = cos a, d out = cos a da, d out2 = -sin a da.
           T* c2 = R(in.out2, 0);
-          M::sincos(m, a, c, c2);
+          M.sincos(m, a, c, c2);
           map1(m, c, s1, [](T s) { return -s; });
-          chain1(m, R, in.mask, in.out, in.a, c2);
-          chain1(m, R, in.mask, in.out2, in.a, s1);
+          chain1<T, kLanes>(m, R, in.mask, in.out, in.a, c2);
+          chain1<T, kLanes>(m, R, in.mask, in.out2, in.a, s1);
         } else {
-          M::sincos(m, a, c, s0);
-          chain1(m, R, in.mask, in.out, in.a, s0);
+          M.sincos(m, a, c, s0);
+          chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         }
         break;
       case Opcode::Cos:
-        M::sincos(m, a, s0, c);
+        M.sincos(m, a, s0, c);
         map1(m, s0, s1, [](T s) { return -s; });
-        chain1(m, R, in.mask, in.out, in.a, s1);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s1);
         break;
       case Opcode::Tan:
-        M::tan(m, a, c);
+        M.tan(m, a, c);
         map1(m, c, s0, [](T t) { return T(1) + t * t; });
-        chain1(m, R, in.mask, in.out, in.a, s0);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Sinh:
-        M::sinh(m, a, c);
+        M.sinh(m, a, c);
         if (in.out2 != kNoRegister) {
           // Fused with cosh(a): each is the other's derivative.
           T* c2 = R(in.out2, 0);
-          M::cosh(m, a, c2);
-          chain1(m, R, in.mask, in.out, in.a, c2);
-          chain1(m, R, in.mask, in.out2, in.a, c);
+          M.cosh(m, a, c2);
+          chain1<T, kLanes>(m, R, in.mask, in.out, in.a, c2);
+          chain1<T, kLanes>(m, R, in.mask, in.out2, in.a, c);
         } else {
-          M::cosh(m, a, s0);
-          chain1(m, R, in.mask, in.out, in.a, s0);
+          M.cosh(m, a, s0);
+          chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         }
         break;
       case Opcode::Cosh:
-        M::cosh(m, a, c);
-        M::sinh(m, a, s0);
-        chain1(m, R, in.mask, in.out, in.a, s0);
+        M.cosh(m, a, c);
+        M.sinh(m, a, s0);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Tanh:
-        M::tanh(m, a, c);
+        M.tanh(m, a, c);
         map1(m, c, s0, [](T t) { return T(1) - t * t; });
-        chain1(m, R, in.mask, in.out, in.a, s0);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Asin:
-        M::asin(m, a, c);
+        M.asin(m, a, c);
         map1(m, a, s0, [](T x) { return T(1) / std::sqrt(T(1) - x * x); });
-        chain1(m, R, in.mask, in.out, in.a, s0);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Acos:
-        M::acos(m, a, c);
+        M.acos(m, a, c);
         map1(m, a, s0, [](T x) { return T(-1) / std::sqrt(T(1) - x * x); });
-        chain1(m, R, in.mask, in.out, in.a, s0);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Atan:
-        M::atan(m, a, c);
+        M.atan(m, a, c);
         map1(m, a, s0, [](T x) { return T(1) / (T(1) + x * x); });
-        chain1(m, R, in.mask, in.out, in.a, s0);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Atan2:
         // atan2(y, x): d = (x dy - y dx) / (x^2 + y^2)
-        M::atan2(m, a, b, c);
+        M.atan2(m, a, b, c);
         map2(m, a, b, s2, [](T y, T x) { return y * y + x * x; });
         map2(m, b, s2, s0, [](T x, T d) { return x / d; });
         map2(m, a, s2, s1, [](T y, T d) { return -(y / d); });
-        chain2(m, R, in, s0, s1);
+        chain2<T, kLanes>(m, R, in, s0, s1);
         break;
       case Opcode::Abs:
         map1(m, a, c, [](T x) { return std::fabs(x); });
         map1(m, a, s0, [](T x) { return point_ops::sign(x); });
-        chain1(m, R, in.mask, in.out, in.a, s0);
+        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
         break;
       case Opcode::Min:
         map2(m, a, b, c, [](T x, T y) { return point_ops::min(x, y); });
         map2(m, a, b, s0, [](T x, T y) { return min_selects_a(x, y) ? T(1) : T(0); });
-        select_partials(m, R, in, s0);
+        select_partials<T, kLanes>(m, R, in, s0);
         break;
       case Opcode::Max:
         map2(m, a, b, c, [](T x, T y) { return point_ops::max(x, y); });
         map2(m, a, b, s0, [](T x, T y) { return max_selects_a(x, y) ? T(1) : T(0); });
-        select_partials(m, R, in, s0);
+        select_partials<T, kLanes>(m, R, in, s0);
         break;
     }
   }
@@ -308,10 +310,7 @@ void GradientEvaluator<T>::eval(const T* x, T* value, T* jac) {
   for (int v = 0; v < n; ++v) regs[v * width] = x[v];
   T* s = regs + program_.num_registers * width;
   const Registers<T> R{regs, width, 1};
-  if (math_ == PointMath::Vector)
-    run_gradients<T, 1, true>(program_, R, 1, s, s + 1, s + 2);
-  else
-    run_gradients<T, 1, false>(program_, R, 1, s, s + 1, s + 2);
+  run_gradients<T, 1>(program_, R, 1, s, s + 1, s + 2, {math_ == PointMath::Vector});
   for (size_t k = 0; k < program_.outputs.size(); ++k) {
     const T* r = regs + program_.outputs[k] * width;
     value[k] = r[0];
@@ -347,10 +346,8 @@ void BatchGradientEvaluator<T>::eval(int count, const T* const* x, T* const* val
     const int mc = std::min(kChunk, count - start);
     const int m = std::min(kChunk, (mc + kLaneGranule - 1) / kLaneGranule * kLaneGranule);
     for (int v = 0; v < n; ++v) std::copy(x[v] + start, x[v] + start + mc, R(v, 0));
-    if (math_ == PointMath::Vector)
-      run_gradients<T, 0, true>(program_, R, m, s, s + kChunk, s + 2 * kChunk);
-    else
-      run_gradients<T, 0, false>(program_, R, m, s, s + kChunk, s + 2 * kChunk);
+    run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk,
+                        {math_ == PointMath::Vector});
     for (size_t k = 0; k < program_.outputs.size(); ++k) {
       const uint32_t r = program_.outputs[k];
       std::copy(R(r, 0), R(r, 0) + mc, value[k] + start);

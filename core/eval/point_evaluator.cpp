@@ -15,10 +15,9 @@ using namespace point_ops;
 
 // Register r's lanes start at regs + r * stride. kLanes > 0 fixes the lane count at compile
 // time (1 for the single-point evaluator); 0 takes m at run time. tmp: m lanes of scratch.
-template <typename T, int kLanes, bool kVector>
+template <typename T, int kLanes>
 SURF4_LANE_INLINE void run_values(const PointProgram& p, T* regs, size_t stride, int m_runtime,
-                                  T* tmp) {
-  using M = LaneMath<T, kVector>;
+                                  T* tmp, LaneMathSwitch<T> M) {
   const int m = kLanes > 0 ? kLanes : m_runtime;
   for (const PointInstr& in : p.code) {
     T* c = regs + in.out * stride;
@@ -51,50 +50,50 @@ SURF4_LANE_INLINE void run_values(const PointProgram& p, T* regs, size_t stride,
         powi_lanes(m, a, in.imm, c, tmp);
         break;
       case Opcode::Pow:
-        M::pow(m, a, b, c);
+        M.pow(m, a, b, c);
         break;
       case Opcode::Sqrt:
         map1(m, a, c, [](T x) { return std::sqrt(x); });
         break;
       case Opcode::Exp:
-        M::exp(m, a, c);
+        M.exp(m, a, c);
         break;
       case Opcode::Log:
-        M::log(m, a, c);
+        M.log(m, a, c);
         break;
       case Opcode::Sin:
         if (in.out2 != kNoRegister)
-          M::sincos(m, a, c, regs + in.out2 * stride);
+          M.sincos(m, a, c, regs + in.out2 * stride);
         else
-          M::sin(m, a, c);
+          M.sin(m, a, c);
         break;
       case Opcode::Cos:
-        M::cos(m, a, c);
+        M.cos(m, a, c);
         break;
       case Opcode::Tan:
-        M::tan(m, a, c);
+        M.tan(m, a, c);
         break;
       case Opcode::Sinh:
-        M::sinh(m, a, c);
-        if (in.out2 != kNoRegister) M::cosh(m, a, regs + in.out2 * stride);
+        M.sinh(m, a, c);
+        if (in.out2 != kNoRegister) M.cosh(m, a, regs + in.out2 * stride);
         break;
       case Opcode::Cosh:
-        M::cosh(m, a, c);
+        M.cosh(m, a, c);
         break;
       case Opcode::Tanh:
-        M::tanh(m, a, c);
+        M.tanh(m, a, c);
         break;
       case Opcode::Asin:
-        M::asin(m, a, c);
+        M.asin(m, a, c);
         break;
       case Opcode::Acos:
-        M::acos(m, a, c);
+        M.acos(m, a, c);
         break;
       case Opcode::Atan:
-        M::atan(m, a, c);
+        M.atan(m, a, c);
         break;
       case Opcode::Atan2:
-        M::atan2(m, a, b, c);
+        M.atan2(m, a, b, c);
         break;
       case Opcode::Abs:
         map1(m, a, c, [](T x) { return std::fabs(x); });
@@ -132,10 +131,8 @@ template <typename T>
 void PointEvaluator<T>::eval(const T* x, T* out) {
   T* regs = slots_.data();
   std::copy(x, x + program_.num_vars, regs);
-  if (math_ == PointMath::Vector)
-    run_values<T, 1, true>(program_, regs, 1, 1, regs + program_.num_registers);
-  else
-    run_values<T, 1, false>(program_, regs, 1, 1, regs + program_.num_registers);
+  run_values<T, 1>(program_, regs, 1, 1, regs + program_.num_registers,
+                   {math_ == PointMath::Vector});
   for (size_t k = 0; k < program_.outputs.size(); ++k) out[k] = regs[program_.outputs[k]];
 }
 
@@ -164,10 +161,7 @@ void BatchPointEvaluator<T>::eval(int count, const T* const* x, T* const* out) {
     const int m = std::min(kMaxBatch, (mc + kLaneGranule - 1) / kLaneGranule * kLaneGranule);
     for (int v = 0; v < program_.num_vars; ++v)
       std::copy(x[v] + start, x[v] + start + mc, regs + size_t(v) * kMaxBatch);
-    if (math_ == PointMath::Vector)
-      run_values<T, 0, true>(program_, regs, kMaxBatch, m, tmp);
-    else
-      run_values<T, 0, false>(program_, regs, kMaxBatch, m, tmp);
+    run_values<T, 0>(program_, regs, kMaxBatch, m, tmp, {math_ == PointMath::Vector});
     for (size_t k = 0; k < program_.outputs.size(); ++k) {
       const T* r = regs + size_t(program_.outputs[k]) * kMaxBatch;
       std::copy(r, r + mc, out[k] + start);

@@ -343,4 +343,46 @@ struct LaneMath {
 #undef SURF4_LANE_FN1
 #undef SURF4_LANE_FN2
 
+// LaneMath with the mode chosen at run time, once per instruction: the kernels are then
+// compiled once per lane count rather than once per mode as well.
+template <typename T>
+struct LaneMathSwitch {
+  bool vector;
+#define SURF4_SWITCH_FN1(fn)                                 \
+  SURF4_LANE_INLINE void fn(int m, const T* a, T* c) const { \
+    if (vector)                                              \
+      LaneMath<T, true>::fn(m, a, c);                        \
+    else                                                     \
+      LaneMath<T, false>::fn(m, a, c);                       \
+  }
+#define SURF4_SWITCH_FN2(fn)                                             \
+  SURF4_LANE_INLINE void fn(int m, const T* a, const T* b, T* c) const { \
+    if (vector)                                                          \
+      LaneMath<T, true>::fn(m, a, b, c);                                 \
+    else                                                                 \
+      LaneMath<T, false>::fn(m, a, b, c);                                \
+  }
+  SURF4_SWITCH_FN1(sin)
+  SURF4_SWITCH_FN1(cos)
+  SURF4_SWITCH_FN1(tan)
+  SURF4_SWITCH_FN1(exp)
+  SURF4_SWITCH_FN1(log)
+  SURF4_SWITCH_FN1(sinh)
+  SURF4_SWITCH_FN1(cosh)
+  SURF4_SWITCH_FN1(tanh)
+  SURF4_SWITCH_FN1(asin)
+  SURF4_SWITCH_FN1(acos)
+  SURF4_SWITCH_FN1(atan)
+  SURF4_SWITCH_FN2(atan2)
+  SURF4_SWITCH_FN2(pow)
+#undef SURF4_SWITCH_FN1
+#undef SURF4_SWITCH_FN2
+  SURF4_LANE_INLINE void sincos(int m, const T* a, T* s, T* c) const {
+    if (vector)
+      LaneMath<T, true>::sincos(m, a, s, c);
+    else
+      LaneMath<T, false>::sincos(m, a, s, c);
+  }
+};
+
 }  // namespace surf4::point_ops

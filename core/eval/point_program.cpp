@@ -47,7 +47,8 @@ PointProgram PointProgram::build(const Tape& tape) {
   for (size_t i = 0; i < tape.clauses.size(); ++i) {
     const Clause& c = tape.clauses[i];
     const uint32_t slot = first_clause + static_cast<uint32_t>(i);
-    if (static_cast<int>(c.op) >= kOpcodeCount) malformed("unknown opcode in clause " + std::to_string(i));
+    if (static_cast<int>(c.op) >= kOpcodeCount)
+      malformed("unknown opcode in clause " + std::to_string(i));
     if (c.out != slot) malformed("clause " + std::to_string(i) + " does not write its own slot");
     const int ar = arity(c.op);
     if (c.a >= slot || (ar == 2 && c.b >= slot))
