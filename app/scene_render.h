@@ -23,7 +23,7 @@ struct RenderOptions {
   std::string angles, size, scale, center, range, background;
   int point_size = 1;
   std::string composite = "over";
-  double ambient = 0.15, specular = 2.0, silhouette = 6.0, boundary = 4.0, exposure = 0.0;
+  double ambient = 0.15, specular = 2.0, silhouette = 2.0, boundary = 2.0, exposure = 0.0;
   std::string boundary_distance = "box", transfer = "atan2(y, x)", colormap = "twilight", backend = "raster";
 
   void add_to(CLI::App& cmd);

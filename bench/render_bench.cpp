@@ -12,6 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "core/expr/compile.h"
+#include "core/expr/presets.h"
+#include "core/sample/sampler.h"
 #include "core/shade/colormap.h"
 #include "core/view/view.h"
 #include "raster/splatter.h"
@@ -82,6 +85,38 @@ int main(int argc, char** argv) {
 
   ViewSpec spec;
   spec.angles_deg = {30, 20, 40, 10, 25, 15};
+  // Preset a as the sampler produces it (depth 28, 2 refinements, KD-tree order): the paper's
+  // 1.57 M-point workload, here 1.72 M points.
+  {
+    SampleOptions opt;
+    const PointSet ps = sample(compile_map(find_preset("a")->map), Box::cube(4, -2, 2), opt);
+    std::vector<float> t(ps.size()), d(ps.size());
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      t[i] = std::atan2(ps.point(i)[1], ps.point(i)[0]);
+      float m = 0;
+      for (int k = 0; k < 4; ++k) m = std::max(m, std::abs(ps.point(i)[k]));
+      d[i] = 2.1f - m;
+    }
+    const SplatPoints pts = make_splat_points(ps, t, d);
+    const View view = resolve_view(spec, &ps);
+    const FrameUniforms u = frame_uniforms(view, shade::Illumination{}, *shade::find_colormap("twilight"), -3.1416, 3.1416);
+    std::printf("Preset a, sampler order (%.2f M points), 1024x1024:\n\n", ps.size() / 1e6);
+    std::printf("| points | threads | composite | size | min ms | median ms | CPU ms/frame |\n|---|---|---|---|---|---|---|\n");
+    for (int threads : thread_counts) {
+      Splatter splatter(threads);
+      for (Composite mode : modes)
+        for (int size : sizes) {
+          SplatSettings s;
+          s.composite = mode;
+          s.point_size = size;
+          const Timing tm = time_frames(splatter, pts, u, s, frames);
+          std::printf("| a %.2f M | %d | %s | %d | %.2f | %.2f | %.2f |\n", ps.size() / 1e6, threads,
+                      std::string(composite_name(mode)).c_str(), size, tm.min_ms, tm.median_ms, tm.cpu_ms);
+          std::fflush(stdout);
+        }
+    }
+    std::printf("\nClifford torus at random parameters, random order (worst case for caches), 1024x1024:\n\n");
+  }
   std::printf("| points | threads | composite | size | min ms | median ms | CPU ms/frame |\n|---|---|---|---|---|---|---|\n");
   for (double m : millions) {
     const std::size_t n = static_cast<std::size_t>(m * 1e6);

@@ -187,11 +187,28 @@ std::size_t bucket_chunk(const Scratch& sc, std::size_t n, int point_size, const
     auto band_of = [&](uint32_t k) {
       return std::min(static_cast<uint32_t>(key_y(k)) >> bands.shift, static_cast<uint32_t>(nb));
     };
-    for (std::size_t k = 0; k < n; ++k) ++count[band_of(key[k])];
+    // Four interleaved histograms: consecutive points usually share a band (the sampler's
+    // order is spatially coherent), and one counter would serialise on store forwarding.
+    uint32_t sub[4][1026] = {};
+    std::size_t k = 0;
+    for (; k + 4 <= n; k += 4)
+      for (int j = 0; j < 4; ++j) ++sub[j][band_of(key[k + j])];
+    for (; k < n; ++k) ++sub[0][band_of(key[k])];
+    for (int b = 0; b <= nb; ++b) count[b] = sub[0][b] + sub[1][b] + sub[2][b] + sub[3][b];
     for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
-    uint32_t cursor[4097];
+    uint32_t cursor[1026];
     std::copy(offsets, offsets + nb + 1, cursor);
-    for (std::size_t k = 0; k < n; ++k) out[cursor[band_of(key[k])]++] = make_entry(key[k], k);
+    // The current band's cursor stays in a register while the band repeats.
+    uint32_t band = n ? band_of(key[0]) : 0, at = cursor[band];
+    for (k = 0; k < n; ++k) {
+      const uint32_t b = band_of(key[k]);
+      if (b != band) {
+        cursor[band] = at;
+        band = b;
+        at = cursor[b];
+      }
+      out[at++] = make_entry(key[k], k);
+    }
     return offsets[nb];
   }
   // Larger points may straddle two bands (never more: bands have >= 16 rows).
@@ -211,7 +228,7 @@ std::size_t bucket_chunk(const Scratch& sc, std::size_t n, int point_size, const
     if (b1 != b0) ++count[b1];
   }
   for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
-  uint32_t cursor[4097];
+  uint32_t cursor[1026];
   std::copy(offsets, offsets + nb + 1, cursor);
   for (std::size_t k = 0; k < n; ++k) {
     if (key[k] == kHidden) continue;

@@ -33,8 +33,8 @@ using glm::vec4;
 struct Illumination {
   double ambient = 0.15;    // Ia
   double specular = 2.0;    // ks
-  double silhouette = 6.0;  // ki
-  double boundary = 4.0;    // kb
+  double silhouette = 2.0;  // ki
+  double boundary = 2.0;    // kb
 };
 
 // Vertex-stage uniforms of a view: its rows, centre and NDC scale rounded once to float.

@@ -1,0 +1,127 @@
+// `surf4 demo`: the whole gallery (SPEC §8) sampled and rendered with per-preset views and
+// colours chosen by looking at the results, into a folder with a labelled contact sheet.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/command.h"
+#include "app/progress.h"
+#include "app/scene_render.h"
+#include "core/expr/presets.h"
+
+namespace surf4::app {
+namespace {
+
+// How each preset is shown: a view that separates its sheets, and a transfer function that
+// says something about it (phases of complex graphs on cyclic maps, a coordinate elsewhere).
+struct DemoLook {
+  const char* preset;
+  std::array<double, 6> angles;
+  const char* transfer;
+  const char* colormap;
+};
+
+const DemoLook kLooks[] = {
+    {"a", {30, 20, 40, 10, 25, 15}, "atan2(y, x)", "twilight"},
+    {"b", {20, 30, 10, 40, 20, 0}, "z", "viridis"},
+    {"c", {15, 30, 45, 20, 10, 0}, "atan2(w, z)", "hsv"},
+    {"d", {45, 30, 60, 20, 40, 10}, "atan2(y, x)", "hsv"},
+    {"e", {10, 30, 20, 30, 15, 0}, "w", "hsv"},
+    {"f", {25, 15, 35, 20, 30, 10}, "x", "plasma"},
+    {"g", {20, 25, 30, 35, 40, 5}, "sqrt(x^2 + y^2)", "magma"},
+    {"h", {20, 30, 25, 15, 20, 0}, "atan2(y, x)", "hsv"},
+    {"i", {15, 30, 45, 20, 10, 0}, "atan2(y, x)", "twilight"},
+    {"j", {10, 60, 20, 50, 30, 0}, "sqrt(x^2 + y^2)", "viridis"},
+    {"k", {20, 30, 10, 40, 20, 0}, "w", "inferno"},
+    {"fig1", {20, 30, 10, 40, 20, 0}, "x", "turbo"},
+    {"cos", {20, 40, 30, 10, 50, 0}, "atan2(y, x)", "hsv"},
+};
+
+struct DemoArgs {
+  std::string folder = "surf4-demo";
+  std::string size = "768x768";
+  int depth = 28, refine = 2, threads = 0, point_size = 2, tile = 256, columns = 5;
+  std::vector<std::string> only;
+};
+
+void run_demo(const DemoArgs& a) {
+  namespace fs = std::filesystem;
+  int w = 0, h = 0;
+  char tail = 0;
+  if (std::sscanf(a.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 1 || h < 1 || w > 16384 || h > 16384)
+    throw UsageError("--size: expected WxH with sides 1..16384, got '" + a.size + "'");
+  std::error_code ec;
+  fs::create_directories(a.folder, ec);
+  if (ec) throw UsageError("cannot create folder '" + a.folder + "': " + ec.message());
+  std::vector<Image> images;
+  std::vector<std::string> captions;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const DemoLook& look : kLooks) {
+    if (!a.only.empty() && std::find(a.only.begin(), a.only.end(), look.preset) == a.only.end()) continue;
+    Scene s;
+    s.preset = look.preset;
+    s.depth = a.depth;
+    s.refine = a.refine;
+    s.threads = a.threads;
+    s.angles = look.angles;
+    s.transfer = look.transfer;
+    s.colormap = look.colormap;
+    s.width = w;
+    s.height = h;
+    s.point_size = a.point_size;
+    validate_scene(s);
+    SampleStats st;
+    PointSet points;
+    {
+      ProgressBar bar(std::string("sampling ") + look.preset);
+      points = scene_points(s, &st, [&bar](double f, const char* stage) { bar.update(f, stage); });
+    }
+    RenderTimings rt;
+    Image im = render_points(s, points, Image::Format::RGBA8, &rt);
+    const std::string path = (fs::path(a.folder) / (std::string(look.preset) + ".png")).string();
+    write_image(im, path, scene_metadata(s, command_line()));
+    std::fprintf(stderr, "surf4: %-4s %8zu points, sampled in %6.0f ms, rendered in %5.1f ms -> %s\n", look.preset,
+                 points.size(), st.ms_sample, rt.ms_render, path.c_str());
+    images.push_back(std::move(im));
+    captions.push_back(std::string(look.preset) + ": " + look.transfer + ", " + look.colormap);
+  }
+  if (images.empty()) throw UsageError("--only: no such preset in the gallery");
+  std::vector<const Image*> ptrs;
+  for (const Image& im : images) ptrs.push_back(&im);
+  const float bg[4] = {0.08f, 0.08f, 0.08f, 1.0f};
+  const Image sheet = contact_sheet(ptrs, captions, a.columns, a.tile, bg);
+  const std::string index = (fs::path(a.folder) / "index.png").string();
+  ImageMetadata meta;
+  meta.command_line = command_line();
+  write_image(sheet, index, meta);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::fprintf(stderr, "surf4: %zu surfaces in %.1f s; contact sheet -> %s\n", images.size(), s, index.c_str());
+}
+
+const CommandRegistration kDemo{{
+    "demo", "render the whole gallery into a folder with a contact sheet", 70,
+    [](CLI::App& cmd) {
+      auto a = std::make_shared<DemoArgs>();
+      cmd.description(
+          "Sample and render every preset of `surf4 presets` (depth 28, 2 refinements: the paper's\n"
+          "workload) with a view and colouring chosen for it, into FOLDER/<preset>.png, plus a labelled\n"
+          "contact sheet FOLDER/index.png. Each image stores its scene: `surf4 render --scene` can\n"
+          "reproduce it after `--save-scene`, and its metadata holds the TOML.\n"
+          "  surf4 demo\n"
+          "  surf4 demo -o gallery --size 1024x1024 --only a,cos");
+      cmd.add_option("-o,--output", a->folder, "output folder")->capture_default_str();
+      cmd.add_option("--size", a->size, "image size WxH")->capture_default_str();
+      cmd.add_option("--depth", a->depth, "KD-tree depth of the sampling")->capture_default_str();
+      cmd.add_option("--refine", a->refine, "refinement steps")->capture_default_str();
+      cmd.add_option("--point-size", a->point_size, "point size in pixels")->capture_default_str()->check(CLI::Range(1, 16));
+      cmd.add_option("--threads", a->threads, "worker threads (0 = all cores)")->capture_default_str();
+      cmd.add_option("--tile", a->tile, "contact-sheet tile size in pixels")->capture_default_str()->check(CLI::Range(32, 2048));
+      cmd.add_option("--columns", a->columns, "contact-sheet columns")->capture_default_str()->check(CLI::Range(1, 64));
+      cmd.add_option("--only", a->only, "render only these presets (comma-separated)")->delimiter(',');
+      cmd.callback([a] { run_demo(*a); });
+    }}};
+
+}  // namespace
+}  // namespace surf4::app
