@@ -50,11 +50,10 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
     throw std::invalid_argument("boundary distances: one per point expected");
   SplatPoints s;
   s.count = n;
-  std::vector<float>* planes[12] = {&s.px, &s.py, &s.pz, &s.pw, &s.ax, &s.ay,
-                                    &s.az, &s.aw, &s.bx, &s.by, &s.bz, &s.bw};
-  for (auto* p : planes) p->resize(n);
-  s.t.resize(n);
-  s.d.resize(n);
+  BigArray<float>* planes[12] = {&s.px, &s.py, &s.pz, &s.pw, &s.ax, &s.ay, &s.az, &s.aw, &s.bx, &s.by, &s.bz, &s.bw};
+  for (auto* p : planes) p->allocate(n);
+  s.t.allocate(n);
+  s.d.allocate(n);
   const float none = std::numeric_limits<float>::infinity();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {

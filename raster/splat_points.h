@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/sample/point_set.h"
+#include "raster/big_array.h"
 
 namespace surf4 {
 
@@ -14,11 +15,11 @@ namespace surf4 {
 // what lets it vectorise; the order of points is the point set's (the `over` order).
 struct SplatPoints {
   std::size_t count = 0;
-  std::vector<float> px, py, pz, pw;  // position
-  std::vector<float> ax, ay, az, aw;  // tangent v1, orthonormalised with v2 (Gram–Schmidt)
-  std::vector<float> bx, by, bz, bw;  // tangent v2
-  std::vector<float> t;               // transfer value (NaN already replaced by -inf)
-  std::vector<float> d;               // boundary distance D(p); >= 3e38 means none
+  BigArray<float> px, py, pz, pw;  // position
+  BigArray<float> ax, ay, az, aw;  // tangent v1, orthonormalised with v2 (Gram–Schmidt)
+  BigArray<float> bx, by, bz, bw;  // tangent v2
+  BigArray<float> t;               // transfer value (NaN already replaced by -inf)
+  BigArray<float> d;               // boundary distance D(p); >= 3e38 means none
 };
 
 // `points` must be a surface in R4 (dim 4, tangent_dim 2). `transfer` and `distance` hold

@@ -75,6 +75,7 @@ inline uint32_t pack_unorm8(vec4 c) {
 struct Entry8 {
   uint32_t key, rgba;
 };
+static_assert(sizeof(Entry8) == 8, "Entry8 is built as one little-endian uint64 (key low, colour high)");
 struct EntryF {
   uint32_t key;
   float r, g, b;
@@ -82,14 +83,15 @@ struct EntryF {
 
 // Per-thread scratch for one chunk: keys and colours of its points in order.
 struct Scratch {
-  std::vector<uint32_t> key, rgba;
+  std::vector<uint32_t> key;
+  std::vector<uint64_t> packed;  // RGBA8 path: the finished Entry8 (key low, colour high)
   std::vector<float> r, g, b;
   void reserve(bool floats) {
     key.resize(kChunk);
     if (floats) {
       r.resize(kChunk), g.resize(kChunk), b.resize(kChunk);
     } else {
-      rgba.resize(kChunk);
+      packed.resize(kChunk);
     }
   }
 };
@@ -119,7 +121,7 @@ template <bool kFloat>
   const float* __restrict tv = P.t.data() + begin;
   const float* __restrict dv = P.d.data() + begin;
   uint32_t* __restrict key = out.key.data();
-  uint32_t* __restrict rgba = kFloat ? nullptr : out.rgba.data();
+  uint64_t* __restrict packed = kFloat ? nullptr : out.packed.data();
   float* __restrict rr = kFloat ? out.r.data() : nullptr;
   float* __restrict gg = kFloat ? out.g.data() : nullptr;
   float* __restrict bb = kFloat ? out.b.data() : nullptr;
@@ -137,7 +139,8 @@ template <bool kFloat>
     const bool visible = inside & (x0 < W) & (x0 + s > 0) & (y0 < H) & (y0 + s > 0);
     // Hidden points get all bits set (kHidden), by a mask rather than a branch.
     const uint32_t hidden_mask = static_cast<uint32_t>(-static_cast<int>(!visible));
-    key[k] = ((static_cast<uint32_t>(y0 + kKeyBias) << 16) | static_cast<uint32_t>(x0 + kKeyBias)) | hidden_mask;
+    const uint32_t kk = ((static_cast<uint32_t>(y0 + kKeyBias) << 16) | static_cast<uint32_t>(x0 + kKeyBias)) | hidden_mask;
+    key[k] = kk;
     const vec4 c = shade::surf4_shade(vec4(ax[k], ay[k], az[k], aw[k]), vec4(bx[k], by[k], bz[k], bw[k]),
                                       tv[k], dv[k], sh, table);
     if constexpr (kFloat) {
@@ -145,7 +148,7 @@ template <bool kFloat>
       gg[k] = c.y;
       bb[k] = c.z;
     } else {
-      rgba[k] = pack_unorm8(c);
+      packed[k] = static_cast<uint64_t>(kk) | (static_cast<uint64_t>(pack_unorm8(c)) << 32);
     }
   }
 }
@@ -260,11 +263,11 @@ int first_covered_pixel(float window_coordinate, int point_size) {
 struct Splatter::Impl {
   explicit Impl(int threads) : arena(threads > 0 ? threads : tbb::task_arena::automatic) {}
   tbb::task_arena arena;
-  std::vector<Entry8> entries8;
-  std::vector<EntryF> entriesf;
+  BigArray<Entry8> entries8;
+  BigArray<EntryF> entriesf;
   std::vector<uint32_t> offsets;  // per chunk: bands.count + 1
   std::vector<std::size_t> visible;
-  std::vector<float> accum;       // RGBA32F accumulation for add and max
+  BigArray<float> accum;          // RGBA32F accumulation for add and max
   std::vector<double> band_sum;   // add's automatic exposure, per band
   std::vector<std::size_t> band_covered;
 };
@@ -298,15 +301,14 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
   const std::size_t stride = static_cast<std::size_t>(bands.count) + 2;
   m.offsets.assign(chunks * stride, 0);
   m.visible.assign(chunks, 0);
-  if (over8) {
-    if (m.entries8.size() < chunks * cap) m.entries8.resize(chunks * cap);
-  } else if (m.entriesf.size() < chunks * cap) {
-    m.entriesf.resize(chunks * cap);
-  }
+  if (over8)
+    m.entries8.allocate(chunks * cap);
+  else
+    m.entriesf.allocate(chunks * cap);
 
   if (image.width != W || image.height != H || image.format != settings.format) image = Image::make(W, H, settings.format);
   const auto bg = settings.background;
-  if (accumulate) m.accum.resize(4 * image.pixels());
+  if (accumulate) m.accum.allocate(4 * image.pixels());
 
   m.arena.execute([&] {
     // (1) Shade and bucket, chunk by chunk.
@@ -321,7 +323,11 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
             if (over8) {
               shade_chunk<false>(P, begin, count, U, s, scratch);
               m.visible[c] = bucket_chunk(scratch, count, s, bands, offsets, m.entries8.data() + c * cap,
-                                          [&](uint32_t key, std::size_t k) { return Entry8{key, scratch.rgba[k]}; });
+                                          [&](uint32_t, std::size_t k) {
+                                            Entry8 e;
+                                            std::memcpy(&e, &scratch.packed[k], sizeof e);
+                                            return e;
+                                          });
             } else {
               shade_chunk<true>(P, begin, count, U, s, scratch);
               m.visible[c] = bucket_chunk(scratch, count, s, bands, offsets, m.entriesf.data() + c * cap,
