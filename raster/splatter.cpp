@@ -254,6 +254,28 @@ inline void for_block(uint32_t key, int s, int W, int row_lo, int row_hi, Write 
     for (int x = xa; x < xb; ++x) write(static_cast<std::size_t>(y) * W + x);
 }
 
+// Add and max: from the RGBA32F accumulation (alpha counts the points) to the output pixels,
+// tone-mapped for add; uncovered pixels take the background. One branch-free loop per variant.
+template <bool kAdd, bool k8>
+void resolve_pixels(const float* __restrict a, std::size_t begin, std::size_t end, float k2, const float* bg,
+                    uint8_t* __restrict out8, float* __restrict outf) {
+  const float bg0 = bg[0], bg1 = bg[1], bg2 = bg[2], bg3 = bg[3];
+  for (std::size_t p = begin; p < end; ++p) {
+    const bool covered = a[4 * p + 3] > 0.0f;
+    float v[3] = {a[4 * p], a[4 * p + 1], a[4 * p + 2]};
+    if constexpr (kAdd)
+      for (float& x : v) x = 1.0f - shade::surf4_exp2_nonpositive(-k2 * x);
+    const float o[4] = {shade::surf4_select(bg0, v[0], covered), shade::surf4_select(bg1, v[1], covered),
+                        shade::surf4_select(bg2, v[2], covered), shade::surf4_select(bg3, 1.0f, covered)};
+    for (int c = 0; c < 4; ++c) {
+      if constexpr (k8)
+        out8[4 * p + c] = static_cast<uint8_t>(static_cast<int>(shade::surf4_clamp01(o[c]) * 255.0f + 0.5f));
+      else
+        outf[4 * p + c] = o[c];
+    }
+  }
+}
+
 }  // namespace
 
 int first_covered_pixel(float window_coordinate, int point_size) {
@@ -422,26 +444,21 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
       }
       // 1 − exp(−k·v) = 1 − 2^(−k·log2(e)·v), with the shared (vectorisable) exp2.
       const float k2 = k * 1.44269504f;
+      const float* a = m.accum.data();
       tbb::parallel_for(
           tbb::blocked_range<std::size_t>(0, image.pixels(), 1 << 14),
           [&](const tbb::blocked_range<std::size_t>& range) {
-            const float* a = m.accum.data();
-            for (std::size_t p = range.begin(); p != range.end(); ++p) {
-              const bool covered = a[4 * p + 3] > 0.0f;
-              float out[4];
-              for (int c = 0; c < 3; ++c) {
-                const float v = a[4 * p + c];
-                const float mapped = mode == Composite::Add ? 1.0f - shade::surf4_exp2_nonpositive(-k2 * v) : v;
-                out[c] = covered ? mapped : bg[c];
-              }
-              out[3] = covered ? 1.0f : bg[3];
-              if (image.format == Image::Format::RGBA8) {
-                for (int c = 0; c < 4; ++c)
-                  image.rgba8[4 * p + c] =
-                      static_cast<uint8_t>(static_cast<int>(shade::surf4_clamp01(out[c]) * 255.0f + 0.5f));
-              } else {
-                for (int c = 0; c < 4; ++c) image.rgbaf[4 * p + c] = out[c];
-              }
+            const bool add = mode == Composite::Add;
+            if (image.format == Image::Format::RGBA8) {
+              if (add)
+                resolve_pixels<true, true>(a, range.begin(), range.end(), k2, bg.data(), image.rgba8.data(), nullptr);
+              else
+                resolve_pixels<false, true>(a, range.begin(), range.end(), k2, bg.data(), image.rgba8.data(), nullptr);
+            } else {
+              if (add)
+                resolve_pixels<true, false>(a, range.begin(), range.end(), k2, bg.data(), nullptr, image.rgbaf.data());
+              else
+                resolve_pixels<false, false>(a, range.begin(), range.end(), k2, bg.data(), nullptr, image.rgbaf.data());
             }
           });
     }

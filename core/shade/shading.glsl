@@ -19,6 +19,15 @@
 //    extra pointer parameter, in GLSL empty (the table is a uniform array or a texture there).
 //  - Both operands of every choice are computed before it, so nothing is evaluated on one side
 //    only (no division by zero, and the C++ loop has no branches to vectorise around).
+//  - Pasting into GLSL: after `#version 450 core`, define
+//        #define SURF4_PRECISE precise
+//        #define SURF4_FN
+//        #define SURF4_COLORMAP_PARAM
+//        #define SURF4_COLORMAP_ARG
+//        #define SURF4_COLORMAP_FETCH(i) texelFetch(u_colormap, (i), 0)   (or a uniform vec4[256])
+//    then this file verbatim; the shaders call surf4_ndc (vertex) and surf4_shade (fragment)
+//    with uniforms filled from raster/splatter.h's FrameUniforms, and leave the viewport
+//    transform, point rule and compositing to GL (the splatter mirrors those in C++).
 //  - The caller guarantees: the frame (v1, v2) and the point are finite; t is not NaN (the CPU
 //    evaluates t for both backends and replaces NaN by -inf); D >= 0 or D >= 3e38 for "none".
 

@@ -75,6 +75,28 @@ TEST(RenderCommand, SceneFileReproducesTheImageAndOptionsOverrideIt) {
   for (const auto& p : {scene, a, b, c}) fs::remove(p);
 }
 
+TEST(PresetsCommand, ListsTheGallery) {
+  const CommandResult r = run("presets --names");
+  ASSERT_EQ(r.status, 0);
+  for (const char* name : {"a\n", "k\n", "fig1\n", "cos\n"}) EXPECT_NE(r.out.find(name), std::string::npos) << name;
+  const CommandResult table = run("presets");
+  EXPECT_NE(table.out.find("y - 2*z*w, x - z^2 + w^2"), std::string::npos);
+}
+
+TEST(DemoCommand, WritesImagesAndAContactSheet) {
+  const std::string dir = temp_path("demo");
+  fs::remove_all(dir);
+  ASSERT_EQ(run("demo -o " + dir + " --only d,cos --depth 16 --refine 1 --size 64x64 --tile 48").status, 0);
+  for (const char* f : {"d.png", "cos.png", "index.png"}) EXPECT_TRUE(fs::exists(fs::path(dir) / f)) << f;
+  const surf4::Image sheet = surf4::read_image((fs::path(dir) / "index.png").string());
+  EXPECT_GT(sheet.width, 2 * 48);  // two tiles side by side
+  surf4::ImageMetadata meta;
+  surf4::read_image((fs::path(dir) / "d.png").string(), &meta);
+  ASSERT_FALSE(meta.parameters.empty());
+  EXPECT_NE(meta.parameters[0].second.find("preset = 'd'"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST(RenderCommand, BadInputExitsTwoAndWritesNothing) {
   const std::string out = temp_path("bad.png");
   const std::string corrupt = temp_path("corrupt.ply");
