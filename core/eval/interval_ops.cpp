@@ -5,7 +5,10 @@
 //  - exactly rounded + - (sums never underflow: a subnormal sum is exact, and a sum rounds to 0
 //    only when it is 0), and sqrt: by |x|*2^-52, which is >= 1 ulp of x for normal x;
 //  - exactly rounded * and / (which may underflow): by |x|*2^-52 + denorm_min;
-//  - glibc results (faithful to ~2 ulps, but not directed): by |x|*2^-49 (>= 8 ulps) + 2^-1070.
+//  - glibc results (faithful to ~2 ulps, but not directed): by |x|*2^-49 (>= 8 ulps) + 2^-1070;
+//  - exp, sinh, cosh, sin, cos of our own (interval_ops_elementary.h, where their error bounds
+//    are derived; branch-free so these loops vectorise): by |x|*2^-44 + 2^-1070, and for sin
+//    and cos |k|*2^-84 more for k quarter turns reduced (arguments beyond 2^20 use glibc).
 // Proof sketch for the lower bound d(x) = x - |x|*2^-52: for normal x in [2^e, 2^(e+1)) the
 // product |x|*2^-52 >= 2^(e-52) = ulp(x) (exact, or rounded but never below the representable
 // ulp), so x - |x|*2^-52 <= pred(x) exactly, and round-to-nearest is monotone, so the computed
@@ -16,6 +19,7 @@
 // Invariants (see canonical()): non-empty results have lo < +inf and hi > -inf (widening a
 // lower bound that overflowed to +inf gives DBL_MAX), so inf - inf never arises; inf * 0 in a
 // product of bounds is 0; every kernel maps an empty operand to the canonical empty interval.
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -23,6 +27,7 @@
 #include <string>
 
 #include "core/eval/interval.h"
+#include "core/eval/interval_ops_elementary.h"
 #include "core/eval/interval_ops_lanes.h"
 
 namespace surf4 {
@@ -96,13 +101,13 @@ inline Interval mul_k(double alo, double ahi, double blo, double bhi) {
   const bool e = is_empty(alo, ahi) | is_empty(blo, bhi);
   // A factor [0,0] makes the product exactly 0 (no underflow widening): partials through
   // variables an expression does not use stay exactly 0 in the interval Jacobian.
-  const bool zero = (alo == 0.0 & ahi == 0.0) | (blo == 0.0 & bhi == 0.0);
+  const bool zero = ((alo == 0.0) & (ahi == 0.0)) | ((blo == 0.0) & (bhi == 0.0));
   const double p1 = mul0(alo, blo), p2 = mul0(alo, bhi), p3 = mul0(ahi, blo), p4 = mul0(ahi, bhi);
   double lo = down_uf(min2(min2(p1, p2), min2(p3, p4)));
   double hi = up_uf(max2(max2(p1, p2), max2(p3, p4)));
   // The operands' signs fix the product's sign: keep an underflow widening from crossing 0.
-  const bool nonneg = (alo >= 0.0 & blo >= 0.0) | (ahi <= 0.0 & bhi <= 0.0);
-  const bool nonpos = (alo >= 0.0 & bhi <= 0.0) | (ahi <= 0.0 & blo >= 0.0);
+  const bool nonneg = ((alo >= 0.0) & (blo >= 0.0)) | ((ahi <= 0.0) & (bhi <= 0.0));
+  const bool nonpos = ((alo >= 0.0) & (bhi <= 0.0)) | ((ahi <= 0.0) & (blo >= 0.0));
   lo = nonneg ? max2(lo, 0.0) : lo;
   hi = nonpos ? min2(hi, 0.0) : hi;
   lo = zero ? 0.0 : lo;
@@ -117,7 +122,8 @@ inline double mag(double alo, double ahi) { return max2(-alo, ahi); }
 inline Interval square_k(double alo, double ahi) {
   const double lo_m = mig(alo, ahi), hi_m = mag(alo, ahi);
   const double lo = max2(down_uf(lo_m * lo_m), 0.0);
-  return empty_if(is_empty(alo, ahi), lo, up_uf(hi_m * hi_m));
+  const double hi = hi_m == 0.0 ? 0.0 : up_uf(hi_m * hi_m);  // [0,0]^2 is exactly 0
+  return empty_if(is_empty(alo, ahi), lo, hi);
 }
 
 inline Interval abs_k(double alo, double ahi) {
@@ -147,9 +153,9 @@ inline Interval div_k(double alo, double ahi, double blo, double bhi, bool& clip
   const double Alo = flip ? -ahi : alo, Ahi = flip ? -alo : ahi;
   const double Blo = (flip ? -bhi : blo) + 0.0;  // + 0.0 turns -0 into +0: x/+0 has x's sign
   const double Bhi = flip ? -blo : bhi;
-  const bool zero_divisor = blo == 0.0 & bhi == 0.0;
+  const bool zero_divisor = (blo == 0.0) & (bhi == 0.0);
   const bool straddle = Blo < 0.0;
-  const bool zero_num = Alo == 0.0 & Ahi == 0.0;
+  const bool zero_num = (Alo == 0.0) & (Ahi == 0.0);
   double lo = down_uf(Alo < 0.0 ? Alo / Blo : Alo / Bhi);
   double hi = up_uf(Ahi > 0.0 ? Ahi / Blo : Ahi / Bhi);
   lo = Alo >= 0.0 ? max2(lo, 0.0) : lo;
@@ -173,12 +179,36 @@ inline Interval sqrt_k(double alo, double ahi, bool& clip) {
   return empty_if(e | (ahi < 0.0), lo, hi);
 }
 
-// ---- libm kernels (one lane at a time: glibc has no vector entry points we could trust) ----
+// ---- exp, sinh, cosh on the branch-free approximations (these loops vectorise) ----
 
-inline Interval exp_k(double alo, double ahi) {
-  if (is_empty(alo, ahi)) return Interval::make_empty();
-  return {max2(down_libm(std::exp(alo)), 0.0), up_libm(std::exp(ahi))};
+[[gnu::always_inline]] inline double down_elem(double y, double extra) {
+  const double m = min2(y, kMax);
+  return m - std::fabs(m) * elem::kElemRel - (elem::kElemAbs + extra);
 }
+[[gnu::always_inline]] inline double up_elem(double y, double extra) {
+  const double m = max2(y, -kMax);
+  return m + std::fabs(m) * elem::kElemRel + (elem::kElemAbs + extra);
+}
+
+[[gnu::always_inline]] inline Interval exp_k(double alo, double ahi) {
+  const double lo = max2(down_elem(elem::exp_approx(alo), 0.0), 0.0);
+  return empty_if(is_empty(alo, ahi), lo, up_elem(elem::exp_approx(ahi), 0.0));
+}
+
+[[gnu::always_inline]] inline Interval sinh_k(double alo, double ahi) {
+  double lo = down_elem(elem::sinh_approx(alo), 0.0), hi = up_elem(elem::sinh_approx(ahi), 0.0);
+  lo = alo >= 0.0 ? max2(lo, 0.0) : lo;  // sinh has x's sign
+  hi = ahi <= 0.0 ? min2(hi, 0.0) : hi;
+  return empty_if(is_empty(alo, ahi), lo, hi);
+}
+
+[[gnu::always_inline]] inline Interval cosh_k(double alo, double ahi) {
+  const bool straddle = alo <= 0.0 && ahi >= 0.0;
+  const double lo = straddle ? 1.0 : max2(down_elem(elem::cosh_approx(mig(alo, ahi)), 0.0), 1.0);
+  return empty_if(is_empty(alo, ahi), lo, up_elem(elem::cosh_approx(mag(alo, ahi)), 0.0));
+}
+
+// ---- libm kernels (one lane at a time: glibc has no vector entry points we could trust) ----
 
 inline Interval log_k(double alo, double ahi, bool& clip) {
   if (is_empty(alo, ahi)) return Interval::make_empty();
@@ -201,10 +231,12 @@ inline Interval odd_increasing(double alo, double ahi, F f, double range) {
   return {lo, hi};
 }
 
-inline Interval cosh_k(double alo, double ahi) {
-  if (is_empty(alo, ahi)) return Interval::make_empty();
-  const double lo = alo > 0.0 || ahi < 0.0 ? down_libm(std::cosh(mig(alo, ahi))) : 1.0;
-  return {max2(lo, 1.0), up_libm(std::cosh(mag(alo, ahi)))};
+inline Interval tanh_k(double alo, double ahi) {
+  return odd_increasing(alo, ahi, [](double x) { return std::tanh(x); }, 1.0);
+}
+
+inline Interval atan_k(double alo, double ahi) {
+  return odd_increasing(alo, ahi, [](double x) { return std::atan(x); }, kHalfPiHi);
 }
 
 inline Interval asin_k(double alo, double ahi, bool& clip) {
@@ -232,25 +264,60 @@ struct Turns {
   double lo, hi;
 };
 
-inline Turns quarter_turns(double alo, double ahi) {
-  return {down_uf(alo < 0.0 ? alo / kHalfPiLo : alo / kHalfPiHi),
-          up_uf(ahi > 0.0 ? ahi / kHalfPiLo : ahi / kHalfPiHi)};
+// The neighbouring doubles of a finite q, by its bit pattern (vectorises, unlike nextafter).
+[[gnu::always_inline]] inline double next_up(double q) {
+  const uint64_t b = std::bit_cast<uint64_t>(q);
+  const double n = std::bit_cast<double>(q > 0.0 ? b + 1 : b - 1);
+  return q == 0.0 ? kTiny : n;
+}
+[[gnu::always_inline]] inline double next_down(double q) { return -next_up(-q); }
+
+// x / d for d > 0, rounded down or up exactly: the residual q*d - x (one rounding in fma, so
+// its sign is exact) tells on which side of x/d the nearest quotient q fell. Quotients near
+// underflow, where that argument needs care, are widened by a subnormal ulp instead. Exact
+// bounds matter here: sin over [0, pi] (pi the double below pi) must see t <= 2 exactly.
+[[gnu::always_inline]] inline double div_down(double x, double d) {
+  const double q = x / d;
+  const double tiny = (q == 0.0) & (x == 0.0) ? 0.0 : q - kTiny;
+  const double exact = std::fma(q, d, -x) > 0.0 ? next_down(q) : q;
+  return std::fabs(q) < 0x1p-1000 ? tiny : exact;
+}
+[[gnu::always_inline]] inline double div_up(double x, double d) {
+  const double q = x / d;
+  const double tiny = (q == 0.0) & (x == 0.0) ? 0.0 : q + kTiny;
+  const double exact = std::fma(q, d, -x) < 0.0 ? next_up(q) : q;
+  return std::fabs(q) < 0x1p-1000 ? tiny : exact;
+}
+
+[[gnu::always_inline]] inline Turns quarter_turns(double alo, double ahi) {
+  return {alo < 0.0 ? div_down(alo, kHalfPiLo) : div_down(alo, kHalfPiHi),
+          ahi > 0.0 ? div_up(ahi, kHalfPiLo) : div_up(ahi, kHalfPiHi)};
+}
+
+// floor and ceil for |x| < 2^51 by the rounding constant (std::floor/ceil do not vectorise).
+inline double floor_int(double x) {
+  const double r = elem::round_int(x);
+  return r > x ? r - 1.0 : r;
+}
+inline double ceil_int(double x) {
+  const double r = elem::round_int(x);
+  return r < x ? r + 1.0 : r;
 }
 
 // Whether some integer m = r (mod period) may lie in [t.lo, t.hi]. The rounding of t.lo - r
 // can only lower the candidate m0 (the multiples of period are representable, rounding is
 // monotone), so a false answer is certain; |t| < 2^40 keeps every integer here exact.
-inline bool may_contain(Turns t, double r, double period) {
-  const double m0 = period * std::ceil((t.lo - r) / period) + r;
+[[gnu::always_inline]] inline bool may_contain(Turns t, double r, double period) {
+  const double m0 = period * ceil_int((t.lo - r) / period) + r;
   return m0 <= t.hi;
 }
 
 // Whether [t.lo, t.hi] lies within [base, base + len] for some base = r (mod period): the
 // candidate base from a rounded floor is checked against t.lo exactly before it is trusted.
-inline bool within(Turns t, double r, double len, double period) {
-  double base = period * std::floor((t.lo - r) / period) + r;
-  if (base > t.lo) base -= period;
-  return base <= t.lo && t.hi <= base + len;
+[[gnu::always_inline]] inline bool within(Turns t, double r, double len, double period) {
+  double base = period * floor_int((t.lo - r) / period) + r;
+  base = base > t.lo ? base - period : base;
+  return (base <= t.lo) & (t.hi <= base + len);
 }
 
 inline bool huge_arg(double alo, double ahi) {
@@ -273,13 +340,37 @@ inline Interval periodic_k(double alo, double ahi, F f, double max_r, double min
   return {lo, hi};
 }
 
-inline Interval sin_k(double alo, double ahi) {
+inline Interval sin_glibc(double alo, double ahi) {
   return periodic_k(alo, ahi, [](double x) { return std::sin(x); }, 1.0, 3.0, 0.0);
 }
 
-inline Interval cos_k(double alo, double ahi) {
+inline Interval cos_glibc(double alo, double ahi) {
   return periodic_k(alo, ahi, [](double x) { return std::cos(x); }, 0.0, 2.0, -1.0);
 }
+
+// Arguments the branch-free sin and cos reduce; other lanes are redone by the glibc kernels.
+inline bool trig_reducible(double alo, double ahi) {
+  return std::fabs(alo) <= elem::kTrigMaxArg && std::fabs(ahi) <= elem::kTrigMaxArg;
+}
+
+// periodic_k's logic, branch-free, on elem::sincos_approx (valid for reducible arguments).
+template <bool Cos>
+[[gnu::always_inline]] inline Interval trig_k(double alo, double ahi) {
+  constexpr double max_r = Cos ? 0.0 : 1.0, min_r = Cos ? 2.0 : 3.0, pos_r = Cos ? -1.0 : 0.0;
+  const double xa = max2(alo, -elem::kTrigMaxArg), xb = min2(ahi, elem::kTrigMaxArg);
+  const Turns t = quarter_turns(xa, xb);
+  double ka, kb;
+  const double fa = elem::sincos_approx<Cos>(xa, &ka), fb = elem::sincos_approx<Cos>(xb, &kb);
+  const double ea = ka * elem::kElemPerTurn, eb = kb * elem::kElemPerTurn;
+  double hi = may_contain(t, max_r, 4.0) ? 1.0 : min2(max2(up_elem(fa, ea), up_elem(fb, eb)), 1.0);
+  double lo = may_contain(t, min_r, 4.0) ? -1.0 : max2(min2(down_elem(fa, ea), down_elem(fb, eb)), -1.0);
+  lo = within(t, pos_r, 2.0, 4.0) ? max2(lo, 0.0) : lo;
+  hi = within(t, pos_r + 2.0, 2.0, 4.0) ? min2(hi, 0.0) : hi;
+  return empty_if(is_empty(alo, ahi), lo, hi);
+}
+
+template <bool Cos>
+void trig_lanes(int count, const Rows& rw);
 
 // tan: the whole line (and clip) when the argument may contain a pole, else monotone.
 inline Interval tan_k(double alo, double ahi, bool& clip) {
@@ -332,7 +423,8 @@ inline Interval atan2_k(double ylo, double yhi, double xlo, double xhi, bool& cl
 inline double mul_dir(double p, double q, double d) {
   const double t = p * q;
   const double m = d < 0.0 ? min2(t, kMax) : t;
-  return max2(m + d * (std::fabs(m) * kUlp + kTiny), 0.0);
+  const double r = max2(m + d * (std::fabs(m) * kUlp + kTiny), 0.0);
+  return (p == 0.0) | (q == 0.0) ? 0.0 : r;  // 0^m is exactly 0: [0,0]^-3 stays empty
 }
 
 void pow_chain(uint32_t m, int len, double* __restrict x, const double* __restrict d,
@@ -396,7 +488,13 @@ void powi_lanes(int32_t n, int count, const Rows& rw, uint8_t* clip) {
   }
 }
 
+inline Interval powi0_k(double alo, double ahi) { return empty_if(is_empty(alo, ahi), 1.0, 1.0); }
+
+// The PowInt opcode for one lane (run() dispatches n = 0, 1, 2 the same way).
 inline Interval powi_one(int32_t n, double alo, double ahi, bool& clip) {
+  if (n == 0) return powi0_k(alo, ahi);
+  if (n == 1) return {alo, ahi};
+  if (n == 2) return square_k(alo, ahi);
   double olo, ohi;
   uint8_t c = 0;
   powi_lanes(n, 1, Rows{&alo, &ahi, nullptr, nullptr, &olo, &ohi}, &c);
@@ -476,6 +574,25 @@ inline void binary_clip_loop(int count, const Rows& rw, uint8_t* clip, K k) {
   }
 }
 
+// Vectorised over all lanes, then the few lanes beyond the reducible range redone by glibc.
+template <bool Cos>
+void trig_lanes(int count, const Rows& rw) {
+  unary_loop(count, rw, trig_k<Cos>);
+  for (int i = 0; i < count; ++i) {
+    const double alo = rw.alo[i], ahi = rw.ahi[i];
+    if (trig_reducible(alo, ahi) || is_empty(alo, ahi)) continue;
+    const Interval v = Cos ? cos_glibc(alo, ahi) : sin_glibc(alo, ahi);
+    rw.olo[i] = v.lo;
+    rw.ohi[i] = v.hi;
+  }
+}
+
+template <bool Cos>
+Interval trig_one(double alo, double ahi) {
+  if (trig_reducible(alo, ahi) || is_empty(alo, ahi)) return trig_k<Cos>(alo, ahi);
+  return Cos ? cos_glibc(alo, ahi) : sin_glibc(alo, ahi);
+}
+
 void copy(int count, const Rows& rw) {
   std::memcpy(rw.olo, rw.alo, sizeof(double) * count);
   std::memcpy(rw.ohi, rw.ahi, sizeof(double) * count);
@@ -521,11 +638,7 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
                                                  bool& c) { return div_k(alo, ahi, blo, bhi, c); });
     case Opcode::Square: return square(count, r);
     case Opcode::PowInt:
-      if (imm == 0) {
-        return unary_loop(count, r, [](double alo, double ahi) {
-          return empty_if(is_empty(alo, ahi), 1.0, 1.0);
-        });
-      }
+      if (imm == 0) return unary_loop(count, r, powi0_k);
       if (imm == 1) return copy(count, r);
       if (imm == 2) return square(count, r);
       return powi_lanes(imm, count, r, clip);
@@ -533,24 +646,15 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
     case Opcode::Sqrt: return unary_clip_loop(count, r, clip, sqrt_k);
     case Opcode::Exp: return unary_loop(count, r, exp_k);
     case Opcode::Log: return unary_clip_loop(count, r, clip, log_k);
-    case Opcode::Sin: return unary_loop(count, r, sin_k);
-    case Opcode::Cos: return unary_loop(count, r, cos_k);
+    case Opcode::Sin: return trig_lanes<false>(count, r);
+    case Opcode::Cos: return trig_lanes<true>(count, r);
     case Opcode::Tan: return unary_clip_loop(count, r, clip, tan_k);
-    case Opcode::Sinh:
-      return unary_loop(count, r, [](double alo, double ahi) {
-        return odd_increasing(alo, ahi, [](double x) { return std::sinh(x); }, kInf);
-      });
+    case Opcode::Sinh: return unary_loop(count, r, sinh_k);
     case Opcode::Cosh: return unary_loop(count, r, cosh_k);
-    case Opcode::Tanh:
-      return unary_loop(count, r, [](double alo, double ahi) {
-        return odd_increasing(alo, ahi, [](double x) { return std::tanh(x); }, 1.0);
-      });
+    case Opcode::Tanh: return unary_loop(count, r, tanh_k);
     case Opcode::Asin: return unary_clip_loop(count, r, clip, asin_k);
     case Opcode::Acos: return unary_clip_loop(count, r, clip, acos_k);
-    case Opcode::Atan:
-      return unary_loop(count, r, [](double alo, double ahi) {
-        return odd_increasing(alo, ahi, [](double x) { return std::atan(x); }, kHalfPiHi);
-      });
+    case Opcode::Atan: return unary_loop(count, r, atan_k);
     case Opcode::Atan2: return binary_clip_loop(count, r, clip, atan2_k);
     case Opcode::Abs: return unary_loop(count, r, abs_k);
     case Opcode::Min: return binary_loop(count, r, min_k);
@@ -558,16 +662,47 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
   }
 }
 
+// The same kernels as run(), one box, without the loops (the single-box evaluator's path).
+Interval one(Opcode op, int32_t imm, Interval a, Interval b, bool& clipped) {
+  const double al = a.lo, ah = a.hi, bl = b.lo, bh = b.hi;
+  bool c = false;
+  Interval v;
+  switch (op) {
+    case Opcode::Const:
+    case Opcode::Var: v = a; break;
+    case Opcode::Neg: v = neg_k(al, ah); break;
+    case Opcode::Add: v = add_k(al, ah, bl, bh); break;
+    case Opcode::Sub: v = sub_k(al, ah, bl, bh); break;
+    case Opcode::Mul: v = mul_k(al, ah, bl, bh); break;
+    case Opcode::Div: v = div_k(al, ah, bl, bh, c); break;
+    case Opcode::Square: v = square_k(al, ah); break;
+    case Opcode::PowInt: v = powi_one(imm, al, ah, c); break;
+    case Opcode::Pow: v = pow_k(al, ah, bl, bh, c); break;
+    case Opcode::Sqrt: v = sqrt_k(al, ah, c); break;
+    case Opcode::Exp: v = exp_k(al, ah); break;
+    case Opcode::Log: v = log_k(al, ah, c); break;
+    case Opcode::Sin: v = trig_one<false>(al, ah); break;
+    case Opcode::Cos: v = trig_one<true>(al, ah); break;
+    case Opcode::Tan: v = tan_k(al, ah, c); break;
+    case Opcode::Sinh: v = sinh_k(al, ah); break;
+    case Opcode::Cosh: v = cosh_k(al, ah); break;
+    case Opcode::Tanh: v = tanh_k(al, ah); break;
+    case Opcode::Asin: v = asin_k(al, ah, c); break;
+    case Opcode::Acos: v = acos_k(al, ah, c); break;
+    case Opcode::Atan: v = atan_k(al, ah); break;
+    case Opcode::Atan2: v = atan2_k(al, ah, bl, bh, c); break;
+    case Opcode::Abs: v = abs_k(al, ah); break;
+    case Opcode::Min: v = min_k(al, ah, bl, bh); break;
+    case Opcode::Max: v = max_k(al, ah, bl, bh); break;
+  }
+  if (c) clipped = true;
+  return v;
+}
+
 }  // namespace ivl
 
 Interval apply_interval(Opcode op, Interval a, Interval b, int32_t imm, bool& clipped) {
-  a = canonical(a);
-  b = canonical(b);
-  Interval out;
-  uint8_t clip = 0;
-  ivl::run(op, imm, 1, ivl::Rows{&a.lo, &a.hi, &b.lo, &b.hi, &out.lo, &out.hi}, &clip);
-  if (clip) clipped = true;
-  return out;
+  return ivl::one(op, imm, canonical(a), canonical(b), clipped);
 }
 
 }  // namespace surf4
