@@ -75,6 +75,7 @@ inline uint32_t pack_unorm8(vec4 c) {
 struct Entry8 {
   uint32_t key, rgba;
 };
+static_assert(sizeof(Entry8) == 8, "Entry8 is built as one little-endian uint64 (key low, colour high)");
 struct EntryF {
   uint32_t key;
   float r, g, b;
@@ -82,14 +83,15 @@ struct EntryF {
 
 // Per-thread scratch for one chunk: keys and colours of its points in order.
 struct Scratch {
-  std::vector<uint32_t> key, rgba;
+  std::vector<uint32_t> key;
+  std::vector<uint64_t> packed;  // RGBA8 path: the finished Entry8 (key low, colour high)
   std::vector<float> r, g, b;
   void reserve(bool floats) {
     key.resize(kChunk);
     if (floats) {
       r.resize(kChunk), g.resize(kChunk), b.resize(kChunk);
     } else {
-      rgba.resize(kChunk);
+      packed.resize(kChunk);
     }
   }
 };
@@ -119,7 +121,7 @@ template <bool kFloat>
   const float* __restrict tv = P.t.data() + begin;
   const float* __restrict dv = P.d.data() + begin;
   uint32_t* __restrict key = out.key.data();
-  uint32_t* __restrict rgba = kFloat ? nullptr : out.rgba.data();
+  uint64_t* __restrict packed = kFloat ? nullptr : out.packed.data();
   float* __restrict rr = kFloat ? out.r.data() : nullptr;
   float* __restrict gg = kFloat ? out.g.data() : nullptr;
   float* __restrict bb = kFloat ? out.b.data() : nullptr;
@@ -137,7 +139,8 @@ template <bool kFloat>
     const bool visible = inside & (x0 < W) & (x0 + s > 0) & (y0 < H) & (y0 + s > 0);
     // Hidden points get all bits set (kHidden), by a mask rather than a branch.
     const uint32_t hidden_mask = static_cast<uint32_t>(-static_cast<int>(!visible));
-    key[k] = ((static_cast<uint32_t>(y0 + kKeyBias) << 16) | static_cast<uint32_t>(x0 + kKeyBias)) | hidden_mask;
+    const uint32_t kk = ((static_cast<uint32_t>(y0 + kKeyBias) << 16) | static_cast<uint32_t>(x0 + kKeyBias)) | hidden_mask;
+    key[k] = kk;
     const vec4 c = shade::surf4_shade(vec4(ax[k], ay[k], az[k], aw[k]), vec4(bx[k], by[k], bz[k], bw[k]),
                                       tv[k], dv[k], sh, table);
     if constexpr (kFloat) {
@@ -145,7 +148,7 @@ template <bool kFloat>
       gg[k] = c.y;
       bb[k] = c.z;
     } else {
-      rgba[k] = pack_unorm8(c);
+      packed[k] = static_cast<uint64_t>(kk) | (static_cast<uint64_t>(pack_unorm8(c)) << 32);
     }
   }
 }
@@ -187,11 +190,28 @@ std::size_t bucket_chunk(const Scratch& sc, std::size_t n, int point_size, const
     auto band_of = [&](uint32_t k) {
       return std::min(static_cast<uint32_t>(key_y(k)) >> bands.shift, static_cast<uint32_t>(nb));
     };
-    for (std::size_t k = 0; k < n; ++k) ++count[band_of(key[k])];
+    // Four interleaved histograms: consecutive points usually share a band (the sampler's
+    // order is spatially coherent), and one counter would serialise on store forwarding.
+    uint32_t sub[4][1026] = {};
+    std::size_t k = 0;
+    for (; k + 4 <= n; k += 4)
+      for (int j = 0; j < 4; ++j) ++sub[j][band_of(key[k + j])];
+    for (; k < n; ++k) ++sub[0][band_of(key[k])];
+    for (int b = 0; b <= nb; ++b) count[b] = sub[0][b] + sub[1][b] + sub[2][b] + sub[3][b];
     for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
-    uint32_t cursor[4097];
+    uint32_t cursor[1026];
     std::copy(offsets, offsets + nb + 1, cursor);
-    for (std::size_t k = 0; k < n; ++k) out[cursor[band_of(key[k])]++] = make_entry(key[k], k);
+    // The current band's cursor stays in a register while the band repeats.
+    uint32_t band = n ? band_of(key[0]) : 0, at = cursor[band];
+    for (k = 0; k < n; ++k) {
+      const uint32_t b = band_of(key[k]);
+      if (b != band) {
+        cursor[band] = at;
+        band = b;
+        at = cursor[b];
+      }
+      out[at++] = make_entry(key[k], k);
+    }
     return offsets[nb];
   }
   // Larger points may straddle two bands (never more: bands have >= 16 rows).
@@ -211,7 +231,7 @@ std::size_t bucket_chunk(const Scratch& sc, std::size_t n, int point_size, const
     if (b1 != b0) ++count[b1];
   }
   for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
-  uint32_t cursor[4097];
+  uint32_t cursor[1026];
   std::copy(offsets, offsets + nb + 1, cursor);
   for (std::size_t k = 0; k < n; ++k) {
     if (key[k] == kHidden) continue;
@@ -234,6 +254,28 @@ inline void for_block(uint32_t key, int s, int W, int row_lo, int row_hi, Write 
     for (int x = xa; x < xb; ++x) write(static_cast<std::size_t>(y) * W + x);
 }
 
+// Add and max: from the RGBA32F accumulation (alpha counts the points) to the output pixels,
+// tone-mapped for add; uncovered pixels take the background. One branch-free loop per variant.
+template <bool kAdd, bool k8>
+void resolve_pixels(const float* __restrict a, std::size_t begin, std::size_t end, float k2, const float* bg,
+                    uint8_t* __restrict out8, float* __restrict outf) {
+  const float bg0 = bg[0], bg1 = bg[1], bg2 = bg[2], bg3 = bg[3];
+  for (std::size_t p = begin; p < end; ++p) {
+    const bool covered = a[4 * p + 3] > 0.0f;
+    float v[3] = {a[4 * p], a[4 * p + 1], a[4 * p + 2]};
+    if constexpr (kAdd)
+      for (float& x : v) x = 1.0f - shade::surf4_exp2_nonpositive(-k2 * x);
+    const float o[4] = {shade::surf4_select(bg0, v[0], covered), shade::surf4_select(bg1, v[1], covered),
+                        shade::surf4_select(bg2, v[2], covered), shade::surf4_select(bg3, 1.0f, covered)};
+    for (int c = 0; c < 4; ++c) {
+      if constexpr (k8)
+        out8[4 * p + c] = static_cast<uint8_t>(static_cast<int>(shade::surf4_clamp01(o[c]) * 255.0f + 0.5f));
+      else
+        outf[4 * p + c] = o[c];
+    }
+  }
+}
+
 }  // namespace
 
 int first_covered_pixel(float window_coordinate, int point_size) {
@@ -243,11 +285,11 @@ int first_covered_pixel(float window_coordinate, int point_size) {
 struct Splatter::Impl {
   explicit Impl(int threads) : arena(threads > 0 ? threads : tbb::task_arena::automatic) {}
   tbb::task_arena arena;
-  std::vector<Entry8> entries8;
-  std::vector<EntryF> entriesf;
+  BigArray<Entry8> entries8;
+  BigArray<EntryF> entriesf;
   std::vector<uint32_t> offsets;  // per chunk: bands.count + 1
   std::vector<std::size_t> visible;
-  std::vector<float> accum;       // RGBA32F accumulation for add and max
+  BigArray<float> accum;          // RGBA32F accumulation for add and max
   std::vector<double> band_sum;   // add's automatic exposure, per band
   std::vector<std::size_t> band_covered;
 };
@@ -281,15 +323,14 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
   const std::size_t stride = static_cast<std::size_t>(bands.count) + 2;
   m.offsets.assign(chunks * stride, 0);
   m.visible.assign(chunks, 0);
-  if (over8) {
-    if (m.entries8.size() < chunks * cap) m.entries8.resize(chunks * cap);
-  } else if (m.entriesf.size() < chunks * cap) {
-    m.entriesf.resize(chunks * cap);
-  }
+  if (over8)
+    m.entries8.allocate(chunks * cap);
+  else
+    m.entriesf.allocate(chunks * cap);
 
   if (image.width != W || image.height != H || image.format != settings.format) image = Image::make(W, H, settings.format);
   const auto bg = settings.background;
-  if (accumulate) m.accum.resize(4 * image.pixels());
+  if (accumulate) m.accum.allocate(4 * image.pixels());
 
   m.arena.execute([&] {
     // (1) Shade and bucket, chunk by chunk.
@@ -304,7 +345,11 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
             if (over8) {
               shade_chunk<false>(P, begin, count, U, s, scratch);
               m.visible[c] = bucket_chunk(scratch, count, s, bands, offsets, m.entries8.data() + c * cap,
-                                          [&](uint32_t key, std::size_t k) { return Entry8{key, scratch.rgba[k]}; });
+                                          [&](uint32_t, std::size_t k) {
+                                            Entry8 e;
+                                            std::memcpy(&e, &scratch.packed[k], sizeof e);
+                                            return e;
+                                          });
             } else {
               shade_chunk<true>(P, begin, count, U, s, scratch);
               m.visible[c] = bucket_chunk(scratch, count, s, bands, offsets, m.entriesf.data() + c * cap,
@@ -399,26 +444,21 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
       }
       // 1 − exp(−k·v) = 1 − 2^(−k·log2(e)·v), with the shared (vectorisable) exp2.
       const float k2 = k * 1.44269504f;
+      const float* a = m.accum.data();
       tbb::parallel_for(
           tbb::blocked_range<std::size_t>(0, image.pixels(), 1 << 14),
           [&](const tbb::blocked_range<std::size_t>& range) {
-            const float* a = m.accum.data();
-            for (std::size_t p = range.begin(); p != range.end(); ++p) {
-              const bool covered = a[4 * p + 3] > 0.0f;
-              float out[4];
-              for (int c = 0; c < 3; ++c) {
-                const float v = a[4 * p + c];
-                const float mapped = mode == Composite::Add ? 1.0f - shade::surf4_exp2_nonpositive(-k2 * v) : v;
-                out[c] = covered ? mapped : bg[c];
-              }
-              out[3] = covered ? 1.0f : bg[3];
-              if (image.format == Image::Format::RGBA8) {
-                for (int c = 0; c < 4; ++c)
-                  image.rgba8[4 * p + c] =
-                      static_cast<uint8_t>(static_cast<int>(shade::surf4_clamp01(out[c]) * 255.0f + 0.5f));
-              } else {
-                for (int c = 0; c < 4; ++c) image.rgbaf[4 * p + c] = out[c];
-              }
+            const bool add = mode == Composite::Add;
+            if (image.format == Image::Format::RGBA8) {
+              if (add)
+                resolve_pixels<true, true>(a, range.begin(), range.end(), k2, bg.data(), image.rgba8.data(), nullptr);
+              else
+                resolve_pixels<false, true>(a, range.begin(), range.end(), k2, bg.data(), image.rgba8.data(), nullptr);
+            } else {
+              if (add)
+                resolve_pixels<true, false>(a, range.begin(), range.end(), k2, bg.data(), nullptr, image.rgbaf.data());
+              else
+                resolve_pixels<false, false>(a, range.begin(), range.end(), k2, bg.data(), nullptr, image.rgbaf.data());
             }
           });
     }
