@@ -16,8 +16,11 @@ namespace surf4 {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-// Sharing radii of the queries, as fractions of the domain diagonal (see run_block).
-constexpr double kCoarseShare = 1.0 / 32, kFineShare = 1.0 / 256;
+// The coarse sharing radius, a fraction of the domain diagonal, and the fine group size
+// (see run_block). Only speed depends on them, never the result.
+
+constexpr double kCoarseShare = 1.0 / 16;
+constexpr int kFineGroup = 32;
 
 // Clips the segment a + s(b - a), s in [0,1], to the box [lo,hi] (dim coordinates, grown by
 // a relative hair so that samples exactly on a facet edge stay). False when nothing is left.
@@ -54,10 +57,7 @@ BoundaryDistance BoundaryDistance::from_samples(const Box& domain, std::vector<F
   BoundaryDistance bd;
   bd.dim_ = n;
   bd.threads_ = threads;
-  // Sharing radii (see the queries below): the fine one a few point spacings, the coarse
-  // one several fine ones. Only speed depends on them, never the result.
   bd.delta_coarse_ = static_cast<float>(domain.diagonal() * kCoarseShare);
-  bd.delta_fine_ = static_cast<float>(domain.diagonal() * kFineShare);
   std::vector<std::vector<Segment3>> sets;
   for (const FacetSamples& f : facets) {
     if (f.axis < 0 || f.axis >= n) throw std::invalid_argument("BoundaryDistance: facet axis out of range");
@@ -132,18 +132,20 @@ BoundaryDistance BoundaryDistance::from_samples(const Box& domain, std::vector<F
 // ---------------------------------------------------------------------------------------
 // Queries. One Embree query per point costs 1-3 µs here (a query ball of radius ~D meets
 // many BVH boxes of a curve), i.e. several times the whole budget for 1.5 M points. But the
-// points arrive in a spatially coherent order (the sampler's leaf order), so the search is
-// shared, exactly:
-//   The sampled distance D̃(p) = min over all segments is 1-Lipschitz. Take a reference
-//   point c, any U >= D̃(c) (a real segment's distance), a sharing radius Δ, and
+// points arrive in a spatially coherent order (the sampler's leaf order: the descendants of
+// one seed are consecutive, within a couple of leaf diagonals), so the search is shared,
+// exactly:
+//   The sampled distance D̃(p) = min over all segments is 1-Lipschitz. Take a centre c,
+//   any U >= D̃(c) (a real segment's distance), a radius Δ, and
 //   G = {segments t : |c − t| <= ρ}, ρ = min(U + 2Δ, R + Δ). For p with |p − c| <= Δ and
 //   D̃(p) < R, p's nearest segment t has |c − t| <= D̃(p) + Δ <= min(D̃(c) + 2Δ, R + Δ) <= ρ,
 //   so t ∈ G and min over G is D̃(p) exactly (and >= R when D̃(p) >= R).
-// Two levels: an Embree gather G_B around a coarse reference C (Δ_B), then for fine
-// references c (Δ_s) with |p − C| <= Δ_B too, G_s ⊂ G_B filtered by the same rule with
-// brute force — G_B contains every segment G_s needs. Each point then scans only G_s. Every
-// output is the same min-over-segments loop, so the bits do not depend on which references
-// a point got: any thread count and block split give the same result.
+// Two levels: an Embree gather G_B around a coarse reference C (radius Δ_B, rare), then
+// for each group of up to kFineGroup consecutive points within Δ_B of C, a fine set
+// G_s ⊂ G_B by the same rule around the group's centroid (Δ = the group's own spread),
+// filtered by brute force: G_B holds every segment G_s needs. Each point then scans only
+// G_s. Every output is the same min-over-segments loop, so the bits do not depend on which
+// group or reference a point got: any thread count and block split give the same result.
 
 namespace {
 
@@ -153,6 +155,8 @@ namespace {
 // (never nearest).
 constexpr int kLanes = 8;
 constexpr int kGroup = 9 * kLanes;
+constexpr int kMaxGroup = 64;  // the most points min_squared_distances takes at once
+static_assert(kFineGroup <= kMaxGroup);
 constexpr float kFar = 1e30f;  // its squared distance overflows to +inf: never a minimum
 
 struct Gathered {
@@ -183,34 +187,51 @@ struct Gathered {
   }
 };
 
-// Squared distances from p to the kLanes segments of a group, into e. This is the one
-// formula every output value comes from.
-inline void lane_squared_distances(const float* g, const float* p, float* e) {
+// Squared distances from p to the kLanes segments of a group: e[l] receives each (when
+// e is not null) and best[l] the least so far. This is the one formula every output value
+// comes from; one flat loop over the lanes, so that it vectorises.
+inline void lane_squared_distances(const float* g, const float* p, float* best, float* e) {
   const float *ax = g, *ay = g + kLanes, *az = g + 2 * kLanes, *aw = g + 3 * kLanes;
   const float *dx = g + 4 * kLanes, *dy = g + 5 * kLanes, *dz = g + 6 * kLanes, *dw = g + 7 * kLanes;
   const float* inv = g + 8 * kLanes;
+  const float px = p[0], py = p[1], pz = p[2], pw = p[3];
   for (int l = 0; l < kLanes; ++l) {
-    const float vx = p[0] - ax[l], vy = p[1] - ay[l], vz = p[2] - az[l], vw = p[3] - aw[l];
+    const float vx = px - ax[l], vy = py - ay[l], vz = pz - az[l], vw = pw - aw[l];
     float t = (vx * dx[l] + vy * dy[l] + vz * dz[l] + vw * dw[l]) * inv[l];
     t = t < 0.0f ? 0.0f : t;
     t = t > 1.0f ? 1.0f : t;
     const float ex = vx - t * dx[l], ey = vy - t * dy[l], ez = vz - t * dz[l], ew = vw - t * dw[l];
-    e[l] = ex * ex + ey * ey + ez * ez + ew * ew;
+    const float d2 = ex * ex + ey * ey + ez * ez + ew * ew;
+    if (e) e[l] = d2;
+    best[l] = d2 < best[l] ? d2 : best[l];
   }
 }
 
+float lane_min(const float* best) {
+  float v = kInf;
+  for (int l = 0; l < kLanes; ++l) v = best[l] < v ? best[l] : v;
+  return v;
+}
+
 // min over G of the squared distance from p to each segment; with `e`, also every distance.
-float min_squared_distance(const Gathered& g, const float* p, float* e_all = nullptr) {
-  float best[kLanes], e[kLanes];
+float min_squared_distance(const Gathered& g, const float* p, float* e = nullptr) {
+  alignas(64) float best[kLanes];
   for (int l = 0; l < kLanes; ++l) best[l] = kInf;
+  for (std::size_t k = 0; k < g.groups(); ++k) lane_squared_distances(g.group(k), p, best, e ? e + k * kLanes : nullptr);
+  return lane_min(best);
+}
+
+// For each of m points p[q]: out[q] = min over G of the squared distance from p[q]. The
+// segment group is the outer loop, so its nine vectors are loaded once for all m points.
+void min_squared_distances(const Gathered& g, const float (*p)[4], int m, float* out) {
+  alignas(64) float best[kMaxGroup][kLanes];
+  for (int q = 0; q < m; ++q)
+    for (int l = 0; l < kLanes; ++l) best[q][l] = kInf;
   for (std::size_t k = 0; k < g.groups(); ++k) {
-    float* ek = e_all ? e_all + k * kLanes : e;
-    lane_squared_distances(g.group(k), p, ek);
-    for (int l = 0; l < kLanes; ++l) best[l] = ek[l] < best[l] ? ek[l] : best[l];
+    const float* grp = g.group(k);
+    for (int q = 0; q < m; ++q) lane_squared_distances(grp, p[q], best[q], nullptr);
   }
-  float m = kInf;
-  for (int l = 0; l < kLanes; ++l) m = best[l] < m ? best[l] : m;
-  return m;
+  for (int q = 0; q < m; ++q) out[q] = lane_min(best[q]);
 }
 
 // out = the segments of `in` whose squared distance e (from min_squared_distance) is <= rho2.
@@ -281,7 +302,7 @@ void BoundaryDistance::gather(const float* p, float rho2, Workspace& ws) const {
 void BoundaryDistance::run_block(const PointSet& points, std::size_t begin, std::size_t end, float r, float* out,
                                  Workspace& ws) const {
   const float r2 = r * r;
-  const float dB = delta_coarse_, dB2 = dB * dB, ds = delta_fine_, ds2 = ds * ds;
+  const float dB = delta_coarse_, dB2 = dB * dB;
   // Radii get a relative hair of slack: Embree's and the filters' float arithmetic differ
   // from the output loop's by rounding.
   constexpr float kSlack = 1.0f + 0x1p-14f;
@@ -289,8 +310,32 @@ void BoundaryDistance::run_block(const PointSet& points, std::size_t begin, std:
     return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]) +
            (a[3] - b[3]) * (a[3] - b[3]);
   };
-  float C[4] = {0, 0, 0, 0}, c[4] = {0, 0, 0, 0};
-  bool have_coarse = false, have_fine = false;
+  float C[4] = {0, 0, 0, 0};
+  bool have_coarse = false;
+  // The pending fine group: up to kFineGroup consecutive (unculled) points, all within Δ_B
+  // of C. Its centroid c lies in that ball too (the ball is convex), and Δ = the largest
+  // distance from c to a member.
+  float pos[kFineGroup][4];
+  std::size_t idx[kFineGroup];
+  int m = 0;
+  auto flush = [&] {
+    if (m == 0) return;
+    float c[4] = {0, 0, 0, 0};
+    for (int k = 0; k < m; ++k)
+      for (int j = 0; j < 4; ++j) c[j] += pos[k][j];
+    for (int j = 0; j < 4; ++j) c[j] /= static_cast<float>(m);
+    float spread2 = 0.0f;
+    for (int k = 0; k < m; ++k) spread2 = std::max(spread2, dist2(pos[k], c));
+    const float delta = std::sqrt(spread2) * kSlack;
+    ws.e.resize(ws.coarse.groups() * kLanes);
+    const float u2 = min_squared_distance(ws.coarse, c, ws.e.data());  // a real segment's: >= D̃(c)
+    const float rho = std::min(std::sqrt(u2) + 2.0f * delta, r + delta) * kSlack;
+    select(ws.coarse, ws.e.data(), rho * rho, ws.fine);
+    float d2[kFineGroup];
+    min_squared_distances(ws.fine, pos, m, d2);
+    for (int k = 0; k < m; ++k) out[idx[k]] = d2[k] < r2 ? std::sqrt(d2[k]) : r;
+    m = 0;
+  };
   const int n = dim_;
   for (std::size_t i = begin; i < end; ++i) {
     float p[4] = {0, 0, 0, 0};
@@ -308,30 +353,22 @@ void BoundaryDistance::run_block(const PointSet& points, std::size_t begin, std:
       continue;
     }
     if (!have_coarse || dist2(p, C) > dB2) {
-      // New coarse reference. U >= D̃(p): from the fine set when p is near it (a real
-      // segment's distance), else an Embree nearest search bounded by R + Δ_B.
-      float u2 = kInf;
-      if (have_fine && ws.fine.size() && dist2(p, c) <= 4.0f * ds2) u2 = min_squared_distance(ws.fine, p);
-      const float lim = (r + dB) * (r + dB);
-      if (!(u2 < lim)) u2 = nearest_squared(p, lim * kSlack);
+      flush();  // the pending group belongs to the old coarse set
+      // New coarse reference at p: U = D̃(p) (capped) from an Embree search, its radius
+      // seeded by the last fine set (any real segment's distance bounds D̃(p) from above).
+      float u2 = (r + dB) * (r + dB);
+      if (ws.fine.size()) u2 = std::min(u2, min_squared_distance(ws.fine, p));
+      u2 = nearest_squared(p, u2 * kSlack);
       const float rho = std::min(std::sqrt(u2) + 2.0f * dB, r + dB) * kSlack;
       gather(p, rho * rho, ws);
       std::copy(p, p + 4, C);
       have_coarse = true;
-      have_fine = false;
     }
-    if (!have_fine || dist2(p, c) > ds2) {
-      // New fine reference: U = min over G_B (exact D̃(p) when it is < R).
-      ws.e.resize(ws.coarse.groups() * kLanes);
-      const float u2 = min_squared_distance(ws.coarse, p, ws.e.data());
-      const float rho = std::min(std::sqrt(u2) + 2.0f * ds, r + ds) * kSlack;
-      select(ws.coarse, ws.e.data(), rho * rho, ws.fine);
-      std::copy(p, p + 4, c);
-      have_fine = true;
-    }
-    const float d2 = ws.fine.size() ? min_squared_distance(ws.fine, p) : kInf;
-    out[i] = d2 < r2 ? std::sqrt(d2) : r;
+    std::copy(p, p + 4, pos[m]);
+    idx[m++] = i;
+    if (m == kFineGroup) flush();
   }
+  flush();
 }
 
 double BoundaryDistance::distance(const float* p, double max_radius) const {

@@ -26,9 +26,10 @@ struct BoundaryOptions {
 
 struct BoundaryStats {
   int facets_with_boundary = 0;     // of the 2n facets
-  uint64_t samples = 0;             // boundary samples indexed (all facets)
+  uint64_t raw_samples = 0;         // points the facet sampler returned (all facets)
+  uint64_t samples = 0;             // boundary samples indexed after thinning and clipping
   int facet_depth = 0;              // sampler depth used on the facets
-  double spacing = 0.0;             // its leaf diagonal (= segment half-length)
+  double spacing = 0.0;             // its leaf diagonal h (segment half-length 1.5 h)
   double ms_sample = 0, ms_index = 0;
 };
 
@@ -110,7 +111,7 @@ class BoundaryDistance {
   int dim_ = 0;
   int threads_ = 0;
   std::size_t sample_count_ = 0;
-  float delta_coarse_ = 0.0f, delta_fine_ = 0.0f;  // sharing radii (see run_block)
+  float delta_coarse_ = 0.0f;  // coarse sharing radius (see run_block)
   std::vector<Facet> facets_;  // only facets with samples
   std::vector<Seg4> seg4_;     // all segments, facet by facet
   std::vector<uint32_t> set_offset_;  // first seg4_ of each facet
