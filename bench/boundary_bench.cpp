@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
   }
   if (shuffle) {
     // A worst case for the shared searches: no spatial coherence at all.
-    std::vector<float> tmp(points.data.size());
+    decltype(points.data) tmp(points.data.size());
     std::vector<std::size_t> perm(points.size());
     for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
     uint64_t s = 88172645463325252ull;

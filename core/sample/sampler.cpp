@@ -62,7 +62,8 @@ struct Slots {
 };
 
 template <class Produce>
-void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool keep64, Produce produce) {
+void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool keep64, Produce produce,
+                       const std::function<void(double)>& progress) {
   constexpr size_t kBlocksPerRound = 256;
   const size_t stride = out.stride(), dim = static_cast<size_t>(out.dim);
   const size_t base = out.size();
@@ -88,6 +89,7 @@ void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool k
       }
       ++total;
     }
+    if (progress) progress(static_cast<double>(first + count) / blocks);
   }
   out.data.resize(total * stride);
   if (keep64) out.positions64.resize(total * dim);
@@ -144,12 +146,20 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
     pc.kind = o.projector;
     pc.max_distance = 3 * diag;
     tbb::enumerable_thread_specific<Worker> workers([&] { return Worker{Projector::create(F, pc), {}, {}, {}}; });
-    const double total_stages = 2.0 + o.refine;
+    // Progress weights by expected work: exploring and seeding like one leaf's worth each,
+    // refinement step g like its (2^k)^(g+1) candidates per leaf.
+    std::vector<double> stage_start{0.0, 1.0, 2.0};
+    for (int g = 0; g < o.refine; ++g) stage_start.push_back(stage_start.back() + std::pow(orthants, g + 1));
+    const double total_work = stage_start.back();
+    auto report = [&](int stage, double fraction, const char* name) {
+      if (o.progress)
+        o.progress((stage_start[stage] + fraction * (stage_start[stage + 1] - stage_start[stage])) / total_work, name);
+    };
 
     // Exploration.
     auto t0 = Clock::now();
     ExploreResult ex = explorer.run(o.certify, [&](double f) {
-      if (o.progress) o.progress(f / total_stages, "explore");
+      report(0, f, "explore");
     });
     st.ms_explore = ms_since(t0);
     st.leaves = ex.leaves.size();
@@ -174,10 +184,9 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
         out.ok[i] = i < count && w.batch.ok[i];
         if (out.ok[i]) w.batch.store(i, n, k, out.rec + i * stride, out.pos64 ? out.pos64 + i * n : nullptr);
       }
-    });
+    }, [&](double f) { report(1, f, "seeds"); });
     st.seeds = ps.size();
     st.ms_seed = ms_since(t0);
-    if (o.progress) o.progress(2.0 / total_stages, "seeds");
 
     // Refinement: P_{i+1} = the converged candidates p ± l μ u ± l μ v (one per orthant),
     // preceded by p itself with --refine-keep.
@@ -239,10 +248,9 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
             if (out.ok[s]) w.batch.store(lane, n, k, out.rec + s * stride, out.pos64 ? out.pos64 + s * n : nullptr);
           }
         }
-      });
+      }, [&](double f) { report(2 + gen, f, "refine"); });
       st.ms_refine.push_back(ms_since(t0));
       st.refine_points.push_back(ps.size());
-      if (o.progress) o.progress((3.0 + gen) / total_stages, "refine");
     }
     for (const Worker& w : workers) {
       st.seed_attempts += w.seed_stats.attempted;
