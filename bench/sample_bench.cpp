@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <thread>
 #include <vector>
@@ -31,14 +32,26 @@ constexpr PaperRow kPaper[] = {
     {"k", 2288, 321, 732, 2859, 6200, 1521024},
 };
 
-SampleStats best_of(const Tape& F, const SampleOptions& o, int repeat) {
+double cpu_ms() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+// Best wall-clock run of `repeat`; cpu = the least process CPU time of a run (all threads),
+// which other processes on a shared machine disturb much less than the wall clock.
+SampleStats best_of(const Tape& F, const SampleOptions& o, int repeat, double* cpu = nullptr) {
   SampleStats best;
   best.ms_sample = 1e300;
+  double best_cpu = 1e300;
   for (int r = 0; r < repeat; ++r) {
     SampleStats st;
+    const double c0 = cpu_ms();
     sample(F, Box::cube(4, -2, 2), o, &st);
+    best_cpu = std::min(best_cpu, cpu_ms() - c0);
     if (st.ms_sample < best.ms_sample) best = st;
   }
+  if (cpu) *cpu = best_cpu;
   return best;
 }
 
@@ -65,22 +78,25 @@ int main(int argc, char** argv) {
   o.threads = threads;
   std::printf("depth %d, 2 refinements, threads %d, best of %d (ms; paper's Table 3 in parentheses)\n\n", depth,
               threads ? threads : static_cast<int>(std::thread::hardware_concurrency()), repeat);
-  std::printf("| preset | explore | seeds | refine 1 | refine 2 | ms_sample | leaves | points | paper points | ratio | ns/point |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
-  double sum = 0;
+  std::printf("| preset | explore | seeds | refine 1 | refine 2 | ms_sample | cpu ms | leaves | points | paper points | ratio | ns/point |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  double sum = 0, sum_cpu = 0;
   for (const PaperRow& p : kPaper) {
-    if (!only.empty() && ("," + only + ",").find("," + std::string(p.name) + ",") == std::string::npos) continue;
+    if (!only.empty() && std::string(",").append(only).append(",").find(std::string(",").append(p.name).append(",")) == std::string::npos)
+      continue;
     Tape F = compile_map(find_preset(p.name)->map);
-    SampleStats st = best_of(F, o, repeat);
+    double cpu = 0;
+    SampleStats st = best_of(F, o, repeat, &cpu);
     sum += st.ms_sample;
-    std::printf("| %s | %.1f (%.0f) | %.1f (%.0f) | %.1f (%.0f) | %.1f (%.0f) | **%.1f** (%.0f) | %llu | %llu | %.0f | %.3f | %.1f |\n",
+    sum_cpu += cpu;
+    std::printf("| %s | %.1f (%.0f) | %.1f (%.0f) | %.1f (%.0f) | %.1f (%.0f) | **%.1f** (%.0f) | %.1f | %llu | %llu | %.0f | %.3f | %.1f |\n",
                 p.name, st.ms_explore, p.subdivision, st.ms_seed, p.seeds, st.ms_refine[0], p.refine1,
-                st.ms_refine[1], p.refine2, st.ms_sample, p.total, static_cast<unsigned long long>(st.leaves),
+                st.ms_refine[1], p.refine2, st.ms_sample, p.total, cpu, static_cast<unsigned long long>(st.leaves),
                 static_cast<unsigned long long>(st.points), p.points, st.points / p.points,
                 1e6 * st.ms_sample / std::max<double>(1, st.points));
     std::fflush(stdout);
   }
-  std::printf("\nsum of ms_sample over the presets run: %.1f ms\n", sum);
+  std::printf("\nsum over the presets run: ms_sample %.1f ms, cpu %.1f ms\n", sum, sum_cpu);
   if (sweep) {
     std::printf("\n| preset | depth | explore | seeds | refine 1 | refine 2 | ms_sample | points |\n|---|---|---|---|---|---|---|---|\n");
     for (const char* name : {"a", "b"}) {

@@ -108,10 +108,16 @@ struct Batch {
   // Writes lane i as a point record (position, then k tangents) of floats, and its double
   // position when pos64 is given.
   void store(int i, int n, int k, float* rec, double* pos64) const {
-    for (int j = 0; j < n; ++j) rec[j] = static_cast<float>(x[j][i]);
-    for (int e = 0; e < k * n; ++e) rec[n + e] = static_cast<float>(t[e][i]);
+    if (n == 4 && k == 2) store_fixed<4, 2>(i, rec);  // surfaces in R4: unrolled
+    else store_fixed<0, 0>(i, rec, n, k);
     if (pos64)
       for (int j = 0; j < n; ++j) pos64[j] = x[j][i];
+  }
+  template <int N, int K>
+  void store_fixed(int i, float* rec, int n = N, int k = K) const {
+    if constexpr (N > 0) n = N, k = K;
+    for (int j = 0; j < n; ++j) rec[j] = static_cast<float>(x[j][i]);
+    for (int e = 0; e < k * n; ++e) rec[n + e] = static_cast<float>(t[e][i]);
   }
 };
 
