@@ -9,6 +9,7 @@
 
 #include "core/eval/gradient_evaluator.h"
 #include "core/eval/point_evaluator.h"
+#include "core/sample/lane_vector.h"
 #include "core/sample/tangent_frame.h"
 
 namespace surf4 {
@@ -34,40 +35,8 @@ class ProjectorNM final : public Projector {
     const double tol2 = cfg_.tolerance * cfg_.tolerance;
     const double maxd2 = cfg_.max_distance > 0 ? cfg_.max_distance * cfg_.max_distance : INFINITY;
 
-    for (int step = 0; step <= cfg_.max_steps; ++step) {
-      evaluate(n);
-      residuals(n);
-      // Converged now: keep x and J (for the frame) and freeze.
-      const double stepd = step;
-      for (int a = 0; a < n; ++a) {
-        const double now = done_[a] == 0.0 && (f2_[a] < tol2 || stalled_[a] != 0.0) ? 1.0 : 0.0;
-        newly_[a] = now;
-        conv_[a] = std::max(conv_[a], now);
-        steps_[a] = now != 0.0 ? stepd : steps_[a];
-        done_[a] = std::max(done_[a], now);
-      }
-      for (int e = 0; e < M * N; ++e)
-        for (int a = 0; a < n; ++a) jsave_[e][a] = newly_[a] != 0.0 ? jac_[e][a] : jsave_[e][a];
-      const double last = step == cfg_.max_steps ? 1.0 : 0.0;
-      int remaining = 0;
-      for (int a = 0; a < n; ++a) {
-        const double fail = done_[a] == 0.0 && (last != 0.0 || !(f2_[a] <= 1e300)) ? 1.0 : 0.0;
-        done_[a] = std::max(done_[a], fail);
-        remaining += done_[a] == 0.0 ? 1 : 0;
-      }
-      if (remaining == 0) break;
-      if (cfg_.kind == ProjectorKind::Newton) newton_steps(n);
-      else paper_steps(n, tol2);
-      for (int a = 0; a < n; ++a) {
-        const bool fail = done_[a] == 0.0 && !(good_[a] != 0.0 && d2_[a] <= maxd2);
-        done_[a] = fail ? 1.0 : done_[a];
-        // A step at the rounding level of x cannot make F smaller in double: accept the
-        // point at the next evaluation if F is then small for its own scale.
-        stalled_[a] = move2_[a] <= 1e-28 * (1.0 + scale2_[a]) && f2_[a] < 1e6 * tol2 ? 1.0 : 0.0;
-      }
-      for (int j = 0; j < N; ++j)
-        for (int a = 0; a < n; ++a) xa_[j][a] = done_[a] != 0.0 ? xa_[j][a] : xn_[j][a];
-    }
+    if (cfg_.kind == ProjectorKind::Newton) newton_iterations(n, tol2, maxd2);
+    else paper_iterations(n, tol2, maxd2);
     frames_.run(n, jsave_, tg_, frame_ok_);
     // Local sums: ok is a byte pointer, which may alias stats, so accumulate in registers.
     double converged = 0, steps = 0;
@@ -88,6 +57,116 @@ class ProjectorNM final : public Projector {
  private:
   static constexpr int B = kMaxBatch;
 
+  // The masked iteration for `paper`: lane by lane (it is kept for comparison, not speed).
+  void paper_iterations(int n, double tol2, double maxd2) {
+    for (int step = 0; step <= cfg_.max_steps; ++step) {
+      evaluate(n);
+      residuals(n);
+      const double stepd = step;
+      for (int a = 0; a < n; ++a) {
+        const double now = done_[a] == 0.0 && (f2_[a] < tol2 || stalled_[a] != 0.0) ? 1.0 : 0.0;
+        if (now != 0.0)
+          for (int e = 0; e < M * N; ++e) jsave_[e][a] = jac_[e][a];
+        conv_[a] = std::max(conv_[a], now);
+        steps_[a] = now != 0.0 ? stepd : steps_[a];
+        done_[a] = std::max(done_[a], now);
+        if (done_[a] == 0.0 && (step == cfg_.max_steps || !(f2_[a] <= 1e300))) done_[a] = 1.0;
+      }
+      int remaining = 0;
+      for (int a = 0; a < n; ++a) remaining += done_[a] == 0.0;
+      if (remaining == 0) break;
+      paper_steps(n, tol2);
+      for (int a = 0; a < n; ++a) {
+        if (done_[a] == 0.0 && !(good_[a] != 0.0 && d2_[a] <= maxd2)) done_[a] = 1.0;
+        stalled_[a] = move2_[a] <= 1e-28 * (1.0 + scale2_[a]) && f2_[a] < 1e6 * tol2 ? 1.0 : 0.0;
+        if (done_[a] == 0.0)
+          for (int j = 0; j < N; ++j) xa_[j][a] = xn_[j][a];
+      }
+    }
+  }
+
+  // Minimum-norm Gauss-Newton, x_new = x - J^T (J J^T)^-1 F, in one fused pass per step over
+  // vectors of lanes: convergence and failure masks, the saved Jacobian, the normal
+  // equations (Gaussian elimination without pivoting: J J^T is symmetric positive
+  // semidefinite, a vanishing pivot fails the lane), the step and the distance checks.
+  void newton_iterations(int n, double tol2, double maxd2) {
+    using namespace lanes;
+    // Whole vectors: pad with copies of the last lane, frozen from the start.
+    const int padded = std::min(kMaxBatch, (n + W - 1) / W * W);
+    for (int a = n; a < padded; ++a) {
+      for (int j = 0; j < N; ++j) xa_[j][a] = x0_[j][a] = xa_[j][n - 1];
+      done_[a] = 1.0, conv_[a] = stalled_[a] = steps_[a] = 0.0;
+    }
+    const V tol = splat(tol2), maxd = splat(maxd2), zero = splat(0.0), one = splat(1.0);
+    for (int step = 0; step <= cfg_.max_steps; ++step) {
+      evaluate(padded);
+      const V stepd = splat(step), last = splat(step == cfg_.max_steps ? 1.0 : 0.0);
+      V remaining = zero;
+      for (int a0 = 0; a0 < padded; a0 += W) {
+        V f[M], J[M * N], x[N];
+        for (int k = 0; k < M; ++k) f[k] = load(&val_[k][a0]);
+        for (int e = 0; e < M * N; ++e) J[e] = load(&jac_[e][a0]);
+        for (int j = 0; j < N; ++j) x[j] = load(&xa_[j][a0]);
+        V done = load(&done_[a0]), stalled = load(&stalled_[a0]);
+        V f2 = zero;
+        for (int k = 0; k < M; ++k) f2 += f[k] * f[k];
+        // Converged now: keep J for the frame and freeze.
+        const Mask now = (done == 0.0) & ((f2 < tol) | (stalled != 0.0));
+        store(&conv_[a0], select(now, one, load(&conv_[a0])));
+        store(&steps_[a0], select(now, stepd, load(&steps_[a0])));
+        for (int e = 0; e < M * N; ++e) store(&jsave_[e][a0], select(now, J[e], load(&jsave_[e][a0])));
+        done = select(now, one, done);
+        done = select((done == 0.0) & ((last != 0.0) | !(f2 <= 1e300)), one, done);
+        // The normal equations A y = F, A = J J^T (lower triangle).
+        V A[M][M], y[M];
+        for (int k = 0; k < M; ++k) {
+          y[k] = f[k];
+          for (int l = 0; l <= k; ++l) {
+            V acc = zero;
+            for (int j = 0; j < N; ++j) acc += J[k * N + j] * J[l * N + j];
+            A[k][l] = acc;
+          }
+        }
+        Mask good = (zero == zero);
+        V inv[M];
+        for (int k = 0; k < M; ++k) {
+          good &= A[k][k] > 0;
+          inv[k] = select(A[k][k] > 0, 1.0 / A[k][k], zero);
+          for (int r = k + 1; r < M; ++r) {
+            const V l = A[r][k] * inv[k];
+            for (int c = r; c < M; ++c) A[c][r] -= l * A[c][k];
+            y[r] -= l * y[k];
+          }
+        }
+        for (int k = M - 1; k >= 0; --k) {
+          for (int c = k + 1; c < M; ++c) y[k] -= A[c][k] * y[c];
+          y[k] *= inv[k];
+        }
+        V d2 = zero, move2 = zero, scale2 = zero;
+        for (int j = 0; j < N; ++j) {
+          V dx = zero;
+          for (int k = 0; k < M; ++k) dx += J[k * N + j] * y[k];
+          const V xn = x[j] - dx;
+          const V off = xn - load(&x0_[j][a0]);
+          d2 += off * off;
+          move2 += dx * dx;
+          scale2 += xn * xn;
+          x[j] = xn;
+        }
+        done = select((done == 0.0) & !(good & (d2 <= maxd)), one, done);
+        // A step at the rounding level of x cannot make F smaller in double: accept the
+        // point at the next evaluation if F is then small for its own scale.
+        store(&stalled_[a0], to_double((move2 <= 1e-28 * (1.0 + scale2)) & (f2 < 1e6 * tol)));
+        for (int j = 0; j < N; ++j) store(&xa_[j][a0], select(done != 0.0, load(&xa_[j][a0]), x[j]));
+        store(&done_[a0], done);
+        remaining += select(done == 0.0, one, zero);
+      }
+      double left = 0;
+      for (int e = 0; e < W; ++e) left += remaining[e];
+      if (left == 0) break;
+    }
+  }
+
   void evaluate(int active) {
     const double* xp[N];
     double* vp[M];
@@ -102,56 +181,6 @@ class ProjectorNM final : public Projector {
     for (int a = 0; a < active; ++a) f2_[a] = 0;
     for (int k = 0; k < M; ++k)
       for (int a = 0; a < active; ++a) f2_[a] += val_[k][a] * val_[k][a];
-  }
-
-  // Minimum-norm Gauss-Newton, x_new = x - J^T (J J^T)^-1 F, for every lane at once; each
-  // statement loops over the lanes so it vectorises across them.
-  void newton_steps(int n) {
-    for (int k = 0; k < M; ++k)
-      for (int l = 0; l <= k; ++l) {
-        double* A = A_[k][l];
-        for (int a = 0; a < n; ++a) A[a] = 0;
-        for (int j = 0; j < N; ++j) {
-          const double* jk = jac_[k * N + j];
-          const double* jl = jac_[l * N + j];
-          for (int a = 0; a < n; ++a) A[a] += jk[a] * jl[a];
-        }
-      }
-    for (int k = 0; k < M; ++k)
-      for (int a = 0; a < n; ++a) y_[k][a] = val_[k][a];
-    for (int a = 0; a < n; ++a) good_[a] = 1.0;
-    // Gaussian elimination without pivoting (J J^T is symmetric positive semidefinite); a
-    // vanishing pivot marks the lane failed instead of branching.
-    for (int k = 0; k < M; ++k) {
-      for (int a = 0; a < n; ++a) {
-        good_[a] = A_[k][k][a] > 0 ? good_[a] : 0.0;
-        inv_[k][a] = A_[k][k][a] > 0 ? 1.0 / A_[k][k][a] : 0.0;
-      }
-      for (int r = k + 1; r < M; ++r) {
-        for (int a = 0; a < n; ++a) l_[a] = A_[r][k][a] * inv_[k][a];  // A_[r][k] = A_[k][r] (symmetric)
-        for (int c = r; c < M; ++c)
-          for (int a = 0; a < n; ++a) A_[c][r][a] -= l_[a] * A_[c][k][a];
-        for (int a = 0; a < n; ++a) y_[r][a] -= l_[a] * y_[k][a];
-      }
-    }
-    for (int k = M - 1; k >= 0; --k) {
-      for (int c = k + 1; c < M; ++c)
-        for (int a = 0; a < n; ++a) y_[k][a] -= A_[c][k][a] * y_[c][a];
-      for (int a = 0; a < n; ++a) y_[k][a] *= inv_[k][a];
-    }
-    for (int a = 0; a < n; ++a) d2_[a] = move2_[a] = scale2_[a] = 0;
-    for (int j = 0; j < N; ++j) {
-      for (int a = 0; a < n; ++a) {
-        double dx = 0;
-        for (int k = 0; k < M; ++k) dx += jac_[k * N + j][a] * y_[k][a];
-        const double xn = xa_[j][a] - dx;
-        const double off = xn - x0_[j][a];
-        xn_[j][a] = xn;
-        d2_[a] += off * off;
-        move2_[a] += dx * dx;
-        scale2_[a] += xn * xn;
-      }
-    }
   }
 
   // The paper's eq. 1 with its step-size rule, lane by lane (kept for comparison, not speed):
@@ -198,14 +227,11 @@ class ProjectorNM final : public Projector {
   PointEvaluator<double> point_;
   ProjectorConfig cfg_;
   // Per-lane state as doubles (0/1 flags) so masks and data share one vector width.
-  double done_[B], newly_[B], conv_[B], stalled_[B], steps_[B], good_[B], frame_ok_[B];
+  double done_[B], conv_[B], stalled_[B], steps_[B], good_[B], frame_ok_[B];
   double f2_[B], d2_[B], move2_[B], scale2_[B];
   double xa_[N][B], x0_[N][B], xn_[N][B];
   double val_[M][B];
   double jac_[M * N][B], jsave_[M * N][B], tg_[(N - M) * N][B];
-  // Gauss-Newton scratch: the lower triangle of J J^T (A_[k][l], l <= k), right-hand side,
-  // pivot inverses, multipliers.
-  double A_[M][M][B], y_[M][B], inv_[M][B], l_[B];
   TangentFrameBatch<N, M, B> frames_;
 };
 

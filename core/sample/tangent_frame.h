@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "core/sample/lane_vector.h"
+
 namespace surf4 {
 
 // jac: m rows of n (row-major, jac[k*n + j]). Writes n - m orthonormal vectors of length n
@@ -54,60 +56,64 @@ inline bool tangent_frame(const double* jac, double* tangents) {
 
 namespace surf4 {
 
-// The same frames for `count` points at once in structure-of-arrays layout, every
-// statement a loop over the points so the compiler vectorises across them:
+// The same frames for `count` points at once in structure-of-arrays layout:
 // jac[k*N + j][i] -> tangents[t*N + j][i]; ok[i] = 1.0, or 0.0 where J is rank deficient.
+// Written on GCC/Clang vector types, W points per operation, so the factorisation stays in
+// registers; the arithmetic per point is exactly tangent_frame's (same operations, same
+// order), the lanes only run side by side.
 template <int N, int M, int B>
 struct TangentFrameBatch {
-  double a[M][N][B];
-  double v[M][N][B];
-  double s0[B], s1[B];
-
   void run(int count, const double (*jac)[B], double (*tangents)[B], double* ok) {
-    for (int i = 0; i < count; ++i) ok[i] = 1.0;
-    for (int k = 0; k < M; ++k)
-      for (int j = 0; j < N; ++j)
-        for (int i = 0; i < count; ++i) a[k][j][i] = jac[k * N + j][i];
-    for (int k = 0; k < M; ++k) {
-      for (int i = 0; i < count; ++i) s0[i] = 0;
-      for (int j = k; j < N; ++j)
-        for (int i = 0; i < count; ++i) s0[i] += a[k][j][i] * a[k][j][i];
-      for (int j = 0; j < N; ++j)
-        for (int i = 0; i < count; ++i) v[k][j][i] = j < k ? 0.0 : a[k][j][i];
-      for (int i = 0; i < count; ++i) {
-        const double norm = std::sqrt(s0[i]);
-        ok[i] = norm > 0 ? ok[i] : 0.0;
-        v[k][k][i] += std::copysign(norm, a[k][k][i]);  // v = a - alpha e_k, alpha = -sign(a_kk)|a|
+    using lanes::W;
+    // Pad to whole vectors with copies of the last point (results ignored past count).
+    int padded = (count + W - 1) / W * W;
+    if (padded > B) padded = B;
+    double in[M * N][B];
+    for (int e = 0; e < M * N; ++e) {
+      for (int i = 0; i < count; ++i) in[e][i] = jac[e][i];
+      for (int i = count; i < padded; ++i) in[e][i] = count ? jac[e][count - 1] : 1.0;
+    }
+    double out[(N - M) * N][B];
+    double okv[B];
+    using namespace lanes;
+    for (int i0 = 0; i0 < padded; i0 += W) {
+      V a[M][N], v[M][N];
+      for (int k = 0; k < M; ++k)
+        for (int j = 0; j < N; ++j) a[k][j] = load(&in[k * N + j][i0]);
+      V good = splat(1.0);
+      for (int k = 0; k < M; ++k) {
+        V norm2 = splat(0.0);
+        for (int j = k; j < N; ++j) norm2 += a[k][j] * a[k][j];
+        const V norm = sqrt(norm2);
+        good = select(norm > 0, good, splat(0.0));
+        for (int j = 0; j < N; ++j) v[k][j] = j < k ? splat(0.0) : a[k][j];
+        v[k][k] += copysign(norm, a[k][k]);  // v = a - alpha e_k, alpha = -sign(a_kk)|a|
+        V vn2 = splat(0.0);
+        for (int j = k; j < N; ++j) vn2 += v[k][j] * v[k][j];
+        good = select((vn2 > 0) & (vn2 <= 1e300), good, splat(0.0));
+        const V inv = select(vn2 > 0, 1.0 / sqrt(vn2), splat(0.0));
+        for (int j = k; j < N; ++j) v[k][j] *= inv;
+        for (int c = k + 1; c < M; ++c) {
+          V d = splat(0.0);
+          for (int j = k; j < N; ++j) d += v[k][j] * a[c][j];
+          for (int j = k; j < N; ++j) a[c][j] -= 2 * d * v[k][j];
+        }
       }
-      for (int i = 0; i < count; ++i) s1[i] = 0;
-      for (int j = k; j < N; ++j)
-        for (int i = 0; i < count; ++i) s1[i] += v[k][j][i] * v[k][j][i];
-      for (int i = 0; i < count; ++i) {
-        ok[i] = s1[i] > 0 && s1[i] <= 1e300 ? ok[i] : 0.0;
-        s1[i] = s1[i] > 0 ? 1.0 / std::sqrt(s1[i]) : 0.0;
-      }
-      for (int j = k; j < N; ++j)
-        for (int i = 0; i < count; ++i) v[k][j][i] *= s1[i];
-      for (int c = k + 1; c < M; ++c) {
-        for (int i = 0; i < count; ++i) s0[i] = 0;
-        for (int j = k; j < N; ++j)
-          for (int i = 0; i < count; ++i) s0[i] += v[k][j][i] * a[c][j][i];
-        for (int j = k; j < N; ++j)
-          for (int i = 0; i < count; ++i) a[c][j][i] -= 2 * s0[i] * v[k][j][i];
+      store(&okv[i0], good);
+      for (int t = 0; t < N - M; ++t) {
+        V q[N];
+        for (int j = 0; j < N; ++j) q[j] = splat(j == M + t ? 1.0 : 0.0);
+        for (int k = M - 1; k >= 0; --k) {
+          V d = splat(0.0);
+          for (int j = k; j < N; ++j) d += v[k][j] * q[j];
+          for (int j = k; j < N; ++j) q[j] -= 2 * d * v[k][j];
+        }
+        for (int j = 0; j < N; ++j) store(&out[t * N + j][i0], q[j]);
       }
     }
-    for (int t = 0; t < N - M; ++t) {
-      double (*q)[B] = tangents + t * N;
-      for (int j = 0; j < N; ++j)
-        for (int i = 0; i < count; ++i) q[j][i] = j == M + t ? 1.0 : 0.0;
-      for (int k = M - 1; k >= 0; --k) {
-        for (int i = 0; i < count; ++i) s0[i] = 0;
-        for (int j = k; j < N; ++j)
-          for (int i = 0; i < count; ++i) s0[i] += v[k][j][i] * q[j][i];
-        for (int j = k; j < N; ++j)
-          for (int i = 0; i < count; ++i) q[j][i] -= 2 * s0[i] * v[k][j][i];
-      }
-    }
+    for (int i = 0; i < count; ++i) ok[i] = okv[i];
+    for (int e = 0; e < (N - M) * N; ++e)
+      for (int i = 0; i < count; ++i) tangents[e][i] = out[e][i];
   }
 };
 

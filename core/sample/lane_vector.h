@@ -1,0 +1,38 @@
+// A few lanes of doubles as one value (GCC/Clang vector extensions), so per-point code
+// written once runs W points side by side in registers: AVX-512 gives 8, AVX2 4.
+#pragma once
+
+#include <cmath>
+
+namespace surf4::lanes {
+
+#if defined(__AVX512F__)
+inline constexpr int W = 8;
+#else
+inline constexpr int W = 4;
+#endif
+typedef double V __attribute__((vector_size(W * sizeof(double))));
+typedef long long Mask __attribute__((vector_size(W * sizeof(double))));  // comparisons: 0 or -1
+
+inline V load(const double* p) {
+  V v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store(double* p, V v) { __builtin_memcpy(p, &v, sizeof v); }
+inline V splat(double x) { return V{} + x; }
+inline V sqrt(V x) {
+  for (int e = 0; e < W; ++e) x[e] = std::sqrt(x[e]);
+  return x;
+}
+inline V select(Mask m, V yes, V no) { return m ? yes : no; }
+// m with the sign of s, for m >= 0 (std::copysign lane by lane).
+inline V copysign(V m, V s) {
+  const V minus_zero = splat(-0.0);
+  const Mask bits = (reinterpret_cast<const Mask&>(s) & reinterpret_cast<const Mask&>(minus_zero)) |
+                    reinterpret_cast<const Mask&>(m);
+  return reinterpret_cast<const V&>(bits);
+}
+inline V to_double(Mask m) { return select(m, splat(1.0), splat(0.0)); }
+
+}  // namespace surf4::lanes
