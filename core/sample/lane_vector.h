@@ -14,12 +14,10 @@ inline constexpr int W = 4;
 typedef double V __attribute__((vector_size(W * sizeof(double))));
 typedef long long Mask __attribute__((vector_size(W * sizeof(double))));  // comparisons: 0 or -1
 
-inline V load(const double* p) {
-  V v;
-  __builtin_memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store(double* p, V v) { __builtin_memcpy(p, &v, sizeof v); }
+// Unaligned access through an 8-byte-aligned alias of V (plain vector moves).
+typedef double VUnaligned __attribute__((vector_size(W * sizeof(double)), aligned(sizeof(double)), may_alias));
+inline V load(const double* p) { return *reinterpret_cast<const VUnaligned*>(p); }
+inline void store(double* p, V v) { *reinterpret_cast<VUnaligned*>(p) = v; }
 inline V splat(double x) { return V{} + x; }
 inline V sqrt(V x) {
   for (int e = 0; e < W; ++e) x[e] = std::sqrt(x[e]);

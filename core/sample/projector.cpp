@@ -18,7 +18,12 @@ namespace {
 template <int N, int M>
 class ProjectorNM final : public Projector {
  public:
-  ProjectorNM(const Tape& F, const ProjectorConfig& cfg) : grad_(F), point_(F), cfg_(cfg) {}
+  ProjectorNM(const Tape& F, const ProjectorConfig& cfg) : grad_(F), point_(F), cfg_(cfg) {
+    // Lanes past a batch's count are computed as whole vectors and ignored; give them
+    // defined values once.
+    for (auto& row : jsave_)
+      for (double& v : row) v = 1.0;
+  }
 
   // Lanes iterate in lockstep with masks instead of branches: each step is one batched
   // F + J evaluation and a few loops over all lanes that the compiler vectorises. A lane is
@@ -37,7 +42,7 @@ class ProjectorNM final : public Projector {
 
     if (cfg_.kind == ProjectorKind::Newton) newton_iterations(n, tol2, maxd2);
     else paper_iterations(n, tol2, maxd2);
-    frames_.run(n, jsave_, tg_, frame_ok_);
+    frames_.run(n, jsave_, tangents, frame_ok_);
     // Local sums: ok is a byte pointer, which may alias stats, so accumulate in registers.
     double converged = 0, steps = 0;
     for (int a = 0; a < n; ++a) {
@@ -50,8 +55,6 @@ class ProjectorNM final : public Projector {
     stats.steps += static_cast<uint64_t>(steps);
     for (int j = 0; j < N; ++j)
       for (int a = 0; a < n; ++a) x[j][a] = xa_[j][a];
-    for (int e = 0; e < (N - M) * N; ++e)
-      for (int a = 0; a < n; ++a) tangents[e][a] = tg_[e][a];
   }
 
  private:
@@ -231,7 +234,7 @@ class ProjectorNM final : public Projector {
   double f2_[B], d2_[B], move2_[B], scale2_[B];
   double xa_[N][B], x0_[N][B], xn_[N][B];
   double val_[M][B];
-  double jac_[M * N][B], jsave_[M * N][B], tg_[(N - M) * N][B];
+  double jac_[M * N][B], jsave_[M * N][B];
   TangentFrameBatch<N, M, B> frames_;
 };
 

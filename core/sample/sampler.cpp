@@ -113,6 +113,35 @@ struct Batch {
     if (pos64)
       for (int j = 0; j < n; ++j) pos64[j] = x[j][i];
   }
+  // The candidates p ± l μ u ± l μ v of parents [begin, begin + count), one per orthant,
+  // into lanes p * 2^k + q. N, K > 0 fix the dimensions at compile time (unrolled loops);
+  // 0 reads them from the point set.
+  template <int N, int K>
+  void candidates(const PointSet& parents, size_t begin, int count, double diag, uint64_t gen_key, bool keep64) {
+    const int n = N > 0 ? N : parents.dim, k = K > 0 ? K : parents.tangent_dim, orthants = 1 << k;
+    for (int p = 0; p < count; ++p) {
+      const float* rec = parents.point(begin + p);
+      double base[kMaxDim];
+      for (int j = 0; j < n; ++j) base[j] = keep64 ? parents.positions64[(begin + p) * n + j] : rec[j];
+      for (int q = 0; q < orthants; ++q) {
+        const int lane = p * orthants + q;
+        const int gray = q ^ (q >> 1);  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
+        // Built in registers, stored once: the SoA rows are 2 KB apart.
+        double c[kMaxDim];
+        for (int j = 0; j < n; ++j) c[j] = base[j];
+        uint64_t bits = 0;
+        for (int t = 0; t < k; ++t) {
+          if (t % 2 == 0) bits = CounterRng::bits(gen_key, begin + p, static_cast<uint32_t>(q), static_cast<uint32_t>(t / 2));
+          const double mu = CounterRng::uniform32(bits, t % 2);
+          const double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
+          const float* u = rec + n * (1 + t);
+          for (int j = 0; j < n; ++j) c[j] += s * u[j];
+        }
+        for (int j = 0; j < n; ++j) x[j][lane] = c[j];
+      }
+    }
+  }
+
   template <int N, int K>
   void store_fixed(int i, float* rec, int n = N, int k = K) const {
     if constexpr (N > 0) n = N, k = K;
@@ -213,28 +242,8 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
         Worker& w = workers.local();
         const size_t begin = blk * parents_per_block;
         const int count = static_cast<int>(std::min<size_t>(parents_per_block, np - begin));
-        for (int p = 0; p < count; ++p) {
-          const float* rec = parents.point(begin + p);
-          for (int q = 0; q < orthants; ++q) {
-            const int lane = p * orthants + q;
-            const int gray = q ^ (q >> 1);  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
-            // Built in registers, stored once: the SoA rows are 2 KB apart.
-            double c[kMaxDim];
-            if (keep64)
-              for (int j = 0; j < n; ++j) c[j] = parents.positions64[(begin + p) * n + j];
-            else
-              for (int j = 0; j < n; ++j) c[j] = rec[j];
-            uint64_t bits = 0;
-            for (int t = 0; t < k; ++t) {
-              if (t % 2 == 0) bits = CounterRng::bits(gen_key, begin + p, static_cast<uint32_t>(q), static_cast<uint32_t>(t / 2));
-              const double mu = CounterRng::uniform32(bits, t % 2);
-              const double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
-              const float* u = rec + n * (1 + t);
-              for (int j = 0; j < n; ++j) c[j] += s * u[j];
-            }
-            for (int j = 0; j < n; ++j) w.batch.x[j][lane] = c[j];
-          }
-        }
+        if (n == 4 && k == 2) w.batch.candidates<4, 2>(parents, begin, count, diag, gen_key, keep64);
+        else w.batch.candidates<0, 0>(parents, begin, count, diag, gen_key, keep64);
         w.projector->project(count * orthants, w.batch.xp, w.batch.tp, w.batch.ok, w.refine_stats);
         for (int p = 0; p < parents_per_block; ++p) {
           const size_t slot0 = static_cast<size_t>(p) * per_parent;

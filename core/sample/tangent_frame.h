@@ -63,18 +63,12 @@ namespace surf4 {
 // order), the lanes only run side by side.
 template <int N, int M, int B>
 struct TangentFrameBatch {
-  void run(int count, const double (*jac)[B], double (*tangents)[B], double* ok) {
-    using lanes::W;
-    // Pad to whole vectors with copies of the last point (results ignored past count).
-    int padded = (count + W - 1) / W * W;
-    if (padded > B) padded = B;
-    double in[M * N][B];
-    for (int e = 0; e < M * N; ++e) {
-      for (int i = 0; i < count; ++i) in[e][i] = jac[e][i];
-      for (int i = count; i < padded; ++i) in[e][i] = count ? jac[e][count - 1] : 1.0;
-    }
-    double out[(N - M) * N][B];
-    double okv[B];
+  // Reads and writes whole vectors: lanes up to count rounded up to W must exist in jac,
+  // tangents and ok (their values past count are don't-cares, never NaN traps).
+  void run(int count, const double (*jac)[B], double* const* tangents, double* ok) {
+    const int padded = (count + lanes::W - 1) / lanes::W * lanes::W;
+    const double (*in)[B] = jac;
+    double* okv = ok;
     using namespace lanes;
     for (int i0 = 0; i0 < padded; i0 += W) {
       V a[M][N], v[M][N];
@@ -108,12 +102,9 @@ struct TangentFrameBatch {
           for (int j = k; j < N; ++j) d += v[k][j] * q[j];
           for (int j = k; j < N; ++j) q[j] -= 2 * d * v[k][j];
         }
-        for (int j = 0; j < N; ++j) store(&out[t * N + j][i0], q[j]);
+        for (int j = 0; j < N; ++j) store(&tangents[t * N + j][i0], q[j]);
       }
     }
-    for (int i = 0; i < count; ++i) ok[i] = okv[i];
-    for (int e = 0; e < (N - M) * N; ++e)
-      for (int i = 0; i < count; ++i) tangents[e][i] = out[e][i];
   }
 };
 
