@@ -116,11 +116,7 @@ SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& 
     const T* b = R(in.b, 0);
     switch (in.op) {
       case Opcode::Const:
-      case Opcode::Var:
-        map1(m, a, c, [](T x) { return x; });
-        fill(m, T(1), s0);
-        chain1<T, kLanes>(m, R, in.mask, in.out, in.a, s0);
-        break;
+      case Opcode::Var: break;  // never in a program: build() makes them aliases
       case Opcode::Neg:
         map1(m, a, c, [](T x) { return -x; });
         for (uint64_t mm = in.mask; mm; mm &= mm - 1) {

@@ -9,8 +9,10 @@
 
 namespace surf4 {
 
-// Both classes throw std::invalid_argument for tapes with more than
-// PointProgram::kMaxMaskVars variables.
+// Cheap to build (the tape must outlive the evaluator); each holds its own registers, so own
+// one per thread. Math mode: see PointMath (Libm unless asked). Values are bit for bit those
+// of the point evaluators in the same mode. Both classes throw std::invalid_argument for
+// tapes with more than PointProgram::kMaxMaskVars variables.
 template <typename T>
 class GradientEvaluator {
  public:

@@ -25,9 +25,7 @@ SURF4_LANE_INLINE void run_values(const PointProgram& p, T* regs, size_t stride,
     const T* b = regs + in.b * stride;
     switch (in.op) {
       case Opcode::Const:
-      case Opcode::Var:
-        map1(m, a, c, [](T x) { return x; });
-        break;
+      case Opcode::Var: break;  // never in a program: build() makes them aliases
       case Opcode::Neg:
         map1(m, a, c, [](T x) { return -x; });
         break;

@@ -9,6 +9,8 @@
 
 namespace surf4 {
 
+// Cheap to build (the tape must outlive the evaluator); each holds its own registers, so own
+// one per thread. Math mode: see PointMath (Libm unless asked).
 template <typename T>
 class PointEvaluator {
  public:
