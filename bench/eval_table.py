@@ -22,19 +22,30 @@ def main(path):
     modes = list(dict.fromkeys(m for m, _ in runs))
     presets = list(dict.fromkeys(p for _, p in runs))
     reps = max(len(v) for v in runs.values())
-    print(f"Minimum / median over {reps} repetitions; ns per point (or box) and ns per clause.\n")
-    for what, idx in (("ns per point or box", 0), ("ns per clause", 1)):
-        print(f"#### {what} (min / median)\n")
-        print("| preset | clauses | " + " | ".join(modes) + " |")
-        print("|---|---:|" + "---:|" * len(modes))
-        for p in presets:
-            cells = []
-            for m in modes:
-                xs = [r[idx] for r in runs.get((m, p), [])]
-                cells.append(f"{min(xs):.3g} / {statistics.median(xs):.3g}" if xs else "")
-            print(f"| {p} | {clauses[p]} | " + " | ".join(cells) + " |")
-        print()
 
+    def cell(m, p, idx):
+        xs = [r[idx] for r in runs.get((m, p), [])]
+        return f"{min(xs):.3g} / {statistics.median(xs):.3g}" if xs else ""
+
+    print(f"Each cell: minimum / median over {reps} repetitions.\n")
+    groups = (("Points, F and F + Jacobian", [m for m in modes if not m.startswith("interval")]),
+              ("Intervals (boxes of side 4/2^7), F and F + interval Jacobian",
+               [m for m in modes if m.startswith("interval")]))
+    for title, ms in groups:
+        if not ms:
+            continue
+        for what, idx in (("ns per point (box)", 0), ("ns per clause", 1)):
+            print(f"#### {title}: {what}\n")
+            print("| preset | clauses | " + " | ".join(ms) + " |")
+            print("|---|---:|" + "---:|" * len(ms))
+            for p in presets:
+                print(f"| {p} | {clauses[p]} | " + " | ".join(cell(m, p, idx) for m in ms) + " |")
+            print()
+    # The targets of issue 2, on the batched evaluators: the worst preset's minimum.
+    print("#### Worst preset, ns per clause (minimum over repetitions)\n")
+    for m in modes:
+        worst = max(((min(r[1] for r in runs[(m, p)]), p) for p in presets if (m, p) in runs))
+        print(f"- {m}: {worst[0]:.3g} ({worst[1]})")
 
 if __name__ == "__main__":
     main(sys.argv[1])
