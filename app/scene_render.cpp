@@ -4,8 +4,10 @@
 
 #include <chrono>
 #include <cstdio>
+#include <limits>
 
 #include "app/command.h"
+#include "core/boundary/boundary_distance.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
 #include "core/io/point_io.h"
@@ -66,7 +68,7 @@ void RenderOptions::add_to(CLI::App& cmd) {
   l->add_option("--specular", specular, "ks, the exponent of Is = (1 - cos^2 a1 cos^2 a2)^ks (>= 0)")->capture_default_str();
   l->add_option("--silhouette", silhouette, "ki of fs = min(1, ki |det[v1 v2 r1 r2]|) (>= 0)")->capture_default_str();
   l->add_option("--boundary", boundary, "kb of fb = min(1, kb D(p)) (>= 0)")->capture_default_str();
-  l->add_option("--boundary-distance", boundary_distance, "D(p): box (the paper's 2.1 - max|p_i|), off, or embree")->capture_default_str();
+  l->add_option("--boundary-distance", boundary_distance, "D(p): embree (distance to S on the facets of the domain), box (the paper's 2.1 - max|p_i|), or off")->capture_default_str();
   auto* c = cmd.add_option_group("Colour", "Transfer function T = g(t) (SPEC §7)");
   c->add_option("--transfer", transfer, "t, any expression in x y z w, e.g. atan2(y,x) or sqrt(x^2+y^2)")->capture_default_str();
   c->add_option("--colormap", colormap, "g: " + shade::colormap_names())->capture_default_str();
@@ -137,9 +139,7 @@ void validate_scene(const Scene& s) {
     throw UsageError("--composite '" + s.composite + "': expected over, add or max");
   if (!shade::find_colormap(s.colormap))
     throw UsageError("--colormap '" + s.colormap + "': unknown colormap (available: " + shade::colormap_names() + ")");
-  if (s.boundary_distance == "embree")
-    throw UsageError("--boundary-distance embree: the Embree boundary distance is not built yet; use box or off");
-  if (s.boundary_distance != "box" && s.boundary_distance != "off")
+  if (s.boundary_distance != "embree" && s.boundary_distance != "box" && s.boundary_distance != "off")
     throw UsageError("--boundary-distance '" + s.boundary_distance + "': expected embree, box or off");
   if (s.backend == "gl") throw UsageError("--backend gl: the OpenGL backend is not built yet; use --backend raster");
   if (s.backend != "raster") throw UsageError("--backend '" + s.backend + "': expected raster or gl");
@@ -193,7 +193,26 @@ Image render_points(const Scene& s, const PointSet& points, Image::Format format
 
   t0 = std::chrono::steady_clock::now();
   std::vector<float> d;
-  if (s.boundary_distance == "box") d = shade::box_boundary_distance(points, sampling_of(s).box());
+  std::string mode = s.boundary_distance;
+  if (mode == "embree" && !s.points.empty()) {
+    // A point file carries no map, and Embree's boundary needs F on the facets of Ω.
+    std::fprintf(stderr, "surf4: note: --points has no map F to find the boundary with; using --boundary-distance box\n");
+    mode = "box";
+  }
+  if (mode == "box") {
+    d = shade::box_boundary_distance(points, sampling_of(s).box());
+  } else if (mode == "embree") {
+    const SamplingArgs a = sampling_of(s);
+    BoundaryOptions opt;
+    opt.threads = s.threads;
+    opt.seed = s.seed;
+    const BoundaryDistance bd = BoundaryDistance::build(a.tape(), a.box(), opt);
+    d.resize(points.size());
+    // Beyond 1/kb, fb = 1 whatever D is: the search stops there (a hair beyond, so that
+    // kb·D rounds to >= 1 rather than just under it).
+    const double radius = s.boundary > 0 ? 1.0001 / s.boundary : std::numeric_limits<double>::infinity();
+    bd.distances(points, radius, d.data());
+  }
   t.ms_boundary = ms_since(t0);
 
   t0 = std::chrono::steady_clock::now();

@@ -24,7 +24,7 @@ struct RenderOptions {
   int point_size = 1;
   std::string composite = "over";
   double ambient = 0.15, specular = 2.0, silhouette = 2.0, boundary = 2.0, exposure = 0.0;
-  std::string boundary_distance = "box", transfer = "atan2(y, x)", colormap = "twilight", backend = "raster";
+  std::string boundary_distance = "embree", transfer = "atan2(y, x)", colormap = "twilight", backend = "raster";
 
   void add_to(CLI::App& cmd);
   // Defaults, then --scene, then every option given on `cmd`. Throws UsageError.

@@ -26,7 +26,7 @@ struct Scene {
   std::optional<std::array<double, 4>> center; // unset: fit to the image
   // [light] (SPEC §6)
   double ambient = 0.15, specular = 2.0, silhouette = 2.0, boundary = 2.0;
-  std::string boundary_distance = "box";       // embree | box | off
+  std::string boundary_distance = "embree";    // embree | box | off
   // [colour] (SPEC §7)
   std::string transfer = "atan2(y, x)";
   std::string colormap = "twilight";
