@@ -92,6 +92,8 @@ Scene RenderOptions::resolve(const CLI::App& cmd) const {
   }
   auto given = [&](const char* name) { return cmd.count(name) > 0; };
   if (given("--f") || given("--preset") || given("--points")) s.f = sampling.f, s.preset = sampling.preset, s.points = points;
+  if (given("--vars") && sampling.vars != 4)
+    throw UsageError("--vars " + std::to_string(sampling.vars) + ": the renderer draws surfaces in R4 (--vars 4)");
   if (given("--domain")) s.domain = sampling.domain;
   if (given("--depth")) s.depth = sampling.depth;
   if (given("--refine")) s.refine = sampling.refine;
