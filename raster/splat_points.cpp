@@ -4,6 +4,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -48,8 +49,10 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
     throw std::invalid_argument("transfer values: one per point expected");
   if (!distance.empty() && distance.size() != n)
     throw std::invalid_argument("boundary distances: one per point expected");
+  static std::atomic<uint64_t> next_id{1};
   SplatPoints s;
   s.count = n;
+  s.id = next_id++;
   BigArray<float>* planes[12] = {&s.px, &s.py, &s.pz, &s.pw, &s.ax, &s.ay, &s.az, &s.aw, &s.bx, &s.by, &s.bz, &s.bw};
   for (auto* p : planes) p->allocate(n);
   s.t.allocate(n);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -20,6 +21,7 @@ struct SplatPoints {
   BigArray<float> bx, by, bz, bw;  // tangent v2
   BigArray<float> t;               // transfer value (NaN already replaced by -inf)
   BigArray<float> d;               // boundary distance D(p); >= 3e38 means none
+  uint64_t id = 0;                 // unique per make_splat_points: caches derived from it key on it
 };
 
 // `points` must be a surface in R4 (dim 4, tangent_dim 2). `transfer` and `distance` hold

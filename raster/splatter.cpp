@@ -98,12 +98,16 @@ struct Scratch {
 
 // The vectorised loop: window position, GL's point rule, visibility, shading. kFloat selects
 // float colours (add, max, float output) over packed RGBA8.
+// T(p) = g(t) of every point: view-independent, so computed once per colormap and range.
+struct BaseColours {
+  const float *r, *g, *b;
+};
+
 template <bool kFloat>
-[[gnu::noinline]] void shade_chunk(const SplatPoints& P, std::size_t begin, std::size_t n, const FrameUniforms& U,
-                 int point_size, Scratch& out) {
+[[gnu::noinline]] void shade_chunk(const SplatPoints& P, const BaseColours& base, std::size_t begin, std::size_t n,
+                                   const FrameUniforms& U, int point_size, Scratch& out) {
   const shade::Surf4View view = U.view;
   const shade::Surf4Shading sh = U.shading;
-  const float* const table = U.colormap;
   const vec2 half(0.5f * static_cast<float>(U.width), 0.5f * static_cast<float>(U.height));
   const int W = U.width, H = U.height, s = point_size, bias = pixel_bias(point_size);
   const float* __restrict px = P.px.data() + begin;
@@ -118,7 +122,9 @@ template <bool kFloat>
   const float* __restrict by = P.by.data() + begin;
   const float* __restrict bz = P.bz.data() + begin;
   const float* __restrict bw = P.bw.data() + begin;
-  const float* __restrict tv = P.t.data() + begin;
+  const float* __restrict cr = base.r + begin;
+  const float* __restrict cg = base.g + begin;
+  const float* __restrict cb = base.b + begin;
   const float* __restrict dv = P.d.data() + begin;
   uint32_t* __restrict key = out.key.data();
   uint64_t* __restrict packed = kFloat ? nullptr : out.packed.data();
@@ -141,8 +147,8 @@ template <bool kFloat>
     const uint32_t hidden_mask = static_cast<uint32_t>(-static_cast<int>(!visible));
     const uint32_t kk = ((static_cast<uint32_t>(y0 + kKeyBias) << 16) | static_cast<uint32_t>(x0 + kKeyBias)) | hidden_mask;
     key[k] = kk;
-    const vec4 c = shade::surf4_shade(vec4(ax[k], ay[k], az[k], aw[k]), vec4(bx[k], by[k], bz[k], bw[k]),
-                                      tv[k], dv[k], sh, table);
+    const vec4 c = shade::surf4_shade_base(vec4(ax[k], ay[k], az[k], aw[k]), vec4(bx[k], by[k], bz[k], bw[k]),
+                                           vec4(cr[k], cg[k], cb[k], 1.0f), dv[k], sh);
     if constexpr (kFloat) {
       rr[k] = c.x;
       gg[k] = c.y;
@@ -290,6 +296,13 @@ struct Splatter::Impl {
   std::vector<uint32_t> offsets;  // per chunk: bands.count + 1
   std::vector<std::size_t> visible;
   BigArray<float> accum;          // RGBA32F accumulation for add and max
+  BigArray<float> cr, cg, cb;     // T(p) per point for colour_key
+  struct ColourKey {
+    uint64_t points = 0;
+    const float* colormap = nullptr;
+    float range_lo = 0, range_scale = 0;
+    bool operator==(const ColourKey&) const = default;
+  } colour_key;
   std::vector<double> band_sum;   // add's automatic exposure, per band
   std::vector<std::size_t> band_covered;
 };
@@ -332,6 +345,30 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
   const auto bg = settings.background;
   if (accumulate) m.accum.allocate(4 * image.pixels());
 
+  // (0) The points' colours T(p) = g(t), unless this point set, colormap and range are the
+  // ones of the previous frame.
+  const Impl::ColourKey key{P.id, U.colormap, U.shading.range_lo, U.shading.range_scale};
+  if (!(key == m.colour_key) || P.id == 0) {
+    m.cr.allocate(n), m.cg.allocate(n), m.cb.allocate(n);
+    m.arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunk), [&](const tbb::blocked_range<std::size_t>& r) {
+        const shade::Surf4Shading sh = U.shading;
+        const float* __restrict t = P.t.data();
+        float* __restrict cr = m.cr.data();
+        float* __restrict cg = m.cg.data();
+        float* __restrict cb = m.cb.data();
+        const float* table = U.colormap;
+#pragma GCC ivdep
+        for (std::size_t i = r.begin(); i < r.end(); ++i) {
+          const vec4 c = shade::surf4_colormap(t[i], sh, table);
+          cr[i] = c.x, cg[i] = c.y, cb[i] = c.z;
+        }
+      });
+    });
+    m.colour_key = key;
+  }
+  const BaseColours base{m.cr.data(), m.cg.data(), m.cb.data()};
+
   m.arena.execute([&] {
     // (1) Shade and bucket, chunk by chunk.
     tbb::parallel_for(
@@ -343,7 +380,7 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
             const std::size_t begin = c * kChunk, count = std::min(kChunk, n - begin);
             uint32_t* offsets = m.offsets.data() + c * stride;
             if (over8) {
-              shade_chunk<false>(P, begin, count, U, s, scratch);
+              shade_chunk<false>(P, base, begin, count, U, s, scratch);
               m.visible[c] = bucket_chunk(scratch, count, s, bands, offsets, m.entries8.data() + c * cap,
                                           [&](uint32_t, std::size_t k) {
                                             Entry8 e;
@@ -351,7 +388,7 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
                                             return e;
                                           });
             } else {
-              shade_chunk<true>(P, begin, count, U, s, scratch);
+              shade_chunk<true>(P, base, begin, count, U, s, scratch);
               m.visible[c] = bucket_chunk(scratch, count, s, bands, offsets, m.entriesf.data() + c * cap,
                                           [&](uint32_t key, std::size_t k) {
                                             return EntryF{key, scratch.r[k], scratch.g[k], scratch.b[k]};

@@ -222,10 +222,16 @@ SURF4_FN vec4 surf4_colormap(float t, Surf4Shading s SURF4_COLORMAP_PARAM) {
   return c;
 }
 
+// The fragment colour from the point's colour T(p) = g(t): T(p)·I (SPEC §7), alpha 1. T(p)
+// does not depend on the view, so the splatter computes it once per point (surf4_colormap)
+// and runs only this per frame; the result is the same as surf4_shade's.
+SURF4_FN vec4 surf4_shade_base(vec4 v1, vec4 v2, vec4 base, float D, Surf4Shading s) {
+  float lit = surf4_illumination(v1, v2, D, s);
+  SURF4_PRECISE vec4 shaded = vec4(base.x * lit, base.y * lit, base.z * lit, 1.0f);
+  return shaded;
+}
+
 // The fragment colour: T(p)·I (SPEC §7), alpha 1.
 SURF4_FN vec4 surf4_shade(vec4 v1, vec4 v2, float t, float D, Surf4Shading s SURF4_COLORMAP_PARAM) {
-  float lit = surf4_illumination(v1, v2, D, s);
-  vec4 c = surf4_colormap(t, s SURF4_COLORMAP_ARG);
-  SURF4_PRECISE vec4 shaded = vec4(c.x * lit, c.y * lit, c.z * lit, 1.0f);
-  return shaded;
+  return surf4_shade_base(v1, v2, surf4_colormap(t, s SURF4_COLORMAP_ARG), D, s);
 }

@@ -200,6 +200,29 @@ TEST(SplatterDeterminism, SameImageForAnyThreadCount) {
       }
 }
 
+TEST(SplatterDeterminism, ReusedSplatterFollowsColormapAndRangeChanges) {
+  // The splatter caches each point's T(p); a new colormap or range must not reuse it.
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  Scene2D s{64, 64, {}, {}};
+  for (int i = 0; i < 5000; ++i) {
+    s.xy.push_back({u(rng), u(rng)});
+    s.t.push_back(0.5f + 0.5f * u(rng));
+  }
+  const PointSet ps = s.points();
+  const SplatPoints sp = make_splat_points(ps, s.t, {});
+  Splatter reused(2);
+  for (const char* map : {"viridis", "magma", "viridis"})
+    for (double hi : {1.0, 2.0}) {
+      View v;
+      v.width = v.height = 64;
+      FrameUniforms fu = frame_uniforms(v, shade::Illumination{0.0, 1.0, 1.0, 1.0}, *shade::find_colormap(map), 0.0, hi);
+      fu.view.ndc_scale = shade::vec2(1.0f, 1.0f);
+      Splatter fresh(2);
+      EXPECT_EQ(reused.render(sp, fu, {}).rgba8, fresh.render(sp, fu, {}).rgba8) << map << " " << hi;
+    }
+}
+
 TEST(SplatterDeterminism, OverMatchesASequentialReference) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
