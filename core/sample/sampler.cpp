@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -51,7 +52,9 @@ uint64_t default_max_leaves(int stride, int orthants, int refine) {
 
 // Appends, block by block in order, the points each block produces: produce(block, slots)
 // fills up to slots_per_block records (stride floats, plus dim doubles when the set keeps
-// double positions) with ok flags. Staging is bounded to a cache-sized round of blocks.
+// double positions) with ok flags. Blocks write straight into the output at their slots;
+// after each round of blocks the round's points (still in cache) slide down over the
+// failed slots, so when every point converges nothing is copied at all.
 struct Slots {
   float* rec;
   double* pos64;  // nullptr unless double positions are kept
@@ -59,41 +62,34 @@ struct Slots {
 };
 
 template <class Produce>
-void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool keep64, Produce produce) {
-  constexpr size_t kBlocksPerRound = 64;
+void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool keep64, Produce produce,
+                       const std::function<void(double)>& progress) {
+  constexpr size_t kBlocksPerRound = 256;
   const size_t stride = out.stride(), dim = static_cast<size_t>(out.dim);
-  const size_t round_slots = kBlocksPerRound * slots_per_block;
-  // The output is sized for every slot at once (uninitialised, untouched memory costs
-  // nothing), filled at running offsets, and trimmed at the end.
-  size_t total = out.size();
-  out.data.resize((total + blocks * slots_per_block) * stride);
-  if (keep64) out.positions64.resize((total + blocks * slots_per_block) * dim);
-  std::vector<float, BulkAllocator<float>> staging(round_slots * stride);
-  std::vector<double, BulkAllocator<double>> staging64(keep64 ? round_slots * dim : 0);
-  std::vector<uint8_t> ok(round_slots);
-  std::vector<size_t> offset(kBlocksPerRound + 1);
+  const size_t base = out.size();
+  size_t total = base;
+  out.data.resize((base + blocks * slots_per_block) * stride);  // uninitialised, untouched: free
+  if (keep64) out.positions64.resize((base + blocks * slots_per_block) * dim);
+  std::vector<uint8_t> ok(kBlocksPerRound * slots_per_block);
+  float* rec = out.data.data();
+  double* pos = keep64 ? out.positions64.data() : nullptr;
   for (size_t first = 0; first < blocks; first += kBlocksPerRound) {
     const size_t count = std::min(kBlocksPerRound, blocks - first);
+    const size_t round_slot = base + first * slots_per_block;
     tbb::parallel_for(size_t{0}, count, [&](size_t b) {
-      const size_t s0 = b * slots_per_block;
-      produce(first + b, Slots{staging.data() + s0 * stride, keep64 ? staging64.data() + s0 * dim : nullptr,
-                               ok.data() + s0});
-      size_t n = 0;
-      for (int s = 0; s < slots_per_block; ++s) n += ok[s0 + s];
-      offset[b + 1] = n;
+      const size_t s0 = round_slot + b * slots_per_block;
+      produce(first + b, Slots{rec + s0 * stride, pos ? pos + s0 * dim : nullptr, ok.data() + b * slots_per_block});
     });
-    offset[0] = total;
-    for (size_t b = 0; b < count; ++b) offset[b + 1] += offset[b];
-    tbb::parallel_for(size_t{0}, count, [&](size_t b) {
-      size_t dst = offset[b];
-      for (size_t s = b * slots_per_block; s < (b + 1) * slots_per_block; ++s) {
-        if (!ok[s]) continue;
-        std::copy_n(staging.data() + s * stride, stride, out.data.data() + dst * stride);
-        if (keep64) std::copy_n(staging64.data() + s * dim, dim, out.positions64.data() + dst * dim);
-        ++dst;
+    for (size_t s = 0; s < count * slots_per_block; ++s) {
+      if (!ok[s]) continue;
+      const size_t src = round_slot + s;
+      if (src != total) {
+        std::memmove(rec + total * stride, rec + src * stride, stride * sizeof(float));
+        if (pos) std::memmove(pos + total * dim, pos + src * dim, dim * sizeof(double));
       }
-    });
-    total = offset[count];
+      ++total;
+    }
+    if (progress) progress(static_cast<double>(first + count) / blocks);
   }
   out.data.resize(total * stride);
   if (keep64) out.positions64.resize(total * dim);
@@ -112,10 +108,16 @@ struct Batch {
   // Writes lane i as a point record (position, then k tangents) of floats, and its double
   // position when pos64 is given.
   void store(int i, int n, int k, float* rec, double* pos64) const {
-    for (int j = 0; j < n; ++j) rec[j] = static_cast<float>(x[j][i]);
-    for (int e = 0; e < k * n; ++e) rec[n + e] = static_cast<float>(t[e][i]);
+    if (n == 4 && k == 2) store_fixed<4, 2>(i, rec);  // surfaces in R4: unrolled
+    else store_fixed<0, 0>(i, rec, n, k);
     if (pos64)
       for (int j = 0; j < n; ++j) pos64[j] = x[j][i];
+  }
+  template <int N, int K>
+  void store_fixed(int i, float* rec, int n = N, int k = K) const {
+    if constexpr (N > 0) n = N, k = K;
+    for (int j = 0; j < n; ++j) rec[j] = static_cast<float>(x[j][i]);
+    for (int e = 0; e < k * n; ++e) rec[n + e] = static_cast<float>(t[e][i]);
   }
 };
 
@@ -150,12 +152,20 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
     pc.kind = o.projector;
     pc.max_distance = 3 * diag;
     tbb::enumerable_thread_specific<Worker> workers([&] { return Worker{Projector::create(F, pc), {}, {}, {}}; });
-    const double total_stages = 2.0 + o.refine;
+    // Progress weights by expected work: exploring and seeding like one leaf's worth each,
+    // refinement step g like its (2^k)^(g+1) candidates per leaf.
+    std::vector<double> stage_start{0.0, 1.0, 2.0};
+    for (int g = 0; g < o.refine; ++g) stage_start.push_back(stage_start.back() + std::pow(orthants, g + 1));
+    const double total_work = stage_start.back();
+    auto report = [&](int stage, double fraction, const char* name) {
+      if (o.progress)
+        o.progress((stage_start[stage] + fraction * (stage_start[stage + 1] - stage_start[stage])) / total_work, name);
+    };
 
     // Exploration.
     auto t0 = Clock::now();
     ExploreResult ex = explorer.run(o.certify, [&](double f) {
-      if (o.progress) o.progress(f / total_stages, "explore");
+      report(0, f, "explore");
     });
     st.ms_explore = ms_since(t0);
     st.leaves = ex.leaves.size();
@@ -163,6 +173,7 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
 
     // Seeds: leaf centres projected onto S.
     t0 = Clock::now();
+    // Lanes per projector call (64, 128 and 256 measured alike here).
     constexpr int B = Projector::kMaxBatch;
     const size_t leaf_blocks = (ex.leaves.size() + B - 1) / B;
     const bool keep64 = o.double_positions;
@@ -179,10 +190,9 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
         out.ok[i] = i < count && w.batch.ok[i];
         if (out.ok[i]) w.batch.store(i, n, k, out.rec + i * stride, out.pos64 ? out.pos64 + i * n : nullptr);
       }
-    });
+    }, [&](double f) { report(1, f, "seeds"); });
     st.seeds = ps.size();
     st.ms_seed = ms_since(t0);
-    if (o.progress) o.progress(2.0 / total_stages, "seeds");
 
     // Refinement: P_{i+1} = the converged candidates p ± l μ u ± l μ v (one per orthant),
     // preceded by p itself with --refine-keep.
@@ -244,10 +254,9 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
             if (out.ok[s]) w.batch.store(lane, n, k, out.rec + s * stride, out.pos64 ? out.pos64 + s * n : nullptr);
           }
         }
-      });
+      }, [&](double f) { report(2 + gen, f, "refine"); });
       st.ms_refine.push_back(ms_since(t0));
       st.refine_points.push_back(ps.size());
-      if (o.progress) o.progress((3.0 + gen) / total_stages, "refine");
     }
     for (const Worker& w : workers) {
       st.seed_attempts += w.seed_stats.attempted;
