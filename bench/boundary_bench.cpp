@@ -106,6 +106,14 @@ int main(int argc, char** argv) {
       std::copy(points.point(perm[i]), points.point(perm[i]) + points.stride(), tmp.data() + i * points.stride());
     points.data.swap(tmp);
   }
+  // The load average says how much of the machine other processes had while this ran.
+  char load[64] = "?";
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (!std::fgets(load, sizeof load, f)) std::strcpy(load, "?");
+    std::fclose(f);
+    load[std::strcspn(load, "\n")] = 0;
+  }
+  std::printf("# load average before: %s\n", load);
   std::printf("# boundary_bench: preset %s, %s, %zu points (prepared in %.0f ms), threads %d (nproc %ld)\n",
               preset.c_str(), synthetic ? "synthetic (closed-form boundary)" : ("depth " + std::to_string(depth) + ", refine " + std::to_string(refine)).c_str(),
               points.size(), ms_since(t0), threads, sysconf(_SC_NPROCESSORS_ONLN));
@@ -144,6 +152,10 @@ int main(int argc, char** argv) {
                 *std::min_element(cpu.begin(), cpu.end()), median(cpu));
     std::printf("  of which build (sampling + index) median %.1f ms, queries median %.1f ms\n", median(build),
                 median(query));
+  }
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fgets(load, sizeof load, f)) std::printf("# load average after: %s", load);
+    std::fclose(f);
   }
   return 0;
 }

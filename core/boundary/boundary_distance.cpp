@@ -340,7 +340,12 @@ void BoundaryDistance::run_block(const PointSet& points, std::size_t begin, std:
   for (std::size_t i = begin; i < end; ++i) {
     float p[4] = {0, 0, 0, 0};
     const float* src = points.point(i);
-    for (int j = 0; j < n; ++j) p[j] = src[j];
+    bool finite = true;
+    for (int j = 0; j < n; ++j) p[j] = src[j], finite = finite && std::isfinite(src[j]);
+    if (!finite) {  // no distance; and it must not join (and spoil) a group
+      out[i] = std::numeric_limits<float>::quiet_NaN();
+      continue;
+    }
     // A facet's offset bounds the distance to its samples from below: far from every
     // facet that has boundary, the answer is "at least r" at once.
     float min_off2 = kInf;
@@ -372,14 +377,14 @@ void BoundaryDistance::run_block(const PointSet& points, std::size_t begin, std:
 }
 
 double BoundaryDistance::distance(const float* p, double max_radius) const {
-  if (facets_.empty()) return max_radius;
+  if (!(max_radius >= 0.0)) throw std::invalid_argument("BoundaryDistance: max_radius must be >= 0");
+  if (facets_.empty()) return max_radius;  // (no dimension to read p with)
   PointSet one;
   one.dim = dim_;
   one.tangent_dim = 0;
   one.data.assign(p, p + dim_);
   float out;
-  Workspace ws;
-  run_block(one, 0, 1, static_cast<float>(max_radius), &out, ws);
+  distances(one, max_radius, &out);
   return out;
 }
 
@@ -387,10 +392,15 @@ void BoundaryDistance::distances(const PointSet& points, double max_radius, floa
   if (points.dim != dim_ && !facets_.empty())
     throw std::invalid_argument("BoundaryDistance: points of dimension " + std::to_string(points.dim) +
                                 ", boundary of dimension " + std::to_string(dim_));
+  if (!(max_radius >= 0.0)) throw std::invalid_argument("BoundaryDistance: max_radius must be >= 0");
   const std::size_t count = points.size();
   const float r = static_cast<float>(max_radius);
   if (facets_.empty()) {
-    std::fill(out, out + count, r);
+    for (std::size_t i = 0; i < count; ++i) {
+      bool finite = true;
+      for (int j = 0; j < points.dim; ++j) finite = finite && std::isfinite(points.point(i)[j]);
+      out[i] = finite ? r : std::numeric_limits<float>::quiet_NaN();
+    }
     return;
   }
   auto run = [&] {

@@ -16,9 +16,10 @@ namespace surf4 {
 
 struct BoundaryOptions {
   // Target spacing h of the boundary samples: the facet sampling goes to the first depth
-  // whose leaf diagonal is <= h, and each sample becomes a segment of half-length h along
-  // its tangent. 0 = automatic: the domain diagonal / 128 (1/16 on [-2,2]^4), where the
-  // error is ~1e-4 (see the accuracy note below): invisible in fb even for kb = 20.
+  // whose leaf diagonal is <= h; its samples are thinned to one per h/2 and each becomes a
+  // segment of half-length 1.5 h along its tangent. 0 = automatic: the domain diagonal /
+  // 128 (1/16 on [-2,2]^4), where the error is ~1e-4 (see the accuracy note below):
+  // invisible in fb even for kb = 20.
   double spacing = 0.0;
   uint64_t seed = 1;  // for the facet sampler
   int threads = 0;    // 0 = all cores (sampling and queries)
@@ -46,23 +47,26 @@ struct FacetSamples {
 };
 
 // Distances to the boundary of S.
-// Accuracy: each boundary sample p with unit tangent t is indexed as the segment p ± h·t
-// (h = the facet leaf diagonal), clipped to the facet. Where consecutive samples along the
-// curve are at most ~2h apart (the facet sampler puts about one per leaf the curve
-// crosses), the segments lie within ~κh²/2 of the curve (κ its curvature) and cover it to
-// within the same, so D_estimate − D is O(κh²) and mostly negative (a tangent reaches a
-// little outside a convex curve). Measured on preset a's boundary (closed form, tests):
-// |error| <= 9e-6 at h = 1/64, 1.3e-4 at h = 1/16, 4e-4 at h = 1/8; bare points (no
-// tangents) instead overestimate by up to half the gap: 2.5e-2 at h = 1/16. The distance
-// itself is Euclidean in R^n: for a sample on the facet x_i = c,
-// d² = (p_i − c)² + the 3-D distance in the other coordinates. The search over the samples
-// is exact (no approximation beyond float rounding, identical for any thread count).
+// Accuracy: each boundary sample p with unit tangent t is indexed as the segment p ± L·t
+// (FacetSamples::half_length; build() uses L = 1.5 h), clipped to the facet. Where
+// consecutive samples along the curve are at most ~2L apart (the facet sampler puts about
+// one per leaf the curve crosses), the segments lie within ~κL²/2 of the curve (κ its
+// curvature) and cover it to within the same, so D_estimate − D is O(κL²), mostly negative
+// (a tangent reaches a little outside a convex curve). Measured against preset a's
+// closed-form boundary (tests): build() with the default h (0.054 on [-2,2]^4) |error| <=
+// 1.5e-4, with h = 1/64 <= 1e-5; bare points (no tangents) instead overestimate by up to
+// half the gap (2.5e-2 at a spacing of 1/16). The distance itself is Euclidean in R^n: for
+// a sample on the facet x_i = c, d² = (p_i − c)² + the 3-D distance in the other
+// coordinates. The search over the samples is exact (float rounding only) and gives the
+// same bits for any thread count and any order of the points.
 // Speed: queries share their Embree searches between nearby points, which is what makes
-// 1.5 M points cost tens of milliseconds; this relies on a spatially coherent point order
-// (the sampler's, or a file written from it). Any order gives the same answers; a random
-// order is several times slower.
+// 1.7 M points cost tens of milliseconds; that relies on a spatially coherent point order
+// (the sampler's, or a file written from it). A random order gives the same answers,
+// several times slower (bench/RESULTS-boundary.md).
 // Supports n = 2..4 in from_samples and n = 3, 4 in build (the facets must be at most
 // 3-dimensional for Embree), for surfaces (m = n − 2: the boundary is a set of curves).
+// Not handled: S containing a piece of a facet (e.g. F = (x − 2, y)); D is then the
+// distance to whatever curves the facet sampler returns there.
 class BoundaryDistance {
  public:
   // No boundary: D = +inf everywhere.
@@ -82,7 +86,9 @@ class BoundaryDistance {
   // out[i] = min(D(p_i), max_radius) as float, for every point of `points` (dim = n).
   // Beyond max_radius the exact value does not matter (fb = min(1, kb·D) = 1 for
   // max_radius = 1/kb), and bounding the search there lets most queries end at once.
-  // max_radius may be +inf (exact D; +inf where S has no boundary). Thread-safe.
+  // max_radius may be +inf (exact D; +inf where S has no boundary); it must be >= 0
+  // (std::invalid_argument otherwise). A point with a NaN or infinite coordinate gets NaN.
+  // Thread-safe.
   void distances(const PointSet& points, double max_radius, float* out) const;
 
   // D for one point p[0..n), same rules.

@@ -251,6 +251,26 @@ TEST(BoundaryDistance, RejectsBadInput) {
   f.axis = 7;
   EXPECT_THROW(BoundaryDistance::from_samples(kDomain, {f}), std::invalid_argument);
   EXPECT_THROW(BoundaryDistance::from_samples(Box::cube(5, -1, 1), {}), std::invalid_argument);
+  PointSet good = cylinder_points(1, 1);
+  EXPECT_THROW(bd.distances(good, -1.0, out), std::invalid_argument);
+  EXPECT_THROW(bd.distances(good, std::nan(""), out), std::invalid_argument);
+}
+
+TEST(BoundaryDistance, NonFinitePointsGetNaNAndSpoilNothing) {
+  const auto bd = BoundaryDistance::from_samples(kDomain, cylinder_boundary(0.02, 1));
+  PointSet ps = cylinder_points(64, 3);
+  const auto clean = all_distances(bd, ps, 1.0);
+  ps.point(10)[2] = std::numeric_limits<float>::quiet_NaN();
+  ps.point(20)[0] = std::numeric_limits<float>::infinity();
+  const auto d = all_distances(bd, ps, 1.0);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (i == 10 || i == 20) EXPECT_TRUE(std::isnan(d[i]));
+    else EXPECT_EQ(d[i], clean[i]) << i;  // its neighbours in the same group are unaffected
+  }
+  const BoundaryDistance none;
+  const auto dn = all_distances(none, ps, 1.0);
+  EXPECT_TRUE(std::isnan(dn[10]));
+  EXPECT_EQ(dn[11], 1.0f);
 }
 
 }  // namespace

@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 #include <tbb/parallel_for.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <vector>
@@ -105,6 +108,32 @@ TEST(NearestPointIndex, EmptyAndMoved) {
     NearestPointIndex tmp(std::vector<std::vector<Segment3>>{random_segments(100, 0.1f, 10 + i)});
     EXPECT_EQ(tmp.size(0), 100u);
   }
+}
+
+long resident_kb() {
+  long pages = 0, resident = 0;
+  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return resident * ::sysconf(_SC_PAGESIZE) / 1024;
+}
+
+TEST(NearestPointIndex, ReleasesEmbreeMemory) {
+  // Embree allocates its BVHs itself, where LeakSanitizer does not see them (a device and
+  // scene never released go unreported), so watch the resident size instead: 20 builds of
+  // 2 x 20k segments leak ~80 MB if the scenes or the device are not released.
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's quarantine keeps freed memory resident";
+#endif
+  const auto segs = random_segments(20000, 0.01f, 13);
+  long after_warmup = 0;
+  for (int i = 0; i < 25; ++i) {
+    NearestPointIndex index(std::vector<std::vector<Segment3>>{segs, segs});
+    ASSERT_EQ(index.size(1), segs.size());
+    if (i == 4) after_warmup = resident_kb();
+  }
+  EXPECT_LT(resident_kb() - after_warmup, 24 * 1024) << "resident size grew by " << resident_kb() - after_warmup << " kB";
 }
 
 TEST(NearestPointIndex, ConcurrentQueriesAgree) {
