@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -51,7 +52,9 @@ uint64_t default_max_leaves(int stride, int orthants, int refine) {
 
 // Appends, block by block in order, the points each block produces: produce(block, slots)
 // fills up to slots_per_block records (stride floats, plus dim doubles when the set keeps
-// double positions) with ok flags. Staging is bounded to a cache-sized round of blocks.
+// double positions) with ok flags. Blocks write straight into the output at their slots;
+// after each round of blocks the round's points (still in cache) slide down over the
+// failed slots, so when every point converges nothing is copied at all.
 struct Slots {
   float* rec;
   double* pos64;  // nullptr unless double positions are kept
@@ -60,26 +63,34 @@ struct Slots {
 
 template <class Produce>
 void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool keep64, Produce produce) {
-  constexpr size_t kBlocksPerRound = 64;
+  constexpr size_t kBlocksPerRound = 256;
   const size_t stride = out.stride(), dim = static_cast<size_t>(out.dim);
-  const size_t round_slots = kBlocksPerRound * slots_per_block;
-  std::vector<float> staging(round_slots * stride);
-  std::vector<double> staging64(keep64 ? round_slots * dim : 0);
-  std::vector<uint8_t> ok(round_slots);
+  const size_t base = out.size();
+  size_t total = base;
+  out.data.resize((base + blocks * slots_per_block) * stride);  // uninitialised, untouched: free
+  if (keep64) out.positions64.resize((base + blocks * slots_per_block) * dim);
+  std::vector<uint8_t> ok(kBlocksPerRound * slots_per_block);
+  float* rec = out.data.data();
+  double* pos = keep64 ? out.positions64.data() : nullptr;
   for (size_t first = 0; first < blocks; first += kBlocksPerRound) {
     const size_t count = std::min(kBlocksPerRound, blocks - first);
+    const size_t round_slot = base + first * slots_per_block;
     tbb::parallel_for(size_t{0}, count, [&](size_t b) {
-      const size_t s0 = b * slots_per_block;
-      produce(first + b, Slots{staging.data() + s0 * stride, keep64 ? staging64.data() + s0 * dim : nullptr,
-                               ok.data() + s0});
+      const size_t s0 = round_slot + b * slots_per_block;
+      produce(first + b, Slots{rec + s0 * stride, pos ? pos + s0 * dim : nullptr, ok.data() + b * slots_per_block});
     });
     for (size_t s = 0; s < count * slots_per_block; ++s) {
       if (!ok[s]) continue;
-      out.data.insert(out.data.end(), staging.begin() + s * stride, staging.begin() + (s + 1) * stride);
-      if (keep64)
-        out.positions64.insert(out.positions64.end(), staging64.begin() + s * dim, staging64.begin() + (s + 1) * dim);
+      const size_t src = round_slot + s;
+      if (src != total) {
+        std::memmove(rec + total * stride, rec + src * stride, stride * sizeof(float));
+        if (pos) std::memmove(pos + total * dim, pos + src * dim, dim * sizeof(double));
+      }
+      ++total;
     }
   }
+  out.data.resize(total * stride);
+  if (keep64) out.positions64.resize(total * dim);
 }
 
 struct Batch {
@@ -146,9 +157,9 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
 
     // Seeds: leaf centres projected onto S.
     t0 = Clock::now();
+    // Lanes per projector call (64, 128 and 256 measured alike here).
     constexpr int B = Projector::kMaxBatch;
     const size_t leaf_blocks = (ex.leaves.size() + B - 1) / B;
-    ps.data.reserve(ex.leaves.size() * stride);
     const bool keep64 = o.double_positions;
     generate_in_order(leaf_blocks, B, ps, keep64, [&](size_t blk, Slots out) {
       Worker& w = workers.local();
@@ -181,9 +192,8 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
       ps.tangent_dim = k;
       ps.leaf_diagonal = diag;
       const size_t np = parents.size();
-      ps.data.reserve(np * per_parent * stride);
-      if (keep64) ps.positions64.reserve(np * per_parent * n);
       const size_t blocks = (np + parents_per_block - 1) / parents_per_block;
+      const uint64_t gen_key = rng.generation_key(static_cast<uint32_t>(gen));
       generate_in_order(blocks, parents_per_block * per_parent, ps, keep64, [&](size_t blk, Slots out) {
         Worker& w = workers.local();
         const size_t begin = blk * parents_per_block;
@@ -193,13 +203,21 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
           for (int q = 0; q < orthants; ++q) {
             const int lane = p * orthants + q;
             const int gray = q ^ (q >> 1);  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
-            for (int j = 0; j < n; ++j) w.batch.x[j][lane] = keep64 ? parents.positions64[(begin + p) * n + j] : rec[j];
+            // Built in registers, stored once: the SoA rows are 2 KB apart.
+            double c[kMaxDim];
+            if (keep64)
+              for (int j = 0; j < n; ++j) c[j] = parents.positions64[(begin + p) * n + j];
+            else
+              for (int j = 0; j < n; ++j) c[j] = rec[j];
+            uint64_t bits = 0;
             for (int t = 0; t < k; ++t) {
-              double mu = rng.uniform(static_cast<uint32_t>(gen), begin + p, static_cast<uint32_t>(q), static_cast<uint32_t>(t));
-              double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
+              if (t % 2 == 0) bits = CounterRng::bits(gen_key, begin + p, static_cast<uint32_t>(q), static_cast<uint32_t>(t / 2));
+              const double mu = CounterRng::uniform32(bits, t % 2);
+              const double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
               const float* u = rec + n * (1 + t);
-              for (int j = 0; j < n; ++j) w.batch.x[j][lane] += s * u[j];
+              for (int j = 0; j < n; ++j) c[j] += s * u[j];
             }
+            for (int j = 0; j < n; ++j) w.batch.x[j][lane] = c[j];
           }
         }
         w.projector->project(count * orthants, w.batch.xp, w.batch.tp, w.batch.ok, w.refine_stats);
