@@ -62,6 +62,8 @@ BoundaryDistance BoundaryDistance::from_samples(const Box& domain, std::vector<F
   for (const FacetSamples& f : facets) {
     if (f.axis < 0 || f.axis >= n) throw std::invalid_argument("BoundaryDistance: facet axis out of range");
     if (f.samples.dim != n) throw std::invalid_argument("BoundaryDistance: facet samples must have the domain's dimension");
+    if (f.value != domain.lo[f.axis] && f.value != domain.hi[f.axis])
+      throw std::invalid_argument("BoundaryDistance: a facet's value must be the box's lo or hi on its axis");
     Facet fac{f.axis, static_cast<float>(f.value), -1, {-1, -1, -1}};
     float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
     for (int j = 0, k = 0; j < n; ++j)
@@ -102,12 +104,13 @@ BoundaryDistance BoundaryDistance::from_samples(const Box& domain, std::vector<F
       set.insert(set.end(), segs.begin(), segs.end());
       continue;
     }
-    if (bd.facets_.size() == 2 * static_cast<std::size_t>(n))
-      throw std::invalid_argument("BoundaryDistance: samples on more than 2n facets (a value off the box?)");
     fac.set = static_cast<int>(sets.size());
     bd.facets_.push_back(fac);
     sets.push_back(std::move(segs));
   }
+  for (int j = 0; j < 4; ++j) bd.facet_lo_[j] = -kInf, bd.facet_hi_[j] = kInf;
+  for (const Facet& fac : bd.facets_)
+    (fac.value == static_cast<float>(domain.lo[fac.axis]) ? bd.facet_lo_ : bd.facet_hi_)[fac.axis] = fac.value;
   // The same segments in R4 (the facet coordinate fixed, n = 3 padded with a zero axis),
   // in the form the exact distance loop reads.
   for (const Facet& fac : bd.facets_) {
@@ -347,11 +350,12 @@ void BoundaryDistance::run_block(const PointSet& points, std::size_t begin, std:
       continue;
     }
     // A facet's offset bounds the distance to its samples from below: far from every
-    // facet that has boundary, the answer is "at least r" at once.
+    // facet that has boundary, the answer is "at least r" at once. (Facets without
+    // boundary sit at ±inf, so this is a fixed 8-term min.)
     float min_off2 = kInf;
-    for (const Facet& fac : facets_) {
-      const float d = p[fac.axis] - fac.value;
-      min_off2 = std::min(min_off2, d * d);
+    for (int j = 0; j < 4; ++j) {
+      const float a = p[j] - facet_lo_[j], b = p[j] - facet_hi_[j];
+      min_off2 = std::min(min_off2, std::min(a * a, b * b));
     }
     if (min_off2 >= r2) {
       out[i] = r;

@@ -34,9 +34,10 @@ struct BoundaryStats {
   double ms_sample = 0, ms_index = 0;
 };
 
-// The boundary samples of one facet x_axis = value of the domain box: points of ∂S in R^n
-// (dim = n; their coordinate `axis` is ignored and taken as `value`) with unit tangents to
-// the boundary curve (tangent_dim 1), or without (tangent_dim 0: bare points).
+// The boundary samples of one facet x_axis = value (domain.lo or .hi of that axis) of the
+// domain box: points of ∂S in R^n (dim = n; their coordinate `axis` is ignored and taken as
+// `value`) with unit tangents to the boundary curve (tangent_dim 1), or without
+// (tangent_dim 0: bare points).
 struct FacetSamples {
   int axis = 0;
   double value = 0.0;
@@ -118,6 +119,9 @@ class BoundaryDistance {
   int threads_ = 0;
   std::size_t sample_count_ = 0;
   float delta_coarse_ = 0.0f;  // coarse sharing radius (see run_block)
+  // Per axis, the coordinate of its lo / hi facet when that facet has boundary, else ∓inf:
+  // the first lower bound of every query.
+  float facet_lo_[4] = {0, 0, 0, 0}, facet_hi_[4] = {0, 0, 0, 0};
   std::vector<Facet> facets_;  // only facets with samples
   std::vector<Seg4> seg4_;     // all segments, facet by facet
   std::vector<uint32_t> set_offset_;  // first seg4_ of each facet

@@ -250,6 +250,9 @@ TEST(BoundaryDistance, RejectsBadInput) {
   FacetSamples f;
   f.axis = 7;
   EXPECT_THROW(BoundaryDistance::from_samples(kDomain, {f}), std::invalid_argument);
+  f.axis = 1;
+  f.value = 1.5;  // not a facet of the box
+  EXPECT_THROW(BoundaryDistance::from_samples(kDomain, {f}), std::invalid_argument);
   EXPECT_THROW(BoundaryDistance::from_samples(Box::cube(5, -1, 1), {}), std::invalid_argument);
   PointSet good = cylinder_points(1, 1);
   EXPECT_THROW(bd.distances(good, -1.0, out), std::invalid_argument);
