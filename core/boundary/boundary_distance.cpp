@@ -4,6 +4,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace surf4 {
 namespace {
@@ -58,6 +60,10 @@ BoundaryDistance BoundaryDistance::from_samples(const Box& domain, std::vector<F
   bd.dim_ = n;
   bd.threads_ = threads;
   bd.delta_coarse_ = static_cast<float>(domain.diagonal() * kCoarseShare);
+  for (int j = 0; j < n; ++j) {
+    bd.box_lo_[j] = static_cast<float>(domain.lo[j]);
+    bd.box_scale_[j] = static_cast<float>(65535.0 / (domain.hi[j] - domain.lo[j]));
+  }
   std::vector<std::vector<Segment3>> sets;
   for (const FacetSamples& f : facets) {
     if (f.axis < 0 || f.axis >= n) throw std::invalid_argument("BoundaryDistance: facet axis out of range");
@@ -302,8 +308,8 @@ void BoundaryDistance::gather(const float* p, float rho2, Workspace& ws) const {
 }
 
 // Points [begin, end) into out, sharing gathers between nearby points (see above).
-void BoundaryDistance::run_block(const PointSet& points, std::size_t begin, std::size_t end, float r, float* out,
-                                 Workspace& ws) const {
+void BoundaryDistance::run_block(const PointSet& points, const uint32_t* order, std::size_t begin, std::size_t end,
+                                 float r, float* out, Workspace& ws) const {
   const float r2 = r * r;
   const float dB = delta_coarse_, dB2 = dB * dB;
   // Radii get a relative hair of slack: Embree's and the filters' float arithmetic differ
@@ -340,7 +346,8 @@ void BoundaryDistance::run_block(const PointSet& points, std::size_t begin, std:
     m = 0;
   };
   const int n = dim_;
-  for (std::size_t i = begin; i < end; ++i) {
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::size_t i = order ? order[k] : k;
     float p[4] = {0, 0, 0, 0};
     const float* src = points.point(i);
     bool finite = true;
@@ -392,6 +399,61 @@ double BoundaryDistance::distance(const float* p, double max_radius) const {
   return out;
 }
 
+// Whether consecutive points are mostly close (as the sampler's leaf order makes them):
+// judged on up to 4096 pairs spread over the set.
+bool BoundaryDistance::coherent(const PointSet& points) const {
+  const std::size_t count = points.size();
+  if (count < 2) return true;
+  const std::size_t pairs = std::min<std::size_t>(4096, count - 1), step = (count - 1) / pairs;
+  const float far2 = 0.25f * delta_coarse_ * delta_coarse_;
+  std::size_t jumps = 0;
+  for (std::size_t k = 0; k < pairs; ++k) {
+    const float *a = points.point(k * step), *b = points.point(k * step + 1);
+    float d2 = 0.0f;
+    for (int j = 0; j < points.dim; ++j) d2 += (a[j] - b[j]) * (a[j] - b[j]);
+    jumps += !(d2 <= far2);
+  }
+  return jumps * 8 < pairs;  // fewer than 1 in 8 steps longer than Δ_B / 2
+}
+
+// A permutation of the points along a Morton (Z-order) curve over the domain box, 16 bits
+// per axis: neighbours on the curve are near in space, which is all the queries need.
+std::vector<uint32_t> BoundaryDistance::morton_order(const PointSet& points) const {
+  const std::size_t count = points.size();
+  if (count > std::numeric_limits<uint32_t>::max()) return {};  // (keep the given order)
+  struct Key {
+    uint64_t code;
+    uint32_t index;
+  };
+  std::vector<Key> keys(count);
+  auto spread = [](uint64_t v) {  // 16 bits -> every 4th bit of 64
+    v &= 0xffffull;
+    v = (v | (v << 24)) & 0x000000ff000000ffull;
+    v = (v | (v << 12)) & 0x000f000f000f000full;
+    v = (v | (v << 6)) & 0x0303030303030303ull;
+    v = (v | (v << 3)) & 0x1111111111111111ull;
+    return v;
+  };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 16384), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i < range.end(); ++i) {
+      const float* p = points.point(i);
+      uint64_t code = 0;
+      for (int j = 0; j < dim_; ++j) {
+        const float t = (p[j] - box_lo_[j]) * box_scale_[j];
+        const float c = t > 0.0f ? (t < 65535.0f ? t : 65535.0f) : 0.0f;  // NaN -> 0
+        code |= spread(static_cast<uint64_t>(c)) << j;
+      }
+      keys[i] = {code, static_cast<uint32_t>(i)};
+    }
+  });
+  tbb::parallel_sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+    return a.code < b.code || (a.code == b.code && a.index < b.index);
+  });
+  std::vector<uint32_t> order(count);
+  for (std::size_t i = 0; i < count; ++i) order[i] = keys[i].index;
+  return order;
+}
+
 void BoundaryDistance::distances(const PointSet& points, double max_radius, float* out) const {
   if (points.dim != dim_ && !facets_.empty())
     throw std::invalid_argument("BoundaryDistance: points of dimension " + std::to_string(points.dim) +
@@ -408,9 +470,14 @@ void BoundaryDistance::distances(const PointSet& points, double max_radius, floa
     return;
   }
   auto run = [&] {
+    // An incoherent order would make nearly every point a coarse reference (~3 µs each):
+    // visit the points along a Morton curve instead. The answers do not depend on it.
+    std::vector<uint32_t> order;
+    if (!coherent(points)) order = morton_order(points);
+    const uint32_t* ord = order.empty() ? nullptr : order.data();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
       Workspace ws;
-      run_block(points, range.begin(), range.end(), r, out, ws);
+      run_block(points, ord, range.begin(), range.end(), r, out, ws);
     });
   };
   if (threads_ > 0) {

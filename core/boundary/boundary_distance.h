@@ -62,8 +62,9 @@ struct FacetSamples {
 // same bits for any thread count and any order of the points.
 // Speed: queries share their Embree searches between nearby points, which is what makes
 // 1.7 M points cost tens of milliseconds; that relies on a spatially coherent point order
-// (the sampler's, or a file written from it). A random order gives the same answers,
-// several times slower (bench/RESULTS-boundary.md).
+// (the sampler's, or a file written from it). Other orders are detected and the points
+// visited along a Morton curve instead (a sort: ~4x the cost; bench/RESULTS-boundary.md).
+// The order never changes the answers.
 // Supports n = 2..4 in from_samples and n = 3, 4 in build (the facets must be at most
 // 3-dimensional for Embree), for surfaces (m = n − 2: the boundary is a set of curves).
 // Not handled: S containing a piece of a facet (e.g. F = (x − 2, y)); D is then the
@@ -112,8 +113,10 @@ class BoundaryDistance {
   struct Workspace;
   float nearest_squared(const float* p, float d2) const;
   void gather(const float* p, float rho2, Workspace& ws) const;
-  void run_block(const PointSet& points, std::size_t begin, std::size_t end, float r, float* out,
-                 Workspace& ws) const;
+  void run_block(const PointSet& points, const uint32_t* order, std::size_t begin, std::size_t end, float r,
+                 float* out, Workspace& ws) const;
+  bool coherent(const PointSet& points) const;
+  std::vector<uint32_t> morton_order(const PointSet& points) const;
 
   int dim_ = 0;
   int threads_ = 0;
@@ -122,6 +125,7 @@ class BoundaryDistance {
   // Per axis, the coordinate of its lo / hi facet when that facet has boundary, else ∓inf:
   // the first lower bound of every query.
   float facet_lo_[4] = {0, 0, 0, 0}, facet_hi_[4] = {0, 0, 0, 0};
+  float box_lo_[4] = {0, 0, 0, 0}, box_scale_[4] = {0, 0, 0, 0};  // for Morton codes
   std::vector<Facet> facets_;  // only facets with samples
   std::vector<Seg4> seg4_;     // all segments, facet by facet
   std::vector<uint32_t> set_offset_;  // first seg4_ of each facet

@@ -237,6 +237,14 @@ TEST(BoundaryDistance, SameResultForAnyThreadCountAndOrder) {
     auto b = all_distances(bd2, rev, r);
     std::reverse(b.begin(), b.end());
     EXPECT_EQ(a, b);
+    // A random order is visited along a Morton curve instead: the same answers again.
+    std::vector<std::size_t> perm(ps.size());
+    for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
+    std::shuffle(perm.begin(), perm.end(), std::mt19937(11));
+    PointSet shuffled = ps;
+    for (std::size_t i = 0; i < ps.size(); ++i) std::copy(ps.point(perm[i]), ps.point(perm[i]) + 12, shuffled.point(i));
+    const auto c = all_distances(bd2, shuffled, r);
+    for (std::size_t i = 0; i < ps.size(); ++i) ASSERT_EQ(c[i], a[perm[i]]) << i;
   }
 }
 
