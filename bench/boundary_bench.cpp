@@ -125,6 +125,7 @@ int main(int argc, char** argv) {
   bo.threads = threads;
   const auto facets = surf4::testing::graph_a_boundary(spacing > 0 ? spacing : domain.diagonal() / 128.0);
   // One warm-up run (first Embree device, TBB workers), then the measured repeats.
+  Sample first{};
   for (double kb : {1.0, 4.0}) {
     std::vector<Sample> runs;
     BoundaryStats st;
@@ -140,18 +141,24 @@ int main(int argc, char** argv) {
       const double query = ms_since(w1);
       const double wall = ms_since(w0), cpu = cpu_ms() - c0;
       if (r > 0) runs.push_back({wall, cpu, build, query});
+      else if (kb == 1.0) first = {wall, cpu, build, query};
       below = static_cast<std::size_t>(std::count_if(out.begin(), out.end(), [&](float d) { return d < 1.0 / kb; }));
       samples = bd.sample_count();
     }
     std::vector<double> wall, cpu, build, query;
     for (const Sample& s : runs) wall.push_back(s.wall), cpu.push_back(s.cpu), build.push_back(s.build), query.push_back(s.query);
-    std::printf("kb=%g (radius %g): %zu boundary samples (facet depth %d, h %.4f), %zu points with D < radius\n", kb,
-                1.0 / kb, samples, st.facet_depth, st.spacing, below);
+    std::printf("kb=%g (radius %g): %zu boundary segments (of %llu facet samples; facet depth %d, h %.4f, %d facets), "
+                "%zu points with D < radius\n",
+                kb, 1.0 / kb, samples, static_cast<unsigned long long>(st.raw_samples), st.facet_depth, st.spacing,
+                st.facets_with_boundary, below);
     std::printf("  stage wall ms: min %.1f  median %.1f  max %.1f   | CPU ms: min %.1f median %.1f\n",
                 *std::min_element(wall.begin(), wall.end()), median(wall), *std::max_element(wall.begin(), wall.end()),
                 *std::min_element(cpu.begin(), cpu.end()), median(cpu));
     std::printf("  of which build (sampling + index) median %.1f ms, queries median %.1f ms\n", median(build),
                 median(query));
+    if (kb == 1.0)
+      std::printf("  first run in this process (Embree and TBB start-up, not in the figures above): wall %.1f ms "
+                  "(build %.1f), CPU %.1f ms\n", first.wall, first.build, first.cpu);
   }
   if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
     if (std::fgets(load, sizeof load, f)) std::printf("# load average after: %s", load);

@@ -20,7 +20,6 @@ namespace {
 constexpr float kInf = std::numeric_limits<float>::infinity();
 // The coarse sharing radius, a fraction of the domain diagonal, and the fine group size
 // (see run_block). Only speed depends on them, never the result.
-
 constexpr double kCoarseShare = 1.0 / 16;
 constexpr int kFineGroup = 32;
 
