@@ -16,9 +16,10 @@ namespace surf4 {
 
 struct BoundaryOptions {
   // Target spacing h of the boundary samples: the facet sampling goes to the first depth
-  // whose leaf diagonal is <= h, and each sample becomes a segment of half-length h along
-  // its tangent. 0 = automatic: the domain diagonal / 128 (1/16 on [-2,2]^4), where the
-  // error is ~1e-4 (see the accuracy note below): invisible in fb even for kb = 20.
+  // whose leaf diagonal is <= h; its samples are thinned to one per h/2 and each becomes a
+  // segment of half-length 1.5 h along its tangent. 0 = automatic: the domain diagonal /
+  // 128 (1/16 on [-2,2]^4), where the error is ~1e-4 (see the accuracy note below):
+  // invisible in fb even for kb = 20.
   double spacing = 0.0;
   uint64_t seed = 1;  // for the facet sampler
   int threads = 0;    // 0 = all cores (sampling and queries)
@@ -33,9 +34,10 @@ struct BoundaryStats {
   double ms_sample = 0, ms_index = 0;
 };
 
-// The boundary samples of one facet x_axis = value of the domain box: points of ∂S in R^n
-// (dim = n; their coordinate `axis` is ignored and taken as `value`) with unit tangents to
-// the boundary curve (tangent_dim 1), or without (tangent_dim 0: bare points).
+// The boundary samples of one facet x_axis = value (domain.lo or .hi of that axis) of the
+// domain box: points of ∂S in R^n (dim = n; their coordinate `axis` is ignored and taken as
+// `value`) with unit tangents to the boundary curve (tangent_dim 1), or without
+// (tangent_dim 0: bare points).
 struct FacetSamples {
   int axis = 0;
   double value = 0.0;
@@ -46,23 +48,27 @@ struct FacetSamples {
 };
 
 // Distances to the boundary of S.
-// Accuracy: each boundary sample p with unit tangent t is indexed as the segment p ± h·t
-// (h = the facet leaf diagonal), clipped to the facet. Where consecutive samples along the
-// curve are at most ~2h apart (the facet sampler puts about one per leaf the curve
-// crosses), the segments lie within ~κh²/2 of the curve (κ its curvature) and cover it to
-// within the same, so D_estimate − D is O(κh²) and mostly negative (a tangent reaches a
-// little outside a convex curve). Measured on preset a's boundary (closed form, tests):
-// |error| <= 9e-6 at h = 1/64, 1.3e-4 at h = 1/16, 4e-4 at h = 1/8; bare points (no
-// tangents) instead overestimate by up to half the gap: 2.5e-2 at h = 1/16. The distance
-// itself is Euclidean in R^n: for a sample on the facet x_i = c,
-// d² = (p_i − c)² + the 3-D distance in the other coordinates. The search over the samples
-// is exact (no approximation beyond float rounding, identical for any thread count).
+// Accuracy: each boundary sample p with unit tangent t is indexed as the segment p ± L·t
+// (FacetSamples::half_length; build() uses L = 1.5 h), clipped to the facet. Where
+// consecutive samples along the curve are at most ~2L apart (the facet sampler puts about
+// one per leaf the curve crosses), the segments lie within ~κL²/2 of the curve (κ its
+// curvature) and cover it to within the same, so D_estimate − D is O(κL²), mostly negative
+// (a tangent reaches a little outside a convex curve). Measured against preset a's
+// closed-form boundary (tests): build() with the default h (0.054 on [-2,2]^4) |error| <=
+// 1.5e-4, with h = 1/64 <= 1e-5; bare points (no tangents) instead overestimate by up to
+// half the gap (2.5e-2 at a spacing of 1/16). The distance itself is Euclidean in R^n: for
+// a sample on the facet x_i = c, d² = (p_i − c)² + the 3-D distance in the other
+// coordinates. The search over the samples is exact (float rounding only) and gives the
+// same bits for any thread count and any order of the points.
 // Speed: queries share their Embree searches between nearby points, which is what makes
-// 1.5 M points cost tens of milliseconds; this relies on a spatially coherent point order
-// (the sampler's, or a file written from it). Any order gives the same answers; a random
-// order is several times slower.
+// 1.7 M points cost tens of milliseconds; that relies on a spatially coherent point order
+// (the sampler's, or a file written from it). Other orders are detected and the points
+// visited along a Morton curve instead (a sort: ~4x the cost; bench/RESULTS-boundary.md).
+// The order never changes the answers.
 // Supports n = 2..4 in from_samples and n = 3, 4 in build (the facets must be at most
 // 3-dimensional for Embree), for surfaces (m = n − 2: the boundary is a set of curves).
+// Not handled: S containing a piece of a facet (e.g. F = (x − 2, y)); D is then the
+// distance to whatever curves the facet sampler returns there.
 class BoundaryDistance {
  public:
   // No boundary: D = +inf everywhere.
@@ -82,7 +88,9 @@ class BoundaryDistance {
   // out[i] = min(D(p_i), max_radius) as float, for every point of `points` (dim = n).
   // Beyond max_radius the exact value does not matter (fb = min(1, kb·D) = 1 for
   // max_radius = 1/kb), and bounding the search there lets most queries end at once.
-  // max_radius may be +inf (exact D; +inf where S has no boundary). Thread-safe.
+  // max_radius may be +inf (exact D; +inf where S has no boundary); it must be >= 0
+  // (std::invalid_argument otherwise). A point with a NaN or infinite coordinate gets NaN.
+  // Thread-safe.
   void distances(const PointSet& points, double max_radius, float* out) const;
 
   // D for one point p[0..n), same rules.
@@ -105,13 +113,19 @@ class BoundaryDistance {
   struct Workspace;
   float nearest_squared(const float* p, float d2) const;
   void gather(const float* p, float rho2, Workspace& ws) const;
-  void run_block(const PointSet& points, std::size_t begin, std::size_t end, float r, float* out,
-                 Workspace& ws) const;
+  void run_block(const PointSet& points, const uint32_t* order, std::size_t begin, std::size_t end, float r,
+                 float* out, Workspace& ws) const;
+  bool coherent(const PointSet& points) const;
+  std::vector<uint32_t> morton_order(const PointSet& points) const;
 
   int dim_ = 0;
   int threads_ = 0;
   std::size_t sample_count_ = 0;
   float delta_coarse_ = 0.0f;  // coarse sharing radius (see run_block)
+  // Per axis, the coordinate of its lo / hi facet when that facet has boundary, else ∓inf:
+  // the first lower bound of every query.
+  float facet_lo_[4] = {0, 0, 0, 0}, facet_hi_[4] = {0, 0, 0, 0};
+  float box_lo_[4] = {0, 0, 0, 0}, box_scale_[4] = {0, 0, 0, 0};  // for Morton codes
   std::vector<Facet> facets_;  // only facets with samples
   std::vector<Seg4> seg4_;     // all segments, facet by facet
   std::vector<uint32_t> set_offset_;  // first seg4_ of each facet
