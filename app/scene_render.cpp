@@ -12,6 +12,7 @@
 #include "core/shade/colormap.h"
 #include "core/shade/point_attributes.h"
 #include "core/view/view.h"
+#include "gl/gl_renderer.h"
 #include "raster/splatter.h"
 
 namespace surf4::app {
@@ -141,8 +142,7 @@ void validate_scene(const Scene& s) {
     throw UsageError("--boundary-distance embree: the Embree boundary distance is not built yet; use box or off");
   if (s.boundary_distance != "box" && s.boundary_distance != "off")
     throw UsageError("--boundary-distance '" + s.boundary_distance + "': expected embree, box or off");
-  if (s.backend == "gl") throw UsageError("--backend gl: the OpenGL backend is not built yet; use --backend raster");
-  if (s.backend != "raster") throw UsageError("--backend '" + s.backend + "': expected raster or gl");
+  if (s.backend != "raster" && s.backend != "gl") throw UsageError("--backend '" + s.backend + "': expected raster or gl");
   auto check = [](double v, const char* name, bool nonnegative) {
     if (!std::isfinite(v) || (nonnegative && v < 0))
       throw UsageError(std::string(name) + ": must be a " + (nonnegative ? "non-negative " : "") + "finite number");
@@ -216,13 +216,21 @@ Image render_points(const Scene& s, const PointSet& points, Image::Format format
   for (int c = 0; c < 4; ++c) settings.background[c] = static_cast<float>(s.background[c]);
   settings.format = format;
   settings.exposure = static_cast<float>(s.exposure);
-  Splatter splatter(s.threads);
   SplatStats st;
-  t0 = std::chrono::steady_clock::now();
-  Image image = splatter.render(sp, u, settings, &st);
-  t.ms_render = ms_since(t0);
+  Image image;
+  if (s.backend == "gl") {  // the OSMesa/OpenGL mirror (gl/); its context and shaders are set up outside ms_render
+    GlRenderer gl;
+    t0 = std::chrono::steady_clock::now();
+    image = gl.render(sp, u, settings, &st);
+    t.ms_render = ms_since(t0);  // threads stays 0: the GL driver runs its own
+  } else {
+    Splatter splatter(s.threads);
+    t0 = std::chrono::steady_clock::now();
+    image = splatter.render(sp, u, settings, &st);
+    t.ms_render = ms_since(t0);
+    t.threads = splatter.threads();
+  }
   t.drawn = st.drawn;
-  t.threads = splatter.threads();
   if (timings) *timings = t;
   return image;
 }

@@ -1,9 +1,26 @@
-# surf4_gl: the OSMesa/OpenGL backend that mirrors the CPU splatter (filled by the GL issue).
+# surf4_gl: the OSMesa/OpenGL 4.5 backend that mirrors the CPU splatter, and the image
+# comparison that `surf4 diff` and the GL tests use.
+find_package(PkgConfig REQUIRED)
+# Only libOSMesa: linking libGL or libOpenGL as well would route GL calls to a dispatch table
+# with no context, and every call would silently do nothing.
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+
+# The shared shading source, pasted into the shaders at build time.
+set(SURF4_SHADING_GLSL ${PROJECT_SOURCE_DIR}/core/shade/shading.glsl)
+set(SURF4_GL_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_command(
+  OUTPUT ${SURF4_GL_GENERATED}/gl/shading_glsl.h
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${SURF4_SHADING_GLSL} -DOUTPUT=${SURF4_GL_GENERATED}/gl/shading_glsl.h
+          -DNAME=kShadingGlsl -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  DEPENDS ${SURF4_SHADING_GLSL} ${CMAKE_CURRENT_SOURCE_DIR}/embed_text.cmake
+  COMMENT "Pasting core/shade/shading.glsl into the GL shaders"
+  VERBATIM)
+
 file(GLOB_RECURSE SURF4_GL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(SURF4_GL_SOURCES)
-  add_library(surf4_gl STATIC ${SURF4_GL_SOURCES})
-  target_link_libraries(surf4_gl PUBLIC surf4_core)
-else()
-  add_library(surf4_gl INTERFACE)
-  target_link_libraries(surf4_gl INTERFACE surf4_core)
-endif()
+add_library(surf4_gl STATIC ${SURF4_GL_SOURCES} ${SURF4_GL_GENERATED}/gl/shading_glsl.h)
+target_include_directories(surf4_gl PRIVATE ${SURF4_GL_GENERATED})
+target_compile_definitions(surf4_gl PRIVATE GL_GLEXT_PROTOTYPES)
+# libdl: the EGL path opens libEGL at run time, so surf4 runs where it is absent.
+target_link_libraries(surf4_gl PUBLIC surf4_raster surf4_core
+  PRIVATE PkgConfig::OSMESA PkgConfig::OIIO ${CMAKE_DL_LIBS})

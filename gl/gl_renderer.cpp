@@ -1,0 +1,395 @@
+// The GL frame: points in a vertex buffer, uniforms from FrameUniforms, one glDrawArrays of
+// GL_POINTS into a framebuffer object (RGBA8 for over, RGBA32F for add and max), glReadPixels,
+// and the splatter's resolve (background, add's tone map) applied to what comes back.
+#include "gl/gl_renderer.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "core/shade/shading.h"
+#include "gl/gl_context.h"
+#include "gl/gl_program.h"
+
+namespace surf4 {
+
+std::string_view gl_context_name(GlContextKind kind) { return kind == GlContextKind::Egl ? "egl" : "osmesa"; }
+
+std::optional<GlContextKind> parse_gl_context(std::string_view name) {
+  if (name == "osmesa") return GlContextKind::OSMesa;
+  if (name == "egl") return GlContextKind::Egl;
+  return std::nullopt;
+}
+
+namespace {
+
+using gl::GlApi;
+
+// Binds a context for one call and releases it on the way out, exceptions included.
+class Bound {
+ public:
+  explicit Bound(gl::GlContext& c) : c_(c) { c_.make_current(); }
+  ~Bound() { c_.release(); }
+  Bound(const Bound&) = delete;
+  Bound& operator=(const Bound&) = delete;
+
+ private:
+  gl::GlContext& c_;
+};
+
+std::string error_name(GLenum e) {
+  switch (e) {
+    case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
+    default: return "GL error " + std::to_string(e);
+  }
+}
+
+// GL reports errors only when asked: ask after each step, so a message names the step.
+void check(const GlApi& gl, const char* step) {
+  const GLenum e = gl.GetError();
+  if (e != GL_NO_ERROR) throw GlError(std::string("GL: ") + step + ": " + error_name(e));
+}
+
+inline uint8_t unorm8(float v) {  // the splatter's quantisation: round half up after clamping
+  return static_cast<uint8_t>(static_cast<int>(shade::surf4_clamp01(v) * 255.0f + 0.5f));
+}
+
+// Add and max, from RGBA32F as GL blended it (alpha counts the points for add, is 1 for max,
+// 0 where no point landed) to the output pixels: the same arithmetic as the splatter's resolve
+// (raster/splatter.cpp), through the shared exp2. The GL test suite's add and max scenes fail
+// if the two drift apart.
+template <bool kAdd, bool k8>
+void resolve_pixels(const float* __restrict a, std::size_t begin, std::size_t end, float k2, const float* bg,
+                    uint8_t* __restrict out8, float* __restrict outf) {
+  for (std::size_t p = begin; p < end; ++p) {
+    const bool covered = a[4 * p + 3] > 0.0f;
+    float v[3] = {a[4 * p], a[4 * p + 1], a[4 * p + 2]};
+    if constexpr (kAdd)
+      for (float& x : v) x = 1.0f - shade::surf4_exp2_nonpositive(-k2 * x);
+    const float o[4] = {shade::surf4_select(bg[0], v[0], covered), shade::surf4_select(bg[1], v[1], covered),
+                        shade::surf4_select(bg[2], v[2], covered), shade::surf4_select(bg[3], 1.0f, covered)};
+    for (int c = 0; c < 4; ++c) {
+      if constexpr (k8)
+        out8[4 * p + c] = unorm8(o[c]);
+      else
+        outf[4 * p + c] = o[c];
+    }
+  }
+}
+
+}  // namespace
+
+struct GlRenderer::Impl {
+  GlContextKind kind;
+  std::unique_ptr<gl::GlContext> context;
+  gl::ProgramUniforms u{};
+  GLuint program = 0, vao = 0, vbo = 0, colormap = 0, fbo = 0, rbo = 0, query = 0;
+  int fbo_width = 0, fbo_height = 0;
+  GLenum fbo_format = 0;
+  std::size_t uploaded = 0;
+  int max_size = 0;
+  float max_point_size = 1.0f;
+  bool clip_query = false;  // ARB_pipeline_statistics_query: points that pass clipping
+  std::string description;
+  std::vector<float> readback;  // RGBA32F framebuffers come back here
+
+  const GlApi& gl() const { return context->api(); }
+
+  void setup() {
+    const GlApi& g = gl();
+    description = std::string(reinterpret_cast<const char*>(g.GetString(GL_RENDERER))) + ", " +
+                  reinterpret_cast<const char*>(g.GetString(GL_VERSION));
+    GLint major = 0, minor = 0;
+    g.GetIntegerv(GL_MAJOR_VERSION, &major);
+    g.GetIntegerv(GL_MINOR_VERSION, &minor);
+    if (major * 10 + minor < 45) throw GlError("GL: OpenGL 4.5 needed, the context gives " + description);
+    GLint rb = 0, vp[2] = {0, 0};
+    g.GetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &rb);
+    g.GetIntegerv(GL_MAX_VIEWPORT_DIMS, vp);
+    max_size = std::min({rb, vp[0], vp[1]});
+    GLfloat range[2] = {1.0f, 1.0f};
+    g.GetFloatv(GL_POINT_SIZE_RANGE, range);
+    max_point_size = range[1];
+    GLint extensions = 0;
+    g.GetIntegerv(GL_NUM_EXTENSIONS, &extensions);
+    for (GLint i = 0; i < extensions; ++i)
+      if (!std::strcmp(reinterpret_cast<const char*>(g.GetStringi(GL_EXTENSIONS, i)), "GL_ARB_pipeline_statistics_query"))
+        clip_query = true;
+
+    program = gl::build_program(g, &u);
+    g.GenVertexArrays(1, &vao);
+    g.GenBuffers(1, &vbo);
+    g.BindVertexArray(vao);
+    g.BindBuffer(GL_ARRAY_BUFFER, vbo);
+    const GLsizei stride = gl::kFloatsPerPoint * sizeof(float);
+    auto attrib = [&](GLuint loc, GLint size, int offset) {
+      g.VertexAttribPointer(loc, size, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offset * sizeof(float)));
+      g.EnableVertexAttribArray(loc);
+    };
+    attrib(gl::kAttribPosition, 4, 0);
+    attrib(gl::kAttribV1, 4, 4);
+    attrib(gl::kAttribV2, 4, 8);
+    attrib(gl::kAttribT, 1, 12);
+    attrib(gl::kAttribD, 1, 13);
+    g.BindVertexArray(0);
+
+    g.GenTextures(1, &colormap);
+    g.ActiveTexture(GL_TEXTURE0);
+    g.BindTexture(GL_TEXTURE_1D, colormap);
+    g.TexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, 256, 0, GL_RGBA, GL_FLOAT, nullptr);
+    g.TexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    g.TexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    g.TexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAX_LEVEL, 0);
+    g.GenFramebuffers(1, &fbo);
+    g.GenRenderbuffers(1, &rbo);
+    g.GenQueries(1, &query);
+    check(g, "setting up buffers and textures");
+  }
+
+  void teardown() {
+    const GlApi& g = gl();
+    g.DeleteQueries(1, &query);
+    g.DeleteFramebuffers(1, &fbo);
+    g.DeleteRenderbuffers(1, &rbo);
+    g.DeleteTextures(1, &colormap);
+    g.DeleteBuffers(1, &vbo);
+    g.DeleteVertexArrays(1, &vao);
+    g.DeleteProgram(program);
+  }
+
+  void framebuffer(int w, int h, GLenum format) {
+    const GlApi& g = gl();
+    g.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    if (w == fbo_width && h == fbo_height && format == fbo_format) return;
+    g.BindRenderbuffer(GL_RENDERBUFFER, rbo);
+    g.RenderbufferStorage(GL_RENDERBUFFER, format, w, h);
+    g.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rbo);
+    check(g, "allocating the framebuffer");
+    const GLenum status = g.CheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+      fbo_width = fbo_height = 0;
+      throw GlError("GL: the " + std::string(format == GL_RGBA8 ? "RGBA8" : "RGBA32F") + " framebuffer is incomplete (status " +
+                    std::to_string(status) + ")");
+    }
+    g.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    fbo_width = w, fbo_height = h, fbo_format = format;
+  }
+
+  void upload(const SplatPoints& P) {
+    const GlApi& g = gl();
+    const std::size_t n = P.count;
+    const std::size_t bytes = n * gl::kFloatsPerPoint * sizeof(float);
+    g.BindBuffer(GL_ARRAY_BUFFER, vbo);
+    g.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), nullptr, GL_STATIC_DRAW);
+    check(g, "allocating the vertex buffer");
+    uploaded = 0;
+    if (n == 0) return;
+    auto* dst = static_cast<float*>(g.MapBufferRange(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes),
+                                                     GL_MAP_WRITE_BIT | GL_MAP_INVALIDATE_BUFFER_BIT));
+    if (!dst) throw GlError("GL: mapping the vertex buffer failed (" + error_name(g.GetError()) + ")");
+    const float* planes[gl::kFloatsPerPoint] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data(),
+                                                P.ax.data(), P.ay.data(), P.az.data(), P.aw.data(),
+                                                P.bx.data(), P.by.data(), P.bz.data(), P.bw.data(),
+                                                P.t.data(),  P.d.data()};
+    // The splatter's planes interleaved into the paper's per-point record.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        float* rec = dst + i * gl::kFloatsPerPoint;
+        for (int k = 0; k < gl::kFloatsPerPoint; ++k) rec[k] = planes[k][i];
+      }
+    });
+    if (!g.UnmapBuffer(GL_ARRAY_BUFFER)) throw GlError("GL: the vertex buffer was lost while mapped");
+    check(g, "filling the vertex buffer");
+    uploaded = n;
+  }
+
+  void draw(const FrameUniforms& U, const SplatSettings& settings, Image& image, SplatStats* stats) {
+    const int W = U.width, H = U.height, s = settings.point_size;
+    if (W <= 0 || H <= 0 || W > 16384 || H > 16384)
+      throw std::invalid_argument("image size must be 1..16384 on each side");
+    if (s < 1 || s > kMaxPointSize) throw std::invalid_argument("point size must be 1..16");
+    if (U.colormap == nullptr) throw std::invalid_argument("no colormap");
+    if (W > max_size || H > max_size)
+      throw GlError("GL: " + std::to_string(W) + "x" + std::to_string(H) + " exceeds this context's largest framebuffer, " +
+                    std::to_string(max_size) + " pixels a side");
+    if (static_cast<float>(s) > max_point_size)
+      throw GlError("GL: point size " + std::to_string(s) + " exceeds this context's largest, " + std::to_string(max_point_size));
+    const GlApi& g = gl();
+    const Composite mode = settings.composite;
+    const bool over8 = mode == Composite::Over && settings.format == Image::Format::RGBA8;
+    framebuffer(W, H, over8 ? GL_RGBA8 : GL_RGBA32F);
+    g.Viewport(0, 0, W, H);
+    // Cleared to 0 everywhere, alpha included: every fragment writes alpha 1 (and add sums a
+    // count), so alpha 0 afterwards means "no point", and the background goes in on the CPU
+    // exactly as the splatter puts it in.
+    g.ClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+    g.Clear(GL_COLOR_BUFFER_BIT);
+    g.Disable(GL_DEPTH_TEST);
+    g.Disable(GL_DITHER);  // on by default; it may perturb the RGBA8 quantisation
+    g.Disable(GL_CULL_FACE);
+    g.Enable(GL_PROGRAM_POINT_SIZE);
+    if (mode == Composite::Over) {
+      g.Disable(GL_BLEND);  // the later point overwrites: GL draws in primitive order
+    } else {
+      g.Enable(GL_BLEND);
+      g.BlendEquation(mode == Composite::Add ? GL_FUNC_ADD : GL_MAX);
+      g.BlendFunc(GL_ONE, GL_ONE);  // ignored by GL_MAX
+    }
+    g.UseProgram(program);
+    const shade::Surf4View& v = U.view;
+    const shade::Surf4Shading& sh = U.shading;
+    g.Uniform4f(u.view_m1, v.m1.x, v.m1.y, v.m1.z, v.m1.w);
+    g.Uniform4f(u.view_m2, v.m2.x, v.m2.y, v.m2.z, v.m2.w);
+    g.Uniform4f(u.view_center, v.center.x, v.center.y, v.center.z, v.center.w);
+    g.Uniform2f(u.view_ndc_scale, v.ndc_scale.x, v.ndc_scale.y);
+    g.Uniform2f(u.half_size, 0.5f * static_cast<float>(W), 0.5f * static_cast<float>(H));  // as the splatter's
+    g.Uniform1f(u.point_size, static_cast<float>(s));
+    g.Uniform4f(u.r1, sh.r1.x, sh.r1.y, sh.r1.z, sh.r1.w);
+    g.Uniform4f(u.r2, sh.r2.x, sh.r2.y, sh.r2.z, sh.r2.w);
+    g.Uniform1f(u.ambient, sh.ambient);
+    g.Uniform1f(u.specular, sh.specular);
+    g.Uniform1f(u.silhouette, sh.silhouette);
+    g.Uniform1f(u.boundary, sh.boundary);
+    g.Uniform1f(u.range_lo, sh.range_lo);
+    g.Uniform1f(u.range_scale, sh.range_scale);
+    g.Uniform1i(u.colormap, 0);
+    g.ActiveTexture(GL_TEXTURE0);
+    g.BindTexture(GL_TEXTURE_1D, colormap);
+    g.TexSubImage1D(GL_TEXTURE_1D, 0, 0, 256, GL_RGBA, GL_FLOAT, U.colormap);
+    check(g, "setting the uniforms");
+
+    const bool count = stats != nullptr && clip_query;
+    if (uploaded > 0) {
+      g.BindVertexArray(vao);
+      if (count) g.BeginQuery(GL_CLIPPING_OUTPUT_PRIMITIVES_ARB, query);
+      g.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(uploaded));
+      if (count) g.EndQuery(GL_CLIPPING_OUTPUT_PRIMITIVES_ARB);
+      g.BindVertexArray(0);
+      check(g, "drawing the points");
+    }
+
+    if (image.width != W || image.height != H || image.format != settings.format)
+      image = Image::make(W, H, settings.format);
+    const std::size_t pixels = image.pixels();
+    const auto bg = settings.background;
+    g.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    if (over8) {
+      g.ReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba8.data());
+      check(g, "reading the RGBA8 framebuffer");
+      uint8_t bg8[4];
+      for (int c = 0; c < 4; ++c) bg8[c] = unorm8(bg[c]);
+      uint8_t* px = image.rgba8.data();
+      for (std::size_t p = 0; p < pixels; ++p)
+        if (px[4 * p + 3] == 0) std::memcpy(px + 4 * p, bg8, 4);
+    } else {
+      readback.resize(4 * pixels);
+      g.ReadPixels(0, 0, W, H, GL_RGBA, GL_FLOAT, readback.data());
+      check(g, "reading the RGBA32F framebuffer");
+      resolve(mode, settings, image);
+    }
+    if (stats) {
+      stats->drawn = 0;
+      if (count) {
+        GLuint64 n = 0;
+        g.GetQueryObjectui64v(query, GL_QUERY_RESULT, &n);
+        stats->drawn = static_cast<std::size_t>(n);
+      } else {
+        stats->drawn = uploaded;
+      }
+    }
+  }
+
+  void resolve(Composite mode, const SplatSettings& settings, Image& image) {
+    const std::size_t pixels = image.pixels();
+    const float* a = readback.data();
+    const float* bg = settings.background.data();
+    if (mode == Composite::Over) {  // float output: colours as drawn, background where none
+      float* out = image.rgbaf.data();
+      for (std::size_t p = 0; p < pixels; ++p) {
+        const bool covered = a[4 * p + 3] > 0.0f;
+        for (int c = 0; c < 4; ++c) out[4 * p + c] = covered ? a[4 * p + c] : bg[c];
+      }
+      return;
+    }
+    float k = settings.exposure;
+    if (mode == Composite::Add && !(k > 0.0f)) {
+      // The splatter's automatic exposure: k = 1/(mean over covered pixels of the largest
+      // channel), the sum in double (it sums by bands of rows; the double sums agree to ~1e-16,
+      // far inside k's float rounding).
+      double sum = 0.0;
+      std::size_t covered = 0;
+      for (std::size_t p = 0; p < pixels; ++p)
+        if (a[4 * p + 3] > 0.0f) {
+          sum += std::max({a[4 * p], a[4 * p + 1], a[4 * p + 2]});
+          ++covered;
+        }
+      k = (covered > 0 && sum > 0.0) ? static_cast<float>(covered / sum) : 1.0f;
+    }
+    const float k2 = k * 1.44269504f;
+    const bool add = mode == Composite::Add, out8 = image.format == Image::Format::RGBA8;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+      uint8_t* o8 = out8 ? image.rgba8.data() : nullptr;
+      float* of = out8 ? nullptr : image.rgbaf.data();
+      if (add && out8) resolve_pixels<true, true>(a, r.begin(), r.end(), k2, bg, o8, of);
+      else if (add) resolve_pixels<true, false>(a, r.begin(), r.end(), k2, bg, o8, of);
+      else if (out8) resolve_pixels<false, true>(a, r.begin(), r.end(), k2, bg, o8, of);
+      else resolve_pixels<false, false>(a, r.begin(), r.end(), k2, bg, o8, of);
+    });
+  }
+};
+
+GlRenderer::GlRenderer(GlContextKind kind) : impl_(std::make_unique<Impl>()) {
+  // Mesa otherwise writes compiled shaders under $HOME/.cache: surf4 leaves no files behind.
+  setenv("MESA_SHADER_CACHE_DISABLE", "true", 0);
+  impl_->kind = kind;
+  impl_->context = gl::make_context(kind);
+  Bound bound(*impl_->context);
+  impl_->setup();
+}
+
+GlRenderer::~GlRenderer() {
+  if (!impl_ || !impl_->context) return;
+  try {
+    Bound bound(*impl_->context);
+    impl_->teardown();
+  } catch (const GlError&) {
+    // Destroying the context frees its objects anyway.
+  }
+}
+
+Image GlRenderer::render(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,
+                         SplatStats* stats) {
+  Image image;
+  render_into(points, uniforms, settings, image, stats);
+  return image;
+}
+
+void GlRenderer::render_into(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,
+                             Image& image, SplatStats* stats) {
+  Bound bound(*impl_->context);
+  impl_->upload(points);
+  impl_->draw(uniforms, settings, image, stats);
+}
+
+void GlRenderer::upload(const SplatPoints& points) {
+  Bound bound(*impl_->context);
+  impl_->upload(points);
+}
+
+void GlRenderer::draw_into(const FrameUniforms& uniforms, const SplatSettings& settings, Image& image, SplatStats* stats) {
+  Bound bound(*impl_->context);
+  impl_->draw(uniforms, settings, image, stats);
+}
+
+std::string GlRenderer::description() const { return impl_->description; }
+GlContextKind GlRenderer::kind() const { return impl_->kind; }
+
+}  // namespace surf4

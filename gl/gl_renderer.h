@@ -1,0 +1,69 @@
+// The GL mirror of the CPU splatter: the same inputs, the same Image, the same point rule and
+// compositing, drawn by OpenGL 4.5 (Mesa's llvmpipe through OSMesa, or a GPU through EGL).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "core/io/image_io.h"
+#include "raster/splat_points.h"
+#include "raster/splatter.h"
+
+namespace surf4 {
+
+// Which OpenGL context draws.
+//  - OSMesa: Mesa's off-screen library, a 4.5 core profile on llvmpipe; needs no GPU, no display.
+//  - Egl: an EGL device context on the first GPU EGL lists (surfaceless, 4.5 core). Mesa's
+//    software device does not count: where there is no GPU this kind is unavailable.
+enum class GlContextKind { OSMesa, Egl };
+std::string_view gl_context_name(GlContextKind kind);
+std::optional<GlContextKind> parse_gl_context(std::string_view name);
+
+// The GL side failed: no context, a shader that does not compile, a framebuffer GL rejects.
+class GlError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+// The context asked for cannot exist on this machine (EGL without a GPU or without libEGL).
+class GlUnavailable : public GlError {
+ public:
+  using GlError::GlError;
+};
+
+class GlRenderer {
+ public:
+  // Creates the context, compiles the shaders (Mesa's shader cache is switched off first:
+  // MESA_SHADER_CACHE_DISABLE=true, unless the environment already sets it). Throws
+  // GlUnavailable or GlError.
+  explicit GlRenderer(GlContextKind kind = GlContextKind::OSMesa);
+  ~GlRenderer();
+  GlRenderer(const GlRenderer&) = delete;
+  GlRenderer& operator=(const GlRenderer&) = delete;
+
+  // Splatter::render's contract: one frame of `points`, with the same results up to float
+  // rounding inside the driver (see gl/README.md for what remains). Uploads the points first.
+  Image render(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,
+               SplatStats* stats = nullptr);
+  void render_into(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,
+                   Image& image, SplatStats* stats = nullptr);
+
+  // The two halves of render_into, for frames of points already in GL's memory (an animation,
+  // a benchmark): upload copies the points into a vertex buffer (the paper's 12 floats, then
+  // t and D), draw_into renders the uploaded points.
+  void upload(const SplatPoints& points);
+  void draw_into(const FrameUniforms& uniforms, const SplatSettings& settings, Image& image,
+                 SplatStats* stats = nullptr);
+
+  // GL_RENDERER and GL_VERSION, e.g. "llvmpipe (LLVM 15.0.6, 256 bits), 4.5 (Core Profile) Mesa 22.3.6".
+  std::string description() const;
+  GlContextKind kind() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace surf4

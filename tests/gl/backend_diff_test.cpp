@@ -1,0 +1,99 @@
+// One suite of scenes rendered by both backends (fidget's backend-independent pattern): the
+// same pixels lit, mean absolute difference <= 0.5/255, <= 0.5 % of pixels off by > 2/255; and
+// the same check failing on a scene with one angle off by 0.5 degrees or ki off by 10 %.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "gl/image_diff.h"
+#include "tests/gl/backend_scenes.h"
+
+namespace surf4::test {
+namespace {
+
+std::string describe(const ImageComparison& c) {
+  char b[256];
+  std::snprintf(b, sizeof b, "mean %.4f/255, max %.2f/255, >1/255 %.3f %%, >2/255 %.3f %%, coverage mismatch %zu (lit %zu / %zu)",
+                255 * c.mean_error, 255 * c.max_error, 100 * c.share_over_1, 100 * c.share_over_2, c.coverage_mismatch,
+                c.lit_a, c.lit_b);
+  return b;
+}
+
+shade::Illumination light(double ia, double ks, double ki, double kb) { return shade::Illumination{ia, ks, ki, kb}; }
+
+std::vector<BackendScene> suite() {
+  std::vector<BackendScene> s;
+  auto add = [&](BackendScene scene) { s.push_back(std::move(scene)); };
+  add({.name = "a_over_size1"});
+  add({.name = "a_over_size3", .point_size = 3});
+  add({.name = "a_add_size1", .composite = Composite::Add});
+  add({.name = "a_max_size3", .composite = Composite::Max, .point_size = 3});
+  add({.name = "a_over_size2", .point_size = 2});
+  // Without boundary (D = none, fb = 1), presets with other shapes.
+  add({.name = "d_over_noboundary", .preset = "d", .depth = 20, .box_boundary = false});
+  add({.name = "c_add_size3_noboundary", .preset = "c", .composite = Composite::Add, .point_size = 3, .box_boundary = false});
+  add({.name = "b_max_size1", .preset = "b", .depth = 20, .composite = Composite::Max});
+  // Non-trivial angles in every plane.
+  add({.name = "f_over_wild_angles", .preset = "f", .angles = {73, -41, 12.5, 160, -95, 33.3}, .transfer = "sqrt(x^2 + y^2)", .colormap = "viridis"});
+  // Each illumination term alone: I = Ia; I = Is (fs = fb = 1); I = fs (Is = 1); I = fb.
+  add({.name = "term_ambient_only", .preset = "b", .light = light(0.8, 2, 0, 2)});
+  add({.name = "term_specular_only", .preset = "k", .light = light(0, 3, 1e6, 0), .box_boundary = false});
+  add({.name = "term_silhouette_only", .preset = "k", .light = light(0, 0, 2, 0), .box_boundary = false});
+  add({.name = "term_boundary_only", .preset = "a", .light = light(0, 0, 1e6, 1.5)});
+  // A cyclic colormap over a phase.
+  add({.name = "e_hsv_phase", .preset = "e", .angles = {10, 50, -20, 35, 5, -60}, .transfer = "atan2(z, w)", .colormap = "hsv"});
+  // Float output (EXR): over and add without the 8-bit quantisation.
+  add({.name = "fig1_over_float", .preset = "fig1", .format = Image::Format::RGBAF32});
+  add({.name = "a_add_float_size3", .composite = Composite::Add, .point_size = 3, .format = Image::Format::RGBAF32});
+  return s;
+}
+
+class BackendDiff : public ::testing::TestWithParam<BackendScene> {};
+
+TEST_P(BackendDiff, GlMatchesSplatter) {
+  const BackendScene& scene = GetParam();
+  const PreparedScene p = prepare(scene);
+  const Image raster = render_raster(p);
+  const Image gl = render_gl(p);
+  const ImageComparison c = compare_images(raster, gl);
+  std::printf("[ scene    ] %-24s %7zu points: %s\n", scene.name.c_str(), p.points.count, describe(c).c_str());
+  EXPECT_GT(c.lit_a, static_cast<std::size_t>(0.02 * c.width * c.height)) << "the scene shows almost nothing";
+  EXPECT_EQ(c.coverage_mismatch, 0u) << describe(c);
+  EXPECT_LE(c.mean_error, 0.5 / 255) << describe(c);
+  EXPECT_LE(c.share_over_2, 0.005) << describe(c);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, BackendDiff, ::testing::ValuesIn(suite()),
+                         [](const ::testing::TestParamInfo<BackendScene>& info) { return info.param.name; });
+
+// The check must see real errors: GL rendered with one change, the splatter without.
+ImageComparison perturbed(const BackendScene& scene, const BackendScene& changed) {
+  const Image raster = render_raster(prepare(scene));
+  const Image gl = render_gl(prepare(changed));
+  return compare_images(raster, gl);
+}
+
+TEST(BackendDiffSensitivity, HalfDegreeOffOneAngleFails) {
+  BackendScene scene{.name = "a_over_size1"};
+  for (int axis : {0, 3}) {
+    BackendScene changed = scene;
+    changed.angles[axis] += 0.5;
+    const ImageComparison c = perturbed(scene, changed);
+    std::printf("[ perturbed] angle %d + 0.5 deg: %s\n", axis + 1, describe(c).c_str());
+    EXPECT_FALSE(within(c)) << describe(c);
+  }
+}
+
+TEST(BackendDiffSensitivity, SilhouetteTenPercentOffFails) {
+  for (const char* preset : {"k", "a"}) {
+    BackendScene scene{.name = "silhouette", .preset = preset};
+    BackendScene changed = scene;
+    changed.light.silhouette *= 1.1;
+    const ImageComparison c = perturbed(scene, changed);
+    std::printf("[ perturbed] preset %s, ki x 1.1: %s\n", preset, describe(c).c_str());
+    EXPECT_FALSE(within(c)) << describe(c);
+  }
+}
+
+}  // namespace
+}  // namespace surf4::test
