@@ -1,0 +1,323 @@
+// `surf4 animate`: the kaleidoscope of paper §5.4 (SPEC §9): sample once, then render frames
+// along a path of Euler angles at one fixed zoom, in parallel, into a GIF, an MP4 or images.
+#include <tbb/concurrent_queue.h>
+#include <tbb/info.h>
+#include <tbb/parallel_pipeline.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "app/command.h"
+#include "app/json_writer.h"
+#include "app/progress.h"
+#include "app/scene_render.h"
+#include "core/expr/compile.h"
+#include "core/io/animation_io.h"
+#include "core/io/signal_cleanup.h"
+#include "core/shade/colormap.h"
+#include "core/shade/point_attributes.h"
+#include "core/view/path.h"
+#include "core/view/view_sequence.h"
+#include "raster/splatter.h"
+
+namespace surf4::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+struct AnimateArgs {
+  RenderOptions options;
+  std::string from, to, path, output;
+  int frames = 60;
+  double fps = 30.0;
+  bool stats = false;
+};
+
+EulerAngles parse_angles(const std::string& text, const std::string& option) {
+  const std::vector<double> v = parse_numbers(text, option);
+  if (v.size() != 6)
+    throw UsageError(option + ": expected 6 comma-separated angles th1..th6 in degrees, got " + std::to_string(v.size()) +
+                     " in '" + text + "'");
+  EulerAngles a{};
+  std::copy(v.begin(), v.end(), a.begin());
+  return a;
+}
+
+// "a1,..,a6; a1,..,a6; ..." -> keyframes.
+std::vector<EulerAngles> parse_path(const std::string& text) {
+  std::vector<EulerAngles> keys;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t semi = text.find(';', start);
+    std::string item = text.substr(start, semi == std::string::npos ? std::string::npos : semi - start);
+    const auto first = item.find_first_not_of(" \t"), last = item.find_last_not_of(" \t");
+    item = first == std::string::npos ? "" : item.substr(first, last - first + 1);
+    if (item.empty()) {
+      if (semi == std::string::npos && !keys.empty()) break;  // a trailing ';'
+      throw UsageError("--path: empty keyframe in '" + text + "' (keyframes are 6 angles each, separated by ';')");
+    }
+    keys.push_back(parse_angles(item, "--path keyframe " + std::to_string(keys.size() + 1)));
+    if (semi == std::string::npos) break;
+    start = semi + 1;
+  }
+  if (keys.size() < 2) throw UsageError("--path: needs at least two keyframes separated by ';'");
+  return keys;
+}
+
+// The per-frame-invariant half of render_points (scene_render.cpp): transfer values, their
+// range, boundary distances, the splat planes and the compositing settings. Kept in step with
+// it by the test that compares the first and last frames with `surf4 render`.
+struct FrameSource {
+  SplatPoints points;
+  shade::Illumination light;
+  const shade::Colormap* colormap = nullptr;
+  double lo = 0, hi = 0;
+  SplatSettings settings;
+};
+
+FrameSource prepare_frames(const Scene& s, const PointSet& points, Image::Format format) {
+  FrameSource f;
+  const Tape transfer = compile_scalar(s.transfer, 4);
+  const std::vector<float> tv = shade::evaluate_transfer(transfer, points);
+  if (s.range) {
+    f.lo = (*s.range)[0], f.hi = (*s.range)[1];
+  } else {
+    std::tie(f.lo, f.hi) = shade::finite_range(tv);
+  }
+  std::vector<float> d;
+  if (s.boundary_distance == "box") {
+    SamplingArgs a;
+    a.domain = s.domain;
+    d = shade::box_boundary_distance(points, a.box());
+  }
+  f.points = make_splat_points(points, tv, d);
+  f.light = shade::Illumination{s.ambient, s.specular, s.silhouette, s.boundary};
+  f.colormap = shade::find_colormap(s.colormap);
+  f.settings.composite = *parse_composite(s.composite);
+  f.settings.point_size = s.point_size;
+  for (int c = 0; c < 4; ++c) f.settings.background[c] = static_cast<float>(s.background[c]);
+  f.settings.format = format;
+  f.settings.exposure = static_cast<float>(s.exposure);
+  return f;
+}
+
+std::string seconds_text(double s) {
+  char buf[32];
+  if (s < 60)
+    std::snprintf(buf, sizeof buf, "%.0f s", std::ceil(s));
+  else
+    std::snprintf(buf, sizeof buf, "%d min %02d s", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  return buf;
+}
+
+void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
+  const auto t_start = Clock::now();
+  Scene scene = a.options.resolve(cmd);
+  validate_scene(scene);
+
+  // Everything a user can get wrong is refused before any work is done.
+  if (a.frames < 1) throw UsageError("--frames " + std::to_string(a.frames) + ": needs at least 1 frame");
+  if (!(a.fps > 0) || !std::isfinite(a.fps) || a.fps > 1000) throw UsageError("--fps: must be a positive rate up to 1000");
+  AnimationTarget target;
+  try {
+    target = animation_target(a.output);
+  } catch (const AnimationFileError& e) {
+    throw UsageError(std::string("-o ") + e.what());
+  }
+  if (target.kind == AnimationKind::Gif && a.fps > 50)
+    throw UsageError("--fps " + json_number(a.fps) +
+                     ": GIF delays are counted in 1/100 s and viewers slow delays under 2/100 s down to 1/10 s; use --fps 50 or less for a GIF, or write an MP4");
+  if (target.kind == AnimationKind::Mp4 && find_program("ffmpeg").empty()) throw UsageError(ffmpeg_missing_message());
+  const bool given_path = cmd.count("--path") > 0;
+  if (given_path && (cmd.count("--from") || cmd.count("--to")))
+    throw UsageError("give the angles either as --from/--to or as --path keyframes, not both");
+  AnglePath path = AnglePath::segment(scene.angles, scene.angles);
+  if (given_path) {
+    path = AnglePath::catmull_rom(parse_path(a.path));
+  } else {
+    if (!cmd.count("--to")) throw UsageError("animate needs --to a1..a6 (and --from, default the --angles) or --path");
+    const EulerAngles from = cmd.count("--from") ? parse_angles(a.from, "--from") : scene.angles;
+    path = AnglePath::segment(from, parse_angles(a.to, "--to"));
+  }
+  const std::vector<EulerAngles> angles = path.frames(a.frames);
+  scene.angles = angles.front();
+
+  // Installed before sampling: until something is written its table is empty, so a Ctrl-C then
+  // simply ends the program.
+  SignalCleanup cleanup(2 * static_cast<std::size_t>(a.frames) + 8, a.output.size() + 64);
+
+  SampleStats st;
+  PointSet points;
+  const auto t_sample = Clock::now();
+  {
+    ProgressBar bar("sampling");
+    points = scene_points(scene, &st, [&bar](double f, const char* stage) { bar.update(f, stage); });
+    bar.finish();
+  }
+  const double ms_sample = ms_since(t_sample);
+  if (points.empty()) std::fprintf(stderr, "surf4: warning: no points to render (the frames are background only)\n");
+
+  auto t0 = Clock::now();
+  const FrameSource source = prepare_frames(scene, points, target.format);
+  SequenceFit fit;
+  if (scene.scale || scene.center) {
+    // As `render`: a given scale or centre switches fitting off, the other one at its default.
+    fit.scale = scene.scale.value_or(1.0);
+    fit.center = scene.center.value_or(Vec4d{});
+  } else {
+    fit = fit_sequence(angles, scene.width, scene.height, points);
+  }
+  const double ms_prepare = ms_since(t0);
+
+  AnimationSettings as;
+  as.width = scene.width;
+  as.height = scene.height;
+  as.frames = a.frames;
+  as.fps = a.fps;
+  Scene recorded = scene;
+  recorded.scale = fit.scale;
+  recorded.center = fit.center;
+  as.meta = scene_metadata(recorded, command_line());
+  for (int c = 0; c < 4; ++c) as.background[c] = static_cast<float>(scene.background[c]);
+  std::unique_ptr<AnimationWriter> writer;
+  try {
+    writer = open_animation(target, as, &cleanup);
+  } catch (const AnimationFileError& e) {
+    throw UsageError(e.what());
+  }
+
+  // Frames in flight, each with its own splatter (whose buffers it reuses): rendering and
+  // encoding run in parallel, appending runs in frame order.
+  const int concurrency = scene.threads > 0 ? scene.threads : tbb::info::default_concurrency();
+  const int in_flight = std::max(1, std::min({a.frames, std::max(2, concurrency), 4}));
+  std::vector<std::unique_ptr<Splatter>> splatters;
+  tbb::concurrent_queue<Splatter*> idle;
+  for (int i = 0; i < in_flight; ++i) {
+    splatters.push_back(std::make_unique<Splatter>(scene.threads));
+    idle.push(splatters.back().get());
+  }
+  struct Job {
+    int k = 0;
+    std::vector<uint8_t> encoded;
+  };
+  t0 = Clock::now();
+  int next = 0, done = 0;
+  std::size_t drawn_first = 0;
+  try {
+    ProgressBar bar("frames");
+    tbb::parallel_pipeline(
+        static_cast<std::size_t>(in_flight),
+        tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
+                                    [&](tbb::flow_control& fc) -> int {
+                                      if (next >= a.frames) {
+                                        fc.stop();
+                                        return 0;
+                                      }
+                                      return next++;
+                                    }) &
+            tbb::make_filter<int, std::shared_ptr<Job>>(tbb::filter_mode::parallel,
+                                                        [&](int k) {
+                                                          Splatter* sp = nullptr;
+                                                          while (!idle.try_pop(sp)) {
+                                                          }
+                                                          auto job = std::make_shared<Job>();
+                                                          job->k = k;
+                                                          try {
+                                                            const View view = sequence_view(angles[k], scene.width, scene.height, fit);
+                                                            const FrameUniforms u = frame_uniforms(view, source.light, *source.colormap, source.lo, source.hi);
+                                                            SplatStats ss;
+                                                            Image image;
+                                                            sp->render_into(source.points, u, source.settings, image, &ss);
+                                                            if (k == 0) drawn_first = ss.drawn;
+                                                            job->encoded = writer->encode(image, k);
+                                                          } catch (...) {
+                                                            idle.push(sp);
+                                                            throw;
+                                                          }
+                                                          idle.push(sp);
+                                                          return job;
+                                                        }) &
+            tbb::make_filter<std::shared_ptr<Job>, void>(tbb::filter_mode::serial_in_order,
+                                                         [&](std::shared_ptr<Job> job) {
+                                                           writer->append(std::move(job->encoded), job->k);
+                                                           ++done;
+                                                           const double elapsed = ms_since(t0) / 1000.0;
+                                                           const double left = elapsed / done * (a.frames - done);
+                                                           bar.update(static_cast<double>(done) / a.frames,
+                                                                      std::to_string(done) + "/" + std::to_string(a.frames) +
+                                                                          " frames, " + seconds_text(left) + " left");
+                                                         }));
+    bar.finish();
+    writer->finish();
+  } catch (const AnimationFileError& e) {
+    writer->abort();
+    throw UsageError(e.what());
+  } catch (...) {
+    writer->abort();
+    throw;
+  }
+  const double ms_frames = ms_since(t0);
+  const double ms_total = ms_since(t_start);
+
+  if (a.stats) {
+    JsonObject j;
+    j.add("leaves", static_cast<double>(st.leaves));
+    j.add("seeds", static_cast<double>(st.seeds));
+    j.add("points", static_cast<double>(points.size()));
+    j.add("frames", static_cast<double>(a.frames));
+    j.add("fps", a.fps);
+    j.add("scale", fit.scale);
+    j.add("center", std::vector<double>(fit.center.begin(), fit.center.end()));
+    j.add("first_angles", std::vector<double>(angles.front().begin(), angles.front().end()));
+    j.add("last_angles", std::vector<double>(angles.back().begin(), angles.back().end()));
+    j.add("drawn_first", static_cast<double>(drawn_first));
+    j.add("ms_explore", st.ms_explore);
+    j.add("ms_seed", st.ms_seed);
+    j.add("ms_refine", st.ms_refine);
+    j.add("ms_sample", ms_sample);
+    j.add("ms_prepare", ms_prepare);
+    j.add("ms_frames", ms_frames);
+    j.add("ms_per_frame", ms_frames / a.frames);
+    j.add("ms_total", ms_total);
+    j.add("frames_in_flight", static_cast<double>(in_flight));
+    j.add("threads", static_cast<double>(splatters.front()->threads()));
+    std::printf("%s\n", j.str().c_str());
+  } else {
+    std::fprintf(stderr, "surf4: %zu points, %d frames in %.1f s (%.0f ms a frame), scale %.6g -> %s\n", points.size(), a.frames,
+                 ms_frames / 1000.0, ms_frames / a.frames, fit.scale, a.output.c_str());
+  }
+}
+
+const CommandRegistration kAnimate{{
+    "animate", "render the kaleidoscope: frames along a path of 4-D view angles, as GIF, MP4 or images", 25,
+    [](CLI::App& cmd) {
+      auto a = std::make_shared<AnimateArgs>();
+      cmd.description(
+          "Sample S once, then render it frame by frame while the six Euler angles move from --from to\n"
+          "--to ((1-s)*from + s*to, s = k/(N-1)), or through --path keyframes on a Catmull-Rom curve that\n"
+          "eases in and out (a path whose last keyframe repeats its first loops smoothly). One zoom, fitted\n"
+          "to every frame's projection, holds for the whole animation. Every render option applies.\n"
+          "Output by name: .gif (looping; frame delays in 1/100 s), .mp4 (H.264, yuv420p, needs Debian's\n"
+          "ffmpeg), or an image sequence such as frames/frame_%04d.png (frames numbered from 0).\n"
+          "  surf4 animate --preset a --from 0,0,0,0,0,0 --to 0,90,0,0,0,0 --frames 60 --size 480x480 -o a.gif\n"
+          "  surf4 animate --preset c --path \"0,0,0,0,0,0; 40,30,60,0,0,0; 0,0,0,0,0,0\" --frames 120 -o c.mp4\n"
+          "  surf4 animate --preset d --to 90,90,0,0,0,0 --frames 30 -o frames/d_%04d.png --stats");
+      a->options.add_to(cmd);
+      auto* g = cmd.add_option_group("Animation", "The path of the view and the output");
+      g->add_option("--from", a->from, "angles th1..th6 of the first frame, in degrees (default: --angles)");
+      g->add_option("--to", a->to, "angles th1..th6 of the last frame");
+      g->add_option("--path", a->path, "keyframes \"a1,..,a6; a1,..,a6; ...\" on a Catmull-Rom curve (instead of --from/--to)");
+      g->add_option("--frames", a->frames, "number of frames N")->capture_default_str();
+      g->add_option("--fps", a->fps, "frames per second (GIF: at most 50)")->capture_default_str();
+      cmd.add_option("-o,--output", a->output, "anim.gif, anim.mp4 or frames/frame_%04d.png")->required();
+      cmd.add_flag("--stats", a->stats, "print one JSON object of counts, the fitted scale and centre, and timings on stdout");
+      CLI::App* self = &cmd;
+      cmd.callback([a, self] { run_animate(*a, *self); });
+    }}};
+
+}  // namespace
+}  // namespace surf4::app

@@ -1,0 +1,433 @@
+// The three animation writers (GIF, MP4 via an ffmpeg child on a pipe, image sequences) and the
+// name rules that pick one; temporary names are renamed into place only by finish().
+#include "core/io/animation_io.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "core/io/gif_encoder.h"
+#include "core/io/signal_cleanup.h"
+
+extern char** environ;
+
+namespace surf4 {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+// Position and length of the one integer field of a sequence pattern; {npos, 0} when there is
+// none. Throws for a second field or any other conversion.
+std::pair<std::size_t, std::size_t> pattern_field(const std::string& p) {
+  std::pair<std::size_t, std::size_t> field{std::string::npos, 0};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p[i] != '%') continue;
+    if (i + 1 < p.size() && p[i + 1] == '%') {
+      ++i;
+      continue;
+    }
+    std::size_t j = i + 1;
+    while (j < p.size() && std::isdigit(static_cast<unsigned char>(p[j]))) ++j;
+    if (j >= p.size() || p[j] != 'd' || j - i - 1 > 2)
+      throw AnimationFileError("'" + p + "': a frame pattern takes one integer field like %04d (%% for a literal %)");
+    if (field.first != std::string::npos) throw AnimationFileError("'" + p + "': the frame pattern has two number fields");
+    field = {i, j + 1 - i};
+    i = j;
+  }
+  return field;
+}
+
+std::string errno_text() { return std::strerror(errno); }
+
+void remove_quietly(const std::string& path) {
+  std::error_code ec;
+  fs::remove(path, ec);
+}
+
+// Creates the missing folders above `path`; returns the ones it created, outermost first.
+std::vector<std::string> make_parent_folders(const std::string& path) {
+  std::vector<std::string> made;
+  fs::path parent = fs::path(path).parent_path();
+  std::vector<fs::path> chain;
+  for (fs::path p = parent; !p.empty() && !fs::exists(p); p = p.parent_path()) {
+    chain.push_back(p);
+    if (p == p.parent_path()) break;
+  }
+  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+    std::error_code ec;
+    if (!fs::create_directory(*it, ec) && ec)
+      throw AnimationFileError("cannot create folder '" + it->string() + "': " + ec.message());
+    made.push_back(it->string());
+  }
+  return made;
+}
+
+void rename_into_place(const std::string& tmp, const std::string& path) {
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    remove_quietly(tmp);
+    throw AnimationFileError("cannot write '" + path + "': " + ec.message());
+  }
+}
+
+// --- GIF ------------------------------------------------------------------------------------
+
+class GifAnimationWriter final : public AnimationWriter {
+ public:
+  GifAnimationWriter(const AnimationTarget& t, const AnimationSettings& s, SignalCleanup* cleanup)
+      : path_(t.path), tmp_(t.path + ".tmp"), settings_(s), cleanup_(cleanup) {
+    if (cleanup_) slot_ = cleanup_->add_file(tmp_);
+    file_ = std::fopen(tmp_.c_str(), "wb");
+    if (!file_) throw AnimationFileError("cannot write '" + path_ + "': " + errno_text());
+    write(gif_header(s.width, s.height, s.meta.command_line));
+  }
+  ~GifAnimationWriter() override {
+    if (!done_) abort();
+  }
+  std::vector<uint8_t> encode(const Image& frame, int k) const override {
+    return encode_gif_frame(quantize_frame(frame), gif_delay(k, settings_.fps));
+  }
+  void append(std::vector<uint8_t> encoded, int) override { write(encoded); }
+  void finish() override {
+    const uint8_t trailer = kGifTrailer;
+    write(std::vector<uint8_t>{trailer});
+    const bool ok = std::fflush(file_) == 0 && std::fclose(file_) == 0;
+    file_ = nullptr;
+    if (!ok) {
+      abort();
+      throw AnimationFileError("cannot write '" + path_ + "': " + errno_text());
+    }
+    rename_into_place(tmp_, path_);
+    if (cleanup_) cleanup_->forget(slot_);
+    done_ = true;
+  }
+  void abort() noexcept override {
+    if (file_) std::fclose(file_);
+    file_ = nullptr;
+    remove_quietly(tmp_);
+    if (cleanup_) cleanup_->forget(slot_);
+    done_ = true;
+  }
+
+ private:
+  void write(const std::vector<uint8_t>& bytes) {
+    if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) {
+      const std::string why = errno_text();
+      abort();
+      throw AnimationFileError("cannot write '" + path_ + "': " + why);
+    }
+  }
+  std::string path_, tmp_;
+  AnimationSettings settings_;
+  SignalCleanup* cleanup_;
+  int slot_ = -1;
+  std::FILE* file_ = nullptr;
+  bool done_ = false;
+};
+
+// --- MP4 through ffmpeg ---------------------------------------------------------------------
+
+class Mp4AnimationWriter final : public AnimationWriter {
+ public:
+  Mp4AnimationWriter(const AnimationTarget& t, const AnimationSettings& s, SignalCleanup* cleanup)
+      : path_(t.path), tmp_(t.path + ".tmp"), settings_(s), cleanup_(cleanup) {
+    const std::string ffmpeg = find_program("ffmpeg");
+    if (ffmpeg.empty()) throw AnimationFileError(ffmpeg_missing_message());
+    // yuv420p halves chroma both ways, so H.264 needs even sizes: pad by a background pixel.
+    width_ = s.width + (s.width % 2);
+    height_ = s.height + (s.height % 2);
+    if (cleanup_) slot_ = cleanup_->add_file(tmp_);
+    char fps[32];
+    std::snprintf(fps, sizeof fps, "%.6g", s.fps);
+    const std::string size = std::to_string(width_) + "x" + std::to_string(height_);
+    std::vector<std::string> args = {
+        ffmpeg, "-hide_banner", "-loglevel", "error", "-nostdin", "-f", "rawvideo", "-pix_fmt", "rgba", "-s", size,
+        "-framerate", fps, "-i", "pipe:0", "-an", "-c:v", "libx264", "-preset", "medium", "-crf", "18",
+        // sRGB in, BT.709 limited range out, and tagged as such so that players convert back.
+        "-vf", "scale=out_color_matrix=bt709:out_range=tv,format=yuv420p", "-colorspace", "bt709",
+        "-color_primaries", "bt709", "-color_trc", "iec61966-2-1", "-movflags", "+faststart",
+        "-metadata", "comment=" + s.meta.command_line, "-f", "mp4", "-y", tmp_};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    int fds[2];
+    if (pipe2(fds, O_CLOEXEC) != 0) throw AnimationFileError("cannot start ffmpeg: pipe: " + errno_text());
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    // Its own process group: a Ctrl-C at the terminal reaches only us, and we decide what
+    // happens to the half-made file (SignalCleanup kills ffmpeg and removes it).
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attr, 0);
+    const int rc = posix_spawn(&pid_, ffmpeg.c_str(), &actions, &attr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    posix_spawnattr_destroy(&attr);
+    close(fds[0]);
+    if (rc != 0) {
+      close(fds[1]);
+      pid_ = 0;
+      if (cleanup_) cleanup_->forget(slot_);
+      throw AnimationFileError("cannot start ffmpeg (" + ffmpeg + "): " + std::strerror(rc));
+    }
+    pipe_ = fds[1];
+    if (cleanup_) cleanup_->set_child(pid_);
+  }
+  ~Mp4AnimationWriter() override {
+    if (!done_) abort();
+  }
+  std::vector<uint8_t> encode(const Image& frame, int) const override {
+    // Top-down RGBA rows, padded on the right and at the bottom with the background.
+    std::vector<uint8_t> raw(4 * static_cast<std::size_t>(width_) * height_);
+    uint8_t bg[4];
+    for (int c = 0; c < 4; ++c) bg[c] = static_cast<uint8_t>(std::clamp(settings_.background[c], 0.0f, 1.0f) * 255.0f + 0.5f);
+    for (std::size_t i = 0; i < raw.size(); i += 4) std::memcpy(&raw[i], bg, 4);
+    for (int y = 0; y < frame.height; ++y)
+      std::memcpy(&raw[4 * static_cast<std::size_t>(y) * width_],
+                  frame.rgba8.data() + 4 * static_cast<std::size_t>(frame.height - 1 - y) * frame.width, 4 * static_cast<std::size_t>(frame.width));
+    return raw;
+  }
+  void append(std::vector<uint8_t> encoded, int) override {
+    std::size_t off = 0;
+    while (off < encoded.size()) {
+      const ssize_t n = ::write(pipe_, encoded.data() + off, encoded.size() - off);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const std::string why = errno == EPIPE ? "ffmpeg stopped reading (see its message above)" : errno_text();
+        abort();
+        throw AnimationFileError("cannot write '" + path_ + "': " + why);
+      }
+      off += static_cast<std::size_t>(n);
+    }
+  }
+  void finish() override {
+    close(pipe_);
+    pipe_ = -1;
+    const int status = wait_child();
+    if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+      abort();
+      throw AnimationFileError("ffmpeg failed to write '" + path_ + "' (status " + std::to_string(status) + ")");
+    }
+    rename_into_place(tmp_, path_);
+    if (cleanup_) cleanup_->forget(slot_);
+    done_ = true;
+  }
+  void abort() noexcept override {
+    if (pipe_ >= 0) close(pipe_);
+    pipe_ = -1;
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      wait_child();
+    }
+    remove_quietly(tmp_);
+    if (cleanup_) cleanup_->forget(slot_);
+    done_ = true;
+  }
+
+ private:
+  int wait_child() {
+    int status = 0;
+    while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    pid_ = 0;
+    if (cleanup_) cleanup_->set_child(0);
+    return status;
+  }
+  std::string path_, tmp_;
+  AnimationSettings settings_;
+  SignalCleanup* cleanup_;
+  int slot_ = -1;
+  int width_ = 0, height_ = 0;
+  pid_t pid_ = 0;
+  int pipe_ = -1;
+  bool done_ = false;
+};
+
+// --- image sequences ------------------------------------------------------------------------
+
+class SequenceWriter final : public AnimationWriter {
+ public:
+  SequenceWriter(const AnimationTarget& t, const AnimationSettings& s, SignalCleanup* cleanup)
+      : pattern_(t.path), settings_(s), cleanup_(cleanup) {
+    created_ = make_parent_folders(sequence_frame_path(pattern_, 0));
+    if (cleanup_) {
+      for (const std::string& f : created_) cleanup_->add_folder(f);
+      // Every name a frame may take, registered before any is written (the frames are written
+      // in parallel, and registration is single-threaded).
+      for (int k = 0; k < s.frames; ++k) {
+        const std::string p = sequence_frame_path(pattern_, k);
+        cleanup_->add_file(p);
+        cleanup_->add_file(p + ".tmp");
+      }
+    }
+  }
+  ~SequenceWriter() override {
+    if (!done_) abort();
+  }
+  // Each frame file is written (atomically) here, in parallel.
+  std::vector<uint8_t> encode(const Image& frame, int k) const override {
+    try {
+      write_image(frame, sequence_frame_path(pattern_, k), settings_.meta);
+    } catch (const ImageFileError& e) {
+      throw AnimationFileError(e.what());
+    }
+    return {};
+  }
+  void append(std::vector<uint8_t>, int) override {}
+  void finish() override {
+    if (cleanup_) cleanup_->forget_all();
+    done_ = true;
+  }
+  // All or nothing: the frames already written go too, then the folders made for them.
+  void abort() noexcept override {
+    for (int k = 0; k < settings_.frames; ++k) {
+      const std::string p = sequence_frame_path(pattern_, k);
+      remove_quietly(p);
+      remove_quietly(p + ".tmp");
+    }
+    for (auto it = created_.rbegin(); it != created_.rend(); ++it) {
+      std::error_code ec;
+      fs::remove(*it, ec);  // only when empty
+    }
+    if (cleanup_) cleanup_->forget_all();
+    done_ = true;
+  }
+
+ private:
+  std::string pattern_;
+  AnimationSettings settings_;
+  SignalCleanup* cleanup_;
+  std::vector<std::string> created_;
+  bool done_ = false;
+};
+
+}  // namespace
+
+AnimationTarget animation_target(const std::string& path) {
+  AnimationTarget t;
+  t.path = path;
+  const std::string ext = lower_extension(path);
+  const auto field = pattern_field(path);
+  if (ext == ".gif" || ext == ".mp4") {
+    if (field.first != std::string::npos)
+      throw AnimationFileError("'" + path + "': a " + ext.substr(1) + " file is one file; a %d pattern is for image sequences such as frames/frame_%04d.png");
+    t.kind = ext == ".gif" ? AnimationKind::Gif : AnimationKind::Mp4;
+    return t;
+  }
+  const bool image_ext = ext == ".png" || ext == ".exr" || ext == ".tif" || ext == ".tiff";
+  if (!image_ext)
+    throw AnimationFileError("'" + path + "': unknown animation format '" + ext +
+                             "' (write anim.gif, anim.mp4, or an image sequence such as frames/frame_%04d.png)");
+  if (field.first == std::string::npos)
+    throw AnimationFileError("'" + path + "': an image sequence needs a frame-number field in its name, e.g. frames/frame_%04d.png");
+  t.kind = AnimationKind::Sequence;
+  try {
+    t.format = file_format_for(sequence_frame_path(path, 0));
+  } catch (const ImageFileError& e) {
+    throw AnimationFileError(e.what());
+  }
+  return t;
+}
+
+std::string sequence_frame_path(const std::string& pattern, int frame) {
+  const auto [pos, len] = pattern_field(pattern);
+  if (pos == std::string::npos) return pattern;
+  const std::string spec = pattern.substr(pos, len);
+  char number[64];
+  std::snprintf(number, sizeof number, spec.c_str(), frame);
+  std::string out;
+  // %% becomes % outside the field.
+  for (std::size_t i = 0; i < pattern.size(); ++i) {
+    if (i == pos) {
+      out += number;
+      i += len - 1;
+    } else if (pattern[i] == '%' && i + 1 < pattern.size() && pattern[i + 1] == '%') {
+      out += '%';
+      ++i;
+    } else {
+      out += pattern[i];
+    }
+  }
+  return out;
+}
+
+std::string find_program(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  if (!path) return {};
+  std::string dirs = path;
+  std::size_t start = 0;
+  while (start <= dirs.size()) {
+    const std::size_t colon = dirs.find(':', start);
+    std::string dir = dirs.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+    if (dir.empty()) dir = ".";
+    const std::string candidate = dir + "/" + name;
+    struct stat st {};
+    if (stat(candidate.c_str(), &st) == 0 && S_ISREG(st.st_mode) && access(candidate.c_str(), X_OK) == 0) return candidate;
+    if (colon == std::string::npos) break;
+    start = colon + 1;
+  }
+  return {};
+}
+
+std::string ffmpeg_missing_message() {
+  return "writing MP4 needs ffmpeg, which is not on PATH: install Debian's ffmpeg package "
+         "(apt-get install ffmpeg, or scripts/setup), or write a .gif or a frame_%04d.png sequence instead";
+}
+
+std::unique_ptr<AnimationWriter> open_animation(const AnimationTarget& target, const AnimationSettings& settings,
+                                                SignalCleanup* cleanup) {
+  if (settings.width < 1 || settings.height < 1 || settings.frames < 1 || !(settings.fps > 0))
+    throw std::invalid_argument("open_animation: needs a size, at least one frame and a positive rate");
+  switch (target.kind) {
+    case AnimationKind::Gif:
+      return std::make_unique<GifAnimationWriter>(target, settings, cleanup);
+    case AnimationKind::Mp4:
+      return std::make_unique<Mp4AnimationWriter>(target, settings, cleanup);
+    case AnimationKind::Sequence:
+      return std::make_unique<SequenceWriter>(target, settings, cleanup);
+  }
+  throw std::logic_error("open_animation: unknown kind");
+}
+
+std::vector<Image> read_animation_frames(const std::string& path) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw ImageFileError("cannot read '" + path + "': " + OIIO::geterror());
+  std::vector<Image> frames;
+  for (int s = 0; in->seek_subimage(s, 0); ++s) {
+    const OIIO::ImageSpec& spec = in->spec();
+    const int nc = spec.nchannels;
+    std::vector<uint8_t> px(static_cast<std::size_t>(spec.width) * spec.height * nc);
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, px.data()))
+      throw ImageFileError("cannot read '" + path + "': " + in->geterror());
+    Image im = Image::make(spec.width, spec.height, Image::Format::RGBA8);
+    for (int y = 0; y < spec.height; ++y)
+      for (int x = 0; x < spec.width; ++x) {
+        const uint8_t* src = &px[(static_cast<std::size_t>(y) * spec.width + x) * nc];
+        uint8_t* dst = &im.rgba8[4 * (static_cast<std::size_t>(spec.height - 1 - y) * spec.width + x)];
+        for (int c = 0; c < 4; ++c) dst[c] = c < nc ? src[c] : (c == 3 ? 255 : src[0]);
+      }
+    frames.push_back(std::move(im));
+  }
+  return frames;
+}
+
+}  // namespace surf4

@@ -1,0 +1,75 @@
+// Animation files, chosen by the output name: animated GIF (surf4's own encoder), MP4 (H.264,
+// yuv420p) through Debian's ffmpeg on a pipe, or an image sequence named by a %d pattern.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/io/image_io.h"
+
+namespace surf4 {
+
+class SignalCleanup;
+
+// An output the user named wrongly or that cannot be made: unknown extension, a sequence
+// without a frame-number pattern, ffmpeg missing, a folder that cannot be written.
+class AnimationFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class AnimationKind { Gif, Mp4, Sequence };
+
+struct AnimationTarget {
+  AnimationKind kind = AnimationKind::Gif;
+  std::string path;                            // the file, or the sequence's pattern
+  Image::Format format = Image::Format::RGBA8;  // what the frames must be rendered as
+};
+
+// .gif, .mp4, or a name with one printf-style integer field (%d, %4d, %04d; %% for a
+// literal %) and an image extension write_image knows (.png, .exr, .tif). Throws
+// AnimationFileError with a message that says what is accepted.
+AnimationTarget animation_target(const std::string& path);
+// The name of frame k (from 0) of a sequence pattern.
+std::string sequence_frame_path(const std::string& pattern, int frame);
+
+// The full path of an executable found on PATH; empty when there is none.
+std::string find_program(const std::string& name);
+// The message for a missing ffmpeg, naming the Debian package.
+std::string ffmpeg_missing_message();
+
+struct AnimationSettings {
+  int width = 0, height = 0, frames = 0;
+  double fps = 30.0;
+  ImageMetadata meta;                      // command line (GIF comment, MP4 tag) and parameters
+  std::array<float, 4> background{0, 0, 0, 1};  // fills the pixel an odd-sized MP4 is padded by
+};
+
+// Frames go in through two steps so that the costly part runs in parallel: encode() is
+// thread-safe and may run in any order; append() takes the results in frame order from one
+// thread. Nothing appears at the target path until finish(); abort() (or destruction before
+// finish) removes everything this writer made. With `cleanup`, everything it makes is also
+// registered there, so that a signal removes it.
+class AnimationWriter {
+ public:
+  virtual ~AnimationWriter() = default;
+  virtual std::vector<uint8_t> encode(const Image& frame, int k) const = 0;
+  virtual void append(std::vector<uint8_t> encoded, int k) = 0;
+  virtual void finish() = 0;
+  virtual void abort() noexcept = 0;
+};
+
+// Throws AnimationFileError when the output cannot be started (ffmpeg missing, folder not
+// writable). A SignalCleanup needs room for 2·frames + 8 paths of the target's length + 16.
+std::unique_ptr<AnimationWriter> open_animation(const AnimationTarget& target, const AnimationSettings& settings,
+                                                SignalCleanup* cleanup);
+
+// Every frame of an animated GIF (or of any multi-image file) as OpenImageIO reads it, each
+// composited as a viewer shows it. Throws ImageFileError.
+std::vector<Image> read_animation_frames(const std::string& path);
+
+}  // namespace surf4
