@@ -416,7 +416,7 @@ std::vector<Image> read_animation_frames(const std::string& path) {
     const OIIO::ImageSpec& spec = in->spec();
     const int nc = spec.nchannels;
     std::vector<uint8_t> px(static_cast<std::size_t>(spec.width) * spec.height * nc);
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, px.data()))
+    if (!in->read_image(s, 0, 0, nc, OIIO::TypeDesc::UINT8, px.data()))
       throw ImageFileError("cannot read '" + path + "': " + in->geterror());
     Image im = Image::make(spec.width, spec.height, Image::Format::RGBA8);
     for (int y = 0; y < spec.height; ++y)

@@ -1,0 +1,377 @@
+// `surf4 animate` end to end (frame counts, first and last frames equal `surf4 render` at the
+// same zoom, MP4 through ffprobe, bad input, Ctrl-C), and its parts: angle paths, the fitted
+// sequence zoom, the GIF encoder (exact round trip, no banding on a cyclic colormap).
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/io/animation_io.h"
+#include "core/io/gif_encoder.h"
+#include "core/io/image_io.h"
+#include "core/view/path.h"
+#include "core/view/view_sequence.h"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string out, err;
+};
+
+Result run(const std::string& args, const std::string& env = "") {
+  const std::string err_path = (fs::temp_directory_path() / "surf4_animate_test_stderr.txt").string();
+  const std::string cmd = env + " " + std::string(SURF4_BINARY) + " " + args + " 2>" + err_path;
+  Result r{0, {}, {}};
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  if (FILE* e = std::fopen(err_path.c_str(), "r")) {
+    while ((n = fread(buf, 1, sizeof buf, e)) > 0) r.err.append(buf, n);
+    std::fclose(e);
+  }
+  return r;
+}
+
+// A fresh, empty folder for one test.
+std::string folder(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("surf4_animate_test_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+// The numbers of a JSON array field, e.g. "center": [a, b, c, d].
+std::vector<double> json_array(const std::string& json, const std::string& key) {
+  std::smatch m;
+  EXPECT_TRUE(std::regex_search(json, m, std::regex("\"" + key + "\": \\[([^\\]]*)\\]"))) << key << " in " << json;
+  std::vector<double> v;
+  std::string body = m[1];
+  for (std::size_t pos = 0; pos < body.size();) {
+    std::size_t comma = body.find(',', pos);
+    v.push_back(std::stod(body.substr(pos, comma - pos)));
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  return v;
+}
+
+double json_number(const std::string& json, const std::string& key) {
+  std::smatch m;
+  EXPECT_TRUE(std::regex_search(json, m, std::regex("\"" + key + "\": ([-0-9.eE+]+)"))) << key << " in " << json;
+  return std::stod(m[1]);
+}
+
+std::string join(const std::vector<double>& v) {
+  std::string s;
+  char buf[40];
+  for (double x : v) {
+    std::snprintf(buf, sizeof buf, "%.17g", x);
+    s += (s.empty() ? "" : ",") + std::string(buf);
+  }
+  return s;
+}
+
+// Small and quick: about 7 k points.
+const std::string kSurface = "--preset a --depth 16 --refine 1 --size 96x80";
+
+TEST(AnimateCommand, SequenceHasNFramesAndItsEndsEqualRenderAtTheSameScale) {
+  const std::string dir = folder("ends");
+  const std::string from = "10,0,20,0,0,0", to = "40,90,0,30,0,10";
+  Result r = run("animate " + kSurface + " --from " + from + " --to " + to + " --frames 5 -o " + dir + "/f_%04d.png --stats");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out.find('\n'), r.out.size() - 1) << "stdout must hold only the JSON object";
+  for (int k = 0; k < 5; ++k) EXPECT_TRUE(fs::exists(dir + "/f_000" + std::to_string(k) + ".png")) << k;
+  EXPECT_FALSE(fs::exists(dir + "/f_0005.png"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 5);
+  const std::vector<double> center = json_array(r.out, "center");
+  ASSERT_EQ(center.size(), 4u);
+  const double scale = json_number(r.out, "scale");
+  EXPECT_GT(scale, 0.0);
+  const std::string fixed = " --scale " + join({scale}) + " --center " + join(center);
+  ASSERT_EQ(run("render " + kSurface + " --angles " + from + fixed + " -o " + dir + "/r_first.png").status, 0);
+  ASSERT_EQ(run("render " + kSurface + " --angles " + to + fixed + " -o " + dir + "/r_last.png").status, 0);
+  const surf4::Image a0 = surf4::read_image(dir + "/f_0000.png"), r0 = surf4::read_image(dir + "/r_first.png");
+  const surf4::Image a4 = surf4::read_image(dir + "/f_0004.png"), r4 = surf4::read_image(dir + "/r_last.png");
+  EXPECT_EQ(a0.width, 96);
+  EXPECT_EQ(a0.height, 80);
+  EXPECT_EQ(a0.rgba8, r0.rgba8) << "first frame differs from surf4 render at --from";
+  EXPECT_EQ(a4.rgba8, r4.rgba8) << "last frame differs from surf4 render at --to";
+  EXPECT_NE(a0.rgba8, a4.rgba8);
+  // Not a blank image: the surface is there.
+  std::size_t lit = 0;
+  for (std::size_t i = 0; i < a0.pixels(); ++i) lit += a0.rgba8[4 * i] + a0.rgba8[4 * i + 1] + a0.rgba8[4 * i + 2] > 0;
+  EXPECT_GT(lit, a0.pixels() / 10);
+}
+
+TEST(AnimateCommand, GifHasNFramesCloseToTheRenderedOnesWithoutBanding) {
+  const std::string dir = folder("gif");
+  const std::string common = kSurface + " --from 0,0,0,0,0,0 --to 0,60,0,0,0,0 --frames 4 --colormap twilight";
+  ASSERT_EQ(run("animate " + common + " -o " + dir + "/a.gif").status, 0);
+  ASSERT_EQ(run("animate " + common + " -o " + dir + "/p_%02d.png").status, 0);
+  EXPECT_FALSE(fs::exists(dir + "/a.gif.tmp"));
+  const std::vector<surf4::Image> frames = surf4::read_animation_frames(dir + "/a.gif");
+  ASSERT_EQ(frames.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    const surf4::Image png = surf4::read_image(dir + "/p_0" + std::to_string(k) + ".png");
+    const surf4::Image& gif = frames[k];
+    ASSERT_EQ(gif.width, png.width);
+    ASSERT_EQ(gif.height, png.height);
+    // Dither noise averages out over a 5x5 box; a band (a contour where a smooth ramp jumps
+    // between palette entries) does not. OpenImageIO 2.4's own GIF writer scores about 67/255
+    // on a render of preset c; ours about 7.
+    double sum = 0, worst = 0;
+    for (int y = 0; y < png.height; ++y)
+      for (int x = 0; x < png.width; ++x)
+        for (int c = 0; c < 3; ++c) sum += std::abs(gif.channel(x, y, c) - png.channel(x, y, c));
+    for (int y = 2; y + 2 < png.height; ++y)
+      for (int x = 2; x + 2 < png.width; ++x)
+        for (int c = 0; c < 3; ++c) {
+          double s = 0;
+          for (int dy = -2; dy <= 2; ++dy)
+            for (int dx = -2; dx <= 2; ++dx) s += gif.channel(x + dx, y + dy, c) - png.channel(x + dx, y + dy, c);
+          worst = std::max(worst, std::abs(s) / 25);
+        }
+    EXPECT_LT(sum / (3.0 * png.pixels()), 3.0 / 255) << "frame " << k;
+    EXPECT_LT(worst, 16.0 / 255) << "frame " << k;
+  }
+}
+
+TEST(AnimateCommand, Mp4HasNFramesWhenFfmpegIsInstalled) {
+  if (surf4::find_program("ffmpeg").empty() || surf4::find_program("ffprobe").empty())
+    GTEST_SKIP() << "ffmpeg/ffprobe not installed (Debian package ffmpeg): MP4 output not tested";
+  const std::string dir = folder("mp4");
+  // An odd size: the writer pads to even for yuv420p.
+  Result r = run("animate --preset a --depth 16 --refine 1 --size 95x71 --to 0,45,0,0,0,0 --frames 7 --fps 24 -o " + dir + "/a.mp4");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/a.mp4.tmp"));
+  FILE* p = popen(("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                   "stream=codec_name,pix_fmt,width,height,nb_read_frames -of csv=p=0 " + dir + "/a.mp4").c_str(), "r");
+  char buf[256] = {0};
+  const size_t n = fread(buf, 1, sizeof buf - 1, p);
+  pclose(p);
+  EXPECT_EQ(std::string(buf, n), "h264,96,72,yuv420p,7\n");
+}
+
+TEST(AnimateCommand, BadInputExitsTwoAndWritesNothing) {
+  const std::string dir = folder("bad");
+  struct Case {
+    std::string args, message;
+  };
+  const std::vector<Case> cases = {
+      {"--to 0,90,0,0,0,0 --frames 0 -o " + dir + "/a.gif", "--frames 0"},
+      {"--to 0,90,0,0,0 --frames 3 -o " + dir + "/a.gif", "expected 6"},
+      {"--from 1,2,3,4,5 --to 0,90,0,0,0,0 -o " + dir + "/a.gif", "--from"},
+      {"--to 0,90,0,0,0,0 -o " + dir + "/a.avi", "unknown animation format"},
+      {"--to 0,90,0,0,0,0 -o " + dir + "/a.png", "frame-number field"},
+      {"--to 0,90,0,0,0,0 -o " + dir + "/a_%d_%d.png", "two number fields"},
+      {"--to 0,90,0,0,0,0 --fps 60 -o " + dir + "/a.gif", "--fps 50 or less"},
+      {"--path \"0,0,0,0,0,0\" -o " + dir + "/a.gif", "at least two keyframes"},
+      {"--path \"0,0,0,0,0,0; 1,2\" -o " + dir + "/a.gif", "keyframe 2"},
+      {"--path \"0,0,0,0,0,0; 1,2,3,4,5,6\" --to 0,90,0,0,0,0 -o " + dir + "/a.gif", "not both"},
+      {"-o " + dir + "/a.gif", "--to"},
+  };
+  for (const Case& c : cases) {
+    Result r = run("animate " + kSurface + " " + c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+  }
+  // ffmpeg absent: an empty PATH hides it (the binary is named by its full path).
+  Result r = run("animate " + kSurface + " --to 0,90,0,0,0,0 -o " + dir + "/a.mp4", "env PATH=/nonexistent");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("Debian's ffmpeg package"), std::string::npos) << r.err;
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 0) << "bad input left files in " << dir;
+}
+
+// Starts surf4 with `args`, waits until `ready` exists, sends SIGINT, and returns the status.
+int interrupt_when(const std::vector<std::string>& args, const std::string& ready) {
+  std::vector<std::string> all = {SURF4_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  EXPECT_EQ(posix_spawn(&pid, SURF4_BINARY, &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(ready) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_TRUE(fs::exists(ready)) << ready << " never appeared";
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return status;
+}
+
+TEST(AnimateCommand, CtrlCLeavesNoPartialOutput) {
+  const std::string dir = folder("sigint");
+  const std::vector<std::string> common = {"animate", "--preset", "a", "--depth", "16", "--refine", "1", "--size",
+                                           "256x256", "--to", "0,90,0,0,0,0", "--frames", "2000"};
+  std::vector<std::string> gif = common;
+  gif.insert(gif.end(), {"-o", dir + "/a.gif"});
+  int status = interrupt_when(gif, dir + "/a.gif.tmp");
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << status;
+  std::vector<std::string> seq = common;
+  seq.insert(seq.end(), {"-o", dir + "/frames/f_%04d.png"});
+  status = interrupt_when(seq, dir + "/frames/f_0002.png");
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << status;
+  if (!surf4::find_program("ffmpeg").empty()) {
+    std::vector<std::string> mp4 = common;
+    mp4.insert(mp4.end(), {"-o", dir + "/a.mp4"});
+    status = interrupt_when(mp4, dir + "/a.mp4.tmp");
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << status;
+  }
+  std::vector<std::string> left;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) left.push_back(e.path().string());
+  EXPECT_TRUE(left.empty()) << left.size() << " left, e.g. " << left.front();
+}
+
+TEST(AnglePath, SegmentIsTheStraightLineWithExactEnds) {
+  const surf4::EulerAngles a{10, 20, 30, 40, 50, 60}, b{-10, 0, 90, 40, 5, 0};
+  const surf4::AnglePath p = surf4::AnglePath::segment(a, b);
+  const std::vector<surf4::EulerAngles> f = p.frames(5);
+  ASSERT_EQ(f.size(), 5u);
+  EXPECT_EQ(f.front(), a);
+  EXPECT_EQ(f.back(), b);
+  for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(f[1][i], 0.75 * a[i] + 0.25 * b[i]);
+  EXPECT_EQ(p.frames(1).front(), a);
+}
+
+TEST(AnglePath, CatmullRomPassesThroughKeyframesAndEasesAtOpenEnds) {
+  const std::vector<surf4::EulerAngles> keys = {{0, 0, 0, 0, 0, 0}, {30, 60, 0, 10, 0, 0}, {90, 0, 45, 10, 20, 0}, {0, 30, 0, 0, 0, 90}};
+  const surf4::AnglePath p = surf4::AnglePath::catmull_rom(keys);
+  EXPECT_FALSE(p.closed());
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(p.at(j / 3.0)[i], keys[j][i], 1e-12) << j;
+  // At rest at the ends: the change over a small step is second order.
+  const double h = 1e-4;
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_LT(std::abs(p.at(h)[i] - keys[0][i]), 1e-5);
+    EXPECT_LT(std::abs(p.at(1 - h)[i] - keys[3][i]), 1e-5);
+  }
+  // Smooth through an inner keyframe: equal one-sided slopes.
+  for (int i = 0; i < 6; ++i) {
+    const double left = (p.at(1 / 3.0)[i] - p.at(1 / 3.0 - h)[i]) / h, right = (p.at(1 / 3.0 + h)[i] - p.at(1 / 3.0)[i]) / h;
+    EXPECT_NEAR(left, right, 1e-2 * (1 + std::abs(left)));
+  }
+}
+
+TEST(AnglePath, ClosedPathHasEqualSlopesWhereItWraps) {
+  const std::vector<surf4::EulerAngles> keys = {{0, 0, 0, 0, 0, 0}, {90, 30, 0, 0, 0, 0}, {0, 60, 90, 0, 0, 0}, {0, 0, 0, 0, 0, 0}};
+  const surf4::AnglePath p = surf4::AnglePath::catmull_rom(keys);
+  EXPECT_TRUE(p.closed());
+  const double h = 1e-5;
+  for (int i = 0; i < 3; ++i) {
+    const double start = (p.at(h)[i] - p.at(0)[i]) / h, end = (p.at(1)[i] - p.at(1 - h)[i]) / h;
+    EXPECT_NEAR(start, end, 1e-2 * (1 + std::abs(start))) << i;
+  }
+  EXPECT_NE((p.at(h)[0] - p.at(0)[0]) / h, 0.0);  // not at rest
+}
+
+TEST(SequenceFit, EveryFrameFitsAndTheTightestTouchesTheMargin) {
+  // Points on a torus-like surface in R4, shifted off the origin.
+  surf4::PointSet ps;
+  for (int i = 0; i < 400; ++i) {
+    const double u = 0.0157 * i * 7, v = 0.0157 * i * 3;
+    const float p[12] = {float(1 + std::cos(u)), float(std::sin(u) + 0.5), float(2 * std::cos(v)), float(std::sin(v) - 1)};
+    ps.data.insert(ps.data.end(), p, p + 12);
+  }
+  const std::vector<surf4::EulerAngles> frames = surf4::AnglePath::segment({0, 0, 0, 0, 0, 0}, {0, 90, 0, 45, 0, 0}).frames(9);
+  const surf4::SequenceFit fit = surf4::fit_sequence(frames, 200, 100, ps);
+  double worst = 0;
+  for (const auto& f : frames) {
+    const surf4::View v = surf4::sequence_view(f, 200, 100, fit);
+    const auto ns = v.ndc_scale();
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      const float* q = ps.point(i);
+      const auto s = v.project({q[0], q[1], q[2], q[3]});
+      worst = std::max({worst, std::abs(s[0] * ns[0]), std::abs(s[1] * ns[1])});
+    }
+  }
+  EXPECT_NEAR(worst, surf4::kFitMargin, 1e-9);
+}
+
+// A frame of at most 256 colours goes through LZW and back exactly, across table resets.
+TEST(GifEncoder, FewColoursRoundTripExactly) {
+  const std::string dir = folder("lzw");
+  std::mt19937 rng(7);
+  surf4::Image im = surf4::Image::make(300, 200, surf4::Image::Format::RGBA8);
+  for (std::size_t i = 0; i < im.pixels(); ++i) {
+    const uint32_t c = rng() % 256;  // 256 colours, noisy: thousands of codes, many clears
+    im.rgba8[4 * i] = static_cast<uint8_t>(c);
+    im.rgba8[4 * i + 1] = static_cast<uint8_t>(255 - c);
+    im.rgba8[4 * i + 2] = static_cast<uint8_t>((c * 7) & 0xFF);
+    im.rgba8[4 * i + 3] = 255;
+  }
+  for (int y = 0; y < 40; ++y)  // and a run-heavy stripe of colour 0
+    for (int x = 0; x < 300; ++x) {
+      uint8_t* p = &im.rgba8[4 * (static_cast<std::size_t>(y) * 300 + x)];
+      p[0] = 0, p[1] = 255, p[2] = 0;
+    }
+  const surf4::GifFrame f = surf4::quantize_frame(im);
+  EXPECT_EQ(f.palette.size, 256);
+  std::vector<uint8_t> bytes = surf4::gif_header(300, 200, "test");
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<uint8_t> fr = surf4::encode_gif_frame(f, surf4::gif_delay(k, 25));
+    bytes.insert(bytes.end(), fr.begin(), fr.end());
+  }
+  bytes.push_back(surf4::kGifTrailer);
+  const std::string path = dir + "/few.gif";
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  const std::vector<surf4::Image> back = surf4::read_animation_frames(path);
+  ASSERT_EQ(back.size(), 2u);
+  for (const surf4::Image& b : back) {
+    ASSERT_EQ(b.width, 300);
+    ASSERT_EQ(b.height, 200);
+    for (std::size_t i = 0; i < im.pixels(); ++i)
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(b.rgba8[4 * i + c], im.rgba8[4 * i + c]) << "pixel " << i;
+  }
+}
+
+TEST(GifEncoder, DelaysKeepTheAverageRate) {
+  int sum = 0;
+  for (int k = 0; k < 30; ++k) sum += surf4::gif_delay(k, 30);
+  EXPECT_EQ(sum, 100);
+  EXPECT_EQ(surf4::gif_delay(0, 30), 3);
+  EXPECT_EQ(surf4::gif_delay(0, 10), 10);
+  EXPECT_EQ(surf4::gif_delay(5, 200), 1);  // never 0 (some viewers read 0 as "as slow as you like")
+}
+
+TEST(AnimationTarget, NamesPickTheFormat) {
+  EXPECT_EQ(surf4::animation_target("x/a.GIF").kind, surf4::AnimationKind::Gif);
+  EXPECT_EQ(surf4::animation_target("a.mp4").kind, surf4::AnimationKind::Mp4);
+  const surf4::AnimationTarget s = surf4::animation_target("f/frame_%04d.exr");
+  EXPECT_EQ(s.kind, surf4::AnimationKind::Sequence);
+  EXPECT_EQ(s.format, surf4::Image::Format::RGBAF32);
+  EXPECT_EQ(surf4::sequence_frame_path("f/frame_%04d.png", 12), "f/frame_0012.png");
+  EXPECT_EQ(surf4::sequence_frame_path("100%%_%d.png", 3), "100%_3.png");
+  EXPECT_THROW(surf4::animation_target("a.webm"), surf4::AnimationFileError);
+  EXPECT_THROW(surf4::animation_target("a_%s.png"), surf4::AnimationFileError);
+  EXPECT_THROW(surf4::animation_target("a_%04d.gif"), surf4::AnimationFileError);
+}
+
+}  // namespace
