@@ -26,10 +26,9 @@ inline V sqrt(V x) {
 inline V select(Mask m, V yes, V no) { return m ? yes : no; }
 // m with the sign of s, for m >= 0 (std::copysign lane by lane).
 inline V copysign(V m, V s) {
-  const V minus_zero = splat(-0.0);
-  const Mask bits = (reinterpret_cast<const Mask&>(s) & reinterpret_cast<const Mask&>(minus_zero)) |
-                    reinterpret_cast<const Mask&>(m);
-  return reinterpret_cast<const V&>(bits);
+  // A cast between vector types of one size reinterprets the bits (GCC vector extensions).
+  const Mask bits = ((Mask)s & (Mask)splat(-0.0)) | (Mask)m;
+  return (V)bits;
 }
 inline V to_double(Mask m) { return select(m, splat(1.0), splat(0.0)); }
 
