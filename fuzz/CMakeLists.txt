@@ -33,6 +33,7 @@ if(SURF4_FUZZ_CHECK_INTERVALS)
   list(APPEND fuzz_flags -DSURF4_FUZZ_CHECK_INTERVALS)
 endif()
 
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/obj ${CMAKE_CURRENT_BINARY_DIR}/bin)
 set(fuzz_objects "")
 foreach(src ${fuzz_sources})
   file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${src})
