@@ -11,9 +11,11 @@
 #include "core/eval/interval_jacobian_evaluator.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "core/eval/interval_ops_lanes.h"
 
@@ -35,10 +37,6 @@ inline ivl::Rows rows(Row a, Row out) { return {a.lo, a.hi, nullptr, nullptr, ou
 // Scratch rows used by the chain rules; kOnes holds [1,1] in every lane.
 enum Temp { kT0, kT1, kT2, kT3, kP0, kP1, kOnes, kNumTemps };
 
-// Runs every clause over `count` lanes. Store gives rows: value(s) and partial(s, j) of slot
-// s, temp(k) of scratch k, clip() (a scratch flag row: the Jacobian does not report clips),
-// and apply(op, imm, count, rows, clip), which runs one interval operation on rows: the
-// batched store loops (ivl::run), the single store calls the same kernels once (ivl::one).
 // Which variables each slot depends on (bit j: x_j), all bits for more than 64 variables.
 // The partials outside a slot's set are exactly [0, 0] and are not computed.
 std::vector<uint64_t> dependency_masks(const Tape& tape) {
@@ -69,6 +67,10 @@ class ActiveSet {
   int size_ = 0;
 };
 
+// Runs every clause over `count` lanes. Store gives rows: value(s) and partial(s, j) of slot
+// s, temp(k) of scratch k, clip() (a scratch flag row: the Jacobian does not report clips),
+// and apply(op, imm, count, rows, clip), which runs one interval operation on rows: the
+// batched store loops (ivl::run), the single store calls the same kernels once (ivl::one).
 template <class Store>
 void walk_clauses(const Tape& tape, const std::vector<uint64_t>& deps, int count, Store& st) {
   const int n = tape.num_vars;
