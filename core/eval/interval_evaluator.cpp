@@ -12,6 +12,7 @@ namespace surf4 {
 
 IntervalEvaluator::IntervalEvaluator(const Tape& tape) : tape_(&tape), slots_(tape.num_slots()) {
   ivl::validate_tape(tape);
+  fused_ = ivl::fused_plan(tape);
   for (size_t k = 0; k < tape.constants.size(); ++k) {
     const TapeConstant& c = tape.constants[k];
     slots_[tape.first_constant_slot() + k] = canonical(Interval(c.lo, c.hi));
@@ -22,7 +23,16 @@ bool IntervalEvaluator::eval(const Interval* box, Interval* out) {
   const Tape& t = *tape_;
   for (int v = 0; v < t.num_vars; ++v) slots_[v] = canonical(box[v]);
   bool clipped = false;
-  for (const Clause& c : t.clauses) {
+  for (size_t i = 0; i < t.clauses.size(); ++i) {
+    const Clause& c = t.clauses[i];
+    if (fused_[i] == ivl::kFusedLater) continue;
+    if (fused_[i] >= 0) {  // sin and cos (sinh and cosh) of one slot; neither clips
+      const Clause& p = t.clauses[fused_[i]];
+      const bool first = ivl::gives_first(c.op);
+      ivl::pair_one(ivl::pair_kind(c.op), slots_[c.a], slots_[first ? c.out : p.out],
+                    slots_[first ? p.out : c.out]);
+      continue;
+    }
     const Opcode op = ivl::effective_op(c);
     const Interval b = arity(op) == 2 ? slots_[c.b] : Interval();
     slots_[c.out] = ivl::one(op, c.imm, slots_[c.a], b, clipped);  // slots are canonical
@@ -37,6 +47,7 @@ BatchIntervalEvaluator::BatchIntervalEvaluator(const Tape& tape)
       hi_(static_cast<size_t>(tape.num_slots()) * kMaxBatch),
       clip_(kMaxBatch, 0) {
   ivl::validate_tape(tape);
+  fused_ = ivl::fused_plan(tape);
   // Constants are the same in every lane: written once here, never overwritten.
   for (size_t k = 0; k < tape.constants.size(); ++k) {
     const TapeConstant& c = tape.constants[k];
@@ -68,7 +79,19 @@ void BatchIntervalEvaluator::eval(int count, const double* const* lo, const doub
     }
   }
   std::memset(clip_.data(), 0, static_cast<size_t>(count));
-  for (const Clause& c : t.clauses) {
+  for (size_t i = 0; i < t.clauses.size(); ++i) {
+    const Clause& c = t.clauses[i];
+    if (fused_[i] == ivl::kFusedLater) continue;
+    if (fused_[i] >= 0) {
+      const Clause& p = t.clauses[fused_[i]];
+      const bool first = ivl::gives_first(c.op);
+      const size_t o1 = size_t{first ? c.out : p.out} * kMaxBatch;
+      const size_t o2 = size_t{first ? p.out : c.out} * kMaxBatch;
+      const ivl::Rows rows{L + size_t{c.a} * kMaxBatch, H + size_t{c.a} * kMaxBatch, nullptr,
+                           nullptr, L + o1, H + o1};
+      ivl::pair(ivl::pair_kind(c.op), count, rows, L + o2, H + o2);
+      continue;
+    }
     const Opcode op = ivl::effective_op(c);
     const bool binary = arity(op) == 2;
     const ivl::Rows rows{L + size_t{c.a} * kMaxBatch, H + size_t{c.a} * kMaxBatch,

@@ -21,6 +21,7 @@ class IntervalEvaluator {
  private:
   const Tape* tape_;
   std::vector<Interval> slots_;
+  std::vector<int32_t> fused_;   // sin/cos and sinh/cosh pairs run together (ivl::fused_plan)
 };
 
 class BatchIntervalEvaluator {
@@ -39,6 +40,7 @@ class BatchIntervalEvaluator {
   const Tape* tape_;
   std::vector<double> lo_, hi_;  // num_slots x kMaxBatch
   std::vector<uint8_t> clip_;    // kMaxBatch flags of the last eval
+  std::vector<int32_t> fused_;   // sin/cos and sinh/cosh pairs run together (ivl::fused_plan)
 };
 
 }  // namespace surf4

@@ -70,7 +70,8 @@ class ActiveSet {
 // Runs every clause over `count` lanes. Store gives rows: value(s) and partial(s, j) of slot
 // s, temp(k) of scratch k, clip() (a scratch flag row: the Jacobian does not report clips),
 // and apply(op, imm, count, rows, clip), which runs one interval operation on rows: the
-// batched store loops (ivl::run), the single store calls the same kernels once (ivl::one).
+// batched store loops (ivl::run), the single store calls the same kernels once (ivl::one);
+// apply_pair likewise for ivl::pair / ivl::pair_one.
 template <class Store>
 void walk_clauses(const Tape& tape, const std::vector<uint64_t>& deps, int count, Store& st) {
   const int n = tape.num_vars;
@@ -115,7 +116,12 @@ void walk_clauses(const Tape& tape, const std::vector<uint64_t>& deps, int count
     const bool binary = arity(op) == 2;
     const Row va = st.value(c.a), vout = st.value(c.out);
     const Row vb = binary ? st.value(c.b) : Row{nullptr, nullptr};
-    run(op, c.imm, rows(va, vb, vout));
+    // sin, cos, sinh, cosh: the value and the derivative's function in one pass (pair()).
+    auto pair = [&](Row first, Row second) {
+      st.apply_pair(ivl::pair_kind(op), count, rows(va, first), second);
+    };
+    const bool paired = op == Opcode::Sin || op == Opcode::Cos || op == Opcode::Sinh || op == Opcode::Cosh;
+    if (!paired) run(op, c.imm, rows(va, vb, vout));
 
     switch (op) {
       case Opcode::Const:
@@ -205,12 +211,12 @@ void walk_clauses(const Tape& tape, const std::vector<uint64_t>& deps, int count
         unbounded_if_empty(t1, vout);
         scale_partials(t1, c.a, c.out);
         break;
-      case Opcode::Sin:
-        run(Opcode::Cos, 0, rows(va, t0));
+      case Opcode::Sin:  // cos(a) a'
+        pair(vout, t0);
         scale_partials(t0, c.a, c.out);
         break;
-      case Opcode::Cos:
-        run(Opcode::Sin, 0, rows(va, t1));
+      case Opcode::Cos:  // -sin(a) a'
+        pair(t1, vout);
         run(Opcode::Neg, 0, rows(t1, t0));
         scale_partials(t0, c.a, c.out);
         break;
@@ -219,12 +225,12 @@ void walk_clauses(const Tape& tape, const std::vector<uint64_t>& deps, int count
         run(Opcode::Add, 0, rows(ones, t1, t0));
         scale_partials(t0, c.a, c.out);
         break;
-      case Opcode::Sinh:
-        run(Opcode::Cosh, 0, rows(va, t0));
+      case Opcode::Sinh:  // cosh(a) a'
+        pair(vout, t0);
         scale_partials(t0, c.a, c.out);
         break;
-      case Opcode::Cosh:
-        run(Opcode::Sinh, 0, rows(va, t0));
+      case Opcode::Cosh:  // sinh(a) a'
+        pair(t0, vout);
         scale_partials(t0, c.a, c.out);
         break;
       case Opcode::Tanh:  // (1 - tanh^2) a'
@@ -342,6 +348,14 @@ struct SingleStore {
     *r.olo = v.lo;
     *r.ohi = v.hi;
   }
+  void apply_pair(Opcode op, int, const ivl::Rows& r, Row second) {
+    Interval first, other;
+    ivl::pair_one(op, Interval(*r.alo, *r.ahi), first, other);
+    *r.olo = first.lo;
+    *r.ohi = first.hi;
+    *second.lo = other.lo;
+    *second.hi = other.hi;
+  }
 };
 }  // namespace
 
@@ -394,6 +408,9 @@ struct BatchStore {
   uint8_t* clip() { return flags; }
   void apply(Opcode op, int32_t imm, int count, const ivl::Rows& r, uint8_t* clip) {
     ivl::run(op, imm, count, r, clip);
+  }
+  void apply_pair(Opcode op, int count, const ivl::Rows& r, Row second) {
+    ivl::pair(op, count, r, second.lo, second.hi);
   }
 };
 }  // namespace

@@ -36,6 +36,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/eval/interval.h"
 #include "core/eval/interval_ops_elementary.h"
@@ -206,17 +207,42 @@ inline Interval sqrt_k(double alo, double ahi, bool& clip) {
   return empty_if(is_empty(alo, ahi), lo, up_elem(elem::exp_approx(ahi), 0.0));
 }
 
-[[gnu::always_inline]] inline Interval sinh_k(double alo, double ahi) {
-  double lo = down_elem(elem::sinh_approx(alo), 0.0), hi = up_elem(elem::sinh_approx(ahi), 0.0);
+// sinh and cosh over [alo, ahi] from the half exponentials at the two endpoints (shared when
+// both are wanted: sinh_cosh_k).
+[[gnu::always_inline]] inline Interval sinh_from(double alo, double ahi, elem::HalfExps ea,
+                                                 elem::HalfExps eb) {
+  double lo = down_elem(elem::sinh_of(ea, alo), 0.0), hi = up_elem(elem::sinh_of(eb, ahi), 0.0);
   lo = alo >= 0.0 ? max2(lo, 0.0) : lo;  // sinh has x's sign
   hi = ahi <= 0.0 ? min2(hi, 0.0) : hi;
   return empty_if(is_empty(alo, ahi), lo, hi);
 }
 
+// cosh: 1 where the interval holds 0, else cosh of the least magnitude; cosh of the greatest
+// magnitude above (mig and mag are the endpoints' magnitudes, as mig()/mag() choose them).
+[[gnu::always_inline]] inline Interval cosh_from(double alo, double ahi, elem::HalfExps ea,
+                                                 elem::HalfExps eb) {
+  const bool straddle = (alo <= 0.0) & (ahi >= 0.0);
+  const double at_mig = alo > 0.0 ? elem::cosh_of(ea) : elem::cosh_of(eb);
+  const double at_mag = -alo < ahi ? elem::cosh_of(eb) : elem::cosh_of(ea);
+  const double lo = straddle ? 1.0 : max2(down_elem(at_mig, 0.0), 1.0);
+  return empty_if(is_empty(alo, ahi), lo, up_elem(at_mag, 0.0));
+}
+
+[[gnu::always_inline]] inline Interval sinh_k(double alo, double ahi) {
+  return sinh_from(alo, ahi, elem::half_exps(alo), elem::half_exps(ahi));
+}
+
 [[gnu::always_inline]] inline Interval cosh_k(double alo, double ahi) {
-  const bool straddle = alo <= 0.0 && ahi >= 0.0;
-  const double lo = straddle ? 1.0 : max2(down_elem(elem::cosh_approx(mig(alo, ahi)), 0.0), 1.0);
-  return empty_if(is_empty(alo, ahi), lo, up_elem(elem::cosh_approx(mag(alo, ahi)), 0.0));
+  return cosh_from(alo, ahi, elem::half_exps(alo), elem::half_exps(ahi));
+}
+
+struct IntervalPair {
+  Interval first, second;
+};
+
+[[gnu::always_inline]] inline IntervalPair sinh_cosh_k(double alo, double ahi) {
+  const elem::HalfExps ea = elem::half_exps(alo), eb = elem::half_exps(ahi);
+  return {sinh_from(alo, ahi, ea, eb), cosh_from(alo, ahi, ea, eb)};
 }
 
 // ---- libm kernels (one lane at a time: glibc has no vector entry points we could trust) ----
@@ -364,22 +390,50 @@ inline bool trig_reducible(double alo, double ahi) {
   return std::fabs(alo) <= elem::kTrigMaxArg && std::fabs(ahi) <= elem::kTrigMaxArg;
 }
 
-// periodic_k's logic, branch-free, on elem::sincos_approx (valid for reducible arguments).
+// periodic_k's logic, branch-free, on the values fa, fb of sin (Cos = false) or cos at the
+// endpoints, with their extra absolute errors ea, eb (the quarter-turn terms).
 template <bool Cos>
-[[gnu::always_inline]] inline Interval trig_k(double alo, double ahi) {
+[[gnu::always_inline]] inline Interval trig_from(double alo, double ahi, Turns t, double fa,
+                                                 double fb, double ea, double eb) {
   constexpr double max_r = Cos ? 0.0 : 1.0, min_r = Cos ? 2.0 : 3.0, pos_r = Cos ? -1.0 : 0.0;
-  // Clamped both ways (empty lanes have infinite bounds): the lanes outside are redone anyway.
-  constexpr double m = elem::kTrigMaxArg;
-  const double xa = min2(max2(alo, -m), m), xb = min2(max2(ahi, -m), m);
-  const Turns t = quarter_turns(xa, xb);
-  double ka, kb;
-  const double fa = elem::sincos_approx<Cos>(xa, &ka), fb = elem::sincos_approx<Cos>(xb, &kb);
-  const double ea = ka * elem::kElemPerTurn, eb = kb * elem::kElemPerTurn;
   double hi = may_contain(t, max_r, 4.0) ? 1.0 : min2(max2(up_elem(fa, ea), up_elem(fb, eb)), 1.0);
   double lo = may_contain(t, min_r, 4.0) ? -1.0 : max2(min2(down_elem(fa, ea), down_elem(fb, eb)), -1.0);
   lo = within(t, pos_r, 2.0, 4.0) ? max2(lo, 0.0) : lo;
   hi = within(t, pos_r + 2.0, 2.0, 4.0) ? min2(hi, 0.0) : hi;
   return empty_if(is_empty(alo, ahi), lo, hi);
+}
+
+// The reduction shared by sin and cos over one interval (valid for reducible arguments;
+// clamped both ways, since empty lanes have infinite bounds: lanes outside are redone anyway).
+struct TrigEnds {
+  Turns t;
+  double sa, ca, sb, cb, ea, eb;  // sin, cos at both ends; their quarter-turn error terms
+};
+
+[[gnu::always_inline]] inline TrigEnds trig_ends(double alo, double ahi) {
+  constexpr double m = elem::kTrigMaxArg;
+  const double xa = min2(max2(alo, -m), m), xb = min2(max2(ahi, -m), m);
+  TrigEnds e;
+  e.t = quarter_turns(xa, xb);
+  double ka, kb;
+  elem::sincos_both(xa, &e.sa, &e.ca, &ka);
+  elem::sincos_both(xb, &e.sb, &e.cb, &kb);
+  e.ea = ka * elem::kElemPerTurn;
+  e.eb = kb * elem::kElemPerTurn;
+  return e;
+}
+
+template <bool Cos>
+[[gnu::always_inline]] inline Interval trig_k(double alo, double ahi) {
+  const TrigEnds e = trig_ends(alo, ahi);
+  return Cos ? trig_from<true>(alo, ahi, e.t, e.ca, e.cb, e.ea, e.eb)
+             : trig_from<false>(alo, ahi, e.t, e.sa, e.sb, e.ea, e.eb);
+}
+
+[[gnu::always_inline]] inline IntervalPair sin_cos_k(double alo, double ahi) {
+  const TrigEnds e = trig_ends(alo, ahi);
+  return {trig_from<false>(alo, ahi, e.t, e.sa, e.sb, e.ea, e.eb),
+          trig_from<true>(alo, ahi, e.t, e.ca, e.cb, e.ea, e.eb)};
 }
 
 template <bool Cos>
@@ -606,6 +660,22 @@ Interval trig_one(double alo, double ahi) {
   return Cos ? cos_glibc(alo, ahi) : sin_glibc(alo, ahi);
 }
 
+// sin and cos (sinh and cosh) of one operand together: the same bits as the two separately.
+template <class K>
+inline void pair_loop(int count, const Rows& rw, double* __restrict lo2, double* __restrict hi2, K k) {
+  const double* __restrict alo = rw.alo;
+  const double* __restrict ahi = rw.ahi;
+  double* __restrict olo = rw.olo;
+  double* __restrict ohi = rw.ohi;
+  for (int i = 0; i < count; ++i) {
+    const IntervalPair v = k(alo[i], ahi[i]);
+    olo[i] = v.first.lo;
+    ohi[i] = v.first.hi;
+    lo2[i] = v.second.lo;
+    hi2[i] = v.second.hi;
+  }
+}
+
 void copy(int count, const Rows& rw) {
   std::memcpy(rw.olo, rw.alo, sizeof(double) * count);
   std::memcpy(rw.ohi, rw.ahi, sizeof(double) * count);
@@ -720,6 +790,60 @@ Interval one(Opcode op, int32_t imm, Interval a, Interval b, bool& clipped) {
   }
   if (c) clipped = true;
   return v;
+}
+
+void pair(Opcode op, int count, const Rows& r, double* lo2, double* hi2) {
+  if (op == Opcode::Sinh) return pair_loop(count, r, lo2, hi2, sinh_cosh_k);
+  pair_loop(count, r, lo2, hi2, sin_cos_k);
+  for (int i = 0; i < count; ++i) {  // lanes beyond the reducible range, as in trig_lanes
+    const double alo = r.alo[i], ahi = r.ahi[i];
+    if (trig_reducible(alo, ahi) || is_empty(alo, ahi)) continue;
+    const Interval s = sin_glibc(alo, ahi), c = cos_glibc(alo, ahi);
+    r.olo[i] = s.lo;
+    r.ohi[i] = s.hi;
+    lo2[i] = c.lo;
+    hi2[i] = c.hi;
+  }
+}
+
+void pair_one(Opcode op, Interval a, Interval& first, Interval& second) {
+  IntervalPair v;
+  if (op == Opcode::Sinh) {
+    v = sinh_cosh_k(a.lo, a.hi);
+  } else if (trig_reducible(a.lo, a.hi) || is_empty(a.lo, a.hi)) {
+    v = sin_cos_k(a.lo, a.hi);
+  } else {
+    v = {sin_glibc(a.lo, a.hi), cos_glibc(a.lo, a.hi)};
+  }
+  first = v.first;
+  second = v.second;
+}
+
+std::vector<int32_t> fused_plan(const Tape& tape) {
+  const size_t n = tape.clauses.size();
+  std::vector<int32_t> fused(n, kAlone);
+  auto partner_op = [](Opcode op) {
+    switch (op) {
+      case Opcode::Sin: return Opcode::Cos;
+      case Opcode::Cos: return Opcode::Sin;
+      case Opcode::Sinh: return Opcode::Cosh;
+      case Opcode::Cosh: return Opcode::Sinh;
+      default: return op;
+    }
+  };
+  for (size_t i = 0; i < n; ++i) {
+    const Clause& c = tape.clauses[i];
+    const Opcode want = partner_op(c.op);
+    if (fused[i] != kAlone || want == c.op) continue;
+    for (size_t j = i + 1; j < n; ++j) {
+      if (fused[j] == kAlone && tape.clauses[j].op == want && tape.clauses[j].a == c.a) {
+        fused[i] = static_cast<int32_t>(j);
+        fused[j] = kFusedLater;
+        break;
+      }
+    }
+  }
+  return fused;
 }
 
 }  // namespace ivl

@@ -94,33 +94,9 @@ SURF4_ELEM_INLINE double exp_scaled(double x) {
 
 SURF4_ELEM_INLINE double exp_approx(double x) { return exp_scaled<0>(x); }
 
-// sinh(|x|) for the two regimes, then x's sign.
-SURF4_ELEM_INLINE double sinh_approx(double x) {
-  const double m = std::fabs(x);
-  const double s = m * m;
-  double q = kF<17>;
-  q = q * s + kF<15>;
-  q = q * s + kF<13>;
-  q = q * s + kF<11>;
-  q = q * s + kF<9>;
-  q = q * s + kF<7>;
-  q = q * s + kF<5>;
-  q = q * s + kF<3>;
-  const double small = m + m * (s * q);
-  const double large = exp_scaled<-1>(m) - exp_scaled<-1>(-m);
-  const double v = m < 1.0 ? small : large;
-  return x < 0.0 ? -v : v;
-}
-
-SURF4_ELEM_INLINE double cosh_approx(double x) {
-  const double m = std::fabs(x);
-  return exp_scaled<-1>(m) + exp_scaled<-1>(-m);
-}
-
-// sin(x) (Cos = false) or cos(x) (Cos = true) for |x| <= kTrigMaxArg; *turns receives |k|,
-// the number of quarter turns reduced, for the absolute error term.
-template <bool Cos>
-SURF4_ELEM_INLINE double sincos_approx(double x, double* turns) {
+// sin(x) and cos(x) together for |x| <= kTrigMaxArg (one reduction, both series); *turns
+// receives |k|, the number of quarter turns reduced, for the absolute error term.
+SURF4_ELEM_INLINE void sincos_both(double x, double* sin_x, double* cos_x, double* turns) {
   const double k = round_int(x * kTwoOverPi);
   const double r = ((x - k * kC1) - k * kC2) - k * kC3;
   const double s = r * r;
@@ -142,11 +118,48 @@ SURF4_ELEM_INLINE double sincos_approx(double x, double* turns) {
   c = c * s + kF<4>;
   c = c * s - kF<2>;
   const double cos_r = 1.0 + s * c;
-  // sin(r + k pi/2) is sin r, cos r, -sin r, -cos r for k = 0, 1, 2, 3 (mod 4); cos shifts by one.
-  const int64_t quadrant = (to_int(k) + (Cos ? 1 : 0)) & 3;
-  const double v = (quadrant & 1) ? cos_r : sin_r;
+  // sin(r + k pi/2) is sin r, cos r, -sin r, -cos r for k = 0, 1, 2, 3 (mod 4); cos(x) is
+  // sin(x + pi/2), one quadrant on.
+  const int64_t qs = to_int(k) & 3, qc = (qs + 1) & 3;
+  const double vs = (qs & 1) ? cos_r : sin_r, vc = (qc & 1) ? cos_r : sin_r;
+  *sin_x = (qs & 2) ? -vs : vs;
+  *cos_x = (qc & 2) ? -vc : vc;
   *turns = std::fabs(k);
-  return (quadrant & 2) ? -v : v;
 }
+
+// sin(x) (Cos = false) or cos(x) (Cos = true): the same bits as sincos_both's.
+template <bool Cos>
+SURF4_ELEM_INLINE double sincos_approx(double x, double* turns) {
+  double s, c;
+  sincos_both(x, &s, &c, turns);
+  return Cos ? c : s;
+}
+
+// sinh and cosh of |x| from the two exponentials e^|x|/2, e^-|x|/2 they share; sinh_approx
+// and cosh_approx give the same bits.
+struct HalfExps {
+  double m, plus, minus;  // |x|, e^|x|/2, e^-|x|/2
+};
+SURF4_ELEM_INLINE HalfExps half_exps(double x) {
+  const double m = std::fabs(x);
+  return {m, exp_scaled<-1>(m), exp_scaled<-1>(-m)};
+}
+SURF4_ELEM_INLINE double sinh_of(HalfExps e, double x) {
+  const double m = e.m, s = m * m;
+  double q = kF<17>;
+  q = q * s + kF<15>;
+  q = q * s + kF<13>;
+  q = q * s + kF<11>;
+  q = q * s + kF<9>;
+  q = q * s + kF<7>;
+  q = q * s + kF<5>;
+  q = q * s + kF<3>;
+  const double small = m + m * (s * q);
+  const double v = m < 1.0 ? small : e.plus - e.minus;
+  return x < 0.0 ? -v : v;
+}
+SURF4_ELEM_INLINE double cosh_of(HalfExps e) { return e.plus + e.minus; }
+SURF4_ELEM_INLINE double sinh_approx(double x) { return sinh_of(half_exps(x), x); }
+SURF4_ELEM_INLINE double cosh_approx(double x) { return cosh_of(half_exps(x)); }
 
 }  // namespace surf4::ivl::elem

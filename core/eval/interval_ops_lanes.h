@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "core/eval/interval.h"
 #include "core/expr/opcode.h"
@@ -34,6 +35,24 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip);
 // run() for one box, straight to the per-lane kernels (the same ones run()'s loops call, so
 // the results are the same bits). Operands must be canonical; sets clipped (never clears it).
 Interval one(Opcode op, int32_t imm, Interval a, Interval b, bool& clipped);
+
+// sin and cos (op = Sin) or sinh and cosh (op = Sinh) of the same operand in one pass: the
+// first into r.olo/r.ohi, the second into lo2/hi2; the same bits as run() of each alone.
+void pair(Opcode op, int count, const Rows& r, double* lo2, double* hi2);
+void pair_one(Opcode op, Interval a, Interval& first, Interval& second);
+
+// Such pairs in a tape: fused[i] = j when clause i and the later clause j are sin and cos
+// (sinh and cosh) of the same slot, both to be run at i; kFusedLater for such a j; kAlone
+// otherwise. Evaluating a later clause early is safe: its operand exists already and its
+// slot is only read after it.
+inline constexpr int32_t kAlone = -1, kFusedLater = -2;
+std::vector<int32_t> fused_plan(const Tape& tape);
+
+// For a fused step: pair()'s op, and which of the two clauses gives its first output.
+inline Opcode pair_kind(Opcode op) {
+  return op == Opcode::Sin || op == Opcode::Cos ? Opcode::Sin : Opcode::Sinh;
+}
+inline bool gives_first(Opcode op) { return op == Opcode::Sin || op == Opcode::Sinh; }
 
 // The arithmetic the interval Jacobian composes its chain rules from (no clip output; div
 // drops its clip flag: the value pass reports domain trouble already).

@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/eval/interval.h"
@@ -545,6 +546,35 @@ TEST(IntervalOps, ElementaryFunctionsMeetTheirErrorBounds) {
       ADD_FAILURE() << "op " << which << " at " << v << ": error " << err << " > " << bound;
   }
   EXPECT_EQ(failures, 0);
+}
+
+// sin with cos, and sinh with cosh, computed together give the bits of each alone, in the
+// batched loops (reducible and glibc lanes mixed) and for one box.
+TEST(IntervalOps, FusedPairsEqualTheOperationsAlone) {
+  BoxGen g(41);
+  constexpr int kCount = 300;
+  std::vector<double> lo(kCount), hi(kCount), l1(kCount), h1(kCount), l2(kCount), h2(kCount);
+  std::vector<double> r1l(kCount), r1h(kCount), r2l(kCount), r2h(kCount);
+  std::vector<uint8_t> clip(kCount, 0);
+  for (int i = 0; i < kCount; ++i) {
+    const Interval a = canonical(i % 7 == 0 ? g.around(g.sign() * g.log_uniform(1e5, 1e13), 10.0) : g.any());
+    lo[i] = a.lo, hi[i] = a.hi;
+  }
+  auto same = [](double x, double y) { return std::bit_cast<uint64_t>(x) == std::bit_cast<uint64_t>(y); };
+  for (auto [first, second] : {std::pair{Opcode::Sin, Opcode::Cos}, std::pair{Opcode::Sinh, Opcode::Cosh}}) {
+    ivl::pair(first, kCount, {lo.data(), hi.data(), nullptr, nullptr, l1.data(), h1.data()}, l2.data(), h2.data());
+    ivl::run(first, 0, kCount, {lo.data(), hi.data(), nullptr, nullptr, r1l.data(), r1h.data()}, clip.data());
+    ivl::run(second, 0, kCount, {lo.data(), hi.data(), nullptr, nullptr, r2l.data(), r2h.data()}, clip.data());
+    int mismatches = 0;
+    for (int i = 0; i < kCount; ++i) {
+      Interval o1, o2;
+      ivl::pair_one(first, {lo[i], hi[i]}, o1, o2);
+      const bool ok = same(l1[i], r1l[i]) && same(h1[i], r1h[i]) && same(l2[i], r2l[i]) && same(h2[i], r2h[i]) &&
+                      same(o1.lo, l1[i]) && same(o1.hi, h1[i]) && same(o2.lo, l2[i]) && same(o2.hi, h2[i]);
+      if (!ok && ++mismatches <= 5) ADD_FAILURE() << name(first) << " pair differs on " << show({lo[i], hi[i]});
+    }
+    EXPECT_EQ(mismatches, 0);
+  }
 }
 
 TEST(IntervalOps, CanonicalMapsInvalidPairsToEmpty) {
