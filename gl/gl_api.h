@@ -15,7 +15,6 @@ namespace surf4::gl {
 // otherwise shadow libOSMesa's symbols with a dispatch that has no context (silent no-ops).
 #define SURF4_GL_FUNCTIONS(X)                                               \
   X(PFNGLGETSTRINGPROC, GetString)                                          \
-  X(PFNGLGETSTRINGIPROC, GetStringi)                                        \
   X(PFNGLGETERRORPROC, GetError)                                            \
   X(PFNGLGETINTEGERVPROC, GetIntegerv)                                      \
   X(PFNGLGETFLOATVPROC, GetFloatv)                                          \
@@ -75,12 +74,7 @@ namespace surf4::gl {
   X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                            \
   X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)                      \
   X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)                      \
-  X(PFNGLDRAWARRAYSPROC, DrawArrays)                                        \
-  X(PFNGLGENQUERIESPROC, GenQueries)                                        \
-  X(PFNGLBEGINQUERYPROC, BeginQuery)                                        \
-  X(PFNGLENDQUERYPROC, EndQuery)                                            \
-  X(PFNGLGETQUERYOBJECTUI64VPROC, GetQueryObjectui64v)                      \
-  X(PFNGLDELETEQUERIESPROC, DeleteQueries)
+  X(PFNGLDRAWARRAYSPROC, DrawArrays)
 
 struct GlApi {
 #define SURF4_GL_MEMBER(type, name) type name = nullptr;

@@ -5,10 +5,12 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <vector>
 
 #include "core/shade/shading.h"
@@ -91,13 +93,12 @@ struct GlRenderer::Impl {
   GlContextKind kind;
   std::unique_ptr<gl::GlContext> context;
   gl::ProgramUniforms u{};
-  GLuint program = 0, vao = 0, vbo = 0, colormap = 0, fbo = 0, rbo = 0, query = 0;
+  GLuint program = 0, vao = 0, vbo = 0, colormap = 0, fbo = 0, rbo = 0;
   int fbo_width = 0, fbo_height = 0;
   GLenum fbo_format = 0;
   std::size_t uploaded = 0;
   int max_size = 0;
   float max_point_size = 1.0f;
-  bool clip_query = false;  // ARB_pipeline_statistics_query: points that pass clipping
   std::string description;
   std::vector<float> readback;  // RGBA32F framebuffers come back here
 
@@ -118,12 +119,6 @@ struct GlRenderer::Impl {
     GLfloat range[2] = {1.0f, 1.0f};
     g.GetFloatv(GL_POINT_SIZE_RANGE, range);
     max_point_size = range[1];
-    GLint extensions = 0;
-    g.GetIntegerv(GL_NUM_EXTENSIONS, &extensions);
-    for (GLint i = 0; i < extensions; ++i)
-      if (!std::strcmp(reinterpret_cast<const char*>(g.GetStringi(GL_EXTENSIONS, i)), "GL_ARB_pipeline_statistics_query"))
-        clip_query = true;
-
     program = gl::build_program(g, &u);
     g.GenVertexArrays(1, &vao);
     g.GenBuffers(1, &vbo);
@@ -150,13 +145,11 @@ struct GlRenderer::Impl {
     g.TexParameteri(GL_TEXTURE_1D, GL_TEXTURE_MAX_LEVEL, 0);
     g.GenFramebuffers(1, &fbo);
     g.GenRenderbuffers(1, &rbo);
-    g.GenQueries(1, &query);
     check(g, "setting up buffers and textures");
   }
 
   void teardown() {
     const GlApi& g = gl();
-    g.DeleteQueries(1, &query);
     g.DeleteFramebuffers(1, &fbo);
     g.DeleteRenderbuffers(1, &rbo);
     g.DeleteTextures(1, &colormap);
@@ -266,12 +259,9 @@ struct GlRenderer::Impl {
     g.TexSubImage1D(GL_TEXTURE_1D, 0, 0, 256, GL_RGBA, GL_FLOAT, U.colormap);
     check(g, "setting the uniforms");
 
-    const bool count = stats != nullptr && clip_query;
     if (uploaded > 0) {
       g.BindVertexArray(vao);
-      if (count) g.BeginQuery(GL_CLIPPING_OUTPUT_PRIMITIVES_ARB, query);
       g.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(uploaded));
-      if (count) g.EndQuery(GL_CLIPPING_OUTPUT_PRIMITIVES_ARB);
       g.BindVertexArray(0);
       check(g, "drawing the points");
     }
@@ -295,16 +285,38 @@ struct GlRenderer::Impl {
       check(g, "reading the RGBA32F framebuffer");
       resolve(mode, settings, image);
     }
-    if (stats) {
-      stats->drawn = 0;
-      if (count) {
-        GLuint64 n = 0;
-        g.GetQueryObjectui64v(query, GL_QUERY_RESULT, &n);
-        stats->drawn = static_cast<std::size_t>(n);
-      } else {
-        stats->drawn = uploaded;
-      }
-    }
+    if (stats) stats->drawn = count_drawn(U, s);
+  }
+
+  // SplatStats::drawn as the splatter defines it (centre inside the clip volume, some covered
+  // pixel inside the image), from the vertex buffer through the shared vertex code. GL has no
+  // reliable count of its own here: llvmpipe's GL_CLIPPING_OUTPUT_PRIMITIVES gave 200000 for a
+  // draw of 200000 points of which 199999 lie inside.
+  std::size_t count_drawn(const FrameUniforms& U, int s) {
+    if (uploaded == 0) return 0;
+    const GlApi& g = gl();
+    g.BindBuffer(GL_ARRAY_BUFFER, vbo);
+    const auto bytes = static_cast<GLsizeiptr>(uploaded * gl::kFloatsPerPoint * sizeof(float));
+    const auto* rec = static_cast<const float*>(g.MapBufferRange(GL_ARRAY_BUFFER, 0, bytes, GL_MAP_READ_BIT));
+    if (!rec) throw GlError("GL: mapping the vertex buffer for reading failed (" + error_name(g.GetError()) + ")");
+    const shade::vec2 half(0.5f * static_cast<float>(U.width), 0.5f * static_cast<float>(U.height));
+    const std::size_t n = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, uploaded, 1 << 14), std::size_t{0},
+        [&](const tbb::blocked_range<std::size_t>& r, std::size_t acc) {
+          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const float* p = rec + i * gl::kFloatsPerPoint;
+            const shade::vec2 ndc = shade::surf4_ndc(shade::vec4(p[0], p[1], p[2], p[3]), U.view);
+            const bool inside = ndc.x >= -1.0f && ndc.x <= 1.0f && ndc.y >= -1.0f && ndc.y <= 1.0f;
+            const shade::vec2 win = shade::surf4_window(ndc, half);
+            const int x0 = first_covered_pixel(win.x, s), y0 = first_covered_pixel(win.y, s);
+            acc += inside && x0 < U.width && x0 + s > 0 && y0 < U.height && y0 + s > 0;
+          }
+          return acc;
+        },
+        std::plus<>());
+    g.UnmapBuffer(GL_ARRAY_BUFFER);
+    check(g, "counting the drawn points");
+    return n;
   }
 
   void resolve(Composite mode, const SplatSettings& settings, Image& image) {
@@ -346,11 +358,23 @@ struct GlRenderer::Impl {
   }
 };
 
-GlRenderer::GlRenderer(GlContextKind kind) : impl_(std::make_unique<Impl>()) {
-  // Mesa otherwise writes compiled shaders under $HOME/.cache: surf4 leaves no files behind.
+namespace {
+
+// Before any context exists: Mesa otherwise writes compiled shaders under $HOME/.cache, and
+// surf4 leaves no files behind. An explicit setting in the environment is kept.
+GlContextKind disable_shader_cache(GlContextKind kind) {
   setenv("MESA_SHADER_CACHE_DISABLE", "true", 0);
+  return kind;
+}
+
+}  // namespace
+
+GlRenderer::GlRenderer(GlContextKind kind) : GlRenderer(gl::make_context(disable_shader_cache(kind)), kind) {}
+
+GlRenderer::GlRenderer(std::unique_ptr<gl::GlContext> context, GlContextKind kind) : impl_(std::make_unique<Impl>()) {
+  disable_shader_cache(kind);  // contexts made outside (tests) compile here, after this
   impl_->kind = kind;
-  impl_->context = gl::make_context(kind);
+  impl_->context = std::move(context);
   Bound bound(*impl_->context);
   impl_->setup();
 }

@@ -14,6 +14,10 @@
 
 namespace surf4 {
 
+namespace gl {
+class GlContext;  // gl/gl_context.h
+}
+
 // Which OpenGL context draws.
 //  - OSMesa: Mesa's off-screen library, a 4.5 core profile on llvmpipe; needs no GPU, no display.
 //  - Egl: an EGL device context on the first GPU EGL lists (surfaceless, 4.5 core). Mesa's
@@ -39,6 +43,8 @@ class GlRenderer {
   // MESA_SHADER_CACHE_DISABLE=true, unless the environment already sets it). Throws
   // GlUnavailable or GlError.
   explicit GlRenderer(GlContextKind kind = GlContextKind::OSMesa);
+  // On a context made by gl/gl_context.h (the tests run the EGL path on Mesa's software device).
+  GlRenderer(std::unique_ptr<gl::GlContext> context, GlContextKind kind);
   ~GlRenderer();
   GlRenderer(const GlRenderer&) = delete;
   GlRenderer& operator=(const GlRenderer&) = delete;

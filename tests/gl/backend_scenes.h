@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstdlib>
 #include <map>
 #include <string>
 
@@ -17,6 +18,9 @@
 #include "raster/splatter.h"
 
 namespace surf4::test {
+
+// Before any GL context in the test process: no shader cache written under $HOME.
+inline const bool kShaderCacheDisabled = setenv("MESA_SHADER_CACHE_DISABLE", "true", 1) == 0;
 
 struct BackendScene {
   std::string name;

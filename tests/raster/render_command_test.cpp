@@ -119,7 +119,7 @@ TEST(RenderCommand, BadInputExitsTwoAndWritesNothing) {
       kSmall + " --point-size 17",
       kSmall + " --composite screen",
       kSmall + " --boundary-distance nearest",
-      kSmall + " --backend gl",
+      kSmall + " --backend vulkan",
       kSmall + " --angles 1,2,3",
       kSmall + " --specular -1",
       "--points " + corrupt + " --size 64x64",
