@@ -55,6 +55,7 @@ void run_diff(const DiffArgs& a, const CLI::App& cmd) {
   Scene scene = a.options.resolve(cmd);
   scene.backend = "raster";
   validate_scene(scene);
+  const GlContextKind gl_context = a.options.gl_context_kind();
   // The renders take the difference image's pixel format: .png compares 8-bit images, .exr floats.
   const Image::Format format = format_or_refuse(a.output);
   if (!a.raster_output.empty()) format_or_refuse(a.raster_output);
@@ -74,7 +75,7 @@ void run_diff(const DiffArgs& a, const CLI::App& cmd) {
   RenderTimings raster_t, gl_t;
   Image raster = render_points(compared, points, format, &raster_t);
   compared.backend = "gl";
-  Image gl = render_points(compared, points, format, &gl_t);
+  Image gl = render_points(compared, points, format, &gl_t, gl_context);
   const ImageComparison c = compare_images(raster, gl);
 
   write_or_refuse(difference_image(raster, gl, a.gain), a.output, scene);
@@ -133,10 +134,11 @@ const CommandRegistration kDiff{{
     [](CLI::App& cmd) {
       auto a = std::make_shared<DiffArgs>();
       cmd.description(
-          "Render one scene with the CPU splatter and with OpenGL (OSMesa/llvmpipe), write the amplified\n"
-          "difference |raster - gl| x gain with -o, and print mean and max error, PSNR, and the share of\n"
-          "pixels differing by more than 1/255 and 2/255 (OpenImageIO's compare over r, g, b), plus the\n"
-          "pixels lit by one backend only. Takes render's options; .png compares 8-bit renders, .exr float.\n"
+          "Render one scene with the CPU splatter and with OpenGL (OSMesa/llvmpipe; a GPU with --gl-context egl),\n"
+          "write the amplified difference |raster - gl| x gain with -o, and print mean and max error, PSNR,\n"
+          "the share of pixels differing by more than 1/255 and 2/255 (OpenImageIO's compare over r, g, b)\n"
+          "and the pixels lit by one backend only. Takes render's options; .png compares 8-bit renders,\n"
+          ".exr float ones.\n"
           "  surf4 diff --preset a -o diff.png\n"
           "  surf4 diff --preset c --composite add --point-size 3 --angles 30,20,40,10,25,15 -o diff.png --json");
       a->options.add_to(cmd);

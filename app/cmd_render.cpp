@@ -20,6 +20,7 @@ void run_render(const RenderArgs& a, const CLI::App& cmd) {
   const auto t0 = std::chrono::steady_clock::now();
   Scene scene = a.options.resolve(cmd);
   validate_scene(scene);
+  const GlContextKind gl_context = a.options.gl_context_kind();
   // Refuse an unwritable format before any work is done.
   Image::Format format;
   try {
@@ -44,7 +45,7 @@ void run_render(const RenderArgs& a, const CLI::App& cmd) {
   }
   if (points.empty()) std::fprintf(stderr, "surf4: warning: no points to render (the image is background only)\n");
   RenderTimings rt;
-  const Image image = render_points(scene, points, format, &rt);
+  const Image image = render_points(scene, points, format, &rt, gl_context);
   try {
     write_image(image, a.output, scene_metadata(scene, command_line()));
   } catch (const ImageFileError& e) {

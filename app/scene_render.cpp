@@ -12,7 +12,6 @@
 #include "core/shade/colormap.h"
 #include "core/shade/point_attributes.h"
 #include "core/view/view.h"
-#include "gl/gl_renderer.h"
 #include "raster/splatter.h"
 
 namespace surf4::app {
@@ -78,6 +77,14 @@ void RenderOptions::add_to(CLI::App& cmd) {
   im->add_option("--background", background, "background r,g,b[,a] in [0,1] (default 0,0,0,1)");
   im->add_option("--exposure", exposure, "add's tone map 1 - exp(-k sum): k (0 = automatic)")->capture_default_str();
   im->add_option("--backend", backend, "raster (the CPU splatter) or gl")->capture_default_str();
+  im->add_option("--gl-context", gl_context, "with --backend gl: osmesa (Mesa's llvmpipe, no GPU needed) or egl (a GPU through EGL)")
+      ->capture_default_str();
+}
+
+GlContextKind RenderOptions::gl_context_kind() const {
+  const std::optional<GlContextKind> k = parse_gl_context(gl_context);
+  if (!k) throw UsageError("--gl-context '" + gl_context + "': expected osmesa or egl");
+  return *k;
 }
 
 Scene RenderOptions::resolve(const CLI::App& cmd) const {
@@ -178,7 +185,8 @@ PointSet scene_points(const Scene& s, SampleStats* stats, const std::function<vo
   return sample(a.tape(), a.box(), opt, stats);
 }
 
-Image render_points(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings) {
+Image render_points(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings,
+                    GlContextKind gl_context) {
   RenderTimings t;
   auto t0 = std::chrono::steady_clock::now();
   const Tape transfer = compile_scalar(s.transfer, 4);
@@ -219,9 +227,14 @@ Image render_points(const Scene& s, const PointSet& points, Image::Format format
   SplatStats st;
   Image image;
   if (s.backend == "gl") {  // the OSMesa/OpenGL mirror (gl/); its context and shaders are set up outside ms_render
-    GlRenderer gl;
+    std::optional<GlRenderer> gl;
+    try {
+      gl.emplace(gl_context);
+    } catch (const GlUnavailable& e) {
+      throw UsageError(e.what());
+    }
     t0 = std::chrono::steady_clock::now();
-    image = gl.render(sp, u, settings, &st);
+    image = gl->render(sp, u, settings, &st);
     t.ms_render = ms_since(t0);  // threads stays 0: the GL driver runs its own
   } else {
     Splatter splatter(s.threads);

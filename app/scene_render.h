@@ -12,6 +12,7 @@
 #include "core/io/scene.h"
 #include "core/sample/point_set.h"
 #include "core/sample/sampler.h"
+#include "gl/gl_renderer.h"
 
 namespace surf4::app {
 
@@ -25,10 +26,13 @@ struct RenderOptions {
   std::string composite = "over";
   double ambient = 0.15, specular = 2.0, silhouette = 2.0, boundary = 2.0, exposure = 0.0;
   std::string boundary_distance = "box", transfer = "atan2(y, x)", colormap = "twilight", backend = "raster";
+  std::string gl_context = "osmesa";  // which GL context --backend gl draws with (not part of a Scene)
 
   void add_to(CLI::App& cmd);
   // Defaults, then --scene, then every option given on `cmd`. Throws UsageError.
   Scene resolve(const CLI::App& cmd) const;
+  // --gl-context as a kind. Throws UsageError for an unknown name.
+  GlContextKind gl_context_kind() const;
 };
 
 // Throws UsageError for anything a user can fix: names (colormap, composite, boundary mode,
@@ -45,8 +49,10 @@ struct RenderTimings {
   int threads = 0;
 };
 
-// Renders `points` as `scene` says, in the image format `format`.
-Image render_points(const Scene& scene, const PointSet& points, Image::Format format, RenderTimings* timings);
+// Renders `points` as `scene` says, in the image format `format`; `gl_context` with backend gl
+// (GlUnavailable, e.g. EGL without a GPU, becomes a UsageError).
+Image render_points(const Scene& scene, const PointSet& points, Image::Format format, RenderTimings* timings,
+                    GlContextKind gl_context = GlContextKind::OSMesa);
 
 // The image metadata of a render: the command line and the scene as TOML.
 ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line);

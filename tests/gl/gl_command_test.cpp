@@ -88,7 +88,21 @@ TEST(DiffCommand, BadInputExitsTwoAndWritesNothing) {
   }
   EXPECT_EQ(run("diff " + kSmall + " -o " + temp_path("bad.txt")).status, 2);
   EXPECT_EQ(run("render " + kSmall + " --backend vulkan -o " + out).status, 2);
+  EXPECT_EQ(run("render " + kSmall + " --backend gl --gl-context glx -o " + out).status, 2);
   EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(GlRenderCommand, EglContextRendersOnAGpuOrIsRefusedWithExitTwo) {
+  const std::string out = temp_path("egl.png");
+  fs::remove(out);
+  const int status = run("render " + kSmall + " --backend gl --gl-context egl -o " + out).status;
+  if (status == 2) {
+    EXPECT_FALSE(fs::exists(out));
+    GTEST_SKIP() << "no GPU: --gl-context egl refused with exit status 2";
+  }
+  EXPECT_EQ(status, 0);
+  EXPECT_TRUE(fs::exists(out));
+  fs::remove(out);
 }
 
 }  // namespace
