@@ -1,0 +1,415 @@
+// `surf4 profile`: the refinement-versus-depth trade-off (SPEC §9, paper §5.1) measured over a
+// grid of depths × refinement steps: stage times, points, memory, and two quality figures.
+#include <malloc.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "app/command.h"
+#include "app/progress.h"
+#include "app/sampling_args.h"
+#include "core/io/animation_io.h"
+#include "core/io/signal_cleanup.h"
+#include "core/sample/bulk_allocator.h"
+#include "core/sample/coverage.h"
+#include "core/sample/nearest_grid.h"
+#include "core/sample/sampler.h"
+#include "core/shade/colormap.h"
+#include "core/view/view.h"
+#include "raster/splatter.h"
+
+extern char** environ;
+
+namespace surf4::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ProfileArgs {
+  SamplingArgs sampling;
+  std::string depths = "20:28:2", refines = "0:3", output, plot;
+  int reference_refine = -1;  // -1: the grid's largest refinement + 1
+  std::string size = "512x512", angles = "0,0,0,0,0,0";
+  int point_size = 1, repeat = 1;
+};
+
+// "a", "a:b" or "a:b:step" -> a, a + step, ..., up to b.
+std::vector<int> parse_range(const std::string& text, const std::string& option, int lo, int hi) {
+  std::vector<int> parts;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ':')) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0') throw UsageError(option + ": '" + text + "' is not FROM[:TO[:STEP]] in whole numbers");
+    parts.push_back(static_cast<int>(v));
+  }
+  if (parts.empty() || parts.size() > 3 || text.back() == ':')
+    throw UsageError(option + ": '" + text + "' is not FROM[:TO[:STEP]] in whole numbers");
+  const int a = parts[0], b = parts.size() > 1 ? parts[1] : a, step = parts.size() > 2 ? parts[2] : 1;
+  if (step < 1) throw UsageError(option + ": the step must be at least 1");
+  if (b < a) throw UsageError(option + ": '" + text + "' runs backwards (FROM > TO)");
+  if (a < lo || b > hi) throw UsageError(option + ": values must lie in " + std::to_string(lo) + ".." + std::to_string(hi));
+  std::vector<int> out;
+  for (int v = a; v <= b; v += step) out.push_back(v);
+  return out;
+}
+
+// /proc/self/status fields in bytes; -1 when unreadable.
+long long proc_status_bytes(const char* field) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  const std::size_t n = std::strlen(field);
+  while (std::getline(in, line))
+    if (line.compare(0, n, field) == 0 && line.size() > n && line[n] == ':') return std::atoll(line.c_str() + n + 1) * 1024;
+  return -1;
+}
+
+// Resets VmHWM (the peak RSS) to the current RSS (Linux: "5" in clear_refs).
+bool reset_peak_rss() {
+  std::ofstream out("/proc/self/clear_refs");
+  out << "5";
+  out.flush();
+  return static_cast<bool>(out);
+}
+
+struct Cell {
+  int depth = 0, refine = 0;
+  SampleStats stats;
+  std::size_t points = 0, point_bytes = 0;
+  long long peak_rss_delta = -1;
+  CoverageStats cover;
+  double holes = 0;
+};
+
+// Pixels that at least one point reaches, through the real splatter: every point shades to
+// white (ambient 1, grey colormap at its top), the background is black.
+std::vector<uint8_t> reach_mask(Splatter& splatter, const PointSet& points, const View& view, int point_size) {
+  const std::vector<float> ones(points.size(), 1.0f);
+  const SplatPoints sp = make_splat_points(points, ones, {});
+  const FrameUniforms u = frame_uniforms(view, shade::Illumination{1.0, 0.0, 0.0, 0.0}, *shade::find_colormap("gray"), 0.0, 1.0);
+  SplatSettings s;
+  s.point_size = point_size;
+  s.background = {0, 0, 0, 1};
+  const Image im = splatter.render(sp, u, s);
+  std::vector<uint8_t> mask(im.pixels());
+  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = (im.rgba8[4 * i] | im.rgba8[4 * i + 1] | im.rgba8[4 * i + 2]) != 0;
+  return mask;
+}
+
+// The points inside the closed box. Refinement steps along the tangent plane and may leave
+// the domain (about 8 % of preset a's points at depth 20 with 3 steps); the reference stands for
+// S ∩ Ω, so those go.
+PointSet inside(const PointSet& ps, const Box& box) {
+  PointSet out;
+  out.dim = ps.dim;
+  out.tangent_dim = ps.tangent_dim;
+  out.leaf_diagonal = ps.leaf_diagonal;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const float* p = ps.point(i);
+    bool in = true;
+    for (int a = 0; a < 4; ++a) in = in && p[a] >= box.lo[a] && p[a] <= box.hi[a];
+    if (in) out.data.insert(out.data.end(), p, p + ps.stride());
+  }
+  return out;
+}
+
+std::vector<float> positions_of(const PointSet& ps) {
+  std::vector<float> out(4 * ps.size());
+  for (std::size_t i = 0; i < ps.size(); ++i) std::copy(ps.point(i), ps.point(i) + 4, &out[4 * i]);
+  return out;
+}
+
+std::string fmt(double v, const char* f = "%.6g") {
+  if (!std::isfinite(v)) return v > 0 ? "inf" : "nan";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+void write_atomically(const std::string& path, const std::string& text, SignalCleanup& cleanup) {
+  const std::string tmp = path + ".tmp";
+  const int slot = cleanup.add_file(tmp);
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out.flush()) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw UsageError("cannot write '" + path + "': " + std::strerror(errno));
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  cleanup.forget(slot);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw UsageError("cannot write '" + path + "': " + ec.message());
+  }
+}
+
+std::string csv_table(const std::vector<Cell>& cells, int max_refine) {
+  std::string s = "depth,refine,leaves,seeds,points,ms_explore,ms_seed";
+  for (int r = 1; r <= max_refine; ++r) s += ",ms_refine_" + std::to_string(r);
+  s += ",ms_sample,point_bytes,peak_rss_delta_bytes,coverage_max,coverage_p99,coverage_mean,hole_fraction\n";
+  for (const Cell& c : cells) {
+    s += std::to_string(c.depth) + "," + std::to_string(c.refine) + "," + std::to_string(c.stats.leaves) + "," +
+         std::to_string(c.stats.seeds) + "," + std::to_string(c.points) + "," + fmt(c.stats.ms_explore) + "," + fmt(c.stats.ms_seed);
+    for (int r = 1; r <= max_refine; ++r)
+      s += "," + (r <= static_cast<int>(c.stats.ms_refine.size()) ? fmt(c.stats.ms_refine[r - 1]) : std::string());
+    s += "," + fmt(c.stats.ms_sample) + "," + std::to_string(c.point_bytes) + "," +
+         (c.peak_rss_delta >= 0 ? std::to_string(c.peak_rss_delta) : std::string()) + "," + fmt(c.cover.max) + "," +
+         fmt(c.cover.p99) + "," + fmt(c.cover.mean) + "," + fmt(c.holes) + "\n";
+  }
+  return s;
+}
+
+// The cells no other cell beats on both time and quality, by increasing time: the cheapest
+// way to each quality level.
+std::vector<const Cell*> pareto(const std::vector<Cell>& cells, double (*quality)(const Cell&)) {
+  std::vector<const Cell*> by_time;
+  for (const Cell& c : cells) by_time.push_back(&c);
+  std::stable_sort(by_time.begin(), by_time.end(),
+                   [&](const Cell* a, const Cell* b) {
+                     if (a->stats.ms_sample != b->stats.ms_sample) return a->stats.ms_sample < b->stats.ms_sample;
+                     return quality(*a) < quality(*b);
+                   });
+  std::vector<const Cell*> front;
+  double best = std::numeric_limits<double>::infinity();
+  for (const Cell* c : by_time)
+    if (quality(*c) < best) best = quality(*c), front.push_back(c);
+  return front;
+}
+
+double q_p99(const Cell& c) { return c.cover.p99; }
+double q_holes(const Cell& c) { return c.holes; }
+
+int run_child(const std::vector<std::string>& args) {
+  std::vector<std::string> a = args;
+  std::vector<char*> argv;
+  for (std::string& s : a) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return status;
+}
+
+void make_plot(const std::vector<Cell>& cells, const std::vector<int>& refines, const std::string& title,
+               const std::string& gnuplot, const std::string& path, SignalCleanup& cleanup) {
+  const std::string data = path + ".dat", script = path + ".gp", tmp = path + ".tmp";
+  const int s1 = cleanup.add_file(data), s2 = cleanup.add_file(script), s3 = cleanup.add_file(tmp);
+  auto quote = [](const std::string& s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
+    return q + "'";
+  };
+  // Blocks (gnuplot "index"): one per refinement count, then the two Pareto fronts.
+  std::string d;
+  for (int r : refines) {
+    d += "# refine " + std::to_string(r) + "\n";
+    for (const Cell& c : cells)
+      if (c.refine == r)
+        d += fmt(c.stats.ms_sample) + "," + fmt(c.cover.p99) + "," + fmt(c.holes) + ",d" + std::to_string(c.depth) + "\n";
+    d += "\n\n";
+  }
+  for (auto q : {&q_p99, &q_holes}) {
+    d += "# cheapest\n";
+    for (const Cell* c : pareto(cells, q))
+      d += fmt(c->stats.ms_sample) + "," + fmt(q(*c)) + ",d" + std::to_string(c->depth) + " r" + std::to_string(c->refine) + "\n";
+    d += "\n\n";
+  }
+  const int front0 = static_cast<int>(refines.size());
+  std::string g;
+  g += "set terminal pngcairo size 1500,640 font 'DejaVu Sans,11'\nset output " + quote(tmp) + "\n";
+  g += "set datafile separator ','\nset grid\nset key top right box opaque\nset logscale x\n";
+  g += "set multiplot layout 1,2 title " + quote(title) + "\n";
+  auto panel = [&](int col, int front, const std::string& ylabel, bool logy) {
+    std::string p = std::string(logy ? "set logscale y\nset key top right\n" : "unset logscale y\nset yrange [0:*]\nset key bottom left\n");
+    p += "set xlabel 'sampling time (ms)'\nset ylabel " + quote(ylabel) + "\nplot ";
+    for (std::size_t i = 0; i < refines.size(); ++i)
+      p += quote(data) + " index " + std::to_string(i) + " using 1:" + std::to_string(col) + " with linespoints pt 7 lw 2 title 'refine " +
+           std::to_string(refines[i]) + "', " + quote(data) + " index " + std::to_string(i) + " using 1:" + std::to_string(col) +
+           ":4 with labels offset char 0,0.8 font ',8' notitle, ";
+    p += quote(data) + " index " + std::to_string(front) + " using 1:2 with steps lw 1.5 dt 2 lc rgb 'black' title 'cheapest way to each level', " +
+         quote(data) + " index " + std::to_string(front) + " using 1:2 with points pt 6 ps 2.2 lc rgb 'black' notitle, " +
+         quote(data) + " index " + std::to_string(front) + " using 1:2:3 with labels offset char 0,-1.1 font ',8' tc rgb 'black' notitle\n";
+    return p;
+  };
+  g += panel(2, front0, "coverage: 99th-percentile distance from S to the sample", true);
+  g += panel(3, front0 + 1, "hole fraction of the projected footprint", false);
+  g += "unset multiplot\n";
+  write_atomically(data, d, cleanup);
+  write_atomically(script, g, cleanup);
+  const int st = run_child({gnuplot, script});
+  std::error_code ec;
+  fs::remove(data, ec);
+  fs::remove(script, ec);
+  if (!(WIFEXITED(st) && WEXITSTATUS(st) == 0) || !fs::exists(tmp)) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("gnuplot failed to draw '" + path + "' (status " + std::to_string(st) + ")");
+  }
+  fs::rename(tmp, path, ec);
+  cleanup.forget(s1), cleanup.forget(s2), cleanup.forget(s3);
+  if (ec) throw UsageError("cannot write '" + path + "': " + ec.message());
+}
+
+void run_profile(ProfileArgs a, const CLI::App& cmd) {
+  (void)cmd;
+  const Tape tape = a.sampling.tape();
+  const Box box = a.sampling.box();
+  if (a.sampling.vars != 4) throw UsageError("profile measures surfaces in R4: --vars must be 4");
+  const std::vector<int> depths = parse_range(a.depths, "--depths", 0, 60);
+  const std::vector<int> refines = parse_range(a.refines, "--refines", 0, 8);
+  const int max_depth = depths.back(), max_refine = refines.back();
+  const int ref_refine = a.reference_refine >= 0 ? a.reference_refine : max_refine + 1;
+  if (ref_refine > 8) throw UsageError("--reference-refine: at most 8");
+  if (ref_refine <= max_refine)
+    throw UsageError("--reference-refine " + std::to_string(ref_refine) + ": the reference must be denser than every cell (more than " +
+                     std::to_string(max_refine) + " steps)");
+  if (a.repeat < 1 || a.repeat > 50) throw UsageError("--repeat: 1..50");
+  int w = 0, h = 0;
+  char tail = 0;
+  if (std::sscanf(a.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 8 || h < 8 || w > 8192 || h > 8192)
+    throw UsageError("--size: expected WxH with sides 8..8192, got '" + a.size + "'");
+  if (a.point_size < 1 || a.point_size > kMaxPointSize) throw UsageError("--point-size: must be 1..16");
+  const std::vector<double> ang = parse_numbers(a.angles, "--angles");
+  if (ang.size() != 6) throw UsageError("--angles: expected 6 comma-separated angles, got " + std::to_string(ang.size()));
+  std::string gnuplot;
+  if (!a.plot.empty()) {
+    std::string ext = fs::path(a.plot).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (ext != ".png") throw UsageError("--plot '" + a.plot + "': the chart is a PNG; name it *.png");
+    gnuplot = find_program("gnuplot");
+    if (gnuplot.empty())
+      throw UsageError("--plot needs gnuplot, which is not on PATH: install Debian's gnuplot-nox package (apt-get install gnuplot-nox, or scripts/setup); the CSV needs nothing");
+  }
+  SampleOptions base = a.sampling.options();
+  SignalCleanup cleanup(16, std::max(a.output.size(), a.plot.size()) + 16);
+  ProgressBar bar("profile");
+
+  // The reference: the deepest grid depth, more refinement, its own seed (independent of the
+  // cells' random tangent offsets).
+  SampleOptions ro = base;
+  ro.depth = max_depth;
+  ro.refine = ref_refine;
+  ro.seed = base.seed ^ 0x9E3779B97F4A7C15ull;
+  bar.update(0.0, "reference");
+  auto t0 = std::chrono::steady_clock::now();
+  SampleStats rs;
+  std::vector<float> reference;
+  std::vector<uint8_t> footprint;
+  View view;
+  Splatter splatter(a.sampling.threads);
+  {
+    const PointSet ref = inside(sample(tape, box, ro, &rs), box);
+    if (ref.empty()) throw UsageError("the reference sample (depth " + std::to_string(max_depth) + ") found no point of S in the domain");
+    ViewSpec spec;
+    std::copy(ang.begin(), ang.end(), spec.angles_deg.begin());
+    spec.width = w;
+    spec.height = h;
+    view = resolve_view(spec, &ref);
+    footprint = close_mask(reach_mask(splatter, ref, view, a.point_size), w, h, 1);
+    reference = positions_of(ref);
+  }
+  const double ms_reference = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::fprintf(stderr, "surf4 profile: %s; reference depth %d, %d refinements: %zu points in %.1f s\n", a.sampling.label().c_str(),
+               max_depth, ref_refine, reference.size() / 4, ms_reference / 1000.0);
+
+  std::vector<Cell> cells;
+  const std::size_t total = depths.size() * refines.size();
+  for (int d : depths)
+    for (int r : refines) {
+      Cell c;
+      c.depth = d, c.refine = r;
+      bar.update(static_cast<double>(cells.size()) / double(total), "d" + std::to_string(d) + " r" + std::to_string(r));
+      SampleOptions o = base;
+      o.depth = d;
+      o.refine = r;
+      PointSet best;
+      for (int k = 0; k < a.repeat; ++k) {
+        // Every run starts cold: cached point blocks and free heap go back to the system, so
+        // the peak RSS delta is this run's and no run inherits warm pages from the last.
+        best = PointSet{};
+        bulk_block_release_cache();
+        malloc_trim(0);
+        const long long rss0 = proc_status_bytes("VmRSS");
+        const bool reset = reset_peak_rss();
+        SampleStats st;
+        PointSet ps = sample(tape, box, o, &st);
+        const long long peak = proc_status_bytes("VmHWM");
+        if (k == 0 || st.ms_sample < c.stats.ms_sample) {
+          c.stats = st;
+          c.peak_rss_delta = (reset && rss0 >= 0 && peak >= 0) ? std::max(0LL, peak - rss0) : -1;
+          best = std::move(ps);
+        }
+      }
+      c.points = best.size();
+      c.point_bytes = best.data.size() * sizeof(float);
+      const NearestGrid grid(best.data.data(), best.size(), best.stride());
+      c.cover = coverage(grid, reference);
+      c.holes = hole_fraction(footprint, reach_mask(splatter, best, view, a.point_size));
+      cells.push_back(std::move(c));
+    }
+  bar.finish();
+
+  write_atomically(a.output, csv_table(cells, max_refine), cleanup);
+  std::fprintf(stderr, "%6s %6s %10s %10s %12s %12s %8s\n", "depth", "refine", "points", "ms_sample", "cover_p99", "cover_max", "holes");
+  for (const Cell& c : cells)
+    std::fprintf(stderr, "%6d %6d %10zu %10.1f %12.5g %12.5g %8.4f\n", c.depth, c.refine, c.points, c.stats.ms_sample, c.cover.p99,
+                 c.cover.max, c.holes);
+  if (!a.plot.empty()) {
+    const std::string title = "surf4 profile: " + a.sampling.label() + " (reference: depth " + std::to_string(max_depth) + ", " +
+                              std::to_string(ref_refine) + " refinements; holes at " + a.size + ", point size " + std::to_string(a.point_size) + ")";
+    make_plot(cells, refines, title, gnuplot, a.plot, cleanup);
+  }
+  std::fprintf(stderr, "surf4 profile: %zu cells -> %s%s\n", cells.size(), a.output.c_str(), a.plot.empty() ? "" : (" and " + a.plot).c_str());
+}
+
+const CommandRegistration kProfile{{
+    "profile", "measure the refinement-versus-depth trade-off: time, points, memory and quality per cell", 60,
+    [](CLI::App& cmd) {
+      auto a = std::make_shared<ProfileArgs>();
+      cmd.description(
+          "Sample S for every depth x refinement cell of a grid and measure each: the time of every stage,\n"
+          "the points, the memory (bytes of the point set; peak RSS growth while sampling) and two quality\n"
+          "figures against a dense reference sample of S in the domain (the grid's greatest depth, one\n"
+          "refinement more, points that refinement carried out of the domain dropped):\n"
+          "  coverage_max / coverage_p99 / coverage_mean: distance from each reference point to the nearest\n"
+          "    point of the cell's sample (the largest approximates the one-sided Hausdorff distance);\n"
+          "  hole_fraction: pixels of the reference's projected footprint (--size, --point-size, --angles)\n"
+          "    that no point of the cell reaches, through the CPU splatter.\n"
+          "Writes one CSV row per cell; --plot draws time against quality with gnuplot, one curve per\n"
+          "refinement count, the cheapest way to each quality level marked.\n"
+          "  surf4 profile --preset a -o a.csv --plot a.png\n"
+          "  surf4 profile --preset f --depths 16:24:4 --refines 0:2 -o f.csv");
+      a->sampling.add_to(cmd, true);
+      auto* g = cmd.add_option_group("Grid", "The cells and how they are measured");
+      g->add_option("--depths", a->depths, "depths FROM:TO[:STEP]")->capture_default_str();
+      g->add_option("--refines", a->refines, "refinement steps FROM:TO[:STEP]")->capture_default_str();
+      g->add_option("--reference-refine", a->reference_refine, "refinements of the reference (default: the grid's largest + 1)");
+      g->add_option("--size", a->size, "image size WxH for the hole fraction")->capture_default_str();
+      g->add_option("--point-size", a->point_size, "point size in pixels for the hole fraction")->capture_default_str();
+      g->add_option("--angles", a->angles, "view angles th1..th6 for the hole fraction")->capture_default_str();
+      g->add_option("--repeat", a->repeat, "sample each cell this many times and keep the fastest (timings on a busy machine are noisy)")
+          ->capture_default_str();
+      cmd.add_option("-o,--output", a->output, "the CSV table")->required();
+      cmd.add_option("--plot", a->plot, "a PNG chart (needs gnuplot)");
+      CLI::App* self = &cmd;
+      cmd.callback([a, self] { run_profile(*a, *self); });
+    }}};
+
+}  // namespace
+}  // namespace surf4::app
