@@ -25,8 +25,7 @@ CoverageStats coverage(const NearestGrid& sample, const std::vector<float>& refe
 
 namespace {
 
-// Max (dilate) or min (erode) over a (2r+1)² square, outside the image counting as unset for
-// dilation and as set for erosion (so closing does not eat the image border).
+// Max (dilate) or min (erode) over a (2r+1)² square, outside the image counting as unset.
 std::vector<uint8_t> square_filter(const std::vector<uint8_t>& m, int w, int h, int r, bool dilate) {
   std::vector<uint8_t> tmp(m.size()), out(m.size());
   for (int y = 0; y < h; ++y)
@@ -34,7 +33,7 @@ std::vector<uint8_t> square_filter(const std::vector<uint8_t>& m, int w, int h, 
       bool v = !dilate;
       for (int dx = -r; dx <= r; ++dx) {
         const int xx = x + dx;
-        const bool s = (xx < 0 || xx >= w) ? !dilate : m[static_cast<std::size_t>(y) * w + xx] != 0;
+        const bool s = xx >= 0 && xx < w && m[static_cast<std::size_t>(y) * w + xx] != 0;
         v = dilate ? (v || s) : (v && s);
       }
       tmp[static_cast<std::size_t>(y) * w + x] = v;
@@ -44,7 +43,7 @@ std::vector<uint8_t> square_filter(const std::vector<uint8_t>& m, int w, int h, 
       bool v = !dilate;
       for (int dy = -r; dy <= r; ++dy) {
         const int yy = y + dy;
-        const bool s = (yy < 0 || yy >= h) ? !dilate : tmp[static_cast<std::size_t>(yy) * w + x] != 0;
+        const bool s = yy >= 0 && yy < h && tmp[static_cast<std::size_t>(yy) * w + x] != 0;
         v = dilate ? (v || s) : (v && s);
       }
       out[static_cast<std::size_t>(y) * w + x] = v;
@@ -57,7 +56,17 @@ std::vector<uint8_t> square_filter(const std::vector<uint8_t>& m, int w, int h, 
 std::vector<uint8_t> close_mask(const std::vector<uint8_t>& mask, int width, int height, int r) {
   if (mask.size() != static_cast<std::size_t>(width) * height) throw std::invalid_argument("close_mask: size mismatch");
   if (r <= 0) return mask;
-  return square_filter(square_filter(mask, width, height, r, true), width, height, r, false);
+  // On a copy padded by r unset pixels, so that the dilation can spill past the image border
+  // and the erosion then keeps what touches it, without growing a frame along the border.
+  const int pw = width + 2 * r, ph = height + 2 * r;
+  std::vector<uint8_t> padded(static_cast<std::size_t>(pw) * ph, 0);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) padded[static_cast<std::size_t>(y + r) * pw + x + r] = mask[static_cast<std::size_t>(y) * width + x] != 0;
+  const std::vector<uint8_t> c = square_filter(square_filter(padded, pw, ph, r, true), pw, ph, r, false);
+  std::vector<uint8_t> out(mask.size());
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) out[static_cast<std::size_t>(y) * width + x] = c[static_cast<std::size_t>(y + r) * pw + x + r];
+  return out;
 }
 
 double hole_fraction(const std::vector<uint8_t>& footprint, const std::vector<uint8_t>& covered) {
