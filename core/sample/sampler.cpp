@@ -62,7 +62,8 @@ struct Slots {
 };
 
 template <class Produce>
-void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool keep64, Produce produce) {
+void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool keep64, Produce produce,
+                       const std::function<void(double)>& progress) {
   constexpr size_t kBlocksPerRound = 256;
   const size_t stride = out.stride(), dim = static_cast<size_t>(out.dim);
   const size_t base = out.size();
@@ -88,6 +89,7 @@ void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool k
       }
       ++total;
     }
+    if (progress) progress(static_cast<double>(first + count) / blocks);
   }
   out.data.resize(total * stride);
   if (keep64) out.positions64.resize(total * dim);
@@ -106,10 +108,45 @@ struct Batch {
   // Writes lane i as a point record (position, then k tangents) of floats, and its double
   // position when pos64 is given.
   void store(int i, int n, int k, float* rec, double* pos64) const {
-    for (int j = 0; j < n; ++j) rec[j] = static_cast<float>(x[j][i]);
-    for (int e = 0; e < k * n; ++e) rec[n + e] = static_cast<float>(t[e][i]);
+    if (n == 4 && k == 2) store_fixed<4, 2>(i, rec);  // surfaces in R4: unrolled
+    else store_fixed<0, 0>(i, rec, n, k);
     if (pos64)
       for (int j = 0; j < n; ++j) pos64[j] = x[j][i];
+  }
+  // The candidates p ± l μ u ± l μ v of parents [begin, begin + count), one per orthant,
+  // into lanes p * 2^k + q. N, K > 0 fix the dimensions at compile time (unrolled loops);
+  // 0 reads them from the point set.
+  template <int N, int K>
+  void candidates(const PointSet& parents, size_t begin, int count, double diag, uint64_t gen_key, bool keep64) {
+    const int n = N > 0 ? N : parents.dim, k = K > 0 ? K : parents.tangent_dim, orthants = 1 << k;
+    for (int p = 0; p < count; ++p) {
+      const float* rec = parents.point(begin + p);
+      double base[kMaxDim];
+      for (int j = 0; j < n; ++j) base[j] = keep64 ? parents.positions64[(begin + p) * n + j] : rec[j];
+      for (int q = 0; q < orthants; ++q) {
+        const int lane = p * orthants + q;
+        const int gray = q ^ (q >> 1);  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
+        // Built in registers, stored once: the SoA rows are 2 KB apart.
+        double c[kMaxDim];
+        for (int j = 0; j < n; ++j) c[j] = base[j];
+        uint64_t bits = 0;
+        for (int t = 0; t < k; ++t) {
+          if (t % 2 == 0) bits = CounterRng::bits(gen_key, begin + p, static_cast<uint32_t>(q), static_cast<uint32_t>(t / 2));
+          const double mu = CounterRng::uniform32(bits, t % 2);
+          const double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
+          const float* u = rec + n * (1 + t);
+          for (int j = 0; j < n; ++j) c[j] += s * u[j];
+        }
+        for (int j = 0; j < n; ++j) x[j][lane] = c[j];
+      }
+    }
+  }
+
+  template <int N, int K>
+  void store_fixed(int i, float* rec, int n = N, int k = K) const {
+    if constexpr (N > 0) n = N, k = K;
+    for (int j = 0; j < n; ++j) rec[j] = static_cast<float>(x[j][i]);
+    for (int e = 0; e < k * n; ++e) rec[n + e] = static_cast<float>(t[e][i]);
   }
 };
 
@@ -144,12 +181,20 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
     pc.kind = o.projector;
     pc.max_distance = 3 * diag;
     tbb::enumerable_thread_specific<Worker> workers([&] { return Worker{Projector::create(F, pc), {}, {}, {}}; });
-    const double total_stages = 2.0 + o.refine;
+    // Progress weights by expected work: exploring and seeding like one leaf's worth each,
+    // refinement step g like its (2^k)^(g+1) candidates per leaf.
+    std::vector<double> stage_start{0.0, 1.0, 2.0};
+    for (int g = 0; g < o.refine; ++g) stage_start.push_back(stage_start.back() + std::pow(orthants, g + 1));
+    const double total_work = stage_start.back();
+    auto report = [&](int stage, double fraction, const char* name) {
+      if (o.progress)
+        o.progress((stage_start[stage] + fraction * (stage_start[stage + 1] - stage_start[stage])) / total_work, name);
+    };
 
     // Exploration.
     auto t0 = Clock::now();
     ExploreResult ex = explorer.run(o.certify, [&](double f) {
-      if (o.progress) o.progress(f / total_stages, "explore");
+      report(0, f, "explore");
     });
     st.ms_explore = ms_since(t0);
     st.leaves = ex.leaves.size();
@@ -174,10 +219,9 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
         out.ok[i] = i < count && w.batch.ok[i];
         if (out.ok[i]) w.batch.store(i, n, k, out.rec + i * stride, out.pos64 ? out.pos64 + i * n : nullptr);
       }
-    });
+    }, [&](double f) { report(1, f, "seeds"); });
     st.seeds = ps.size();
     st.ms_seed = ms_since(t0);
-    if (o.progress) o.progress(2.0 / total_stages, "seeds");
 
     // Refinement: P_{i+1} = the converged candidates p ± l μ u ± l μ v (one per orthant),
     // preceded by p itself with --refine-keep.
@@ -198,28 +242,8 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
         Worker& w = workers.local();
         const size_t begin = blk * parents_per_block;
         const int count = static_cast<int>(std::min<size_t>(parents_per_block, np - begin));
-        for (int p = 0; p < count; ++p) {
-          const float* rec = parents.point(begin + p);
-          for (int q = 0; q < orthants; ++q) {
-            const int lane = p * orthants + q;
-            const int gray = q ^ (q >> 1);  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
-            // Built in registers, stored once: the SoA rows are 2 KB apart.
-            double c[kMaxDim];
-            if (keep64)
-              for (int j = 0; j < n; ++j) c[j] = parents.positions64[(begin + p) * n + j];
-            else
-              for (int j = 0; j < n; ++j) c[j] = rec[j];
-            uint64_t bits = 0;
-            for (int t = 0; t < k; ++t) {
-              if (t % 2 == 0) bits = CounterRng::bits(gen_key, begin + p, static_cast<uint32_t>(q), static_cast<uint32_t>(t / 2));
-              const double mu = CounterRng::uniform32(bits, t % 2);
-              const double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
-              const float* u = rec + n * (1 + t);
-              for (int j = 0; j < n; ++j) c[j] += s * u[j];
-            }
-            for (int j = 0; j < n; ++j) w.batch.x[j][lane] = c[j];
-          }
-        }
+        if (n == 4 && k == 2) w.batch.candidates<4, 2>(parents, begin, count, diag, gen_key, keep64);
+        else w.batch.candidates<0, 0>(parents, begin, count, diag, gen_key, keep64);
         w.projector->project(count * orthants, w.batch.xp, w.batch.tp, w.batch.ok, w.refine_stats);
         for (int p = 0; p < parents_per_block; ++p) {
           const size_t slot0 = static_cast<size_t>(p) * per_parent;
@@ -239,10 +263,9 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
             if (out.ok[s]) w.batch.store(lane, n, k, out.rec + s * stride, out.pos64 ? out.pos64 + s * n : nullptr);
           }
         }
-      });
+      }, [&](double f) { report(2 + gen, f, "refine"); });
       st.ms_refine.push_back(ms_since(t0));
       st.refine_points.push_back(ps.size());
-      if (o.progress) o.progress((3.0 + gen) / total_stages, "refine");
     }
     for (const Worker& w : workers) {
       st.seed_attempts += w.seed_stats.attempted;
