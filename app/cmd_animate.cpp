@@ -7,12 +7,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 
 #include "app/command.h"
 #include "app/json_writer.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
+#include "core/boundary/boundary_distance.h"
 #include "core/expr/compile.h"
 #include "core/io/animation_io.h"
 #include "core/io/signal_cleanup.h"
@@ -20,6 +22,7 @@
 #include "core/shade/point_attributes.h"
 #include "core/view/path.h"
 #include "core/view/view_sequence.h"
+#include "gl/gl_renderer.h"
 #include "raster/splatter.h"
 
 namespace surf4::app {
@@ -69,8 +72,9 @@ std::vector<EulerAngles> parse_path(const std::string& text) {
 }
 
 // The per-frame-invariant half of render_points (scene_render.cpp): transfer values, their
-// range, boundary distances, the splat planes and the compositing settings. Kept in step with
-// it by the test that compares the first and last frames with `surf4 render`.
+// range, boundary distances, the splat planes and the compositing settings. It repeats that
+// function's steps (which render one view only); the test that compares the first and last
+// frames with `surf4 render` keeps the two in step.
 struct FrameSource {
   SplatPoints points;
   shade::Illumination light;
@@ -89,10 +93,26 @@ FrameSource prepare_frames(const Scene& s, const PointSet& points, Image::Format
     std::tie(f.lo, f.hi) = shade::finite_range(tv);
   }
   std::vector<float> d;
-  if (s.boundary_distance == "box") {
-    SamplingArgs a;
-    a.domain = s.domain;
+  std::string mode = s.boundary_distance;
+  if (mode == "embree" && !s.points.empty()) {
+    std::fprintf(stderr, "surf4: note: --points has no map F to find the boundary with; using --boundary-distance box\n");
+    mode = "box";
+  }
+  SamplingArgs a;
+  a.f = s.f;
+  a.preset = s.preset;
+  a.domain = s.domain;
+  if (mode == "box") {
     d = shade::box_boundary_distance(points, a.box());
+  } else if (mode == "embree") {
+    BoundaryOptions opt;
+    opt.threads = s.threads;
+    opt.seed = s.seed;
+    const BoundaryDistance bd = BoundaryDistance::build(a.tape(), a.box(), opt);
+    d.resize(points.size());
+    // As render: beyond 1/kb, fb = 1 whatever D is, so the search stops a hair beyond.
+    const double radius = s.boundary > 0 ? 1.0001 / s.boundary : std::numeric_limits<double>::infinity();
+    bd.distances(points, radius, d.data());
   }
   f.points = make_splat_points(points, tv, d);
   f.light = shade::Illumination{s.ambient, s.specular, s.silhouette, s.boundary};
@@ -190,10 +210,46 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
     throw UsageError(e.what());
   }
 
+  t0 = Clock::now();
+  int done = 0;
+  std::size_t drawn_first = 0;
+  int in_flight = 1, threads = 0;
+  auto progress = [&](ProgressBar& bar) {
+    ++done;
+    const double elapsed = ms_since(t0) / 1000.0;
+    const double left = elapsed / done * (a.frames - done);
+    bar.update(static_cast<double>(done) / a.frames,
+               std::to_string(done) + "/" + std::to_string(a.frames) + " frames, " + seconds_text(left) + " left");
+  };
+  if (scene.backend == "gl") {
+    // One GL context, frames in order: the points go up once, each frame is one draw.
+    try {
+      ProgressBar bar("frames");
+      GlRenderer gl;
+      gl.upload(source.points);
+      Image image;
+      for (int k = 0; k < a.frames; ++k) {
+        const View view = sequence_view(angles[k], scene.width, scene.height, fit);
+        SplatStats ss;
+        gl.draw_into(frame_uniforms(view, source.light, *source.colormap, source.lo, source.hi), source.settings, image, &ss);
+        if (k == 0) drawn_first = ss.drawn;
+        writer->append(writer->encode(image, k), k);
+        progress(bar);
+      }
+      bar.finish();
+      writer->finish();
+    } catch (const AnimationFileError& e) {
+      writer->abort();
+      throw UsageError(e.what());
+    } catch (...) {
+      writer->abort();
+      throw;
+    }
+  } else {
   // Frames in flight, each with its own splatter (whose buffers it reuses): rendering and
   // encoding run in parallel, appending runs in frame order.
   const int concurrency = scene.threads > 0 ? scene.threads : tbb::info::default_concurrency();
-  const int in_flight = std::max(1, std::min({a.frames, std::max(2, concurrency), 4}));
+  in_flight = std::max(1, std::min({a.frames, std::max(2, concurrency), 4}));
   std::vector<std::unique_ptr<Splatter>> splatters;
   tbb::concurrent_queue<Splatter*> idle;
   for (int i = 0; i < in_flight; ++i) {
@@ -204,9 +260,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
     int k = 0;
     std::vector<uint8_t> encoded;
   };
-  t0 = Clock::now();
-  int next = 0, done = 0;
-  std::size_t drawn_first = 0;
+  int next = 0;
   try {
     ProgressBar bar("frames");
     tbb::parallel_pipeline(
@@ -244,12 +298,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
             tbb::make_filter<std::shared_ptr<Job>, void>(tbb::filter_mode::serial_in_order,
                                                          [&](std::shared_ptr<Job> job) {
                                                            writer->append(std::move(job->encoded), job->k);
-                                                           ++done;
-                                                           const double elapsed = ms_since(t0) / 1000.0;
-                                                           const double left = elapsed / done * (a.frames - done);
-                                                           bar.update(static_cast<double>(done) / a.frames,
-                                                                      std::to_string(done) + "/" + std::to_string(a.frames) +
-                                                                          " frames, " + seconds_text(left) + " left");
+                                                           progress(bar);
                                                          }));
     bar.finish();
     writer->finish();
@@ -259,6 +308,8 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   } catch (...) {
     writer->abort();
     throw;
+  }
+  threads = splatters.front()->threads();
   }
   const double ms_frames = ms_since(t0);
   const double ms_total = ms_since(t_start);
@@ -284,7 +335,8 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
     j.add("ms_per_frame", ms_frames / a.frames);
     j.add("ms_total", ms_total);
     j.add("frames_in_flight", static_cast<double>(in_flight));
-    j.add("threads", static_cast<double>(splatters.front()->threads()));
+    j.add("backend", scene.backend);
+    j.add("threads", static_cast<double>(threads));
     std::printf("%s\n", j.str().c_str());
   } else {
     std::fprintf(stderr, "surf4: %zu points, %d frames in %.1f s (%.0f ms a frame), scale %.6g -> %s\n", points.size(), a.frames,
