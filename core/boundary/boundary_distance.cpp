@@ -21,7 +21,7 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // The coarse sharing radius, a fraction of the domain diagonal, and the fine group size
 // (see run_block). Only speed depends on them, never the result.
 constexpr double kCoarseShare = 1.0 / 16;
-constexpr int kFineGroup = 32;
+constexpr int kFineGroup = 64;
 
 // Clips the segment a + s(b - a), s in [0,1], to the box [lo,hi] (dim coordinates, grown by
 // a relative hair so that samples exactly on a facet edge stay). False when nothing is left.
@@ -159,9 +159,10 @@ namespace {
 
 // Gathered segments, in groups of kLanes: each group holds 9 rows of kLanes floats (a.x,
 // a.y, a.z, a.w, d.x, .., d.w, 1/|d|²), so the distance loop runs over fixed-width groups that
-// the compiler turns into SIMD code. The last group is padded with segments far away
-// (never nearest).
-constexpr int kLanes = 8;
+// the compiler turns into SIMD code (16 lanes: one AVX-512 or two AVX2 registers per row;
+// measured ~25 % faster than 8 here despite more padding). The last group is padded with
+// segments far away (never nearest).
+constexpr int kLanes = 16;
 constexpr int kGroup = 9 * kLanes;
 constexpr int kMaxGroup = 64;  // the most points min_squared_distances takes at once
 static_assert(kFineGroup <= kMaxGroup);
