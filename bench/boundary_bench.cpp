@@ -1,5 +1,5 @@
 // The boundary-distance stage (facet sampling + Embree index + D for every point) for preset
-// a's ~1.57 M points at depth 28 / 2 refinements, kb = 1 and 4; wall and CPU milliseconds.
+// a's points at depth 28 / 2 refinements (~1.7 M), kb = 1 and 4; wall and CPU milliseconds.
 #include <sys/resource.h>
 #include <unistd.h>
 

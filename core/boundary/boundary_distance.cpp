@@ -307,7 +307,8 @@ void BoundaryDistance::gather(const float* p, float rho2, Workspace& ws) const {
   ws.coarse.pad();
 }
 
-// Points [begin, end) into out, sharing gathers between nearby points (see above).
+// Points order[begin..end) (or begin..end without an order) into out, sharing gathers
+// between nearby points (see above).
 void BoundaryDistance::run_block(const PointSet& points, const uint32_t* order, std::size_t begin, std::size_t end,
                                  float r, float* out, Workspace& ws) const {
   const float r2 = r * r;
@@ -322,8 +323,9 @@ void BoundaryDistance::run_block(const PointSet& points, const uint32_t* order, 
   float C[4] = {0, 0, 0, 0};
   bool have_coarse = false;
   // The pending fine group: up to kFineGroup consecutive (unculled) points, all within Δ_B
-  // of C. Its centroid c lies in that ball too (the ball is convex), and Δ = the largest
-  // distance from c to a member.
+  // of C, so G_B holds each one's nearest segment. Around their centroid c (Δ = the largest
+  // distance from c to a member; c itself may lie anywhere) U = min over G_B at c is a real
+  // segment's distance, hence >= D̃(c), which is all the rule needs.
   float pos[kFineGroup][4];
   std::size_t idx[kFineGroup];
   int m = 0;

@@ -1,6 +1,5 @@
-// D(p): the distance from a point of S to the boundary of S, i.e. to S ∩ ∂Ω (SPEC §6), for
-// the boundary attenuation fb = min(1, kb·D). Curves on the facets of Ω, sampled once,
-// indexed per facet with Embree, queried for whole point sets in parallel.
+// D(p), the distance from a point of S to S ∩ ∂Ω, for the boundary attenuation fb of SPEC §6:
+// curves on the facets of Ω sampled once, indexed with Embree, queried for whole point sets.
 #pragma once
 
 #include <cstddef>

@@ -1,5 +1,5 @@
 // Embree behind NearestPointIndex: segments as user geometry (bounds callback only, no ray
-// tracing), one scene per set, rtcPointQuery with a callback that shrinks the radius.
+// tracing), one scene per set, rtcPointQuery callbacks that shrink the radius or collect.
 #include "core/boundary/nearest_point_index.h"
 
 #include <embree3/rtcore.h>

@@ -1,4 +1,5 @@
-// bind_variable: a variable slot becomes a constant slot; every reference is renumbered.
+// bind_variable: a variable slot becomes a constant slot (appended to the constants) and every
+// reference to a variable or constant slot is renumbered; clause slots do not move.
 #include "core/expr/bind.h"
 
 #include <cmath>

@@ -1,6 +1,5 @@
-// Tests of BoundaryDistance::build, the whole stage from F: the facet sampler finds the
-// boundary of the cut cylinder and of preset a (D against closed forms), none for the
-// Clifford torus, and the sampled preset-a point set gets the right distances.
+// Tests of BoundaryDistance::build, the whole stage from F: D against closed forms for the cut
+// cylinder, preset a (also on its sampled points) and n = 3; no boundary for the Clifford torus.
 #include <gtest/gtest.h>
 
 #include <algorithm>

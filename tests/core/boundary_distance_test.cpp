@@ -1,6 +1,5 @@
-// Tests of BoundaryDistance on boundary samples given in closed form: the cut cylinder
-// (D known exactly), preset a's graph (against a dense brute-force boundary), the radius
-// cap, no boundary (D = inf), clipping to the facet, n = 3, and thread/order independence.
+// Tests of BoundaryDistance on closed-form boundary samples: exact D of the cut cylinder, preset
+// a against brute force, the radius cap, D = inf, clipping, n = 3, thread/order independence.
 #include "core/boundary/boundary_distance.h"
 
 #include <gtest/gtest.h>
