@@ -420,7 +420,7 @@ bool BoundaryDistance::coherent(const PointSet& points) const {
 
 // A permutation of the points along a Morton (Z-order) curve over the domain box, 16 bits
 // per axis: neighbours on the curve are near in space, which is all the queries need.
-std::vector<uint32_t> BoundaryDistance::morton_order(const PointSet& points) const {
+std::vector<uint32_t> BoundaryDistance::morton_order(const PointSet& points, float r2) const {
   const std::size_t count = points.size();
   if (count > std::numeric_limits<uint32_t>::max()) return {};  // (keep the given order)
   struct Key {
@@ -440,15 +440,20 @@ std::vector<uint32_t> BoundaryDistance::morton_order(const PointSet& points) con
     for (std::size_t i = range.begin(); i < range.end(); ++i) {
       const float* p = points.point(i);
       uint64_t code = 0;
+      float min_off2 = kInf;
       for (int j = 0; j < dim_; ++j) {
         const float t = (p[j] - box_lo_[j]) * box_scale_[j];
         const float c = t > 0.0f ? (t < 65535.0f ? t : 65535.0f) : 0.0f;  // NaN -> 0
         code |= spread(static_cast<uint64_t>(c)) << j;
+        const float a = p[j] - facet_lo_[j], b = p[j] - facet_hi_[j];
+        min_off2 = std::min(min_off2, std::min(a * a, b * b));
       }
-      keys[i] = {code, static_cast<uint32_t>(i)};
+      // Points the facet offsets answer at once need no order: they go last, unsorted.
+      keys[i] = {min_off2 >= r2 ? ~0ull : code, static_cast<uint32_t>(i)};
     }
   });
-  tbb::parallel_sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+  const auto last = std::partition(keys.begin(), keys.end(), [](const Key& k) { return k.code != ~0ull; });
+  tbb::parallel_sort(keys.begin(), last, [](const Key& a, const Key& b) {
     return a.code < b.code || (a.code == b.code && a.index < b.index);
   });
   std::vector<uint32_t> order(count);
@@ -475,7 +480,7 @@ void BoundaryDistance::distances(const PointSet& points, double max_radius, floa
     // An incoherent order would make nearly every point a coarse reference (~3 µs each):
     // visit the points along a Morton curve instead. The answers do not depend on it.
     std::vector<uint32_t> order;
-    if (!coherent(points)) order = morton_order(points);
+    if (!coherent(points)) order = morton_order(points, r * r);
     const uint32_t* ord = order.empty() ? nullptr : order.data();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
       Workspace ws;

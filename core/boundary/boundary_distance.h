@@ -115,7 +115,7 @@ class BoundaryDistance {
   void run_block(const PointSet& points, const uint32_t* order, std::size_t begin, std::size_t end, float r,
                  float* out, Workspace& ws) const;
   bool coherent(const PointSet& points) const;
-  std::vector<uint32_t> morton_order(const PointSet& points) const;
+  std::vector<uint32_t> morton_order(const PointSet& points, float r2) const;
 
   int dim_ = 0;
   int threads_ = 0;
