@@ -18,7 +18,9 @@ namespace {
 template <int N, int M>
 class ProjectorNM final : public Projector {
  public:
-  ProjectorNM(const Tape& F, const ProjectorConfig& cfg) : grad_(F), point_(F), cfg_(cfg) {
+  // The hot evaluator uses glibc's vector math (<= 4 ulp, bench/RESULTS.md): exp/sin/cos
+  // lane by lane through libm cost 4-11 ns a call, which dominated presets e, f and cos.
+  ProjectorNM(const Tape& F, const ProjectorConfig& cfg) : grad_(F, PointMath::Vector), point_(F), cfg_(cfg) {
     // Lanes past a batch's count are computed as whole vectors and ignored; give them
     // defined values once.
     for (auto& row : jsave_)
