@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
   }
   if (shuffle) {
     // A worst case for the shared searches: no spatial coherence at all.
-    std::vector<float> tmp(points.data.size());
+    decltype(points.data) tmp(points.data.size());
     std::vector<std::size_t> perm(points.size());
     for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
     uint64_t s = 88172645463325252ull;
@@ -106,6 +106,14 @@ int main(int argc, char** argv) {
       std::copy(points.point(perm[i]), points.point(perm[i]) + points.stride(), tmp.data() + i * points.stride());
     points.data.swap(tmp);
   }
+  // The load average says how much of the machine other processes had while this ran.
+  char load[64] = "?";
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (!std::fgets(load, sizeof load, f)) std::strcpy(load, "?");
+    std::fclose(f);
+    load[std::strcspn(load, "\n")] = 0;
+  }
+  std::printf("# load average before: %s\n", load);
   std::printf("# boundary_bench: preset %s, %s, %zu points (prepared in %.0f ms), threads %d (nproc %ld)\n",
               preset.c_str(), synthetic ? "synthetic (closed-form boundary)" : ("depth " + std::to_string(depth) + ", refine " + std::to_string(refine)).c_str(),
               points.size(), ms_since(t0), threads, sysconf(_SC_NPROCESSORS_ONLN));
@@ -117,6 +125,7 @@ int main(int argc, char** argv) {
   bo.threads = threads;
   const auto facets = surf4::testing::graph_a_boundary(spacing > 0 ? spacing : domain.diagonal() / 128.0);
   // One warm-up run (first Embree device, TBB workers), then the measured repeats.
+  Sample first{};
   for (double kb : {1.0, 4.0}) {
     std::vector<Sample> runs;
     BoundaryStats st;
@@ -132,18 +141,28 @@ int main(int argc, char** argv) {
       const double query = ms_since(w1);
       const double wall = ms_since(w0), cpu = cpu_ms() - c0;
       if (r > 0) runs.push_back({wall, cpu, build, query});
+      else if (kb == 1.0) first = {wall, cpu, build, query};
       below = static_cast<std::size_t>(std::count_if(out.begin(), out.end(), [&](float d) { return d < 1.0 / kb; }));
       samples = bd.sample_count();
     }
     std::vector<double> wall, cpu, build, query;
     for (const Sample& s : runs) wall.push_back(s.wall), cpu.push_back(s.cpu), build.push_back(s.build), query.push_back(s.query);
-    std::printf("kb=%g (radius %g): %zu boundary samples (facet depth %d, h %.4f), %zu points with D < radius\n", kb,
-                1.0 / kb, samples, st.facet_depth, st.spacing, below);
+    std::printf("kb=%g (radius %g): %zu boundary segments (of %llu facet samples; facet depth %d, h %.4f, %d facets), "
+                "%zu points with D < radius\n",
+                kb, 1.0 / kb, samples, static_cast<unsigned long long>(st.raw_samples), st.facet_depth, st.spacing,
+                st.facets_with_boundary, below);
     std::printf("  stage wall ms: min %.1f  median %.1f  max %.1f   | CPU ms: min %.1f median %.1f\n",
                 *std::min_element(wall.begin(), wall.end()), median(wall), *std::max_element(wall.begin(), wall.end()),
                 *std::min_element(cpu.begin(), cpu.end()), median(cpu));
     std::printf("  of which build (sampling + index) median %.1f ms, queries median %.1f ms\n", median(build),
                 median(query));
+    if (kb == 1.0)
+      std::printf("  first run in this process (Embree and TBB start-up, not in the figures above): wall %.1f ms "
+                  "(build %.1f), CPU %.1f ms\n", first.wall, first.build, first.cpu);
+  }
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fgets(load, sizeof load, f)) std::printf("# load average after: %s", load);
+    std::fclose(f);
   }
   return 0;
 }

@@ -4,6 +4,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace surf4 {
 namespace {
@@ -18,7 +20,6 @@ namespace {
 constexpr float kInf = std::numeric_limits<float>::infinity();
 // The coarse sharing radius, a fraction of the domain diagonal, and the fine group size
 // (see run_block). Only speed depends on them, never the result.
-
 constexpr double kCoarseShare = 1.0 / 16;
 constexpr int kFineGroup = 32;
 
@@ -58,10 +59,16 @@ BoundaryDistance BoundaryDistance::from_samples(const Box& domain, std::vector<F
   bd.dim_ = n;
   bd.threads_ = threads;
   bd.delta_coarse_ = static_cast<float>(domain.diagonal() * kCoarseShare);
+  for (int j = 0; j < n; ++j) {
+    bd.box_lo_[j] = static_cast<float>(domain.lo[j]);
+    bd.box_scale_[j] = static_cast<float>(65535.0 / (domain.hi[j] - domain.lo[j]));
+  }
   std::vector<std::vector<Segment3>> sets;
   for (const FacetSamples& f : facets) {
     if (f.axis < 0 || f.axis >= n) throw std::invalid_argument("BoundaryDistance: facet axis out of range");
     if (f.samples.dim != n) throw std::invalid_argument("BoundaryDistance: facet samples must have the domain's dimension");
+    if (f.value != domain.lo[f.axis] && f.value != domain.hi[f.axis])
+      throw std::invalid_argument("BoundaryDistance: a facet's value must be the box's lo or hi on its axis");
     Facet fac{f.axis, static_cast<float>(f.value), -1, {-1, -1, -1}};
     float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
     for (int j = 0, k = 0; j < n; ++j)
@@ -102,12 +109,13 @@ BoundaryDistance BoundaryDistance::from_samples(const Box& domain, std::vector<F
       set.insert(set.end(), segs.begin(), segs.end());
       continue;
     }
-    if (bd.facets_.size() == 2 * static_cast<std::size_t>(n))
-      throw std::invalid_argument("BoundaryDistance: samples on more than 2n facets (a value off the box?)");
     fac.set = static_cast<int>(sets.size());
     bd.facets_.push_back(fac);
     sets.push_back(std::move(segs));
   }
+  for (int j = 0; j < 4; ++j) bd.facet_lo_[j] = -kInf, bd.facet_hi_[j] = kInf;
+  for (const Facet& fac : bd.facets_)
+    (fac.value == static_cast<float>(domain.lo[fac.axis]) ? bd.facet_lo_ : bd.facet_hi_)[fac.axis] = fac.value;
   // The same segments in R4 (the facet coordinate fixed, n = 3 padded with a zero axis),
   // in the form the exact distance loop reads.
   for (const Facet& fac : bd.facets_) {
@@ -299,8 +307,8 @@ void BoundaryDistance::gather(const float* p, float rho2, Workspace& ws) const {
 }
 
 // Points [begin, end) into out, sharing gathers between nearby points (see above).
-void BoundaryDistance::run_block(const PointSet& points, std::size_t begin, std::size_t end, float r, float* out,
-                                 Workspace& ws) const {
+void BoundaryDistance::run_block(const PointSet& points, const uint32_t* order, std::size_t begin, std::size_t end,
+                                 float r, float* out, Workspace& ws) const {
   const float r2 = r * r;
   const float dB = delta_coarse_, dB2 = dB * dB;
   // Radii get a relative hair of slack: Embree's and the filters' float arithmetic differ
@@ -337,16 +345,23 @@ void BoundaryDistance::run_block(const PointSet& points, std::size_t begin, std:
     m = 0;
   };
   const int n = dim_;
-  for (std::size_t i = begin; i < end; ++i) {
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::size_t i = order ? order[k] : k;
     float p[4] = {0, 0, 0, 0};
     const float* src = points.point(i);
-    for (int j = 0; j < n; ++j) p[j] = src[j];
+    bool finite = true;
+    for (int j = 0; j < n; ++j) p[j] = src[j], finite = finite && std::isfinite(src[j]);
+    if (!finite) {  // no distance; and it must not join (and spoil) a group
+      out[i] = std::numeric_limits<float>::quiet_NaN();
+      continue;
+    }
     // A facet's offset bounds the distance to its samples from below: far from every
-    // facet that has boundary, the answer is "at least r" at once.
+    // facet that has boundary, the answer is "at least r" at once. (Facets without
+    // boundary sit at ±inf, so this is a fixed 8-term min.)
     float min_off2 = kInf;
-    for (const Facet& fac : facets_) {
-      const float d = p[fac.axis] - fac.value;
-      min_off2 = std::min(min_off2, d * d);
+    for (int j = 0; j < 4; ++j) {
+      const float a = p[j] - facet_lo_[j], b = p[j] - facet_hi_[j];
+      min_off2 = std::min(min_off2, std::min(a * a, b * b));
     }
     if (min_off2 >= r2) {
       out[i] = r;
@@ -372,31 +387,96 @@ void BoundaryDistance::run_block(const PointSet& points, std::size_t begin, std:
 }
 
 double BoundaryDistance::distance(const float* p, double max_radius) const {
-  if (facets_.empty()) return max_radius;
+  if (!(max_radius >= 0.0)) throw std::invalid_argument("BoundaryDistance: max_radius must be >= 0");
+  if (facets_.empty()) return max_radius;  // (no dimension to read p with)
   PointSet one;
   one.dim = dim_;
   one.tangent_dim = 0;
   one.data.assign(p, p + dim_);
   float out;
-  Workspace ws;
-  run_block(one, 0, 1, static_cast<float>(max_radius), &out, ws);
+  distances(one, max_radius, &out);
   return out;
+}
+
+// Whether consecutive points are mostly close (as the sampler's leaf order makes them):
+// judged on up to 4096 pairs spread over the set.
+bool BoundaryDistance::coherent(const PointSet& points) const {
+  const std::size_t count = points.size();
+  if (count < 2) return true;
+  const std::size_t pairs = std::min<std::size_t>(4096, count - 1), step = (count - 1) / pairs;
+  const float far2 = 0.25f * delta_coarse_ * delta_coarse_;
+  std::size_t jumps = 0;
+  for (std::size_t k = 0; k < pairs; ++k) {
+    const float *a = points.point(k * step), *b = points.point(k * step + 1);
+    float d2 = 0.0f;
+    for (int j = 0; j < points.dim; ++j) d2 += (a[j] - b[j]) * (a[j] - b[j]);
+    jumps += !(d2 <= far2);
+  }
+  return jumps * 8 < pairs;  // fewer than 1 in 8 steps longer than Δ_B / 2
+}
+
+// A permutation of the points along a Morton (Z-order) curve over the domain box, 16 bits
+// per axis: neighbours on the curve are near in space, which is all the queries need.
+std::vector<uint32_t> BoundaryDistance::morton_order(const PointSet& points) const {
+  const std::size_t count = points.size();
+  if (count > std::numeric_limits<uint32_t>::max()) return {};  // (keep the given order)
+  struct Key {
+    uint64_t code;
+    uint32_t index;
+  };
+  std::vector<Key> keys(count);
+  auto spread = [](uint64_t v) {  // 16 bits -> every 4th bit of 64
+    v &= 0xffffull;
+    v = (v | (v << 24)) & 0x000000ff000000ffull;
+    v = (v | (v << 12)) & 0x000f000f000f000full;
+    v = (v | (v << 6)) & 0x0303030303030303ull;
+    v = (v | (v << 3)) & 0x1111111111111111ull;
+    return v;
+  };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 16384), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i < range.end(); ++i) {
+      const float* p = points.point(i);
+      uint64_t code = 0;
+      for (int j = 0; j < dim_; ++j) {
+        const float t = (p[j] - box_lo_[j]) * box_scale_[j];
+        const float c = t > 0.0f ? (t < 65535.0f ? t : 65535.0f) : 0.0f;  // NaN -> 0
+        code |= spread(static_cast<uint64_t>(c)) << j;
+      }
+      keys[i] = {code, static_cast<uint32_t>(i)};
+    }
+  });
+  tbb::parallel_sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+    return a.code < b.code || (a.code == b.code && a.index < b.index);
+  });
+  std::vector<uint32_t> order(count);
+  for (std::size_t i = 0; i < count; ++i) order[i] = keys[i].index;
+  return order;
 }
 
 void BoundaryDistance::distances(const PointSet& points, double max_radius, float* out) const {
   if (points.dim != dim_ && !facets_.empty())
     throw std::invalid_argument("BoundaryDistance: points of dimension " + std::to_string(points.dim) +
                                 ", boundary of dimension " + std::to_string(dim_));
+  if (!(max_radius >= 0.0)) throw std::invalid_argument("BoundaryDistance: max_radius must be >= 0");
   const std::size_t count = points.size();
   const float r = static_cast<float>(max_radius);
   if (facets_.empty()) {
-    std::fill(out, out + count, r);
+    for (std::size_t i = 0; i < count; ++i) {
+      bool finite = true;
+      for (int j = 0; j < points.dim; ++j) finite = finite && std::isfinite(points.point(i)[j]);
+      out[i] = finite ? r : std::numeric_limits<float>::quiet_NaN();
+    }
     return;
   }
   auto run = [&] {
+    // An incoherent order would make nearly every point a coarse reference (~3 µs each):
+    // visit the points along a Morton curve instead. The answers do not depend on it.
+    std::vector<uint32_t> order;
+    if (!coherent(points)) order = morton_order(points);
+    const uint32_t* ord = order.empty() ? nullptr : order.data();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
       Workspace ws;
-      run_block(points, range.begin(), range.end(), r, out, ws);
+      run_block(points, ord, range.begin(), range.end(), r, out, ws);
     });
   };
   if (threads_ > 0) {

@@ -237,6 +237,14 @@ TEST(BoundaryDistance, SameResultForAnyThreadCountAndOrder) {
     auto b = all_distances(bd2, rev, r);
     std::reverse(b.begin(), b.end());
     EXPECT_EQ(a, b);
+    // A random order is visited along a Morton curve instead: the same answers again.
+    std::vector<std::size_t> perm(ps.size());
+    for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
+    std::shuffle(perm.begin(), perm.end(), std::mt19937(11));
+    PointSet shuffled = ps;
+    for (std::size_t i = 0; i < ps.size(); ++i) std::copy(ps.point(perm[i]), ps.point(perm[i]) + 12, shuffled.point(i));
+    const auto c = all_distances(bd2, shuffled, r);
+    for (std::size_t i = 0; i < ps.size(); ++i) ASSERT_EQ(c[i], a[perm[i]]) << i;
   }
 }
 
@@ -250,7 +258,30 @@ TEST(BoundaryDistance, RejectsBadInput) {
   FacetSamples f;
   f.axis = 7;
   EXPECT_THROW(BoundaryDistance::from_samples(kDomain, {f}), std::invalid_argument);
+  f.axis = 1;
+  f.value = 1.5;  // not a facet of the box
+  EXPECT_THROW(BoundaryDistance::from_samples(kDomain, {f}), std::invalid_argument);
   EXPECT_THROW(BoundaryDistance::from_samples(Box::cube(5, -1, 1), {}), std::invalid_argument);
+  PointSet good = cylinder_points(1, 1);
+  EXPECT_THROW(bd.distances(good, -1.0, out), std::invalid_argument);
+  EXPECT_THROW(bd.distances(good, std::nan(""), out), std::invalid_argument);
+}
+
+TEST(BoundaryDistance, NonFinitePointsGetNaNAndSpoilNothing) {
+  const auto bd = BoundaryDistance::from_samples(kDomain, cylinder_boundary(0.02, 1));
+  PointSet ps = cylinder_points(64, 3);
+  const auto clean = all_distances(bd, ps, 1.0);
+  ps.point(10)[2] = std::numeric_limits<float>::quiet_NaN();
+  ps.point(20)[0] = std::numeric_limits<float>::infinity();
+  const auto d = all_distances(bd, ps, 1.0);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    if (i == 10 || i == 20) EXPECT_TRUE(std::isnan(d[i]));
+    else EXPECT_EQ(d[i], clean[i]) << i;  // its neighbours in the same group are unaffected
+  }
+  const BoundaryDistance none;
+  const auto dn = all_distances(none, ps, 1.0);
+  EXPECT_TRUE(std::isnan(dn[10]));
+  EXPECT_EQ(dn[11], 1.0f);
 }
 
 }  // namespace
