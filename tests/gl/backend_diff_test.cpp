@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 
 #include "gl/image_diff.h"
 #include "tests/gl/backend_scenes.h"
@@ -56,11 +57,28 @@ TEST_P(BackendDiff, GlMatchesSplatter) {
   const Image raster = render_raster(p);
   const Image gl = render_gl(p);
   const ImageComparison c = compare_images(raster, gl);
-  std::printf("[ scene    ] %-24s %7zu points: %s\n", scene.name.c_str(), p.points.count, describe(c).c_str());
+  std::size_t bytes = 0;  // 8-bit (or float) channel values that differ at all
+  for (std::size_t i = 0; i < raster.rgba8.size(); ++i) bytes += raster.rgba8[i] != gl.rgba8[i];
+  for (std::size_t i = 0; i < raster.rgbaf.size(); ++i) bytes += raster.rgbaf[i] != gl.rgbaf[i];
+  std::printf("[ scene    ] %-24s %7zu points: %s, %zu channel values differ\n", scene.name.c_str(), p.points.count,
+              describe(c).c_str(), bytes);
   EXPECT_GT(c.lit_a, static_cast<std::size_t>(0.02 * c.width * c.height)) << "the scene shows almost nothing";
   EXPECT_EQ(c.coverage_mismatch, 0u) << describe(c);
   EXPECT_LE(c.mean_error, 0.5 / 255) << describe(c);
   EXPECT_LE(c.share_over_2, 0.005) << describe(c);
+}
+
+// Stricter than the tolerance, and what gl/README.md claims for llvmpipe: with float output the
+// two backends agree bit for bit (one shading source, IEEE blending in buffer order, the add
+// tone map on the CPU for both). A driver whose arithmetic differs fails here first.
+TEST_P(BackendDiff, FloatOutputIsBitIdenticalOnLlvmpipe) {
+  BackendScene scene = GetParam();
+  scene.format = Image::Format::RGBAF32;
+  const PreparedScene p = prepare(scene);
+  const Image raster = render_raster(p), gl = render_gl(p);
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < raster.rgbaf.size(); ++i) differing += std::memcmp(&raster.rgbaf[i], &gl.rgbaf[i], sizeof(float)) != 0;
+  EXPECT_EQ(differing, 0u) << "float values that differ, of " << raster.rgbaf.size();
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, BackendDiff, ::testing::ValuesIn(suite()),
