@@ -50,7 +50,8 @@ class GlRenderer {
   GlRenderer& operator=(const GlRenderer&) = delete;
 
   // Splatter::render's contract: one frame of `points`, with the same results up to float
-  // rounding inside the driver (see gl/README.md for what remains). Uploads the points first.
+  // rounding inside the driver (see gl/README.md for what remains). Uploads the points first,
+  // unless they are the point set (SplatPoints::id) uploaded last.
   Image render(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,
                SplatStats* stats = nullptr);
   void render_into(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,
