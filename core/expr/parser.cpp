@@ -232,6 +232,16 @@ class Parser {
   }
 
   NodeId unary() {
+    // Every nesting level (parentheses, calls, signs, exponents) passes through here; a
+    // bound keeps hostile input from overflowing the stack.
+    constexpr int kMaxNesting = 1000;
+    struct Depth {
+      int& d;
+      explicit Depth(int& v) : d(v) { ++d; }
+      ~Depth() { --d; }
+    } guard(depth_);
+    if (depth_ > kMaxNesting)
+      fail("expression nested deeper than " + std::to_string(kMaxNesting) + " levels", peek().column);
     if (peek().kind == Tok::Minus) {
       next();
       return g_.unary(Opcode::Neg, unary());
@@ -357,6 +367,7 @@ class Parser {
   ExprGraph& g_;
   std::vector<Token> toks_;
   size_t pos_ = 0;
+  int depth_ = 0;
   std::vector<FunctionEntry> functions_ = function_table();
 };
 

@@ -242,11 +242,18 @@ TEST(Parser, ScalarRejectsMaps) {
 }
 
 TEST(Parser, DeepNestingDoesNotOverflow) {
-  std::string s;
-  for (int i = 0; i < 2000; ++i) s += "(";
-  s += "x";
-  for (int i = 0; i < 2000; ++i) s += "+1)";
-  EXPECT_NO_THROW(compile_scalar(s));
+  auto nested = [](int n) {
+    std::string s;
+    for (int i = 0; i < n; ++i) s += "(";
+    s += "x";
+    for (int i = 0; i < n; ++i) s += "+1)";
+    return s;
+  };
+  EXPECT_NO_THROW(compile_scalar(nested(500)));
+  EXPECT_THROW(compile_scalar(nested(20000)), ExprError);  // an error, not a stack overflow
+  std::string sins;
+  for (int i = 0; i < 20000; ++i) sins += "sin(";
+  EXPECT_THROW(compile_scalar(sins + "x"), ExprError);
 }
 
 }  // namespace
