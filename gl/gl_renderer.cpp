@@ -97,6 +97,7 @@ struct GlRenderer::Impl {
   int fbo_width = 0, fbo_height = 0;
   GLenum fbo_format = 0;
   std::size_t uploaded = 0;
+  uint64_t uploaded_id = 0;  // SplatPoints::id of the points in the vertex buffer (0: unknown)
   int max_size = 0;
   float max_point_size = 1.0f;
   std::string description;
@@ -184,6 +185,7 @@ struct GlRenderer::Impl {
     g.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), nullptr, GL_STATIC_DRAW);
     check(g, "allocating the vertex buffer");
     uploaded = 0;
+    uploaded_id = 0;
     if (n == 0) return;
     auto* dst = static_cast<float*>(g.MapBufferRange(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes),
                                                      GL_MAP_WRITE_BIT | GL_MAP_INVALIDATE_BUFFER_BIT));
@@ -202,6 +204,7 @@ struct GlRenderer::Impl {
     if (!g.UnmapBuffer(GL_ARRAY_BUFFER)) throw GlError("GL: the vertex buffer was lost while mapped");
     check(g, "filling the vertex buffer");
     uploaded = n;
+    uploaded_id = P.id;
   }
 
   void draw(const FrameUniforms& U, const SplatSettings& settings, Image& image, SplatStats* stats) {
@@ -399,7 +402,9 @@ Image GlRenderer::render(const SplatPoints& points, const FrameUniforms& uniform
 void GlRenderer::render_into(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,
                              Image& image, SplatStats* stats) {
   Bound bound(*impl_->context);
-  impl_->upload(points);
+  // The same point set as last frame (SplatPoints::id, as the splatter's colour cache keys on
+  // it) is already in the vertex buffer.
+  if (points.id == 0 || points.id != impl_->uploaded_id || points.count != impl_->uploaded) impl_->upload(points);
   impl_->draw(uniforms, settings, image, stats);
 }
 

@@ -198,6 +198,10 @@ TEST(GlRenderer, UploadThenDrawEqualsRenderAndReuseAcrossSizesAndFormats) {
   SplatStats st;
   r.render_into(p.points, p.uniforms, p.settings, im, &st);
   EXPECT_EQ(im.rgba8, expected.rgba8);
+  // render_into keeps the uploaded points only while the point set (its id) stays the same.
+  const Image other_fresh = fresh.render(other.points, other.uniforms, other.settings);
+  EXPECT_EQ(r.render(other.points, other.uniforms, other.settings).rgbaf, other_fresh.rgbaf);
+  EXPECT_EQ(r.render(p.points, p.uniforms, p.settings).rgba8, expected.rgba8);
   SplatStats raster;
   Splatter(2).render(p.points, p.uniforms, p.settings, &raster);
   EXPECT_EQ(st.drawn, raster.drawn);
