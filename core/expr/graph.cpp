@@ -1,45 +1,14 @@
 // Hash-consing, constant folding and flattening of the expression graph.
 #include "core/expr/graph.h"
 
+#include "core/eval/point_ops.h"
+
 #include <bit>
 #include <cmath>
 #include <stdexcept>
 
 namespace surf4 {
 namespace {
-
-// Nearest-double value of op on constant operands (the evaluators' point semantics).
-double point_value(Opcode op, double a, double b, int32_t imm) {
-  switch (op) {
-    case Opcode::Neg: return -a;
-    case Opcode::Add: return a + b;
-    case Opcode::Sub: return a - b;
-    case Opcode::Mul: return a * b;
-    case Opcode::Div: return a / b;
-    case Opcode::Square: return a * a;
-    case Opcode::PowInt: return std::pow(a, static_cast<double>(imm));
-    case Opcode::Pow: return std::pow(a, b);
-    case Opcode::Sqrt: return std::sqrt(a);
-    case Opcode::Exp: return std::exp(a);
-    case Opcode::Log: return std::log(a);
-    case Opcode::Sin: return std::sin(a);
-    case Opcode::Cos: return std::cos(a);
-    case Opcode::Tan: return std::tan(a);
-    case Opcode::Sinh: return std::sinh(a);
-    case Opcode::Cosh: return std::cosh(a);
-    case Opcode::Tanh: return std::tanh(a);
-    case Opcode::Asin: return std::asin(a);
-    case Opcode::Acos: return std::acos(a);
-    case Opcode::Atan: return std::atan(a);
-    case Opcode::Atan2: return std::atan2(a, b);
-    case Opcode::Abs: return std::fabs(a);
-    case Opcode::Min: return std::fmin(a, b);
-    case Opcode::Max: return std::fmax(a, b);
-    case Opcode::Const:
-    case Opcode::Var: break;
-  }
-  throw std::logic_error("point_value: not an operation");
-}
 
 // True when v = op(a, b) is exactly the real result for exact operands, so the folded
 // constant stays exact (2*3 is 6, -2 is -2, 1/4 is 0.25); error-free transformations
@@ -110,7 +79,8 @@ NodeId ExprGraph::constant(double value, double lo, double hi) {
 bool ExprGraph::fold(Opcode op, NodeId a, NodeId b, int32_t imm, Node& out) const {
   const Node& na = nodes_[a];
   const Node& nb = arity(op) == 2 ? nodes_[b] : nodes_[a];
-  double v = point_value(op, na.value, nb.value, imm);
+  // The evaluators' own point semantics, so a folded constant is what they would compute.
+  double v = point_ops::value<double>(op, na.value, nb.value, imm);
   if (std::isfinite(v) && exact_result(op, na, nb, v)) {
     out = Node{Opcode::Const, 0, 0, 0, v, Interval(v)};
     return true;
