@@ -7,19 +7,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <memory>
 
 #include "app/command.h"
 #include "app/json_writer.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
-#include "core/boundary/boundary_distance.h"
-#include "core/expr/compile.h"
 #include "core/io/animation_io.h"
 #include "core/io/signal_cleanup.h"
-#include "core/shade/colormap.h"
-#include "core/shade/point_attributes.h"
 #include "core/view/path.h"
 #include "core/view/view_sequence.h"
 #include "gl/gl_renderer.h"
@@ -69,60 +64,6 @@ std::vector<EulerAngles> parse_path(const std::string& text) {
   }
   if (keys.size() < 2) throw UsageError("--path: needs at least two keyframes separated by ';'");
   return keys;
-}
-
-// The per-frame-invariant half of render_points (scene_render.cpp): transfer values, their
-// range, boundary distances, the splat planes and the compositing settings. It repeats that
-// function's steps (which render one view only); the test that compares the first and last
-// frames with `surf4 render` keeps the two in step.
-struct FrameSource {
-  SplatPoints points;
-  shade::Illumination light;
-  const shade::Colormap* colormap = nullptr;
-  double lo = 0, hi = 0;
-  SplatSettings settings;
-};
-
-FrameSource prepare_frames(const Scene& s, const PointSet& points, Image::Format format) {
-  FrameSource f;
-  const Tape transfer = compile_scalar(s.transfer, 4);
-  const std::vector<float> tv = shade::evaluate_transfer(transfer, points);
-  if (s.range) {
-    f.lo = (*s.range)[0], f.hi = (*s.range)[1];
-  } else {
-    std::tie(f.lo, f.hi) = shade::finite_range(tv);
-  }
-  std::vector<float> d;
-  std::string mode = s.boundary_distance;
-  if (mode == "embree" && !s.points.empty()) {
-    std::fprintf(stderr, "surf4: note: --points has no map F to find the boundary with; using --boundary-distance box\n");
-    mode = "box";
-  }
-  SamplingArgs a;
-  a.f = s.f;
-  a.preset = s.preset;
-  a.domain = s.domain;
-  if (mode == "box") {
-    d = shade::box_boundary_distance(points, a.box());
-  } else if (mode == "embree") {
-    BoundaryOptions opt;
-    opt.threads = s.threads;
-    opt.seed = s.seed;
-    const BoundaryDistance bd = BoundaryDistance::build(a.tape(), a.box(), opt);
-    d.resize(points.size());
-    // As render: beyond 1/kb, fb = 1 whatever D is, so the search stops a hair beyond.
-    const double radius = s.boundary > 0 ? 1.0001 / s.boundary : std::numeric_limits<double>::infinity();
-    bd.distances(points, radius, d.data());
-  }
-  f.points = make_splat_points(points, tv, d);
-  f.light = shade::Illumination{s.ambient, s.specular, s.silhouette, s.boundary};
-  f.colormap = shade::find_colormap(s.colormap);
-  f.settings.composite = *parse_composite(s.composite);
-  f.settings.point_size = s.point_size;
-  for (int c = 0; c < 4; ++c) f.settings.background[c] = static_cast<float>(s.background[c]);
-  f.settings.format = format;
-  f.settings.exposure = static_cast<float>(s.exposure);
-  return f;
 }
 
 std::string seconds_text(double s) {
@@ -182,7 +123,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   if (points.empty()) std::fprintf(stderr, "surf4: warning: no points to render (the frames are background only)\n");
 
   auto t0 = Clock::now();
-  const FrameSource source = prepare_frames(scene, points, target.format);
+  const PreparedScene source = prepare_scene(scene, points, target.format);
   SequenceFit fit;
   if (scene.scale || scene.center) {
     // As `render`: a given scale or centre switches fitting off, the other one at its default.
@@ -231,7 +172,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
       for (int k = 0; k < a.frames; ++k) {
         const View view = sequence_view(angles[k], scene.width, scene.height, fit);
         SplatStats ss;
-        gl.draw_into(frame_uniforms(view, source.light, *source.colormap, source.lo, source.hi), source.settings, image, &ss);
+        gl.draw_into(source.uniforms(view), source.settings, image, &ss);
         if (k == 0) drawn_first = ss.drawn;
         writer->append(writer->encode(image, k), k);
         progress(bar);
@@ -282,7 +223,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
                                                           job->k = k;
                                                           try {
                                                             const View view = sequence_view(angles[k], scene.width, scene.height, fit);
-                                                            const FrameUniforms u = frame_uniforms(view, source.light, *source.colormap, source.lo, source.hi);
+                                                            const FrameUniforms u = source.uniforms(view);
                                                             SplatStats ss;
                                                             Image image;
                                                             sp->render_into(source.points, u, source.settings, image, &ss);

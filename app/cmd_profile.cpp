@@ -162,14 +162,28 @@ std::string csv_table(const std::vector<Cell>& cells, int max_refine) {
   std::string s = "depth,refine,leaves,seeds,points,ms_explore,ms_seed";
   for (int r = 1; r <= max_refine; ++r) s += ",ms_refine_" + std::to_string(r);
   s += ",ms_sample,point_bytes,peak_rss_delta_bytes,coverage_max,coverage_p99,coverage_mean,hole_fraction\n";
+  // Field by field (`s += a + "," + b` chains trip GCC 12's -Wrestrict false positive).
+  auto field = [&s](const std::string& v, char end = ',') {
+    s += v;
+    s += end;
+  };
   for (const Cell& c : cells) {
-    s += std::to_string(c.depth) + "," + std::to_string(c.refine) + "," + std::to_string(c.stats.leaves) + "," +
-         std::to_string(c.stats.seeds) + "," + std::to_string(c.points) + "," + fmt(c.stats.ms_explore) + "," + fmt(c.stats.ms_seed);
+    field(std::to_string(c.depth));
+    field(std::to_string(c.refine));
+    field(std::to_string(c.stats.leaves));
+    field(std::to_string(c.stats.seeds));
+    field(std::to_string(c.points));
+    field(fmt(c.stats.ms_explore));
+    field(fmt(c.stats.ms_seed));
     for (int r = 1; r <= max_refine; ++r)
-      s += "," + (r <= static_cast<int>(c.stats.ms_refine.size()) ? fmt(c.stats.ms_refine[r - 1]) : std::string());
-    s += "," + fmt(c.stats.ms_sample) + "," + std::to_string(c.point_bytes) + "," +
-         (c.peak_rss_delta >= 0 ? std::to_string(c.peak_rss_delta) : std::string()) + "," + fmt(c.cover.max) + "," +
-         fmt(c.cover.p99) + "," + fmt(c.cover.mean) + "," + fmt(c.holes) + "\n";
+      field(r <= static_cast<int>(c.stats.ms_refine.size()) ? fmt(c.stats.ms_refine[r - 1]) : std::string());
+    field(fmt(c.stats.ms_sample));
+    field(std::to_string(c.point_bytes));
+    field(c.peak_rss_delta >= 0 ? std::to_string(c.peak_rss_delta) : std::string());
+    field(fmt(c.cover.max));
+    field(fmt(c.cover.p99));
+    field(fmt(c.cover.mean));
+    field(fmt(c.holes), '\n');
   }
   return s;
 }

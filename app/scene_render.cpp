@@ -1,5 +1,5 @@
 // Scene resolution (defaults < --scene file < command line), validation, and the render
-// pipeline: points -> transfer values and boundary distances -> view -> splatter -> image.
+// pipeline: points -> transfer values and boundary distances (prepare_scene) -> view -> splatter -> image.
 #include "app/scene_render.h"
 
 #include <chrono>
@@ -187,19 +187,17 @@ PointSet scene_points(const Scene& s, SampleStats* stats, const std::function<vo
   return sample(a.tape(), a.box(), opt, stats);
 }
 
-Image render_points(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings,
-                    GlContextKind gl_context) {
-  RenderTimings t;
+PreparedScene prepare_scene(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings) {
+  PreparedScene p;
   auto t0 = std::chrono::steady_clock::now();
   const Tape transfer = compile_scalar(s.transfer, 4);
   const std::vector<float> tv = shade::evaluate_transfer(transfer, points);
-  double lo, hi;
   if (s.range) {
-    lo = (*s.range)[0], hi = (*s.range)[1];
+    p.lo = (*s.range)[0], p.hi = (*s.range)[1];
   } else {
-    std::tie(lo, hi) = shade::finite_range(tv);
+    std::tie(p.lo, p.hi) = shade::finite_range(tv);
   }
-  t.ms_transfer = ms_since(t0);
+  if (timings) timings->ms_transfer = ms_since(t0);
 
   t0 = std::chrono::steady_clock::now();
   std::vector<float> d;
@@ -223,9 +221,27 @@ Image render_points(const Scene& s, const PointSet& points, Image::Format format
     const double radius = s.boundary > 0 ? 1.0001 / s.boundary : std::numeric_limits<double>::infinity();
     bd.distances(points, radius, d.data());
   }
-  t.ms_boundary = ms_since(t0);
+  p.points = make_splat_points(points, tv, d);
+  if (timings) timings->ms_boundary = ms_since(t0);
 
-  t0 = std::chrono::steady_clock::now();
+  p.light = shade::Illumination{s.ambient, s.specular, s.silhouette, s.boundary};
+  p.colormap = shade::find_colormap(s.colormap);
+  p.settings.composite = *parse_composite(s.composite);
+  p.settings.point_size = s.point_size;
+  for (int c = 0; c < 4; ++c) p.settings.background[c] = static_cast<float>(s.background[c]);
+  p.settings.format = format;
+  p.settings.exposure = static_cast<float>(s.exposure);
+  return p;
+}
+
+FrameUniforms PreparedScene::uniforms(const View& view) const { return frame_uniforms(view, light, *colormap, lo, hi); }
+
+Image render_points(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings,
+                    GlContextKind gl_context) {
+  RenderTimings t;
+  const PreparedScene prepared = prepare_scene(s, points, format, &t);
+
+  auto t0 = std::chrono::steady_clock::now();
   ViewSpec spec;
   spec.angles_deg = s.angles;
   spec.width = s.width;
@@ -234,17 +250,9 @@ Image render_points(const Scene& s, const PointSet& points, Image::Format format
   spec.scale = s.scale.value_or(1.0);
   spec.center = s.center.value_or(Vec4d{});
   const View view = resolve_view(spec, &points);
-  const SplatPoints sp = make_splat_points(points, tv, d);
-  const shade::Illumination light{s.ambient, s.specular, s.silhouette, s.boundary};
-  const FrameUniforms u = frame_uniforms(view, light, *shade::find_colormap(s.colormap), lo, hi);
+  const FrameUniforms u = prepared.uniforms(view);
   t.ms_view = ms_since(t0);
 
-  SplatSettings settings;
-  settings.composite = *parse_composite(s.composite);
-  settings.point_size = s.point_size;
-  for (int c = 0; c < 4; ++c) settings.background[c] = static_cast<float>(s.background[c]);
-  settings.format = format;
-  settings.exposure = static_cast<float>(s.exposure);
   SplatStats st;
   Image image;
   if (s.backend == "gl") {  // the OSMesa/OpenGL mirror (gl/); its context and shaders are set up outside ms_render
@@ -255,12 +263,12 @@ Image render_points(const Scene& s, const PointSet& points, Image::Format format
       throw UsageError(e.what());
     }
     t0 = std::chrono::steady_clock::now();
-    image = gl->render(sp, u, settings, &st);
+    image = gl->render(prepared.points, u, prepared.settings, &st);
     t.ms_render = ms_since(t0);  // threads stays 0: the GL driver runs its own
   } else {
     Splatter splatter(s.threads);
     t0 = std::chrono::steady_clock::now();
-    image = splatter.render(sp, u, settings, &st);
+    image = splatter.render(prepared.points, u, prepared.settings, &st);
     t.ms_render = ms_since(t0);
     t.threads = splatter.threads();
   }

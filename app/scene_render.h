@@ -10,9 +10,12 @@
 #include "app/sampling_args.h"
 #include "core/io/image_io.h"
 #include "core/io/scene.h"
+#include "core/shade/colormap.h"
+#include "core/shade/shading.h"
 #include "core/sample/point_set.h"
 #include "core/sample/sampler.h"
 #include "gl/gl_renderer.h"
+#include "raster/splatter.h"
 
 namespace surf4::app {
 
@@ -48,6 +51,22 @@ struct RenderTimings {
   std::size_t drawn = 0;
   int threads = 0;
 };
+
+// The half of a render that does not depend on the view: transfer values and their range,
+// boundary distances, the splat planes, the light, the colormap and the compositing settings.
+// `render` draws one view of it; `animate` draws many (so its frames are render's pixels).
+struct PreparedScene {
+  SplatPoints points;
+  shade::Illumination light;
+  const shade::Colormap* colormap = nullptr;
+  double lo = 0, hi = 0;  // the transfer range mapped onto the colormap
+  SplatSettings settings;
+
+  FrameUniforms uniforms(const View& view) const;
+};
+
+// `timings` (if given) receives ms_transfer and ms_boundary.
+PreparedScene prepare_scene(const Scene& scene, const PointSet& points, Image::Format format, RenderTimings* timings = nullptr);
 
 // Renders `points` as `scene` says, in the image format `format`; `gl_context` with backend gl
 // (GlUnavailable, e.g. EGL without a GPU, becomes a UsageError).

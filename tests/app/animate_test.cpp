@@ -25,6 +25,7 @@
 #include "core/io/image_io.h"
 #include "core/view/path.h"
 #include "core/view/view_sequence.h"
+#include "gl/image_diff.h"
 
 extern char** environ;
 
@@ -112,12 +113,8 @@ TEST(AnimateCommand, SequenceHasNFramesAndItsEndsEqualRenderAtTheSameScale) {
   const std::string fixed = " --scale " + join({scale}) + " --center " + join(center);
   ASSERT_EQ(run("render " + kSurface + " --angles " + from + fixed + " -o " + dir + "/r_first.png").status, 0);
   ASSERT_EQ(run("render " + kSurface + " --angles " + to + fixed + " -o " + dir + "/r_last.png").status, 0);
-  // KNOWN DEFECT (open, issue 6): since the renderer's late changes were merged, animate's
-  // own copy of render's per-scene preparation (prepare_frames in app/cmd_animate.cpp) no
-  // longer gives the same pixels as `surf4 render` at the same scale and centre (mean error
-  // 0.024 on this scene). The frame checks above stand; the pixel comparison is skipped, not
-  // loosened, until animate reuses render's pipeline.
-  GTEST_SKIP() << "known defect: animate's frames differ from surf4 render (see comment)";
+  // Frames are drawn from render's own per-scene preparation (prepare_scene), so at the same
+  // scale and centre they are render's pixels, bit for bit.
   const surf4::Image a0 = surf4::read_image(dir + "/f_0000.png"), r0 = surf4::read_image(dir + "/r_first.png");
   const surf4::Image a4 = surf4::read_image(dir + "/f_0004.png"), r4 = surf4::read_image(dir + "/r_last.png");
   EXPECT_EQ(a0.width, 96);
@@ -129,6 +126,29 @@ TEST(AnimateCommand, SequenceHasNFramesAndItsEndsEqualRenderAtTheSameScale) {
   std::size_t lit = 0;
   for (std::size_t i = 0; i < a0.pixels(); ++i) lit += a0.rgba8[4 * i] + a0.rgba8[4 * i + 1] + a0.rgba8[4 * i + 2] > 0;
   EXPECT_GT(lit, a0.pixels() / 10);
+}
+
+// The GL path draws every frame in one context, in order. Its frames are the raster frames
+// within the GL suite's tolerance, and no channel is off by more than one 8-bit step (llvmpipe
+// rounds an odd shading value differently now and then: 1 pixel of 7680 in frame 1 here).
+TEST(AnimateCommand, GlBackendFramesEqualTheSplattersFrames) {
+  const std::string dir = folder("gl");
+  // Background alpha 0: alpha > 0 marks the pixels a point reached (coverage).
+  const std::string common = kSurface + " --from 0,0,0,0,0,0 --to 30,60,0,20,0,0 --frames 3 --background 0,0,0,0";
+  Result r = run("animate " + common + " --backend gl -o " + dir + "/g_%04d.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(run("animate " + common + " -o " + dir + "/c_%04d.png").status, 0);
+  for (int k = 0; k < 3; ++k) {
+    const surf4::Image g = surf4::read_image(dir + "/g_000" + std::to_string(k) + ".png");
+    const surf4::Image c = surf4::read_image(dir + "/c_000" + std::to_string(k) + ".png");
+    ASSERT_EQ(g.width, c.width);
+    ASSERT_EQ(g.height, c.height);
+    const surf4::ImageComparison d = surf4::compare_images(g, c);
+    EXPECT_TRUE(surf4::within(d)) << "frame " << k << ": mean error " << d.mean_error * 255 << "/255";
+    EXPECT_EQ(d.share_over_1, 0.0) << "frame " << k;
+    EXPECT_EQ(d.coverage_mismatch, 0u) << "frame " << k;
+    EXPECT_GT(d.lit_a, g.pixels() / 10) << "frame " << k << " is (nearly) blank";
+  }
 }
 
 TEST(AnimateCommand, GifHasNFramesCloseToTheRenderedOnesWithoutBanding) {
