@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "tests/support/cli_run.h"
 #include "core/io/animation_io.h"
 #include "core/io/gif_encoder.h"
 #include "core/io/image_io.h"
@@ -33,35 +34,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string out, err;
-};
+using Result = surf4::test::CliResult;
 
-Result run(const std::string& args, const std::string& env = "") {
-  const std::string err_path = (fs::temp_directory_path() / "surf4_animate_test_stderr.txt").string();
-  const std::string cmd = env + " " + std::string(SURF4_BINARY) + " " + args + " 2>" + err_path;
-  Result r{0, {}, {}};
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  if (FILE* e = std::fopen(err_path.c_str(), "r")) {
-    while ((n = fread(buf, 1, sizeof buf, e)) > 0) r.err.append(buf, n);
-    std::fclose(e);
-  }
-  return r;
-}
+Result run(const std::string& args, const std::string& env = "") { return surf4::test::run_cli(args, env); }
 
 // A fresh, empty folder for one test.
-std::string folder(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("surf4_animate_test_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
-}
+std::string folder(const std::string& name) { return surf4::test::fresh_folder("animate_test", name); }
 
 // The numbers of a JSON array field, e.g. "center": [a, b, c, d].
 std::vector<double> json_array(const std::string& json, const std::string& key) {

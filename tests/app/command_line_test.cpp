@@ -10,33 +10,16 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/cli_run.h"
 #include "core/io/point_io.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string out, err;
-};
+using Result = surf4::test::CliResult;
 
-Result run(const std::string& args) {
-  const std::string err_path = (fs::temp_directory_path() / "surf4_cli_test_stderr.txt").string();
-  const std::string cmd = std::string(SURF4_BINARY) + " " + args + " 2>" + err_path;
-  Result r{0, {}, {}};
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  if (FILE* e = std::fopen(err_path.c_str(), "r")) {
-    while ((n = fread(buf, 1, sizeof buf, e)) > 0) r.err.append(buf, n);
-    std::fclose(e);
-  }
-  return r;
-}
+Result run(const std::string& args) { return surf4::test::run_cli(args); }
 
 // All numbers of a JSON text, in order ("inf"-style strings excluded).
 std::vector<double> numbers(const std::string& json) {

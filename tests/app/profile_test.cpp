@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/cli_run.h"
 #include "core/io/animation_io.h"
 #include "core/sample/coverage.h"
 #include "core/sample/nearest_grid.h"
@@ -23,34 +24,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string out, err;
-};
+using Result = surf4::test::CliResult;
 
-Result run(const std::string& args, const std::string& env = "") {
-  const std::string err_path = (fs::temp_directory_path() / "surf4_profile_test_stderr.txt").string();
-  const std::string cmd = env + " " + std::string(SURF4_BINARY) + " " + args + " 2>" + err_path;
-  Result r{0, {}, {}};
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  if (FILE* e = std::fopen(err_path.c_str(), "r")) {
-    while ((n = fread(buf, 1, sizeof buf, e)) > 0) r.err.append(buf, n);
-    std::fclose(e);
-  }
-  return r;
-}
+Result run(const std::string& args, const std::string& env = "") { return surf4::test::run_cli(args, env); }
 
-std::string folder(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("surf4_profile_test_" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
-}
+std::string folder(const std::string& name) { return surf4::test::fresh_folder("profile_test", name); }
 
 using Row = std::map<std::string, std::string>;
 
@@ -212,8 +190,9 @@ TEST(Coverage, ClosingFillsPinholesAndHoleFractionCountsTheRest) {
   m[2 * w + 3] = 0;  // a pinhole
   const std::vector<uint8_t> closed = surf4::close_mask(m, w, h, 1);
   EXPECT_EQ(closed[2 * w + 3], 1) << "the pinhole is filled";
-  for (int i = 0; i < w * h; ++i)
+  for (int i = 0; i < w * h; ++i) {
     if (i != 2 * w + 3) EXPECT_EQ(closed[i], m[i]) << "pixel " << i << " moved";
+  }
   EXPECT_DOUBLE_EQ(surf4::hole_fraction(closed, m), 1.0 / 24);
   EXPECT_DOUBLE_EQ(surf4::hole_fraction(closed, closed), 0.0);
   EXPECT_DOUBLE_EQ(surf4::hole_fraction(std::vector<uint8_t>(4, 0), std::vector<uint8_t>(4, 0)), 0.0);

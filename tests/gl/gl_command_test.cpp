@@ -8,6 +8,7 @@
 #include <regex>
 #include <string>
 
+#include "tests/support/cli_run.h"
 #include "core/io/image_io.h"
 #include "gl/image_diff.h"
 
@@ -15,23 +16,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string out;
-};
+using Result = surf4::test::CliResult;
 
-Result run(const std::string& args) {
-  // The environment reaches the command: no shader cache under $HOME from these runs either.
-  const std::string cmd = "MESA_SHADER_CACHE_DISABLE=true " + std::string(SURF4_BINARY) + " " + args + " 2>/dev/null";
-  Result r{0, {}};
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+// The environment reaches the command: no shader cache under $HOME from these runs either.
+Result run(const std::string& args) { return surf4::test::run_cli(args, "MESA_SHADER_CACHE_DISABLE=true"); }
 
 std::string temp_path(const std::string& name) { return (fs::temp_directory_path() / ("surf4_gl_test_" + name)).string(); }
 

@@ -9,28 +9,16 @@
 #include <fstream>
 #include <string>
 
+#include "tests/support/cli_run.h"
 #include "core/io/image_io.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int status;
-  std::string out;
-};
+using CommandResult = surf4::test::CliResult;
 
-CommandResult run(const std::string& args) {
-  const std::string cmd = std::string(SURF4_BINARY) + " " + args + " 2>/dev/null";
-  CommandResult r{0, {}};
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+CommandResult run(const std::string& args) { return surf4::test::run_cli(args); }
 
 std::string temp_path(const std::string& name) { return (fs::temp_directory_path() / ("surf4_render_test_" + name)).string(); }
 

@@ -1,0 +1,57 @@
+// Running the `surf4` program from a test: its exit status, stdout and stderr, and fresh
+// scratch folders. Shared by the command tests of every folder under tests/.
+#pragma once
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#ifndef SURF4_BINARY
+#error "SURF4_BINARY (the path of the surf4 program) must be defined by the build"
+#endif
+
+namespace surf4::test {
+
+struct CliResult {
+  int status = -1;  // the exit status; -1 when the program did not exit normally
+  std::string out, err;
+};
+
+// `env surf4 args` through the shell (env: assignments such as "SURF4_X=1", may be empty).
+// stderr goes through a file named after this process and call, so tests that ctest runs
+// side by side do not read each other's messages.
+inline CliResult run_cli(const std::string& args, const std::string& env = "") {
+  static std::atomic<int> calls{0};
+  const std::filesystem::path err_path = std::filesystem::temp_directory_path() /
+                                         ("surf4_test_stderr_" + std::to_string(::getpid()) + "_" + std::to_string(calls++) + ".txt");
+  const std::string cmd = env + " " + std::string(SURF4_BINARY) + " " + args + " 2>" + err_path.string();
+  CliResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  if (FILE* e = std::fopen(err_path.c_str(), "r")) {
+    while ((n = std::fread(buf, 1, sizeof buf, e)) > 0) r.err.append(buf, n);
+    std::fclose(e);
+  }
+  std::error_code ec;
+  std::filesystem::remove(err_path, ec);
+  return r;
+}
+
+// An empty folder `surf4_<prefix>_<name>` in the temporary directory (emptied if it exists).
+inline std::string fresh_folder(const std::string& prefix, const std::string& name) {
+  const std::filesystem::path p = std::filesystem::temp_directory_path() / ("surf4_" + prefix + "_" + name);
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+}  // namespace surf4::test
