@@ -191,7 +191,8 @@ TEST(Coverage, ClosingFillsPinholesAndHoleFractionCountsTheRest) {
   const std::vector<uint8_t> closed = surf4::close_mask(m, w, h, 1);
   EXPECT_EQ(closed[2 * w + 3], 1) << "the pinhole is filled";
   for (int i = 0; i < w * h; ++i) {
-    if (i != 2 * w + 3) EXPECT_EQ(closed[i], m[i]) << "pixel " << i << " moved";
+    if (i == 2 * w + 3) continue;
+    EXPECT_EQ(closed[i], m[i]) << "pixel " << i << " moved";
   }
   EXPECT_DOUBLE_EQ(surf4::hole_fraction(closed, m), 1.0 / 24);
   EXPECT_DOUBLE_EQ(surf4::hole_fraction(closed, closed), 0.0);
