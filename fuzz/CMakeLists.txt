@@ -2,7 +2,7 @@
 # built with clang whatever compiler builds the rest, and run briefly by CTest (label fuzz).
 set(SURF4_FUZZ_SECONDS 20 CACHE STRING "How long the parser_fuzz test fuzzes, in seconds")
 option(SURF4_FUZZ_CHECK_INTERVALS
-       "parser_fuzz also checks that interval enclosures contain the point values" OFF)
+       "parser_fuzz also checks that interval enclosures contain the point values" ON)
 
 find_program(SURF4_CLANGXX NAMES clang++ clang++-14 clang++-15 clang++-16)
 set(fuzz_runtime "")

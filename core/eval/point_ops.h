@@ -86,9 +86,18 @@ inline T max(T a, T b) {
   return max_selects_a(a, b) ? a : b;
 }
 
+// atan2 with a zero of either sign read as +0 (-0 + 0 = +0): the angle of a point on the
+// negative x-axis is pi, never -pi, whatever the sign of its zero, as in the interval
+// evaluator (which cannot tell -0 from 0), and atan2(0, -0) = atan2(0, 0) = 0.
+template <typename T>
+inline T atan2(T y, T x) {
+  return std::atan2(y + T(0), x + T(0));
+}
+
 // op(a, b) for every operation with operands (Const and Var, which are slots rather than
 // clauses, pass a through). Plain IEEE semantics: sqrt(-1) = NaN, 1/0 = inf, log(0) = -inf,
-// atan2(0, 0) = 0 as libm gives. Float arguments call the float functions.
+// atan2(0, 0) = 0 as libm gives (and -0 reads as 0 in atan2). Float arguments call the
+// float functions.
 template <typename T>
 inline T value(Opcode op, T a, T b, int32_t imm) {
   switch (op) {
@@ -136,7 +145,7 @@ inline T value(Opcode op, T a, T b, int32_t imm) {
     case Opcode::Atan:
       return std::atan(a);
     case Opcode::Atan2:
-      return std::atan2(a, b);
+      return atan2(a, b);
     case Opcode::Abs:
       return std::fabs(a);
     case Opcode::Min:
@@ -229,7 +238,9 @@ struct Vec<double> {
   SURF4_VEC_FN(acos);
   SURF4_VEC_FN(atan);
 #undef SURF4_VEC_FN
-  static V atan2(V y, V x) { return _ZGVdN4vv_atan2(y, x); }
+  static V atan2(V y, V x) {  // -0 reads as 0, as point_ops::atan2
+    return _ZGVdN4vv_atan2(_mm256_add_pd(y, _mm256_setzero_pd()), _mm256_add_pd(x, _mm256_setzero_pd()));
+  }
   static V pow(V x, V y) { return _ZGVdN4vv_pow(x, y); }
 };
 template <>
@@ -252,7 +263,9 @@ struct Vec<float> {
   SURF4_VEC_FN(acos);
   SURF4_VEC_FN(atan);
 #undef SURF4_VEC_FN
-  static V atan2(V y, V x) { return _ZGVdN8vv_atan2f(y, x); }
+  static V atan2(V y, V x) {  // -0 reads as 0, as point_ops::atan2
+    return _ZGVdN8vv_atan2f(_mm256_add_ps(y, _mm256_setzero_ps()), _mm256_add_ps(x, _mm256_setzero_ps()));
+  }
   static V pow(V x, V y) { return _ZGVdN8vv_powf(x, y); }
 };
 
@@ -292,13 +305,13 @@ SURF4_LANE_INLINE void vmap2(int m, const T* __restrict a, const T* __restrict b
     else                                                                  \
       map1(m, a, c, [](T x) { return std::fn(x); });                      \
   }
-#define SURF4_LANE_FN2(fn)                                                                \
+#define SURF4_LANE_FN2(fn, scalar)                                                        \
   static SURF4_LANE_INLINE void fn(int m, const T* a, const T* b, T* c) {                 \
     if constexpr (kVector)                                                                \
       vmap2(m, a, b, c,                                                                   \
             [](typename Vec<T>::V x, typename Vec<T>::V y) { return Vec<T>::fn(x, y); }); \
     else                                                                                  \
-      map2(m, a, b, c, [](T x, T y) { return std::fn(x, y); });                           \
+      map2(m, a, b, c, [](T x, T y) { return scalar(x, y); });                            \
   }
 #else
 inline constexpr bool kHaveLibmvec = false;
@@ -306,9 +319,9 @@ inline constexpr bool kHaveLibmvec = false;
   static SURF4_LANE_INLINE void fn(int m, const T* a, T* c) { \
     map1(m, a, c, [](T x) { return std::fn(x); });            \
   }
-#define SURF4_LANE_FN2(fn)                                                \
+#define SURF4_LANE_FN2(fn, scalar)                                        \
   static SURF4_LANE_INLINE void fn(int m, const T* a, const T* b, T* c) { \
-    map2(m, a, b, c, [](T x, T y) { return std::fn(x, y); });             \
+    map2(m, a, b, c, [](T x, T y) { return scalar(x, y); });              \
   }
 #endif
 
@@ -328,8 +341,8 @@ struct LaneMath {
   SURF4_LANE_FN1(asin)
   SURF4_LANE_FN1(acos)
   SURF4_LANE_FN1(atan)
-  SURF4_LANE_FN2(atan2)
-  SURF4_LANE_FN2(pow)
+  SURF4_LANE_FN2(atan2, point_ops::atan2)
+  SURF4_LANE_FN2(pow, std::pow)
   // s = sin a, c = cos a: one sincos call per lane with libm, two vector calls with libmvec.
   static SURF4_LANE_INLINE void sincos(int m, const T* a, T* s, T* c) {
     if constexpr (kVector && kHaveLibmvec) {

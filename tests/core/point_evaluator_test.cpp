@@ -204,6 +204,12 @@ TEST(PointEvaluator, IeeeEdgeCases) {
     EXPECT_EQ(f(Opcode::Exp, 1000), kInf);
     EXPECT_EQ(f(Opcode::Atan2, 0, 0), 0.0);
     EXPECT_NEAR(f(Opcode::Atan2, 1, 0), M_PI / 2, 1e-15);
+    // A zero of either sign is 0: on the negative x-axis the angle is pi (as the interval
+    // evaluator, which cannot tell -0 from 0, encloses it), never libm's -pi for y = -0.
+    EXPECT_EQ(f(Opcode::Atan2, -0.0, -1), f(Opcode::Atan2, 0.0, -1));
+    EXPECT_GT(f(Opcode::Atan2, -0.0, -1), 3.14);
+    EXPECT_EQ(f(Opcode::Atan2, 0.0, -0.0), 0.0);
+    EXPECT_EQ(f(Opcode::Atan2, -0.0, -0.0), 0.0);
     // min/max propagate NaN from either side.
     EXPECT_TRUE(std::isnan(f(Opcode::Min, kNaN, 1)));
     EXPECT_TRUE(std::isnan(f(Opcode::Min, 1, kNaN)));
