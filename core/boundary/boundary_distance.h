@@ -62,7 +62,7 @@ struct FacetSamples {
 // Speed: queries share their Embree searches between nearby points, which is what makes
 // 1.7 M points cost tens of milliseconds; that relies on a spatially coherent point order
 // (the sampler's, or a file written from it). Other orders are detected and the points
-// visited along a Morton curve instead (a sort: ~4x the cost; bench/RESULTS-boundary.md).
+// visited along a Morton curve instead (a sort: ~4x the cost; bench/RESULTS.md, boundary section).
 // The order never changes the answers.
 // Supports n = 2..4 in from_samples and n = 3, 4 in build (the facets must be at most
 // 3-dimensional for Embree), for surfaces (m = n − 2: the boundary is a set of curves).
