@@ -127,7 +127,7 @@ bool certify_box(const Interval* jac, int n, int m) {
 ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& progress) const {
   const int n = domain_.dim;
   ExploreResult result;
-  std::vector<Cell, BulkAllocator<Cell>> level_cells(1);  // the root
+  std::vector<Cell, BulkAllocator<Cell>> level_cells(1, Cell{});  // the root: index 0 on every axis
   {
     LevelTester root_tester(*F_, domain_);
     uint8_t ok = 0;

@@ -15,8 +15,11 @@ namespace surf4 {
 
 // A leaf at depth D: its integer cell coordinates; axis i has 2^splits(i) cells, where
 // splits(i) = the number of levels < D with level mod n == i.
+// No default member initialiser: the explorer's level buffers (BulkAllocator, whose resize
+// leaves elements uninitialised) and its per-chunk child arrays are written before they are
+// read, and zeroing them cost a memset and its page faults on every level. Cell{} is zero.
 struct Cell {
-  std::array<uint32_t, kMaxDim> index{};
+  std::array<uint32_t, kMaxDim> index;
 };
 
 struct ExploreResult {
