@@ -79,6 +79,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   const auto t_start = Clock::now();
   Scene scene = a.options.resolve(cmd);
   validate_scene(scene);
+  const GlContextKind gl_context = a.options.gl_context_kind();  // an unknown name: refused now
 
   // Everything a user can get wrong is refused before any work is done.
   if (a.frames < 1) throw UsageError("--frames " + std::to_string(a.frames) + ": needs at least 1 frame");
@@ -162,11 +163,28 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
     bar.update(static_cast<double>(done) / a.frames,
                std::to_string(done) + "/" + std::to_string(a.frames) + " frames, " + seconds_text(left) + " left");
   };
+  // Every frame is drawn and appended, then the file is finished; on any failure the partial
+  // file is removed and the error goes on (a file error, or no GL context, as a UsageError).
+  auto write_all_frames = [&writer](auto&& draw_frames) {
+    try {
+      draw_frames();
+      writer->finish();
+    } catch (const AnimationFileError& e) {
+      writer->abort();
+      throw UsageError(e.what());
+    } catch (const GlUnavailable& e) {
+      writer->abort();
+      throw UsageError(e.what());
+    } catch (...) {
+      writer->abort();
+      throw;
+    }
+  };
   if (scene.backend == "gl") {
     // One GL context, frames in order: the points go up once, each frame is one draw.
-    try {
+    write_all_frames([&] {
       ProgressBar bar("frames");
-      GlRenderer gl;
+      GlRenderer gl(gl_context);
       gl.upload(source.points);
       Image image;
       for (int k = 0; k < a.frames; ++k) {
@@ -178,79 +196,63 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
         progress(bar);
       }
       bar.finish();
-      writer->finish();
-    } catch (const AnimationFileError& e) {
-      writer->abort();
-      throw UsageError(e.what());
-    } catch (...) {
-      writer->abort();
-      throw;
-    }
+    });
   } else {
-  // Frames in flight, each with its own splatter (whose buffers it reuses): rendering and
-  // encoding run in parallel, appending runs in frame order.
-  const int concurrency = scene.threads > 0 ? scene.threads : tbb::info::default_concurrency();
-  in_flight = std::max(1, std::min({a.frames, std::max(2, concurrency), 4}));
-  std::vector<std::unique_ptr<Splatter>> splatters;
-  tbb::concurrent_queue<Splatter*> idle;
-  for (int i = 0; i < in_flight; ++i) {
-    splatters.push_back(std::make_unique<Splatter>(scene.threads));
-    idle.push(splatters.back().get());
-  }
-  struct Job {
-    int k = 0;
-    std::vector<uint8_t> encoded;
-  };
-  int next = 0;
-  try {
-    ProgressBar bar("frames");
-    tbb::parallel_pipeline(
-        static_cast<std::size_t>(in_flight),
-        tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
-                                    [&](tbb::flow_control& fc) -> int {
-                                      if (next >= a.frames) {
-                                        fc.stop();
-                                        return 0;
-                                      }
-                                      return next++;
-                                    }) &
-            tbb::make_filter<int, std::shared_ptr<Job>>(tbb::filter_mode::parallel,
-                                                        [&](int k) {
-                                                          Splatter* sp = nullptr;
-                                                          while (!idle.try_pop(sp)) {
-                                                          }
-                                                          auto job = std::make_shared<Job>();
-                                                          job->k = k;
-                                                          try {
-                                                            const View view = sequence_view(angles[k], scene.width, scene.height, fit);
-                                                            const FrameUniforms u = source.uniforms(view);
-                                                            SplatStats ss;
-                                                            Image image;
-                                                            sp->render_into(source.points, u, source.settings, image, &ss);
-                                                            if (k == 0) drawn_first = ss.drawn;
-                                                            job->encoded = writer->encode(image, k);
-                                                          } catch (...) {
-                                                            idle.push(sp);
-                                                            throw;
-                                                          }
-                                                          idle.push(sp);
-                                                          return job;
-                                                        }) &
-            tbb::make_filter<std::shared_ptr<Job>, void>(tbb::filter_mode::serial_in_order,
-                                                         [&](std::shared_ptr<Job> job) {
-                                                           writer->append(std::move(job->encoded), job->k);
-                                                           progress(bar);
-                                                         }));
-    bar.finish();
-    writer->finish();
-  } catch (const AnimationFileError& e) {
-    writer->abort();
-    throw UsageError(e.what());
-  } catch (...) {
-    writer->abort();
-    throw;
-  }
-  threads = splatters.front()->threads();
+    // Frames in flight, each with its own splatter (whose buffers it reuses): rendering and
+    // encoding run in parallel, appending runs in frame order.
+    const int concurrency = scene.threads > 0 ? scene.threads : tbb::info::default_concurrency();
+    in_flight = std::max(1, std::min({a.frames, std::max(2, concurrency), 4}));
+    std::vector<std::unique_ptr<Splatter>> splatters;
+    tbb::concurrent_queue<Splatter*> idle;  // as many tokens in flight as splatters: a pop never waits
+    for (int i = 0; i < in_flight; ++i) {
+      splatters.push_back(std::make_unique<Splatter>(scene.threads));
+      idle.push(splatters.back().get());
+    }
+    struct Job {
+      int k = 0;
+      std::vector<uint8_t> encoded;
+    };
+    auto render_frame = [&](int k) {
+      Splatter* sp = nullptr;
+      while (!idle.try_pop(sp)) {
+      }
+      auto job = std::make_shared<Job>();
+      job->k = k;
+      try {
+        const View view = sequence_view(angles[k], scene.width, scene.height, fit);
+        SplatStats ss;
+        Image image;
+        sp->render_into(source.points, source.uniforms(view), source.settings, image, &ss);
+        if (k == 0) drawn_first = ss.drawn;
+        job->encoded = writer->encode(image, k);
+      } catch (...) {
+        idle.push(sp);
+        throw;
+      }
+      idle.push(sp);
+      return job;
+    };
+    int next = 0;
+    write_all_frames([&] {
+      ProgressBar bar("frames");
+      tbb::parallel_pipeline(static_cast<std::size_t>(in_flight),
+                             tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
+                                                         [&](tbb::flow_control& fc) -> int {
+                                                           if (next >= a.frames) {
+                                                             fc.stop();
+                                                             return 0;
+                                                           }
+                                                           return next++;
+                                                         }) &
+                                 tbb::make_filter<int, std::shared_ptr<Job>>(tbb::filter_mode::parallel, render_frame) &
+                                 tbb::make_filter<std::shared_ptr<Job>, void>(tbb::filter_mode::serial_in_order,
+                                                                              [&](std::shared_ptr<Job> job) {
+                                                                                writer->append(std::move(job->encoded), job->k);
+                                                                                progress(bar);
+                                                                              }));
+      bar.finish();
+    });
+    threads = splatters.front()->threads();
   }
   const double ms_frames = ms_since(t0);
   const double ms_total = ms_since(t_start);

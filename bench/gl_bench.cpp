@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/bench_points.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
 #include "core/sample/sampler.h"
@@ -30,21 +31,7 @@ using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-// The Clifford torus (preset d) at random parameters, in random order (render_bench's worst case).
-PointSet clifford_torus(std::size_t n, uint64_t seed) {
-  PointSet ps;
-  ps.data.resize(n * 12);
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double u = angle(rng), v = angle(rng);
-    const float p[12] = {float(std::cos(u)), float(std::sin(u)), float(std::cos(v)), float(std::sin(v)),
-                         float(-std::sin(u)), float(std::cos(u)), 0.0f, 0.0f,
-                         0.0f, 0.0f, float(-std::sin(v)), float(std::cos(v))};
-    std::memcpy(ps.point(i), p, sizeof p);
-  }
-  return ps;
-}
+using bench::clifford_torus;
 
 // CPU time of the whole process (all threads, llvmpipe's included): on a shared, loaded
 // machine it moves far less than wall time, so both are reported.

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_points.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
 #include "core/sample/sampler.h"
@@ -23,22 +24,7 @@ namespace {
 
 using namespace surf4;
 
-// The Clifford torus (preset d) sampled at random parameters, in random order: the least
-// cache-friendly order a point set can have (the sampler's KD-tree order is coherent).
-PointSet clifford_torus(std::size_t n, uint64_t seed) {
-  PointSet ps;
-  ps.data.resize(n * 12);
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double u = angle(rng), v = angle(rng);
-    const float p[12] = {float(std::cos(u)), float(std::sin(u)), float(std::cos(v)), float(std::sin(v)),
-                         float(-std::sin(u)), float(std::cos(u)), 0.0f, 0.0f,
-                         0.0f, 0.0f, float(-std::sin(v)), float(std::cos(v))};
-    std::memcpy(ps.point(i), p, sizeof p);
-  }
-  return ps;
-}
+using bench::clifford_torus;
 
 struct Timing {
   double min_ms, median_ms, cpu_ms;  // wall min and median; process CPU time per frame (median)

@@ -20,7 +20,10 @@ class ProjectorNM final : public Projector {
  public:
   // The hot evaluator uses glibc's vector math (<= 4 ulp, bench/RESULTS.md): exp/sin/cos
   // lane by lane through libm cost 4-11 ns a call, which dominated presets e, f and cos.
-  ProjectorNM(const Tape& F, const ProjectorConfig& cfg) : grad_(F, PointMath::Vector), point_(F), cfg_(cfg) {
+  // The paper projector's line search evaluates F with the same maths, so that f^2 at the
+  // trial point and at the current point (from grad_) are comparable to the last bit.
+  ProjectorNM(const Tape& F, const ProjectorConfig& cfg)
+      : grad_(F, PointMath::Vector), point_(F, PointMath::Vector), cfg_(cfg) {
     // Lanes past a batch's count are computed as whole vectors and ignored; give them
     // defined values once.
     for (auto& row : jsave_)

@@ -195,6 +195,7 @@ TEST(AnimateCommand, BadInputExitsTwoAndWritesNothing) {
       {"--path \"0,0,0,0,0,0; 1,2\" -o " + dir + "/a.gif", "keyframe 2"},
       {"--path \"0,0,0,0,0,0; 1,2,3,4,5,6\" --to 0,90,0,0,0,0 -o " + dir + "/a.gif", "not both"},
       {"-o " + dir + "/a.gif", "--to"},
+      {"--to 0,90,0,0,0,0 --backend gl --gl-context vulkan -o " + dir + "/a.gif", "--gl-context 'vulkan'"},
   };
   for (const Case& c : cases) {
     Result r = run("animate " + kSurface + " " + c.args);
