@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <string>
 
 #include "core/eval/interval_evaluator.h"
@@ -203,16 +204,43 @@ ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& p
   result.leaves = std::move(level_cells);
 
   if (certify && !result.leaves.empty()) {
+    // The batched interval Jacobian (bit for bit the single-box one, tested), a chunk of
+    // leaves per call; certify_box reads one leaf's Jacobian gathered from the SoA rows.
     const int m = F_->num_outputs();
+    constexpr int B = BatchIntervalJacobianEvaluator::kMaxBatch;
     result.certified.assign(result.leaves.size(), 0);
-    tbb::enumerable_thread_specific<IntervalJacobianEvaluator> jevals([&] { return IntervalJacobianEvaluator(*F_); });
-    tbb::parallel_for(size_t{0}, result.leaves.size(), [&](size_t i) {
-      IntervalJacobianEvaluator& je = jevals.local();
-      Box b = cell_box(result.leaves[i]);
-      Interval box[kMaxDim], value[kMaxDim], jac[kMaxDim * kMaxDim];
-      for (int d = 0; d < n; ++d) box[d] = Interval(b.lo[d], b.hi[d]);
-      je.eval(box, value, jac);
-      result.certified[i] = certify_box(jac, n, m);
+    struct Certifier {
+      BatchIntervalJacobianEvaluator eval;
+      double lo[kMaxDim][B], hi[kMaxDim][B];
+      double vlo[kMaxDim][B], vhi[kMaxDim][B];
+      double jlo[kMaxDim * kMaxDim][B], jhi[kMaxDim * kMaxDim][B];
+    };
+    tbb::enumerable_thread_specific<std::unique_ptr<Certifier>> certifiers(
+        [&] { return std::unique_ptr<Certifier>(new Certifier{BatchIntervalJacobianEvaluator(*F_), {}, {}, {}, {}, {}, {}}); });
+    const size_t chunks = (result.leaves.size() + B - 1) / B;
+    tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {
+      Certifier& w = *certifiers.local();
+      const size_t begin = c * B;
+      const int count = static_cast<int>(std::min<size_t>(B, result.leaves.size() - begin));
+      for (int i = 0; i < count; ++i) {
+        const Box b = cell_box(result.leaves[begin + i]);
+        for (int d = 0; d < n; ++d) w.lo[d][i] = b.lo[d], w.hi[d][i] = b.hi[d];
+      }
+      const double* lo[kMaxDim];
+      const double* hi[kMaxDim];
+      double* vlo[kMaxDim];
+      double* vhi[kMaxDim];
+      double* jlo[kMaxDim * kMaxDim];
+      double* jhi[kMaxDim * kMaxDim];
+      for (int d = 0; d < n; ++d) lo[d] = w.lo[d], hi[d] = w.hi[d];
+      for (int k = 0; k < m; ++k) vlo[k] = w.vlo[k], vhi[k] = w.vhi[k];
+      for (int e = 0; e < m * n; ++e) jlo[e] = w.jlo[e], jhi[e] = w.jhi[e];
+      w.eval.eval(count, lo, hi, vlo, vhi, jlo, jhi);
+      for (int i = 0; i < count; ++i) {
+        Interval jac[kMaxDim * kMaxDim];
+        for (int e = 0; e < m * n; ++e) jac[e] = Interval(w.jlo[e][i], w.jhi[e][i]);
+        result.certified[begin + i] = certify_box(jac, n, m);
+      }
     });
     for (uint8_t c : result.certified) result.certified_count += c;
   }
