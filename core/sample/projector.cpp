@@ -26,13 +26,13 @@ class ProjectorNM final : public Projector {
       : grad_(F, PointMath::Vector), point_(F, PointMath::Vector), cfg_(cfg) {
     // Lanes past a batch's count are computed as whole vectors and ignored; give them
     // defined values once.
-    for (auto& row : jsave_)
+    for (auto& row : jac_)
       for (double& v : row) v = 1.0;
   }
 
   // Lanes iterate in lockstep with masks instead of branches: each step is one batched
   // F + J evaluation and a few loops over all lanes that the compiler vectorises. A lane is
-  // frozen once it converges (keeping its J for the frame) or fails; the loop ends when
+  // frozen once it converges or fails; the loop ends when
   // every lane is frozen. Frames are computed once, for all lanes, at the end.
   void project(int count, double* const* x, double* const* tangents, uint8_t* ok,
                ProjectionStats& stats) override {
@@ -47,7 +47,9 @@ class ProjectorNM final : public Projector {
 
     if (cfg_.kind == ProjectorKind::Newton) newton_iterations(n, tol2, maxd2);
     else paper_iterations(n, tol2, maxd2);
-    frames_.run(n, jsave_, tangents, frame_ok_);
+    // Done lanes never move and every step starts with an evaluation of all lanes, so at the
+    // end jac_ holds each lane's Jacobian at its final position: the frame's J.
+    frames_.run(n, jac_, tangents, frame_ok_);
     // Local sums: ok is a byte pointer, which may alias stats, so accumulate in registers.
     double converged = 0, steps = 0;
     for (int a = 0; a < n; ++a) {
@@ -73,8 +75,6 @@ class ProjectorNM final : public Projector {
       const double stepd = step;
       for (int a = 0; a < n; ++a) {
         const double now = done_[a] == 0.0 && (f2_[a] < tol2 || stalled_[a] != 0.0) ? 1.0 : 0.0;
-        if (now != 0.0)
-          for (int e = 0; e < M * N; ++e) jsave_[e][a] = jac_[e][a];
         conv_[a] = std::max(conv_[a], now);
         steps_[a] = now != 0.0 ? stepd : steps_[a];
         done_[a] = std::max(done_[a], now);
@@ -118,11 +118,10 @@ class ProjectorNM final : public Projector {
         V done = load(&done_[a0]), stalled = load(&stalled_[a0]);
         V f2 = zero;
         for (int k = 0; k < M; ++k) f2 += f[k] * f[k];
-        // Converged now: keep J for the frame and freeze.
+        // Converged now: freeze (x stays, so the later evaluations give this J again).
         const Mask now = (done == 0.0) & ((f2 < tol) | (stalled != 0.0));
         store(&conv_[a0], select(now, one, load(&conv_[a0])));
         store(&steps_[a0], select(now, stepd, load(&steps_[a0])));
-        for (int e = 0; e < M * N; ++e) store(&jsave_[e][a0], select(now, J[e], load(&jsave_[e][a0])));
         done = select(now, one, done);
         done = select((done == 0.0) & ((last != 0.0) | !(f2 <= 1e300)), one, done);
         // The normal equations A y = F, A = J J^T (lower triangle).
@@ -239,7 +238,7 @@ class ProjectorNM final : public Projector {
   double f2_[B], d2_[B], move2_[B], scale2_[B];
   double xa_[N][B], x0_[N][B], xn_[N][B];
   double val_[M][B];
-  double jac_[M * N][B], jsave_[M * N][B];
+  double jac_[M * N][B];
   TangentFrameBatch<N, M, B> frames_;
 };
 
