@@ -156,19 +156,26 @@ ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& p
       Cell children[BatchIntervalEvaluator::kMaxBatch];
       uint8_t survive[BatchIntervalEvaluator::kMaxBatch];
       int count = 0;
+      // Whole-cell copies first, then the one narrow store per child: a wide copy of a cell
+      // just written through index[axis] would wait for the store to retire.
       for (size_t p = begin; p < end; ++p) {
-        Cell left = level_cells[p];
-        left.index[axis] *= 2;
-        Cell right = left;
-        right.index[axis] += 1;
-        children[count++] = left;
-        children[count++] = right;
+        const uint32_t k = level_cells[p].index[axis];
+        children[count] = level_cells[p];
+        children[count + 1] = level_cells[p];
+        children[count].index[axis] = 2 * k;
+        children[count + 1].index[axis] = 2 * k + 1;
+        count += 2;
       }
       tester.test(children, count, level + 1, survive);
+      // Branch-free compaction (about a third of the children fail, unpredictably): every
+      // child is written, and the slot advances past the survivors. `next` has room for two
+      // children per parent, so the writes stay inside this chunk's part.
       Cell* out = next.data() + 2 * begin;
       size_t m = 0;
-      for (int b = 0; b < count; ++b)
-        if (survive[b]) out[m++] = children[b];
+      for (int b = 0; b < count; ++b) {
+        out[m] = children[b];
+        m += survive[b];
+      }
       kept[c] = m;
     });
     size_t total = 0;
