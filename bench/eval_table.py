@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # Turns eval_bench's JSON output (run with --benchmark_repetitions) into the Markdown tables
-# of bench/RESULTS-eval.md: per preset, the minimum and median over repetitions.
+# of bench/RESULTS.md (evaluation section): per preset, the minimum and median over repetitions.
 import json
 import statistics
 import sys
