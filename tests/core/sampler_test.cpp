@@ -6,8 +6,11 @@
 #include <string>
 
 #include "core/eval/gradient_evaluator.h"
+#include "core/eval/interval.h"
+#include "core/eval/interval_jacobian_evaluator.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
+#include "core/sample/kd_explorer.h"
 #include "core/sample/sampler.h"
 
 namespace surf4 {
@@ -239,6 +242,48 @@ TEST(Sampler, CertifiesRegularLeaves) {
   sample(F, Box::cube(4, -2, 2), o, &st);
   EXPECT_GT(st.certified, st.leaves / 2);  // the Clifford torus is regular everywhere
   EXPECT_LE(st.certified, st.leaves);
+}
+
+// A cone has a singular vertex: the leaves around it cannot be certified (no 2x2 minor of the
+// interval Jacobian excludes 0 there), the leaves far from it can. The certificate therefore
+// says something, and the batched evaluation behind it agrees with the single-box one.
+TEST(Sampler, CertificateFailsOnlyNearASingularPoint) {
+  Tape F = compile_map("x^2 + y^2 - z^2, w - 0.3");
+  SampleOptions o = opts(20, 0);
+  o.certify = true;
+  SampleStats st;
+  sample(F, Box::cube(4, -2, 2), o, &st);
+  ASSERT_GT(st.leaves, 100u);
+  EXPECT_LT(st.certified, st.leaves);
+  EXPECT_GT(st.certified, st.leaves / 2);
+  // The same leaves, box by box through the single-box interval Jacobian.
+  KdExplorer ex(F, Box::cube(4, -2, 2), 20, 1u << 30);
+  const ExploreResult r = ex.run(true, {});
+  ASSERT_EQ(r.leaves.size(), st.leaves);
+  IntervalJacobianEvaluator je(F);
+  uint64_t single = 0, near_vertex_uncertified = 0;
+  for (std::size_t i = 0; i < r.leaves.size(); ++i) {
+    const Box b = ex.cell_box(r.leaves[i]);
+    Interval box[4], value[2], jac[8];
+    for (int d = 0; d < 4; ++d) box[d] = Interval(b.lo[d], b.hi[d]);
+    je.eval(box, value, jac);
+    bool ok = false;
+    for (int a = 0; a < 4 && !ok; ++a)
+      for (int c = a + 1; c < 4 && !ok; ++c) {
+        // The (a, c) minor of [J0; J1], outward rounded like the sampler's certificate.
+        bool clip = false;
+        const Interval p = apply_interval(Opcode::Mul, jac[a], jac[4 + c], 0, clip);
+        const Interval q = apply_interval(Opcode::Mul, jac[c], jac[4 + a], 0, clip);
+        const Interval minor = apply_interval(Opcode::Sub, p, q, 0, clip);
+        ok = !minor.empty() && (minor.lo > 0 || minor.hi < 0);
+      }
+    single += ok;
+    EXPECT_EQ(static_cast<bool>(r.certified[i]), ok) << "leaf " << i;
+    const bool near = std::abs(b.lo[0]) < 0.2 && std::abs(b.lo[1]) < 0.2 && std::abs(b.lo[2]) < 0.2;
+    near_vertex_uncertified += near && !r.certified[i];
+  }
+  EXPECT_EQ(single, r.certified_count);
+  EXPECT_GT(near_vertex_uncertified, 0u);
 }
 
 TEST(Sampler, RejectsBadInput) {
