@@ -37,7 +37,10 @@ namespace fs = std::filesystem;
 
 struct ProfileArgs {
   SamplingArgs sampling;
-  std::string depths = "20:28:2", refines = "0:3", output, plot;
+  // The default grid stops at depth 24: its reference (depth 24, 4 refinements) is 7-11 M points
+  // and a whole profile takes about a minute on two cores; 20:28:2 needs a 27 M-point reference
+  // for preset a (148 s, 2.5 GB) and about 110 M for f.
+  std::string depths = "16:24:2", refines = "0:3", output, plot;
   int reference_refine = -1;  // -1: the grid's largest refinement + 1
   std::string size = "512x512", angles = "0,0,0,0,0,0";
   int point_size = 1, repeat = 1;
@@ -403,7 +406,8 @@ const CommandRegistration kProfile{{
           "  hole_fraction: pixels of the reference's projected footprint (--size, --point-size, --angles)\n"
           "    that no point of the cell reaches, through the CPU splatter.\n"
           "Writes one CSV row per cell; --plot draws time against quality with gnuplot, one curve per\n"
-          "refinement count, the cheapest way to each quality level marked.\n"
+          "refinement count, the cheapest way to each quality level marked. The default grid takes under a\n"
+          "minute on two cores; deeper grids grow the reference sample 4x every 2 levels.\n"
           "  surf4 profile --preset a -o a.csv --plot a.png\n"
           "  surf4 profile --preset f --depths 16:24:4 --refines 0:2 -o f.csv");
       a->sampling.add_to(cmd, true);
