@@ -1,10 +1,9 @@
 # surf4_gl: the OSMesa/OpenGL 4.5 backend that mirrors the CPU splatter, and the image
-# comparison that `surf4 diff` and the GL tests use.
+# comparison that `surf4 diff` and the GL tests use (OpenImageIO's, through core's module).
 find_package(PkgConfig REQUIRED)
 # Only libOSMesa: linking libGL or libOpenGL as well would route GL calls to a dispatch table
 # with no context, and every call would silently do nothing.
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 
 # The shared shading source, pasted into the shaders at build time.
 set(SURF4_SHADING_GLSL ${PROJECT_SOURCE_DIR}/core/shade/shading.glsl)
@@ -23,4 +22,4 @@ target_include_directories(surf4_gl PRIVATE ${SURF4_GL_GENERATED})
 target_compile_definitions(surf4_gl PRIVATE GL_GLEXT_PROTOTYPES)
 # libdl: the EGL path opens libEGL at run time, so surf4 runs where it is absent.
 target_link_libraries(surf4_gl PUBLIC surf4_raster surf4_core
-  PRIVATE PkgConfig::OSMESA PkgConfig::OIIO ${CMAKE_DL_LIBS})
+  PRIVATE PkgConfig::OSMESA ${CMAKE_DL_LIBS})

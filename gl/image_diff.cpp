@@ -1,9 +1,8 @@
-// The comparison: our Image wrapped (not copied) as OpenImageIO ImageBufs, compare() over the
-// colour channels with the 1/255 and 2/255 thresholds, alpha scanned here for coverage.
+// The comparison: OpenImageIO's compare() over the colour channels (through the module of
+// core/io/oiio_module.h) with the 1/255 and 2/255 thresholds, alpha scanned here for coverage.
 #include "gl/image_diff.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
+#include "core/io/oiio_module.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,15 +12,6 @@
 
 namespace surf4 {
 namespace {
-
-OIIO::ImageBuf wrap(const Image& im) {
-  const bool u8 = im.format == Image::Format::RGBA8;
-  OIIO::ImageSpec spec(im.width, im.height, 4, u8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
-  // ImageBuf wraps caller memory without copying; compare() only reads it.
-  void* data = u8 ? static_cast<void*>(const_cast<uint8_t*>(im.rgba8.data()))
-                  : static_cast<void*>(const_cast<float*>(im.rgbaf.data()));
-  return OIIO::ImageBuf(spec, data);
-}
 
 bool lit(const Image& im, std::size_t p) {
   return im.format == Image::Format::RGBA8 ? im.rgba8[4 * p + 3] > 0 : im.rgbaf[4 * p + 3] > 0.0f;
@@ -49,21 +39,13 @@ ImageComparison compare_images(const Image& a, const Image& b) {
   c.width = a.width, c.height = a.height;
   const std::size_t pixels = a.pixels();
   if (pixels == 0) return c;
-  const OIIO::ImageBuf A = wrap(a), B = wrap(b);
-  OIIO::ROI rgb = A.roi();
-  rgb.chbegin = 0, rgb.chend = 3;
   const float margin = 1e-3f / 255.0f;
-  // One call gives both shares: nwarn counts the pixels with some channel over the warning
-  // threshold, nfail those over the failure threshold (each pixel once per count). Its `error`
-  // flag only says that nfail > 0; a real failure shows as an error on an ImageBuf.
-  const OIIO::ImageBufAlgo::CompareResults r =
-      OIIO::ImageBufAlgo::compare(A, B, 2.0f / 255.0f + margin, 1.0f / 255.0f + margin, rgb);
-  if (A.has_error() || B.has_error()) throw std::runtime_error("OpenImageIO compare failed: " + A.geterror() + B.geterror());
-  c.mean_error = r.meanerror;
-  c.max_error = r.maxerror;
-  c.psnr = r.rms_error > 0 ? r.PSNR : std::numeric_limits<double>::infinity();
-  c.share_over_1 = static_cast<double>(r.nwarn) / static_cast<double>(pixels);
-  c.share_over_2 = static_cast<double>(r.nfail) / static_cast<double>(pixels);
+  const RgbComparison r = oiio_module().compare_rgb(a, b, 2.0f / 255.0f + margin, 1.0f / 255.0f + margin);
+  c.mean_error = r.mean_error;
+  c.max_error = r.max_error;
+  c.psnr = r.rms_error > 0 ? r.psnr : std::numeric_limits<double>::infinity();
+  c.share_over_1 = static_cast<double>(r.over_warn) / static_cast<double>(pixels);
+  c.share_over_2 = static_cast<double>(r.over_fail) / static_cast<double>(pixels);
   for (std::size_t p = 0; p < pixels; ++p) {
     const bool la = lit(a, p), lb = lit(b, p);
     c.lit_a += la, c.lit_b += lb;

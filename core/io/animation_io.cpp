@@ -9,7 +9,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -18,6 +17,7 @@
 #include <filesystem>
 
 #include "core/io/gif_encoder.h"
+#include "core/io/oiio_module.h"
 #include "core/io/signal_cleanup.h"
 
 extern char** environ;
@@ -408,26 +408,6 @@ std::unique_ptr<AnimationWriter> open_animation(const AnimationTarget& target, c
   throw std::logic_error("open_animation: unknown kind");
 }
 
-std::vector<Image> read_animation_frames(const std::string& path) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) throw ImageFileError("cannot read '" + path + "': " + OIIO::geterror());
-  std::vector<Image> frames;
-  for (int s = 0; in->seek_subimage(s, 0); ++s) {
-    const OIIO::ImageSpec& spec = in->spec();
-    const int nc = spec.nchannels;
-    std::vector<uint8_t> px(static_cast<std::size_t>(spec.width) * spec.height * nc);
-    if (!in->read_image(s, 0, 0, nc, OIIO::TypeDesc::UINT8, px.data()))
-      throw ImageFileError("cannot read '" + path + "': " + in->geterror());
-    Image im = Image::make(spec.width, spec.height, Image::Format::RGBA8);
-    for (int y = 0; y < spec.height; ++y)
-      for (int x = 0; x < spec.width; ++x) {
-        const uint8_t* src = &px[(static_cast<std::size_t>(y) * spec.width + x) * nc];
-        uint8_t* dst = &im.rgba8[4 * (static_cast<std::size_t>(spec.height - 1 - y) * spec.width + x)];
-        for (int c = 0; c < 4; ++c) dst[c] = c < nc ? src[c] : (c == 3 ? 255 : src[0]);
-      }
-    frames.push_back(std::move(im));
-  }
-  return frames;
-}
+std::vector<Image> read_animation_frames(const std::string& path) { return oiio_module().read_subimages(path); }
 
 }  // namespace surf4

@@ -1,15 +1,12 @@
-// OpenImageIO-backed image files. The flip between GL's bottom-left origin and the files'
-// top-left one happens here and only here, through a negative row stride.
+// Image files by extension (PNG, EXR, TIFF). OpenImageIO does the work, in the module that
+// core/io/oiio_module.h loads on first use; this file decides formats and names.
 #include "core/io/image_io.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
-#include <cstdio>
+#include <cctype>
 #include <filesystem>
-#include <memory>
+
+#include "core/io/oiio_module.h"
 
 namespace surf4 {
 namespace {
@@ -22,24 +19,6 @@ std::string lower_extension(const std::string& path) {
 
 }  // namespace
 
-Image Image::make(int width, int height, Format format) {
-  Image im;
-  im.width = width;
-  im.height = height;
-  im.format = format;
-  const std::size_t n = 4 * im.pixels();
-  if (format == Format::RGBA8)
-    im.rgba8.assign(n, 0);
-  else
-    im.rgbaf.assign(n, 0.0f);
-  return im;
-}
-
-float Image::channel(int x, int y, int c) const {
-  const std::size_t i = 4 * (static_cast<std::size_t>(y) * width + x) + c;
-  return format == Format::RGBA8 ? rgba8[i] / 255.0f : rgbaf[i];
-}
-
 Image::Format file_format_for(const std::string& path) {
   const std::string ext = lower_extension(path);
   Image::Format format;
@@ -50,7 +29,7 @@ Image::Format file_format_for(const std::string& path) {
   else
     throw ImageFileError("cannot write image '" + path + "': unsupported extension '" + ext +
                          "' (use .png, .exr or .tif)");
-  if (!OIIO::ImageOutput::create(path))
+  if (!oiio_module().can_write(path))
     throw ImageFileError("cannot write image '" + path + "': this OpenImageIO has no writer for '" +
                          ext + "'");
   return format;
@@ -58,149 +37,14 @@ Image::Format file_format_for(const std::string& path) {
 
 void write_image(const Image& image, const std::string& path, const ImageMetadata& meta) {
   const Image::Format file_format = file_format_for(path);
-  if (image.width <= 0 || image.height <= 0)
-    throw ImageFileError("cannot write image '" + path + "': it is empty");
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw ImageFileError("cannot write image '" + path + "': " + OIIO::geterror());
-
-  OIIO::ImageSpec spec(image.width, image.height, 4,
-                       file_format == Image::Format::RGBA8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
-  spec.attribute("Software", "surf4 0.1.0");
-  // Our RGBA is straight (unassociated) alpha: without this OIIO would un-premultiply PNGs.
-  spec.attribute("oiio:UnassociatedAlpha", 1);
-  if (!meta.command_line.empty()) spec.attribute("ImageDescription", meta.command_line);
-  for (const auto& [name, value] : meta.parameters) spec.attribute("surf4:" + name, value);
-
-  // Same directory, so the rename is atomic; the writer was chosen by the real extension.
-  const std::string tmp = path + ".tmp";
-  const bool is8 = image.format == Image::Format::RGBA8;
-  const OIIO::TypeDesc src_type = is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT;
-  const std::size_t pixel_bytes = is8 ? 4 : 16;
-  const OIIO::stride_t row_bytes = static_cast<OIIO::stride_t>(pixel_bytes) * image.width;
-  const uint8_t* base = is8 ? image.rgba8.data() : reinterpret_cast<const uint8_t*>(image.rgbaf.data());
-  // Top file row = our last row: start there and walk rows backwards.
-  const uint8_t* top = base + row_bytes * (image.height - 1);
-  bool ok = out->open(tmp, spec) &&
-            out->write_image(src_type, top, static_cast<OIIO::stride_t>(pixel_bytes), -row_bytes) &&
-            out->close();
-  if (!ok) {
-    const std::string why = out->geterror();
-    out.reset();
-    std::remove(tmp.c_str());
-    throw ImageFileError("cannot write image '" + path + "': " + why);
-  }
-  out.reset();
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw ImageFileError("cannot write image '" + path + "': " + ec.message());
-  }
+  oiio_module().write_image(image, path, file_format, meta);
 }
 
-Image read_image(const std::string& path, ImageMetadata* meta) {
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);  // keep straight alpha as stored
-  auto in = OIIO::ImageInput::open(path, &config);
-  if (!in) throw ImageFileError("cannot read image '" + path + "': " + OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
-  const int w = spec.width, h = spec.height, nc = spec.nchannels;
-  if (w <= 0 || h <= 0 || nc < 1 || nc > 4)
-    throw ImageFileError("cannot read image '" + path + "': unsupported size or channel count");
-  const bool is8 = spec.format == OIIO::TypeDesc::UINT8;
-  Image im = Image::make(w, h, is8 ? Image::Format::RGBA8 : Image::Format::RGBAF32);
-  // Read as stored channels, then expand to RGBA.
-  std::vector<float> f;
-  std::vector<uint8_t> b;
-  bool ok;
-  if (is8) {
-    b.resize(static_cast<std::size_t>(w) * h * nc);
-    ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, b.data());
-  } else {
-    f.resize(static_cast<std::size_t>(w) * h * nc);
-    ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, f.data());
-  }
-  if (!ok) throw ImageFileError("cannot read image '" + path + "': " + in->geterror());
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const std::size_t src = (static_cast<std::size_t>(h - 1 - y) * w + x) * nc;
-      const std::size_t dst = (static_cast<std::size_t>(y) * w + x) * 4;
-      for (int c = 0; c < 4; ++c) {
-        const int sc = nc >= 3 ? c : (c < 3 ? 0 : 1);  // gray -> rgb, gray+alpha
-        const bool have = c < 3 ? true : (nc == 4 || nc == 2);
-        if (is8)
-          im.rgba8[dst + c] = have ? b[src + (nc >= 3 ? c : sc)] : 255;
-        else
-          im.rgbaf[dst + c] = have ? f[src + (nc >= 3 ? c : sc)] : 1.0f;
-      }
-    }
-  if (meta) {
-    meta->command_line = spec.get_string_attribute("ImageDescription");
-    meta->parameters.clear();
-    for (const OIIO::ParamValue& p : spec.extra_attribs) {
-      const std::string name = p.name().string();
-      if (name.rfind("surf4:", 0) == 0 && p.type() == OIIO::TypeDesc::STRING)
-        meta->parameters.emplace_back(name.substr(6), p.get_string());
-    }
-  }
-  return im;
-}
-
-namespace {
-
-// An ImageBuf in file orientation (top row first), RGBA float.
-OIIO::ImageBuf to_imagebuf(const Image& im) {
-  OIIO::ImageBuf buf(OIIO::ImageSpec(im.width, im.height, 4, OIIO::TypeDesc::FLOAT));
-  std::vector<float> row(4 * static_cast<std::size_t>(im.width));
-  for (int y = 0; y < im.height; ++y) {
-    for (int x = 0; x < im.width; ++x)
-      for (int c = 0; c < 4; ++c) row[4 * x + c] = im.channel(x, im.height - 1 - y, c);
-    buf.set_pixels(OIIO::ROI(0, im.width, y, y + 1, 0, 1, 0, 4), OIIO::TypeDesc::FLOAT, row.data());
-  }
-  return buf;
-}
-
-}  // namespace
+Image read_image(const std::string& path, ImageMetadata* meta) { return oiio_module().read_image(path, meta); }
 
 Image contact_sheet(const std::vector<const Image*>& images, const std::vector<std::string>& captions,
                     int columns, int tile, const float background[4]) {
-  const int n = static_cast<int>(images.size());
-  const int cols = std::max(1, std::min(columns, n));
-  const int rows = (n + cols - 1) / cols;
-  const int caption_h = std::max(16, tile / 10), gap = std::max(4, tile / 40);
-  const int cell_w = tile + gap, cell_h = tile + caption_h + gap;
-  const int W = cols * cell_w + gap, H = rows * cell_h + gap;
-  OIIO::ImageBuf sheet(OIIO::ImageSpec(W, H, 4, OIIO::TypeDesc::FLOAT));
-  OIIO::ImageBufAlgo::fill(sheet, {background[0], background[1], background[2], background[3]});
-  bool warned = false;
-  for (int i = 0; i < n; ++i) {
-    const int x0 = gap + (i % cols) * cell_w, y0 = gap + (i / cols) * cell_h;
-    const Image& im = *images[i];
-    const double s = static_cast<double>(tile) / std::max(im.width, im.height);
-    const int w = std::max(1, static_cast<int>(im.width * s + 0.5)), h = std::max(1, static_cast<int>(im.height * s + 0.5));
-    OIIO::ImageBuf scaled;
-    OIIO::ImageBufAlgo::resize(scaled, to_imagebuf(im), "", 0.0f, OIIO::ROI(0, w, 0, h, 0, 1, 0, 4));
-    OIIO::ImageBufAlgo::paste(sheet, x0 + (tile - w) / 2, y0 + (tile - h) / 2, 0, 0, scaled);
-    if (i < static_cast<int>(captions.size()) && !captions[i].empty()) {
-      const float white[4] = {0.92f, 0.92f, 0.92f, 1.0f};
-      if (!OIIO::ImageBufAlgo::render_text(sheet, x0 + 4, y0 + tile + caption_h * 3 / 4, captions[i], caption_h * 2 / 3,
-                                           "DejaVuSans", white) &&
-          !warned) {
-        std::fprintf(stderr, "surf4: warning: contact sheet without captions (%s)\n", sheet.geterror().c_str());
-        warned = true;
-      }
-    }
-  }
-  Image out = Image::make(W, H, Image::Format::RGBA8);
-  std::vector<float> px(4 * static_cast<std::size_t>(W) * H);
-  sheet.get_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 4), OIIO::TypeDesc::FLOAT, px.data());
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x)
-      for (int c = 0; c < 4; ++c) {
-        const float v = std::clamp(px[4 * (static_cast<std::size_t>(H - 1 - y) * W + x) + c], 0.0f, 1.0f);
-        out.rgba8[4 * (static_cast<std::size_t>(y) * W + x) + c] = static_cast<uint8_t>(v * 255.0f + 0.5f);
-      }
-  return out;
+  return oiio_module().contact_sheet(images, captions, columns, tile, background);
 }
 
 }  // namespace surf4

@@ -133,4 +133,30 @@ TEST(SampleCommand, BadInputExitsTwoAndWritesNothing) {
   EXPECT_FALSE(fs::exists(tmp("x.txt")));
 }
 
+// OpenImageIO lives in a module loaded on first use (core/io/oiio_module.h): commands without
+// image files run without it, and a command that needs it says which file it could not load.
+TEST(OiioModule, LoadedOnlyByCommandsThatWriteImages) {
+  const std::string missing = "SURF4_OIIO_MODULE=/nonexistent/libsurf4_oiio.so";
+  const std::string ply = tmp("nomodule.ply"), png = tmp("nomodule.png");
+  fs::remove(ply);
+  fs::remove(png);
+  surf4::test::CliResult r = surf4::test::run_cli("sample --preset d --depth 12 --refine 1 -o " + ply, missing);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(ply));
+  r = surf4::test::run_cli("eval --f \"y - 2*z*w, x - z^2 + w^2\" --at 1,2,3,4", missing);
+  EXPECT_EQ(r.status, 0) << r.err;
+  r = surf4::test::run_cli("presets", missing);
+  EXPECT_EQ(r.status, 0) << r.err;
+  r = surf4::test::run_cli("render --preset d --depth 12 --refine 1 --size 32x32 -o " + png, missing);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/libsurf4_oiio.so"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(png));
+  // With the module where the build put it, the same render works.
+  r = surf4::test::run_cli("render --preset d --depth 12 --refine 1 --size 32x32 -o " + png);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(png));
+  fs::remove(ply);
+  fs::remove(png);
+}
+
 }  // namespace

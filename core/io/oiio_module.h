@@ -1,0 +1,42 @@
+// The OpenImageIO half of surf4's image files, built as a module (libsurf4_oiio.so, from
+// core/io/oiio/) and loaded on first use. Debian's OpenImageIO brings some 260 shared
+// libraries (OpenCV, dcmtk, OpenVDB, ffmpeg, libheif, ...) whose loading costs about half a
+// second: commands that touch no image file (sample, eval, presets, --help) should not pay it.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "core/io/image_io.h"
+
+namespace surf4 {
+
+// What OpenImageIO's compare() says of two images' colour channels.
+struct RgbComparison {
+  double mean_error = 0, max_error = 0, rms_error = 0, psnr = 0;
+  std::size_t over_warn = 0, over_fail = 0;  // pixels with some channel over each threshold
+};
+
+// The module's functions. Errors are exceptions (ImageFileError, std::runtime_error) thrown
+// across the module boundary: both sides are built by this project with one compiler.
+struct OiioModule {
+  int abi = 0;  // kOiioModuleAbi of the module's build
+  bool (*can_write)(const std::string& path);  // an OpenImageIO writer exists for this name
+  void (*write_image)(const Image& image, const std::string& path, Image::Format file_format, const ImageMetadata& meta);
+  Image (*read_image)(const std::string& path, ImageMetadata* meta);
+  Image (*contact_sheet)(const std::vector<const Image*>& images, const std::vector<std::string>& captions, int columns,
+                         int tile, const float background[4]);
+  std::vector<Image> (*read_subimages)(const std::string& path);  // every subimage, as RGBA8
+  RgbComparison (*compare_rgb)(const Image& a, const Image& b, float fail, float warn);
+};
+inline constexpr int kOiioModuleAbi = 1;
+
+// The module, loaded once (thread-safe). Throws ImageFileError saying where it looked when it
+// cannot be loaded. Looked for at $SURF4_OIIO_MODULE, then where the build put it.
+const OiioModule& oiio_module();
+
+}  // namespace surf4
+
+// The module's one exported symbol.
+extern "C" const surf4::OiioModule* surf4_oiio_module();
