@@ -9,6 +9,7 @@
 #include "app/command.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
+#include "core/io/oiio_module.h"
 #include "core/expr/presets.h"
 
 namespace surf4::app {
@@ -55,6 +56,7 @@ void run_demo(const DemoArgs& a) {
   std::error_code ec;
   fs::create_directories(a.folder, ec);
   if (ec) throw UsageError("cannot create folder '" + a.folder + "': " + ec.message());
+  preload_oiio_module();  // OpenImageIO loads while the first surface is sampled
   std::vector<Image> images;
   std::vector<std::string> captions;
   const auto t0 = std::chrono::steady_clock::now();

@@ -43,7 +43,7 @@ void write_or_refuse(const Image& im, const std::string& path, const Scene& scen
 
 Image::Format format_or_refuse(const std::string& path) {
   try {
-    return file_format_for(path);
+    return prepare_image_output(path);
   } catch (const ImageFileError& e) {
     throw UsageError(e.what());
   }

@@ -24,7 +24,7 @@ void run_render(const RenderArgs& a, const CLI::App& cmd) {
   // Refuse an unwritable format before any work is done.
   Image::Format format;
   try {
-    format = file_format_for(a.output);
+    format = prepare_image_output(a.output);  // OpenImageIO loads while S is sampled
   } catch (const ImageFileError& e) {
     throw UsageError(e.what());
   }

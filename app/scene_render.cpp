@@ -221,8 +221,11 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, Image::Forma
     const double radius = s.boundary > 0 ? 1.0001 / s.boundary : std::numeric_limits<double>::infinity();
     bd.distances(points, radius, d.data());
   }
-  p.points = make_splat_points(points, tv, d);
   if (timings) timings->ms_boundary = ms_since(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  p.points = make_splat_points(points, tv, d);
+  if (timings) timings->ms_view = ms_since(t0);  // render_points adds the view's own time
 
   p.light = shade::Illumination{s.ambient, s.specular, s.silhouette, s.boundary};
   p.colormap = shade::find_colormap(s.colormap);
@@ -251,7 +254,7 @@ Image render_points(const Scene& s, const PointSet& points, Image::Format format
   spec.center = s.center.value_or(Vec4d{});
   const View view = resolve_view(spec, &points);
   const FrameUniforms u = prepared.uniforms(view);
-  t.ms_view = ms_since(t0);
+  t.ms_view += ms_since(t0);
 
   SplatStats st;
   Image image;

@@ -65,7 +65,7 @@ struct PreparedScene {
   FrameUniforms uniforms(const View& view) const;
 };
 
-// `timings` (if given) receives ms_transfer and ms_boundary.
+// `timings` (if given) receives ms_transfer, ms_boundary and, in ms_view, the splat planes.
 PreparedScene prepare_scene(const Scene& scene, const PointSet& points, Image::Format format, RenderTimings* timings = nullptr);
 
 // Renders `points` as `scene` says, in the image format `format`; `gl_context` with backend gl

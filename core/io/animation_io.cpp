@@ -341,7 +341,7 @@ AnimationTarget animation_target(const std::string& path) {
     throw AnimationFileError("'" + path + "': an image sequence needs a frame-number field in its name, e.g. frames/frame_%04d.png");
   t.kind = AnimationKind::Sequence;
   try {
-    t.format = file_format_for(sequence_frame_path(path, 0));
+    t.format = prepare_image_output(sequence_frame_path(path, 0));
   } catch (const ImageFileError& e) {
     throw AnimationFileError(e.what());
   }

@@ -19,7 +19,7 @@ std::string lower_extension(const std::string& path) {
 
 }  // namespace
 
-Image::Format file_format_for(const std::string& path) {
+Image::Format prepare_image_output(const std::string& path) {
   const std::string ext = lower_extension(path);
   Image::Format format;
   if (ext == ".png" || ext == ".tif" || ext == ".tiff")
@@ -29,9 +29,15 @@ Image::Format file_format_for(const std::string& path) {
   else
     throw ImageFileError("cannot write image '" + path + "': unsupported extension '" + ext +
                          "' (use .png, .exr or .tif)");
+  preload_oiio_module();
+  return format;
+}
+
+Image::Format file_format_for(const std::string& path) {
+  const Image::Format format = prepare_image_output(path);
   if (!oiio_module().can_write(path))
     throw ImageFileError("cannot write image '" + path + "': this OpenImageIO has no writer for '" +
-                         ext + "'");
+                         lower_extension(path) + "'");
   return format;
 }
 

@@ -43,6 +43,11 @@ class ImageFileError : public std::runtime_error {
 // so a command can refuse before it does any work.
 Image::Format file_format_for(const std::string& path);
 
+// For a command that will write an image after long work: the pixel format from the extension
+// alone (ImageFileError for any other than .png, .exr, .tif, .tiff), and OpenImageIO starts
+// loading in the background (about half a second), so that it is ready when the image is.
+Image::Format prepare_image_output(const std::string& path);
+
 // Writes `image` (converted to the file's pixel format) with `meta`: ImageDescription,
 // Software "surf4 <version>", and one "surf4:<name>" attribute per parameter (PNG text
 // chunks and EXR string attributes keep them; TIFF keeps ImageDescription and Software).

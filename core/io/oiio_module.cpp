@@ -5,38 +5,70 @@
 
 #include <cstdlib>
 #include <mutex>
+#include <string>
+#include <system_error>
+#include <thread>
 
 #ifndef SURF4_OIIO_MODULE_PATH
 #error "SURF4_OIIO_MODULE_PATH (where the build puts libsurf4_oiio.so) must be defined"
 #endif
 
 namespace surf4 {
+namespace {
+
+// Plain and leaked state: the preload thread may still be loading while static destructors
+// run at exit, so nothing it touches may have one.
+std::once_flag g_once;
+const OiioModule* g_module = nullptr;
+std::string* g_failure = nullptr;
+
+void load() {
+  const char* env = std::getenv("SURF4_OIIO_MODULE");
+  const std::string path = env && *env ? env : SURF4_OIIO_MODULE_PATH;
+  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!handle) {
+    const char* why = dlerror();
+    g_failure = new std::string("cannot load surf4's OpenImageIO module '" + path + "': " + (why ? why : "unknown error") +
+                                " (rebuild surf4, or point SURF4_OIIO_MODULE at libsurf4_oiio.so)");
+    return;
+  }
+  using Entry = const OiioModule* (*)();
+  auto entry = reinterpret_cast<Entry>(dlsym(handle, "surf4_oiio_module"));
+  const OiioModule* m = entry ? entry() : nullptr;
+  if (!m || m->abi != kOiioModuleAbi) {
+    g_failure = new std::string("surf4's OpenImageIO module '" + path + "' is from another build of surf4 (rebuild it)");
+    return;
+  }
+  g_module = m;  // the handle stays open for the life of the process
+}
+
+// Joins the preload thread at exit (a dlopen cut short by exit could crash in the middle of
+// another library's static initialisers).
+struct Preloader {
+  std::thread thread;
+  ~Preloader() {
+    if (thread.joinable()) thread.join();
+  }
+};
+
+}  // namespace
 
 const OiioModule& oiio_module() {
-  static const OiioModule* module = nullptr;
-  static std::string failure;
-  static std::once_flag once;
-  std::call_once(once, [] {
-    const char* env = std::getenv("SURF4_OIIO_MODULE");
-    const std::string path = env && *env ? env : SURF4_OIIO_MODULE_PATH;
-    void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (!handle) {
-      const char* why = dlerror();
-      failure = "cannot load surf4's OpenImageIO module '" + path + "': " + (why ? why : "unknown error") +
-                " (rebuild surf4, or point SURF4_OIIO_MODULE at libsurf4_oiio.so)";
-      return;
+  std::call_once(g_once, load);
+  if (!g_module) throw ImageFileError(*g_failure);
+  return *g_module;
+}
+
+void preload_oiio_module() {
+  static Preloader preloader;
+  static std::once_flag started;
+  std::call_once(started, [] {
+    try {
+      preloader.thread = std::thread([] { std::call_once(g_once, load); });
+    } catch (const std::system_error&) {
+      // No thread: the module loads on first use instead.
     }
-    using Entry = const OiioModule* (*)();
-    auto entry = reinterpret_cast<Entry>(dlsym(handle, "surf4_oiio_module"));
-    const OiioModule* m = entry ? entry() : nullptr;
-    if (!m || m->abi != kOiioModuleAbi) {
-      failure = "surf4's OpenImageIO module '" + path + "' is from another build of surf4 (rebuild it)";
-      return;
-    }
-    module = m;  // the handle stays open for the life of the process
   });
-  if (!module) throw ImageFileError(failure);
-  return *module;
 }
 
 }  // namespace surf4

@@ -36,6 +36,11 @@ inline constexpr int kOiioModuleAbi = 1;
 // cannot be loaded. Looked for at $SURF4_OIIO_MODULE, then where the build put it.
 const OiioModule& oiio_module();
 
+// Starts loading the module on a background thread (once; later calls do nothing), so that a
+// command can sample and render while it loads; oiio_module() then waits for it. The thread is
+// joined at exit.
+void preload_oiio_module();
+
 }  // namespace surf4
 
 // The module's one exported symbol.

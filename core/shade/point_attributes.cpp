@@ -22,7 +22,11 @@ std::vector<float> evaluate_transfer(const Tape& transfer, const PointSet& point
   const std::size_t n = points.size();
   const int nv = transfer.num_vars;
   std::vector<float> t(n);
-  tbb::enumerable_thread_specific<BatchPointEvaluator<float>> evaluators([&] { return BatchPointEvaluator<float>(transfer); });
+  // glibc's vector maths (<= 4 ulp in float, bench/RESULTS.md): a colour does not need libm's
+  // last ulp, and libm's scalar atan2f, sinf, expf... lane by lane made the default transfer
+  // atan2(y, x) cost ~30 ns a point. Both backends and `animate` read these same values.
+  tbb::enumerable_thread_specific<BatchPointEvaluator<float>> evaluators(
+      [&] { return BatchPointEvaluator<float>(transfer, PointMath::Vector); });
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, (n + kBatch - 1) / kBatch), [&](const tbb::blocked_range<std::size_t>& r) {
     BatchPointEvaluator<float>& ev = evaluators.local();
     float planes[kMaxDim][kBatch];
