@@ -24,6 +24,14 @@ std::string* g_failure = nullptr;
 
 void load() {
   const char* env = std::getenv("SURF4_OIIO_MODULE");
+#ifdef SURF4_OIIO_LINKED
+  // Sanitizer builds link the module (core/CMakeLists.txt says why); an explicit path is
+  // still loaded, so that the failure path behaves as in other builds.
+  if (!(env && *env)) {
+    g_module = surf4_oiio_module();
+    return;
+  }
+#endif
   const std::string path = env && *env ? env : SURF4_OIIO_MODULE_PATH;
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) {
