@@ -21,7 +21,7 @@ void run_render(const RenderArgs& a, const CLI::App& cmd) {
   Scene scene = a.options.resolve(cmd);
   validate_scene(scene);
   const GlContextKind gl_context = a.options.gl_context_kind();
-  // Refuse an unwritable format before any work is done.
+  // Refuse an unknown format before any work is done.
   Image::Format format;
   try {
     format = prepare_image_output(a.output);  // OpenImageIO loads while S is sampled
