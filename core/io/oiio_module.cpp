@@ -72,7 +72,13 @@ void preload_oiio_module() {
   static std::once_flag started;
   std::call_once(started, [] {
     try {
-      preloader.thread = std::thread([] { std::call_once(g_once, load); });
+      preloader.thread = std::thread([] {
+        try {
+          std::call_once(g_once, load);
+        } catch (...) {
+          // (Out of memory, say.) The flag stays unset: the first real use loads, or reports.
+        }
+      });
     } catch (const std::system_error&) {
       // No thread: the module loads on first use instead.
     }
