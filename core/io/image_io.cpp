@@ -17,24 +17,25 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
+// The pixel format a name asks for; ImageFileError for an extension surf4 does not write.
+Image::Format format_by_extension(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext == ".png" || ext == ".tif" || ext == ".tiff") return Image::Format::RGBA8;
+  if (ext == ".exr") return Image::Format::RGBAF32;
+  throw ImageFileError("cannot write image '" + path + "': unsupported extension '" + ext +
+                       "' (use .png, .exr or .tif)");
+}
+
 }  // namespace
 
 Image::Format prepare_image_output(const std::string& path) {
-  const std::string ext = lower_extension(path);
-  Image::Format format;
-  if (ext == ".png" || ext == ".tif" || ext == ".tiff")
-    format = Image::Format::RGBA8;
-  else if (ext == ".exr")
-    format = Image::Format::RGBAF32;
-  else
-    throw ImageFileError("cannot write image '" + path + "': unsupported extension '" + ext +
-                         "' (use .png, .exr or .tif)");
+  const Image::Format format = format_by_extension(path);
   preload_oiio_module();
   return format;
 }
 
 Image::Format file_format_for(const std::string& path) {
-  const Image::Format format = prepare_image_output(path);
+  const Image::Format format = format_by_extension(path);
   if (!oiio_module().can_write(path))
     throw ImageFileError("cannot write image '" + path + "': this OpenImageIO has no writer for '" +
                          lower_extension(path) + "'");
