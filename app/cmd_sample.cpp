@@ -68,8 +68,13 @@ void run_sample(const SampleArgs& a) {
                  static_cast<unsigned long long>(st.points), static_cast<unsigned long long>(st.leaves),
                  static_cast<unsigned long long>(st.seeds), st.ms_sample, out.c_str());
   }
-  if (st.points == 0)
-    std::fprintf(stderr, "surf4: warning: no points: F has no zero in the domain at this depth\n");
+  if (st.points == 0 && st.leaves == 0)
+    std::fprintf(stderr, "surf4: warning: no points: F has no zero in the domain (no box survived)\n");
+  else if (st.points == 0)
+    std::fprintf(stderr,
+                 "surf4: warning: no points: %llu boxes may hold a zero of F, but no leaf centre converged onto "
+                 "it (a greater --depth brings the centres closer)\n",
+                 static_cast<unsigned long long>(st.leaves));
 }
 
 const CommandRegistration kSample{{

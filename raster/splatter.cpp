@@ -17,6 +17,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/util/thread_count.h"
+
 namespace surf4 {
 
 using shade::vec2;
@@ -289,7 +291,8 @@ int first_covered_pixel(float window_coordinate, int point_size) {
 }
 
 struct Splatter::Impl {
-  explicit Impl(int threads) : arena(threads > 0 ? threads : tbb::task_arena::automatic) {}
+  explicit Impl(int threads)
+      : arena(clamp_thread_count(threads) > 0 ? clamp_thread_count(threads) : tbb::task_arena::automatic) {}
   tbb::task_arena arena;
   BigArray<Entry8> entries8;
   BigArray<EntryF> entriesf;

@@ -187,11 +187,7 @@ ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& p
     }
     next.resize(total);
     result.boxes_evaluated += 2 * parents;
-    if (total > max_leaves_)
-      throw SampleError("the zero set looks thick: " + std::to_string(total) + " boxes survive at depth " +
-                        std::to_string(level + 1) + " of " + std::to_string(depth_) + " (limit " +
-                        std::to_string(max_leaves_) +
-                        "); F may vanish on a whole region, or lower --depth");
+    if (total > max_leaves_) throw LeafBudgetExceeded(total, level + 1);
     // A k-manifold's boxes multiply by about 2^k every n levels; a zero set of higher
     // dimension (F vanishing on a region) by more. Stop early instead of filling memory
     // with a volume of boxes that all converge to nothing meaningful.

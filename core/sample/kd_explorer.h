@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <vector>
 
 #include "core/expr/tape.h"
@@ -29,10 +30,20 @@ struct ExploreResult {
   uint64_t certified_count = 0;
 };
 
+// Thrown by KdExplorer::run when more than max_leaves boxes survive a level.
+class LeafBudgetExceeded : public std::runtime_error {
+ public:
+  LeafBudgetExceeded(uint64_t boxes_, int level_)
+      : std::runtime_error("more boxes survive than the leaf budget allows"), boxes(boxes_), level(level_) {}
+  uint64_t boxes;
+  int level;
+};
+
 class KdExplorer {
  public:
-  // F: n = domain.dim inputs. Throws SampleError when more than max_leaves boxes survive
-  // at any level (a thick zero set would exhaust memory).
+  // F: n = domain.dim inputs. run() throws LeafBudgetExceeded when more than max_leaves
+  // boxes survive at any level (their points would not fit in memory), SampleError when the
+  // boxes grow like a zero set of too high a dimension (F vanishing on a region).
   KdExplorer(const Tape& F, const Box& domain, int depth, uint64_t max_leaves);
 
   // progress(level fraction) is called on the calling thread between levels.

@@ -18,7 +18,12 @@ typedef long long Mask __attribute__((vector_size(W * sizeof(double))));  // com
 typedef double VUnaligned __attribute__((vector_size(W * sizeof(double)), aligned(sizeof(double)), may_alias));
 inline V load(const double* p) { return *reinterpret_cast<const VUnaligned*>(p); }
 inline void store(double* p, V v) { *reinterpret_cast<VUnaligned*>(p) = v; }
-inline V splat(double x) { return V{} + x; }
+// Every lane x, bit for bit: a broadcast, not V{} + x, which turns -0.0 into +0.0.
+inline V splat(double x) {
+  V v;
+  for (int e = 0; e < W; ++e) v[e] = x;
+  return v;
+}
 inline V sqrt(V x) {
   for (int e = 0; e < W; ++e) x[e] = std::sqrt(x[e]);
   return x;
@@ -27,7 +32,10 @@ inline V select(Mask m, V yes, V no) { return m ? yes : no; }
 // m with the sign of s, for m >= 0 (std::copysign lane by lane).
 inline V copysign(V m, V s) {
   // A cast between vector types of one size reinterprets the bits (GCC vector extensions).
-  const Mask bits = ((Mask)s & (Mask)splat(-0.0)) | (Mask)m;
+  // The sign bit as an integer constant: a mask built from the double -0.0 would depend on how
+  // that constant reaches the lanes (V{} + -0.0 is +0.0, no sign bit at all).
+  constexpr long long kSign = static_cast<long long>(0x8000000000000000ull);
+  const Mask bits = ((Mask)s & (Mask{} + kSign)) | (Mask)m;
   return (V)bits;
 }
 inline V to_double(Mask m) { return select(m, splat(1.0), splat(0.0)); }

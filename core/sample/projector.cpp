@@ -23,7 +23,7 @@ class ProjectorNM final : public Projector {
   // The paper projector's line search evaluates F with the same maths, so that f^2 at the
   // trial point and at the current point (from grad_) are comparable to the last bit.
   ProjectorNM(const Tape& F, const ProjectorConfig& cfg)
-      : grad_(F, PointMath::Vector), point_(F, PointMath::Vector), cfg_(cfg) {
+      : grad_(F, PointMath::Vector), point_(F, PointMath::Vector), cfg_(cfg), max_steps_(cfg.steps_for_kind()) {
     // Lanes past a batch's count are computed as whole vectors and ignored; give them
     // defined values once.
     for (auto& row : jac_)
@@ -69,7 +69,7 @@ class ProjectorNM final : public Projector {
 
   // The masked iteration for `paper`: lane by lane (it is kept for comparison, not speed).
   void paper_iterations(int n, double tol2, double maxd2) {
-    for (int step = 0; step <= cfg_.max_steps; ++step) {
+    for (int step = 0; step <= max_steps_; ++step) {
       evaluate(n);
       residuals(n);
       const double stepd = step;
@@ -78,7 +78,7 @@ class ProjectorNM final : public Projector {
         conv_[a] = std::max(conv_[a], now);
         steps_[a] = now != 0.0 ? stepd : steps_[a];
         done_[a] = std::max(done_[a], now);
-        if (done_[a] == 0.0 && (step == cfg_.max_steps || !(f2_[a] <= 1e300))) done_[a] = 1.0;
+        if (done_[a] == 0.0 && (step == max_steps_ || !(f2_[a] <= 1e300))) done_[a] = 1.0;
       }
       int remaining = 0;
       for (int a = 0; a < n; ++a) remaining += done_[a] == 0.0;
@@ -86,11 +86,24 @@ class ProjectorNM final : public Projector {
       paper_steps(n, tol2);
       for (int a = 0; a < n; ++a) {
         if (done_[a] == 0.0 && !(good_[a] != 0.0 && d2_[a] <= maxd2)) done_[a] = 1.0;
-        stalled_[a] = move2_[a] <= 1e-28 * (1.0 + scale2_[a]) && f2_[a] < 1e6 * tol2 ? 1.0 : 0.0;
+        double jac2 = 0;
+        for (int e = 0; e < M * N; ++e) jac2 += jac_[e][a] * jac_[e][a];
+        stalled_[a] = move2_[a] <= 1e-28 * (1.0 + scale2_[a]) && f2_[a] < stall_limit(tol2, scale2_[a], jac2) ? 1.0 : 0.0;
         if (done_[a] == 0.0)
           for (int j = 0; j < N; ++j) xa_[j][a] = xn_[j][a];
       }
     }
+  }
+
+  // The largest ||F||^2 a stalled point may keep: 1000 tolerances, or, far from the origin,
+  // F's rounding level there: |F| <= 2^-44 |x| ||J|| (the terms of F at x are of the size
+  // |x| ||J||, and evaluating them rounds at a few ulps of that). Near the origin the second
+  // term is below 1e-24 and changes nothing; on a domain of side 1e10 it is what lets a
+  // point converge at all (there F's terms are ~1e20, rounded at ~1e4).
+  template <class T>
+  static T stall_limit(T tol2, T scale2, T jac2) {
+    constexpr double kRel2 = 0x1p-88;  // (2^-44)^2
+    return 1e6 * tol2 + kRel2 * scale2 * jac2;
   }
 
   // Minimum-norm Gauss-Newton, x_new = x - J^T (J J^T)^-1 F, in one fused pass per step over
@@ -106,9 +119,9 @@ class ProjectorNM final : public Projector {
       done_[a] = 1.0, conv_[a] = stalled_[a] = steps_[a] = 0.0;
     }
     const V tol = splat(tol2), maxd = splat(maxd2), zero = splat(0.0), one = splat(1.0);
-    for (int step = 0; step <= cfg_.max_steps; ++step) {
+    for (int step = 0; step <= max_steps_; ++step) {
       evaluate(padded);
-      const V stepd = splat(step), last = splat(step == cfg_.max_steps ? 1.0 : 0.0);
+      const V stepd = splat(step), last = splat(step == max_steps_ ? 1.0 : 0.0);
       V remaining = zero;
       for (int a0 = 0; a0 < padded; a0 += W) {
         V f[M], J[M * N], x[N];
@@ -149,7 +162,8 @@ class ProjectorNM final : public Projector {
           for (int c = k + 1; c < M; ++c) y[k] -= A[c][k] * y[c];
           y[k] *= inv[k];
         }
-        V d2 = zero, move2 = zero, scale2 = zero;
+        V d2 = zero, move2 = zero, scale2 = zero, jac2 = zero;
+        for (int e = 0; e < M * N; ++e) jac2 += J[e] * J[e];
         for (int j = 0; j < N; ++j) {
           V dx = zero;
           for (int k = 0; k < M; ++k) dx += J[k * N + j] * y[k];
@@ -163,7 +177,7 @@ class ProjectorNM final : public Projector {
         done = select((done == 0.0) & !(good & (d2 <= maxd)), one, done);
         // A step at the rounding level of x cannot make F smaller in double: accept the
         // point at the next evaluation if F is then small for its own scale.
-        store(&stalled_[a0], to_double((move2 <= 1e-28 * (1.0 + scale2)) & (f2 < 1e6 * tol)));
+        store(&stalled_[a0], to_double((move2 <= 1e-28 * (1.0 + scale2)) & (f2 < stall_limit(tol, scale2, jac2))));
         for (int j = 0; j < N; ++j) store(&xa_[j][a0], select(done != 0.0, load(&xa_[j][a0]), x[j]));
         store(&done_[a0], done);
         remaining += select(done == 0.0, one, zero);
@@ -233,6 +247,7 @@ class ProjectorNM final : public Projector {
   BatchGradientEvaluator<double> grad_;
   PointEvaluator<double> point_;
   ProjectorConfig cfg_;
+  int max_steps_;
   // Per-lane state as doubles (0/1 flags) so masks and data share one vector width.
   double done_[B], conv_[B], stalled_[B], steps_[B], good_[B], frame_ok_[B];
   double f2_[B], d2_[B], move2_[B], scale2_[B];

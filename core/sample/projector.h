@@ -14,7 +14,14 @@ namespace surf4 {
 struct ProjectorConfig {
   ProjectorKind kind = ProjectorKind::Newton;
   double tolerance = 1e-8;   // converged when ||F|| < tolerance
-  int max_steps = 16;
+  // Newton converges quadratically near S, but from a centre far from S for F's curvature
+  // (a leaf of side 1e9 on preset a's graph, x = z^2 - w^2) each step only halves the
+  // distance first: 32 steps reach a domain of side 1e14 at depth 16. Lanes that converge
+  // stop early, so the bound costs only lanes that would fail anyway. The paper's steepest
+  // descent converges linearly, at a rate set by J's conditioning (0.4 per step for
+  // F = (2x - y, x/2 + 3y)), so it gets more steps. 0 picks the default of the kind.
+  int max_steps = 0;
+  int steps_for_kind() const { return max_steps > 0 ? max_steps : (kind == ProjectorKind::Newton ? 32 : 64); }
   double max_distance = 0;   // discard a point that moves farther than this (0: no limit)
   // paper projector parameters (the paper's δ and σ)
   double delta = 0.1, sigma = 0.01;

@@ -11,13 +11,16 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <string>
 
 #include "core/sample/counter_rng.h"
+#include "core/sample/memory_budget.h"
 #include "core/sample/kd_explorer.h"
 #include "core/sample/projector.h"
+#include "core/util/thread_count.h"
 
 namespace surf4 {
 namespace {
@@ -37,17 +40,46 @@ void validate(const Tape& F, const Box& domain, const SampleOptions& o) {
     throw SampleError("F must have between 1 and " + std::to_string(n - 1) + " components for " +
                       std::to_string(n) + " variables (it has " + std::to_string(m) + ")");
   if (!domain.valid()) throw SampleError("the domain box needs finite lo < hi on every axis");
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(domain.hi[i] - domain.lo[i]))
+      throw SampleError("the domain is too wide: axis " + std::to_string(i + 1) +
+                        " spans more than the largest double (1.8e308); give a narrower --domain");
   if (o.depth < 0 || o.depth > 60) throw SampleError("--depth must be between 0 and 60, not " + std::to_string(o.depth));
   if (o.refine < 0 || o.refine > 8) throw SampleError("--refine must be between 0 and 8, not " + std::to_string(o.refine));
   if (o.threads < 0) throw SampleError("--threads must be >= 0");
 }
 
-// How many leaves fit in half the machine's memory once each has grown into its points.
-uint64_t default_max_leaves(int stride, int orthants, int refine) {
-  const double phys = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
-  double per_leaf = 64.0 + 4.0 * stride * std::pow(orthants, refine) * 1.25;
-  double n = 0.5 * phys / per_leaf;
-  return static_cast<uint64_t>(std::fmax(1e4, std::fmin(n, 4e9)));
+// What one leaf costs once it has grown into its points, at the peak: the last refinement
+// step holds its parents and every candidate slot of its children (reserved, if not all
+// touched: an address-space limit counts them), each point `record` bytes.
+struct LeafCost {
+  double points;  // final points per leaf, at most
+  double bytes;   // peak bytes per leaf
+};
+LeafCost leaf_cost(const SampleOptions& o, size_t record_bytes, int orthants) {
+  const double per = orthants + (o.refine_keep ? 1 : 0);
+  const double final_points = std::pow(per, o.refine);
+  const double peak_points = o.refine == 0 ? 1.0 : std::pow(per, o.refine - 1) * (1.0 + per);
+  // A leaf's two cells in the explorer's level buffers, and its seed slot.
+  return {final_points, 2.0 * sizeof(Cell) + peak_points * static_cast<double>(record_bytes)};
+}
+
+std::string gigabytes(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f GB", bytes / 1e9);
+  return buf;
+}
+
+// The request in words, for the messages that say it does not fit.
+std::string request_words(const SampleOptions& o) {
+  return "--depth " + std::to_string(o.depth) + " --refine " + std::to_string(o.refine) +
+         (o.refine_keep ? " --refine-keep" : "");
+}
+
+std::string knobs(const SampleOptions& o) {
+  std::string k = "lower --depth";
+  if (o.refine > 0) k += o.refine_keep ? ", lower --refine or drop --refine-keep" : " or --refine";
+  return k;
 }
 
 // Appends, block by block in order, the points each block produces: produce(block, slots)
@@ -168,9 +200,17 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
   ps.tangent_dim = k;
   const size_t stride = ps.stride();
   SampleStats st;
-  const int threads = o.threads > 0 ? o.threads : static_cast<int>(tbb::info::default_concurrency());
+  const int requested = clamp_thread_count(o.threads);
+  const int threads = requested > 0 ? requested : static_cast<int>(tbb::info::default_concurrency());
   st.threads = threads;
-  const uint64_t max_leaves = o.max_leaves ? o.max_leaves : default_max_leaves(static_cast<int>(stride), orthants, o.refine);
+  // The memory this request may use, and what each leaf will cost in it: exploration stops
+  // as soon as the leaves could not fit, before the points are made.
+  const size_t record_bytes = stride * sizeof(float) + (o.double_positions ? n * sizeof(double) : 0);
+  const LeafCost cost = leaf_cost(o, record_bytes, orthants);
+  const MemoryBudget budget = memory_budget();
+  const uint64_t max_leaves = o.max_leaves
+                                  ? o.max_leaves
+                                  : static_cast<uint64_t>(std::fmax(1.0, std::fmin(budget.bytes / cost.bytes, 4e9)));
 
   tbb::task_arena arena(threads);
   arena.execute([&] {
@@ -193,9 +233,23 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
 
     // Exploration.
     auto t0 = Clock::now();
-    ExploreResult ex = explorer.run(o.certify, [&](double f) {
-      report(0, f, "explore");
-    });
+    ExploreResult ex;
+    try {
+      ex = explorer.run(o.certify, [&](double f) { report(0, f, "explore"); });
+    } catch (const LeafBudgetExceeded& e) {
+      // A normal surface at too great a depth (or refined too far) lands here as surely as a
+      // zero set that is really thick: say what the request would cost and which knob turns it down.
+      std::string why = std::to_string(e.boxes) + " boxes survive at depth " + std::to_string(e.level) + " of " +
+                        std::to_string(o.depth);
+      if (!o.max_leaves)
+        why += ", and each leaf grows into up to " + std::to_string(static_cast<uint64_t>(cost.points)) +
+               " points: the sample would need more than " + gigabytes(static_cast<double>(e.boxes) * cost.bytes) +
+               ", and " + budget.source + " allows " + gigabytes(budget.bytes);
+      else
+        why += " (limit " + std::to_string(o.max_leaves) + " leaves)";
+      throw SampleError("the sample does not fit (" + request_words(o) + "): " + why + "; " + knobs(o) +
+                        " (if F vanishes on a whole region, no depth will do)");
+    }
     st.ms_explore = ms_since(t0);
     st.leaves = ex.leaves.size();
     st.certified = ex.certified_count;

@@ -1,8 +1,12 @@
 // The sampler: points on S with orthonormal tangent frames, every component found, dense
 // coverage, the paper's counts, determinism across thread counts, and bad input rejected.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
+#include <new>
 #include <string>
 
 #include "core/eval/gradient_evaluator.h"
@@ -12,6 +16,7 @@
 #include "core/expr/presets.h"
 #include "core/sample/kd_explorer.h"
 #include "core/sample/sampler.h"
+#include "core/util/thread_count.h"
 
 namespace surf4 {
 namespace {
@@ -313,6 +318,79 @@ TEST(Sampler, StopsOnThickZeroSets) {
       EXPECT_NE(what.find("boxes survive"), std::string::npos) << what;
     }
   }
+}
+
+// Sampling under an address-space limit: what the request would need is known once the
+// leaves are counted, so a request too big for the limit is refused then, with the knobs to
+// turn, instead of allocating until std::bad_alloc.
+TEST(Sampler, RefusesWorkThatCannotFitBeforeMakingPoints) {
+  rlimit old{};
+  ASSERT_EQ(getrlimit(RLIMIT_AS, &old), 0);
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  ASSERT_NE(f, nullptr);
+  double pages = 0;
+  ASSERT_EQ(std::fscanf(f, "%lf", &pages), 1);
+  std::fclose(f);
+  // 1.5 GB above the current size: room for the threads and the explorer, not for the
+  // 2000-odd leaves of preset a at depth 16 each refined into 5^8 points (about 40 GB).
+  rlimit lim = old;
+  lim.rlim_cur = static_cast<rlim_t>(pages * static_cast<double>(sysconf(_SC_PAGE_SIZE)) + 1.5e9);
+  if (old.rlim_cur != RLIM_INFINITY && old.rlim_cur < lim.rlim_cur) GTEST_SKIP() << "already under a tighter ulimit -v";
+  ASSERT_EQ(setrlimit(RLIMIT_AS, &lim), 0);
+  Tape F = compile_map(find_preset("a")->map);
+  SampleOptions o = opts(16, 8);
+  o.refine_keep = true;
+  std::string what;
+  try {
+    sample(F, Box::cube(4, -2, 2), o);
+  } catch (const SampleError& e) {
+    what = e.what();
+  } catch (const std::bad_alloc&) {
+    what = "bad_alloc";
+  }
+  // The same request within the limit (refine 2) runs.
+  SampleOptions small = opts(16, 2);
+  size_t points = 0;
+  EXPECT_NO_THROW(points = sample(F, Box::cube(4, -2, 2), small).size());
+  setrlimit(RLIMIT_AS, &old);
+  EXPECT_NE(what.find("does not fit"), std::string::npos) << what;
+  EXPECT_NE(what.find("ulimit -v"), std::string::npos) << what;
+  EXPECT_NE(what.find("--refine-keep"), std::string::npos) << what;
+  EXPECT_NE(what.find("lower --depth"), std::string::npos) << what;
+  EXPECT_GT(points, 1000u);
+}
+
+TEST(Sampler, WideAndTinyDomains) {
+  // Far from the origin F's terms are huge and round at a huge absolute level: points
+  // converge at F's own rounding level there. The graph of U = V^2 on [-1e10, 1e10]^4 and
+  // the plane on a box of side 1e-300.
+  Tape a = compile_map(find_preset("a")->map);
+  SampleStats st;
+  PointSet wide = sample(a, Box::cube(4, -1e10, 1e10), opts(16, 1), &st);
+  EXPECT_GT(st.leaves, 0u);
+  EXPECT_GT(wide.size(), st.leaves) << "points converge on a wide domain";
+  Tape plane = compile_map("x - 1e-301, y");
+  PointSet tiny = sample(plane, Box::cube(4, 0, 1e-300), opts(12, 0));
+  EXPECT_GT(tiny.size(), 10u);
+  for (size_t i = 0; i < wide.size(); ++i) {
+    const double* p = &wide.positions64[i * 4];
+    ASSERT_LE(std::fabs(p[0] - (p[2] * p[2] - p[3] * p[3])), 1e-12 * (p[2] * p[2] + p[3] * p[3]) + 1e-6);
+  }
+  // A domain wider than the largest double is refused with a reason.
+  try {
+    sample(a, Box::cube(4, -1e308, 1e308), opts(8, 0));
+    FAIL() << "a domain of width 2e308 was sampled";
+  } catch (const SampleError& e) {
+    EXPECT_NE(std::string(e.what()).find("too wide"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Sampler, ClampsAbsurdThreadCounts) {
+  Tape F = compile_map(find_preset("d")->map);
+  SampleStats st;
+  PointSet a = sample(F, Box::cube(4, -2, 2), opts(12, 1, 10000000), &st);
+  EXPECT_LE(st.threads, max_thread_count());
+  EXPECT_EQ(a.data, sample(F, Box::cube(4, -2, 2), opts(12, 1, 1)).data);
 }
 
 }  // namespace
