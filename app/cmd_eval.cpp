@@ -1,5 +1,6 @@
 // `surf4 eval`: F and its Jacobian at a point, or rigorous enclosures of both over a box
 // (SPEC §9). The number of variables follows the point (n numbers) or the box (2n numbers).
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -20,6 +21,19 @@ struct EvalArgs {
   bool json = false;
 };
 
+// Where F is not defined (the natural-domain rule the evaluators follow), for the notes.
+constexpr const char* kDomainRules =
+    "sqrt (x < 0), log (x <= 0), asin and acos (|x| > 1), pow (a negative base with a non-integer exponent, "
+    "0 to a power <= 0), division by 0, negative integer powers of 0, tan at its poles or atan2 at the origin";
+
+// %.17g, but "nan" for every NaN (printf writes "-nan" for a negative one).
+std::string plain_number(double v) {
+  if (std::isnan(v)) return "nan";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
 std::string interval_json(Interval v) { return "[" + json_number(v.lo) + ", " + json_number(v.hi) + "]"; }
 
 void run_eval(const EvalArgs& a) {
@@ -32,6 +46,11 @@ void run_eval(const EvalArgs& a) {
     const int m = t.num_outputs();
     std::vector<double> value(m), jac(static_cast<size_t>(m) * n);
     GradientEvaluator<double>(t).eval(p.data(), value.data(), jac.data());
+    bool undefined = false;
+    for (double v : value) undefined = undefined || std::isnan(v);
+    if (undefined)
+      std::fprintf(stderr, "surf4: note: F is not defined at this point (nan): it lies outside the natural domain of %s\n",
+                   kDomainRules);
     if (a.json) {
       std::string F = "[", J = "[";
       for (int k = 0; k < m; ++k) {
@@ -43,11 +62,13 @@ void run_eval(const EvalArgs& a) {
       std::printf("{\"F\": %s], \"J\": %s]}\n", F.c_str(), J.c_str());
       return;
     }
+    std::string vars;
+    for (int j = 0; j < n; ++j) vars += (j ? " " : "") + t.var_names[j];
     for (int k = 0; k < m; ++k) {
-      std::printf("F%d = %.17g\n", k + 1, value[k]);
+      std::printf("F%d = %s\n", k + 1, plain_number(value[k]).c_str());
       std::printf("  dF%d = [", k + 1);
-      for (int j = 0; j < n; ++j) std::printf("%s%.17g", j ? ", " : "", jac[k * n + j]);
-      std::printf("]  (d/d %s)\n", n <= 4 ? "x y z w" : "x1..xn");
+      for (int j = 0; j < n; ++j) std::printf("%s%s", j ? ", " : "", plain_number(jac[k * n + j]).c_str());
+      std::printf("]  (d/d %s)\n", vars.c_str());
     }
     return;
   }
@@ -66,9 +87,14 @@ void run_eval(const EvalArgs& a) {
   std::vector<Interval> value(m), jac(static_cast<size_t>(m) * n), plain(m);
   IntervalJacobianEvaluator(t).eval(box.data(), value.data(), jac.data());
   const bool clipped = IntervalEvaluator(t).eval(box.data(), plain.data());
-  if (clipped)
-    std::fprintf(stderr, "surf4: note: part of the box lies outside F's domain (sqrt/log/asin/acos/pow); "
-                         "the enclosures cover the part inside it\n");
+  bool empty = false;
+  for (const Interval& v : value) empty = empty || v.empty();
+  if (empty)
+    std::fprintf(stderr, "surf4: note: some component is empty: the whole box lies outside the natural domain of %s\n",
+                 kDomainRules);
+  else if (clipped)
+    std::fprintf(stderr, "surf4: note: part of the box lies outside F's natural domain (%s); "
+                         "the enclosures cover the part inside it\n", kDomainRules);
   if (a.json) {
     std::string F = "[", J = "[";
     for (int k = 0; k < m; ++k) {
@@ -80,11 +106,13 @@ void run_eval(const EvalArgs& a) {
     std::printf("{\"F\": %s], \"J\": %s]}\n", F.c_str(), J.c_str());
     return;
   }
+  auto shown = [](const Interval& v) {
+    return v.empty() ? std::string("empty") : "[" + plain_number(v.lo) + ", " + plain_number(v.hi) + "]";
+  };
   for (int k = 0; k < m; ++k) {
-    std::printf("F%d in [%.17g, %.17g]\n", k + 1, value[k].lo, value[k].hi);
+    std::printf("F%d in %s\n", k + 1, shown(value[k]).c_str());
     for (int j = 0; j < n; ++j)
-      std::printf("  dF%d/d%s in [%.17g, %.17g]\n", k + 1, t.var_names[j].c_str(), jac[k * n + j].lo,
-                  jac[k * n + j].hi);
+      std::printf("  dF%d/d%s in %s\n", k + 1, t.var_names[j].c_str(), shown(jac[k * n + j]).c_str());
   }
 }
 
@@ -96,7 +124,15 @@ const CommandRegistration kEval{{
           "Evaluate a map F and its Jacobian.\n"
           "  surf4 eval --f \"y - 2*z*w, x - z^2 + w^2\" --at 1,0.5,0.3,-0.2\n"
           "  surf4 eval --f \"sin(x)*y, x + w\" --box 0,1,0,1,0,1,0,1 --json\n"
-          "Over a box the results are rigorous enclosures (outward-rounded interval arithmetic).");
+          "Over a box the results are rigorous enclosures (outward-rounded interval arithmetic).\n"
+          "\n"
+          "Natural domains: F is defined where each operation is: sqrt needs x >= 0, log x > 0,\n"
+          "asin and acos |x| <= 1, pow(a, b) a > 0 (a = 0 for b > 0; any a for an integer b),\n"
+          "division a non-zero divisor, x^-n a non-zero x, tan no pole, atan2 not the origin.\n"
+          "At a point outside, the value is nan (with a note). Over a box, an enclosure covers the\n"
+          "part of the box inside the domain (a note says when part is outside), and is empty\n"
+          "(printed \"empty\", in JSON [\"inf\", \"-inf\"]) when none of the box is inside: the\n"
+          "sampler discards such boxes, as S has no point there.");
       cmd.add_option("--f", a->f, "the map: comma-separated expressions")->required();
       cmd.add_option("--at", a->at, "a point x,y,z,w (n numbers for n variables)");
       cmd.add_option("--box", a->box, "a box x0,x1,y0,y1,z0,z1,w0,w1 (lo,hi per variable)");

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "app/command.h"
+#include "app/scene_render.h"
 #include "app/progress.h"
 #include "app/sampling_args.h"
 #include "core/io/animation_io.h"
@@ -288,6 +289,7 @@ void run_profile(ProfileArgs a, const CLI::App& cmd) {
   const Tape tape = a.sampling.tape();
   const Box box = a.sampling.box();
   if (a.sampling.vars != 4) throw UsageError("profile measures surfaces in R4: --vars must be 4");
+  check_surface_map(tape, "--f");
   const std::vector<int> depths = parse_range(a.depths, "--depths", 0, 60);
   const std::vector<int> refines = parse_range(a.refines, "--refines", 0, 8);
   const int max_depth = depths.back(), max_refine = refines.back();

@@ -9,6 +9,7 @@
 #include "app/command.h"
 #include "core/expr/compile.h"
 #include "core/sample/sampler.h"
+#include "core/util/printable.h"
 
 namespace surf4::app {
 
@@ -50,6 +51,28 @@ int main(int argc, char** argv) {
       sub->footer("\n" + details);
     }
   }
+  // A first word that names no command: say so (CLI11 would say "A subcommand is required").
+  if (argc >= 2 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    std::string names;
+    bool known = false;
+    for (const CommandSpec& c : commands) {
+      known = known || c.name == word;
+      names += (names.empty() ? "" : ", ") + c.name;
+    }
+    if (!known) {
+      std::fprintf(stderr, "surf4: unknown command '%s' (commands: %s; see surf4 --help)\n",
+                   surf4::printable(word, 60).c_str(), names.c_str());
+      return 2;
+    }
+  }
+  // Messages quote user input; whatever a message holds, a terminal gets a few kilobytes of it.
+  auto report = [](const char* prefix, const char* what) {
+    const std::string m = what;
+    constexpr size_t kMax = 4000;
+    if (m.size() <= kMax) std::fprintf(stderr, "surf4: %s%s\n", prefix, m.c_str());
+    else std::fprintf(stderr, "surf4: %s%s... (message cut at %zu of %zu bytes)\n", prefix, m.substr(0, kMax).c_str(), kMax, m.size());
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -62,16 +85,16 @@ int main(int argc, char** argv) {
     app.exit(e);
     return 2;
   } catch (const surf4::ExprError& e) {
-    std::fprintf(stderr, "surf4: %s\n", e.what());
+    report("", e.what());
     return 2;
   } catch (const surf4::SampleError& e) {
-    std::fprintf(stderr, "surf4: %s\n", e.what());
+    report("", e.what());
     return 2;
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "surf4: %s\n", e.what());
+    report("", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "surf4: error: %s\n", e.what());
+    report("error: ", e.what());
     return 1;
   }
   return 0;

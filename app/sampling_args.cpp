@@ -3,13 +3,25 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "app/command.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
+#include "core/util/printable.h"
 
 namespace surf4::app {
+
+// The shortest text that reads back as v (1e-310, not 0.000000).
+static std::string shortest(double v) {
+  char buf[32];
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
 
 std::vector<double> parse_numbers(const std::string& text, const std::string& option) {
   std::vector<double> out;
@@ -21,9 +33,12 @@ std::vector<double> parse_numbers(const std::string& text, const std::string& op
     errno = 0;
     double v = std::strtod(item.c_str(), &end);
     while (end && *end == ' ') ++end;
-    if (item.empty() || end == item.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
-      throw UsageError(option + ": '" + item + "' is not a number (expected comma-separated numbers, got '" +
-                       text + "')");
+    // ERANGE with a finite result is an underflow (1e-310 is a subnormal, 1e-400 rounds to
+    // 0): the nearest double stands; an overflow (1e400) is refused.
+    if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(v) ||
+        (errno == ERANGE && std::fabs(v) == HUGE_VAL))
+      throw UsageError(option + ": '" + printable(item, 60) + "' is not a number (expected comma-separated numbers, got '" +
+                       printable(text) + "')");
     out.push_back(v);
     if (comma == std::string::npos) break;
     pos = comma + 1;
@@ -55,7 +70,7 @@ std::string SamplingArgs::map_text() const {
     if (!p) {
       std::string names;
       for (const Preset& q : presets()) names += (names.empty() ? "" : " ") + std::string(q.name);
-      throw UsageError("unknown preset '" + preset + "' (presets: " + names + ")");
+      throw UsageError("unknown preset '" + printable(preset, 60) + "' (presets: " + names + ")");
     }
     return std::string(p->map);
   }
@@ -84,8 +99,8 @@ Box SamplingArgs::box() const {
   }
   for (int i = 0; i < vars; ++i)
     if (!(b.lo[i] < b.hi[i]))
-      throw UsageError("--domain: axis " + std::to_string(i + 1) + " has lo >= hi (" + std::to_string(b.lo[i]) +
-                       " >= " + std::to_string(b.hi[i]) + ")");
+      throw UsageError("--domain: axis " + std::to_string(i + 1) + " has lo >= hi (" + shortest(b.lo[i]) +
+                       " >= " + shortest(b.hi[i]) + ")");
   return b;
 }
 
@@ -102,7 +117,7 @@ SampleOptions SamplingArgs::options() const {
   o.certify = certify;
   if (projector == "newton") o.projector = ProjectorKind::Newton;
   else if (projector == "paper") o.projector = ProjectorKind::Paper;
-  else throw UsageError("--projector must be newton or paper, got '" + projector + "'");
+  else throw UsageError("--projector must be newton or paper, got '" + printable(projector, 60) + "'");
   return o;
 }
 

@@ -14,6 +14,7 @@
 #include "core/shade/colormap.h"
 #include "core/shade/point_attributes.h"
 #include "core/view/view.h"
+#include "core/util/printable.h"
 #include "raster/splatter.h"
 
 namespace surf4::app {
@@ -139,19 +140,19 @@ void validate_scene(const Scene& s) {
   const int sources = !s.f.empty() + !s.preset.empty() + !s.points.empty();
   if (sources != 1) throw UsageError("give the surface exactly one way: --f, --preset or --points");
   if (!s.preset.empty() && !find_preset(s.preset))
-    throw UsageError("unknown preset '" + s.preset + "' (see `surf4 presets`)");
+    throw UsageError("unknown preset '" + printable(s.preset, 60) + "' (see `surf4 presets`)");
   if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384)
     throw UsageError("--size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
                      ": each side must be 1..16384 pixels");
   if (s.point_size < 1 || s.point_size > kMaxPointSize)
     throw UsageError("--point-size " + std::to_string(s.point_size) + ": must be 1..16");
   if (!parse_composite(s.composite))
-    throw UsageError("--composite '" + s.composite + "': expected over, add or max");
+    throw UsageError("--composite '" + printable(s.composite, 60) + "': expected over, add or max");
   if (!shade::find_colormap(s.colormap))
-    throw UsageError("--colormap '" + s.colormap + "': unknown colormap (available: " + shade::colormap_names() + ")");
+    throw UsageError("--colormap '" + printable(s.colormap, 60) + "': unknown colormap (available: " + shade::colormap_names() + ")");
   if (s.boundary_distance != "embree" && s.boundary_distance != "box" && s.boundary_distance != "off")
-    throw UsageError("--boundary-distance '" + s.boundary_distance + "': expected embree, box or off");
-  if (s.backend != "raster" && s.backend != "gl") throw UsageError("--backend '" + s.backend + "': expected raster or gl");
+    throw UsageError("--boundary-distance '" + printable(s.boundary_distance, 60) + "': expected embree, box or off");
+  if (s.backend != "raster" && s.backend != "gl") throw UsageError("--backend '" + printable(s.backend, 60) + "': expected raster or gl");
   auto check = [](double v, const char* name, bool nonnegative) {
     if (!std::isfinite(v) || (nonnegative && v < 0))
       throw UsageError(std::string(name) + ": must be a " + (nonnegative ? "non-negative " : "") + "finite number");
@@ -166,6 +167,14 @@ void validate_scene(const Scene& s) {
   for (double b : s.background)
     if (!(b >= 0 && b <= 1)) throw UsageError("--background: channels must lie in [0, 1]");
   compile_scalar(s.transfer, 4);  // throws ExprError (exit 2) naming the column
+  if (!s.f.empty()) check_surface_map(compile_map(s.f, 4), "--f");
+}
+
+void check_surface_map(const Tape& F, const std::string& option) {
+  if (F.num_vars != 4 || F.num_outputs() != 2)
+    throw UsageError(option + ": the renderer draws surfaces in R4, so F needs 2 components in x y z w (\"F1, F2\"); this one has " +
+                     std::to_string(F.num_outputs()) + (F.num_outputs() == 1 ? " (its zero set is a 3-manifold)" : "") +
+                     " - `surf4 sample` takes other shapes");
 }
 
 PointSet scene_points(const Scene& s, SampleStats* stats, const std::function<void(double, const char*)>& progress) {

@@ -42,6 +42,8 @@ struct RenderOptions {
 // backend), ranges (size 1..16384, point size 1..16, ks/ki/kb >= 0), the transfer expression
 // (ExprError propagates), a surface given zero or several ways.
 void validate_scene(const Scene& scene);
+// UsageError unless F is a map R4 -> R2 (what the renderer and the boundary need).
+void check_surface_map(const Tape& F, const std::string& option);
 
 // Points of a scene: read from scene.points, or sampled (sampling statistics into `stats`).
 PointSet scene_points(const Scene& scene, SampleStats* stats, const std::function<void(double, const char*)>& progress);

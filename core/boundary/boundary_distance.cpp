@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "core/util/thread_count.h"
+
 namespace surf4 {
 namespace {
 
@@ -57,7 +59,7 @@ BoundaryDistance BoundaryDistance::from_samples(const Box& domain, std::vector<F
   if (!domain.valid()) throw std::invalid_argument("BoundaryDistance: invalid domain box");
   BoundaryDistance bd;
   bd.dim_ = n;
-  bd.threads_ = threads;
+  bd.threads_ = clamp_thread_count(threads);
   bd.delta_coarse_ = static_cast<float>(domain.diagonal() * kCoarseShare);
   for (int j = 0; j < n; ++j) {
     bd.box_lo_[j] = static_cast<float>(domain.lo[j]);

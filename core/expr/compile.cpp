@@ -3,18 +3,29 @@
 
 #include "core/expr/graph.h"
 #include "core/expr/parser.h"
+#include "core/util/printable.h"
+
+#include <algorithm>
 
 namespace surf4 {
 namespace {
 
 std::string render_error(const std::string& message, const std::string& expression, int column) {
   // One line for the message, then the expression and a caret under the fault. Control
-  // characters are shown as spaces so the caret stays aligned.
-  std::string shown = expression;
+  // characters are shown as spaces so the caret stays aligned. A long expression is shown
+  // as a window of 80 characters around the fault, "..." marking the cuts.
+  constexpr size_t kHalf = 40;
+  const size_t col = static_cast<size_t>(column < 0 ? 0 : column);
+  const bool whole = expression.size() <= 2 * kHalf + 20;
+  const size_t from = whole || col <= kHalf ? 0 : col - kHalf;
+  const size_t to = whole ? expression.size() : std::min(expression.size(), col + kHalf);
+  std::string shown = (from > 0 ? "..." : "") + expression.substr(std::min(from, expression.size()), to - std::min(from, to)) +
+                      (to < expression.size() ? "..." : "");
   for (char& c : shown)
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
-  return "error at column " + std::to_string(column + 1) + ": " + message + "\n  " + shown + "\n  " +
-         std::string(static_cast<size_t>(column), ' ') + "^";
+  const size_t caret = col - from + (from > 0 ? 3 : 0);
+  return "error at column " + std::to_string(col + 1) + ": " + printable(message, 300) + "\n  " + shown + "\n  " +
+         std::string(caret, ' ') + "^";
 }
 
 }  // namespace

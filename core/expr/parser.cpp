@@ -14,6 +14,7 @@
 #include <numbers>
 
 #include "core/expr/compile.h"
+#include "core/util/printable.h"
 
 namespace surf4 {
 namespace {
@@ -102,7 +103,7 @@ class Lexer {
         default: {
           std::string msg = "unexpected character '";
           if (std::isprint(static_cast<unsigned char>(c))) msg += c;
-          else msg += "\\x" + std::to_string(static_cast<unsigned char>(c));
+          else msg += escape_byte(static_cast<unsigned char>(c));
           msg += "'";
           throw ExprError(msg, std::string(text_), col);
         }

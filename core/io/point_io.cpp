@@ -21,6 +21,9 @@
 #include <string_view>
 #include <vector>
 
+#include "core/util/memory_budget.h"
+#include "core/util/printable.h"
+
 #ifndef SURF4_VERSION
 #define SURF4_VERSION "unknown"
 #endif
@@ -32,8 +35,9 @@ static_assert(std::endian::native == std::endian::little, "point_io assumes a li
 
 namespace {
 
+// `what` often quotes the file's own bytes (a header line, a field): escaped and cut.
 [[noreturn]] void fail(const std::string& path, const std::string& what) {
-  throw PointFileError(path + ": " + what);
+  throw PointFileError(path + ": " + printable(what, 400));
 }
 
 [[noreturn]] void fail_errno(const std::string& path, const std::string& action, int err) {
@@ -208,9 +212,29 @@ class InputFile {
     if (got < n && std::ferror(file_)) fail_errno(path_, "read", errno);
     return got;
   }
-  void append_rest(std::vector<char>& buf) {
+  // Reads to the end. A file larger than the memory surf4 may use is refused before (or, for
+  // a pipe or device, while) it is read; with `lines`, so is a line over kMaxLine bytes, so
+  // that /dev/zero or a binary file named .csv fails at once instead of filling memory.
+  static constexpr std::size_t kMaxLine = 1 << 20;
+  void append_rest(std::vector<char>& buf, bool lines = false) {
+    const MemoryBudget budget = memory_budget();
+    auto too_big = [&](double bytes) {
+      fail(path_, "too large to read: " + std::to_string(static_cast<uint64_t>(bytes / 1e6)) + " MB or more, and " +
+                      budget.source + " allows " + std::to_string(static_cast<uint64_t>(budget.bytes / 1e6)) + " MB");
+    };
+    if (size_ && static_cast<double>(*size_) > budget.bytes) too_big(static_cast<double>(*size_));
     if (size_ && *size_ > buf.size()) buf.reserve(static_cast<std::size_t>(*size_));
-    while (append(buf, 1 << 20) > 0) {
+    std::size_t line_start = 0;  // where the line that is still open began
+    for (;;) {
+      const std::size_t old = buf.size();
+      if (append(buf, 1 << 20) == 0) break;
+      if (static_cast<double>(buf.size()) > budget.bytes) too_big(static_cast<double>(buf.size()));
+      if (!lines) continue;
+      const void* nl = ::memrchr(buf.data() + old, '\n', buf.size() - old);
+      if (nl) line_start = static_cast<std::size_t>(static_cast<const char*>(nl) - buf.data()) + 1;
+      if (buf.size() - line_start > kMaxLine)
+        fail(path_, "a line longer than 1 MiB at byte " + std::to_string(line_start) +
+                        ": not a text point file (binary data, or a device such as /dev/zero?)");
     }
   }
   // Exactly n bytes into dst (the caller checked the size beforehand).
@@ -571,7 +595,7 @@ PointSet read_ply(const std::string& path) {
     return ps;
   }
 
-  in.append_rest(file);
+  in.append_rest(file, h.ascii);
   const char* const end = file.data() + file.size();
   const char* p = file.data() + h.data_offset;
   const std::size_t remaining = static_cast<std::size_t>(end - p);
@@ -705,7 +729,7 @@ PointSet read_ply(const std::string& path) {
 PointSet read_csv(const std::string& path) {
   InputFile in(path);
   std::vector<char> file;
-  in.append_rest(file);
+  in.append_rest(file, true);
   const char* p = file.data();
   const char* const end = p + file.size();
   int64_t line_no = 0;

@@ -2,9 +2,11 @@
 // [colour], [image]); unknown keys are errors so a typo does not pass silently.
 #include "core/io/scene.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -49,11 +51,19 @@ struct Reader {
     if (!v) fail(std::string(sec) + "." + key, "expected a number");
     out = *v;
   }
+  // An integer within [lo, hi] (by default the range of Int): a value that does not fit is an
+  // error, never a wrapped one (depth = 4294967308 is not depth 12).
   template <typename Int>
-  void get_int(const toml::table* t, const char* sec, const char* key, Int& out) const {
+  void get_int(const toml::table* t, const char* sec, const char* key, Int& out,
+               int64_t lo = std::numeric_limits<Int>::min(),
+               int64_t hi = static_cast<int64_t>(std::min<uint64_t>(std::numeric_limits<Int>::max(),
+                                                                    std::numeric_limits<int64_t>::max()))) const {
     if (!t || !t->get(key)) return;
     auto v = t->get(key)->value<int64_t>();
     if (!v || !t->get(key)->is_integer()) fail(std::string(sec) + "." + key, "expected an integer");
+    if (*v < lo || *v > hi)
+      fail(std::string(sec) + "." + key,
+           std::to_string(*v) + " is out of range (" + std::to_string(lo) + ".." + std::to_string(hi) + ")");
     out = static_cast<Int>(*v);
   }
   void get(const toml::table* t, const char* sec, const char* key, bool& out) const {
@@ -163,16 +173,18 @@ Scene read_scene(const std::string& path) {
   const toml::table* sampling = r.section("sampling");
   r.check_keys(sampling, "sampling", {"domain", "depth", "refine", "refine_keep", "projector", "seed"});
   r.get(sampling, "sampling", "domain", s.domain);
-  r.get_int(sampling, "sampling", "depth", s.depth);
-  r.get_int(sampling, "sampling", "refine", s.refine);
+  r.get_int(sampling, "sampling", "depth", s.depth, 0, 60);
+  r.get_int(sampling, "sampling", "refine", s.refine, 0, 8);
   r.get(sampling, "sampling", "refine_keep", s.refine_keep);
   r.get(sampling, "sampling", "projector", s.projector);
-  r.get_int(sampling, "sampling", "seed", s.seed);
+  // TOML integers are signed: a seed of 2^63 or more is saved as its int64 bits (see
+  // scene_to_toml) and read back as the same bits.
+  r.get_int(sampling, "sampling", "seed", s.seed, std::numeric_limits<int64_t>::min());
   const toml::table* view = r.section("view");
   r.check_keys(view, "view", {"angles", "width", "height", "scale", "center"});
   r.get(view, "view", "angles", s.angles);
-  r.get_int(view, "view", "width", s.width);
-  r.get_int(view, "view", "height", s.height);
+  r.get_int(view, "view", "width", s.width, 1, 16384);
+  r.get_int(view, "view", "height", s.height, 1, 16384);
   if (view && view->get("scale")) {
     double v = 1.0;
     r.get(view, "view", "scale", v);
@@ -195,12 +207,12 @@ Scene read_scene(const std::string& path) {
   if (r.get(colour, "colour", "range", range)) s.range = range;
   const toml::table* image = r.section("image");
   r.check_keys(image, "image", {"point_size", "composite", "background", "exposure", "backend", "threads"});
-  r.get_int(image, "image", "point_size", s.point_size);
+  r.get_int(image, "image", "point_size", s.point_size, 1, 16);
   r.get(image, "image", "composite", s.composite);
   r.get(image, "image", "background", s.background);
   r.get(image, "image", "exposure", s.exposure);
   r.get(image, "image", "backend", s.backend);
-  r.get_int(image, "image", "threads", s.threads);
+  r.get_int(image, "image", "threads", s.threads, 0);
   return s;
 }
 

@@ -17,7 +17,7 @@
 #include <string>
 
 #include "core/sample/counter_rng.h"
-#include "core/sample/memory_budget.h"
+#include "core/util/memory_budget.h"
 #include "core/sample/kd_explorer.h"
 #include "core/sample/projector.h"
 #include "core/util/thread_count.h"

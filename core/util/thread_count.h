@@ -1,18 +1,17 @@
-// How many worker threads a request may start: 0 means all cores, and a larger request than
-// any machine can use is cut to a bound (a task arena of ten million threads crashes oneTBB).
-// Results never depend on the thread count, so clamping changes only the speed.
+// How many worker threads a request may start: 0 means all cores, and a request for more
+// than the process may run on is cut to that (oneTBB would not start more workers anyway,
+// warns when asked to, and a task arena of ten million threads crashes it). Results never
+// depend on the thread count, so clamping changes only what --stats reports, truthfully.
 #pragma once
 
+#include <tbb/info.h>
+
 #include <algorithm>
-#include <thread>
 
 namespace surf4 {
 
-// The most threads any stage starts: four per hardware thread, at least 64.
-inline int max_thread_count() {
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  return static_cast<int>(std::max(64u, std::min(4u * hw, 4096u)));
-}
+// The cores this process may run on (its CPU affinity mask).
+inline int max_thread_count() { return std::max(1, static_cast<int>(tbb::info::default_concurrency())); }
 
 // `requested` (0 = automatic, kept as 0; negative counts as 0) within [0, max_thread_count()].
 inline int clamp_thread_count(long long requested) {

@@ -1,4 +1,4 @@
-#include "core/sample/memory_budget.h"
+#include "core/util/memory_budget.h"
 
 #include <sys/resource.h>
 #include <unistd.h>
