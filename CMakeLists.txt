@@ -34,6 +34,7 @@ find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 
 include(CTest)
+include(cmake/surf4_module.cmake)
 
 add_subdirectory(core)
 add_subdirectory(raster)
@@ -46,3 +47,4 @@ endif()
 if(SURF4_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+surf4_layering_check()

@@ -21,7 +21,7 @@
 #include "app/sampling_args.h"
 #include "core/io/animation_io.h"
 #include "core/io/signal_cleanup.h"
-#include "core/sample/bulk_allocator.h"
+#include "core/geom/bulk_allocator.h"
 #include "core/sample/coverage.h"
 #include "core/sample/nearest_grid.h"
 #include "core/sample/sampler.h"

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "core/expr/tape.h"
-#include "core/sample/box.h"
+#include "core/geom/box.h"
 #include "core/sample/sampler.h"
 
 namespace surf4::app {

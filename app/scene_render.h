@@ -12,7 +12,7 @@
 #include "core/io/scene.h"
 #include "core/shade/colormap.h"
 #include "core/shade/shading.h"
-#include "core/sample/point_set.h"
+#include "core/geom/point_set.h"
 #include "core/sample/sampler.h"
 #include "gl/gl_renderer.h"
 #include "raster/splatter.h"

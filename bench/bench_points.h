@@ -7,7 +7,7 @@
 #include <numbers>
 #include <random>
 
-#include "core/sample/point_set.h"
+#include "core/geom/point_set.h"
 
 namespace surf4::bench {
 

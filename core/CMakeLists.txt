@@ -1,12 +1,34 @@
-# surf4_core: expressions, interval and point evaluation, sampling, view and shading math, I/O.
+# The core modules, bottom to top. Each is a static library surf4_<module> whose DEPS are
+# also the layering rule the build checks (cmake/surf4_module.cmake):
+#   util      small shared utilities: thread counts, the memory budget, printable text
+#   geom      the shared geometric types: Box (domains, KD-tree cells) and PointSet
+#   expr      expressions: parser, graph, tape, presets (and the operations' point and
+#             interval semantics it folds constants with, from eval)
+#   eval      the point, gradient and interval evaluators of a tape
+#   sample    KD-tree exploration, projection, refinement
+#   view      4-D views, paths, fitting
+#   shade     illumination, colormaps, transfer values
+#   boundary  distances to S on the facets of the domain (Embree)
+#   io        point, scene, image and animation files (OpenImageIO in a loaded module)
+# surf4_core links them all, for the programs, tests and benches.
 find_package(glm CONFIG REQUIRED)
 find_package(tomlplusplus CONFIG REQUIRED)
+find_package(embree 3 REQUIRED)
 # Debian's OpenImageIO CMake package names /usr/include/opencv4 (absent without OpenCV), which
 # CMake rejects; its pkg-config file is clean.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
-file(GLOB_RECURSE SURF4_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER SURF4_CORE_SOURCES EXCLUDE REGEX "/io/oiio/")
+
+surf4_module(util DIR core/util LIBS TBB::tbb Threads::Threads)
+surf4_module(geom DIR core/geom DEPS util)
+surf4_module(expr DIR core/expr DEPS util eval)
+surf4_module(eval DIR core/eval DEPS expr util)
+surf4_module(sample DIR core/sample DEPS geom eval expr util)
+surf4_module(view DIR core/view DEPS geom util)
+surf4_module(shade DIR core/shade DEPS view geom eval expr util LIBS glm::glm)
+# Embree answers the boundary-distance queries; it stays private to the module.
+surf4_module(boundary DIR core/boundary DEPS sample geom eval expr util PRIVATE_LIBS embree)
+surf4_module(io DIR core/io DEPS geom util PRIVATE_LIBS tomlplusplus::tomlplusplus ${CMAKE_DL_LIBS})
 
 # surf4_oiio: every use of OpenImageIO, as a module that core/io/oiio_module.cpp loads on first
 # use, so that commands without image files do not load OpenImageIO's ~260 libraries (~0.5 s).
@@ -16,25 +38,21 @@ target_include_directories(surf4_oiio PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(surf4_oiio PROPERTIES CXX_VISIBILITY_PRESET hidden)
 target_link_libraries(surf4_oiio PRIVATE PkgConfig::OIIO)
 target_link_options(surf4_oiio PRIVATE -Wl,--no-undefined)
-
-add_library(surf4_core STATIC ${SURF4_CORE_SOURCES})
-add_dependencies(surf4_core surf4_oiio)
+add_dependencies(surf4_io surf4_oiio)
 set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/io/oiio_module.cpp APPEND PROPERTY
   COMPILE_DEFINITIONS SURF4_OIIO_MODULE_PATH="$<TARGET_FILE:surf4_oiio>")
 if(SURF4_SANITIZE)
   # GCC 12's LeakSanitizer crashes at exit ("Tracer caught signal 11", a stale DTLS entry) in
   # processes that dlopen a library with thread-local storage, as OpenImageIO has: sanitizer
   # builds link the module instead, so it loads at start-up (SURF4_OIIO_MODULE still works).
-  target_link_libraries(surf4_core PUBLIC surf4_oiio)
+  target_link_libraries(surf4_io PUBLIC surf4_oiio)
   set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/io/oiio_module.cpp APPEND PROPERTY
     COMPILE_DEFINITIONS SURF4_OIIO_LINKED)
 endif()
-target_include_directories(surf4_core PUBLIC ${PROJECT_SOURCE_DIR})
-# Embree answers the boundary-distance queries (core/boundary); it stays private to the one
-# .cpp that wraps it.
-find_package(embree 3 REQUIRED)
-target_link_libraries(surf4_core PUBLIC TBB::tbb Threads::Threads glm::glm
-  PRIVATE embree tomlplusplus::tomlplusplus ${CMAKE_DL_LIBS})
 # Point files record the version that wrote them.
 set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/io/point_io.cpp APPEND PROPERTY
   COMPILE_DEFINITIONS SURF4_VERSION="${PROJECT_VERSION}")
+
+add_library(surf4_core INTERFACE)
+target_link_libraries(surf4_core INTERFACE surf4_util surf4_geom surf4_expr surf4_eval surf4_sample surf4_view
+  surf4_shade surf4_boundary surf4_io)

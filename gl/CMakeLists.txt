@@ -16,10 +16,8 @@ add_custom_command(
   COMMENT "Pasting core/shade/shading.glsl into the GL shaders"
   VERBATIM)
 
-file(GLOB_RECURSE SURF4_GL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(surf4_gl STATIC ${SURF4_GL_SOURCES} ${SURF4_GL_GENERATED}/gl/shading_glsl.h)
+# libdl: the EGL path opens libEGL at run time, so surf4 runs where it is absent.
+surf4_module(gl DIR gl DEPS raster shade view geom io util PRIVATE_LIBS PkgConfig::OSMESA ${CMAKE_DL_LIBS})
+target_sources(surf4_gl PRIVATE ${SURF4_GL_GENERATED}/gl/shading_glsl.h)
 target_include_directories(surf4_gl PRIVATE ${SURF4_GL_GENERATED})
 target_compile_definitions(surf4_gl PRIVATE GL_GLEXT_PROTOTYPES)
-# libdl: the EGL path opens libEGL at run time, so surf4 runs where it is absent.
-target_link_libraries(surf4_gl PUBLIC surf4_raster surf4_core
-  PRIVATE PkgConfig::OSMESA ${CMAKE_DL_LIBS})

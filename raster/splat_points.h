@@ -7,7 +7,7 @@
 #include <span>
 #include <vector>
 
-#include "core/sample/point_set.h"
+#include "core/geom/point_set.h"
 #include "raster/big_array.h"
 
 namespace surf4 {

@@ -22,3 +22,16 @@ foreach(dir ${SURF4_TEST_DIRS})
     endif()
   endif()
 endforeach()
+
+# The layering check itself (cmake/check_layering.cmake, which every build runs on the real
+# modules): on a fixture where a low module includes a high one's header it names the include
+# and fails; with the dependency declared it passes.
+add_test(NAME LayeringCheck.RefusesAnUndeclaredDependency
+         COMMAND ${CMAKE_COMMAND} -DTABLE=${CMAKE_CURRENT_SOURCE_DIR}/layering/forbidden.txt
+                 -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layering -P ${PROJECT_SOURCE_DIR}/cmake/check_layering.cmake)
+set_tests_properties(LayeringCheck.RefusesAnUndeclaredDependency PROPERTIES LABELS core
+  PASS_REGULAR_EXPRESSION "low/a.h: #include \"high/b.h\": module 'low' may not use module 'high'.*1 forbidden include")
+add_test(NAME LayeringCheck.AcceptsADeclaredDependency
+         COMMAND ${CMAKE_COMMAND} -DTABLE=${CMAKE_CURRENT_SOURCE_DIR}/layering/allowed.txt
+                 -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layering -P ${PROJECT_SOURCE_DIR}/cmake/check_layering.cmake)
+set_tests_properties(LayeringCheck.AcceptsADeclaredDependency PROPERTIES LABELS core)

@@ -8,8 +8,8 @@
 
 #include "core/boundary/nearest_point_index.h"
 #include "core/expr/tape.h"
-#include "core/sample/box.h"
-#include "core/sample/point_set.h"
+#include "core/geom/box.h"
+#include "core/geom/point_set.h"
 
 namespace surf4 {
 

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/sample/point_set.h"
+#include "core/geom/point_set.h"
 
 namespace surf4 {
 

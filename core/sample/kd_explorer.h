@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "core/expr/tape.h"
-#include "core/sample/box.h"
-#include "core/sample/bulk_allocator.h"
+#include "core/geom/box.h"
+#include "core/geom/bulk_allocator.h"
 
 namespace surf4 {
 

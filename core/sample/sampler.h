@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "core/expr/tape.h"
-#include "core/sample/box.h"
-#include "core/sample/point_set.h"
+#include "core/geom/box.h"
+#include "core/geom/point_set.h"
 
 namespace surf4 {
 

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "core/sample/point_set.h"
+#include "core/geom/point_set.h"
 #include "core/view/path.h"
 #include "core/view/view.h"
 

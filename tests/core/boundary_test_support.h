@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "core/boundary/boundary_distance.h"
-#include "core/sample/box.h"
-#include "core/sample/point_set.h"
+#include "core/geom/box.h"
+#include "core/geom/point_set.h"
 
 namespace surf4::testing {
 

@@ -9,7 +9,7 @@
 
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
-#include "core/sample/box.h"
+#include "core/geom/box.h"
 #include "core/sample/sampler.h"
 #include "core/shade/colormap.h"
 #include "core/shade/point_attributes.h"

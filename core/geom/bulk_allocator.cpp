@@ -1,7 +1,7 @@
 // The block cache behind BulkAllocator: freed blocks are kept (up to a bound) and handed
 // back for requests they can hold, so repeated sampling in one process (benchmarks,
 // animations, the profiler) reuses memory whose pages are already mapped.
-#include "core/sample/bulk_allocator.h"
+#include "core/geom/bulk_allocator.h"
 
 #include <mutex>
 #include <new>

@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "core/sample/bulk_allocator.h"
+#include "core/geom/bulk_allocator.h"
 
 namespace surf4 {
 

@@ -1,0 +1,3 @@
+// Layering fixture: a high module using the low one (allowed).
+#pragma once
+#include "low/a.h"
