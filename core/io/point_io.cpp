@@ -317,6 +317,8 @@ Layout map_names(const std::vector<std::string>& names, const std::string& path,
   const bool numbered = !find("x") && find("x1");
   if (numbered) {
     while (L.dim < 64 && find(coord_name(true, L.dim))) ++L.dim;
+    // As x needs y in the letter scheme: a lone x1 is not a point set of dimension 1.
+    if (L.dim < 2) fail(path, std::string("no ") + what + " named x2 beside x1 (coordinates x1..xn need n >= 2)");
   } else {
     if (!find("x") || !find("y")) {
       std::string found;
