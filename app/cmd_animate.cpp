@@ -1,5 +1,6 @@
-// `surf4 animate`: the kaleidoscope of paper §5.4 (SPEC §9): sample once, then render frames
-// along a path of Euler angles at one fixed zoom, in parallel, into a GIF, an MP4 or images.
+// `surf4 animate`: the kaleidoscope of paper §5.4 (docs/DESIGN.md §9): sample once, then
+// render frames along a path of Euler angles at one fixed zoom, in parallel, into a GIF, an
+// MP4 or images.
 #include <tbb/concurrent_queue.h>
 #include <tbb/info.h>
 #include <tbb/parallel_pipeline.h>

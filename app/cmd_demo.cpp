@@ -1,4 +1,4 @@
-// `surf4 demo`: the whole gallery (SPEC §8) sampled and rendered with per-preset views and
+// `surf4 demo`: the whole gallery (docs/DESIGN.md §8) sampled and rendered with per-preset views and
 // colours chosen by looking at the results, into a folder with a labelled contact sheet.
 #include <chrono>
 #include <cstdio>

@@ -1,5 +1,5 @@
 // `surf4 eval`: F and its Jacobian at a point, or rigorous enclosures of both over a box
-// (SPEC §9). The number of variables follows the point (n numbers) or the box (2n numbers).
+// (docs/DESIGN.md §9). The number of variables follows the point (n numbers) or the box (2n numbers).
 #include <cmath>
 #include <cstdio>
 #include <string>

@@ -1,4 +1,4 @@
-// `surf4 presets`: the gallery of SPEC §8 as a table (name, map, description).
+// `surf4 presets`: the gallery of docs/DESIGN.md §8 as a table (name, map, description).
 #include <cstdio>
 #include <string>
 
@@ -23,7 +23,7 @@ void run_presets(bool names_only) {
 }
 
 const CommandRegistration kPresets{{
-    "presets", "list the gallery's surfaces (SPEC §8)", 60,
+    "presets", "list the gallery's surfaces (docs/DESIGN.md §8)", 60,
     [](CLI::App& cmd) {
       auto names_only = std::make_shared<bool>(false);
       cmd.description("List the preset surfaces: use a name with --preset, e.g. `surf4 render --preset c -o c.png`.");

@@ -1,5 +1,6 @@
-// `surf4 profile`: the refinement-versus-depth trade-off (SPEC §9, paper §5.1) measured over a
-// grid of depths × refinement steps: stage times, points, memory, and two quality figures.
+// `surf4 profile`: the refinement-versus-depth trade-off (docs/DESIGN.md §9, paper §5.1)
+// measured over a grid of depths × refinement steps: stage times, points, memory, and two
+// quality figures.
 #include <malloc.h>
 #include <spawn.h>
 #include <sys/wait.h>

@@ -1,4 +1,4 @@
-// `surf4 render`: sample (or read) S, shade and splat it, write PNG/EXR/TIFF (SPEC §9).
+// `surf4 render`: sample (or read) S, shade and splat it, write PNG/EXR/TIFF (docs/DESIGN.md §9).
 #include <chrono>
 #include <cstdio>
 

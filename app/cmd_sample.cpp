@@ -1,4 +1,4 @@
-// `surf4 sample`: sample S = F^-1(0) into a PLY or CSV point file (SPEC §9), with --stats.
+// `surf4 sample`: sample S = F^-1(0) into a PLY or CSV point file (docs/DESIGN.md §9), with --stats.
 #include <cstdio>
 #include <string>
 

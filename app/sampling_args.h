@@ -1,4 +1,4 @@
-// The sampling options shared by `sample`, `render`, `animate` and `profile` (SPEC §9):
+// The sampling options shared by `sample`, `render`, `animate` and `profile` (docs/DESIGN.md §9):
 // the map (--f or --preset), the domain, depth, refinement, projector, seed and threads.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Evaluation cost over the 13 presets of SPEC §8: ns per point for F and for F + Jacobian,
+// Evaluation cost over the 13 presets of docs/DESIGN.md §8: ns per point for F and for F + Jacobian,
 // ns per box for the interval F and F + interval Jacobian, single and batched, and the same
 // per clause. Results and targets: bench/RESULTS.md (evaluation section).
 #include <benchmark/benchmark.h>

@@ -41,7 +41,7 @@ def main(path):
             for p in presets:
                 print(f"| {p} | {clauses[p]} | " + " | ".join(cell(m, p, idx) for m in ms) + " |")
             print()
-    # The targets of issue 2, on the batched evaluators: the worst preset's minimum.
+    # The targets of the batched evaluators (bench/RESULTS.md): the worst preset's minimum.
     print("#### Worst preset, ns per clause (minimum over repetitions)\n")
     for m in modes:
         worst = max(((min(r[1] for r in runs[(m, p)]), p) for p in presets if (m, p) in runs))

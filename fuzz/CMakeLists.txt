@@ -126,8 +126,11 @@ surf4_add_fuzzer(point_reader_fuzz
 # undefined for 0 < |v| <= 0.1, NaN and infinities, so every scene with angles = [0.05, ...]
 # stopped the fuzzer inside the library. On x86 the cast yields a huge width, which only
 # makes the array print on several lines; scene.cpp itself casts no float to an integer.
+# With NDEBUG, as Debian builds libtomlplusplus.so: toml++'s internal assertions are stricter
+# than its error paths (parse_key asserts on "[,x]", which the library built without
+# assertions rejects as a parse error, the case that matters); scene.cpp has no assert.
 surf4_add_fuzzer(scene_fuzz
   SOURCES ${PROJECT_SOURCE_DIR}/core/io/scene.cpp
-  FLAGS -DTOML_HEADER_ONLY=1 -fno-sanitize=float-cast-overflow
+  FLAGS -DTOML_HEADER_ONLY=1 -DNDEBUG -fno-sanitize=float-cast-overflow
   DICT ${CMAKE_CURRENT_SOURCE_DIR}/scene.dict
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_scene)

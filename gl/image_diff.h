@@ -24,7 +24,7 @@ struct ImageComparison {
   std::size_t lit_a = 0, lit_b = 0;  // pixels with alpha > 0 in each
 };
 
-// The thresholds the GL tests hold the backends to (issue: "the GL mirror").
+// The thresholds the GL tests hold the two backends to.
 struct DiffTolerance {
   double mean_error = 0.5 / 255.0;
   double share_over_2 = 0.005;

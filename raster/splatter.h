@@ -15,7 +15,7 @@
 
 namespace surf4 {
 
-// SPEC §5's compositing modes.
+// The compositing modes of docs/DESIGN.md §5.
 //  - Over: the point last in buffer order wins its pixels (GL, blending and depth test off).
 //  - Add: shaded colours summed per pixel in buffer order (GL_FUNC_ADD, ONE, ONE into RGBA32F),
 //    then tone-mapped: out = 1 − exp(−k·sum) per channel, k = `exposure`, or when exposure is

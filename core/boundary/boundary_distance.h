@@ -1,5 +1,6 @@
-// D(p), the distance from a point of S to S ∩ ∂Ω, for the boundary attenuation fb of SPEC §6:
-// curves on the facets of Ω sampled once, indexed with Embree, queried for whole point sets.
+// D(p), the distance from a point of S to S ∩ ∂Ω, for the boundary attenuation fb
+// (docs/DESIGN.md §6.1): curves on the facets of Ω sampled once, indexed with Embree, queried
+// for whole point sets.
 #pragma once
 
 #include <cstddef>

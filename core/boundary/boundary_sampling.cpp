@@ -18,7 +18,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-// Leaf diagonal of the KD-tree of SPEC §2 over `box` at `depth` (splits across depth mod n).
+// Leaf diagonal of the KD-tree of docs/DESIGN.md §2 over `box` at `depth` (splits across depth mod n).
 double leaf_diagonal(const Box& box, int depth) {
   double s = 0.0;
   for (int j = 0; j < box.dim; ++j) {

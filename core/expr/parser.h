@@ -1,4 +1,4 @@
-// The recursive-descent parser of SPEC §1: text -> nodes of an ExprGraph, one per
+// The recursive-descent parser of docs/DESIGN.md §1: text -> nodes of an ExprGraph, one per
 // component of a comma-separated map. Errors are ExprError with the offending column.
 #pragma once
 

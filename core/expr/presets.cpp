@@ -1,4 +1,4 @@
-// The preset table of SPEC §8.
+// The preset table of docs/DESIGN.md §8.
 #include "core/expr/presets.h"
 
 #include <array>

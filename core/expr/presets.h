@@ -1,4 +1,4 @@
-// The gallery of SPEC §8 (the paper's Table 1 plus its Figure 1 surface and the complex
+// The gallery of docs/DESIGN.md §8 (the paper's Table 1 plus its Figure 1 surface and the complex
 // cosine graph), by name. All are maps R4 -> R2 over the default domain [-2,2]^4.
 #pragma once
 
@@ -9,7 +9,7 @@ namespace surf4 {
 
 struct Preset {
   std::string_view name;
-  std::string_view map;          // "F1, F2" in the syntax of SPEC §1
+  std::string_view map;          // "F1, F2" in the syntax of docs/DESIGN.md §1
   std::string_view description;  // one line for `surf4 presets`
 };
 

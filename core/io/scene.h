@@ -24,10 +24,10 @@ struct Scene {
   int width = 1024, height = 1024;
   std::optional<double> scale;                 // unset: fit to the image
   std::optional<std::array<double, 4>> center; // unset: fit to the image
-  // [light] (SPEC §6)
+  // [light] (docs/DESIGN.md §6)
   double ambient = 0.15, specular = 2.0, silhouette = 2.0, boundary = 2.0;
   std::string boundary_distance = "embree";    // embree | box | off
-  // [colour] (SPEC §7)
+  // [colour] (docs/DESIGN.md §7)
   std::string transfer = "atan2(y, x)";
   std::string colormap = "twilight";
   std::optional<std::array<double, 2>> range;  // unset: min and max over the points

@@ -1,4 +1,4 @@
-// Algorithm 1 of the paper as SPEC §2 fixes it: a KD-tree over the domain box, splitting
+// Algorithm 1 of the paper as docs/DESIGN.md §2 fixes it: a KD-tree over the domain box, splitting
 // across axis depth mod n, discarding boxes where some component's interval excludes 0,
 // keeping every other box down to the maximum depth. Level by level, in parallel.
 #pragma once

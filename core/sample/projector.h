@@ -1,4 +1,4 @@
-// Projection of points onto F = 0 (SPEC §3): `newton`, the minimum-norm Gauss-Newton step
+// Projection of points onto F = 0 (docs/DESIGN.md §3): `newton`, the minimum-norm Gauss-Newton step
 // x <- x - J^T (J J^T)^-1 F, and `paper`, the paper's eq. 1 (steepest descent on ||F|| with
 // its step-size rule). Batched: many points per call; one projector per thread.
 #pragma once

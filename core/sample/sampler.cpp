@@ -1,6 +1,7 @@
 // sample(): validates the request, explores the domain, projects the leaf centres (seeds,
-// P_0) and refines P_i -> P_{i+1} in tangent-space orthants (SPEC §2-4). Work is split into
-// fixed blocks whose outputs are appended in block order: canonical for any thread count.
+// P_0) and refines P_i -> P_{i+1} in tangent-space orthants (docs/DESIGN.md §2-§4). Work is
+// split into fixed blocks whose outputs are appended in block order: canonical for any thread
+// count.
 #include "core/sample/sampler.h"
 
 #include <tbb/enumerable_thread_specific.h>

@@ -1,5 +1,5 @@
 // Sampling S = F^-1(0): interval KD-tree exploration, projection of the leaf centres onto S,
-// then tangent-space refinement (SPEC §2-4). Deterministic for any thread count.
+// then tangent-space refinement (docs/DESIGN.md §2-§4). Deterministic for any thread count.
 #pragma once
 
 #include <cstdint>
@@ -17,8 +17,8 @@ namespace surf4 {
 enum class ProjectorKind { Newton, Paper };
 
 struct SampleOptions {
-  int depth = 28;            // binary splits from the root (SPEC §2)
-  int refine = 2;            // refinement steps (SPEC §4)
+  int depth = 28;            // binary splits from the root (docs/DESIGN.md §2)
+  int refine = 2;            // refinement steps (docs/DESIGN.md §4)
   bool refine_keep = false;  // keep P_i in P_{i+1}
   ProjectorKind projector = ProjectorKind::Newton;
   uint64_t seed = 1;

@@ -1,5 +1,5 @@
 // Orthonormal tangent frames of F^-1(0) from the Jacobian: Householder QR of N = J^T
-// (n x m); the last n - m columns of Q span the tangent space (SPEC §4).
+// (n x m); the last n - m columns of Q span the tangent space (docs/DESIGN.md §4).
 #pragma once
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// The colormaps g of SPEC §7 as 256-entry float tables (the shading source interpolates
+// The colormaps g of docs/DESIGN.md §7 as 256-entry float tables (the shading source interpolates
 // between entries): viridis magma inferno plasma turbo twilight hsv gray.
 #pragma once
 

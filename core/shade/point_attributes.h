@@ -1,6 +1,6 @@
 // Per-point attributes the fragment stage reads besides the frame: the transfer value t(p)
-// (SPEC §7, any expression, evaluated once per point) and the boundary distance D(p) in the
-// modes that need no Embree (SPEC §6: the paper's `box` approximation, and `off`).
+// (docs/DESIGN.md §7, any expression, evaluated once per point) and the boundary distance D(p) in the
+// modes that need no Embree (docs/DESIGN.md §6.1: the paper's `box` approximation, and `off`).
 #pragma once
 
 #include <span>

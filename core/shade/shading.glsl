@@ -1,5 +1,6 @@
-// surf4's vertex and fragment math (SPEC §5-7), written once in the common subset of GLSL 4.50
-// and GLM C++: core/shade/shading.h compiles it into the splatter; the GL backend pastes it in.
+// surf4's vertex and fragment math (docs/DESIGN.md §5-§7), written once in the common subset
+// of GLSL 4.50 and GLM C++: core/shade/shading.h compiles it into the splatter; the GL backend
+// pastes it in.
 //
 // The subset, so that both compilers read this file alike and round alike:
 //  - types float, int, vec2, vec4 and structs of them; + - * / on floats, comparisons,
@@ -62,7 +63,7 @@ SURF4_FN float surf4_dot(vec4 a, vec4 b) {
   return s;
 }
 
-// ---- Vertex stage (SPEC §5): Φ(p) = Π(γR(p − c)) in normalised device coordinates.
+// ---- Vertex stage (docs/DESIGN.md §5): Φ(p) = Π(γR(p − c)) in normalised device coordinates.
 
 struct Surf4View {
   vec4 m1;         // rows 1 and 2 of R: the screen axes
@@ -144,7 +145,7 @@ SURF4_FN float surf4_pow01(float x, float k) {
   return surf4_select(1.0f, r, k > 0.0f);
 }
 
-// ---- Fragment stage (SPEC §6, §7).
+// ---- Fragment stage (docs/DESIGN.md §6, §7).
 
 struct Surf4Shading {
   vec4 r1;            // first observer vector: row 4 of R (W)
@@ -158,8 +159,9 @@ struct Surf4Shading {
 };
 
 // cos²α for the angle α between r and the tangent plane spanned by the orthonormal frame
-// (v1, v2). SPEC §6 defines r̃ = ⟨r,v1⟩v1 + ⟨r,v2⟩v2 and cos α = ⟨r, r̃⟩/‖r̃‖ (0 when r̃ = 0);
-// for an orthonormal frame ⟨r, r̃⟩ = ‖r̃‖² = a² + b² with a = ⟨r,v1⟩, b = ⟨r,v2⟩, so
+// (v1, v2). docs/DESIGN.md §6 defines r̃ = ⟨r,v1⟩v1 + ⟨r,v2⟩v2 and cos α = ⟨r, r̃⟩/‖r̃‖
+// (0 when r̃ = 0); for an orthonormal frame ⟨r, r̃⟩ = ‖r̃‖² = a² + b² with a = ⟨r,v1⟩,
+// b = ⟨r,v2⟩, so
 // cos²α = a² + b² (clamped to 1 against rounding; exactly 0 when r̃ = 0). The splatter's input
 // frames are orthonormalised once (raster/splat_points.h), and so must the GL backend's be.
 SURF4_FN float surf4_cos2_to_plane(vec4 r, vec4 v1, vec4 v2) {
@@ -194,7 +196,7 @@ SURF4_FN float surf4_det_frame_observers(vec4 v1, vec4 v2, vec4 r1, vec4 r2) {
   return det;
 }
 
-// I = Ia + Is·fs·fb clamped to [0, 1] (SPEC §6), D the boundary distance (>= 3e38: none).
+// I = Ia + Is·fs·fb clamped to [0, 1] (docs/DESIGN.md §6), D the boundary distance (>= 3e38: none).
 SURF4_FN float surf4_illumination(vec4 v1, vec4 v2, float D, Surf4Shading s) {
   float c1 = surf4_cos2_to_plane(s.r1, v1, v2);
   float c2 = surf4_cos2_to_plane(s.r2, v1, v2);
@@ -222,7 +224,7 @@ SURF4_FN vec4 surf4_colormap(float t, Surf4Shading s SURF4_COLORMAP_PARAM) {
   return c;
 }
 
-// The fragment colour from the point's colour T(p) = g(t): T(p)·I (SPEC §7), alpha 1. T(p)
+// The fragment colour from the point's colour T(p) = g(t): T(p)·I (docs/DESIGN.md §7), alpha 1. T(p)
 // does not depend on the view, so the splatter computes it once per point (surf4_colormap)
 // and runs only this per frame; the result is the same as surf4_shade's.
 SURF4_FN vec4 surf4_shade_base(vec4 v1, vec4 v2, vec4 base, float D, Surf4Shading s) {
@@ -231,7 +233,7 @@ SURF4_FN vec4 surf4_shade_base(vec4 v1, vec4 v2, vec4 base, float D, Surf4Shadin
   return shaded;
 }
 
-// The fragment colour: T(p)·I (SPEC §7), alpha 1.
+// The fragment colour: T(p)·I (docs/DESIGN.md §7), alpha 1.
 SURF4_FN vec4 surf4_shade(vec4 v1, vec4 v2, float t, float D, Surf4Shading s SURF4_COLORMAP_PARAM) {
   return surf4_shade_base(v1, v2, surf4_colormap(t, s SURF4_COLORMAP_ARG), D, s);
 }

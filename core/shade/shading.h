@@ -29,7 +29,7 @@ using glm::vec4;
 #undef SURF4_COLORMAP_ARG
 #undef SURF4_COLORMAP_FETCH
 
-// The illumination parameters of SPEC §6 (defaults chosen by looking at the gallery).
+// The illumination parameters of docs/DESIGN.md §6 (defaults chosen by looking at the gallery).
 struct Illumination {
   double ambient = 0.15;    // Ia
   double specular = 2.0;    // ks

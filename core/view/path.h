@@ -1,5 +1,6 @@
-// Paths through the six Euler angles of SPEC §5 for the kaleidoscope (paper §5.4): the straight
-// segment from one orientation to another, or a smooth Catmull-Rom curve through keyframes.
+// Paths through the six Euler angles of docs/DESIGN.md §5 for the kaleidoscope (paper §5.4):
+// the straight segment from one orientation to another, or a smooth Catmull-Rom curve through
+// keyframes.
 #pragma once
 
 #include <array>

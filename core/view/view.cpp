@@ -1,4 +1,4 @@
-// Euler-angle rotations and fit-to-image for the 4-D view (SPEC §5). Everything here is in
+// Euler-angle rotations and fit-to-image for the 4-D view (docs/DESIGN.md §5). Everything here is in
 // double; the shading stage receives the resolved rows and scales rounded once to float.
 #include "core/view/view.h"
 
@@ -42,7 +42,8 @@ Mat4d plane_rotation(int i, int j, double radians) {
 Mat4d view_rotation(const std::array<double, 6>& degrees) {
   constexpr double kDeg = std::numbers::pi / 180.0;
   constexpr int X = 0, Y = 1, Z = 2, W = 3;
-  // Applied to a vector right to left: θ1 first. Written as the SPEC's product, left to right.
+  // Applied to a vector right to left: θ1 first. Written as the product of docs/DESIGN.md §5,
+  // left to right.
   const Mat4d factors[6] = {
       plane_rotation(X, Y, degrees[5] * kDeg), plane_rotation(Y, Z, degrees[4] * kDeg),
       plane_rotation(X, Y, degrees[3] * kDeg), plane_rotation(Z, W, degrees[2] * kDeg),

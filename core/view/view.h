@@ -1,4 +1,4 @@
-// The 4-D view of SPEC §5: six Euler angles -> the rotation R, the screen rows m1 m2 and
+// The 4-D view of docs/DESIGN.md §5: six Euler angles -> the rotation R, the screen rows m1 m2 and
 // observer vectors r1 r2, the map Φ(p) = Π(γR(p − c)), and fitting γ and c to an image.
 #pragma once
 
@@ -15,7 +15,7 @@ using Vec4d = std::array<double, 4>;
 
 Mat4d identity4();
 Mat4d multiply(const Mat4d& a, const Mat4d& b);
-// R_ij(θ) of SPEC §5: the identity except R[i][i] = R[j][j] = cos θ, R[i][j] = −sin θ,
+// R_ij(θ) of docs/DESIGN.md §5: the identity except R[i][i] = R[j][j] = cos θ, R[i][j] = −sin θ,
 // R[j][i] = sin θ.
 Mat4d plane_rotation(int i, int j, double radians);
 // R = Rxy(θ6)·Ryz(θ5)·Rxy(θ4)·Rzw(θ3)·Ryz(θ2)·Rxy(θ1), angles θ1..θ6 in degrees.

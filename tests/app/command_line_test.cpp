@@ -1,4 +1,4 @@
-// `surf4 eval` and `surf4 sample` end to end: the JSON shapes of SPEC §9, the point file
+// `surf4 eval` and `surf4 sample` end to end: the JSON shapes of docs/DESIGN.md §9, the point file
 // written, and every kind of bad input refused with exit status 2 and no file left behind.
 #include <gtest/gtest.h>
 #include <sys/wait.h>

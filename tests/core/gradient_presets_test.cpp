@@ -1,4 +1,4 @@
-// The 13 presets of SPEC §8 through compile_map and every point evaluator: values and
+// The 13 presets of docs/DESIGN.md §8 through compile_map and every point evaluator: values and
 // Jacobians against 256-bit MPFR, batched against single bit for bit, float against double.
 #include <gtest/gtest.h>
 

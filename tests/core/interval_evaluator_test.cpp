@@ -1,6 +1,6 @@
-// The interval evaluators on whole expressions: the SPEC §8 presets (compiled) and hand-built
-// tapes that use every operation, checked against 256-bit MPFR samples and the MPFI natural
-// extension, for tightness on small boxes, and batched against single bit for bit.
+// The interval evaluators on whole expressions: the presets of docs/DESIGN.md §8 (compiled) and
+// hand-built tapes that use every operation, checked against 256-bit MPFR samples and the MPFI
+// natural extension, for tightness on small boxes, and batched against single bit for bit.
 #include <gtest/gtest.h>
 
 #include <algorithm>

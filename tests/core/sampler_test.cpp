@@ -187,7 +187,7 @@ TEST(Sampler, CoversTheGraphOfPresetA) {
 }
 
 TEST(Sampler, MatchesThePapersCounts) {
-  // SPEC §2: depth 28 with 2 refinements against Table 4. The paper's counts are 16 x the
+  // docs/DESIGN.md §2: depth 28 with 2 refinements against Table 4. The paper's counts are 16 x the
   // leaves of a half-open zero test (lo < 0 <= hi); surf4's closed test also keeps the boxes
   // that touch S only on their boundary, which on the dyadic grid is not rare for these
   // polynomial maps: exact leaf counts (closed / half-open) are a: 107304 / 98366 and

@@ -1,5 +1,6 @@
-// The shared shading source compiled as C++: SPEC §6's illumination on hand-built frames, the
-// determinant identity, the written-out pow/exp2/log2, and the colormap lookup.
+// The shared shading source compiled as C++: the illumination of docs/DESIGN.md §6 on
+// hand-built frames, the determinant identity, the written-out pow/exp2/log2, and the colormap
+// lookup.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,5 +1,5 @@
-// The view of SPEC §5: plane rotations, their product in the SPEC's order, orthogonality and
-// determinant 1, observer vectors as rows, and fit-to-image.
+// The view of docs/DESIGN.md §5: plane rotations, their product in the order given there,
+// orthogonality and determinant 1, observer vectors as rows, and fit-to-image.
 #include <gtest/gtest.h>
 
 #include <cmath>

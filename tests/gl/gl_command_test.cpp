@@ -57,7 +57,7 @@ TEST(DiffCommand, PrintsTheComparisonAndWritesTheDifference) {
   const surf4::Image d = surf4::read_image(out);
   EXPECT_EQ(d.width, 96);
   EXPECT_EQ(surf4::read_image(gl).format, surf4::Image::Format::RGBAF32);
-  // The human-readable form names every figure the issue asks for.
+  // The human-readable form names every figure of the comparison.
   const Result h = run("diff " + kSmall + " -o " + out);
   ASSERT_EQ(h.status, 0);
   for (const char* key : {"mean error", "max error", "PSNR", "> 1/255", "> 2/255", "coverage"})

@@ -110,7 +110,7 @@ TEST(GlPointRule, NonPowerOfTwoImage) {
   for (int s : {1, 3}) expect_same_images(wp, transparent(s), "500x300 random");
 }
 
-// ---- Compositing semantics, against their definitions (SPEC §5), not against the splatter.
+// ---- Compositing semantics, against their definitions (docs/DESIGN.md §5), not against the splatter.
 
 TEST(GlCompositing, OverKeepsTheLastPointInBufferOrder) {
   WindowPoints wp{16, 16, {}, {}};
