@@ -36,7 +36,7 @@ class TempDir {
 
   // Replaces the file `name` in the directory with `bytes`; returns its path.
   std::string write(const std::string& name, std::string_view bytes) {
-    const std::string path = dir_ + "/" + name;
+    std::string path = dir_ + "/" + name;
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (!f) fail("fuzz", "cannot write a temporary file");
     if (!bytes.empty() && std::fwrite(bytes.data(), 1, bytes.size(), f) != bytes.size())
@@ -47,7 +47,7 @@ class TempDir {
   }
   // A path in the directory for the code under test to create.
   std::string path(const std::string& name) {
-    const std::string p = dir_ + "/" + name;
+    std::string p = dir_ + "/" + name;
     remember(p);
     return p;
   }
