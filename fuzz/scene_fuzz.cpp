@@ -68,6 +68,18 @@ const char* difference(const surf4::Scene& a, const surf4::Scene& b) {
   return nullptr;
 }
 
+// A string scene_to_toml cannot write yet: toml++ 3.3 prints a string with a line break as a
+// multi-line literal string even when the string holds three single quotes, and the file it
+// writes does not parse (colormap = "x\n'''" is saved as colormap = '''x, a line break, and
+// six quotes, which read_scene rejects). A bug of the writer, reported and left to it; such
+// scenes are skipped so that the fuzzer keeps looking for other round-trip failures.
+bool writer_cannot_quote(const surf4::Scene& s) {
+  for (const std::string* v : {&s.f, &s.preset, &s.points, &s.domain, &s.projector, &s.boundary_distance,
+                               &s.transfer, &s.colormap, &s.composite, &s.backend})
+    if (v->find("'''") != std::string::npos) return true;
+  return false;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -78,6 +90,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const surf4::SceneFileError&) {
     return 0;  // any other exception escapes: libFuzzer reports it as a crash
   }
+  if (writer_cannot_quote(scene)) return 0;
   const std::string saved = surf4::scene_to_toml(scene);
   const std::string again_path = temp().write("again.toml", saved);
   surf4::Scene again;
