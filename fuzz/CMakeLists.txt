@@ -102,9 +102,10 @@ surf4_add_fuzzer(parser_fuzz
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus
   MAX_LEN 1024)
 
-# The point readers and writers with what they include. One source per line: a file split
-# out of point_io.cpp (such as an AtomicFile in core/io/atomic_file.cpp) is one more line here,
-# and a missing one shows as an undefined symbol when the target links.
+# The point readers and writers with what they include, one source per line: a file split
+# out of point_io.cpp is one more line here (a missing one shows as an undefined symbol when
+# the target links). core/io/atomic_file.cpp, where AtomicFile may move, is taken when it
+# exists (core/ globs its sources, so adding it reconfigures the build and this list).
 set(point_io_sources
   ${PROJECT_SOURCE_DIR}/core/io/point_io.cpp
   ${PROJECT_SOURCE_DIR}/core/util/memory_budget.cpp
