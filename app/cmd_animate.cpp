@@ -11,6 +11,7 @@
 
 #include "app/command.h"
 #include "app/json_writer.h"
+#include "app/output_paths.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
 #include "core/io/animation_io.h"
@@ -107,6 +108,15 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   }
   const std::vector<EulerAngles> angles = path.frames(a.frames);
   scene.angles = angles.front();
+  {
+    std::vector<NamedPath> outputs = {{"--save-scene", a.options.save_scene}};
+    if (target.kind == AnimationKind::Sequence) {
+      for (int k = 0; k < a.frames; ++k) outputs.push_back({"-o", sequence_frame_path(a.output, k), true});
+    } else {
+      outputs.push_back({"-o", a.output});
+    }
+    check_paths({{"--points", scene.points}, {"--scene", a.options.scene_file}}, outputs);
+  }
 
   // Installed before sampling: until something is written its table is empty, so a Ctrl-C then
   // simply ends the program.
@@ -255,6 +265,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
     threads = splatters.front()->threads();
   }
   const double ms_frames = ms_since(t0);
+  save_scene_if_asked(recorded, a.options.save_scene);  // last: only an animation that was made
   const double ms_total = ms_since(t_start);
 
   if (a.stats) {

@@ -3,12 +3,14 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "app/command.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
+#include "core/io/atomic_file.h"
 #include "core/io/oiio_module.h"
 #include "core/expr/presets.h"
 
@@ -59,6 +61,8 @@ void run_demo(const DemoArgs& a) {
   preload_oiio_module();  // OpenImageIO loads while the first surface is sampled
   std::vector<Image> images;
   std::vector<std::string> captions;
+  std::vector<std::string> paths;
+  std::vector<ImageMetadata> metas;
   const auto t0 = std::chrono::steady_clock::now();
   for (const DemoLook& look : kLooks) {
     if (!a.only.empty() && std::find(a.only.begin(), a.only.end(), look.preset) == a.only.end()) continue;
@@ -83,10 +87,11 @@ void run_demo(const DemoArgs& a) {
     RenderTimings rt;
     Image im = render_points(s, points, Image::Format::RGBA8, &rt);
     const std::string path = (fs::path(a.folder) / (std::string(look.preset) + ".png")).string();
-    write_image(im, path, scene_metadata(s, command_line()));
-    std::fprintf(stderr, "surf4: %-4s %8zu points, sampled in %6.0f ms, rendered in %5.1f ms -> %s\n", look.preset,
-                 points.size(), st.ms_sample, rt.ms_render, path.c_str());
+    std::fprintf(stderr, "surf4: %-4s %8zu points, sampled in %6.0f ms, rendered in %5.1f ms\n", look.preset,
+                 points.size(), st.ms_sample, rt.ms_render);
     images.push_back(std::move(im));
+    paths.push_back(path);
+    metas.push_back(scene_metadata(s, command_line()));
     captions.push_back(std::string(look.preset) + ": " + look.transfer + ", " + look.colormap);
   }
   if (images.empty()) throw UsageError("--only: no such preset in the gallery");
@@ -97,9 +102,22 @@ void run_demo(const DemoArgs& a) {
   const std::string index = (fs::path(a.folder) / "index.png").string();
   ImageMetadata meta;
   meta.command_line = command_line();
-  write_image(sheet, index, meta);
+  // The whole gallery lands at once, after every image is made: an interrupted or failed demo
+  // leaves an earlier gallery as it was and no partial one.
+  std::vector<std::unique_ptr<AtomicFile>> files;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    files.push_back(std::make_unique<AtomicFile>(paths[i]));
+    write_image(images[i], *files.back(), metas[i]);
+    files.back()->close();
+  }
+  files.push_back(std::make_unique<AtomicFile>(index));
+  write_image(sheet, *files.back(), meta);
+  std::vector<AtomicFile*> all;
+  for (auto& f : files) all.push_back(f.get());
+  commit_all(all);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::fprintf(stderr, "surf4: %zu surfaces in %.1f s; contact sheet -> %s\n", images.size(), s, index.c_str());
+  std::fprintf(stderr, "surf4: %zu surfaces in %.1f s -> %s (contact sheet %s)\n", images.size(), s, a.folder.c_str(),
+               index.c_str());
 }
 
 const CommandRegistration kDemo{{

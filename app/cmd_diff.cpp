@@ -7,6 +7,7 @@
 
 #include "app/command.h"
 #include "app/json_writer.h"
+#include "app/output_paths.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
 #include "gl/image_diff.h"
@@ -33,12 +34,9 @@ void restore_background_alpha(Image& im, double alpha) {
   }
 }
 
-void write_or_refuse(const Image& im, const std::string& path, const Scene& scene) {
-  try {
-    write_image(im, path, scene_metadata(scene, command_line()));
-  } catch (const ImageFileError& e) {
-    throw UsageError(e.what());
-  }
+// Names and formats were checked before any work: a failure here is the machine's (exit 1).
+void write_render(const Image& im, const std::string& path, const Scene& scene) {
+  write_image(im, path, scene_metadata(scene, command_line()));
 }
 
 Image::Format format_or_refuse(const std::string& path) {
@@ -60,6 +58,9 @@ void run_diff(const DiffArgs& a, const CLI::App& cmd) {
   const Image::Format format = format_or_refuse(a.output);
   if (!a.raster_output.empty()) format_or_refuse(a.raster_output);
   if (!a.gl_output.empty()) format_or_refuse(a.gl_output);
+  check_paths({{"--points", scene.points}, {"--scene", a.options.scene_file}},
+              {{"-o", a.output}, {"--raster-output", a.raster_output}, {"--gl-output", a.gl_output},
+               {"--save-scene", a.options.save_scene}});
 
   SampleStats st;
   PointSet points;
@@ -78,18 +79,19 @@ void run_diff(const DiffArgs& a, const CLI::App& cmd) {
   Image gl = render_points(compared, points, format, &gl_t, gl_context);
   const ImageComparison c = compare_images(raster, gl);
 
-  write_or_refuse(difference_image(raster, gl, a.gain), a.output, scene);
+  write_render(difference_image(raster, gl, a.gain), a.output, scene);
   if (!a.raster_output.empty()) {
     restore_background_alpha(raster, scene.background[3]);
     Scene s = scene;
-    write_or_refuse(raster, a.raster_output, s);
+    write_render(raster, a.raster_output, s);
   }
   if (!a.gl_output.empty()) {
     restore_background_alpha(gl, scene.background[3]);
     Scene s = scene;
     s.backend = "gl";
-    write_or_refuse(gl, a.gl_output, s);
+    write_render(gl, a.gl_output, s);
   }
+  save_scene_if_asked(scene, a.options.save_scene);
 
   const bool pass = within(c);
   if (a.json) {

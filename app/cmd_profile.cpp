@@ -1,5 +1,6 @@
 // `surf4 profile`: the refinement-versus-depth trade-off (SPEC §9, paper §5.1) measured over a
 // grid of depths × refinement steps: stage times, points, memory, and two quality figures.
+#include <fcntl.h>
 #include <malloc.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -13,12 +14,15 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "app/command.h"
+#include "app/output_paths.h"
 #include "app/progress.h"
 #include "app/sampling_args.h"
 #include "core/io/animation_io.h"
+#include "core/io/atomic_file.h"
 #include "core/io/signal_cleanup.h"
 #include "core/sample/bulk_allocator.h"
 #include "core/sample/coverage.h"
@@ -140,27 +144,6 @@ std::string fmt(double v, const char* f = "%.6g") {
   return buf;
 }
 
-void write_atomically(const std::string& path, const std::string& text, SignalCleanup& cleanup) {
-  const std::string tmp = path + ".tmp";
-  const int slot = cleanup.add_file(tmp);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out.flush()) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw UsageError("cannot write '" + path + "': " + std::strerror(errno));
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  cleanup.forget(slot);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw UsageError("cannot write '" + path + "': " + ec.message());
-  }
-}
-
 std::string csv_table(const std::vector<Cell>& cells, int max_refine) {
   std::string s = "depth,refine,leaves,seeds,points,ms_explore,ms_seed";
   for (int r = 1; r <= max_refine; ++r) s += ",ms_refine_" + std::to_string(r);
@@ -211,23 +194,74 @@ std::vector<const Cell*> pareto(const std::vector<Cell>& cells, double (*quality
 double q_p99(const Cell& c) { return c.cover.p99; }
 double q_holes(const Cell& c) { return c.holes; }
 
-int run_child(const std::vector<std::string>& args) {
-  std::vector<std::string> a = args;
-  std::vector<char*> argv;
-  for (std::string& s : a) argv.push_back(s.data());
-  argv.push_back(nullptr);
+// Runs gnuplot on `script` (its standard input) and returns what it writes on its standard
+// output: the PNG. The bytes are checked here, and written by AtomicFile, because gnuplot's
+// own writes to a file go unchecked (a full disk gave a truncated chart and success).
+std::string run_gnuplot(const std::string& gnuplot, const std::string& script, const std::string& path, SignalCleanup& cleanup) {
+  int in[2], out[2];
+  if (pipe2(in, O_CLOEXEC) != 0) throw std::runtime_error("cannot start gnuplot: pipe: " + std::string(std::strerror(errno)));
+  if (pipe2(out, O_CLOEXEC) != 0) {
+    const int err = errno;
+    close(in[0]), close(in[1]);
+    throw std::runtime_error("cannot start gnuplot: pipe: " + std::string(std::strerror(err)));
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, in[0], STDIN_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
+  std::string prog = gnuplot;
+  char* argv[] = {prog.data(), nullptr};
   pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  const int rc = posix_spawn(&pid, gnuplot.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(in[0]), close(out[1]);
+  if (rc != 0) {
+    close(in[1]), close(out[0]);
+    throw std::runtime_error("cannot start gnuplot (" + gnuplot + "): " + std::strerror(rc));
+  }
+  cleanup.set_child(pid);
+  // The whole script first: gnuplot writes the PNG only when the multiplot ends, at its end.
+  // (SIGPIPE is ignored while a SignalCleanup lives: a gnuplot that died gives EPIPE.)
+  bool sent = true;
+  for (std::size_t off = 0; off < script.size();) {
+    const ssize_t n = ::write(in[1], script.data() + off, script.size() - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      sent = false;
+      break;
+    }
+    off += static_cast<std::size_t>(n);
+  }
+  close(in[1]);
+  std::string png;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(out[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    png.append(buf, static_cast<std::size_t>(n));
+  }
+  close(out[0]);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  return status;
+  cleanup.set_child(0);
+  // A PNG ends with its IEND chunk: anything else is a chart gnuplot did not finish.
+  static const char kIend[] = "\0\0\0\0IEND\xAE\x42\x60\x82";
+  const bool complete = png.size() > 20 && png.compare(0, 4, "\x89PNG") == 0 &&
+                        png.compare(png.size() - 12, 12, std::string(kIend, 12)) == 0;
+  if (!sent || !(WIFEXITED(status) && WEXITSTATUS(status) == 0) || !complete)
+    throw std::runtime_error("gnuplot failed to draw '" + path + "' (" +
+                             (WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
+                                                : "signal " + std::to_string(WTERMSIG(status))) +
+                             (complete ? "" : ", incomplete PNG") + "; see its message above)");
+  return png;
 }
 
-void make_plot(const std::vector<Cell>& cells, const std::vector<int>& refines, const std::string& title,
-               const std::string& gnuplot, const std::string& path, SignalCleanup& cleanup) {
-  const std::string data = path + ".dat", script = path + ".gp", tmp = path + ".tmp";
-  const int s1 = cleanup.add_file(data), s2 = cleanup.add_file(script), s3 = cleanup.add_file(tmp);
+// The chart as PNG bytes. The data goes inline (a gnuplot datablock), so no scratch file is
+// made, and none can be left behind.
+std::string make_plot(const std::vector<Cell>& cells, const std::vector<int>& refines, const std::string& title,
+                      const std::string& gnuplot, const std::string& path, SignalCleanup& cleanup) {
   auto quote = [](const std::string& s) {
     std::string q = "'";
     for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
@@ -248,39 +282,28 @@ void make_plot(const std::vector<Cell>& cells, const std::vector<int>& refines, 
       d += fmt(c->stats.ms_sample) + "," + fmt(q(*c)) + ",d" + std::to_string(c->depth) + " r" + std::to_string(c->refine) + "\n";
     d += "\n\n";
   }
+  const std::string data = "$cells";
   const int front0 = static_cast<int>(refines.size());
-  std::string g;
-  g += "set terminal pngcairo size 1500,640 font 'DejaVu Sans,11'\nset output " + quote(tmp) + "\n";
+  std::string g = data + " << EOD\n" + d + "EOD\n";
+  g += "set terminal pngcairo size 1500,640 font 'DejaVu Sans,11'\n";
   g += "set datafile separator ','\nset grid\nset key top right box opaque\nset logscale x\n";
   g += "set multiplot layout 1,2 title " + quote(title) + "\n";
   auto panel = [&](int col, int front, const std::string& ylabel, bool logy) {
     std::string p = std::string(logy ? "set logscale y\nset key top right\n" : "unset logscale y\nset yrange [0:*]\nset key bottom left\n");
     p += "set xlabel 'sampling time (ms)'\nset ylabel " + quote(ylabel) + "\nplot ";
     for (std::size_t i = 0; i < refines.size(); ++i)
-      p += quote(data) + " index " + std::to_string(i) + " using 1:" + std::to_string(col) + " with linespoints pt 7 lw 2 title 'refine " +
-           std::to_string(refines[i]) + "', " + quote(data) + " index " + std::to_string(i) + " using 1:" + std::to_string(col) +
+      p += data + " index " + std::to_string(i) + " using 1:" + std::to_string(col) + " with linespoints pt 7 lw 2 title 'refine " +
+           std::to_string(refines[i]) + "', " + data + " index " + std::to_string(i) + " using 1:" + std::to_string(col) +
            ":4 with labels offset char 0,0.8 font ',8' notitle, ";
-    p += quote(data) + " index " + std::to_string(front) + " using 1:2 with steps lw 1.5 dt 2 lc rgb 'black' title 'cheapest way to each level', " +
-         quote(data) + " index " + std::to_string(front) + " using 1:2 with points pt 6 ps 2.2 lc rgb 'black' notitle, " +
-         quote(data) + " index " + std::to_string(front) + " using 1:2:3 with labels offset char 0,-1.1 font ',8' tc rgb 'black' notitle\n";
+    p += data + " index " + std::to_string(front) + " using 1:2 with steps lw 1.5 dt 2 lc rgb 'black' title 'cheapest way to each level', " +
+         data + " index " + std::to_string(front) + " using 1:2 with points pt 6 ps 2.2 lc rgb 'black' notitle, " +
+         data + " index " + std::to_string(front) + " using 1:2:3 with labels offset char 0,-1.1 font ',8' tc rgb 'black' notitle\n";
     return p;
   };
   g += panel(2, front0, "coverage: 99th-percentile distance from S to the sample", true);
   g += panel(3, front0 + 1, "hole fraction of the projected footprint", false);
   g += "unset multiplot\n";
-  write_atomically(data, d, cleanup);
-  write_atomically(script, g, cleanup);
-  const int st = run_child({gnuplot, script});
-  std::error_code ec;
-  fs::remove(data, ec);
-  fs::remove(script, ec);
-  if (!(WIFEXITED(st) && WEXITSTATUS(st) == 0) || !fs::exists(tmp)) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error("gnuplot failed to draw '" + path + "' (status " + std::to_string(st) + ")");
-  }
-  fs::rename(tmp, path, ec);
-  cleanup.forget(s1), cleanup.forget(s2), cleanup.forget(s3);
-  if (ec) throw UsageError("cannot write '" + path + "': " + ec.message());
+  return run_gnuplot(gnuplot, g, path, cleanup);
 }
 
 void run_profile(ProfileArgs a, const CLI::App& cmd) {
@@ -314,7 +337,9 @@ void run_profile(ProfileArgs a, const CLI::App& cmd) {
       throw UsageError("--plot needs gnuplot, which is not on PATH: install Debian's gnuplot-nox package (apt-get install gnuplot-nox, or scripts/setup); the CSV needs nothing");
   }
   SampleOptions base = a.sampling.options();
-  SignalCleanup cleanup(16, std::max(a.output.size(), a.plot.size()) + 16);
+  check_paths({}, {{"-o", a.output}, {"--plot", a.plot}});
+  // Kills gnuplot on a signal (the outputs are AtomicFiles, whose temporaries go by themselves).
+  SignalCleanup cleanup(1, 16);
   ProgressBar bar("profile");
 
   // The reference: the deepest grid depth, more refinement, its own seed (independent of the
@@ -379,16 +404,24 @@ void run_profile(ProfileArgs a, const CLI::App& cmd) {
     }
   bar.finish();
 
-  write_atomically(a.output, csv_table(cells, max_refine), cleanup);
   std::fprintf(stderr, "%6s %6s %10s %10s %12s %12s %8s\n", "depth", "refine", "points", "ms_sample", "cover_p99", "cover_max", "holes");
   for (const Cell& c : cells)
     std::fprintf(stderr, "%6d %6d %10zu %10.1f %12.5g %12.5g %8.4f\n", c.depth, c.refine, c.points, c.stats.ms_sample, c.cover.p99,
                  c.cover.max, c.holes);
+  // The table and the chart land together, once both are made.
+  AtomicFile csv(a.output);
+  csv.write(csv_table(cells, max_refine));
+  std::vector<AtomicFile*> files = {&csv};
+  std::unique_ptr<AtomicFile> chart;
   if (!a.plot.empty()) {
     const std::string title = "surf4 profile: " + a.sampling.label() + " (reference: depth " + std::to_string(max_depth) + ", " +
                               std::to_string(ref_refine) + " refinements; holes at " + a.size + ", point size " + std::to_string(a.point_size) + ")";
-    make_plot(cells, refines, title, gnuplot, a.plot, cleanup);
+    const std::string png = make_plot(cells, refines, title, gnuplot, a.plot, cleanup);
+    chart = std::make_unique<AtomicFile>(a.plot);
+    chart->write(png);
+    files.push_back(chart.get());
   }
+  commit_all(files);
   std::fprintf(stderr, "surf4 profile: %zu cells -> %s%s\n", cells.size(), a.output.c_str(), a.plot.empty() ? "" : (" and " + a.plot).c_str());
 }
 

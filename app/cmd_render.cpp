@@ -4,6 +4,7 @@
 
 #include "app/command.h"
 #include "app/json_writer.h"
+#include "app/output_paths.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
 
@@ -28,13 +29,8 @@ void run_render(const RenderArgs& a, const CLI::App& cmd) {
   } catch (const ImageFileError& e) {
     throw UsageError(e.what());
   }
-  if (!a.options.save_scene.empty()) {
-    try {
-      write_scene(scene, a.options.save_scene);
-    } catch (const SceneFileError& e) {
-      throw UsageError(e.what());
-    }
-  }
+  check_paths({{"--points", scene.points}, {"--scene", a.options.scene_file}},
+              {{"-o", a.output}, {"--save-scene", a.options.save_scene}});
 
   SampleStats st;
   PointSet points;
@@ -46,11 +42,9 @@ void run_render(const RenderArgs& a, const CLI::App& cmd) {
   if (points.empty()) std::fprintf(stderr, "surf4: warning: no points to render (the image is background only)\n");
   RenderTimings rt;
   const Image image = render_points(scene, points, format, &rt, gl_context);
-  try {
-    write_image(image, a.output, scene_metadata(scene, command_line()));
-  } catch (const ImageFileError& e) {
-    throw UsageError(e.what());
-  }
+  // The image and the scene file land together, and only now that the render succeeded (a
+  // failure writes neither; a failure to write is exit status 1).
+  write_outputs(image, a.output, scene, a.options.save_scene, scene_metadata(scene, command_line()));
   const double ms_total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (a.stats) {
     JsonObject j;

@@ -4,6 +4,7 @@
 
 #include "app/command.h"
 #include "app/json_writer.h"
+#include "app/output_paths.h"
 #include "app/progress.h"
 #include "app/sampling_args.h"
 #include "core/io/point_io.h"
@@ -47,6 +48,7 @@ void run_sample(const SampleArgs& a) {
   };
   if (!ends_with(".ply") && !ends_with(".csv"))
     throw UsageError("-o must name a .ply or .csv file, got '" + out + "'");
+  check_paths({}, {{"-o", out}});
   Tape tape = a.sampling.tape();
   Box box = a.sampling.box();
   SampleOptions opt = a.sampling.options();
@@ -55,11 +57,8 @@ void run_sample(const SampleArgs& a) {
   SampleStats st;
   PointSet ps = sample(tape, box, opt, &st);
   bar.finish();
-  try {
-    write_points(ps, out, a.command_line);
-  } catch (const PointFileError& e) {
-    throw UsageError(e.what());
-  }
+  // The name was checked above: what fails now is the machine (OutputFileError, exit 1).
+  write_points(ps, out, a.command_line);
   const double ms_total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (a.stats) {
     std::printf("%s\n", stats_json(st, ms_total, opt.certify).c_str());

@@ -1,8 +1,11 @@
 // The surf4 program: dispatches to the registered subcommands and maps failures to exit
 // statuses (0 success, 2 bad usage or input, 1 anything else).
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -72,6 +75,14 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "surf4: error: %s\n", e.what());
+    return 1;
+  }
+  // What a command printed may still sit in stdio's buffer: a full disk or a closed pipe
+  // shows only now, and must not pass for success.
+  std::cout.flush();
+  errno = 0;
+  if (std::fflush(stdout) != 0 || std::ferror(stdout) || !std::cout) {
+    std::fprintf(stderr, "surf4: error: cannot write to standard output: %s\n", errno ? std::strerror(errno) : "write error");
     return 1;
   }
   return 0;

@@ -10,6 +10,7 @@
 #include "core/boundary/boundary_distance.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
+#include "core/io/atomic_file.h"
 #include "core/io/point_io.h"
 #include "core/shade/colormap.h"
 #include "core/shade/point_attributes.h"
@@ -285,6 +286,23 @@ ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line
   m.command_line = command_line;
   m.parameters.emplace_back("scene", scene_to_toml(scene));
   return m;
+}
+
+void write_outputs(const Image& image, const std::string& path, const Scene& scene, const std::string& save_scene,
+                   const ImageMetadata& meta) {
+  AtomicFile out(path);
+  write_image(image, out, meta);
+  if (save_scene.empty()) {
+    out.commit();
+    return;
+  }
+  AtomicFile scene_file(save_scene);
+  scene_file.write(scene_to_toml(scene));
+  commit_all({&out, &scene_file});
+}
+
+void save_scene_if_asked(const Scene& scene, const std::string& save_scene) {
+  if (!save_scene.empty()) write_scene(scene, save_scene);
 }
 
 }  // namespace surf4::app

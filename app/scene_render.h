@@ -76,4 +76,11 @@ Image render_points(const Scene& scene, const PointSet& points, Image::Format fo
 // The image metadata of a render: the command line and the scene as TOML.
 ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line);
 
+// Writes `image` to `path` and, when `save_scene` is not empty, the scene to it, committed
+// together (commit_all) once both are complete. Throws OutputFileError (exit status 1).
+void write_outputs(const Image& image, const std::string& path, const Scene& scene, const std::string& save_scene,
+                   const ImageMetadata& meta);
+// The scene alone (for a command whose output is not one image), when `save_scene` is given.
+void save_scene_if_asked(const Scene& scene, const std::string& save_scene);
+
 }  // namespace surf4::app

@@ -1,5 +1,6 @@
 // The three animation writers (GIF, MP4 via an ffmpeg child on a pipe, image sequences) and the
-// name rules that pick one; temporary names are renamed into place only by finish().
+// name rules that pick one; every file goes through an AtomicFile, renamed into place only by
+// finish().
 #include "core/io/animation_io.h"
 
 #include <fcntl.h>
@@ -16,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "core/io/atomic_file.h"
 #include "core/io/gif_encoder.h"
 #include "core/io/oiio_module.h"
 #include "core/io/signal_cleanup.h"
@@ -56,11 +58,6 @@ std::pair<std::size_t, std::size_t> pattern_field(const std::string& p) {
 
 std::string errno_text() { return std::strerror(errno); }
 
-void remove_quietly(const std::string& path) {
-  std::error_code ec;
-  fs::remove(path, ec);
-}
-
 // Creates the missing folders above `path`; returns the ones it created, outermost first.
 std::vector<std::string> make_parent_folders(const std::string& path) {
   std::vector<std::string> made;
@@ -79,82 +76,46 @@ std::vector<std::string> make_parent_folders(const std::string& path) {
   return made;
 }
 
-void rename_into_place(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    remove_quietly(tmp);
-    throw AnimationFileError("cannot write '" + path + "': " + ec.message());
-  }
-}
-
 // --- GIF ------------------------------------------------------------------------------------
 
 class GifAnimationWriter final : public AnimationWriter {
  public:
-  GifAnimationWriter(const AnimationTarget& t, const AnimationSettings& s, SignalCleanup* cleanup)
-      : path_(t.path), tmp_(t.path + ".tmp"), settings_(s), cleanup_(cleanup) {
-    if (cleanup_) slot_ = cleanup_->add_file(tmp_);
-    file_ = std::fopen(tmp_.c_str(), "wb");
-    if (!file_) throw AnimationFileError("cannot write '" + path_ + "': " + errno_text());
-    write(gif_header(s.width, s.height, s.meta.command_line));
-  }
-  ~GifAnimationWriter() override {
-    if (!done_) abort();
+  GifAnimationWriter(const AnimationTarget& t, const AnimationSettings& s) : file_(t.path), settings_(s) {
+    file_.write(as_view(gif_header(s.width, s.height, s.meta.command_line)));
   }
   std::vector<uint8_t> encode(const Image& frame, int k) const override {
     return encode_gif_frame(quantize_frame(frame), gif_delay(k, settings_.fps));
   }
-  void append(std::vector<uint8_t> encoded, int) override { write(encoded); }
+  void append(std::vector<uint8_t> encoded, int) override { file_.write(as_view(encoded)); }
   void finish() override {
-    const uint8_t trailer = kGifTrailer;
-    write(std::vector<uint8_t>{trailer});
-    const bool ok = std::fflush(file_) == 0 && std::fclose(file_) == 0;
-    file_ = nullptr;
-    if (!ok) {
-      abort();
-      throw AnimationFileError("cannot write '" + path_ + "': " + errno_text());
-    }
-    rename_into_place(tmp_, path_);
-    if (cleanup_) cleanup_->forget(slot_);
-    done_ = true;
+    const char trailer = static_cast<char>(kGifTrailer);
+    file_.write(&trailer, 1);
+    file_.commit();
   }
-  void abort() noexcept override {
-    if (file_) std::fclose(file_);
-    file_ = nullptr;
-    remove_quietly(tmp_);
-    if (cleanup_) cleanup_->forget(slot_);
-    done_ = true;
-  }
+  void abort() noexcept override { file_.discard(); }
 
  private:
-  void write(const std::vector<uint8_t>& bytes) {
-    if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) {
-      const std::string why = errno_text();
-      abort();
-      throw AnimationFileError("cannot write '" + path_ + "': " + why);
-    }
+  static std::string_view as_view(const std::vector<uint8_t>& b) {
+    return {reinterpret_cast<const char*>(b.data()), b.size()};
   }
-  std::string path_, tmp_;
+  AtomicFile file_;
   AnimationSettings settings_;
-  SignalCleanup* cleanup_;
-  int slot_ = -1;
-  std::FILE* file_ = nullptr;
-  bool done_ = false;
 };
 
 // --- MP4 through ffmpeg ---------------------------------------------------------------------
 
+// ffmpeg writes the AtomicFile's temporary by name (MP4's index goes at the front, which
+// needs a seekable file, not a pipe); its exit status says whether every write succeeded,
+// and the AtomicFile fsyncs and renames it.
 class Mp4AnimationWriter final : public AnimationWriter {
  public:
   Mp4AnimationWriter(const AnimationTarget& t, const AnimationSettings& s, SignalCleanup* cleanup)
-      : path_(t.path), tmp_(t.path + ".tmp"), settings_(s), cleanup_(cleanup) {
+      : file_(t.path), settings_(s), cleanup_(cleanup) {
     const std::string ffmpeg = find_program("ffmpeg");
     if (ffmpeg.empty()) throw AnimationFileError(ffmpeg_missing_message());
     // yuv420p halves chroma both ways, so H.264 needs even sizes: pad by a background pixel.
     width_ = s.width + (s.width % 2);
     height_ = s.height + (s.height % 2);
-    if (cleanup_) slot_ = cleanup_->add_file(tmp_);
     char fps[32];
     std::snprintf(fps, sizeof fps, "%.6g", s.fps);
     const std::string size = std::to_string(width_) + "x" + std::to_string(height_);
@@ -164,7 +125,7 @@ class Mp4AnimationWriter final : public AnimationWriter {
         // sRGB in, BT.709 limited range out, and tagged as such so that players convert back.
         "-vf", "scale=out_color_matrix=bt709:out_range=tv,format=yuv420p", "-colorspace", "bt709",
         "-color_primaries", "bt709", "-color_trc", "iec61966-2-1", "-movflags", "+faststart",
-        "-metadata", "comment=" + s.meta.command_line, "-f", "mp4", "-y", tmp_};
+        "-metadata", "comment=" + s.meta.command_line, "-f", "mp4", "-y", file_.temp_path()};
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -186,7 +147,6 @@ class Mp4AnimationWriter final : public AnimationWriter {
     if (rc != 0) {
       close(fds[1]);
       pid_ = 0;
-      if (cleanup_) cleanup_->forget(slot_);
       throw AnimationFileError("cannot start ffmpeg (" + ffmpeg + "): " + std::strerror(rc));
     }
     pipe_ = fds[1];
@@ -214,7 +174,7 @@ class Mp4AnimationWriter final : public AnimationWriter {
       if (n <= 0) {
         const std::string why = errno == EPIPE ? "ffmpeg stopped reading (see its message above)" : errno_text();
         abort();
-        throw AnimationFileError("cannot write '" + path_ + "': " + why);
+        throw OutputFileError("cannot write '" + file_.path() + "': " + why);
       }
       off += static_cast<std::size_t>(n);
     }
@@ -225,10 +185,12 @@ class Mp4AnimationWriter final : public AnimationWriter {
     const int status = wait_child();
     if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
       abort();
-      throw AnimationFileError("ffmpeg failed to write '" + path_ + "' (status " + std::to_string(status) + ")");
+      throw OutputFileError("cannot write '" + file_.path() + "': ffmpeg failed (" +
+                            (WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
+                                               : "signal " + std::to_string(WTERMSIG(status))) +
+                            "; see its message above)");
     }
-    rename_into_place(tmp_, path_);
-    if (cleanup_) cleanup_->forget(slot_);
+    file_.commit();
     done_ = true;
   }
   void abort() noexcept override {
@@ -238,8 +200,7 @@ class Mp4AnimationWriter final : public AnimationWriter {
       kill(pid_, SIGKILL);
       wait_child();
     }
-    remove_quietly(tmp_);
-    if (cleanup_) cleanup_->forget(slot_);
+    file_.discard();
     done_ = true;
   }
 
@@ -252,10 +213,9 @@ class Mp4AnimationWriter final : public AnimationWriter {
     if (cleanup_) cleanup_->set_child(0);
     return status;
   }
-  std::string path_, tmp_;
+  AtomicFile file_;
   AnimationSettings settings_;
   SignalCleanup* cleanup_;
-  int slot_ = -1;
   int width_ = 0, height_ = 0;
   pid_t pid_ = 0;
   int pipe_ = -1;
@@ -264,46 +224,46 @@ class Mp4AnimationWriter final : public AnimationWriter {
 
 // --- image sequences ------------------------------------------------------------------------
 
+// Every frame goes to its own temporary (in parallel); finish() renames them all at once
+// (commit_all), so an interrupted or failed animation leaves the frames of an earlier run as
+// they were and no new frame in place.
 class SequenceWriter final : public AnimationWriter {
  public:
   SequenceWriter(const AnimationTarget& t, const AnimationSettings& s, SignalCleanup* cleanup)
-      : pattern_(t.path), settings_(s), cleanup_(cleanup) {
+      : pattern_(t.path), settings_(s), cleanup_(cleanup), files_(static_cast<std::size_t>(s.frames)) {
     created_ = make_parent_folders(sequence_frame_path(pattern_, 0));
-    if (cleanup_) {
+    if (cleanup_)
       for (const std::string& f : created_) cleanup_->add_folder(f);
-      // Every name a frame may take, registered before any is written (the frames are written
-      // in parallel, and registration is single-threaded).
-      for (int k = 0; k < s.frames; ++k) {
-        const std::string p = sequence_frame_path(pattern_, k);
-        cleanup_->add_file(p);
-        cleanup_->add_file(p + ".tmp");
-      }
-    }
   }
   ~SequenceWriter() override {
     if (!done_) abort();
   }
-  // Each frame file is written (atomically) here, in parallel.
+  // Each frame is encoded and written to its temporary here, in parallel (each k once).
   std::vector<uint8_t> encode(const Image& frame, int k) const override {
+    auto file = std::make_unique<AtomicFile>(sequence_frame_path(pattern_, k));
     try {
-      write_image(frame, sequence_frame_path(pattern_, k), settings_.meta);
+      write_image(frame, *file, settings_.meta);
     } catch (const ImageFileError& e) {
       throw AnimationFileError(e.what());
     }
+    file->close();
+    files_[static_cast<std::size_t>(k)] = std::move(file);
     return {};
   }
   void append(std::vector<uint8_t>, int) override {}
   void finish() override {
+    std::vector<AtomicFile*> all;
+    for (auto& f : files_) {
+      if (!f) throw std::logic_error("SequenceWriter: a frame was never encoded");
+      all.push_back(f.get());
+    }
+    commit_all(all);
     if (cleanup_) cleanup_->forget_all();
     done_ = true;
   }
-  // All or nothing: the frames already written go too, then the folders made for them.
+  // All or nothing: the temporaries go, then the folders made for them.
   void abort() noexcept override {
-    for (int k = 0; k < settings_.frames; ++k) {
-      const std::string p = sequence_frame_path(pattern_, k);
-      remove_quietly(p);
-      remove_quietly(p + ".tmp");
-    }
+    files_.clear();
     for (auto it = created_.rbegin(); it != created_.rend(); ++it) {
       std::error_code ec;
       fs::remove(*it, ec);  // only when empty
@@ -316,6 +276,7 @@ class SequenceWriter final : public AnimationWriter {
   std::string pattern_;
   AnimationSettings settings_;
   SignalCleanup* cleanup_;
+  mutable std::vector<std::unique_ptr<AtomicFile>> files_;  // slot k written by encode(k) only
   std::vector<std::string> created_;
   bool done_ = false;
 };
@@ -399,7 +360,7 @@ std::unique_ptr<AnimationWriter> open_animation(const AnimationTarget& target, c
     throw std::invalid_argument("open_animation: needs a size, at least one frame and a positive rate");
   switch (target.kind) {
     case AnimationKind::Gif:
-      return std::make_unique<GifAnimationWriter>(target, settings, cleanup);
+      return std::make_unique<GifAnimationWriter>(target, settings);
     case AnimationKind::Mp4:
       return std::make_unique<Mp4AnimationWriter>(target, settings, cleanup);
     case AnimationKind::Sequence:

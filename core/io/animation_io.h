@@ -52,8 +52,10 @@ struct AnimationSettings {
 // Frames go in through two steps so that the costly part runs in parallel: encode() is
 // thread-safe and may run in any order; append() takes the results in frame order from one
 // thread. Nothing appears at the target path until finish(); abort() (or destruction before
-// finish) removes everything this writer made. With `cleanup`, everything it makes is also
-// registered there, so that a signal removes it.
+// finish) removes everything this writer made, and leaves what was at the target before
+// (an older file, an older sequence's frames) as it was. Every file goes through an
+// AtomicFile, whose temporaries a signal removes; with `cleanup`, the folders a sequence
+// creates and the ffmpeg child are registered there too.
 class AnimationWriter {
  public:
   virtual ~AnimationWriter() = default;
@@ -63,8 +65,9 @@ class AnimationWriter {
   virtual void abort() noexcept = 0;
 };
 
-// Throws AnimationFileError when the output cannot be started (ffmpeg missing, folder not
-// writable). A SignalCleanup needs room for 2·frames + 8 paths of the target's length + 16.
+// Throws AnimationFileError when the output cannot be started (ffmpeg missing) and
+// OutputFileError when it cannot be written (here or later: folder not writable, disk full).
+// A SignalCleanup needs room for the folders above the target, of the target's length.
 std::unique_ptr<AnimationWriter> open_animation(const AnimationTarget& target, const AnimationSettings& settings,
                                                 SignalCleanup* cleanup);
 

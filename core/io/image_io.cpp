@@ -1,5 +1,6 @@
-// Image files by extension (PNG, EXR, TIFF). OpenImageIO does the work, in the module that
-// core/io/oiio_module.h loads on first use; this file decides formats and names.
+// Image files by extension (PNG, EXR, TIFF). OpenImageIO encodes and decodes, in the module
+// that core/io/oiio_module.h loads on first use; this file decides formats and names, and
+// AtomicFile writes the bytes.
 #include "core/io/image_io.h"
 
 #include <algorithm>
@@ -42,9 +43,19 @@ Image::Format file_format_for(const std::string& path) {
   return format;
 }
 
+void write_image(const Image& image, AtomicFile& out, const ImageMetadata& meta) {
+  const Image::Format file_format = file_format_for(out.path());
+  const std::vector<uint8_t> bytes = oiio_module().encode_image(image, out.path(), file_format, meta);
+  out.write(bytes.data(), bytes.size());
+}
+
 void write_image(const Image& image, const std::string& path, const ImageMetadata& meta) {
   const Image::Format file_format = file_format_for(path);
-  oiio_module().write_image(image, path, file_format, meta);
+  // Encoded before the temporary exists: an encoding error leaves no file to remove.
+  const std::vector<uint8_t> bytes = oiio_module().encode_image(image, path, file_format, meta);
+  AtomicFile out(path);
+  out.write(bytes.data(), bytes.size());
+  out.commit();
 }
 
 Image read_image(const std::string& path, ImageMetadata* meta) { return oiio_module().read_image(path, meta); }

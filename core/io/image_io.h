@@ -1,5 +1,5 @@
 // The renderer's image type and its files: PNG, EXR and TIFF through OpenImageIO, chosen by
-// extension, with metadata (command line and parameters), written to a temporary name first.
+// extension, with metadata (command line and parameters), written through an AtomicFile.
 #pragma once
 
 #include <cstddef>
@@ -8,6 +8,8 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "core/io/atomic_file.h"
 
 namespace surf4 {
 
@@ -51,8 +53,13 @@ Image::Format prepare_image_output(const std::string& path);
 // Writes `image` (converted to the file's pixel format) with `meta`: ImageDescription,
 // Software "surf4 <version>", and one "surf4:<name>" attribute per parameter (PNG text
 // chunks and EXR string attributes keep them; TIFF keeps ImageDescription and Software).
-// Written to "<path>.tmp" then renamed: nothing is left at `path` on failure.
+// Encoded in memory, then written through an AtomicFile: on any failure the file at `path`
+// (if any) is as it was. Throws ImageFileError for a name or an image it cannot encode,
+// OutputFileError when the file cannot be written (disk full, missing folder, ...).
 void write_image(const Image& image, const std::string& path, const ImageMetadata& meta = {});
+// The same into an open AtomicFile (its path() names the format), which the caller commits:
+// for a group of files that should appear together.
+void write_image(const Image& image, AtomicFile& out, const ImageMetadata& meta = {});
 
 // Reads any 1-4 channel image OpenImageIO can read into an RGBA Image (RGBA8 for 8-bit files,
 // RGBAF32 otherwise; missing alpha = 1, gray replicated). Fills `meta` when given.

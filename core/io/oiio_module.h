@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,14 +24,16 @@ struct RgbComparison {
 struct OiioModule {
   int abi = 0;  // kOiioModuleAbi of the module's build
   bool (*can_write)(const std::string& path);  // an OpenImageIO writer exists for this name
-  void (*write_image)(const Image& image, const std::string& path, Image::Format file_format, const ImageMetadata& meta);
+  // The file's bytes, in the format that `path`'s extension names (nothing is written).
+  std::vector<uint8_t> (*encode_image)(const Image& image, const std::string& path, Image::Format file_format,
+                                       const ImageMetadata& meta);
   Image (*read_image)(const std::string& path, ImageMetadata* meta);
   Image (*contact_sheet)(const std::vector<const Image*>& images, const std::vector<std::string>& captions, int columns,
                          int tile, const float background[4]);
   std::vector<Image> (*read_subimages)(const std::string& path);  // every subimage, as RGBA8
   RgbComparison (*compare_rgb)(const Image& a, const Image& b, float fail, float warn);
 };
-inline constexpr int kOiioModuleAbi = 1;
+inline constexpr int kOiioModuleAbi = 2;
 
 // The module, loaded once (thread-safe). Throws ImageFileError saying where it looked when it
 // cannot be loaded. Looked for at $SURF4_OIIO_MODULE, then where the build put it.

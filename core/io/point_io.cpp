@@ -1,13 +1,14 @@
-// PLY and CSV reading and writing for PointSet, with atomic writes (temporary + rename) and
+// PLY and CSV reading and writing for PointSet, written through an AtomicFile, and
 // bounds-checked parsing that turns every corrupt input into a PointFileError.
 #include "core/io/point_io.h"
+
+#include "core/io/atomic_file.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <cctype>
 #include <cerrno>
@@ -53,68 +54,6 @@ Format format_of(const std::string& path) {
   if (ext == "csv") return Format::Csv;
   fail(path, "unknown point file extension '." + path.substr(dot + 1) + "' (use .ply or .csv)");
 }
-
-// ---------------------------------------------------------------------------------------
-// Atomic output: the data goes to a unique temporary file beside the target (same file
-// system, so rename() is atomic); the target appears only after every byte was written.
-
-class AtomicFile {
- public:
-  explicit AtomicFile(const std::string& path) : path_(path) {
-    static std::atomic<unsigned> counter{0};
-    const auto slash = path.find_last_of('/');
-    const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-    const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
-    if (base.empty()) fail(path, "not a file name");
-    for (int attempt = 0; attempt < 100; ++attempt) {
-      tmp_ = dir + "." + base + ".tmp" + std::to_string(::getpid()) + "-" +
-             std::to_string(counter.fetch_add(1));
-      // 0666 lets the umask decide the final mode, as for any file the user creates.
-      const int fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-      if (fd >= 0) {
-        file_ = ::fdopen(fd, "wb");
-        if (!file_) {
-          const int err = errno;
-          ::close(fd);
-          ::unlink(tmp_.c_str());
-          fail_errno(path, "write", err);
-        }
-        return;
-      }
-      if (errno != EEXIST) fail_errno(path, "write", errno);
-    }
-    fail(path, "cannot write: no free temporary name");
-  }
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
-  ~AtomicFile() {
-    if (file_) std::fclose(file_);
-    if (!committed_) ::unlink(tmp_.c_str());
-  }
-
-  void write(const void* data, std::size_t bytes) {
-    if (bytes && std::fwrite(data, 1, bytes, file_) != bytes) fail_errno(path_, "write", errno);
-  }
-  void write(std::string_view s) { write(s.data(), s.size()); }
-
-  void commit() {
-    std::FILE* f = file_;
-    file_ = nullptr;
-    if (std::fflush(f) != 0) {
-      const int err = errno;
-      std::fclose(f);
-      fail_errno(path_, "write", err);
-    }
-    if (std::fclose(f) != 0) fail_errno(path_, "write", errno);
-    if (::rename(tmp_.c_str(), path_.c_str()) != 0) fail_errno(path_, "write", errno);
-    committed_ = true;
-  }
-
- private:
-  std::string path_, tmp_;
-  std::FILE* file_ = nullptr;
-  bool committed_ = false;
-};
 
 void check_shape(const PointSet& ps, const std::string& path) {
   if (ps.dim < 1 || ps.tangent_dim < 0) fail(path, "cannot write a point set of dimension " + std::to_string(ps.dim));

@@ -1,5 +1,5 @@
 // Point-set files: PLY (binary little-endian; ASCII read too) and CSV, chosen by extension,
-// written atomically (temporary name in the same directory, then rename).
+// written through an AtomicFile (core/io/atomic_file.h).
 #pragma once
 
 #include <stdexcept>
@@ -29,7 +29,8 @@ std::string tangent_name(int dim, int k, int axis);
 //  - CSV: a header line (x,y,z,w,t1x,...,t2w for surfaces in R4), then one line per point,
 //    each float in its shortest form that reads back to the same float (<= 9 digits).
 // Nothing is left at `path` unless the whole file was written; an existing file there is
-// replaced only on success. Throws PointFileError (with the path and strerror) on failure.
+// replaced only on success. Throws PointFileError for a bad name or point set, and
+// OutputFileError (with the path and strerror) when the file cannot be written.
 void write_points(const PointSet& points, const std::string& path, const std::string& comment = "");
 
 // Reads a PLY or CSV point file (by extension).

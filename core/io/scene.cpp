@@ -2,6 +2,8 @@
 // [colour], [image]); unknown keys are errors so a typo does not pass silently.
 #include "core/io/scene.h"
 
+#include "core/io/atomic_file.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -120,24 +122,7 @@ std::string scene_to_toml(const Scene& s) {
   return out.str();
 }
 
-void write_scene(const Scene& scene, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << scene_to_toml(scene);
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw SceneFileError("cannot write scene file '" + path + "'");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw SceneFileError("cannot write scene file '" + path + "': " + ec.message());
-  }
-}
+void write_scene(const Scene& scene, const std::string& path) { write_file_atomically(path, scene_to_toml(scene)); }
 
 Scene read_scene(const std::string& path) {
   toml::table root;

@@ -47,7 +47,7 @@ class SceneFileError : public std::runtime_error {
 };
 
 std::string scene_to_toml(const Scene& scene);
-// Writes atomically (temporary name, then rename). Throws SceneFileError.
+// Writes through an AtomicFile. Throws OutputFileError when the file cannot be written.
 void write_scene(const Scene& scene, const std::string& path);
 // Keys absent from the file keep their defaults. Throws SceneFileError.
 Scene read_scene(const std::string& path);

@@ -1,7 +1,9 @@
 // SignalCleanup: a fixed table of paths the handler walks with async-signal-safe calls only
-// (unlink, rmdir, kill, sigaction, raise). Slots are published with release stores so that a
+// (unlink, rmdir, kill, sigaction, raise), and removes the AtomicFile temporaries too. Slots are published with release stores so that a
 // handler running on another thread sees complete paths.
 #include "core/io/signal_cleanup.h"
+
+#include "core/io/atomic_file.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -43,11 +45,14 @@ void remove_kind(Table* t, int kind) {
 }
 
 extern "C" void on_signal(int sig) {
-  if (Table* t = g_table.exchange(nullptr)) {
+  Table* t = g_table.exchange(nullptr);
+  if (t) {
     if (const pid_t c = t->child.load()) kill(c, SIGKILL);
     remove_kind(t, kFile);
-    remove_kind(t, kFolder);
   }
+  // The temporaries of the AtomicFiles in flight, before the folders made for them.
+  remove_atomic_temporaries();
+  if (t) remove_kind(t, kFolder);
   struct sigaction dfl {};
   dfl.sa_handler = SIG_DFL;
   sigemptyset(&dfl.sa_mask);

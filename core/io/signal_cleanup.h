@@ -1,6 +1,7 @@
 // Ctrl-C without half-written output: while a SignalCleanup lives, SIGINT, SIGTERM and SIGHUP
-// remove the files and folders registered with it, kill a registered child, then end the
-// process with the signal's own default action (so a calling shell sees the interrupt).
+// kill a registered child, remove the files registered with it and every AtomicFile's
+// temporary (core/io/atomic_file.h), then the folders registered with it, and end the process
+// with the signal's own default action (so a calling shell sees the interrupt).
 #pragma once
 
 #include <sys/types.h>

@@ -4,11 +4,11 @@
 // here, through a negative row stride.
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 
 #include "core/io/oiio_module.h"
@@ -18,11 +18,18 @@ namespace {
 
 bool can_write(const std::string& path) { return static_cast<bool>(OIIO::ImageOutput::create(path)); }
 
-void write_image(const Image& image, const std::string& path, Image::Format file_format, const ImageMetadata& meta) {
+// Encoded into memory through an IOProxy: OpenImageIO's PNG writer does not report a failed
+// write (a full disk gave a truncated file and success), so the bytes are written, and every
+// write checked, by AtomicFile (core/io/atomic_file.h) instead.
+std::vector<uint8_t> encode_image(const Image& image, const std::string& path, Image::Format file_format,
+                                  const ImageMetadata& meta) {
   if (image.width <= 0 || image.height <= 0)
     throw ImageFileError("cannot write image '" + path + "': it is empty");
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw ImageFileError("cannot write image '" + path + "': " + OIIO::geterror());
+  if (!out->supports("ioproxy"))
+    throw ImageFileError("cannot write image '" + path + "': this OpenImageIO's " + out->format_name() +
+                         " writer cannot encode into memory");
 
   OIIO::ImageSpec spec(image.width, image.height, 4,
                        file_format == Image::Format::RGBA8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
@@ -32,8 +39,8 @@ void write_image(const Image& image, const std::string& path, Image::Format file
   if (!meta.command_line.empty()) spec.attribute("ImageDescription", meta.command_line);
   for (const auto& [name, value] : meta.parameters) spec.attribute("surf4:" + name, value);
 
-  // Same directory, so the rename is atomic; the writer was chosen by the real extension.
-  const std::string tmp = path + ".tmp";
+  std::vector<unsigned char> bytes;
+  OIIO::Filesystem::IOVecOutput proxy(bytes);
   const bool is8 = image.format == Image::Format::RGBA8;
   const OIIO::TypeDesc src_type = is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT;
   const std::size_t pixel_bytes = is8 ? 4 : 16;
@@ -41,22 +48,15 @@ void write_image(const Image& image, const std::string& path, Image::Format file
   const uint8_t* base = is8 ? image.rgba8.data() : reinterpret_cast<const uint8_t*>(image.rgbaf.data());
   // Top file row = our last row: start there and walk rows backwards.
   const uint8_t* top = base + row_bytes * (image.height - 1);
-  bool ok = out->open(tmp, spec) &&
-            out->write_image(src_type, top, static_cast<OIIO::stride_t>(pixel_bytes), -row_bytes) &&
-            out->close();
-  if (!ok) {
+  // The name only tells the writer the format: with a proxy it opens no file.
+  const bool ok = out->set_ioproxy(&proxy) && out->open(path, spec) &&
+                  out->write_image(src_type, top, static_cast<OIIO::stride_t>(pixel_bytes), -row_bytes) && out->close();
+  if (!ok || bytes.empty()) {
     const std::string why = out->geterror();
-    out.reset();
-    std::remove(tmp.c_str());
-    throw ImageFileError("cannot write image '" + path + "': " + why);
+    throw ImageFileError("cannot encode image '" + path + "': " + (why.empty() ? "no data" : why));
   }
   out.reset();
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw ImageFileError("cannot write image '" + path + "': " + ec.message());
-  }
+  return std::vector<uint8_t>(bytes.begin(), bytes.end());
 }
 
 Image read_image(const std::string& path, ImageMetadata* meta) {
@@ -218,7 +218,7 @@ const OiioModule kModule = [] {
   OiioModule m;
   m.abi = kOiioModuleAbi;
   m.can_write = can_write;
-  m.write_image = write_image;
+  m.encode_image = encode_image;
   m.read_image = read_image;
   m.contact_sheet = contact_sheet;
   m.read_subimages = read_subimages;

@@ -1,0 +1,62 @@
+// check_paths: one key per file (its identity, or its canonical name when it does not exist
+// yet), compared across every input and output.
+#include "app/output_paths.h"
+
+#include <sys/stat.h>
+
+#include <filesystem>
+
+#include "app/command.h"
+#include "core/io/atomic_file.h"
+
+namespace surf4::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string key_of(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0)
+    return "file " + std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
+  std::error_code ec;
+  // An output that does not exist yet is created where its symlink (if any) points.
+  const fs::path p = fs::weakly_canonical(fs::absolute(resolve_output_target(path)), ec);
+  return "name " + (ec ? path : p.string());
+}
+
+std::string quoted(const NamedPath& p) { return p.option + " '" + p.path + "'"; }
+
+void check_writable_place(const NamedPath& out) {
+  const std::string target = resolve_output_target(out.path);
+  struct stat st {};
+  if (::stat(target.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) throw UsageError(quoted(out) + ": is a folder; name a file");
+    if (!S_ISREG(st.st_mode)) throw UsageError(quoted(out) + ": exists and is not a regular file");
+    return;
+  }
+  if (out.may_create_folders) return;
+  const fs::path folder = fs::path(target).parent_path();
+  if (folder.empty()) return;
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) throw UsageError(quoted(out) + ": folder '" + folder.string() + "' does not exist");
+}
+
+}  // namespace
+
+void check_paths(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs) {
+  std::vector<std::pair<std::string, const NamedPath*>> seen;
+  for (const NamedPath& in : inputs)
+    if (!in.path.empty()) seen.emplace_back(key_of(in.path), &in);
+  for (const NamedPath& out : outputs) {
+    if (out.path.empty()) continue;
+    check_writable_place(out);
+    const std::string key = key_of(out.path);
+    for (const auto& [k, other] : seen)
+      if (k == key)
+        throw UsageError(quoted(out) + " and " + quoted(*other) + " name the same file; give " + out.option +
+                         " another name");
+    seen.emplace_back(key, &out);
+  }
+}
+
+}  // namespace surf4::app
