@@ -72,6 +72,22 @@ std::string join(const std::vector<double>& v) {
   return s;
 }
 
+// Files in `dir` (recursively) named like a temporary (AtomicFile's ".<name>.tmp<pid>-<n>").
+std::vector<std::string> temporaries(const std::string& dir) {
+  std::vector<std::string> found;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp") != std::string::npos) found.push_back(e.path().string());
+  return found;
+}
+
+// Whether a file whose name starts with `prefix` is in `dir`.
+bool has_file_starting(const std::string& dir, const std::string& prefix) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().filename().string().rfind(prefix, 0) == 0) return true;
+  return false;
+}
+
 // Small and quick: about 7 k points.
 const std::string kSurface = "--preset a --depth 16 --refine 1 --size 96x80";
 
@@ -134,7 +150,7 @@ TEST(AnimateCommand, GifHasNFramesCloseToTheRenderedOnesWithoutBanding) {
   const std::string common = kSurface + " --from 0,0,0,0,0,0 --to 0,60,0,0,0,0 --frames 4 --colormap twilight";
   ASSERT_EQ(run("animate " + common + " -o " + dir + "/a.gif").status, 0);
   ASSERT_EQ(run("animate " + common + " -o " + dir + "/p_%02d.png").status, 0);
-  EXPECT_FALSE(fs::exists(dir + "/a.gif.tmp"));
+  EXPECT_EQ(temporaries(dir), std::vector<std::string>{});
   const std::vector<surf4::Image> frames = surf4::read_animation_frames(dir + "/a.gif");
   ASSERT_EQ(frames.size(), 4u);
   for (int k = 0; k < 4; ++k) {
@@ -169,7 +185,7 @@ TEST(AnimateCommand, Mp4HasNFramesWhenFfmpegIsInstalled) {
   // An odd size: the writer pads to even for yuv420p.
   Result r = run("animate --preset a --depth 16 --refine 1 --size 95x71 --to 0,45,0,0,0,0 --frames 7 --fps 24 -o " + dir + "/a.mp4");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_FALSE(fs::exists(dir + "/a.mp4.tmp"));
+  EXPECT_EQ(temporaries(dir), std::vector<std::string>{});
   FILE* p = popen(("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
                    "stream=codec_name,pix_fmt,width,height,nb_read_frames -of csv=p=0 " + dir + "/a.mp4").c_str(), "r");
   char buf[256] = {0};
@@ -209,8 +225,9 @@ TEST(AnimateCommand, BadInputExitsTwoAndWritesNothing) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 0) << "bad input left files in " << dir;
 }
 
-// Starts surf4 with `args`, waits until `ready` exists, sends SIGINT, and returns the status.
-int interrupt_when(const std::vector<std::string>& args, const std::string& ready) {
+// Starts surf4 with `args`, waits until a file named `prefix`... is in `dir`, sends SIGINT, and
+// returns the status.
+int interrupt_when(const std::vector<std::string>& args, const std::string& dir, const std::string& prefix) {
   std::vector<std::string> all = {SURF4_BINARY};
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -223,9 +240,9 @@ int interrupt_when(const std::vector<std::string>& args, const std::string& read
   EXPECT_EQ(posix_spawn(&pid, SURF4_BINARY, &fa, nullptr, argv.data(), environ), 0);
   posix_spawn_file_actions_destroy(&fa);
   const auto t0 = std::chrono::steady_clock::now();
-  while (!fs::exists(ready) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+  while (!has_file_starting(dir, prefix) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  EXPECT_TRUE(fs::exists(ready)) << ready << " never appeared";
+  EXPECT_TRUE(has_file_starting(dir, prefix)) << dir << "/" << prefix << "... never appeared";
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -238,16 +255,16 @@ TEST(AnimateCommand, CtrlCLeavesNoPartialOutput) {
                                            "256x256", "--to", "0,90,0,0,0,0", "--frames", "2000"};
   std::vector<std::string> gif = common;
   gif.insert(gif.end(), {"-o", dir + "/a.gif"});
-  int status = interrupt_when(gif, dir + "/a.gif.tmp");
+  int status = interrupt_when(gif, dir, ".a.gif.tmp");
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << status;
   std::vector<std::string> seq = common;
   seq.insert(seq.end(), {"-o", dir + "/frames/f_%04d.png"});
-  status = interrupt_when(seq, dir + "/frames/f_0002.png");
+  status = interrupt_when(seq, dir + "/frames", ".f_0002.png.tmp");
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << status;
   if (!surf4::find_program("ffmpeg").empty()) {
     std::vector<std::string> mp4 = common;
     mp4.insert(mp4.end(), {"-o", dir + "/a.mp4"});
-    status = interrupt_when(mp4, dir + "/a.mp4.tmp");
+    status = interrupt_when(mp4, dir, ".a.mp4.tmp");
     EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << status;
   }
   std::vector<std::string> left;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -107,7 +108,10 @@ TEST(ProfileCommand, PlotNeedsGnuplotAndMakesAPng) {
   png.read(magic, 8);
   EXPECT_EQ(std::string(magic + 1, 3), "PNG");
   EXPECT_GT(fs::file_size(dir + "/t.png"), 10000u);
-  for (const char* leftover : {"/t.png.tmp", "/t.png.dat", "/t.png.gp", "/t.csv.tmp"}) EXPECT_FALSE(fs::exists(dir + leftover)) << leftover;
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"t.csv", "t.png"})) << "no temporary or scratch file is left";
 }
 
 TEST(ProfileCommand, BadInputExitsTwo) {

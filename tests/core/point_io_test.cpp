@@ -396,7 +396,7 @@ void expect_write_error(const PointSet& ps, const std::string& p, const std::str
   try {
     write_points(ps, p);
     ADD_FAILURE() << "no error writing " << p;
-  } catch (const PointFileError& e) {
+  } catch (const std::runtime_error& e) {  // PointFileError for names, OutputFileError for I/O
     const std::string msg = e.what();
     EXPECT_NE(msg.find(p), std::string::npos) << msg;
     EXPECT_NE(msg.find(what), std::string::npos) << "expected '" << what << "' in: " << msg;

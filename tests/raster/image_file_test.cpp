@@ -45,7 +45,8 @@ TEST(ImageFile, PngRoundTripWithMetadata) {
   EXPECT_EQ(back.parameters.size(), 2u);
   for (const auto& p : meta.parameters)
     EXPECT_NE(std::find(back.parameters.begin(), back.parameters.end(), p), back.parameters.end()) << p.first;
-  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path()))
+    EXPECT_EQ(e.path().filename().string().rfind(".a.png.tmp", 0), std::string::npos) << e.path();
   std::filesystem::remove(path);
 }
 
@@ -98,7 +99,7 @@ TEST(ImageFile, FailureLeavesNothing) {
   const std::string dir = temp_path("missing_dir");
   std::filesystem::remove_all(dir);
   const Image im = gradient(4, 4, Image::Format::RGBA8);
-  EXPECT_THROW(write_image(im, dir + "/x.png"), ImageFileError);
+  EXPECT_THROW(write_image(im, dir + "/x.png"), OutputFileError);
   EXPECT_FALSE(std::filesystem::exists(dir));
   const std::string bad = temp_path("d.unknown");
   EXPECT_THROW(write_image(im, bad), ImageFileError);
