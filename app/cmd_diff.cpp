@@ -34,9 +34,14 @@ void restore_background_alpha(Image& im, double alpha) {
   }
 }
 
-// Names and formats were checked before any work: a failure here is the machine's (exit 1).
+// An image that cannot be encoded is refused as before (exit 2); a failure to write it
+// (OutputFileError) is the machine's (exit 1).
 void write_render(const Image& im, const std::string& path, const Scene& scene) {
-  write_image(im, path, scene_metadata(scene, command_line()));
+  try {
+    write_image(im, path, scene_metadata(scene, command_line()));
+  } catch (const ImageFileError& e) {
+    throw UsageError(e.what());
+  }
 }
 
 Image::Format format_or_refuse(const std::string& path) {

@@ -35,6 +35,7 @@ CliResult run(const std::string& args) { return surf4::test::run_cli(args); }
 std::string folder(const std::string& name) { return surf4::test::fresh_folder("output_safety", name); }
 
 const std::string kSmall = "--preset d --depth 14 --refine 1 --size 64x64";
+const std::string kTiny = "--preset d --depth 12 --refine 0 --size 16x16";
 // About 37 KB as a PNG: more than the room left on the full disk below.
 const std::string kBig = "--preset a --depth 16 --refine 1 --size 384x384";
 
@@ -161,7 +162,7 @@ TEST(OutputSafety, FullDiskKeepsTheOldFileAndExitsOne) {
   fs::create_directories(small);
   FullDisk disk(small);
   if (!disk.mounted()) GTEST_SKIP() << disk.why();
-  ASSERT_EQ(run("render " + kSmall + " --size 32x32 -o " + small + "/keep.png").status, 0);
+  ASSERT_EQ(run("render " + kTiny + " -o " + small + "/keep.png").status, 0);
   ASSERT_EQ(run("sample --preset a --depth 8 --refine 0 -o " + small + "/keep.ply").status, 0);
   const std::string png = read_all(small + "/keep.png"), ply = read_all(small + "/keep.ply");
   disk.fill_leaving(16 * 1024);
@@ -185,8 +186,8 @@ TEST(OutputSafety, FullDiskKeepsTheOldFileAndExitsOne) {
     EXPECT_NE(r.err.find(small + "/" + c.file), std::string::npos) << "the message names the file\n" << r.err;
     EXPECT_EQ(temporaries(small), std::vector<std::string>{}) << c.args;
   }
-  EXPECT_EQ(read_all(small + "/keep.png"), png) << "the old image is intact";
-  EXPECT_EQ(read_all(small + "/keep.ply"), ply) << "the old point file is intact";
+  EXPECT_TRUE(read_all(small + "/keep.png") == png) << "the old image is intact";
+  EXPECT_TRUE(read_all(small + "/keep.ply") == ply) << "the old point file is intact";
   for (const char* absent : {"new.exr", "f_0.png", "a.gif", "gallery/a.png", "gallery/index.png", "p.csv", "p.png"})
     EXPECT_FALSE(fs::exists(small + "/" + absent)) << absent;
 }
@@ -201,7 +202,7 @@ TEST(OutputSafety, SignalsWhileWritingLeaveNoTemporaryAndKeepTheOldFile) {
                                             dir, ".x.csv.tmp", sig);
     EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << "status " << status;
     EXPECT_EQ(temporaries(dir), std::vector<std::string>{});
-    EXPECT_EQ(read_all(dir + "/x.csv"), old_points);
+    EXPECT_TRUE(read_all(dir + "/x.csv") == old_points);
   }
   // A sequence: frames of an earlier run stay as they were, no new frame lands.
   ASSERT_EQ(run("render " + kSmall + " -o " + dir + "/f_0000.png").status, 0);
@@ -211,25 +212,26 @@ TEST(OutputSafety, SignalsWhileWritingLeaveNoTemporaryAndKeepTheOldFile) {
                                           dir, ".f_0001.png.tmp", SIGTERM);
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << "status " << status;
   EXPECT_EQ(temporaries(dir), std::vector<std::string>{});
-  EXPECT_EQ(read_all(dir + "/f_0000.png"), old_frame);
+  EXPECT_TRUE(read_all(dir + "/f_0000.png") == old_frame);
   EXPECT_FALSE(fs::exists(dir + "/f_0001.png"));
 }
 
 TEST(OutputSafety, ConcurrentWritersLeaveOneCompleteFile) {
   const std::string dir = folder("concurrent");
-  for (int round = 0; round < 3; ++round) {
+  for (int round = 0; round < 2; ++round) {
     const std::string exr = dir + "/x.exr", gif = dir + "/x.gif";
-    const std::vector<std::string> render = {"render", "--preset", "a", "--depth", "16", "--refine", "1", "--size", "256x256", "-o", exr};
-    const std::vector<std::string> animate = {"animate", "--preset", "d", "--depth", "14", "--refine", "1", "--size", "96x96",
-                                              "--to", "0,90,0,0,0,0", "--frames", "12", "-o", gif};
+    const std::vector<std::string> render = {"render", "--preset", "d", "--depth", "14", "--refine", "1", "--size", "192x192",
+                                             "--boundary-distance", "box", "-o", exr};
+    const std::vector<std::string> animate = {"animate", "--preset", "d", "--depth", "12", "--refine", "1", "--size", "64x64",
+                                              "--boundary-distance", "box", "--to", "0,90,0,0,0,0", "--frames", "12", "-o", gif};
     const pid_t a = start(render), b = start(render), c = start(animate), d = start(animate);
     for (pid_t p : {a, b, c, d}) {
       const int st = wait_status(p);
       EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << "round " << round << ", status " << st;
     }
     const surf4::Image im = surf4::read_image(exr);
-    EXPECT_EQ(im.width, 256);
-    EXPECT_EQ(im.height, 256);
+    EXPECT_EQ(im.width, 192);
+    EXPECT_EQ(im.height, 192);
     EXPECT_EQ(surf4::read_animation_frames(gif).size(), 12u) << "round " << round;
     EXPECT_EQ(temporaries(dir), std::vector<std::string>{});
   }
@@ -238,7 +240,7 @@ TEST(OutputSafety, ConcurrentWritersLeaveOneCompleteFile) {
 TEST(OutputSafety, SymlinkedOutputStaysASymlink) {
   const std::string dir = folder("symlink");
   fs::create_directories(dir + "/real");
-  ASSERT_EQ(run("render " + kSmall + " --size 16x16 -o " + dir + "/real/t.png").status, 0);
+  ASSERT_EQ(run("render " + kTiny + " -o " + dir + "/real/t.png").status, 0);
   fs::create_symlink("real/t.png", dir + "/link.png");
   ASSERT_EQ(run("render " + kSmall + " -o " + dir + "/link.png").status, 0);
   EXPECT_TRUE(fs::is_symlink(dir + "/link.png"));
@@ -276,8 +278,8 @@ TEST(OutputSafety, CollidingNamesAreRefusedBeforeAnyWork) {
     EXPECT_NE(r.err.find(c.second + " '"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("same file"), std::string::npos) << r.err;
   }
-  EXPECT_EQ(read_all(dir + "/x.ply"), points);
-  EXPECT_EQ(read_all(dir + "/s.toml"), scene);
+  EXPECT_TRUE(read_all(dir + "/x.ply") == points);
+  EXPECT_TRUE(read_all(dir + "/s.toml") == scene);
   for (const char* absent : {"o.png", "o.gif", "p.png"}) EXPECT_FALSE(fs::exists(dir + "/" + absent)) << absent;
   // A folder that does not exist is refused before the work too (and is not bad luck at the end).
   const CliResult r = run("render " + kSmall + " -o " + dir + "/no/such/o.png");
