@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 
 #include <filesystem>
+#include <map>
 
 #include "app/command.h"
 #include "core/io/atomic_file.h"
@@ -44,18 +45,16 @@ void check_writable_place(const NamedPath& out) {
 }  // namespace
 
 void check_paths(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs) {
-  std::vector<std::pair<std::string, const NamedPath*>> seen;
+  std::map<std::string, const NamedPath*> seen;  // a sequence brings thousands of names
   for (const NamedPath& in : inputs)
-    if (!in.path.empty()) seen.emplace_back(key_of(in.path), &in);
+    if (!in.path.empty()) seen.emplace(key_of(in.path), &in);
   for (const NamedPath& out : outputs) {
     if (out.path.empty()) continue;
     check_writable_place(out);
-    const std::string key = key_of(out.path);
-    for (const auto& [k, other] : seen)
-      if (k == key)
-        throw UsageError(quoted(out) + " and " + quoted(*other) + " name the same file; give " + out.option +
-                         " another name");
-    seen.emplace_back(key, &out);
+    const auto [it, fresh] = seen.emplace(key_of(out.path), &out);
+    if (!fresh)
+      throw UsageError(quoted(out) + " and " + quoted(*it->second) + " name the same file; give " + out.option +
+                       " another name");
   }
 }
 

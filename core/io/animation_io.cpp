@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -104,6 +105,46 @@ class GifAnimationWriter final : public AnimationWriter {
 
 // --- MP4 through ffmpeg ---------------------------------------------------------------------
 
+// Whether the MP4 at `path` is whole: its top-level boxes tile the file exactly and include
+// the index (moov) and the data (mdat). ffmpeg reports a failed write (a full disk) on stderr
+// but may still exit 0, leaving a truncated file; this is what tells.
+bool mp4_is_complete(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  struct stat st {};
+  bool ok = ::fstat(fd, &st) == 0, moov = false, mdat = false;
+  const uint64_t size = ok ? static_cast<uint64_t>(st.st_size) : 0;
+  uint64_t off = 0;
+  while (ok && off < size) {
+    unsigned char h[16];
+    if (size - off < 8 || ::pread(fd, h, 8, static_cast<off_t>(off)) != 8) {
+      ok = false;
+      break;
+    }
+    uint64_t box = (uint64_t{h[0]} << 24) | (uint64_t{h[1]} << 16) | (uint64_t{h[2]} << 8) | h[3];
+    const std::string type(reinterpret_cast<const char*>(h + 4), 4);
+    if (box == 1) {  // a 64-bit size follows
+      if (size - off < 16 || ::pread(fd, h + 8, 8, static_cast<off_t>(off + 8)) != 8) {
+        ok = false;
+        break;
+      }
+      box = 0;
+      for (int i = 8; i < 16; ++i) box = (box << 8) | h[i];
+    } else if (box == 0) {  // to the end of the file
+      box = size - off;
+    }
+    if (box < 8 || box > size - off) {
+      ok = false;
+      break;
+    }
+    moov = moov || type == "moov";
+    mdat = mdat || type == "mdat";
+    off += box;
+  }
+  ::close(fd);
+  return ok && off == size && moov && mdat;
+}
+
 // ffmpeg writes the AtomicFile's temporary by name (MP4's index goes at the front, which
 // needs a seekable file, not a pipe); its exit status says whether every write succeeded,
 // and the AtomicFile fsyncs and renames it.
@@ -189,6 +230,11 @@ class Mp4AnimationWriter final : public AnimationWriter {
                             (WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
                                                : "signal " + std::to_string(WTERMSIG(status))) +
                             "; see its message above)");
+    }
+    if (!mp4_is_complete(file_.temp_path())) {
+      abort();
+      throw OutputFileError("cannot write '" + file_.path() +
+                            "': ffmpeg's file is incomplete (a full disk? see its message above)");
     }
     file_.commit();
     done_ = true;

@@ -34,6 +34,10 @@ std::atomic<Node*> g_nodes{nullptr};
 // Threads inside commit_all's renames. A handler on another thread waits for them, so that a
 // group of files lands whole or not at all.
 std::atomic<int> g_committing{0};
+// Set by the signal handler before it walks the list: other threads go on running while it
+// does, and a temporary they create after the walk would stay. Each creator checks it after
+// publishing its node (both sequentially consistent: one of the two always sees the other).
+std::atomic<int> g_dying{0};
 
 // A node holding `path`, not yet live (the file does not exist yet: a signal must not remove
 // a file of that name, which may be another process's).
@@ -101,6 +105,7 @@ void sync_folder(const std::string& folder) {
 }  // namespace
 
 void remove_atomic_temporaries() noexcept {
+  g_dying.store(1);
   while (g_committing.load(std::memory_order_acquire) > 0) {
     struct timespec ms {0, 1000000};
     nanosleep(&ms, nullptr);
@@ -148,7 +153,13 @@ AtomicFile::AtomicFile(const std::string& path) : path_(path) {
     // 0666: the umask decides the mode, as for any file the user creates.
     fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     const int err = errno;
-    if (fd_ >= 0) node->state.store(kLive, std::memory_order_release);
+    if (fd_ >= 0) node->state.store(kLive);
+    if (fd_ >= 0 && g_dying.load()) {
+      // A handler is ending the process and may have walked the list already: remove this
+      // one here, and wait for the end (the handler's thread raises the signal again).
+      ::unlink(temp_.c_str());
+      for (;;) ::pause();
+    }
     pthread_sigmask(SIG_SETMASK, &old, nullptr);
     if (fd_ >= 0) {
       slot_ = node;

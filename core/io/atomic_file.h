@@ -65,8 +65,10 @@ void write_file_atomically(const std::string& path, std::string_view bytes);
 // exist yet). Throws OutputFileError for a symlink loop.
 std::string resolve_output_target(const std::string& path);
 
-// Async-signal-safe: unlinks the temporary of every live AtomicFile. SignalCleanup's handler
-// calls it; AtomicFile's own handler (installed where a signal's action is the default) too.
+// Async-signal-safe, for a handler that then ends the process: unlinks the temporary of every
+// live AtomicFile, and makes any AtomicFile created from now on (on another thread) remove its
+// own. SignalCleanup's handler calls it; AtomicFile's own handler (installed where a signal's
+// action is the default) too.
 void remove_atomic_temporaries() noexcept;
 
 }  // namespace surf4

@@ -168,6 +168,7 @@ TEST(OutputSafety, FullDiskKeepsTheOldFileAndExitsOne) {
   disk.fill_leaving(16 * 1024);
   struct Case {
     std::string args, file;
+    bool says_why = true;  // the message carries strerror (ffmpeg prints its own instead)
   };
   std::vector<Case> cases = {
       {"render " + kBig + " -o " + small + "/keep.png", "keep.png"},
@@ -179,16 +180,18 @@ TEST(OutputSafety, FullDiskKeepsTheOldFileAndExitsOne) {
   };
   if (!surf4::find_program("gnuplot").empty())
     cases.push_back({"profile --preset d --depths 8:8 --refines 0:0 --size 64x64 -o " + small + "/p.csv --plot " + small + "/p.png", "p."});
+  if (!surf4::find_program("ffmpeg").empty())
+    cases.push_back({"animate " + kBig + " --to 0,90,0,0,0,0 --frames 3 -o " + small + "/a.mp4", "a.mp4", false});
   for (const Case& c : cases) {
     const CliResult r = run(c.args);
     EXPECT_EQ(r.status, 1) << c.args << "\n" << r.err;
-    EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << c.args << "\n" << r.err;
+    if (c.says_why) EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << c.args << "\n" << r.err;
     EXPECT_NE(r.err.find(small + "/" + c.file), std::string::npos) << "the message names the file\n" << r.err;
     EXPECT_EQ(temporaries(small), std::vector<std::string>{}) << c.args;
   }
   EXPECT_TRUE(read_all(small + "/keep.png") == png) << "the old image is intact";
   EXPECT_TRUE(read_all(small + "/keep.ply") == ply) << "the old point file is intact";
-  for (const char* absent : {"new.exr", "f_0.png", "a.gif", "gallery/a.png", "gallery/index.png", "p.csv", "p.png"})
+  for (const char* absent : {"new.exr", "f_0.png", "a.gif", "a.mp4", "gallery/a.png", "gallery/index.png", "p.csv", "p.png"})
     EXPECT_FALSE(fs::exists(small + "/" + absent)) << absent;
 }
 
@@ -228,6 +231,19 @@ TEST(OutputSafety, ConcurrentWritersLeaveOneCompleteFile) {
     for (pid_t p : {a, b, c, d}) {
       const int st = wait_status(p);
       EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << "round " << round << ", status " << st;
+    }
+    if (round == 0 && !surf4::find_program("ffmpeg").empty() && !surf4::find_program("ffprobe").empty()) {
+      // Two ffmpeg children writing one name: each has its own temporary.
+      std::vector<std::string> mp4 = animate;
+      mp4.back() = dir + "/x.mp4";
+      const pid_t e = start(mp4), f = start(mp4);
+      for (pid_t p : {e, f}) EXPECT_EQ(wait_status(p), 0);
+      FILE* probe = popen(("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 " +
+                           dir + "/x.mp4").c_str(), "r");
+      char buf[64] = {0};
+      const std::size_t n = std::fread(buf, 1, sizeof buf - 1, probe);
+      pclose(probe);
+      EXPECT_EQ(std::string(buf, n), "12\n") << "a decodable MP4 of every frame";
     }
     const surf4::Image im = surf4::read_image(exr);
     EXPECT_EQ(im.width, 192);
