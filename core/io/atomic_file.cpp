@@ -71,9 +71,9 @@ extern "C" void atomic_file_on_signal(int sig) {
   raise(sig);  // delivered when the handler returns: the process ends as the signal says
 }
 
-// Installs atomic_file_on_signal for each signal whose action is still the default. A signal the process
-// ignores (nohup, a background job's SIGINT) stays ignored, and a SignalCleanup's handler,
-// which removes these temporaries too, stays in place.
+// Installs atomic_file_on_signal for each signal whose action is still the default. A signal
+// the process ignores (nohup, a background job's SIGINT) stays ignored, and a SignalCleanup's
+// handler, which removes these temporaries too, stays in place.
 void ensure_handlers() {
   for (int s : kSignals) {
     struct sigaction cur {};
@@ -123,7 +123,7 @@ std::string resolve_output_target(const std::string& path) {
     const ssize_t n = ::readlink(p.c_str(), buf, sizeof buf - 1);
     if (n < 0) return p;
     const std::string link(buf, static_cast<std::size_t>(n));
-    p = link.front() == '/' ? link : folder_of(p) + link;
+    p = !link.empty() && link.front() == '/' ? link : folder_of(p) + link;
   }
   throw OutputFileError("cannot write '" + path + "': " + why_errno(ELOOP));
 }

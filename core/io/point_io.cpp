@@ -2,8 +2,6 @@
 // bounds-checked parsing that turns every corrupt input into a PointFileError.
 #include "core/io/point_io.h"
 
-#include "core/io/atomic_file.h"
-
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -21,6 +19,8 @@
 #include <optional>
 #include <string_view>
 #include <vector>
+
+#include "core/io/atomic_file.h"
 
 #ifndef SURF4_VERSION
 #define SURF4_VERSION "unknown"

@@ -2,14 +2,14 @@
 // [colour], [image]); unknown keys are errors so a typo does not pass silently.
 #include "core/io/scene.h"
 
-#include "core/io/atomic_file.h"
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
+
+#include "core/io/atomic_file.h"
 
 namespace surf4 {
 namespace {

@@ -1,9 +1,7 @@
 // SignalCleanup: a fixed table of paths the handler walks with async-signal-safe calls only
-// (unlink, rmdir, kill, sigaction, raise), and removes the AtomicFile temporaries too. Slots are published with release stores so that a
-// handler running on another thread sees complete paths.
+// (unlink, rmdir, kill, sigaction, raise), removing the AtomicFile temporaries too. Slots are
+// published with release stores so that a handler running on another thread sees complete paths.
 #include "core/io/signal_cleanup.h"
-
-#include "core/io/atomic_file.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -12,6 +10,8 @@
 #include <cstring>
 #include <memory>
 #include <stdexcept>
+
+#include "core/io/atomic_file.h"
 
 namespace surf4 {
 namespace {

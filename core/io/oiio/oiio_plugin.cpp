@@ -56,7 +56,7 @@ std::vector<uint8_t> encode_image(const Image& image, const std::string& path, I
     throw ImageFileError("cannot encode image '" + path + "': " + (why.empty() ? "no data" : why));
   }
   out.reset();
-  return std::vector<uint8_t>(bytes.begin(), bytes.end());
+  return bytes;
 }
 
 Image read_image(const std::string& path, ImageMetadata* meta) {
