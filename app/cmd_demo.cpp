@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "app/command.h"
+#include "app/output_paths.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
 #include "core/io/atomic_file.h"
@@ -58,6 +59,11 @@ void run_demo(const DemoArgs& a) {
   std::error_code ec;
   fs::create_directories(a.folder, ec);
   if (ec) throw UsageError("cannot create folder '" + a.folder + "': " + ec.message());
+  {
+    std::vector<NamedPath> outputs = {{"-o", (fs::path(a.folder) / "index.png").string()}};
+    for (const DemoLook& look : kLooks) outputs.push_back({"-o", (fs::path(a.folder) / (std::string(look.preset) + ".png")).string()});
+    check_paths({}, outputs);  // a folder we cannot write is refused before the work
+  }
   preload_oiio_module();  // OpenImageIO loads while the first surface is sampled
   std::vector<Image> images;
   std::vector<std::string> captions;

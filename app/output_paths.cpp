@@ -3,6 +3,10 @@
 #include "app/output_paths.h"
 
 #include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <filesystem>
 #include <map>
@@ -33,13 +37,18 @@ void check_writable_place(const NamedPath& out) {
   if (::stat(target.c_str(), &st) == 0) {
     if (S_ISDIR(st.st_mode)) throw UsageError(quoted(out) + ": is a folder; name a file");
     if (!S_ISREG(st.st_mode)) throw UsageError(quoted(out) + ": exists and is not a regular file");
-    return;
   }
-  if (out.may_create_folders) return;
-  const fs::path folder = fs::path(target).parent_path();
-  if (folder.empty()) return;
+  const fs::path parent = fs::path(target).parent_path();
+  const std::string folder = parent.empty() ? "." : parent.string();
   std::error_code ec;
-  if (!fs::is_directory(folder, ec)) throw UsageError(quoted(out) + ": folder '" + folder.string() + "' does not exist");
+  if (!fs::is_directory(folder, ec)) {
+    if (out.may_create_folders) return;
+    throw UsageError(quoted(out) + ": folder '" + folder + "' does not exist");
+  }
+  // The temporary is created in the folder and renamed there (the file's own mode does not
+  // matter): a folder we cannot write is refused now, not after the work.
+  if (::access(folder.c_str(), W_OK | X_OK) != 0)
+    throw UsageError(quoted(out) + ": cannot write in folder '" + folder + "': " + std::strerror(errno));
 }
 
 }  // namespace

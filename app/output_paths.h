@@ -17,7 +17,7 @@ struct NamedPath {
 // Files are compared by identity (st_dev, st_ino) where they exist, so that hard links,
 // symlinks and different spellings of one file all collide, and by weakly-canonical path
 // otherwise. Throws UsageError naming both options for a collision, and for an output whose
-// folder does not exist or that exists and is not a regular file.
+// folder does not exist or cannot be written, or that exists and is not a regular file.
 void check_paths(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs);
 
 }  // namespace surf4::app

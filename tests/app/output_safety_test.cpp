@@ -303,6 +303,23 @@ TEST(OutputSafety, CollidingNamesAreRefusedBeforeAnyWork) {
   EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
 }
 
+// A folder the user may not write: refused before the work, with the real cause (it was
+// reported after the work as "No such file or directory").
+TEST(OutputSafety, UnwritableFolderIsRefusedUpFrontWithTheRealCause) {
+  if (::geteuid() != 0 || ::access("/usr/bin/setpriv", X_OK) != 0)
+    GTEST_SKIP() << "needs root and setpriv to run surf4 as an unprivileged user (root may write anywhere)";
+  const std::string dir = folder("unwritable");  // root's, mode 0755: not writable by nobody
+  for (const std::string& args : {"profile --preset d --depths 8:8 --refines 0:0 --size 64x64 -o " + dir + "/p.csv",
+                                  "sample --preset a --depth 8 -o " + dir + "/x.ply"}) {
+    const CliResult r = surf4::test::run_cli(args, "setpriv --reuid=65534 --regid=65534 --clear-groups");
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("Permission denied"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(dir), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("points"), std::string::npos) << "refused before sampling\n" << r.err;
+  }
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
 TEST(OutputSafety, SceneFileIsWrittenOnlyWhenTheRenderSucceeds) {
   const std::string dir = folder("scene_last");
   {
