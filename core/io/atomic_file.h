@@ -44,9 +44,10 @@ class AtomicFile {
   const std::string& path() const { return path_; }        // as given (for messages)
   const std::string& target() const { return target_; }    // the file replaced on commit
   const std::string& temp_path() const { return temp_; }   // for a child that writes it by name
-  [[noreturn]] void fail(const std::string& why);           // discard(), then throw for this file
 
  private:
+  [[noreturn]] void fail(const std::string& why);  // discard(), then throw for this file
+
   std::string path_, target_, temp_;
   int fd_ = -1;
   void* slot_ = nullptr;  // this temporary's entry in the signal handler's list
