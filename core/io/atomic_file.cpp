@@ -35,9 +35,13 @@ std::atomic<Node*> g_nodes{nullptr};
 // group of files lands whole or not at all.
 std::atomic<int> g_committing{0};
 // Set by the signal handler before it walks the list: other threads go on running while it
-// does, and a temporary they create after the walk would stay. Each creator checks it after
-// publishing its node (both sequentially consistent: one of the two always sees the other).
+// does, and a temporary they create after the walk would stay. A creator counts itself in
+// g_creating, then checks g_dying before it creates and again after it publishes; the handler
+// waits for g_creating to drop to 0 after its walk. All sequentially consistent, so either the
+// handler's walk sees a new file or its creator sees g_dying and removes the file itself, and
+// nothing is left when the handler goes on to remove the folders (SignalCleanup).
 std::atomic<int> g_dying{0};
+std::atomic<int> g_creating{0};
 
 // A node holding `path`, not yet live (the file does not exist yet: a signal must not remove
 // a file of that name, which may be another process's).
@@ -106,12 +110,11 @@ void sync_folder(const std::string& folder) {
 
 void remove_atomic_temporaries() noexcept {
   g_dying.store(1);
-  while (g_committing.load(std::memory_order_acquire) > 0) {
-    struct timespec ms {0, 1000000};
-    nanosleep(&ms, nullptr);
-  }
-  for (Node* n = g_nodes.load(std::memory_order_acquire); n; n = n->next)
-    if (n->state.load(std::memory_order_acquire) == kLive) ::unlink(n->path);
+  struct timespec ms {0, 1000000};
+  while (g_committing.load() > 0) nanosleep(&ms, nullptr);
+  for (Node* n = g_nodes.load(); n; n = n->next)
+    if (n->state.load() == kLive) ::unlink(n->path);
+  while (g_creating.load() > 0) nanosleep(&ms, nullptr);
 }
 
 std::string resolve_output_target(const std::string& path) {
@@ -150,16 +153,23 @@ AtomicFile::AtomicFile(const std::string& path) : path_(path) {
     sigemptyset(&block);
     for (int s : kSignals) sigaddset(&block, s);
     pthread_sigmask(SIG_BLOCK, &block, &old);
+    g_creating.fetch_add(1);
+    // A handler is ending the process (on another thread): create nothing, and wait for the
+    // end, which its thread raises.
+    auto wait_for_the_end = [] {
+      g_creating.fetch_sub(1);
+      for (;;) ::pause();
+    };
+    if (g_dying.load()) wait_for_the_end();
     // 0666: the umask decides the mode, as for any file the user creates.
     fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     const int err = errno;
     if (fd_ >= 0) node->state.store(kLive);
     if (fd_ >= 0 && g_dying.load()) {
-      // A handler is ending the process and may have walked the list already: remove this
-      // one here, and wait for the end (the handler's thread raises the signal again).
-      ::unlink(temp_.c_str());
-      for (;;) ::pause();
+      ::unlink(temp_.c_str());  // the handler's walk may have missed it
+      wait_for_the_end();
     }
+    g_creating.fetch_sub(1);
     pthread_sigmask(SIG_SETMASK, &old, nullptr);
     if (fd_ >= 0) {
       slot_ = node;
