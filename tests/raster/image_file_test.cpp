@@ -45,8 +45,10 @@ TEST(ImageFile, PngRoundTripWithMetadata) {
   EXPECT_EQ(back.parameters.size(), 2u);
   for (const auto& p : meta.parameters)
     EXPECT_NE(std::find(back.parameters.begin(), back.parameters.end(), p), back.parameters.end()) << p.first;
+  // No temporary (".<name>.tmp<pid>-<n>") is left beside it.
+  const std::string temp_prefix = "." + std::filesystem::path(path).filename().string() + ".tmp";
   for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path()))
-    EXPECT_EQ(e.path().filename().string().rfind(".a.png.tmp", 0), std::string::npos) << e.path();
+    EXPECT_NE(e.path().filename().string().rfind(temp_prefix, 0), 0u) << e.path();
   std::filesystem::remove(path);
 }
 
