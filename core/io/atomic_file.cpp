@@ -7,9 +7,8 @@
 #include <limits.h>
 #include <signal.h>
 #include <sys/stat.h>
-#include <unistd.h>
-
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
