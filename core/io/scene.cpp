@@ -15,6 +15,8 @@
 #include <utility>
 #include <toml++/toml.h>
 
+#include "core/io/atomic_file.h"
+
 namespace surf4 {
 namespace {
 
@@ -193,24 +195,7 @@ std::string scene_to_toml(const Scene& s) {
   return out.str();
 }
 
-void write_scene(const Scene& scene, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << scene_to_toml(scene);
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw SceneFileError("cannot write scene file '" + path + "'");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw SceneFileError("cannot write scene file '" + path + "': " + ec.message());
-  }
-}
+void write_scene(const Scene& scene, const std::string& path) { write_file_atomically(path, scene_to_toml(scene)); }
 
 Scene read_scene(const std::string& path) {
   std::string text;
