@@ -580,7 +580,9 @@ inline Interval pow_k(double alo, double ahi, double blo, double bhi, bool& clip
   clip = alo < 0.0 || (alo <= 0.0 && blo <= 0.0);
   if (ahi < 0.0 || (ahi == 0.0 && bhi <= 0.0)) return Interval::make_empty();
   if (ahi == 0.0) return {0.0, 0.0};  // 0^b for the b > 0 part
-  const double al = max2(alo, 0.0);
+  // The base's part >= 0 starts at +0 even when alo is -0: pow(-0, y) is -inf for a negative
+  // odd integer y (and -0 for a positive odd one), which would drop the corner's +inf (0).
+  const double al = alo > 0.0 ? alo : 0.0;
   const double c1 = std::pow(al, blo), c2 = std::pow(al, bhi);
   const double c3 = std::pow(ahi, blo), c4 = std::pow(ahi, bhi);
   const double lo = max2(down_libm(min2(min2(c1, c2), min2(c3, c4))), 0.0);
