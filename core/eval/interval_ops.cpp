@@ -16,10 +16,12 @@
 //  - exactly rounded + - (sums never underflow: a subnormal sum is exact, and a sum rounds to 0
 //    only when it is 0), and sqrt: by |x|*2^-52, which is >= 1 ulp of x for normal x;
 //  - exactly rounded * and / (which may underflow): by |x|*2^-52 + denorm_min;
-//  - glibc results (faithful to ~2 ulps, but not directed): by |x|*2^-49 (>= 8 ulps) + 2^-1070;
+//  - glibc results (faithful to ~2 ulps, but not directed): by exactly 8 ulps, counted on the
+//    bit pattern (elem::step_down/step_up: through 0 and the subnormals, saturating at inf);
 //  - exp, sinh, cosh, sin, cos of our own (interval_ops_elementary.h, where their error bounds
-//    are derived; branch-free so these loops vectorise): by |x|*2^-44 + 2^-1070, and for sin
-//    and cos |k|*2^-84 more for k quarter turns reduced (arguments beyond 2^20 use glibc).
+//    are derived; branch-free so these loops vectorise): each a double-double rounded once
+//    (within 1.75 ulps), by 2 ulps, for sin and cos after adding the reduction's absolute
+//    error |k|*2^-118 for k quarter turns reduced (arguments beyond 2^20 use glibc).
 // Proof sketch for the lower bound d(x) = x - |x|*2^-52: for normal x in [2^e, 2^(e+1)) the
 // product |x|*2^-52 >= 2^(e-52) = ulp(x) (exact, or rounded but never below the representable
 // ulp), so x - |x|*2^-52 <= pred(x) exactly, and round-to-nearest is monotone, so the computed
@@ -50,8 +52,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMax = std::numeric_limits<double>::max();
 constexpr double kTiny = std::numeric_limits<double>::denorm_min();
 constexpr double kUlp = 0x1p-52;        // |x| * kUlp >= 1 ulp of x
-constexpr double kLibmRel = 0x1p-49;    // >= 8 ulps: glibc's worst documented error is ~2
-constexpr double kLibmAbs = 0x1p-1070;  // 16 subnormal ulps, for results near underflow
+constexpr int64_t kLibmSteps = 8;       // ulps: 4x glibc's worst documented error (~2 ulps)
 constexpr double kHugeArg = 0x1p40;     // beyond this, trig arguments are not reduced here
 
 inline double min2(double a, double b) { return b < a ? b : a; }
@@ -74,14 +75,8 @@ inline double up_uf(double x) {
   const double m = max2(x, -kMax);
   return m + std::fabs(m) * kUlp + kTiny;
 }
-inline double down_libm(double x) {
-  const double m = min2(x, kMax);
-  return m - std::fabs(m) * kLibmRel - kLibmAbs;
-}
-inline double up_libm(double x) {
-  const double m = max2(x, -kMax);
-  return m + std::fabs(m) * kLibmRel + kLibmAbs;
-}
+inline double down_libm(double x) { return elem::step_down(min2(x, kMax), kLibmSteps); }
+inline double up_libm(double x) { return elem::step_up(max2(x, -kMax), kLibmSteps); }
 
 inline bool is_empty(double lo, double hi) { return lo > hi; }
 inline Interval empty_if(bool e, double lo, double hi) {
@@ -193,25 +188,26 @@ inline Interval sqrt_k(double alo, double ahi, bool& clip) {
 
 // ---- exp, sinh, cosh on the branch-free approximations (these loops vectorise) ----
 
-[[gnu::always_inline]] inline double down_elem(double y, double extra) {
-  const double m = min2(y, kMax);
-  return m - std::fabs(m) * elem::kElemRel - (elem::kElemAbs + extra);
+// The bounds of an elementary result y (rounded once from a double-double, within
+// kElemErrUlps of the exact value; see interval_ops_elementary.h): kElemSteps ulps outward.
+[[gnu::always_inline]] inline double down_elem(double y) {
+  return elem::step_down(min2(y, kMax), elem::kElemSteps);
 }
-[[gnu::always_inline]] inline double up_elem(double y, double extra) {
-  const double m = max2(y, -kMax);
-  return m + std::fabs(m) * elem::kElemRel + (elem::kElemAbs + extra);
+[[gnu::always_inline]] inline double up_elem(double y) {
+  return elem::step_up(max2(y, -kMax), elem::kElemSteps);
 }
 
 [[gnu::always_inline]] inline Interval exp_k(double alo, double ahi) {
-  const double lo = max2(down_elem(elem::exp_approx(alo), 0.0), 0.0);
-  return empty_if(is_empty(alo, ahi), lo, up_elem(elem::exp_approx(ahi), 0.0));
+  const double lo = max2(down_elem(elem::exp_approx(alo)), 0.0);
+  return empty_if(is_empty(alo, ahi), lo, up_elem(elem::exp_approx(ahi)));
 }
 
 // sinh and cosh over [alo, ahi] from the half exponentials at the two endpoints (shared when
 // both are wanted: sinh_cosh_k).
-[[gnu::always_inline]] inline Interval sinh_from(double alo, double ahi, elem::HalfExps ea,
-                                                 elem::HalfExps eb) {
-  double lo = down_elem(elem::sinh_of(ea, alo), 0.0), hi = up_elem(elem::sinh_of(eb, ahi), 0.0);
+[[gnu::always_inline]] inline Interval sinh_from(double alo, double ahi, const elem::HalfExps& ea,
+                                                 const elem::HalfExps& eb) {
+  double lo = elem::enclose_down(elem::sinh_dd(ea, alo), 0.0);
+  double hi = elem::enclose_up(elem::sinh_dd(eb, ahi), 0.0);
   lo = alo >= 0.0 ? max2(lo, 0.0) : lo;  // sinh has x's sign
   hi = ahi <= 0.0 ? min2(hi, 0.0) : hi;
   return empty_if(is_empty(alo, ahi), lo, hi);
@@ -219,13 +215,14 @@ inline Interval sqrt_k(double alo, double ahi, bool& clip) {
 
 // cosh: 1 where the interval holds 0, else cosh of the least magnitude; cosh of the greatest
 // magnitude above (mig and mag are the endpoints' magnitudes, as mig()/mag() choose them).
-[[gnu::always_inline]] inline Interval cosh_from(double alo, double ahi, elem::HalfExps ea,
-                                                 elem::HalfExps eb) {
+[[gnu::always_inline]] inline Interval cosh_from(double alo, double ahi, const elem::HalfExps& ea,
+                                                 const elem::HalfExps& eb) {
   const bool straddle = (alo <= 0.0) & (ahi >= 0.0);
-  const double at_mig = alo > 0.0 ? elem::cosh_of(ea) : elem::cosh_of(eb);
-  const double at_mag = -alo < ahi ? elem::cosh_of(eb) : elem::cosh_of(ea);
-  const double lo = straddle ? 1.0 : max2(down_elem(at_mig, 0.0), 1.0);
-  return empty_if(is_empty(alo, ahi), lo, up_elem(at_mag, 0.0));
+  const elem::Dd ca = elem::cosh_dd(ea), cb = elem::cosh_dd(eb);
+  const elem::Dd at_mig = alo > 0.0 ? ca : cb;
+  const elem::Dd at_mag = -alo < ahi ? cb : ca;
+  const double lo = straddle ? 1.0 : max2(elem::enclose_down(at_mig, 0.0), 1.0);
+  return empty_if(is_empty(alo, ahi), lo, elem::enclose_up(at_mag, 0.0));
 }
 
 [[gnu::always_inline]] inline Interval sinh_k(double alo, double ahi) {
@@ -390,24 +387,25 @@ inline bool trig_reducible(double alo, double ahi) {
   return std::fabs(alo) <= elem::kTrigMaxArg && std::fabs(ahi) <= elem::kTrigMaxArg;
 }
 
-// periodic_k's logic, branch-free, on the values fa, fb of sin (Cos = false) or cos at the
-// endpoints, with their extra absolute errors ea, eb (the quarter-turn terms).
+// periodic_k's logic, branch-free, on enclosures [la, ua] and [lb, ub] of sin (Cos = false)
+// or cos at the two endpoints.
 template <bool Cos>
-[[gnu::always_inline]] inline Interval trig_from(double alo, double ahi, Turns t, double fa,
-                                                 double fb, double ea, double eb) {
+[[gnu::always_inline]] inline Interval trig_from(double alo, double ahi, Turns t, double la,
+                                                 double ua, double lb, double ub) {
   constexpr double max_r = Cos ? 0.0 : 1.0, min_r = Cos ? 2.0 : 3.0, pos_r = Cos ? -1.0 : 0.0;
-  double hi = may_contain(t, max_r, 4.0) ? 1.0 : min2(max2(up_elem(fa, ea), up_elem(fb, eb)), 1.0);
-  double lo = may_contain(t, min_r, 4.0) ? -1.0 : max2(min2(down_elem(fa, ea), down_elem(fb, eb)), -1.0);
+  double hi = may_contain(t, max_r, 4.0) ? 1.0 : min2(max2(ua, ub), 1.0);
+  double lo = may_contain(t, min_r, 4.0) ? -1.0 : max2(min2(la, lb), -1.0);
   lo = within(t, pos_r, 2.0, 4.0) ? max2(lo, 0.0) : lo;
   hi = within(t, pos_r + 2.0, 2.0, 4.0) ? min2(hi, 0.0) : hi;
   return empty_if(is_empty(alo, ahi), lo, hi);
 }
 
 // The reduction shared by sin and cos over one interval (valid for reducible arguments;
-// clamped both ways, since empty lanes have infinite bounds: lanes outside are redone anyway).
+// clamped both ways, since empty lanes have infinite bounds: lanes outside are redone anyway):
+// the enclosures of sin and cos at both endpoints, the reduction's absolute error included.
 struct TrigEnds {
   Turns t;
-  double sa, ca, sb, cb, ea, eb;  // sin, cos at both ends; their quarter-turn error terms
+  double sa_lo, sa_hi, ca_lo, ca_hi, sb_lo, sb_hi, cb_lo, cb_hi;
 };
 
 [[gnu::always_inline]] inline TrigEnds trig_ends(double alo, double ahi) {
@@ -415,25 +413,28 @@ struct TrigEnds {
   const double xa = min2(max2(alo, -m), m), xb = min2(max2(ahi, -m), m);
   TrigEnds e;
   e.t = quarter_turns(xa, xb);
-  double ka, kb;
-  elem::sincos_both(xa, &e.sa, &e.ca, &ka);
-  elem::sincos_both(xb, &e.sb, &e.cb, &kb);
-  e.ea = ka * elem::kElemPerTurn;
-  e.eb = kb * elem::kElemPerTurn;
+  elem::Dd sa, ca, sb, cb;
+  double ea, eb;
+  elem::sincos_dd(xa, &sa, &ca, &ea);
+  elem::sincos_dd(xb, &sb, &cb, &eb);
+  e.sa_lo = elem::enclose_down(sa, ea), e.sa_hi = elem::enclose_up(sa, ea);
+  e.ca_lo = elem::enclose_down(ca, ea), e.ca_hi = elem::enclose_up(ca, ea);
+  e.sb_lo = elem::enclose_down(sb, eb), e.sb_hi = elem::enclose_up(sb, eb);
+  e.cb_lo = elem::enclose_down(cb, eb), e.cb_hi = elem::enclose_up(cb, eb);
   return e;
 }
 
 template <bool Cos>
 [[gnu::always_inline]] inline Interval trig_k(double alo, double ahi) {
   const TrigEnds e = trig_ends(alo, ahi);
-  return Cos ? trig_from<true>(alo, ahi, e.t, e.ca, e.cb, e.ea, e.eb)
-             : trig_from<false>(alo, ahi, e.t, e.sa, e.sb, e.ea, e.eb);
+  return Cos ? trig_from<true>(alo, ahi, e.t, e.ca_lo, e.ca_hi, e.cb_lo, e.cb_hi)
+             : trig_from<false>(alo, ahi, e.t, e.sa_lo, e.sa_hi, e.sb_lo, e.sb_hi);
 }
 
 [[gnu::always_inline]] inline IntervalPair sin_cos_k(double alo, double ahi) {
   const TrigEnds e = trig_ends(alo, ahi);
-  return {trig_from<false>(alo, ahi, e.t, e.sa, e.sb, e.ea, e.eb),
-          trig_from<true>(alo, ahi, e.t, e.ca, e.cb, e.ea, e.eb)};
+  return {trig_from<false>(alo, ahi, e.t, e.sa_lo, e.sa_hi, e.sb_lo, e.sb_hi),
+          trig_from<true>(alo, ahi, e.t, e.ca_lo, e.ca_hi, e.cb_lo, e.cb_hi)};
 }
 
 template <bool Cos>

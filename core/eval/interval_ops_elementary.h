@@ -1,47 +1,89 @@
-// Branch-free exp, sinh, cosh, sin and cos with proven error bounds, so the interval loops
-// over them vectorise (glibc has no vector entry points whose error bound we could trust).
-// Private to core/eval: the interval operations widen these results by kElemRel/kElemAbs.
+// Branch-free exp, sinh, cosh, sin and cos with proven error bounds, so that the interval loops
+// over them vectorise (glibc has no vector entry points whose error bound we could trust), and
+// tight: each result is a double-double rounded once, within 2 ulps of the exact value.
+// Private to core/eval.
 //
-// Error analysis (u = 2^-53; Horner without FMA: |p^ - p| <= g(2n) sum|c_i||r|^i, g(m) = m u / (1 - m u)):
-//  exp: x = k ln2 + r, |r| <= 0.3466, ln2 = kLn2Hi + kLn2Lo (kLn2Hi has 31 bits, so k kLn2Hi
-//    is exact for |k| <= 1100); the error in r is <= 2u|r| + 2e-23. Taylor degree 13: the
-//    remainder is <= 1e-17 relative; Horner: g(26) e^{2|r|} <= 5.8e-15 relative, coefficient
-//    rounding 2.2e-16. Total < 6.2e-15 = 2^-47.2 relative, plus at most 2^-1075 absolute from
-//    the final scaling when the result is subnormal.
+// How a bound is made (enclose_down/up): the kernel gives h + l (a double-double) and an
+// absolute error bound a of its own (0 but for sin/cos, see below); the bound is
+// RN(h + (l -+ a)) moved kElemSteps = 2 ulps outward (by the bit pattern, step_down/step_up).
+// Why 2 ulps are enough: with u = 2^-53, RN(z) is within u|RN(z)| of z, and every error below
+// stays under 0.4u |y| relative (plus a); one ulp step away from a double q is at least
+// u|q| (1 - 2^-52) in the normal range and 2^-1074 below it, so two steps cover
+// (1 + 0.4) u |y| (1 + 2u) + the rounding of l -+ a (< u^2 |y|) with room to spare. In the
+// subnormal range exp's final scaling rounds once more (<= 2^-1075), still within the two
+// subnormal steps (see exp). ElementaryKernelsMeetTheirErrorBounds measures the error
+// against MPFR in units of u |RN(h + l)| and checks it stays below kElemErrUlps = 1.75.
+//
+// Error-free transformations (exact in round-to-nearest, no FMA needed): two_sum (any a, b),
+// fast_two_sum (|a| >= |b|), two_square (Dekker's split; exact unless a^2 is below 2^-968,
+// where the error term underflows: at most 2^-1070 absolute, against results >= 1/2).
+// Horner without FMA: each step q' = q s + c rounds twice; with the small arguments here the
+// later terms shrink fast and the error of a polynomial P is < 1.6u |P| + coefficient
+// rounding (< u/2 relative each): the bounds below use 2.1u for each polynomial.
+//
+//  exp: x = k ln2 + r, |r| <= 0.3466 (k = RN(x/ln2), the product rounding moves x/ln2 by
+//    < 2^-42). ln2 = kLn2Hi + kLn2Mid + kLn2Lo: kLn2Hi, kLn2Mid have <= 42 and <= 39 bits,
+//    so k kLn2Hi, k kLn2Mid are exact for |k| <= 1100, x - k kLn2Hi is exact (Sterbenz), the
+//    next difference is kept exactly by two_sum, and only k kLn2Lo rounds: r = rh + rl with
+//    |rl| <= u|rh| and an error < 2^-100 (|ln2 - the three| < 8e-40). Then
+//      e^r = 1 + rh + rh^2/2 + rh^3 P(rh) + rl e^rh,  P = 1/3! + rh/4! + ... + rh^12/15!
+//    (Taylor remainder < 3e-21 = 2^-68). rh^2 = p + pe exactly (two_square); 1 + rh and
+//    + p/2 are summed by fast_two_sum, so the only rounded parts are the tail
+//    |rh p P| <= 0.0076 (relative error < 5.5u: P 2.1u, the products 2u, dropping pe u), the
+//    term rl (1 + rh) for rl e^rh (error < 0.03u) and the sum of the small parts (< 0.01u):
+//    < 0.08u absolute, 0.11u relative to e^r >= 0.707. The scalings by 2^k are exact for
+//    normal results; a subnormal result rounds once more, by <= 2^-1075 absolute, and then
+//    1.11u |y| + 2^-1075 < 2 2^-1074, two subnormal steps.
+//  cosh: m = |x| < 40: e^m/2 + e^-m/2 as the sum of the two double-doubles (exact scalings
+//    by 2^(k-1), fast_two_sum of the heads): 0.11u relative, no cancellation, plus < 0.02u
+//    for the sum of the tails. m >= 40: e^m/2 alone, e^-2m < 2^-115 relative.
+//  sinh: m < 0.5: m + m s Q(s), s = m^2, Q = 1/3! + s/5! + ... + s^7/17! (positive terms):
+//    the correction is <= 0.0418 m and its relative error < 5.6u (Q 2.1u, s, s Q, m (s Q)
+//    and coefficient rounding): < 0.24u relative. 0.5 <= m < 40: the difference of the two
+//    double-doubles; their errors 0.11u each relative to cosh m, so < 0.11u coth(0.5) =
+//    0.24u relative to sinh m, plus < 0.03u for the tails. m >= 40: as cosh.
 //  sin/cos: |x| <= 2^20, x = k pi/2 + r, |r| <= 0.7854, pi/2 = kC1 + kC2 + kC3 (fdlibm's
 //    pio2_1, pio2_2, pio2_2t: kC1, kC2 have <= 33 bits, so k kC1, k kC2 are exact for
-//    |k| < 2^20; |pi/2 - kC1 - kC2 - kC3| < 2e-37). The error in r is <= 2u|r| + |k| 6.8e-27.
-//    sin r = r + r s Q(s), cos r = 1 + s R(s) (s = r^2, Taylor to r^17 and r^16: remainders
-//    < 1e-17 relative); Horner on Q, R: < 2e-15 relative to the correction, which is <= 0.11 |r|
-//    (sin) or <= 0.32 (cos). Total < 1.6e-15 relative + |k| 6.8e-27 absolute.
-//  sinh: |x| < 1: r + r s Q(s) with positive coefficients (Taylor to r^17), g(16) + u relative;
-//    |x| >= 1: e^|x|/2 - e^-|x|/2, cancellation at most coth(1) = 1.32: < 9e-15 relative.
-//  cosh: e^|x|/2 + e^-|x|/2 (no cancellation): < 6.5e-15 relative, 2^-1074 absolute.
-// The widening below has a margin of 6x or more over each of these bounds.
+//    |k| < 2^20; |pi/2 - kC1 - kC2 - kC3| < 1.1e-37). x - k kC1 is exact, the difference with
+//    k kC2 is kept by two_sum, k kC3 rounds (< u 2^-68.7 |k|), and r = rh + rl by two_sum:
+//    the absolute error of rh + rl is < |k| 2.4e-37 < |k| kElemPerTurn (2^-118 = 3.0e-36),
+//    which the bounds add as a (sin and cos are 1-Lipschitz).
+//      sin r = rh + rh p S(p) + rl (1 - p/2),  S = -1/3! + p/5! - ... - p^7/17!  (p = RN(rh^2))
+//    (Taylor to r^17: remainder < 2^-62 relative): the tail is <= 0.103 |r| with relative
+//    error < 5.1u (S 2.1u, p, rh p, the product), the sum of the small parts < 0.11u |r|:
+//    < 0.64u |r| <= 0.71u |sin r| (|sin r| >= 0.9 |r|). Tighter than the 1 + 0.4 above
+//    claims, but within the two steps: 1 + 0.71 < 2 (1 - 2^-52) - (the rest, < 0.01).
+//      cos r = (1 - p/2) - pe/2 + p^2 C(p) - rl rh,  C = 1/4! - p/6! + ... + p^8/18!
+//    (two_square for p + pe; remainder < 2^-68): the tail <= 0.016 with error < 5.6u, the
+//    small parts < 0.02u: < 0.15u relative to cos r >= 0.707.
+// kElemErrUlps (1.75) covers every one of these (the largest, sin, is 1 + 0.71 + 0.01).
 #pragma once
 
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace surf4::ivl::elem {
 
 // Each of these must inline into the lane loops for them to vectorise.
 #define SURF4_ELEM_INLINE [[gnu::always_inline]] inline
 
-inline constexpr double kElemRel = 0x1p-44;            // relative widening of these results
-inline constexpr double kElemAbs = 0x1p-1070;          // 16 subnormal ulps
-inline constexpr double kElemPerTurn = 0x1p-84;        // absolute, per quarter turn reduced
-inline constexpr double kTrigMaxArg = 0x1p20;          // sin/cos reduce |x| <= kTrigMaxArg
+inline constexpr int kElemSteps = 2;               // ulps each bound is moved outward
+inline constexpr double kElemErrUlps = 1.75;       // proven error of RN(h + l), in u |RN(h + l)|
+inline constexpr double kElemPerTurn = 0x1p-118;   // absolute, per quarter turn reduced
+inline constexpr double kTrigMaxArg = 0x1p20;      // sin/cos reduce |x| <= kTrigMaxArg
 
 inline constexpr double kInvLn2 = 0x1.71547652b82fep+0;
-inline constexpr double kLn2Hi = 0x1.62e42feep-1;      // fdlibm ln2_hi (31 significant bits)
-inline constexpr double kLn2Lo = 0x1.a39ef35793c76p-33;  // fdlibm ln2_lo
+inline constexpr double kLn2Hi = 0x1.62e42feep-1;         // fdlibm ln2_hi (42 significant bits)
+inline constexpr double kLn2Mid = 0x1.a39ef35794p-33;     // the next 39 bits of ln2
+inline constexpr double kLn2Lo = -0x1.c4c67fc0d0951p-76;  // ln2 - kLn2Hi - kLn2Mid, rounded
 inline constexpr double kTwoOverPi = 0x1.45f306dc9c883p-1;
 inline constexpr double kC1 = 0x1.921fb544p+0;         // fdlibm pio2_1 (33 bits)
 inline constexpr double kC2 = 0x1.0b4611a6p-34;        // fdlibm pio2_2 (33 bits)
 inline constexpr double kC3 = 0x1.3198a2e037073p-69;   // fdlibm pio2_2t
 inline constexpr double kRoundMagic = 0x1.8p52;        // (t + M) - M rounds |t| < 2^51
+inline constexpr double kSplit = 134217729.0;          // 2^27 + 1, Dekker's splitter
 
 // Round to the nearest integer (ties to even) by the magic constant; exact for |t| < 2^51.
 SURF4_ELEM_INLINE double round_int(double t) { return (t + kRoundMagic) - kRoundMagic; }
@@ -55,6 +97,51 @@ SURF4_ELEM_INLINE int64_t to_int(double k) {
 // 2^e for -1022 <= e <= 1023.
 SURF4_ELEM_INLINE double pow2(int64_t e) { return std::bit_cast<double>(static_cast<uint64_t>(e + 1023) << 52); }
 
+// q moved n ulps down (n >= 1, small), through zero and the subnormals, saturating at -inf;
+// q must not be NaN or +inf (callers clamp a lower bound to DBL_MAX first). Branch-free, by
+// the signed position of q among the doubles (-0 and +0 both at 0).
+SURF4_ELEM_INLINE double step_down(double q, int64_t n) {
+  constexpr int64_t kInfBits = 0x7ff0000000000000;
+  const int64_t m = static_cast<int64_t>(std::bit_cast<uint64_t>(std::fabs(q)));
+  int64_t s = q > 0.0 ? m - n : -(m + n);
+  s = s < -kInfBits ? -kInfBits : s;
+  const double mag = std::bit_cast<double>(static_cast<uint64_t>(s < 0 ? -s : s));
+  return s < 0 ? -mag : mag;
+}
+// q moved n ulps up (q not NaN or -inf).
+SURF4_ELEM_INLINE double step_up(double q, int64_t n) { return -step_down(-q, n); }
+
+// ---- error-free transformations ----
+
+struct Dd {
+  double h, l;  // the value h + l
+};
+
+SURF4_ELEM_INLINE Dd two_sum(double a, double b) {
+  const double s = a + b, bb = s - a;
+  return {s, (a - (s - bb)) + (b - bb)};
+}
+SURF4_ELEM_INLINE Dd fast_two_sum(double a, double b) {  // |a| >= |b| or a = 0
+  const double s = a + b;
+  return {s, b - (s - a)};
+}
+SURF4_ELEM_INLINE Dd two_square(double a) {
+  const double c = kSplit * a, hi = c - (c - a), lo = a - hi, p = a * a;
+  return {p, ((hi * hi - p) + 2.0 * hi * lo) + lo * lo};
+}
+
+// The bounds of an enclosure of h + l with absolute error err besides the kernel's relative
+// one (see the top): 2 ulps outside RN(h + (l -+ err)). The lower one clamps an overflowed
+// head to DBL_MAX first (the invariant of canonical()).
+SURF4_ELEM_INLINE double enclose_down(Dd v, double err) {
+  const double y = v.h + (v.l - err);
+  return step_down(y < std::numeric_limits<double>::max() ? y : std::numeric_limits<double>::max(), kElemSteps);
+}
+SURF4_ELEM_INLINE double enclose_up(Dd v, double err) {
+  const double y = v.h + (v.l + err);
+  return step_up(y > -std::numeric_limits<double>::max() ? y : -std::numeric_limits<double>::max(), kElemSteps);
+}
+
 // Taylor coefficients 1/n!, each the double nearest the exact value (n! is exact in double
 // up to 18!, and the division is correctly rounded at compile time).
 constexpr double inv_factorial(int n) {
@@ -65,86 +152,72 @@ constexpr double inv_factorial(int n) {
 template <int N>
 inline constexpr double kF = inv_factorial(N);
 
-// e^x * 2^Offset (Offset 0 or -1). x is clamped to [-746, 711] first: beyond, e^x is 0 or
+// ---- exp ----
+
+// e^x = 2^k (s.h + s.l) (see the top), x clamped to [-746, 711] first: beyond, e^x is 0 or
 // infinite in double (the clamp keeps the scaling exponents in range and is monotone).
-template <int Offset>
-SURF4_ELEM_INLINE double exp_scaled(double x) {
+struct ExpParts {
+  Dd s;
+  int64_t k;
+};
+SURF4_ELEM_INLINE ExpParts exp_parts(double x) {
   x = x < -746.0 ? -746.0 : (x > 711.0 ? 711.0 : x);
   const double k = round_int(x * kInvLn2);
-  const double r = (x - k * kLn2Hi) - k * kLn2Lo;
-  double p = kF<13>;
-  p = p * r + kF<12>;
-  p = p * r + kF<11>;
-  p = p * r + kF<10>;
-  p = p * r + kF<9>;
-  p = p * r + kF<8>;
-  p = p * r + kF<7>;
-  p = p * r + kF<6>;
-  p = p * r + kF<5>;
-  p = p * r + kF<4>;
-  p = p * r + kF<3>;
-  p = p * r + kF<2>;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
-  // Two exact scalings (2^k may not be a double); only the last can round (underflow).
-  const int64_t e = to_int(k) + Offset;
+  const Dd t = two_sum(x - k * kLn2Hi, -(k * kLn2Mid));
+  const Dd r = two_sum(t.h, t.l - k * kLn2Lo);
+  const double rh = r.h;
+  double q = kF<15>;
+  q = q * rh + kF<14>;
+  q = q * rh + kF<13>;
+  q = q * rh + kF<12>;
+  q = q * rh + kF<11>;
+  q = q * rh + kF<10>;
+  q = q * rh + kF<9>;
+  q = q * rh + kF<8>;
+  q = q * rh + kF<7>;
+  q = q * rh + kF<6>;
+  q = q * rh + kF<5>;
+  q = q * rh + kF<4>;
+  q = q * rh + kF<3>;
+  const Dd p = two_square(rh);
+  const Dd a = fast_two_sum(1.0, rh);
+  const Dd b = fast_two_sum(a.h, 0.5 * p.h);
+  const double tail = (rh * p.h) * q;
+  const double small = (tail + (0.5 * p.l + r.l * (1.0 + rh))) + (a.l + b.l);
+  return {{b.h, small}, to_int(k)};
+}
+
+// 2^e y in two exact scalings (2^e may not be a double); only the last can round (underflow).
+SURF4_ELEM_INLINE double scale2(double y, int64_t e) {
   const int64_t e1 = e >> 1;
-  return (p * pow2(e1)) * pow2(e - e1);
+  return (y * pow2(e1)) * pow2(e - e1);
 }
 
-SURF4_ELEM_INLINE double exp_approx(double x) { return exp_scaled<0>(x); }
-
-// sin(x) and cos(x) together for |x| <= kTrigMaxArg (one reduction, both series); *turns
-// receives |k|, the number of quarter turns reduced, for the absolute error term.
-SURF4_ELEM_INLINE void sincos_both(double x, double* sin_x, double* cos_x, double* turns) {
-  const double k = round_int(x * kTwoOverPi);
-  const double r = ((x - k * kC1) - k * kC2) - k * kC3;
-  const double s = r * r;
-  double q = -kF<17>;
-  q = q * s + kF<15>;
-  q = q * s - kF<13>;
-  q = q * s + kF<11>;
-  q = q * s - kF<9>;
-  q = q * s + kF<7>;
-  q = q * s - kF<5>;
-  q = q * s + kF<3>;
-  const double sin_r = r - r * (s * q);  // q holds -Q: the series r - r^3/3! + ...
-  double c = kF<16>;
-  c = c * s - kF<14>;
-  c = c * s + kF<12>;
-  c = c * s - kF<10>;
-  c = c * s + kF<8>;
-  c = c * s - kF<6>;
-  c = c * s + kF<4>;
-  c = c * s - kF<2>;
-  const double cos_r = 1.0 + s * c;
-  // sin(r + k pi/2) is sin r, cos r, -sin r, -cos r for k = 0, 1, 2, 3 (mod 4); cos(x) is
-  // sin(x + pi/2), one quadrant on.
-  const int64_t qs = to_int(k) & 3, qc = (qs + 1) & 3;
-  const double vs = (qs & 1) ? cos_r : sin_r, vc = (qc & 1) ? cos_r : sin_r;
-  *sin_x = (qs & 2) ? -vs : vs;
-  *cos_x = (qc & 2) ? -vc : vc;
-  *turns = std::fabs(k);
+// e^x rounded once (the head and tail summed, then scaled); error as at the top.
+SURF4_ELEM_INLINE double exp_approx(double x) {
+  const ExpParts e = exp_parts(x);
+  return scale2(e.s.h + e.s.l, e.k);
 }
 
-// sin(x) (Cos = false) or cos(x) (Cos = true): the same bits as sincos_both's.
-template <bool Cos>
-SURF4_ELEM_INLINE double sincos_approx(double x, double* turns) {
-  double s, c;
-  sincos_both(x, &s, &c, turns);
-  return Cos ? c : s;
-}
+// ---- sinh and cosh ----
 
-// sinh and cosh of |x| from the two exponentials e^|x|/2, e^-|x|/2 they share; sinh_approx
-// and cosh_approx give the same bits.
+// sinh and cosh of |x| from the parts of e^|x| and e^-|x| they share; sinh_dd and cosh_dd
+// give double-doubles whose RN is within kElemErrUlps (for |x| >= 40 the head alone carries
+// the value: the tail is 0 and the head is already rounded).
 struct HalfExps {
-  double m, plus, minus;  // |x|, e^|x|/2, e^-|x|/2
+  double m;               // |x|
+  Dd plus, minus;         // e^|x|/2 and e^-|x|/2, for |x| < 40
+  double big;             // e^|x|/2 rounded, for |x| >= 40
 };
 SURF4_ELEM_INLINE HalfExps half_exps(double x) {
   const double m = std::fabs(x);
-  return {m, exp_scaled<-1>(m), exp_scaled<-1>(-m)};
+  const double ms = m < 40.0 ? m : 40.0;  // e^-m/2 is only used below 40
+  const ExpParts p = exp_parts(m), n = exp_parts(-ms);
+  // Below 40, k - 1 lies in [-59, 57]: exact scalings (the clamp keeps pow2 in range above).
+  const double sp = pow2(p.k - 1 < 60 ? p.k - 1 : 60), sn = pow2(n.k - 1);
+  return {m, {p.s.h * sp, p.s.l * sp}, {n.s.h * sn, n.s.l * sn}, scale2(p.s.h + p.s.l, p.k - 1)};
 }
-SURF4_ELEM_INLINE double sinh_of(HalfExps e, double x) {
+SURF4_ELEM_INLINE Dd sinh_dd(const HalfExps& e, double x) {
   const double m = e.m, s = m * m;
   double q = kF<17>;
   q = q * s + kF<15>;
@@ -154,12 +227,72 @@ SURF4_ELEM_INLINE double sinh_of(HalfExps e, double x) {
   q = q * s + kF<7>;
   q = q * s + kF<5>;
   q = q * s + kF<3>;
-  const double small = m + m * (s * q);
-  const double v = m < 1.0 ? small : e.plus - e.minus;
-  return x < 0.0 ? -v : v;
+  const Dd d = fast_two_sum(e.plus.h, -e.minus.h);
+  const Dd mid = {d.h, d.l + (e.plus.l - e.minus.l)};
+  const Dd v = m < 0.5 ? Dd{m, m * (s * q)} : (m < 40.0 ? mid : Dd{e.big, 0.0});
+  return x < 0.0 ? Dd{-v.h, -v.l} : v;
 }
-SURF4_ELEM_INLINE double cosh_of(HalfExps e) { return e.plus + e.minus; }
-SURF4_ELEM_INLINE double sinh_approx(double x) { return sinh_of(half_exps(x), x); }
-SURF4_ELEM_INLINE double cosh_approx(double x) { return cosh_of(half_exps(x)); }
+SURF4_ELEM_INLINE Dd cosh_dd(const HalfExps& e) {
+  const Dd d = fast_two_sum(e.plus.h, e.minus.h);
+  const Dd mid = {d.h, d.l + (e.plus.l + e.minus.l)};
+  return e.m < 40.0 ? mid : Dd{e.big, 0.0};
+}
+SURF4_ELEM_INLINE double sinh_approx(double x) {
+  const Dd v = sinh_dd(half_exps(x), x);
+  return v.h + v.l;
+}
+SURF4_ELEM_INLINE double cosh_approx(double x) {
+  const Dd v = cosh_dd(half_exps(x));
+  return v.h + v.l;
+}
+
+// ---- sin and cos ----
+
+// sin(x) and cos(x) together for |x| <= kTrigMaxArg (one reduction, both series), as
+// double-doubles; *err receives the absolute error of the reduction, |k| kElemPerTurn.
+SURF4_ELEM_INLINE void sincos_dd(double x, Dd* sin_x, Dd* cos_x, double* err) {
+  const double k = round_int(x * kTwoOverPi);
+  const Dd t = two_sum(x - k * kC1, -(k * kC2));
+  const Dd r = two_sum(t.h, t.l - k * kC3);
+  const double rh = r.h;
+  const Dd p = two_square(rh);
+  const double s = p.h;
+  double q = -kF<17>;
+  q = q * s + kF<15>;
+  q = q * s - kF<13>;
+  q = q * s + kF<11>;
+  q = q * s - kF<9>;
+  q = q * s + kF<7>;
+  q = q * s - kF<5>;
+  q = q * s + kF<3>;
+  // q holds -S: sin r = rh - rh s q + rl (1 - s/2).
+  const Dd sin_r = {rh, r.l * (1.0 - 0.5 * s) - (rh * s) * q};
+  double c = kF<18>;
+  c = c * s - kF<16>;
+  c = c * s + kF<14>;
+  c = c * s - kF<12>;
+  c = c * s + kF<10>;
+  c = c * s - kF<8>;
+  c = c * s + kF<6>;
+  c = c * s - kF<4>;
+  // c holds -C: cos r = (1 - s/2) - pe/2 - s^2 c - rl rh.
+  const Dd one = fast_two_sum(1.0, -0.5 * s);
+  const Dd cos_r = {one.h, (-(s * s) * c - (0.5 * p.l + r.l * rh)) + one.l};
+  // sin(r + k pi/2) is sin r, cos r, -sin r, -cos r for k = 0, 1, 2, 3 (mod 4); cos(x) is
+  // sin(x + pi/2), one quadrant on.
+  const int64_t qs = to_int(k) & 3, qc = (qs + 1) & 3;
+  const Dd vs = (qs & 1) ? cos_r : sin_r, vc = (qc & 1) ? cos_r : sin_r;
+  *sin_x = (qs & 2) ? Dd{-vs.h, -vs.l} : vs;
+  *cos_x = (qc & 2) ? Dd{-vc.h, -vc.l} : vc;
+  *err = std::fabs(k) * kElemPerTurn;
+}
+
+// sin(x) (Cos = false) or cos(x) (Cos = true) rounded once: the value sincos_dd encloses.
+template <bool Cos>
+SURF4_ELEM_INLINE double sincos_approx(double x, double* err) {
+  Dd s, c;
+  sincos_dd(x, &s, &c, err);
+  return Cos ? c.h + c.l : s.h + s.l;
+}
 
 }  // namespace surf4::ivl::elem

@@ -230,8 +230,8 @@ TEST(IntervalOps, TightOnSmallBoxes) {
   }
 }
 
-// Exactly the interval [lo, hi] up to the outward widening: 16 ulps by default (arithmetic,
-// glibc), 2^-42 relative for exp, sinh, cosh, sin and cos (widened by 2^-44).
+// Exactly the interval [lo, hi] up to the outward widening: 16 ulps by default (the arithmetic
+// and glibc's functions are widened by at most 8 ulps, our own exp ... cos by 2).
 void expect_near(Interval r, double lo, double hi, const char* what, double rel = 16 * 0x1p-52) {
   const double slack_lo = rel * std::fabs(lo) + 1e-300, slack_hi = rel * std::fabs(hi) + 1e-300;
   EXPECT_TRUE(r.lo <= lo && r.lo >= lo - slack_lo && r.hi >= hi && r.hi <= hi + slack_hi)
@@ -481,18 +481,18 @@ TEST(IntervalOps, ElementaryConstantsAreWhatTheErrorBoundsAssume) {
   auto low_bits_zero = [](double c, int bits) {
     return (std::bit_cast<uint64_t>(c) & ((uint64_t{1} << bits) - 1)) == 0;
   };
-  EXPECT_TRUE(low_bits_zero(el::kC1, 20));     // k * kC1 exact for |k| < 2^20
+  EXPECT_TRUE(low_bits_zero(el::kC1, 20));      // k * kC1 exact for |k| < 2^20
   EXPECT_TRUE(low_bits_zero(el::kC2, 20));
-  EXPECT_TRUE(low_bits_zero(el::kLn2Hi, 11));  // k * kLn2Hi exact for |k| <= 1100
+  EXPECT_TRUE(low_bits_zero(el::kLn2Hi, 11));   // k * kLn2Hi exact for |k| < 2^11
+  EXPECT_TRUE(low_bits_zero(el::kLn2Mid, 11));  // k * kLn2Mid too
   Mp pi, t, c;
   mpfr_const_pi(pi, MPFR_RNDN);
   mpfr_div_ui(t, pi, 2, MPFR_RNDN);  // pi/2 - C1 - C2 - C3
   for (double k : {el::kC1, el::kC2, el::kC3}) mpfr_sub_d(t, t, k, MPFR_RNDN);
-  EXPECT_LT(std::fabs(mpfr_get_d(t, MPFR_RNDN)), 2e-37);
+  EXPECT_LT(std::fabs(mpfr_get_d(t, MPFR_RNDN)), 1.1e-37);
   mpfr_const_log2(t, MPFR_RNDN);
-  mpfr_sub_d(t, t, el::kLn2Hi, MPFR_RNDN);
-  mpfr_sub_d(t, t, el::kLn2Lo, MPFR_RNDN);
-  EXPECT_LT(std::fabs(mpfr_get_d(t, MPFR_RNDN)), 2e-26);
+  for (double k : {el::kLn2Hi, el::kLn2Mid, el::kLn2Lo}) mpfr_sub_d(t, t, k, MPFR_RNDN);
+  EXPECT_LT(std::fabs(mpfr_get_d(t, MPFR_RNDN)), 8e-40);
   // The pi enclosures of the trigonometric kernels.
   EXPECT_GT(mpfr_cmp_d(pi, ivl::kPiLo), 0);
   EXPECT_LT(mpfr_cmp_d(pi, ivl::kPiHi), 0);
@@ -505,48 +505,109 @@ TEST(IntervalOps, ElementaryConstantsAreWhatTheErrorBoundsAssume) {
   mpfr_const_log2(t, MPFR_RNDN);
   mpfr_ui_div(t, 1, t, MPFR_RNDN);
   EXPECT_EQ(mpfr_get_d(t, MPFR_RNDN), el::kInvLn2);
+  // Two ulp steps cover the claimed error with the margin the analysis needs.
+  EXPECT_LE(el::kElemErrUlps + 0.01, el::kElemSteps * (1 - 0x1p-52));
 }
 
-// The branch-free elementary functions against MPFR, within their claimed bounds (a sixth of
-// the widening the interval operations apply), across their whole argument ranges.
-TEST(IntervalOps, ElementaryFunctionsMeetTheirErrorBounds) {
+// step_down/step_up move by exactly n doubles, through the subnormals and zero (both zeros
+// count as one), and saturate at the infinities.
+TEST(IntervalOps, UlpStepsAreExact) {
   namespace el = ivl::elem;
-  BoxGen g(31);
-  Mp x, ref, diff;
-  int failures = 0;
-  for (int i = 0; i < 50000; ++i) {
-    const int kind = g.pick(4);
-    double v = kind == 0 ? g.uniform(-1, 1) : kind == 1 ? g.uniform(-40, 40) : kind == 2 ? g.sign() * g.log_uniform(1e-300, 1e6) : g.uniform(-750, 712);
-    if (g.pick(10) == 0) v = std::round(g.uniform(-5e5, 5e5)) * (kPi / 2);  // near the zeros of sin and cos
-    mpfr_set_d(x, v, MPFR_RNDN);
-    const int which = i % 5;
-    double got, turns = 0.0;
-    switch (which) {
-      case 0: got = el::exp_approx(v), mpfr_exp(ref, x, MPFR_RNDN); break;
-      case 1: got = el::sinh_approx(v), mpfr_sinh(ref, x, MPFR_RNDN); break;
-      case 2: got = el::cosh_approx(v), mpfr_cosh(ref, x, MPFR_RNDN); break;
-      case 3:
-        if (std::fabs(v) > el::kTrigMaxArg) continue;
-        got = el::sincos_approx<false>(v, &turns), mpfr_sin(ref, x, MPFR_RNDN);
-        break;
-      default:
-        if (std::fabs(v) > el::kTrigMaxArg) continue;
-        got = el::sincos_approx<true>(v, &turns), mpfr_cos(ref, x, MPFR_RNDN);
-        break;
+  for (double q : {1.0, -1.0, 1.5, 0x1p-1022, -0x1p-1022, kTiny, -kTiny, 3 * kTiny, 0.0, -0.0, kMax, -kMax,
+                   0x1.fffffffffffffp+0, 1e300, -1e-310, std::nextafter(kMax, 0.0)}) {
+    for (int n = 1; n <= 9; ++n) {
+      double down = q == 0.0 ? -0.0 : q, up = q == 0.0 ? 0.0 : q;  // the zero of the right side
+      for (int i = 0; i < n; ++i) down = std::nextafter(down, -kInf), up = std::nextafter(up, kInf);
+      if (down == 0.0) down = 0.0;
+      if (up == 0.0) up = 0.0;
+      EXPECT_EQ(el::step_down(q, n), down) << q << " " << n;
+      EXPECT_EQ(el::step_up(q, n), up) << q << " " << n;
     }
-    if (mpfr_inf_p(ref) || std::isinf(got)) {
-      if (mpfr_cmpabs(ref, Mp(kMax)) <= 0 && std::isinf(got) && ++failures <= 5)
-        ADD_FAILURE() << "overflow where the value is finite, op " << which << " at " << v;
-      continue;
-    }
-    mpfr_sub_d(diff, ref, got, MPFR_RNDN);
-    const double err = std::fabs(mpfr_get_d(diff, MPFR_RNDN));
-    const double bound = (std::fabs(mpfr_get_d(ref, MPFR_RNDN)) * el::kElemRel + el::kElemAbs + turns * el::kElemPerTurn) / 6;
-    if (!(err <= bound) && ++failures <= 5)
-      ADD_FAILURE() << "op " << which << " at " << v << ": error " << err << " > " << bound;
   }
+  EXPECT_EQ(el::step_down(-kInf, 2), -kInf);
+  EXPECT_EQ(el::step_up(kInf, 2), kInf);
+  EXPECT_EQ(el::step_down(-kMax, 1), -kInf);
+  EXPECT_EQ(el::step_up(kMax, 3), kInf);
+}
+
+// The branch-free elementary kernels against MPFR on n arguments across every binade each is
+// defined on: the once-rounded double-double y is within kElemErrUlps * 2^-53 |y| of the exact
+// value (besides sin and cos's reduction error and, for a subnormal exp, the final scaling's
+// 2^-1075), and the bounds made from it enclose the exact value. Prints the worst error seen.
+void check_elementary_kernels(int n, uint64_t seed) {
+  namespace el = ivl::elem;
+  BoxGen g(seed);
+  Mp x, ref, diff, half;
+  double worst[5] = {};
+  int failures = 0;
+  const char* names[5] = {"exp", "sinh", "cosh", "sin", "cos"};
+  for (int i = 0; i < n; ++i) {
+    const int which = i % 5;
+    double v;
+    switch (g.pick(5)) {
+      case 0: v = g.uniform(-1, 1); break;
+      case 1: v = g.uniform(-40, 40); break;
+      case 2: v = g.sign() * g.log_uniform(1e-300, 2e6); break;
+      case 3: v = g.uniform(-750, 712); break;
+      default:  // near the zeros of sin and cos
+        v = std::round(g.uniform(-6.6e5, 6.6e5)) * (kPi / 2) * (1 + g.uniform(-1e-15, 1e-15));
+        break;
+    }
+    mpfr_set_d(x, v, MPFR_RNDN);
+    el::Dd d{0.0, 0.0};
+    double err = 0.0, y, lo, hi;
+    if (which == 0) {
+      mpfr_exp(ref, x, MPFR_RNDN);
+      y = el::exp_approx(v);
+      lo = el::step_down(std::fmin(y, kMax), el::kElemSteps), hi = el::step_up(y, el::kElemSteps);
+    } else {
+      if (which >= 3 && std::fabs(v) > el::kTrigMaxArg) continue;
+      switch (which) {
+        case 1: mpfr_sinh(ref, x, MPFR_RNDN), d = el::sinh_dd(el::half_exps(v), v); break;
+        case 2: mpfr_cosh(ref, x, MPFR_RNDN), d = el::cosh_dd(el::half_exps(v)); break;
+        default: {
+          el::Dd s, c;
+          el::sincos_dd(v, &s, &c, &err);
+          which == 3 ? mpfr_sin(ref, x, MPFR_RNDN) : mpfr_cos(ref, x, MPFR_RNDN);
+          d = which == 3 ? s : c;
+          // The once-rounded functions give the same bits.
+          double e2;
+          const double single = which == 3 ? el::sincos_approx<false>(v, &e2) : el::sincos_approx<true>(v, &e2);
+          if (single != d.h + d.l && ++failures <= 5) ADD_FAILURE() << "sincos_approx differs at " << v;
+        }
+      }
+      y = d.h + d.l;
+      lo = el::enclose_down(d, err), hi = el::enclose_up(d, err);
+    }
+    if (!(mpfr_cmp_d(ref, lo) >= 0 && mpfr_cmp_d(ref, hi) <= 0) && ++failures <= 5)
+      ADD_FAILURE() << names[which] << " at " << v << ": [" << lo << ", " << hi << "] misses the value";
+    if (std::isinf(y) || y == 0.0 || mpfr_inf_p(ref)) continue;
+    // (|ref - y| - err - sub) / (2^-53 |y|), in MPFR: 2^-1075 and 2^-53 |y| may not be doubles.
+    mpfr_sub_d(diff, ref, y, MPFR_RNDN);
+    mpfr_abs(diff, diff, MPFR_RNDN);
+    mpfr_sub_d(diff, diff, err, MPFR_RNDN);
+    if (std::fabs(y) < 0x1p-1022) {
+      mpfr_set_ui_2exp(half, 1, -1075, MPFR_RNDN);
+      mpfr_sub(diff, diff, half, MPFR_RNDN);
+    }
+    mpfr_div_d(diff, diff, std::fabs(y), MPFR_RNDN);
+    mpfr_mul_2ui(diff, diff, 53, MPFR_RNDN);
+    const double units = mpfr_get_d(diff, MPFR_RNDN);
+    worst[which] = std::fmax(worst[which], units);
+    if (!(units <= el::kElemErrUlps) && ++failures <= 5)
+      ADD_FAILURE() << names[which] << " at " << v << ": error " << units << " x 2^-53 |y| > " << el::kElemErrUlps;
+  }
+  std::printf("worst error over %d arguments, in 2^-53 |y| (claimed %.2f):", n, el::kElemErrUlps);
+  for (int k = 0; k < 5; ++k) std::printf(" %s %.3f", names[k], worst[k]);
+  std::printf("\n");
   EXPECT_EQ(failures, 0);
 }
+
+TEST(IntervalOps, ElementaryKernelsMeetTheirErrorBounds) { check_elementary_kernels(50000, 31); }
+
+// The same on 10^6 arguments per function (about half a minute): run with
+// --gtest_also_run_disabled_tests --gtest_filter='*ElementaryKernelsOnMillions*'.
+TEST(IntervalOps, DISABLED_ElementaryKernelsOnMillionsOfArguments) { check_elementary_kernels(5000000, 32); }
 
 // sin with cos, and sinh with cosh, computed together give the bits of each alone, in the
 // batched loops (reducible and glibc lanes mixed) and for one box.
