@@ -18,7 +18,7 @@
 //  - exactly rounded * and / (which may underflow): by |x|*2^-52 + denorm_min;
 //  - glibc results (faithful to ~2 ulps, but not directed): by exactly 8 ulps, counted on the
 //    bit pattern (elem::step_down/step_up: through 0 and the subnormals, saturating at inf);
-//  - exp, sinh, cosh, sin, cos of our own (interval_ops_elementary.h, where their error bounds
+//  - exp, log, sinh, cosh, sin, cos of our own (interval_ops_elementary.h, where their error bounds
 //    are derived; branch-free so these loops vectorise): each a double-double rounded once
 //    (within 1.75 ulps), by 2 ulps, for sin and cos after adding the reduction's absolute
 //    error |k|*2^-118 for k quarter turns reduced (arguments beyond 2^20 use glibc).
@@ -244,15 +244,21 @@ struct IntervalPair {
 
 // ---- libm kernels (one lane at a time: glibc has no vector entry points we could trust) ----
 
+// log on our own kernel (branch-free, so the loop vectorises; clip in a second pass):
+// -inf below where the interval reaches 0, +inf above for an infinite upper bound.
+[[gnu::always_inline]] inline Interval log_k(double alo, double ahi) {
+  const bool e = is_empty(alo, ahi) | (ahi <= 0.0);
+  const double xl = alo > 0.0 ? alo : 1.0, xh = (ahi > 0.0) & (ahi < kInf) ? ahi : 1.0;
+  double lo = alo > 0.0 ? elem::enclose_down(elem::log_dd(xl), 0.0) : -kInf;
+  double hi = ahi < kInf ? elem::enclose_up(elem::log_dd(xh), 0.0) : kInf;
+  lo = alo >= 1.0 ? max2(lo, 0.0) : lo;  // log >= 0 on [1, inf): keeps sqrt(log(x)) unclipped
+  hi = ahi <= 1.0 ? min2(hi, 0.0) : hi;
+  return empty_if(e, lo, hi);
+}
+
 inline Interval log_k(double alo, double ahi, bool& clip) {
-  if (is_empty(alo, ahi)) return Interval::make_empty();
-  clip = alo <= 0.0;
-  if (ahi <= 0.0) return Interval::make_empty();
-  double lo = alo > 0.0 ? down_libm(std::log(alo)) : -kInf;
-  double hi = up_libm(std::log(ahi));
-  if (alo >= 1.0) lo = max2(lo, 0.0);  // log >= 0 on [1, inf): keeps sqrt(log(x)) unclipped
-  if (ahi <= 1.0) hi = min2(hi, 0.0);
-  return {lo, hi};
+  clip = !is_empty(alo, ahi) & (alo <= 0.0);
+  return log_k(alo, ahi);
 }
 
 // Monotone increasing odd functions with f(x) of x's sign: clamp to the sign and the range.
@@ -741,7 +747,10 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
       for (int i = 0; i < count; ++i) clip[i] |= !is_empty(r.alo[i], r.ahi[i]) & (r.alo[i] < 0.0);
       return;
     case Opcode::Exp: return unary_loop(count, r, exp_k);
-    case Opcode::Log: return unary_clip_loop(count, r, clip, log_k);
+    case Opcode::Log:  // likewise
+      unary_loop(count, r, [](double alo, double ahi) { return log_k(alo, ahi); });
+      for (int i = 0; i < count; ++i) clip[i] |= !is_empty(r.alo[i], r.ahi[i]) & (r.alo[i] <= 0.0);
+      return;
     case Opcode::Sin: return trig_lanes<false>(count, r);
     case Opcode::Cos: return trig_lanes<true>(count, r);
     case Opcode::Tan: return unary_clip_loop(count, r, clip, tan_k);

@@ -1,4 +1,4 @@
-// Branch-free exp, sinh, cosh, sin and cos with proven error bounds, so that the interval loops
+// Branch-free exp, log, sinh, cosh, sin and cos with proven error bounds, so that the interval loops
 // over them vectorise (glibc has no vector entry points whose error bound we could trust), and
 // tight: each result is a double-double rounded once, within 2 ulps of the exact value.
 // Private to core/eval.
@@ -56,6 +56,18 @@
 //      cos r = (1 - p/2) - pe/2 + p^2 C(p) - rl rh,  C = 1/4! - p/6! + ... + p^8/18!
 //    (two_square for p + pe; remainder < 2^-68): the tail <= 0.016 with error < 5.6u, the
 //    small parts < 0.02u: < 0.15u relative to cos r >= 0.707.
+//  log: x = 2^e m, m in (0.7071, 1.4143] (subnormal x scaled by 2^54 first, exactly),
+//    f = m - 1 exact (Sterbenz), log m = 2 atanh(s), s = f / (2 + f), |s| <= 0.1716:
+//    2 + f = dh + dl (fast_two_sum), s = sh + sl with sh = RN(f / dh) and sl from the exact
+//    residual f - sh dh (two_prod; f - its head is exact by Sterbenz): |sl| <= 2u|sh|, its
+//    own error < 4u |sl| and the dl term < u^2 |s|. Then
+//      log x = e ln2 + 2s + 2 sh w T(w),  w = RN(sh^2),  T = 1/3 + w/5 + ... + w^10/23
+//    (remainder < 2^-65 relative to s): the tail is <= 0.0101 |2s| and <= 0.0035, with
+//    relative error < 5.6u (T 2.1u, w 2u, the two products); ln2 in three parts as in exp
+//    (e kLn2Hi, e kLn2Mid exact for |e| <= 1076); e kLn2Hi + 2sh by two_sum. e = 0: the
+//    result is log m itself, within 0.06u + 0.02u (the tails' sum) relative; e != 0: the
+//    result is >= 0.3466 in magnitude and the absolute errors (< 0.02u tail, < 0.01u sums,
+//    < 2^-100 from ln2) are < 0.1u relative.
 // kElemErrUlps (1.75) covers every one of these (the largest, sin, is 1 + 0.71 + 0.01).
 #pragma once
 
@@ -84,6 +96,7 @@ inline constexpr double kC2 = 0x1.0b4611a6p-34;        // fdlibm pio2_2 (33 bits
 inline constexpr double kC3 = 0x1.3198a2e037073p-69;   // fdlibm pio2_2t
 inline constexpr double kRoundMagic = 0x1.8p52;        // (t + M) - M rounds |t| < 2^51
 inline constexpr double kSplit = 134217729.0;          // 2^27 + 1, Dekker's splitter
+inline constexpr double kSqrt2 = 0x1.6a09e667f3bcdp+0;  // where log's reduction halves m
 
 // Round to the nearest integer (ties to even) by the magic constant; exact for |t| < 2^51.
 SURF4_ELEM_INLINE double round_int(double t) { return (t + kRoundMagic) - kRoundMagic; }
@@ -128,6 +141,13 @@ SURF4_ELEM_INLINE Dd fast_two_sum(double a, double b) {  // |a| >= |b| or a = 0
 SURF4_ELEM_INLINE Dd two_square(double a) {
   const double c = kSplit * a, hi = c - (c - a), lo = a - hi, p = a * a;
   return {p, ((hi * hi - p) + 2.0 * hi * lo) + lo * lo};
+}
+
+SURF4_ELEM_INLINE Dd two_prod(double a, double b) {
+  const double ca = kSplit * a, ah = ca - (ca - a), al = a - ah;
+  const double cb = kSplit * b, bh = cb - (cb - b), bl = b - bh;
+  const double p = a * b;
+  return {p, ((ah * bh - p) + ah * bl + al * bh) + al * bl};
 }
 
 // The bounds of an enclosure of h + l with absolute error err besides the kernel's relative
@@ -244,6 +264,40 @@ SURF4_ELEM_INLINE double sinh_approx(double x) {
 SURF4_ELEM_INLINE double cosh_approx(double x) {
   const Dd v = cosh_dd(half_exps(x));
   return v.h + v.l;
+}
+
+// ---- log ----
+
+// log(x) for 0 < x <= DBL_MAX as a double-double (see the top).
+SURF4_ELEM_INLINE Dd log_dd(double x) {
+  const bool sub = x < 0x1p-1022;  // subnormals are scaled into the normal range, exactly
+  const double xs = sub ? x * 0x1p54 : x;
+  const uint64_t bits = std::bit_cast<uint64_t>(xs);
+  const int64_t e0 = static_cast<int64_t>(bits >> 52) - (sub ? 1023 + 54 : 1023);
+  const double m0 = std::bit_cast<double>((bits & 0x000fffffffffffffu) | 0x3ff0000000000000u);
+  const bool halve = m0 > kSqrt2;
+  const double m = halve ? 0.5 * m0 : m0;  // in (0.7071, 1.4143]
+  const double e = static_cast<double>(halve ? e0 + 1 : e0);
+  const double f = m - 1.0;  // exact (Sterbenz)
+  const Dd d = fast_two_sum(2.0, f);
+  const double sh = f / d.h;
+  const Dd p = two_prod(sh, d.h);
+  const double sl = (((f - p.h) - p.l) - sh * d.l) / d.h;  // f - p.h is exact (Sterbenz)
+  const double w = sh * sh;
+  double t = 1.0 / 23;
+  t = t * w + 1.0 / 21;
+  t = t * w + 1.0 / 19;
+  t = t * w + 1.0 / 17;
+  t = t * w + 1.0 / 15;
+  t = t * w + 1.0 / 13;
+  t = t * w + 1.0 / 11;
+  t = t * w + 1.0 / 9;
+  t = t * w + 1.0 / 7;
+  t = t * w + 1.0 / 5;
+  t = t * w + 1.0 / 3;
+  const double tail = (2.0 * sh) * (w * t);
+  const Dd a = two_sum(e * kLn2Hi, 2.0 * sh);
+  return {a.h, (a.l + (e * kLn2Mid + (2.0 * sl + tail))) + e * kLn2Lo};
 }
 
 // ---- sin and cos ----

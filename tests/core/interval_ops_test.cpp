@@ -538,11 +538,11 @@ void check_elementary_kernels(int n, uint64_t seed) {
   namespace el = ivl::elem;
   BoxGen g(seed);
   Mp x, ref, diff, half;
-  double worst[5] = {};
+  double worst[6] = {};
   int failures = 0;
-  const char* names[5] = {"exp", "sinh", "cosh", "sin", "cos"};
+  const char* names[6] = {"exp", "sinh", "cosh", "sin", "cos", "log"};
   for (int i = 0; i < n; ++i) {
-    const int which = i % 5;
+    const int which = i % 6;
     double v;
     switch (g.pick(5)) {
       case 0: v = g.uniform(-1, 1); break;
@@ -553,6 +553,10 @@ void check_elementary_kernels(int n, uint64_t seed) {
         v = std::round(g.uniform(-6.6e5, 6.6e5)) * (kPi / 2) * (1 + g.uniform(-1e-15, 1e-15));
         break;
     }
+    if (which == 5) {  // log: every binade, subnormals included, and near 1
+      v = g.pick(3) ? g.log_uniform(5e-324, 1.7e308) : 1.0 + g.sign() * g.log_uniform(1e-16, 0.5);
+      if (g.pick(50) == 0) v = std::nextafter(1.0, g.pick(2) ? 0.0 : 2.0);
+    }
     mpfr_set_d(x, v, MPFR_RNDN);
     el::Dd d{0.0, 0.0};
     double err = 0.0, y, lo, hi;
@@ -561,10 +565,11 @@ void check_elementary_kernels(int n, uint64_t seed) {
       y = el::exp_approx(v);
       lo = el::step_down(std::fmin(y, kMax), el::kElemSteps), hi = el::step_up(y, el::kElemSteps);
     } else {
-      if (which >= 3 && std::fabs(v) > el::kTrigMaxArg) continue;
+      if ((which == 3 || which == 4) && std::fabs(v) > el::kTrigMaxArg) continue;
       switch (which) {
         case 1: mpfr_sinh(ref, x, MPFR_RNDN), d = el::sinh_dd(el::half_exps(v), v); break;
         case 2: mpfr_cosh(ref, x, MPFR_RNDN), d = el::cosh_dd(el::half_exps(v)); break;
+        case 5: mpfr_log(ref, x, MPFR_RNDN), d = el::log_dd(v); break;
         default: {
           el::Dd s, c;
           el::sincos_dd(v, &s, &c, &err);
@@ -598,16 +603,16 @@ void check_elementary_kernels(int n, uint64_t seed) {
       ADD_FAILURE() << names[which] << " at " << v << ": error " << units << " x 2^-53 |y| > " << el::kElemErrUlps;
   }
   std::printf("worst error over %d arguments, in 2^-53 |y| (claimed %.2f):", n, el::kElemErrUlps);
-  for (int k = 0; k < 5; ++k) std::printf(" %s %.3f", names[k], worst[k]);
+  for (int k = 0; k < 6; ++k) std::printf(" %s %.3f", names[k], worst[k]);
   std::printf("\n");
   EXPECT_EQ(failures, 0);
 }
 
-TEST(IntervalOps, ElementaryKernelsMeetTheirErrorBounds) { check_elementary_kernels(50000, 31); }
+TEST(IntervalOps, ElementaryKernelsMeetTheirErrorBounds) { check_elementary_kernels(60000, 31); }
 
-// The same on 10^6 arguments per function (about half a minute): run with
+// The same on 10^6 arguments per function (about 15 s): run with
 // --gtest_also_run_disabled_tests --gtest_filter='*ElementaryKernelsOnMillions*'.
-TEST(IntervalOps, DISABLED_ElementaryKernelsOnMillionsOfArguments) { check_elementary_kernels(5000000, 32); }
+TEST(IntervalOps, DISABLED_ElementaryKernelsOnMillionsOfArguments) { check_elementary_kernels(6000000, 32); }
 
 // sin with cos, and sinh with cosh, computed together give the bits of each alone, in the
 // batched loops (reducible and glibc lanes mixed) and for one box.
