@@ -75,8 +75,8 @@ inline double up_uf(double x) {
   const double m = max2(x, -kMax);
   return m + std::fabs(m) * kUlp + kTiny;
 }
-inline double down_libm(double x) { return elem::step_down(min2(x, kMax), kLibmSteps); }
-inline double up_libm(double x) { return elem::step_up(max2(x, -kMax), kLibmSteps); }
+inline double down_libm(double x) { return elem::step_down(x, kLibmSteps); }
+inline double up_libm(double x) { return elem::step_up(x, kLibmSteps); }
 
 inline bool is_empty(double lo, double hi) { return lo > hi; }
 inline Interval empty_if(bool e, double lo, double hi) {
@@ -190,12 +190,8 @@ inline Interval sqrt_k(double alo, double ahi, bool& clip) {
 
 // The bounds of an elementary result y (rounded once from a double-double, within
 // kElemErrUlps of the exact value; see interval_ops_elementary.h): kElemSteps ulps outward.
-[[gnu::always_inline]] inline double down_elem(double y) {
-  return elem::step_down(min2(y, kMax), elem::kElemSteps);
-}
-[[gnu::always_inline]] inline double up_elem(double y) {
-  return elem::step_up(max2(y, -kMax), elem::kElemSteps);
-}
+[[gnu::always_inline]] inline double down_elem(double y) { return elem::step_down(y, elem::kElemSteps); }
+[[gnu::always_inline]] inline double up_elem(double y) { return elem::step_up(y, elem::kElemSteps); }
 
 [[gnu::always_inline]] inline Interval exp_k(double alo, double ahi) {
   const double lo = max2(down_elem(elem::exp_approx(alo)), 0.0);
@@ -599,8 +595,11 @@ inline Interval pow_k(double alo, double ahi, double blo, double bhi, bool& clip
 
 // ---- loops ----
 
+// The loops must inline their kernel to vectorise: flatten makes GCC do so however large the
+// kernel (the double-double elementary ones are past its heuristics' limits), and those are
+// passed as lambdas, since a function pointer may leave the kernel out of line regardless.
 template <class K>
-inline void unary_loop(int count, const Rows& rw, K k) {
+[[gnu::flatten]] inline void unary_loop(int count, const Rows& rw, K k) {
   const double* __restrict alo = rw.alo;
   const double* __restrict ahi = rw.ahi;
   double* __restrict olo = rw.olo;
@@ -653,7 +652,7 @@ inline void binary_clip_loop(int count, const Rows& rw, uint8_t* clip, K k) {
 // Vectorised over all lanes, then the few lanes beyond the reducible range redone by glibc.
 template <bool Cos>
 void trig_lanes(int count, const Rows& rw) {
-  unary_loop(count, rw, trig_k<Cos>);
+  unary_loop(count, rw, [](double alo, double ahi) { return trig_k<Cos>(alo, ahi); });
   for (int i = 0; i < count; ++i) {
     const double alo = rw.alo[i], ahi = rw.ahi[i];
     if (trig_reducible(alo, ahi) || is_empty(alo, ahi)) continue;
@@ -671,7 +670,7 @@ Interval trig_one(double alo, double ahi) {
 
 // sin and cos (sinh and cosh) of one operand together: the same bits as the two separately.
 template <class K>
-inline void pair_loop(int count, const Rows& rw, double* __restrict lo2, double* __restrict hi2, K k) {
+[[gnu::flatten]] inline void pair_loop(int count, const Rows& rw, double* __restrict lo2, double* __restrict hi2, K k) {
   const double* __restrict alo = rw.alo;
   const double* __restrict ahi = rw.ahi;
   double* __restrict olo = rw.olo;
@@ -746,7 +745,7 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
       });
       for (int i = 0; i < count; ++i) clip[i] |= !is_empty(r.alo[i], r.ahi[i]) & (r.alo[i] < 0.0);
       return;
-    case Opcode::Exp: return unary_loop(count, r, exp_k);
+    case Opcode::Exp: return unary_loop(count, r, [](double alo, double ahi) { return exp_k(alo, ahi); });
     case Opcode::Log:  // likewise
       unary_loop(count, r, [](double alo, double ahi) { return log_k(alo, ahi); });
       for (int i = 0; i < count; ++i) clip[i] |= !is_empty(r.alo[i], r.ahi[i]) & (r.alo[i] <= 0.0);
@@ -754,8 +753,8 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
     case Opcode::Sin: return trig_lanes<false>(count, r);
     case Opcode::Cos: return trig_lanes<true>(count, r);
     case Opcode::Tan: return unary_clip_loop(count, r, clip, tan_k);
-    case Opcode::Sinh: return unary_loop(count, r, sinh_k);
-    case Opcode::Cosh: return unary_loop(count, r, cosh_k);
+    case Opcode::Sinh: return unary_loop(count, r, [](double alo, double ahi) { return sinh_k(alo, ahi); });
+    case Opcode::Cosh: return unary_loop(count, r, [](double alo, double ahi) { return cosh_k(alo, ahi); });
     case Opcode::Tanh: return unary_loop(count, r, tanh_k);
     case Opcode::Asin: return unary_clip_loop(count, r, clip, asin_k);
     case Opcode::Acos: return unary_clip_loop(count, r, clip, acos_k);
@@ -805,8 +804,10 @@ Interval one(Opcode op, int32_t imm, Interval a, Interval b, bool& clipped) {
 }
 
 void pair(Opcode op, int count, const Rows& r, double* lo2, double* hi2) {
-  if (op == Opcode::Sinh) return pair_loop(count, r, lo2, hi2, sinh_cosh_k);
-  pair_loop(count, r, lo2, hi2, sin_cos_k);
+  // Lambdas, not function pointers: the kernels must inline into the loops to vectorise.
+  if (op == Opcode::Sinh)
+    return pair_loop(count, r, lo2, hi2, [](double alo, double ahi) { return sinh_cosh_k(alo, ahi); });
+  pair_loop(count, r, lo2, hi2, [](double alo, double ahi) { return sin_cos_k(alo, ahi); });
   for (int i = 0; i < count; ++i) {  // lanes beyond the reducible range, as in trig_lanes
     const double alo = r.alo[i], ahi = r.ahi[i];
     if (trig_reducible(alo, ahi) || is_empty(alo, ahi)) continue;

@@ -15,8 +15,9 @@
 // against MPFR in units of u |RN(h + l)| and checks it stays below kElemErrUlps = 1.75.
 //
 // Error-free transformations (exact in round-to-nearest, no FMA needed): two_sum (any a, b),
-// fast_two_sum (|a| >= |b|), two_square (Dekker's split; exact unless a^2 is below 2^-968,
-// where the error term underflows: at most 2^-1070 absolute, against results >= 1/2).
+// fast_two_sum (|a| >= |b|), two_prod and two_square (one fma where the CPU has it, else
+// Dekker's split; exact unless the product is below 2^-968, where the error term underflows:
+// at most 2^-1070 absolute, against results >= 1/2, or, in log, 2^-54 |s| at the least).
 // Horner without FMA: each step q' = q s + c rounds twice; with the small arguments here the
 // later terms shrink fast and the error of a polynomial P is < 1.6u |P| + coefficient
 // rounding (< u/2 relative each): the bounds below use 2.1u for each polynomial.
@@ -74,7 +75,6 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <limits>
 
 namespace surf4::ivl::elem {
 
@@ -111,17 +111,24 @@ SURF4_ELEM_INLINE int64_t to_int(double k) {
 SURF4_ELEM_INLINE double pow2(int64_t e) { return std::bit_cast<double>(static_cast<uint64_t>(e + 1023) << 52); }
 
 // q moved n ulps down (n >= 1, small), through zero and the subnormals, saturating at -inf;
-// q must not be NaN or +inf (callers clamp a lower bound to DBL_MAX first). Branch-free, by
-// the signed position of q among the doubles (-0 and +0 both at 0).
+// +inf counts as the double after DBL_MAX (so a lower bound that overflowed becomes
+// DBL_MAX moved n - 1 ulps down: finite, as canonical() requires); q must not be NaN. By the
+// signed position of q among the doubles (-0 and +0 both at 0), in integer arithmetic without
+// selects or floating-point compares, so that it vectorises and, alone in a scalar loop, does
+// not branch on q's sign. (A compare GCC can prove on some path, as after a clamp, leaves a
+// trapping compare on the other path alone, and then the loop is not if-converted.)
 SURF4_ELEM_INLINE double step_down(double q, int64_t n) {
   constexpr int64_t kInfBits = 0x7ff0000000000000;
-  const int64_t m = static_cast<int64_t>(std::bit_cast<uint64_t>(std::fabs(q)));
-  int64_t s = q > 0.0 ? m - n : -(m + n);
+  const uint64_t bits = std::bit_cast<uint64_t>(q);
+  const int64_t m = static_cast<int64_t>(bits & 0x7fffffffffffffffu);
+  const int64_t neg = -static_cast<int64_t>(bits >> 63);  // all ones for a negative sign
+  int64_t s = ((m ^ neg) - neg) - n;                      // the position, moved
   s = s < -kInfBits ? -kInfBits : s;
-  const double mag = std::bit_cast<double>(static_cast<uint64_t>(s < 0 ? -s : s));
-  return s < 0 ? -mag : mag;
+  const int64_t sign = s >> 63;  // arithmetic (C++20)
+  const uint64_t mag = static_cast<uint64_t>((s ^ sign) - sign);
+  return std::bit_cast<double>(mag | (static_cast<uint64_t>(sign) & 0x8000000000000000u));
 }
-// q moved n ulps up (q not NaN or -inf).
+// q moved n ulps up (likewise, -inf counting as the double before -DBL_MAX).
 SURF4_ELEM_INLINE double step_up(double q, int64_t n) { return -step_down(-q, n); }
 
 // ---- error-free transformations ----
@@ -138,29 +145,32 @@ SURF4_ELEM_INLINE Dd fast_two_sum(double a, double b) {  // |a| >= |b| or a = 0
   const double s = a + b;
   return {s, b - (s - a)};
 }
-SURF4_ELEM_INLINE Dd two_square(double a) {
-  const double c = kSplit * a, hi = c - (c - a), lo = a - hi, p = a * a;
-  return {p, ((hi * hi - p) + 2.0 * hi * lo) + lo * lo};
-}
-
+// With a hardware FMA the product's error is one fma (exact likewise, and cheaper); without
+// one, std::fma would be a slow library call, so Dekker's split instead.
 SURF4_ELEM_INLINE Dd two_prod(double a, double b) {
+  const double p = a * b;
+#ifdef __FMA__
+  return {p, std::fma(a, b, -p)};
+#else
   const double ca = kSplit * a, ah = ca - (ca - a), al = a - ah;
   const double cb = kSplit * b, bh = cb - (cb - b), bl = b - bh;
-  const double p = a * b;
   return {p, ((ah * bh - p) + ah * bl + al * bh) + al * bl};
+#endif
+}
+SURF4_ELEM_INLINE Dd two_square(double a) {
+#ifdef __FMA__
+  return two_prod(a, a);
+#else
+  const double c = kSplit * a, hi = c - (c - a), lo = a - hi, p = a * a;
+  return {p, ((hi * hi - p) + 2.0 * hi * lo) + lo * lo};
+#endif
 }
 
 // The bounds of an enclosure of h + l with absolute error err besides the kernel's relative
-// one (see the top): 2 ulps outside RN(h + (l -+ err)). The lower one clamps an overflowed
-// head to DBL_MAX first (the invariant of canonical()).
-SURF4_ELEM_INLINE double enclose_down(Dd v, double err) {
-  const double y = v.h + (v.l - err);
-  return step_down(y < std::numeric_limits<double>::max() ? y : std::numeric_limits<double>::max(), kElemSteps);
-}
-SURF4_ELEM_INLINE double enclose_up(Dd v, double err) {
-  const double y = v.h + (v.l + err);
-  return step_up(y > -std::numeric_limits<double>::max() ? y : -std::numeric_limits<double>::max(), kElemSteps);
-}
+// one (see the top): 2 ulps outside RN(h + (l -+ err)) (an overflowed lower bound ends below
+// DBL_MAX, see step_down).
+SURF4_ELEM_INLINE double enclose_down(Dd v, double err) { return step_down(v.h + (v.l - err), kElemSteps); }
+SURF4_ELEM_INLINE double enclose_up(Dd v, double err) { return step_up(v.h + (v.l + err), kElemSteps); }
 
 // Taylor coefficients 1/n!, each the double nearest the exact value (n! is exact in double
 // up to 18!, and the division is correctly rounded at compile time).
@@ -181,7 +191,8 @@ struct ExpParts {
   int64_t k;
 };
 SURF4_ELEM_INLINE ExpParts exp_parts(double x) {
-  x = x < -746.0 ? -746.0 : (x > 711.0 ? 711.0 : x);
+  x = x < -746.0 ? -746.0 : x;
+  x = x > 711.0 ? 711.0 : x;
   const double k = round_int(x * kInvLn2);
   const Dd t = two_sum(x - k * kLn2Hi, -(k * kLn2Mid));
   const Dd r = two_sum(t.h, t.l - k * kLn2Lo);
@@ -273,11 +284,13 @@ SURF4_ELEM_INLINE Dd log_dd(double x) {
   const bool sub = x < 0x1p-1022;  // subnormals are scaled into the normal range, exactly
   const double xs = sub ? x * 0x1p54 : x;
   const uint64_t bits = std::bit_cast<uint64_t>(xs);
-  const int64_t e0 = static_cast<int64_t>(bits >> 52) - (sub ? 1023 + 54 : 1023);
+  // The biased exponent as a double (exact), by the 2^52 trick: int64 -> double conversions
+  // do not vectorise without AVX-512DQ.
+  const double biased = std::bit_cast<double>((bits >> 52) | 0x4330000000000000u) - 0x1p52;
   const double m0 = std::bit_cast<double>((bits & 0x000fffffffffffffu) | 0x3ff0000000000000u);
   const bool halve = m0 > kSqrt2;
   const double m = halve ? 0.5 * m0 : m0;  // in (0.7071, 1.4143]
-  const double e = static_cast<double>(halve ? e0 + 1 : e0);
+  const double e = biased - (sub ? 1023.0 + 54.0 : 1023.0) + (halve ? 1.0 : 0.0);
   const double f = m - 1.0;  // exact (Sterbenz)
   const Dd d = fast_two_sum(2.0, f);
   const double sh = f / d.h;
