@@ -21,7 +21,8 @@
 //  - exp, log, sinh, cosh, sin, cos of our own (interval_ops_elementary.h, where their error bounds
 //    are derived; branch-free so these loops vectorise): each a double-double rounded once
 //    (within 1.75 ulps), by 2 ulps, for sin and cos after adding the reduction's absolute
-//    error |k|*2^-118 for k quarter turns reduced (arguments beyond 2^20 use glibc).
+//    error |k|*2^-118 for k quarter turns reduced (arguments beyond 2^20 use glibc); tan, the
+//    quotient of those sin and cos (within 2.5 ulps), by 3 ulps.
 // Proof sketch for the lower bound d(x) = x - |x|*2^-52: for normal x in [2^e, 2^(e+1)) the
 // product |x|*2^-52 >= 2^(e-52) = ulp(x) (exact, or rounded but never below the representable
 // ulp), so x - |x|*2^-52 <= pred(x) exactly, and round-to-nearest is monotone, so the computed
@@ -442,6 +443,21 @@ template <bool Cos>
 template <bool Cos>
 void trig_lanes(int count, const Rows& rw);
 
+// Bounds of tan at one argument off the poles: our kernel for |x| <= 2^20 (3 ulps out, the
+// reduction's error included; see interval_ops_elementary.h), glibc's beyond.
+inline double tan_down(double x) {
+  if (!(std::fabs(x) <= elem::kTrigMaxArg)) return down_libm(std::tan(x));
+  double err;
+  const elem::Dd v = elem::tan_dd(x, &err);
+  return elem::step_down(v.h + (v.l - err), elem::kTanSteps);
+}
+inline double tan_up(double x) {
+  if (!(std::fabs(x) <= elem::kTrigMaxArg)) return up_libm(std::tan(x));
+  double err;
+  const elem::Dd v = elem::tan_dd(x, &err);
+  return elem::step_up(v.h + (v.l + err), elem::kTanSteps);
+}
+
 // tan: the whole line (and clip) when the argument may contain a pole, else monotone.
 inline Interval tan_k(double alo, double ahi, bool& clip) {
   if (is_empty(alo, ahi)) return Interval::make_empty();
@@ -454,7 +470,7 @@ inline Interval tan_k(double alo, double ahi, bool& clip) {
     clip = true;
     return Interval::whole();
   }
-  double lo = down_libm(std::tan(alo)), hi = up_libm(std::tan(ahi));
+  double lo = tan_down(alo), hi = tan_up(ahi);
   if (within(t, 0.0, 1.0, 2.0)) lo = max2(lo, 0.0);
   if (within(t, 1.0, 1.0, 2.0)) hi = min2(hi, 0.0);
   return {lo, hi};

@@ -7,17 +7,18 @@
 // absolute error bound a of its own (0 but for sin/cos, see below); the bound is
 // RN(h + (l -+ a)) moved kElemSteps = 2 ulps outward (by the bit pattern, step_down/step_up).
 // Why 2 ulps are enough: with u = 2^-53, RN(z) is within u|RN(z)| of z, and every error below
-// stays under 0.4u |y| relative (plus a); one ulp step away from a double q is at least
+// stays under 0.72u |y| relative (plus a); one ulp step away from a double q is at least
 // u|q| (1 - 2^-52) in the normal range and 2^-1074 below it, so two steps cover
-// (1 + 0.4) u |y| (1 + 2u) + the rounding of l -+ a (< u^2 |y|) with room to spare. In the
-// subnormal range exp's final scaling rounds once more (<= 2^-1075), still within the two
-// subnormal steps (see exp). ElementaryKernelsMeetTheirErrorBounds measures the error
-// against MPFR in units of u |RN(h + l)| and checks it stays below kElemErrUlps = 1.75.
+// (1 + 0.72) u |y| (1 + 2u) + the rounding of l -+ a (< u^2 |y|) < kElemErrUlps u |y| with
+// kElemErrUlps = 1.75. In the subnormal range exp's final scaling rounds once more
+// (<= 2^-1075), still within the two subnormal steps (see exp). tan, a quotient of sin and
+// cos, has its own bound and 3 steps (tan_dd). ElementaryKernelsMeetTheirErrorBounds measures
+// the error against MPFR in units of u |RN(h + l)| and checks it against these claims.
 //
 // Error-free transformations (exact in round-to-nearest, no FMA needed): two_sum (any a, b),
 // fast_two_sum (|a| >= |b|), two_prod and two_square (one fma where the CPU has it, else
 // Dekker's split; exact unless the product is below 2^-968, where the error term underflows:
-// at most 2^-1070 absolute, against results >= 1/2, or, in log, 2^-54 |s| at the least).
+// at most 2^-1070 absolute, against results >= 1/2 where that can happen).
 // Horner without FMA: each step q' = q s + c rounds twice; with the small arguments here the
 // later terms shrink fast and the error of a polynomial P is < 1.6u |P| + coefficient
 // rounding (< u/2 relative each): the bounds below use 2.1u for each polynomial.
@@ -27,22 +28,24 @@
 //    so k kLn2Hi, k kLn2Mid are exact for |k| <= 1100, x - k kLn2Hi is exact (Sterbenz), the
 //    next difference is kept exactly by two_sum, and only k kLn2Lo rounds: r = rh + rl with
 //    |rl| <= u|rh| and an error < 2^-100 (|ln2 - the three| < 8e-40). Then
-//      e^r = 1 + rh + rh^2/2 + rh^3 P(rh) + rl e^rh,  P = 1/3! + rh/4! + ... + rh^12/15!
-//    (Taylor remainder < 3e-21 = 2^-68). rh^2 = p + pe exactly (two_square); 1 + rh and
+//      e^r = 1 + rh + rh^2/2 + rh^3 P(rh) + rl e^rh,  P = 1/3! + rh/4! + ... + rh^10/13!
+//    (Taylor remainder < 5.9e-18 = 0.053u). rh^2 = p + pe exactly (two_square); 1 + rh and
 //    + p/2 are summed by fast_two_sum, so the only rounded parts are the tail
 //    |rh p P| <= 0.0076 (relative error < 5.5u: P 2.1u, the products 2u, dropping pe u), the
 //    term rl (1 + rh) for rl e^rh (error < 0.03u) and the sum of the small parts (< 0.01u):
-//    < 0.08u absolute, 0.11u relative to e^r >= 0.707. The scalings by 2^k are exact for
-//    normal results; a subnormal result rounds once more, by <= 2^-1075 absolute, and then
-//    1.11u |y| + 2^-1075 < 2 2^-1074, two subnormal steps.
-//  cosh: m = |x| < 40: e^m/2 + e^-m/2 as the sum of the two double-doubles (exact scalings
-//    by 2^(k-1), fast_two_sum of the heads): 0.11u relative, no cancellation, plus < 0.02u
-//    for the sum of the tails. m >= 40: e^m/2 alone, e^-2m < 2^-115 relative.
+//    with the remainder < 0.14u absolute, 0.19u relative to e^r >= 0.707. The scalings by
+//    2^k are exact for normal results; a subnormal result rounds once more, by <= 2^-1075
+//    absolute, and then 1.19u |y| + 2^-1075 < 2 2^-1074, two subnormal steps.
+//  cosh: m = |x| < 40: e^m/2 + e^-m/2 as the sum of two double-doubles: e^m's (normalised
+//    by fast_two_sum, exactly) and its reciprocal (RN(1/h) and the exact residual by
+//    two_prod: the relative error of e^m plus < 4u^2), scaled exactly by 2^(-+k-1), the
+//    heads summed by fast_two_sum: 0.19u relative (no cancellation) plus < 0.02u for the sum
+//    of the tails. m >= 40: e^m/2 alone, e^-2m < 2^-115 relative.
 //  sinh: m < 0.5: m + m s Q(s), s = m^2, Q = 1/3! + s/5! + ... + s^7/17! (positive terms):
 //    the correction is <= 0.0418 m and its relative error < 5.6u (Q 2.1u, s, s Q, m (s Q)
 //    and coefficient rounding): < 0.24u relative. 0.5 <= m < 40: the difference of the two
-//    double-doubles; their errors 0.11u each relative to cosh m, so < 0.11u coth(0.5) =
-//    0.24u relative to sinh m, plus < 0.03u for the tails. m >= 40: as cosh.
+//    double-doubles; their errors are 0.19u each relative to cosh m, so < 0.19u coth(0.5) =
+//    0.42u relative to sinh m, plus < 0.03u for the tails. m >= 40: as cosh.
 //  sin/cos: |x| <= 2^20, x = k pi/2 + r, |r| <= 0.7854, pi/2 = kC1 + kC2 + kC3 (fdlibm's
 //    pio2_1, pio2_2, pio2_2t: kC1, kC2 have <= 33 bits, so k kC1, k kC2 are exact for
 //    |k| < 2^20; |pi/2 - kC1 - kC2 - kC3| < 1.1e-37). x - k kC1 is exact, the difference with
@@ -52,8 +55,7 @@
 //      sin r = rh + rh p S(p) + rl (1 - p/2),  S = -1/3! + p/5! - ... - p^7/17!  (p = RN(rh^2))
 //    (Taylor to r^17: remainder < 2^-62 relative): the tail is <= 0.103 |r| with relative
 //    error < 5.1u (S 2.1u, p, rh p, the product), the sum of the small parts < 0.11u |r|:
-//    < 0.64u |r| <= 0.71u |sin r| (|sin r| >= 0.9 |r|). Tighter than the 1 + 0.4 above
-//    claims, but within the two steps: 1 + 0.71 < 2 (1 - 2^-52) - (the rest, < 0.01).
+//    < 0.64u |r| <= 0.71u |sin r| (|sin r| >= 0.9 |r|).
 //      cos r = (1 - p/2) - pe/2 + p^2 C(p) - rl rh,  C = 1/4! - p/6! + ... + p^8/18!
 //    (two_square for p + pe; remainder < 2^-68): the tail <= 0.016 with error < 5.6u, the
 //    small parts < 0.02u: < 0.15u relative to cos r >= 0.707.
@@ -70,6 +72,8 @@
 //    result is >= 0.3466 in magnitude and the absolute errors (< 0.02u tail, < 0.01u sums,
 //    < 2^-100 from ln2) are < 0.1u relative.
 // kElemErrUlps (1.75) covers every one of these (the largest, sin, is 1 + 0.71 + 0.01).
+// (The same steps bound the results near underflow: sinh and sin of tiny arguments are the
+// argument plus a correction that underflows by at most 2^-1074 twice, within the 2 steps.)
 #pragma once
 
 #include <bit>
@@ -197,9 +201,7 @@ SURF4_ELEM_INLINE ExpParts exp_parts(double x) {
   const Dd t = two_sum(x - k * kLn2Hi, -(k * kLn2Mid));
   const Dd r = two_sum(t.h, t.l - k * kLn2Lo);
   const double rh = r.h;
-  double q = kF<15>;
-  q = q * rh + kF<14>;
-  q = q * rh + kF<13>;
+  double q = kF<13>;
   q = q * rh + kF<12>;
   q = q * rh + kF<11>;
   q = q * rh + kF<10>;
@@ -242,11 +244,16 @@ struct HalfExps {
 };
 SURF4_ELEM_INLINE HalfExps half_exps(double x) {
   const double m = std::fabs(x);
-  const double ms = m < 40.0 ? m : 40.0;  // e^-m/2 is only used below 40
-  const ExpParts p = exp_parts(m), n = exp_parts(-ms);
-  // Below 40, k - 1 lies in [-59, 57]: exact scalings (the clamp keeps pow2 in range above).
-  const double sp = pow2(p.k - 1 < 60 ? p.k - 1 : 60), sn = pow2(n.k - 1);
-  return {m, {p.s.h * sp, p.s.l * sp}, {n.s.h * sn, n.s.l * sn}, scale2(p.s.h + p.s.l, p.k - 1)};
+  const ExpParts p = exp_parts(m);
+  // e^-m = 2^-k / (s.h + s.l): the reciprocal of the normalised double-double (|s.l| <= u|s.h|)
+  // with an exact residual (1 - t.h is exact by Sterbenz).
+  const Dd s = fast_two_sum(p.s.h, p.s.l);
+  const double ih = 1.0 / s.h;
+  const Dd t = two_prod(ih, s.h);
+  const double il = (((1.0 - t.h) - t.l) - ih * s.l) * ih;
+  const int64_t k = p.k < 60 ? p.k : 60;  // below 40, k <= 58: exact scalings by 2^(+-k - 1)
+  const double sp = pow2(k - 1), sn = pow2(-k - 1);
+  return {m, {s.h * sp, s.l * sp}, {ih * sn, il * sn}, scale2(s.h, p.k - 1)};
 }
 SURF4_ELEM_INLINE Dd sinh_dd(const HalfExps& e, double x) {
   const double m = e.m, s = m * m;
@@ -360,6 +367,29 @@ SURF4_ELEM_INLINE double sincos_approx(double x, double* err) {
   Dd s, c;
   sincos_dd(x, &s, &c, err);
   return Cos ? c.h + c.l : s.h + s.l;
+}
+
+// ---- tan ----
+
+// tan(x) for |x| <= kTrigMaxArg as a double-double, from sincos_dd's values (normalised by
+// fast_two_sum, exactly) divided with an exact residual (two_prod; the head difference is
+// exact by Sterbenz): relative error < 0.71u + 0.15u + 0.05u (the two operands' and the
+// residual's) = 0.91u, so RN(h + l) is within 1.91u |y| < kTanErrUlps; *err receives the
+// reduction's absolute error carried through tan' = 1 + tan^2 (with 1% to spare for the
+// change of tan' over that error, at most 2^-98 |k| on an argument at least ~2^-60 from a
+// multiple of pi/2).
+inline constexpr int kTanSteps = 3;            // ulps the tan bounds are moved outward
+inline constexpr double kTanErrUlps = 2.5;     // proven error of RN(h + l), in u |RN(h + l)|
+SURF4_ELEM_INLINE Dd tan_dd(double x, double* err) {
+  Dd s, c;
+  double e;
+  sincos_dd(x, &s, &c, &e);
+  const Dd sn = fast_two_sum(s.h, s.l), cn = fast_two_sum(c.h, c.l);
+  const double qh = sn.h / cn.h;
+  const Dd p = two_prod(qh, cn.h);
+  const double ql = (((sn.h - p.h) - p.l) + (sn.l - qh * cn.l)) / cn.h;
+  *err = e * (1.0 + qh * qh) * 1.01;
+  return {qh, ql};
 }
 
 }  // namespace surf4::ivl::elem

@@ -507,6 +507,7 @@ TEST(IntervalOps, ElementaryConstantsAreWhatTheErrorBoundsAssume) {
   EXPECT_EQ(mpfr_get_d(t, MPFR_RNDN), el::kInvLn2);
   // Two ulp steps cover the claimed error with the margin the analysis needs.
   EXPECT_LE(el::kElemErrUlps + 0.01, el::kElemSteps * (1 - 0x1p-52));
+  EXPECT_LE(el::kTanErrUlps + 0.01, el::kTanSteps * (1 - 0x1p-52));
 }
 
 // step_down/step_up move by exactly n doubles, through the subnormals and zero (both zeros
@@ -538,11 +539,11 @@ void check_elementary_kernels(int n, uint64_t seed) {
   namespace el = ivl::elem;
   BoxGen g(seed);
   Mp x, ref, diff, half;
-  double worst[6] = {};
+  double worst[7] = {};
   int failures = 0;
-  const char* names[6] = {"exp", "sinh", "cosh", "sin", "cos", "log"};
+  const char* names[7] = {"exp", "sinh", "cosh", "sin", "cos", "log", "tan"};
   for (int i = 0; i < n; ++i) {
-    const int which = i % 6;
+    const int which = i % 7;
     double v;
     switch (g.pick(5)) {
       case 0: v = g.uniform(-1, 1); break;
@@ -570,6 +571,10 @@ void check_elementary_kernels(int n, uint64_t seed) {
         case 1: mpfr_sinh(ref, x, MPFR_RNDN), d = el::sinh_dd(el::half_exps(v), v); break;
         case 2: mpfr_cosh(ref, x, MPFR_RNDN), d = el::cosh_dd(el::half_exps(v)); break;
         case 5: mpfr_log(ref, x, MPFR_RNDN), d = el::log_dd(v); break;
+        case 6:
+          if (std::fabs(v) > el::kTrigMaxArg) continue;
+          mpfr_tan(ref, x, MPFR_RNDN), d = el::tan_dd(v, &err);
+          break;
         default: {
           el::Dd s, c;
           el::sincos_dd(v, &s, &c, &err);
@@ -583,6 +588,10 @@ void check_elementary_kernels(int n, uint64_t seed) {
       }
       y = d.h + d.l;
       lo = el::enclose_down(d, err), hi = el::enclose_up(d, err);
+      if (which == 6) {
+        lo = el::step_down(d.h + (d.l - err), el::kTanSteps);
+        hi = el::step_up(d.h + (d.l + err), el::kTanSteps);
+      }
     }
     if (!(mpfr_cmp_d(ref, lo) >= 0 && mpfr_cmp_d(ref, hi) <= 0) && ++failures <= 5)
       ADD_FAILURE() << names[which] << " at " << v << ": [" << lo << ", " << hi << "] misses the value";
@@ -599,20 +608,22 @@ void check_elementary_kernels(int n, uint64_t seed) {
     mpfr_mul_2ui(diff, diff, 53, MPFR_RNDN);
     const double units = mpfr_get_d(diff, MPFR_RNDN);
     worst[which] = std::fmax(worst[which], units);
-    if (!(units <= el::kElemErrUlps) && ++failures <= 5)
-      ADD_FAILURE() << names[which] << " at " << v << ": error " << units << " x 2^-53 |y| > " << el::kElemErrUlps;
+    const double claimed = which == 6 ? el::kTanErrUlps : el::kElemErrUlps;
+    if (!(units <= claimed) && ++failures <= 5)
+      ADD_FAILURE() << names[which] << " at " << v << ": error " << units << " x 2^-53 |y| > " << claimed;
   }
-  std::printf("worst error over %d arguments, in 2^-53 |y| (claimed %.2f):", n, el::kElemErrUlps);
-  for (int k = 0; k < 6; ++k) std::printf(" %s %.3f", names[k], worst[k]);
+  std::printf("worst error over %d arguments, in 2^-53 |y| (claimed %.2f, tan %.2f):", n, el::kElemErrUlps,
+              el::kTanErrUlps);
+  for (int k = 0; k < 7; ++k) std::printf(" %s %.3f", names[k], worst[k]);
   std::printf("\n");
   EXPECT_EQ(failures, 0);
 }
 
-TEST(IntervalOps, ElementaryKernelsMeetTheirErrorBounds) { check_elementary_kernels(60000, 31); }
+TEST(IntervalOps, ElementaryKernelsMeetTheirErrorBounds) { check_elementary_kernels(70000, 31); }
 
-// The same on 10^6 arguments per function (about 15 s): run with
+// The same on 10^6 arguments per function (15-40 s): run with
 // --gtest_also_run_disabled_tests --gtest_filter='*ElementaryKernelsOnMillions*'.
-TEST(IntervalOps, DISABLED_ElementaryKernelsOnMillionsOfArguments) { check_elementary_kernels(6000000, 32); }
+TEST(IntervalOps, DISABLED_ElementaryKernelsOnMillionsOfArguments) { check_elementary_kernels(7000000, 32); }
 
 // sin with cos, and sinh with cosh, computed together give the bits of each alone, in the
 // batched loops (reducible and glibc lanes mixed) and for one box.
