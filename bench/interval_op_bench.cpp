@@ -3,8 +3,9 @@
 // [-0.9, 0.9]), ns per box, best of 7 runs of 4000 calls. A table-printing program (not
 // Google Benchmark), so that the same source builds against another checkout's library for an
 // A/B run (bench/RESULTS.md, "Interval tightness"):
-//   g++ -O2 -std=c++20 -march=native -I<checkout> bench/interval_op_bench.cpp \
+//   g++ -O2 -std=c++20 -march=native -I<checkout> bench/interval_op_bench.cpp
 //       <checkout>/build/release/core/libsurf4_core.a -o /tmp/interval_op_bench
+// (one command line).
 #include <algorithm>
 #include <chrono>
 #include <cstdint>

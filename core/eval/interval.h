@@ -25,7 +25,7 @@ struct Interval {
 
 // Invariants every interval produced by surf4 keeps, so that no later bound computation can
 // meet inf - inf: a non-empty interval has lo < +inf and hi > -inf (an overflowed lower bound
-// is DBL_MAX, not +inf), and the empty interval is exactly make_empty(). canonical() maps any
+// is DBL_MAX or a few ulps below, never +inf), and the empty interval is exactly make_empty(). canonical() maps any
 // pair of doubles onto that form: NaN bounds, lo > hi, [inf, inf] and [-inf, -inf] (which
 // hold no real number) become empty; valid intervals are returned unchanged.
 constexpr Interval canonical(Interval a) {

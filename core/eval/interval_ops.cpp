@@ -17,7 +17,8 @@
 //    only when it is 0), and sqrt: by |x|*2^-52, which is >= 1 ulp of x for normal x;
 //  - exactly rounded * and / (which may underflow): by |x|*2^-52 + denorm_min;
 //  - glibc results (faithful to ~2 ulps, but not directed): by exactly 8 ulps, counted on the
-//    bit pattern (elem::step_down/step_up: through 0 and the subnormals, saturating at inf);
+//    bit pattern (elem::step_down/step_up: through 0 and the subnormals, saturating at inf),
+//    after 2^-1070 absolute (which only moves results below ~2^-1017: near underflow);
 //  - exp, log, sinh, cosh, sin, cos of our own (interval_ops_elementary.h, where their error bounds
 //    are derived; branch-free so these loops vectorise): each a double-double rounded once
 //    (within 1.75 ulps), by 2 ulps, for sin and cos after adding the reduction's absolute
@@ -31,8 +32,9 @@
 // clamped back to their sign after widening, so that sqrt(x^2*y^2) is not flagged as clipped.
 //
 // Invariants (see canonical()): non-empty results have lo < +inf and hi > -inf (widening a
-// lower bound that overflowed to +inf gives DBL_MAX), so inf - inf never arises; inf * 0 in a
-// product of bounds is 0; every kernel maps an empty operand to the canonical empty interval.
+// lower bound that overflowed to +inf gives DBL_MAX, or a few ulps below it where the widening
+// counts ulps), so inf - inf never arises; inf * 0 in a product of bounds is 0; every kernel
+// maps an empty operand to the canonical empty interval.
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -54,6 +56,7 @@ constexpr double kMax = std::numeric_limits<double>::max();
 constexpr double kTiny = std::numeric_limits<double>::denorm_min();
 constexpr double kUlp = 0x1p-52;        // |x| * kUlp >= 1 ulp of x
 constexpr int64_t kLibmSteps = 8;       // ulps: 4x glibc's worst documented error (~2 ulps)
+constexpr double kLibmAbs = 0x1p-1070;  // and 16 subnormal ulps more, for results near underflow
 constexpr double kHugeArg = 0x1p40;     // beyond this, trig arguments are not reduced here
 
 inline double min2(double a, double b) { return b < a ? b : a; }
@@ -76,8 +79,8 @@ inline double up_uf(double x) {
   const double m = max2(x, -kMax);
   return m + std::fabs(m) * kUlp + kTiny;
 }
-inline double down_libm(double x) { return elem::step_down(x, kLibmSteps); }
-inline double up_libm(double x) { return elem::step_up(x, kLibmSteps); }
+inline double down_libm(double x) { return elem::step_down(x - kLibmAbs, kLibmSteps); }
+inline double up_libm(double x) { return elem::step_up(x + kLibmAbs, kLibmSteps); }
 
 inline bool is_empty(double lo, double hi) { return lo > hi; }
 inline Interval empty_if(bool e, double lo, double hi) {
