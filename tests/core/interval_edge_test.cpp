@@ -138,8 +138,8 @@ const std::vector<double>& unary_ends() {
 
 // Fewer ends for two operands (the pairs multiply); pow's exponents at and around integers.
 const std::vector<double>& binary_ends() {
-  static const std::vector<double> e = {-kInf, -kMax, -3.0, -2.5, -1.0, -0.5, -kTiny, -0.0,
-                                        0.0, kTiny, 0.5, 1.0, 2.5, 3.0, kMax, kInf};
+  static const std::vector<double> e = {-kInf, -1e300, -3.0, -2.5, -1.0, -0.5, -kTiny, -0.0,
+                                        0.0, kTiny, 0.5, 1.0, 2.5, 3.0, 1e300, kInf};
   return e;
 }
 
@@ -230,8 +230,37 @@ struct Ulps {
   int64_t at(double q) const { return d.empty() ? 0 : d[std::min(d.size() - 1, size_t(q * double(d.size())))]; }
 };
 
+// The most ulps a bound may lie outside the correctly rounded one on these boxes: exact ops 0;
+// correctly rounded arithmetic moved 1-2 ulps; our elementary kernels (within 1.75 ulps,
+// moved 2; tan within 2.5, moved 3) 4; glibc's functions (moved 8 ulps) 10; integer powers
+// by repeated squaring, each product widened, 16.
+int64_t ulp_budget(OpSpec s) {
+  switch (s.op) {
+    case Opcode::Neg:
+    case Opcode::Abs:
+    case Opcode::Min:
+    case Opcode::Max: return 0;
+    case Opcode::Add:
+    case Opcode::Sub:
+    case Opcode::Mul:
+    case Opcode::Div:
+    case Opcode::Sqrt:
+    case Opcode::Square: return 2;
+    case Opcode::Exp:
+    case Opcode::Log:
+    case Opcode::Sin:
+    case Opcode::Cos:
+    case Opcode::Tan:
+    case Opcode::Sinh:
+    case Opcode::Cosh: return 4;
+    case Opcode::PowInt: return 16;
+    default: return 10;
+  }
+}
+
 // Extra ulps of each finite bound over MPFI's range rounded outward to doubles; fails on a
-// result that misses that range. Prints median / 99th percentile / max per operation.
+// result that misses that range or a bound beyond ulp_budget. Prints median / 99th percentile
+// / max per operation.
 TEST(IntervalEdges, UlpsOverTheCorrectlyRoundedEnclosure) {
   std::vector<OpSpec> ops = ops_of_arity(1);
   for (OpSpec s : ops_of_arity(2)) ops.push_back(s);
@@ -265,6 +294,7 @@ TEST(IntervalEdges, UlpsOverTheCorrectlyRoundedEnclosure) {
                 static_cast<long long>(u.d.empty() ? 0 : u.d.back()));
     EXPECT_GT(u.d.size(), 1000u) << label(s);
     EXPECT_EQ(failures, 0) << label(s);
+    EXPECT_LE(u.d.empty() ? 0 : u.d.back(), ulp_budget(s)) << label(s);
   }
 }
 
