@@ -511,7 +511,7 @@ TEST(IntervalOps, ElementaryConstantsAreWhatTheErrorBoundsAssume) {
 }
 
 // step_down/step_up move by exactly n doubles, through the subnormals and zero (both zeros
-// count as one), and saturate at the infinities.
+// count as one), and saturate at the infinities they move towards.
 TEST(IntervalOps, UlpStepsAreExact) {
   namespace el = ivl::elem;
   for (double q : {1.0, -1.0, 1.5, 0x1p-1022, -0x1p-1022, kTiny, -kTiny, 3 * kTiny, 0.0, -0.0, kMax, -kMax,
@@ -529,6 +529,10 @@ TEST(IntervalOps, UlpStepsAreExact) {
   EXPECT_EQ(el::step_up(kInf, 2), kInf);
   EXPECT_EQ(el::step_down(-kMax, 1), -kInf);
   EXPECT_EQ(el::step_up(kMax, 3), kInf);
+  // An overflowed lower bound (+inf) comes back finite: +inf counts as the double after DBL_MAX.
+  EXPECT_EQ(el::step_down(kInf, 1), kMax);
+  EXPECT_EQ(el::step_down(kInf, 2), std::nextafter(kMax, 0.0));
+  EXPECT_EQ(el::step_up(-kInf, 1), -kMax);
 }
 
 // The branch-free elementary kernels against MPFR on n arguments across every binade each is
