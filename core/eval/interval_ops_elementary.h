@@ -275,14 +275,6 @@ SURF4_ELEM_INLINE Dd cosh_dd(const HalfExps& e) {
   const Dd mid = {d.h, d.l + (e.plus.l + e.minus.l)};
   return e.m < 40.0 ? mid : Dd{e.big, 0.0};
 }
-SURF4_ELEM_INLINE double sinh_approx(double x) {
-  const Dd v = sinh_dd(half_exps(x), x);
-  return v.h + v.l;
-}
-SURF4_ELEM_INLINE double cosh_approx(double x) {
-  const Dd v = cosh_dd(half_exps(x));
-  return v.h + v.l;
-}
 
 // ---- log ----
 
@@ -359,14 +351,6 @@ SURF4_ELEM_INLINE void sincos_dd(double x, Dd* sin_x, Dd* cos_x, double* err) {
   *sin_x = (qs & 2) ? Dd{-vs.h, -vs.l} : vs;
   *cos_x = (qc & 2) ? Dd{-vc.h, -vc.l} : vc;
   *err = std::fabs(k) * kElemPerTurn;
-}
-
-// sin(x) (Cos = false) or cos(x) (Cos = true) rounded once: the value sincos_dd encloses.
-template <bool Cos>
-SURF4_ELEM_INLINE double sincos_approx(double x, double* err) {
-  Dd s, c;
-  sincos_dd(x, &s, &c, err);
-  return Cos ? c.h + c.l : s.h + s.l;
 }
 
 // ---- tan ----

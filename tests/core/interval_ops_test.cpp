@@ -584,10 +584,6 @@ void check_elementary_kernels(int n, uint64_t seed) {
           el::sincos_dd(v, &s, &c, &err);
           which == 3 ? mpfr_sin(ref, x, MPFR_RNDN) : mpfr_cos(ref, x, MPFR_RNDN);
           d = which == 3 ? s : c;
-          // The once-rounded functions give the same bits.
-          double e2;
-          const double single = which == 3 ? el::sincos_approx<false>(v, &e2) : el::sincos_approx<true>(v, &e2);
-          if (single != d.h + d.l && ++failures <= 5) ADD_FAILURE() << "sincos_approx differs at " << v;
         }
       }
       y = d.h + d.l;
@@ -625,7 +621,7 @@ void check_elementary_kernels(int n, uint64_t seed) {
 
 TEST(IntervalOps, ElementaryKernelsMeetTheirErrorBounds) { check_elementary_kernels(70000, 31); }
 
-// The same on 10^6 arguments per function (15-40 s): run with
+// The same on 10^6 arguments per function (15-70 s, by the machine's load): run with
 // --gtest_also_run_disabled_tests --gtest_filter='*ElementaryKernelsOnMillions*'.
 TEST(IntervalOps, DISABLED_ElementaryKernelsOnMillionsOfArguments) { check_elementary_kernels(7000000, 32); }
 
