@@ -16,10 +16,14 @@
 //  - exactly rounded + - (sums never underflow: a subnormal sum is exact, and a sum rounds to 0
 //    only when it is 0), and sqrt: by |x|*2^-52, which is >= 1 ulp of x for normal x;
 //  - exactly rounded * and / (which may underflow): by |x|*2^-52 + denorm_min;
-//  - glibc results (faithful to ~2 ulps, but not directed): by |x|*2^-49 (>= 8 ulps) + 2^-1070;
-//  - exp, sinh, cosh, sin, cos of our own (interval_ops_elementary.h, where their error bounds
-//    are derived; branch-free so these loops vectorise): by |x|*2^-44 + 2^-1070, and for sin
-//    and cos |k|*2^-84 more for k quarter turns reduced (arguments beyond 2^20 use glibc).
+//  - glibc results (faithful to ~2 ulps, but not directed): by exactly 8 ulps, counted on the
+//    bit pattern (elem::step_down/step_up: through 0 and the subnormals, saturating at inf),
+//    after 2^-1070 absolute (which only moves results below ~2^-1017: near underflow);
+//  - exp, log, sinh, cosh, sin, cos of our own (interval_ops_elementary.h, where their error bounds
+//    are derived; branch-free so these loops vectorise): each a double-double rounded once
+//    (within 1.75 ulps), by 2 ulps, for sin and cos after adding the reduction's absolute
+//    error |k|*2^-118 for k quarter turns reduced (arguments beyond 2^20 use glibc); tan, the
+//    quotient of those sin and cos (within 2.5 ulps), by 3 ulps.
 // Proof sketch for the lower bound d(x) = x - |x|*2^-52: for normal x in [2^e, 2^(e+1)) the
 // product |x|*2^-52 >= 2^(e-52) = ulp(x) (exact, or rounded but never below the representable
 // ulp), so x - |x|*2^-52 <= pred(x) exactly, and round-to-nearest is monotone, so the computed
@@ -28,8 +32,9 @@
 // clamped back to their sign after widening, so that sqrt(x^2*y^2) is not flagged as clipped.
 //
 // Invariants (see canonical()): non-empty results have lo < +inf and hi > -inf (widening a
-// lower bound that overflowed to +inf gives DBL_MAX), so inf - inf never arises; inf * 0 in a
-// product of bounds is 0; every kernel maps an empty operand to the canonical empty interval.
+// lower bound that overflowed to +inf gives DBL_MAX, or a few ulps below it where the widening
+// counts ulps), so inf - inf never arises; inf * 0 in a product of bounds is 0; every kernel
+// maps an empty operand to the canonical empty interval.
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -50,8 +55,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMax = std::numeric_limits<double>::max();
 constexpr double kTiny = std::numeric_limits<double>::denorm_min();
 constexpr double kUlp = 0x1p-52;        // |x| * kUlp >= 1 ulp of x
-constexpr double kLibmRel = 0x1p-49;    // >= 8 ulps: glibc's worst documented error is ~2
-constexpr double kLibmAbs = 0x1p-1070;  // 16 subnormal ulps, for results near underflow
+constexpr int64_t kLibmSteps = 8;       // ulps: 4x glibc's worst documented error (~2 ulps)
+constexpr double kLibmAbs = 0x1p-1070;  // and 16 subnormal ulps more, for results near underflow
 constexpr double kHugeArg = 0x1p40;     // beyond this, trig arguments are not reduced here
 
 inline double min2(double a, double b) { return b < a ? b : a; }
@@ -74,14 +79,8 @@ inline double up_uf(double x) {
   const double m = max2(x, -kMax);
   return m + std::fabs(m) * kUlp + kTiny;
 }
-inline double down_libm(double x) {
-  const double m = min2(x, kMax);
-  return m - std::fabs(m) * kLibmRel - kLibmAbs;
-}
-inline double up_libm(double x) {
-  const double m = max2(x, -kMax);
-  return m + std::fabs(m) * kLibmRel + kLibmAbs;
-}
+inline double down_libm(double x) { return elem::step_down(x - kLibmAbs, kLibmSteps); }
+inline double up_libm(double x) { return elem::step_up(x + kLibmAbs, kLibmSteps); }
 
 inline bool is_empty(double lo, double hi) { return lo > hi; }
 inline Interval empty_if(bool e, double lo, double hi) {
@@ -193,25 +192,22 @@ inline Interval sqrt_k(double alo, double ahi, bool& clip) {
 
 // ---- exp, sinh, cosh on the branch-free approximations (these loops vectorise) ----
 
-[[gnu::always_inline]] inline double down_elem(double y, double extra) {
-  const double m = min2(y, kMax);
-  return m - std::fabs(m) * elem::kElemRel - (elem::kElemAbs + extra);
-}
-[[gnu::always_inline]] inline double up_elem(double y, double extra) {
-  const double m = max2(y, -kMax);
-  return m + std::fabs(m) * elem::kElemRel + (elem::kElemAbs + extra);
-}
+// The bounds of an elementary result y (rounded once from a double-double, within
+// kElemErrUlps of the exact value; see interval_ops_elementary.h): kElemSteps ulps outward.
+[[gnu::always_inline]] inline double down_elem(double y) { return elem::step_down(y, elem::kElemSteps); }
+[[gnu::always_inline]] inline double up_elem(double y) { return elem::step_up(y, elem::kElemSteps); }
 
 [[gnu::always_inline]] inline Interval exp_k(double alo, double ahi) {
-  const double lo = max2(down_elem(elem::exp_approx(alo), 0.0), 0.0);
-  return empty_if(is_empty(alo, ahi), lo, up_elem(elem::exp_approx(ahi), 0.0));
+  const double lo = max2(down_elem(elem::exp_approx(alo)), 0.0);
+  return empty_if(is_empty(alo, ahi), lo, up_elem(elem::exp_approx(ahi)));
 }
 
 // sinh and cosh over [alo, ahi] from the half exponentials at the two endpoints (shared when
 // both are wanted: sinh_cosh_k).
-[[gnu::always_inline]] inline Interval sinh_from(double alo, double ahi, elem::HalfExps ea,
-                                                 elem::HalfExps eb) {
-  double lo = down_elem(elem::sinh_of(ea, alo), 0.0), hi = up_elem(elem::sinh_of(eb, ahi), 0.0);
+[[gnu::always_inline]] inline Interval sinh_from(double alo, double ahi, const elem::HalfExps& ea,
+                                                 const elem::HalfExps& eb) {
+  double lo = elem::enclose_down(elem::sinh_dd(ea, alo), 0.0);
+  double hi = elem::enclose_up(elem::sinh_dd(eb, ahi), 0.0);
   lo = alo >= 0.0 ? max2(lo, 0.0) : lo;  // sinh has x's sign
   hi = ahi <= 0.0 ? min2(hi, 0.0) : hi;
   return empty_if(is_empty(alo, ahi), lo, hi);
@@ -219,13 +215,14 @@ inline Interval sqrt_k(double alo, double ahi, bool& clip) {
 
 // cosh: 1 where the interval holds 0, else cosh of the least magnitude; cosh of the greatest
 // magnitude above (mig and mag are the endpoints' magnitudes, as mig()/mag() choose them).
-[[gnu::always_inline]] inline Interval cosh_from(double alo, double ahi, elem::HalfExps ea,
-                                                 elem::HalfExps eb) {
+[[gnu::always_inline]] inline Interval cosh_from(double alo, double ahi, const elem::HalfExps& ea,
+                                                 const elem::HalfExps& eb) {
   const bool straddle = (alo <= 0.0) & (ahi >= 0.0);
-  const double at_mig = alo > 0.0 ? elem::cosh_of(ea) : elem::cosh_of(eb);
-  const double at_mag = -alo < ahi ? elem::cosh_of(eb) : elem::cosh_of(ea);
-  const double lo = straddle ? 1.0 : max2(down_elem(at_mig, 0.0), 1.0);
-  return empty_if(is_empty(alo, ahi), lo, up_elem(at_mag, 0.0));
+  const elem::Dd ca = elem::cosh_dd(ea), cb = elem::cosh_dd(eb);
+  const elem::Dd at_mig = alo > 0.0 ? ca : cb;
+  const elem::Dd at_mag = -alo < ahi ? cb : ca;
+  const double lo = straddle ? 1.0 : max2(elem::enclose_down(at_mig, 0.0), 1.0);
+  return empty_if(is_empty(alo, ahi), lo, elem::enclose_up(at_mag, 0.0));
 }
 
 [[gnu::always_inline]] inline Interval sinh_k(double alo, double ahi) {
@@ -247,15 +244,21 @@ struct IntervalPair {
 
 // ---- libm kernels (one lane at a time: glibc has no vector entry points we could trust) ----
 
+// log on our own kernel (branch-free, so the loop vectorises; clip in a second pass):
+// -inf below where the interval reaches 0, +inf above for an infinite upper bound.
+[[gnu::always_inline]] inline Interval log_k(double alo, double ahi) {
+  const bool e = is_empty(alo, ahi) | (ahi <= 0.0);
+  const double xl = alo > 0.0 ? alo : 1.0, xh = (ahi > 0.0) & (ahi < kInf) ? ahi : 1.0;
+  double lo = alo > 0.0 ? elem::enclose_down(elem::log_dd(xl), 0.0) : -kInf;
+  double hi = ahi < kInf ? elem::enclose_up(elem::log_dd(xh), 0.0) : kInf;
+  lo = alo >= 1.0 ? max2(lo, 0.0) : lo;  // log >= 0 on [1, inf): keeps sqrt(log(x)) unclipped
+  hi = ahi <= 1.0 ? min2(hi, 0.0) : hi;
+  return empty_if(e, lo, hi);
+}
+
 inline Interval log_k(double alo, double ahi, bool& clip) {
-  if (is_empty(alo, ahi)) return Interval::make_empty();
-  clip = alo <= 0.0;
-  if (ahi <= 0.0) return Interval::make_empty();
-  double lo = alo > 0.0 ? down_libm(std::log(alo)) : -kInf;
-  double hi = up_libm(std::log(ahi));
-  if (alo >= 1.0) lo = max2(lo, 0.0);  // log >= 0 on [1, inf): keeps sqrt(log(x)) unclipped
-  if (ahi <= 1.0) hi = min2(hi, 0.0);
-  return {lo, hi};
+  clip = !is_empty(alo, ahi) & (alo <= 0.0);
+  return log_k(alo, ahi);
 }
 
 // Monotone increasing odd functions with f(x) of x's sign: clamp to the sign and the range.
@@ -390,24 +393,25 @@ inline bool trig_reducible(double alo, double ahi) {
   return std::fabs(alo) <= elem::kTrigMaxArg && std::fabs(ahi) <= elem::kTrigMaxArg;
 }
 
-// periodic_k's logic, branch-free, on the values fa, fb of sin (Cos = false) or cos at the
-// endpoints, with their extra absolute errors ea, eb (the quarter-turn terms).
+// periodic_k's logic, branch-free, on enclosures [la, ua] and [lb, ub] of sin (Cos = false)
+// or cos at the two endpoints.
 template <bool Cos>
-[[gnu::always_inline]] inline Interval trig_from(double alo, double ahi, Turns t, double fa,
-                                                 double fb, double ea, double eb) {
+[[gnu::always_inline]] inline Interval trig_from(double alo, double ahi, Turns t, double la,
+                                                 double ua, double lb, double ub) {
   constexpr double max_r = Cos ? 0.0 : 1.0, min_r = Cos ? 2.0 : 3.0, pos_r = Cos ? -1.0 : 0.0;
-  double hi = may_contain(t, max_r, 4.0) ? 1.0 : min2(max2(up_elem(fa, ea), up_elem(fb, eb)), 1.0);
-  double lo = may_contain(t, min_r, 4.0) ? -1.0 : max2(min2(down_elem(fa, ea), down_elem(fb, eb)), -1.0);
+  double hi = may_contain(t, max_r, 4.0) ? 1.0 : min2(max2(ua, ub), 1.0);
+  double lo = may_contain(t, min_r, 4.0) ? -1.0 : max2(min2(la, lb), -1.0);
   lo = within(t, pos_r, 2.0, 4.0) ? max2(lo, 0.0) : lo;
   hi = within(t, pos_r + 2.0, 2.0, 4.0) ? min2(hi, 0.0) : hi;
   return empty_if(is_empty(alo, ahi), lo, hi);
 }
 
 // The reduction shared by sin and cos over one interval (valid for reducible arguments;
-// clamped both ways, since empty lanes have infinite bounds: lanes outside are redone anyway).
+// clamped both ways, since empty lanes have infinite bounds: lanes outside are redone anyway):
+// the enclosures of sin and cos at both endpoints, the reduction's absolute error included.
 struct TrigEnds {
   Turns t;
-  double sa, ca, sb, cb, ea, eb;  // sin, cos at both ends; their quarter-turn error terms
+  double sa_lo, sa_hi, ca_lo, ca_hi, sb_lo, sb_hi, cb_lo, cb_hi;
 };
 
 [[gnu::always_inline]] inline TrigEnds trig_ends(double alo, double ahi) {
@@ -415,29 +419,47 @@ struct TrigEnds {
   const double xa = min2(max2(alo, -m), m), xb = min2(max2(ahi, -m), m);
   TrigEnds e;
   e.t = quarter_turns(xa, xb);
-  double ka, kb;
-  elem::sincos_both(xa, &e.sa, &e.ca, &ka);
-  elem::sincos_both(xb, &e.sb, &e.cb, &kb);
-  e.ea = ka * elem::kElemPerTurn;
-  e.eb = kb * elem::kElemPerTurn;
+  elem::Dd sa, ca, sb, cb;
+  double ea, eb;
+  elem::sincos_dd(xa, &sa, &ca, &ea);
+  elem::sincos_dd(xb, &sb, &cb, &eb);
+  e.sa_lo = elem::enclose_down(sa, ea), e.sa_hi = elem::enclose_up(sa, ea);
+  e.ca_lo = elem::enclose_down(ca, ea), e.ca_hi = elem::enclose_up(ca, ea);
+  e.sb_lo = elem::enclose_down(sb, eb), e.sb_hi = elem::enclose_up(sb, eb);
+  e.cb_lo = elem::enclose_down(cb, eb), e.cb_hi = elem::enclose_up(cb, eb);
   return e;
 }
 
 template <bool Cos>
 [[gnu::always_inline]] inline Interval trig_k(double alo, double ahi) {
   const TrigEnds e = trig_ends(alo, ahi);
-  return Cos ? trig_from<true>(alo, ahi, e.t, e.ca, e.cb, e.ea, e.eb)
-             : trig_from<false>(alo, ahi, e.t, e.sa, e.sb, e.ea, e.eb);
+  return Cos ? trig_from<true>(alo, ahi, e.t, e.ca_lo, e.ca_hi, e.cb_lo, e.cb_hi)
+             : trig_from<false>(alo, ahi, e.t, e.sa_lo, e.sa_hi, e.sb_lo, e.sb_hi);
 }
 
 [[gnu::always_inline]] inline IntervalPair sin_cos_k(double alo, double ahi) {
   const TrigEnds e = trig_ends(alo, ahi);
-  return {trig_from<false>(alo, ahi, e.t, e.sa, e.sb, e.ea, e.eb),
-          trig_from<true>(alo, ahi, e.t, e.ca, e.cb, e.ea, e.eb)};
+  return {trig_from<false>(alo, ahi, e.t, e.sa_lo, e.sa_hi, e.sb_lo, e.sb_hi),
+          trig_from<true>(alo, ahi, e.t, e.ca_lo, e.ca_hi, e.cb_lo, e.cb_hi)};
 }
 
 template <bool Cos>
 void trig_lanes(int count, const Rows& rw);
+
+// Bounds of tan at one argument off the poles: our kernel for |x| <= 2^20 (3 ulps out, the
+// reduction's error included; see interval_ops_elementary.h), glibc's beyond.
+inline double tan_down(double x) {
+  if (!(std::fabs(x) <= elem::kTrigMaxArg)) return down_libm(std::tan(x));
+  double err;
+  const elem::Dd v = elem::tan_dd(x, &err);
+  return elem::step_down(v.h + (v.l - err), elem::kTanSteps);
+}
+inline double tan_up(double x) {
+  if (!(std::fabs(x) <= elem::kTrigMaxArg)) return up_libm(std::tan(x));
+  double err;
+  const elem::Dd v = elem::tan_dd(x, &err);
+  return elem::step_up(v.h + (v.l + err), elem::kTanSteps);
+}
 
 // tan: the whole line (and clip) when the argument may contain a pole, else monotone.
 inline Interval tan_k(double alo, double ahi, bool& clip) {
@@ -451,7 +473,7 @@ inline Interval tan_k(double alo, double ahi, bool& clip) {
     clip = true;
     return Interval::whole();
   }
-  double lo = down_libm(std::tan(alo)), hi = up_libm(std::tan(ahi));
+  double lo = tan_down(alo), hi = tan_up(ahi);
   if (within(t, 0.0, 1.0, 2.0)) lo = max2(lo, 0.0);
   if (within(t, 1.0, 1.0, 2.0)) hi = min2(hi, 0.0);
   return {lo, hi};
@@ -580,7 +602,9 @@ inline Interval pow_k(double alo, double ahi, double blo, double bhi, bool& clip
   clip = alo < 0.0 || (alo <= 0.0 && blo <= 0.0);
   if (ahi < 0.0 || (ahi == 0.0 && bhi <= 0.0)) return Interval::make_empty();
   if (ahi == 0.0) return {0.0, 0.0};  // 0^b for the b > 0 part
-  const double al = max2(alo, 0.0);
+  // The base's part >= 0 starts at +0 even when alo is -0: pow(-0, y) is -inf for a negative
+  // odd integer y (and -0 for a positive odd one), which would drop the corner's +inf (0).
+  const double al = alo > 0.0 ? alo : 0.0;
   const double c1 = std::pow(al, blo), c2 = std::pow(al, bhi);
   const double c3 = std::pow(ahi, blo), c4 = std::pow(ahi, bhi);
   const double lo = max2(down_libm(min2(min2(c1, c2), min2(c3, c4))), 0.0);
@@ -590,8 +614,11 @@ inline Interval pow_k(double alo, double ahi, double blo, double bhi, bool& clip
 
 // ---- loops ----
 
+// The loops must inline their kernel to vectorise: flatten makes GCC do so however large the
+// kernel (the double-double elementary ones are past its heuristics' limits), and those are
+// passed as lambdas, since a function pointer may leave the kernel out of line regardless.
 template <class K>
-inline void unary_loop(int count, const Rows& rw, K k) {
+[[gnu::flatten]] inline void unary_loop(int count, const Rows& rw, K k) {
   const double* __restrict alo = rw.alo;
   const double* __restrict ahi = rw.ahi;
   double* __restrict olo = rw.olo;
@@ -644,7 +671,7 @@ inline void binary_clip_loop(int count, const Rows& rw, uint8_t* clip, K k) {
 // Vectorised over all lanes, then the few lanes beyond the reducible range redone by glibc.
 template <bool Cos>
 void trig_lanes(int count, const Rows& rw) {
-  unary_loop(count, rw, trig_k<Cos>);
+  unary_loop(count, rw, [](double alo, double ahi) { return trig_k<Cos>(alo, ahi); });
   for (int i = 0; i < count; ++i) {
     const double alo = rw.alo[i], ahi = rw.ahi[i];
     if (trig_reducible(alo, ahi) || is_empty(alo, ahi)) continue;
@@ -662,7 +689,7 @@ Interval trig_one(double alo, double ahi) {
 
 // sin and cos (sinh and cosh) of one operand together: the same bits as the two separately.
 template <class K>
-inline void pair_loop(int count, const Rows& rw, double* __restrict lo2, double* __restrict hi2, K k) {
+[[gnu::flatten]] inline void pair_loop(int count, const Rows& rw, double* __restrict lo2, double* __restrict hi2, K k) {
   const double* __restrict alo = rw.alo;
   const double* __restrict ahi = rw.ahi;
   double* __restrict olo = rw.olo;
@@ -737,13 +764,16 @@ void run(Opcode op, int32_t imm, int count, const Rows& r, uint8_t* clip) {
       });
       for (int i = 0; i < count; ++i) clip[i] |= !is_empty(r.alo[i], r.ahi[i]) & (r.alo[i] < 0.0);
       return;
-    case Opcode::Exp: return unary_loop(count, r, exp_k);
-    case Opcode::Log: return unary_clip_loop(count, r, clip, log_k);
+    case Opcode::Exp: return unary_loop(count, r, [](double alo, double ahi) { return exp_k(alo, ahi); });
+    case Opcode::Log:  // likewise
+      unary_loop(count, r, [](double alo, double ahi) { return log_k(alo, ahi); });
+      for (int i = 0; i < count; ++i) clip[i] |= !is_empty(r.alo[i], r.ahi[i]) & (r.alo[i] <= 0.0);
+      return;
     case Opcode::Sin: return trig_lanes<false>(count, r);
     case Opcode::Cos: return trig_lanes<true>(count, r);
     case Opcode::Tan: return unary_clip_loop(count, r, clip, tan_k);
-    case Opcode::Sinh: return unary_loop(count, r, sinh_k);
-    case Opcode::Cosh: return unary_loop(count, r, cosh_k);
+    case Opcode::Sinh: return unary_loop(count, r, [](double alo, double ahi) { return sinh_k(alo, ahi); });
+    case Opcode::Cosh: return unary_loop(count, r, [](double alo, double ahi) { return cosh_k(alo, ahi); });
     case Opcode::Tanh: return unary_loop(count, r, tanh_k);
     case Opcode::Asin: return unary_clip_loop(count, r, clip, asin_k);
     case Opcode::Acos: return unary_clip_loop(count, r, clip, acos_k);
@@ -793,8 +823,10 @@ Interval one(Opcode op, int32_t imm, Interval a, Interval b, bool& clipped) {
 }
 
 void pair(Opcode op, int count, const Rows& r, double* lo2, double* hi2) {
-  if (op == Opcode::Sinh) return pair_loop(count, r, lo2, hi2, sinh_cosh_k);
-  pair_loop(count, r, lo2, hi2, sin_cos_k);
+  // Lambdas, not function pointers: the kernels must inline into the loops to vectorise.
+  if (op == Opcode::Sinh)
+    return pair_loop(count, r, lo2, hi2, [](double alo, double ahi) { return sinh_cosh_k(alo, ahi); });
+  pair_loop(count, r, lo2, hi2, [](double alo, double ahi) { return sin_cos_k(alo, ahi); });
   for (int i = 0; i < count; ++i) {  // lanes beyond the reducible range, as in trig_lanes
     const double alo = r.alo[i], ahi = r.ahi[i];
     if (trig_reducible(alo, ahi) || is_empty(alo, ahi)) continue;
