@@ -104,17 +104,12 @@ surf4_add_fuzzer(parser_fuzz
 
 # The point readers and writers with what they include, one source per line: a file split
 # out of point_io.cpp is one more line here (a missing one shows as an undefined symbol when
-# the target links). core/io/atomic_file.cpp, where AtomicFile may move, is taken when it
-# exists (core/ globs its sources, so adding it reconfigures the build and this list).
+# the target links).
 set(point_io_sources
   ${PROJECT_SOURCE_DIR}/core/io/point_io.cpp
+  ${PROJECT_SOURCE_DIR}/core/io/atomic_file.cpp
   ${PROJECT_SOURCE_DIR}/core/util/memory_budget.cpp
-  ${PROJECT_SOURCE_DIR}/core/sample/bulk_allocator.cpp)
-foreach(optional ${PROJECT_SOURCE_DIR}/core/io/atomic_file.cpp)
-  if(EXISTS ${optional})
-    list(APPEND point_io_sources ${optional})
-  endif()
-endforeach()
+  ${PROJECT_SOURCE_DIR}/core/geom/bulk_allocator.cpp)
 surf4_add_fuzzer(point_reader_fuzz
   SOURCES ${point_io_sources}
   DICT ${CMAKE_CURRENT_SOURCE_DIR}/points.dict
@@ -131,7 +126,7 @@ surf4_add_fuzzer(point_reader_fuzz
 # than its error paths (parse_key asserts on "[,x]", which the library built without
 # assertions rejects as a parse error, the case that matters); scene.cpp has no assert.
 surf4_add_fuzzer(scene_fuzz
-  SOURCES ${PROJECT_SOURCE_DIR}/core/io/scene.cpp
+  SOURCES ${PROJECT_SOURCE_DIR}/core/io/scene.cpp ${PROJECT_SOURCE_DIR}/core/io/atomic_file.cpp
   FLAGS -DTOML_HEADER_ONLY=1 -DNDEBUG -fno-sanitize=float-cast-overflow
   DICT ${CMAKE_CURRENT_SOURCE_DIR}/scene.dict
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_scene)

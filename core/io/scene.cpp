@@ -109,24 +109,33 @@ std::optional<std::pair<int, int>> non_ascii_outside_strings(std::string_view te
     for (int extra = 0; extra < 2 && i + 1 < text.size() && text[i + 1] == q; ++extra) ++i, ++column;
   };
   const std::size_t start = text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;  // a UTF-8 byte-order mark
+  // The last character of code before this one on the line ('\n' at its start): a quote opens
+  // a string only where TOML allows one to start (a value after '=', '[', ',' or '{'; a key at
+  // the start of a line or after '.'). Elsewhere (`-922"é"`) the file is no TOML anyway, and
+  // its bytes are checked as code, since toml++ would scan them as code too.
+  char before = '\n';
   for (std::size_t i = start; i < text.size(); ++i) {
     const char c = text[i];
     ++column;
     if (c == '\n') {
-      ++line, column = 0;
+      ++line, column = 0, before = '\n';
       if (in == In::Comment || in == In::Basic || in == In::Literal) in = In::Code;  // single-line ends
       continue;
     }
     const bool triple = text.substr(i, 3) == (c == '"' ? "\"\"\"" : "'''");
     switch (in) {
-      case In::Code:
+      case In::Code: {
         if (static_cast<unsigned char>(c) >= 0x80) return std::pair{line, column};
+        const bool may_open = before == '\n' || before == '=' || before == '[' || before == ',' || before == '{' ||
+                              before == '.';
         if (c == '#') in = In::Comment;
-        else if (c == '"' && triple) in = In::MultiBasic, i += 2, column += 2;
-        else if (c == '\'' && triple) in = In::MultiLiteral, i += 2, column += 2;
-        else if (c == '"') in = In::Basic;
-        else if (c == '\'') in = In::Literal;
+        else if (may_open && c == '"' && triple) in = In::MultiBasic, i += 2, column += 2;
+        else if (may_open && c == '\'' && triple) in = In::MultiLiteral, i += 2, column += 2;
+        else if (may_open && c == '"') in = In::Basic;
+        else if (may_open && c == '\'') in = In::Literal;
+        if (c != ' ' && c != '\t' && c != '\r') before = in == In::Code ? c : 'x';
         break;
+      }
       case In::Comment: break;
       case In::Basic:
       case In::MultiBasic:

@@ -18,7 +18,7 @@ using surf4::test::CliResult;
 using surf4::test::run_cli;
 
 std::string folder() {
-  static const std::string f = surf4::test::fresh_folder("limits", std::to_string(::getpid()));
+  static const std::string f = surf4::test::fresh_folder("limits", "run");
   return f;
 }
 std::string path(const std::string& name) { return folder() + "/" + name; }

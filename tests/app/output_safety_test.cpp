@@ -185,7 +185,9 @@ TEST(OutputSafety, FullDiskKeepsTheOldFileAndExitsOne) {
   for (const Case& c : cases) {
     const CliResult r = run(c.args);
     EXPECT_EQ(r.status, 1) << c.args << "\n" << r.err;
-    if (c.says_why) EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << c.args << "\n" << r.err;
+    if (c.says_why) {
+      EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << c.args << "\n" << r.err;
+    }
     EXPECT_NE(r.err.find(small + "/" + c.file), std::string::npos) << "the message names the file\n" << r.err;
     EXPECT_EQ(temporaries(small), std::vector<std::string>{}) << c.args;
   }

@@ -45,10 +45,21 @@ class SceneFileTest : public ::testing::Test {
   std::vector<std::string> written_;
 };
 
+TEST_F(SceneFileTest, AQuoteWhereNoStringMayStartDoesNotHideBytesFromTheCheck) {
+  // `-922"é"`: toml++ scans the bytes after the number as code and reached
+  // __builtin_unreachable() on é (found by fuzz/scene_fuzz); a string starts only after '=',
+  // '[', ',', '{', '.' or at the start of a line.
+  const std::string message = rejection(write("[sampling]\nseed = -922\"\xC3\xA9\xCE\xB1\"  # x\n"));
+  EXPECT_NE(message.find("non-ASCII"), std::string::npos) << message;
+  EXPECT_NE(message.find("line 2, column 13"), std::string::npos) << message;
+  // Where a string may start, its bytes are its own: a UTF-8 path reads.
+  EXPECT_EQ(rejection(write("[surface]\npoints = \"caf\xC3\xA9.ply\"\nf = 'x'\n")), "");
+}
+
 TEST_F(SceneFileTest, NonAsciiOutsideStringsIsRefusedWithItsPlace) {
   // é after a value, α and U+3001 there, and one in a bare key: each once undefined behaviour
   // inside toml++ 3.3 or an error anyway.
-  for (const std::string& bad : {"[image]\nthreads = 1\xC3\xA9\n", "[image]\nthreads = 1\xCE\xB1\n",
+  for (const std::string bad : {"[image]\nthreads = 1\xC3\xA9\n", "[image]\nthreads = 1\xCE\xB1\n",
                                  "[image]\nthreads = 1\xE3\x80\x81\n", "[view]\n\xC3\xA9 = 1\n"}) {
     const std::string message = rejection(write(bad));
     EXPECT_NE(message.find("non-ASCII"), std::string::npos) << message;

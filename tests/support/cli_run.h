@@ -46,9 +46,11 @@ inline CliResult run_cli(const std::string& args, const std::string& env = "") {
   return r;
 }
 
-// An empty folder `surf4_<prefix>_<name>` in the temporary directory (emptied if it exists).
+// An empty folder `surf4_<prefix>_<name>_<pid>` in the temporary directory (emptied if it
+// exists). The process id keeps two test runs at once (two build trees) out of each other's way.
 inline std::string fresh_folder(const std::string& prefix, const std::string& name) {
-  const std::filesystem::path p = std::filesystem::temp_directory_path() / ("surf4_" + prefix + "_" + name);
+  const std::filesystem::path p = std::filesystem::temp_directory_path() /
+                                  ("surf4_" + prefix + "_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();
