@@ -156,12 +156,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   recorded.center = fit.center;
   as.meta = scene_metadata(recorded, command_line());
   for (int c = 0; c < 4; ++c) as.background[c] = static_cast<float>(scene.background[c]);
-  std::unique_ptr<AnimationWriter> writer;
-  try {
-    writer = open_animation(target, as, &cleanup);
-  } catch (const AnimationFileError& e) {
-    throw UsageError(e.what());
-  }
+  std::unique_ptr<AnimationWriter> writer = open_animation(target, as, &cleanup);
 
   t0 = Clock::now();
   int done = 0;
@@ -175,14 +170,13 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
                std::to_string(done) + "/" + std::to_string(a.frames) + " frames, " + seconds_text(left) + " left");
   };
   // Every frame is drawn and appended, then the file is finished; on any failure the partial
-  // file is removed and the error goes on (a file error, or no GL context, as a UsageError).
+  // file is removed and the error goes on. gl/'s errors are std::runtime_errors, not
+  // surf4::Errors: no GL context on this machine is the user's to fix (another --gl-context or
+  // --backend), so it goes on as a UsageError (exit 2).
   auto write_all_frames = [&writer](auto&& draw_frames) {
     try {
       draw_frames();
       writer->finish();
-    } catch (const AnimationFileError& e) {
-      writer->abort();
-      throw UsageError(e.what());
     } catch (const GlUnavailable& e) {
       writer->abort();
       throw UsageError(e.what());

@@ -34,22 +34,10 @@ void restore_background_alpha(Image& im, double alpha) {
   }
 }
 
-// An image that cannot be encoded is refused as before (exit 2); a failure to write it
+// An image that cannot be encoded is refused (ImageFileError, exit 2); a failure to write it
 // (OutputFileError) is the machine's (exit 1).
 void write_render(const Image& im, const std::string& path, const Scene& scene) {
-  try {
-    write_image(im, path, scene_metadata(scene, command_line()));
-  } catch (const ImageFileError& e) {
-    throw UsageError(e.what());
-  }
-}
-
-Image::Format format_or_refuse(const std::string& path) {
-  try {
-    return prepare_image_output(path);
-  } catch (const ImageFileError& e) {
-    throw UsageError(e.what());
-  }
+  write_image(im, path, scene_metadata(scene, command_line()));
 }
 
 void run_diff(const DiffArgs& a, const CLI::App& cmd) {
@@ -60,9 +48,9 @@ void run_diff(const DiffArgs& a, const CLI::App& cmd) {
   validate_scene(scene);
   const GlContextKind gl_context = a.options.gl_context_kind();
   // The renders take the difference image's pixel format: .png compares 8-bit images, .exr floats.
-  const Image::Format format = format_or_refuse(a.output);
-  if (!a.raster_output.empty()) format_or_refuse(a.raster_output);
-  if (!a.gl_output.empty()) format_or_refuse(a.gl_output);
+  const Image::Format format = prepare_image_output(a.output);
+  if (!a.raster_output.empty()) prepare_image_output(a.raster_output);
+  if (!a.gl_output.empty()) prepare_image_output(a.gl_output);
   check_paths({{"--points", scene.points}, {"--scene", a.options.scene_file}},
               {{"-o", a.output}, {"--raster-output", a.raster_output}, {"--gl-output", a.gl_output},
                {"--save-scene", a.options.save_scene}});

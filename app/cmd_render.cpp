@@ -25,12 +25,7 @@ void run_render(const RenderArgs& a, const CLI::App& cmd) {
   // Refuse colliding names and an unknown format before any work is done.
   check_paths({{"--points", scene.points}, {"--scene", a.options.scene_file}},
               {{"-o", a.output}, {"--save-scene", a.options.save_scene}});
-  Image::Format format;
-  try {
-    format = prepare_image_output(a.output);  // OpenImageIO loads while S is sampled
-  } catch (const ImageFileError& e) {
-    throw UsageError(e.what());
-  }
+  const Image::Format format = prepare_image_output(a.output);  // OpenImageIO loads while S is sampled
 
   SampleStats st;
   PointSet points;
@@ -43,12 +38,9 @@ void run_render(const RenderArgs& a, const CLI::App& cmd) {
   RenderTimings rt;
   const Image image = render_points(scene, points, format, &rt, gl_context);
   // The image and the scene file land together, and only now that the render succeeded (a
-  // failure writes neither; a failure to write is exit status 1).
-  try {
-    write_outputs(image, a.output, scene, a.options.save_scene, scene_metadata(scene, command_line()));
-  } catch (const ImageFileError& e) {
-    throw UsageError(e.what());  // no encoder (OpenImageIO's module missing, say); I/O errors go on
-  }
+  // failure writes neither). No encoder (OpenImageIO's module missing, say) is an
+  // ImageFileError (exit 2); a failure to write is an OutputFileError (exit 1).
+  write_outputs(image, a.output, scene, a.options.save_scene, scene_metadata(scene, command_line()));
   const double ms_total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (a.stats) {
     JsonObject j;

@@ -4,22 +4,21 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
-#include <stdexcept>
 #include <string>
+
+#include "core/util/error.h"
 
 namespace surf4::app {
 
-// Thrown for bad usage or bad input: main prints the message and exits with status 2.
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+// Commands throw surf4::UsageError (core/util/error.h) for bad usage or bad input, and let
+// every other surf4::Error through: main() maps each category to its exit status once.
+using surf4::UsageError;
 
 struct CommandSpec {
   std::string name;
   std::string summary;
   int order;  // position in `surf4 --help`
-  // Adds options to `sub` and sets its callback (which throws UsageError on bad input).
+  // Adds options to `sub` and sets its callback (which throws surf4::Error on failure).
   std::function<void(CLI::App& sub)> setup;
 };
 

@@ -1,5 +1,6 @@
 // The surf4 program: dispatches to the registered subcommands and maps failures to exit
-// statuses (0 success, 2 bad usage or input, 1 anything else).
+// statuses (0 success, 2 bad usage or input, 1 anything else). A surf4::Error's category
+// decides its status here, and only here (docs/DESIGN.md §9).
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -10,8 +11,7 @@
 #include <vector>
 
 #include "app/command.h"
-#include "core/expr/compile.h"
-#include "core/sample/sampler.h"
+#include "core/util/error.h"
 #include "core/util/printable.h"
 
 namespace surf4::app {
@@ -87,16 +87,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return 2;
-  } catch (const surf4::ExprError& e) {
-    report("", e.what());
-    return 2;
-  } catch (const surf4::SampleError& e) {
-    report("", e.what());
-    return 2;
-  } catch (const UsageError& e) {
-    report("", e.what());
-    return 2;
+  } catch (const surf4::Error& e) {
+    report(surf4::message_prefix(e.category()), e.what());
+    return surf4::exit_status(e.category());
   } catch (const std::exception& e) {
+    // Not surf4's own (the standard library, a dependency, gl/'s errors): as a System error.
     report("error: ", e.what());
     return 1;
   }

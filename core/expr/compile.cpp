@@ -31,7 +31,7 @@ std::string render_error(const std::string& message, const std::string& expressi
 }  // namespace
 
 ExprError::ExprError(std::string message, std::string expression, int column)
-    : std::runtime_error(render_error(message, expression, column)),
+    : Error(ErrorCategory::Usage, render_error(message, expression, column)),
       message_(std::move(message)),
       expression_(std::move(expression)),
       column_(column) {}

@@ -2,17 +2,18 @@
 // constant-folded graph, and flatten it. This is the front door of the expression engine.
 #pragma once
 
-#include <stdexcept>
 #include <string>
 #include <string_view>
 
+#include "core/util/error.h"
 #include "core/expr/tape.h"
 
 namespace surf4 {
 
 // A rejected expression: what is wrong, and where (0-based column into the text).
 // what() is the full message: "error at column 3: ...", the expression, and a caret line.
-class ExprError : public std::runtime_error {
+// A Usage error.
+class ExprError : public Error {
  public:
   ExprError(std::string message, std::string expression, int column);
   const std::string& message() const { return message_; }

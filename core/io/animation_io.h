@@ -5,10 +5,10 @@
 #include <array>
 #include <cstdint>
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "core/util/error.h"
 #include "core/io/image_io.h"
 
 namespace surf4 {
@@ -17,9 +17,11 @@ class SignalCleanup;
 
 // An output the user named wrongly or that cannot be made: unknown extension, a sequence
 // without a frame-number pattern, ffmpeg missing, a folder that cannot be written.
-class AnimationFileError : public std::runtime_error {
+// A Usage error; the machine failing to write the file (or ffmpeg failing on the frames) is
+// an OutputFileError.
+class AnimationFileError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit AnimationFileError(const std::string& what) : Error(ErrorCategory::Usage, what) {}
 };
 
 enum class AnimationKind { Gif, Mp4, Sequence };

@@ -6,18 +6,19 @@
 #pragma once
 
 #include <cstddef>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "core/util/error.h"
+
 namespace surf4 {
 
 // The machine failed to write an output (disk full, I/O error, a folder that went away):
-// what() names the file and says why (strerror). Commands let it through to exit status 1.
-class OutputFileError : public std::runtime_error {
+// what() names the file and says why (strerror). A System error: exit status 1.
+class OutputFileError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit OutputFileError(const std::string& what) : Error(ErrorCategory::System, what) {}
 };
 
 class AtomicFile {

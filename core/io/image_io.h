@@ -4,11 +4,11 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "core/util/error.h"
 #include "core/io/atomic_file.h"
 
 namespace surf4 {
@@ -35,9 +35,12 @@ struct ImageMetadata {
 };
 
 // A file that cannot be written or read: unknown extension, I/O failure, corrupt data.
-class ImageFileError : public std::runtime_error {
+// A Usage error: the name is the user's to change, and a missing encoder (no OpenImageIO
+// module) is the installation's to fix, not a failure of the machine mid-run. The machine
+// failing to write the bytes is an OutputFileError.
+class ImageFileError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit ImageFileError(const std::string& what) : Error(ErrorCategory::Usage, what) {}
 };
 
 // The pixel format a file of this name stores: RGBAF32 for .exr, RGBA8 for .png and

@@ -2,18 +2,20 @@
 // written through an AtomicFile (core/io/atomic_file.h).
 #pragma once
 
-#include <stdexcept>
 #include <string>
 
+#include "core/util/error.h"
 #include "core/geom/point_set.h"
 
 namespace surf4 {
 
 // Anything wrong with a point file: unreadable or unwritable path, unknown extension, bad
 // header, wrong counts, truncation. what() names the file and the problem.
-class PointFileError : public std::runtime_error {
+// A Usage error: the file is the user's input (the machine failing to write one is an
+// OutputFileError).
+class PointFileError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit PointFileError(const std::string& what) : Error(ErrorCategory::Usage, what) {}
 };
 
 // Property / column names. Coordinates: x y z w for dim <= 4, x1..xn above; tangent k

@@ -5,8 +5,9 @@
 #include <array>
 #include <cstdint>
 #include <optional>
-#include <stdexcept>
 #include <string>
+
+#include "core/util/error.h"
 
 namespace surf4 {
 
@@ -41,9 +42,10 @@ struct Scene {
 };
 
 // Unreadable file, TOML syntax error (with line and column), unknown key, wrong type.
-class SceneFileError : public std::runtime_error {
+// A Usage error: the file is the user's input.
+class SceneFileError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit SceneFileError(const std::string& what) : Error(ErrorCategory::Usage, what) {}
 };
 
 std::string scene_to_toml(const Scene& scene);

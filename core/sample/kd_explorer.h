@@ -5,9 +5,9 @@
 
 #include <cstdint>
 #include <functional>
-#include <stdexcept>
 #include <vector>
 
+#include "core/util/error.h"
 #include "core/expr/tape.h"
 #include "core/geom/box.h"
 #include "core/geom/bulk_allocator.h"
@@ -30,11 +30,12 @@ struct ExploreResult {
   uint64_t certified_count = 0;
 };
 
-// Thrown by KdExplorer::run when more than max_leaves boxes survive a level.
-class LeafBudgetExceeded : public std::runtime_error {
+// Thrown by KdExplorer::run when more than max_leaves boxes survive a level. sample() always
+// catches it and answers with a SampleError; one that reaches the program is a bug (Internal).
+class LeafBudgetExceeded : public Error {
  public:
   LeafBudgetExceeded(uint64_t boxes_, int level_)
-      : std::runtime_error("more boxes survive than the leaf budget allows"), boxes(boxes_), level(level_) {}
+      : Error(ErrorCategory::Internal, "more boxes survive than the leaf budget allows"), boxes(boxes_), level(level_) {}
   uint64_t boxes;
   int level;
 };

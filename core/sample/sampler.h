@@ -4,10 +4,10 @@
 
 #include <cstdint>
 #include <functional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "core/util/error.h"
 #include "core/expr/tape.h"
 #include "core/geom/box.h"
 #include "core/geom/point_set.h"
@@ -42,10 +42,11 @@ struct SampleStats {
   int threads = 0;
 };
 
-// Bad input that the user can fix (domain, depth, map shape) or a thick zero set.
-class SampleError : public std::runtime_error {
+// Bad input that the user can fix (domain, depth, map shape) or a thick zero set: a Usage
+// error.
+class SampleError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit SampleError(const std::string& what) : Error(ErrorCategory::Usage, what) {}
 };
 
 // F: tape with n = domain.dim variables and m outputs, 1 <= m < n <= kMaxDim.
