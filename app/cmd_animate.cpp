@@ -16,7 +16,9 @@
 #include "app/progress.h"
 #include "app/scene_render.h"
 #include "core/io/animation_io.h"
-#include "core/io/signal_cleanup.h"
+#include "core/os/process.h"
+#include "core/os/signal_cleanup.h"
+#include "core/util/timing.h"
 #include "core/view/path.h"
 #include "core/view/view_sequence.h"
 #include "gl/gl_renderer.h"
@@ -26,8 +28,6 @@ namespace surf4::app {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 struct AnimateArgs {
   RenderOptions options;

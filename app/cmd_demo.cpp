@@ -11,9 +11,10 @@
 #include "app/output_paths.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
-#include "core/io/atomic_file.h"
+#include "core/os/atomic_file.h"
 #include "core/io/oiio_module.h"
 #include "core/expr/presets.h"
+#include "core/util/parse_size.h"
 
 namespace surf4::app {
 namespace {
@@ -52,10 +53,8 @@ struct DemoArgs {
 
 void run_demo(const DemoArgs& a) {
   namespace fs = std::filesystem;
-  int w = 0, h = 0;
-  char tail = 0;
-  if (std::sscanf(a.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 1 || h < 1 || w > 16384 || h > 16384)
-    throw UsageError("--size: expected WxH with sides 1..16384, got '" + a.size + "'");
+  const SizeWxH size = parse_size(a.size, "--size", 1, 16384);
+  const int w = size.width, h = size.height;
   std::error_code ec;
   fs::create_directories(a.folder, ec);
   if (ec) throw UsageError("cannot create folder '" + a.folder + "': " + ec.message());

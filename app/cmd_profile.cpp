@@ -1,10 +1,7 @@
 // `surf4 profile`: the refinement-versus-depth trade-off (docs/DESIGN.md §9, paper §5.1)
 // measured over a grid of depths × refinement steps: stage times, points, memory, and two
 // quality figures.
-#include <fcntl.h>
 #include <malloc.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -24,17 +21,18 @@
 #include "app/progress.h"
 #include "app/sampling_args.h"
 #include "core/io/animation_io.h"
-#include "core/io/atomic_file.h"
-#include "core/io/signal_cleanup.h"
+#include "core/os/atomic_file.h"
+#include "core/os/process.h"
+#include "core/os/signal_cleanup.h"
 #include "core/geom/bulk_allocator.h"
 #include "core/sample/coverage.h"
 #include "core/sample/nearest_grid.h"
 #include "core/sample/sampler.h"
 #include "core/shade/colormap.h"
+#include "core/util/parse_size.h"
+#include "core/util/timing.h"
 #include "core/view/view.h"
 #include "raster/splatter.h"
-
-extern char** environ;
 
 namespace surf4::app {
 namespace {
@@ -200,33 +198,16 @@ double q_holes(const Cell& c) { return c.holes; }
 // output: the PNG. The bytes are checked here, and written by AtomicFile, because gnuplot's
 // own writes to a file go unchecked (a full disk gave a truncated chart and success).
 std::string run_gnuplot(const std::string& gnuplot, const std::string& script, const std::string& path, SignalCleanup& cleanup) {
-  int in[2], out[2];
-  if (pipe2(in, O_CLOEXEC) != 0) throw std::runtime_error("cannot start gnuplot: pipe: " + std::string(std::strerror(errno)));
-  if (pipe2(out, O_CLOEXEC) != 0) {
-    const int err = errno;
-    close(in[0]), close(in[1]);
-    throw std::runtime_error("cannot start gnuplot: pipe: " + std::string(std::strerror(err)));
-  }
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, in[0], STDIN_FILENO);
-  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
-  std::string prog = gnuplot;
-  char* argv[] = {prog.data(), nullptr};
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, gnuplot.c_str(), &actions, nullptr, argv, environ);
-  posix_spawn_file_actions_destroy(&actions);
-  close(in[0]), close(out[1]);
-  if (rc != 0) {
-    close(in[1]), close(out[0]);
-    throw std::runtime_error("cannot start gnuplot (" + gnuplot + "): " + std::strerror(rc));
-  }
-  cleanup.set_child(pid);
+  SpawnOptions options;
+  options.pipe_stdout = true;
+  const ChildProcess child = spawn_process({gnuplot}, "gnuplot", options);
+  const int in_fd = child.stdin_fd, out_fd = child.stdout_fd;
+  cleanup.set_child(child.pid);
   // The whole script first: gnuplot writes the PNG only when the multiplot ends, at its end.
   // (SIGPIPE is ignored while a SignalCleanup lives: a gnuplot that died gives EPIPE.)
   bool sent = true;
   for (std::size_t off = 0; off < script.size();) {
-    const ssize_t n = ::write(in[1], script.data() + off, script.size() - off);
+    const ssize_t n = ::write(in_fd, script.data() + off, script.size() - off);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       sent = false;
@@ -234,29 +215,25 @@ std::string run_gnuplot(const std::string& gnuplot, const std::string& script, c
     }
     off += static_cast<std::size_t>(n);
   }
-  close(in[1]);
+  close(in_fd);
   std::string png;
   char buf[1 << 16];
   for (;;) {
-    const ssize_t n = ::read(out[0], buf, sizeof buf);
+    const ssize_t n = ::read(out_fd, buf, sizeof buf);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) break;
     png.append(buf, static_cast<std::size_t>(n));
   }
-  close(out[0]);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
+  close(out_fd);
+  const int status = wait_process(child.pid);
   cleanup.set_child(0);
   // A PNG ends with its IEND chunk: anything else is a chart gnuplot did not finish.
   static const char kIend[] = "\0\0\0\0IEND\xAE\x42\x60\x82";
   const bool complete = png.size() > 20 && png.compare(0, 4, "\x89PNG") == 0 &&
                         png.compare(png.size() - 12, 12, std::string(kIend, 12)) == 0;
-  if (!sent || !(WIFEXITED(status) && WEXITSTATUS(status) == 0) || !complete)
-    throw std::runtime_error("gnuplot failed to draw '" + path + "' (" +
-                             (WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
-                                                : "signal " + std::to_string(WTERMSIG(status))) +
-                             (complete ? "" : ", incomplete PNG") + "; see its message above)");
+  if (!sent || !exited_cleanly(status) || !complete)
+    throw SystemError("gnuplot failed to draw '" + path + "' (" + wait_status_text(status) +
+                      (complete ? "" : ", incomplete PNG") + "; see its message above)");
   return png;
 }
 
@@ -323,10 +300,8 @@ void run_profile(ProfileArgs a, const CLI::App& cmd) {
     throw UsageError("--reference-refine " + std::to_string(ref_refine) + ": the reference must be denser than every cell (more than " +
                      std::to_string(max_refine) + " steps)");
   if (a.repeat < 1 || a.repeat > 50) throw UsageError("--repeat: 1..50");
-  int w = 0, h = 0;
-  char tail = 0;
-  if (std::sscanf(a.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < 8 || h < 8 || w > 8192 || h > 8192)
-    throw UsageError("--size: expected WxH with sides 8..8192, got '" + a.size + "'");
+  const SizeWxH size = parse_size(a.size, "--size", 8, 8192);
+  const int w = size.width, h = size.height;
   if (a.point_size < 1 || a.point_size > kMaxPointSize) throw UsageError("--point-size: must be 1..16");
   const std::vector<double> ang = parse_numbers(a.angles, "--angles");
   if (ang.size() != 6) throw UsageError("--angles: expected 6 comma-separated angles, got " + std::to_string(ang.size()));
@@ -369,7 +344,7 @@ void run_profile(ProfileArgs a, const CLI::App& cmd) {
     footprint = close_mask(reach_mask(splatter, ref, view, a.point_size), w, h, 1);
     reference = positions_of(ref);
   }
-  const double ms_reference = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms_reference = ms_since(t0);
   std::fprintf(stderr, "surf4 profile: %s; reference depth %d, %d refinements: %zu points in %.1f s\n", a.sampling.label().c_str(),
                max_depth, ref_refine, reference.size() / 4, ms_reference / 1000.0);
 

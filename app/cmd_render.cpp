@@ -7,6 +7,7 @@
 #include "app/output_paths.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
+#include "core/util/timing.h"
 
 namespace surf4::app {
 namespace {
@@ -41,7 +42,7 @@ void run_render(const RenderArgs& a, const CLI::App& cmd) {
   // failure writes neither). No encoder (OpenImageIO's module missing, say) is an
   // ImageFileError (exit 2); a failure to write is an OutputFileError (exit 1).
   write_outputs(image, a.output, scene, a.options.save_scene, scene_metadata(scene, command_line()));
-  const double ms_total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms_total = ms_since(t0);
   if (a.stats) {
     JsonObject j;
     j.add("leaves", static_cast<double>(st.leaves));

@@ -8,6 +8,7 @@
 #include "app/progress.h"
 #include "app/sampling_args.h"
 #include "core/io/point_io.h"
+#include "core/util/timing.h"
 
 namespace surf4::app {
 namespace {
@@ -59,7 +60,7 @@ void run_sample(const SampleArgs& a) {
   bar.finish();
   // The name was checked above: what fails now is the machine (OutputFileError, exit 1).
   write_points(ps, out, a.command_line);
-  const double ms_total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms_total = ms_since(t0);
   if (a.stats) {
     std::printf("%s\n", stats_json(st, ms_total, opt.certify).c_str());
   } else {

@@ -12,7 +12,7 @@
 #include <map>
 
 #include "app/command.h"
-#include "core/io/atomic_file.h"
+#include "core/os/atomic_file.h"
 
 namespace surf4::app {
 namespace {

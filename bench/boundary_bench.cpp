@@ -19,6 +19,7 @@
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
 #include "core/sample/sampler.h"
+#include "core/util/timing.h"
 #include "tests/core/boundary_test_support.h"
 
 namespace {
@@ -26,7 +27,6 @@ namespace {
 using namespace surf4;
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 double cpu_ms() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);

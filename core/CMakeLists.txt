@@ -1,6 +1,9 @@
 # The core modules, bottom to top. Each is a static library surf4_<module> whose DEPS are
 # also the layering rule the build checks (cmake/surf4_module.cmake):
-#   util      small shared utilities: thread counts, the memory budget, printable text
+#   util      small shared utilities: the error model, thread counts, the memory budget,
+#             printable text, timing, WxH sizes
+#   os        what talks to the operating system: atomic output files, signal-safe cleanup,
+#             finding and starting programs
 #   geom      the shared geometric types: Box (domains, KD-tree cells) and PointSet
 #   expr      expressions: parser, graph, tape, presets (and the operations' point and
 #             interval semantics it folds constants with, from eval)
@@ -20,6 +23,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 
 surf4_module(util DIR core/util LIBS TBB::tbb Threads::Threads)
+surf4_module(os DIR core/os DEPS util)
 surf4_module(geom DIR core/geom DEPS util)
 surf4_module(expr DIR core/expr DEPS util eval)
 surf4_module(eval DIR core/eval DEPS expr util)
@@ -28,7 +32,7 @@ surf4_module(view DIR core/view DEPS geom util)
 surf4_module(shade DIR core/shade DEPS view geom eval expr util LIBS glm::glm)
 # Embree answers the boundary-distance queries; it stays private to the module.
 surf4_module(boundary DIR core/boundary DEPS sample geom eval expr util PRIVATE_LIBS embree)
-surf4_module(io DIR core/io DEPS geom util PRIVATE_LIBS tomlplusplus::tomlplusplus ${CMAKE_DL_LIBS})
+surf4_module(io DIR core/io DEPS geom os util PRIVATE_LIBS tomlplusplus::tomlplusplus ${CMAKE_DL_LIBS})
 
 # surf4_oiio: every use of OpenImageIO, as a module that core/io/oiio_module.cpp loads on first
 # use, so that commands without image files do not load OpenImageIO's ~260 libraries (~0.5 s).
@@ -54,5 +58,5 @@ set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/io/point_io.cpp APPEND PROPERTY
   COMPILE_DEFINITIONS SURF4_VERSION="${PROJECT_VERSION}")
 
 add_library(surf4_core INTERFACE)
-target_link_libraries(surf4_core INTERFACE surf4_util surf4_geom surf4_expr surf4_eval surf4_sample surf4_view
+target_link_libraries(surf4_core INTERFACE surf4_util surf4_os surf4_geom surf4_expr surf4_eval surf4_sample surf4_view
   surf4_shade surf4_boundary surf4_io)

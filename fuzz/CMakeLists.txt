@@ -104,17 +104,12 @@ surf4_add_fuzzer(parser_fuzz
 
 # The point readers and writers with what they include, one source per line: a file split
 # out of point_io.cpp is one more line here (a missing one shows as an undefined symbol when
-# the target links). core/io/atomic_file.cpp, where AtomicFile may move, is taken when it
-# exists (core/ globs its sources, so adding it reconfigures the build and this list).
+# the target links).
 set(point_io_sources
   ${PROJECT_SOURCE_DIR}/core/io/point_io.cpp
   ${PROJECT_SOURCE_DIR}/core/util/memory_budget.cpp
-  ${PROJECT_SOURCE_DIR}/core/sample/bulk_allocator.cpp)
-foreach(optional ${PROJECT_SOURCE_DIR}/core/io/atomic_file.cpp)
-  if(EXISTS ${optional})
-    list(APPEND point_io_sources ${optional})
-  endif()
-endforeach()
+  ${PROJECT_SOURCE_DIR}/core/sample/bulk_allocator.cpp
+  ${PROJECT_SOURCE_DIR}/core/os/atomic_file.cpp)
 surf4_add_fuzzer(point_reader_fuzz
   SOURCES ${point_io_sources}
   DICT ${CMAKE_CURRENT_SOURCE_DIR}/points.dict

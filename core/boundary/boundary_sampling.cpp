@@ -11,12 +11,12 @@
 #include "core/boundary/boundary_distance.h"
 #include "core/expr/bind.h"
 #include "core/sample/sampler.h"
+#include "core/util/timing.h"
 
 namespace surf4 {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 // Leaf diagonal of the KD-tree of docs/DESIGN.md §2 over `box` at `depth` (splits across depth mod n).
 double leaf_diagonal(const Box& box, int depth) {

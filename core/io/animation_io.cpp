@@ -5,11 +5,9 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
 
 #include <algorithm>
 #include <cerrno>
@@ -18,12 +16,11 @@
 #include <cstring>
 #include <filesystem>
 
-#include "core/io/atomic_file.h"
 #include "core/io/gif_encoder.h"
 #include "core/io/oiio_module.h"
-#include "core/io/signal_cleanup.h"
-
-extern char** environ;
+#include "core/os/atomic_file.h"
+#include "core/os/process.h"
+#include "core/os/signal_cleanup.h"
 
 namespace surf4 {
 namespace {
@@ -167,30 +164,13 @@ class Mp4AnimationWriter final : public AnimationWriter {
         "-vf", "scale=out_color_matrix=bt709:out_range=tv,format=yuv420p", "-colorspace", "bt709",
         "-color_primaries", "bt709", "-color_trc", "iec61966-2-1", "-movflags", "+faststart",
         "-metadata", "comment=" + s.meta.command_line, "-f", "mp4", "-y", file_.temp_path()};
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    int fds[2];
-    if (pipe2(fds, O_CLOEXEC) != 0) throw AnimationFileError("cannot start ffmpeg: pipe: " + errno_text());
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
-    posix_spawnattr_t attr;
-    posix_spawnattr_init(&attr);
     // Its own process group: a Ctrl-C at the terminal reaches only us, and we decide what
     // happens to the half-made file (SignalCleanup kills ffmpeg and removes it).
-    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
-    posix_spawnattr_setpgroup(&attr, 0);
-    const int rc = posix_spawn(&pid_, ffmpeg.c_str(), &actions, &attr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    posix_spawnattr_destroy(&attr);
-    close(fds[0]);
-    if (rc != 0) {
-      close(fds[1]);
-      pid_ = 0;
-      throw AnimationFileError("cannot start ffmpeg (" + ffmpeg + "): " + std::strerror(rc));
-    }
-    pipe_ = fds[1];
+    SpawnOptions options;
+    options.own_process_group = true;
+    const ChildProcess child = spawn_process(args, "ffmpeg", options);
+    pid_ = child.pid;
+    pipe_ = child.stdin_fd;
     if (cleanup_) cleanup_->set_child(pid_);
   }
   ~Mp4AnimationWriter() override {
@@ -224,11 +204,9 @@ class Mp4AnimationWriter final : public AnimationWriter {
     close(pipe_);
     pipe_ = -1;
     const int status = wait_child();
-    if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+    if (!exited_cleanly(status)) {
       abort();
-      throw OutputFileError("cannot write '" + file_.path() + "': ffmpeg failed (" +
-                            (WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
-                                               : "signal " + std::to_string(WTERMSIG(status))) +
+      throw OutputFileError("cannot write '" + file_.path() + "': ffmpeg failed (" + wait_status_text(status) +
                             "; see its message above)");
     }
     if (!mp4_is_complete(file_.temp_path())) {
@@ -252,9 +230,7 @@ class Mp4AnimationWriter final : public AnimationWriter {
 
  private:
   int wait_child() {
-    int status = 0;
-    while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-    }
+    const int status = wait_process(pid_);
     pid_ = 0;
     if (cleanup_) cleanup_->set_child(0);
     return status;
@@ -375,24 +351,6 @@ std::string sequence_frame_path(const std::string& pattern, int frame) {
     }
   }
   return out;
-}
-
-std::string find_program(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  if (!path) return {};
-  std::string dirs = path;
-  std::size_t start = 0;
-  while (start <= dirs.size()) {
-    const std::size_t colon = dirs.find(':', start);
-    std::string dir = dirs.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
-    if (dir.empty()) dir = ".";
-    const std::string candidate = dir + "/" + name;
-    struct stat st {};
-    if (stat(candidate.c_str(), &st) == 0 && S_ISREG(st.st_mode) && access(candidate.c_str(), X_OK) == 0) return candidate;
-    if (colon == std::string::npos) break;
-    start = colon + 1;
-  }
-  return {};
 }
 
 std::string ffmpeg_missing_message() {

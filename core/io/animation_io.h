@@ -39,8 +39,6 @@ AnimationTarget animation_target(const std::string& path);
 // The name of frame k (from 0) of a sequence pattern.
 std::string sequence_frame_path(const std::string& pattern, int frame);
 
-// The full path of an executable found on PATH; empty when there is none.
-std::string find_program(const std::string& name);
 // The message for a missing ffmpeg, naming the Debian package.
 std::string ffmpeg_missing_message();
 

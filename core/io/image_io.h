@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/util/error.h"
-#include "core/io/atomic_file.h"
+#include "core/os/atomic_file.h"
 
 namespace surf4 {
 

@@ -20,7 +20,7 @@
 #include <string_view>
 #include <vector>
 
-#include "core/io/atomic_file.h"
+#include "core/os/atomic_file.h"
 #include "core/util/memory_budget.h"
 #include "core/util/printable.h"
 

@@ -1,5 +1,5 @@
 // Point-set files: PLY (binary little-endian; ASCII read too) and CSV, chosen by extension,
-// written through an AtomicFile (core/io/atomic_file.h).
+// written through an AtomicFile (core/os/atomic_file.h).
 #pragma once
 
 #include <string>

@@ -15,7 +15,7 @@
 #include <utility>
 #include <toml++/toml.h>
 
-#include "core/io/atomic_file.h"
+#include "core/os/atomic_file.h"
 
 namespace surf4 {
 namespace {

@@ -22,14 +22,12 @@
 #include "core/sample/kd_explorer.h"
 #include "core/sample/projector.h"
 #include "core/util/thread_count.h"
+#include "core/util/timing.h"
 
 namespace surf4 {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 void validate(const Tape& F, const Box& domain, const SampleOptions& o) {
   const int n = F.num_vars, m = F.num_outputs();

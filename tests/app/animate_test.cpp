@@ -22,6 +22,7 @@
 
 #include "tests/support/cli_run.h"
 #include "core/io/animation_io.h"
+#include "core/os/process.h"
 #include "core/io/gif_encoder.h"
 #include "core/io/image_io.h"
 #include "core/view/path.h"

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/io/animation_io.h"
+#include "core/os/process.h"
 #include "core/io/image_io.h"
 #include "core/io/point_io.h"
 #include "tests/support/cli_run.h"

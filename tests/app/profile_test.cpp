@@ -18,6 +18,7 @@
 
 #include "tests/support/cli_run.h"
 #include "core/io/animation_io.h"
+#include "core/os/process.h"
 #include "core/sample/coverage.h"
 #include "core/sample/nearest_grid.h"
 

@@ -1,6 +1,6 @@
 // AtomicFile: a complete new file or the old one, never a mix; symlinks kept; temporaries
 // removed on failure, on discard and by a signal in a process without a SignalCleanup.
-#include "core/io/atomic_file.h"
+#include "core/os/atomic_file.h"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "core/io/signal_cleanup.h"
+#include "core/os/signal_cleanup.h"
 
 namespace surf4 {
 namespace {

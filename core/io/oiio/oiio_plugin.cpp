@@ -20,7 +20,7 @@ bool can_write(const std::string& path) { return static_cast<bool>(OIIO::ImageOu
 
 // Encoded into memory through an IOProxy: OpenImageIO's PNG writer does not report a failed
 // write (a full disk gave a truncated file and success), so the bytes are written, and every
-// write checked, by AtomicFile (core/io/atomic_file.h) instead.
+// write checked, by AtomicFile (core/os/atomic_file.h) instead.
 std::vector<uint8_t> encode_image(const Image& image, const std::string& path, Image::Format file_format,
                                   const ImageMetadata& meta) {
   if (image.width <= 0 || image.height <= 0)

@@ -1,6 +1,6 @@
 // Ctrl-C without half-written output: while a SignalCleanup lives, SIGINT, SIGTERM and SIGHUP
 // kill a registered child, remove the files registered with it and every AtomicFile's
-// temporary (core/io/atomic_file.h), then the folders registered with it, and end the process
+// temporary (core/os/atomic_file.h), then the folders registered with it, and end the process
 // with the signal's own default action (so a calling shell sees the interrupt).
 #pragma once
 

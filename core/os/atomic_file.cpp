@@ -1,7 +1,7 @@
 // AtomicFile: checked writes to a temporary, fsync, rename. Live temporaries sit in a
 // lock-free list that a signal handler can walk with unlink() alone; its nodes are reused and
 // never freed, so the handler never meets freed memory.
-#include "core/io/atomic_file.h"
+#include "core/os/atomic_file.h"
 
 #include <fcntl.h>
 #include <limits.h>

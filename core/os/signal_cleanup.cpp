@@ -1,7 +1,7 @@
 // SignalCleanup: a fixed table of paths the handler walks with async-signal-safe calls only
 // (unlink, rmdir, kill, sigaction, raise), removing the AtomicFile temporaries too. Slots are
 // published with release stores so that a handler running on another thread sees complete paths.
-#include "core/io/signal_cleanup.h"
+#include "core/os/signal_cleanup.h"
 
 #include <signal.h>
 #include <unistd.h>
@@ -11,7 +11,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "core/io/atomic_file.h"
+#include "core/os/atomic_file.h"
 
 namespace surf4 {
 namespace {
