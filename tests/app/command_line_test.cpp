@@ -160,3 +160,14 @@ TEST(OiioModule, LoadedOnlyByCommandsThatWriteImages) {
 }
 
 }  // namespace
+
+// Both commands that take a bare --size read it with one parser: the same message, each with
+// its own bounds, printed as a usage error (no "error: ", exit status 2), and nothing made.
+TEST(SizeOption, OneMessageWithEachCommandsBounds) {
+  Result r = run("demo --size 0x10 -o /nonexistent-surf4-folder/demo");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "surf4: --size: expected WxH with sides 1..16384, got '0x10'\n");
+  r = run("profile --preset a --size 4x4");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "surf4: --size: expected WxH with sides 8..8192, got '4x4'\n");
+}
