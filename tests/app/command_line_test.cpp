@@ -167,7 +167,8 @@ TEST(SizeOption, OneMessageWithEachCommandsBounds) {
   Result r = run("demo --size 0x10 -o /nonexistent-surf4-folder/demo");
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "surf4: --size: expected WxH with sides 1..16384, got '0x10'\n");
-  r = run("profile --preset a --size 4x4");
+  r = run("profile --preset a --size 4x4 -o " + tmp("size_profile.csv"));
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "surf4: --size: expected WxH with sides 8..8192, got '4x4'\n");
+  EXPECT_FALSE(fs::exists(tmp("size_profile.csv")));
 }
