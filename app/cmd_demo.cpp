@@ -63,7 +63,9 @@ void run_demo(const DemoArgs& a) {
     for (const DemoLook& look : kLooks) outputs.push_back({"-o", (fs::path(a.folder) / (std::string(look.preset) + ".png")).string()});
     check_paths({}, outputs);  // a folder we cannot write is refused before the work
   }
-  preload_oiio_module();  // OpenImageIO loads while the first surface is sampled
+  // OpenImageIO loads while the first surface is sampled. A module that cannot load shows when
+  // the first image is written, as an ImageFileError: exit status 2, as for render and diff.
+  preload_oiio_module();
   std::vector<Image> images;
   std::vector<std::string> captions;
   std::vector<std::string> paths;
