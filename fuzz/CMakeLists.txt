@@ -107,7 +107,7 @@ surf4_add_fuzzer(parser_fuzz
 # the target links).
 set(point_io_sources
   ${PROJECT_SOURCE_DIR}/core/io/point_io.cpp
-  ${PROJECT_SOURCE_DIR}/core/io/atomic_file.cpp
+  ${PROJECT_SOURCE_DIR}/core/os/atomic_file.cpp
   ${PROJECT_SOURCE_DIR}/core/util/memory_budget.cpp
   ${PROJECT_SOURCE_DIR}/core/geom/bulk_allocator.cpp)
 surf4_add_fuzzer(point_reader_fuzz
@@ -126,7 +126,7 @@ surf4_add_fuzzer(point_reader_fuzz
 # than its error paths (parse_key asserts on "[,x]", which the library built without
 # assertions rejects as a parse error, the case that matters); scene.cpp has no assert.
 surf4_add_fuzzer(scene_fuzz
-  SOURCES ${PROJECT_SOURCE_DIR}/core/io/scene.cpp ${PROJECT_SOURCE_DIR}/core/io/atomic_file.cpp
+  SOURCES ${PROJECT_SOURCE_DIR}/core/io/scene.cpp ${PROJECT_SOURCE_DIR}/core/os/atomic_file.cpp
   FLAGS -DTOML_HEADER_ONLY=1 -DNDEBUG -fno-sanitize=float-cast-overflow
   DICT ${CMAKE_CURRENT_SOURCE_DIR}/scene.dict
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_scene)

@@ -5,10 +5,10 @@
 #include <array>
 #include <cstdint>
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "core/util/error.h"
 #include "core/io/image_io.h"
 
 namespace surf4 {
@@ -17,9 +17,11 @@ class SignalCleanup;
 
 // An output the user named wrongly or that cannot be made: unknown extension, a sequence
 // without a frame-number pattern, ffmpeg missing, a folder that cannot be written.
-class AnimationFileError : public std::runtime_error {
+// A Usage error; the machine failing to write the file (or ffmpeg failing on the frames) is
+// an OutputFileError.
+class AnimationFileError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit AnimationFileError(const std::string& what) : Error(ErrorCategory::Usage, what) {}
 };
 
 enum class AnimationKind { Gif, Mp4, Sequence };
@@ -37,8 +39,6 @@ AnimationTarget animation_target(const std::string& path);
 // The name of frame k (from 0) of a sequence pattern.
 std::string sequence_frame_path(const std::string& pattern, int frame);
 
-// The full path of an executable found on PATH; empty when there is none.
-std::string find_program(const std::string& name);
 // The message for a missing ffmpeg, naming the Debian package.
 std::string ffmpeg_missing_message();
 
