@@ -19,8 +19,7 @@
 #include "core/io/signal_cleanup.h"
 #include "core/view/path.h"
 #include "core/view/view_sequence.h"
-#include "gl/gl_renderer.h"
-#include "raster/splatter.h"
+#include "gl/renderer_factory.h"
 
 namespace surf4::app {
 namespace {
@@ -135,7 +134,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   if (points.empty()) std::fprintf(stderr, "surf4: warning: no points to render (the frames are background only)\n");
 
   auto t0 = Clock::now();
-  const PreparedScene source = prepare_scene(scene, points, target.format);
+  const PreparedScene source = prepare_points(scene, points, target.format);
   SequenceFit fit;
   if (scene.scale || scene.center) {
     // As `render`: a given scale or centre switches fitting off, the other one at its default.
@@ -176,10 +175,9 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   };
   // Every frame is drawn and appended, then the file is finished; on any failure the partial
   // file is removed and the error goes on (a file error, or no GL context, as a UsageError).
-  auto write_all_frames = [&writer](auto&& draw_frames) {
+  auto abort_on_failure = [&writer](auto&& step) {
     try {
-      draw_frames();
-      writer->finish();
+      step();
     } catch (const AnimationFileError& e) {
       writer->abort();
       throw UsageError(e.what());
@@ -191,17 +189,26 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
       throw;
     }
   };
-  if (scene.backend == "gl") {
-    // One GL context, frames in order: the points go up once, each frame is one draw.
+  auto write_all_frames = [&](auto&& draw_frames) {
+    abort_on_failure([&] {
+      draw_frames();
+      writer->finish();
+    });
+  };
+  // The first renderer is made where a failure removes the partial file (no GL context, say).
+  std::unique_ptr<Renderer> first;
+  abort_on_failure([&] { first = make_renderer(*parse_backend(scene.backend), gl_context, scene.threads); });
+  if (!first->concurrent_instances()) {
+    // One renderer (a GL context), frames in order: the points go up once, each frame is one draw.
     write_all_frames([&] {
       ProgressBar bar("frames");
-      GlRenderer gl(gl_context);
-      gl.upload(source.points);
+      Renderer& renderer = *first;
+      renderer.upload(source.points);
       Image image;
       for (int k = 0; k < a.frames; ++k) {
         const View view = sequence_view(angles[k], scene.width, scene.height, fit);
         SplatStats ss;
-        gl.draw_into(source.uniforms(view), source.settings, image, &ss);
+        renderer.draw_into(source.uniforms(view), source.settings, image, &ss);
         if (k == 0) drawn_first = ss.drawn;
         writer->append(writer->encode(image, k), k);
         progress(bar);
@@ -209,22 +216,22 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
       bar.finish();
     });
   } else {
-    // Frames in flight, each with its own splatter (whose buffers it reuses): rendering and
+    // Frames in flight, each with its own renderer (whose buffers it reuses): rendering and
     // encoding run in parallel, appending runs in frame order.
     const int concurrency = scene.threads > 0 ? scene.threads : tbb::info::default_concurrency();
     in_flight = std::max(1, std::min({a.frames, std::max(2, concurrency), 4}));
-    std::vector<std::unique_ptr<Splatter>> splatters;
-    tbb::concurrent_queue<Splatter*> idle;  // as many tokens in flight as splatters: a pop never waits
-    for (int i = 0; i < in_flight; ++i) {
-      splatters.push_back(std::make_unique<Splatter>(scene.threads));
-      idle.push(splatters.back().get());
-    }
+    std::vector<std::unique_ptr<Renderer>> renderers;
+    tbb::concurrent_queue<Renderer*> idle;  // as many tokens in flight as renderers: a pop never waits
+    renderers.push_back(std::move(first));
+    while (static_cast<int>(renderers.size()) < in_flight)
+      renderers.push_back(make_renderer(*parse_backend(scene.backend), gl_context, scene.threads));
+    for (const auto& r : renderers) idle.push(r.get());
     struct Job {
       int k = 0;
       std::vector<uint8_t> encoded;
     };
     auto render_frame = [&](int k) {
-      Splatter* sp = nullptr;
+      Renderer* sp = nullptr;
       while (!idle.try_pop(sp)) {
       }
       auto job = std::make_shared<Job>();
@@ -263,7 +270,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
                                                                               }));
       bar.finish();
     });
-    threads = splatters.front()->threads();
+    threads = renderers.front()->threads();
   }
   const double ms_frames = ms_since(t0);
   save_scene_if_asked(recorded, a.options.save_scene);  // last: only an animation that was made

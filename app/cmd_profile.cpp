@@ -32,7 +32,7 @@
 #include "core/sample/sampler.h"
 #include "core/shade/colormap.h"
 #include "core/view/view.h"
-#include "raster/splatter.h"
+#include "gl/renderer_factory.h"
 
 extern char** environ;
 
@@ -103,7 +103,7 @@ struct Cell {
 
 // Pixels that at least one point reaches, through the real splatter: every point shades to
 // white (ambient 1, grey colormap at its top), the background is black.
-std::vector<uint8_t> reach_mask(Splatter& splatter, const PointSet& points, const View& view, int point_size) {
+std::vector<uint8_t> reach_mask(Renderer& splatter, const PointSet& points, const View& view, int point_size) {
   const std::vector<float> ones(points.size(), 1.0f);
   const SplatPoints sp = make_splat_points(points, ones, {});
   const FrameUniforms u = frame_uniforms(view, shade::Illumination{1.0, 0.0, 0.0, 0.0}, *shade::find_colormap("gray"), 0.0, 1.0);
@@ -357,7 +357,7 @@ void run_profile(ProfileArgs a, const CLI::App& cmd) {
   std::vector<float> reference;
   std::vector<uint8_t> footprint;
   View view;
-  Splatter splatter(a.sampling.threads);
+  const std::unique_ptr<Renderer> splatter = make_renderer(Backend::Raster, GlContextKind::OSMesa, a.sampling.threads);
   {
     const PointSet ref = inside(sample(tape, box, ro, &rs), box);
     if (ref.empty()) throw UsageError("the reference sample (depth " + std::to_string(max_depth) + ") found no point of S in the domain");
@@ -366,7 +366,7 @@ void run_profile(ProfileArgs a, const CLI::App& cmd) {
     spec.width = w;
     spec.height = h;
     view = resolve_view(spec, &ref);
-    footprint = close_mask(reach_mask(splatter, ref, view, a.point_size), w, h, 1);
+    footprint = close_mask(reach_mask(*splatter, ref, view, a.point_size), w, h, 1);
     reference = positions_of(ref);
   }
   const double ms_reference = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -402,7 +402,7 @@ void run_profile(ProfileArgs a, const CLI::App& cmd) {
       c.point_bytes = best.data.size() * sizeof(float);
       const NearestGrid grid(best.data.data(), best.size(), best.stride());
       c.cover = coverage(grid, reference);
-      c.holes = hole_fraction(footprint, reach_mask(splatter, best, view, a.point_size));
+      c.holes = hole_fraction(footprint, reach_mask(*splatter, best, view, a.point_size));
       cells.push_back(std::move(c));
     }
   bar.finish();

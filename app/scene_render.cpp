@@ -1,29 +1,20 @@
-// Scene resolution (defaults < --scene file < command line), validation, and the render
-// pipeline: points -> transfer values and boundary distances (prepare_scene) -> view -> splatter -> image.
+// Scene resolution (defaults < --scene file < command line), validation, and the program's
+// calls into the render pipeline (pipeline/scene_render.cpp), with its errors as UsageErrors.
 #include "app/scene_render.h"
 
-#include <chrono>
 #include <cstdio>
 #include <limits>
 
 #include "app/command.h"
-#include "core/boundary/boundary_distance.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
 #include "core/io/atomic_file.h"
 #include "core/io/point_io.h"
 #include "core/shade/colormap.h"
-#include "core/shade/point_attributes.h"
-#include "core/view/view.h"
 #include "core/util/printable.h"
-#include "raster/splatter.h"
 
 namespace surf4::app {
 namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 template <std::size_t N>
 std::array<double, N> fixed_numbers(const std::string& text, const std::string& option, std::size_t min_count = N) {
@@ -153,7 +144,7 @@ void validate_scene(const Scene& s) {
     throw UsageError("--colormap '" + printable(s.colormap, 60) + "': unknown colormap (available: " + shade::colormap_names() + ")");
   if (s.boundary_distance != "embree" && s.boundary_distance != "box" && s.boundary_distance != "off")
     throw UsageError("--boundary-distance '" + printable(s.boundary_distance, 60) + "': expected embree, box or off");
-  if (s.backend != "raster" && s.backend != "gl") throw UsageError("--backend '" + printable(s.backend, 60) + "': expected raster or gl");
+  if (!parse_backend(s.backend)) throw UsageError("--backend '" + printable(s.backend, 60) + "': expected raster or gl");
   auto check = [](double v, const char* name, bool nonnegative) {
     if (!std::isfinite(v) || (nonnegative && v < 0))
       throw UsageError(std::string(name) + ": must be a " + (nonnegative ? "non-negative " : "") + "finite number");
@@ -197,97 +188,32 @@ PointSet scene_points(const Scene& s, SampleStats* stats, const std::function<vo
   return sample(a.tape(), a.box(), opt, stats);
 }
 
-PreparedScene prepare_scene(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings) {
-  PreparedScene p;
-  auto t0 = std::chrono::steady_clock::now();
-  const Tape transfer = compile_scalar(s.transfer, 4);
-  const std::vector<float> tv = shade::evaluate_transfer(transfer, points);
-  if (s.range) {
-    p.lo = (*s.range)[0], p.hi = (*s.range)[1];
-  } else {
-    std::tie(p.lo, p.hi) = shade::finite_range(tv);
-  }
-  if (timings) timings->ms_transfer = ms_since(t0);
-
-  t0 = std::chrono::steady_clock::now();
-  std::vector<float> d;
-  std::string mode = s.boundary_distance;
-  if (mode == "embree" && !s.points.empty()) {
-    // A point file carries no map, and Embree's boundary needs F on the facets of Ω.
-    std::fprintf(stderr, "surf4: note: --points has no map F to find the boundary with; using --boundary-distance box\n");
-    mode = "box";
-  }
-  if (mode == "box") {
-    d = shade::box_boundary_distance(points, sampling_of(s).box());
-  } else if (mode == "embree") {
-    const SamplingArgs a = sampling_of(s);
-    BoundaryOptions opt;
-    opt.threads = s.threads;
-    opt.seed = s.seed;
-    const BoundaryDistance bd = BoundaryDistance::build(a.tape(), a.box(), opt);
-    d.resize(points.size());
-    // Beyond 1/kb, fb = 1 whatever D is: the search stops there (a hair beyond, so that
-    // kb·D rounds to >= 1 rather than just under it).
-    const double radius = s.boundary > 0 ? 1.0001 / s.boundary : std::numeric_limits<double>::infinity();
-    bd.distances(points, radius, d.data());
-  }
-  if (timings) timings->ms_boundary = ms_since(t0);
-
-  t0 = std::chrono::steady_clock::now();
-  p.points = make_splat_points(points, tv, d);
-  if (timings) timings->ms_view = ms_since(t0);  // render_points adds the view's own time
-
-  p.light = shade::Illumination{s.ambient, s.specular, s.silhouette, s.boundary};
-  p.colormap = shade::find_colormap(s.colormap);
-  p.settings.composite = *parse_composite(s.composite);
-  p.settings.point_size = s.point_size;
-  for (int c = 0; c < 4; ++c) p.settings.background[c] = static_cast<float>(s.background[c]);
-  p.settings.format = format;
-  p.settings.exposure = static_cast<float>(s.exposure);
-  return p;
+SceneSurface scene_surface(const Scene& s) {
+  return SceneSurface{[s] { return sampling_of(s).tape(); }, [s] { return sampling_of(s).box(); }};
 }
 
-FrameUniforms PreparedScene::uniforms(const View& view) const { return frame_uniforms(view, light, *colormap, lo, hi); }
+namespace {
+
+void note_boundary_fallback(const Scene& s) {
+  if (s.boundary_distance == "embree" && !s.points.empty())
+    std::fprintf(stderr, "surf4: note: --points has no map F to find the boundary with; using --boundary-distance box\n");
+}
+
+}  // namespace
+
+PreparedScene prepare_points(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings) {
+  note_boundary_fallback(s);
+  return prepare_scene(s, points, scene_surface(s), format, timings);
+}
 
 Image render_points(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings,
                     GlContextKind gl_context) {
-  RenderTimings t;
-  const PreparedScene prepared = prepare_scene(s, points, format, &t);
-
-  auto t0 = std::chrono::steady_clock::now();
-  ViewSpec spec;
-  spec.angles_deg = s.angles;
-  spec.width = s.width;
-  spec.height = s.height;
-  spec.fit = !s.scale && !s.center;
-  spec.scale = s.scale.value_or(1.0);
-  spec.center = s.center.value_or(Vec4d{});
-  const View view = resolve_view(spec, &points);
-  const FrameUniforms u = prepared.uniforms(view);
-  t.ms_view += ms_since(t0);
-
-  SplatStats st;
-  Image image;
-  if (s.backend == "gl") {  // the OSMesa/OpenGL mirror (gl/); its context and shaders are set up outside ms_render
-    std::optional<GlRenderer> gl;
-    try {
-      gl.emplace(gl_context);
-    } catch (const GlUnavailable& e) {
-      throw UsageError(e.what());
-    }
-    t0 = std::chrono::steady_clock::now();
-    image = gl->render(prepared.points, u, prepared.settings, &st);
-    t.ms_render = ms_since(t0);  // threads stays 0: the GL driver runs its own
-  } else {
-    Splatter splatter(s.threads);
-    t0 = std::chrono::steady_clock::now();
-    image = splatter.render(prepared.points, u, prepared.settings, &st);
-    t.ms_render = ms_since(t0);
-    t.threads = splatter.threads();
+  note_boundary_fallback(s);
+  try {
+    return render_scene(s, points, scene_surface(s), format, timings, gl_context);
+  } catch (const GlUnavailable& e) {
+    throw UsageError(e.what());
   }
-  t.drawn = st.drawn;
-  if (timings) *timings = t;
-  return image;
 }
 
 ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line) {

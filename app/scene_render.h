@@ -1,5 +1,6 @@
-// What `render` and `demo` share (and `animate`/`diff` will): the render options bound to a
-// Scene (a --scene file first, then the command line on top), and Scene -> Image.
+// The command-line side of a render, shared by `render`, `animate`, `diff` and `demo`: the
+// render options bound to a Scene (a --scene file first, then the command line on top), their
+// validation, and the calls into the library's pipeline (pipeline/scene_render.h).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -15,7 +16,8 @@
 #include "core/geom/point_set.h"
 #include "core/sample/sampler.h"
 #include "gl/gl_renderer.h"
-#include "raster/splatter.h"
+#include "gl/renderer_factory.h"
+#include "pipeline/scene_render.h"
 
 namespace surf4::app {
 
@@ -48,30 +50,18 @@ void check_surface_map(const Tape& F, const std::string& option);
 // Points of a scene: read from scene.points, or sampled (sampling statistics into `stats`).
 PointSet scene_points(const Scene& scene, SampleStats* stats, const std::function<void(double, const char*)>& progress);
 
-struct RenderTimings {
-  double ms_transfer = 0, ms_boundary = 0, ms_view = 0, ms_render = 0;
-  std::size_t drawn = 0;
-  int threads = 0;
-};
+// The library's map and domain of a scene (pipeline/scene_render.h), through the sampling
+// options, so that a bad --domain or map is a UsageError when the boundary distance needs it.
+SceneSurface scene_surface(const Scene& scene);
 
-// The half of a render that does not depend on the view: transfer values and their range,
-// boundary distances, the splat planes, the light, the colormap and the compositing settings.
-// `render` draws one view of it; `animate` draws many (so its frames are render's pixels).
-struct PreparedScene {
-  SplatPoints points;
-  shade::Illumination light;
-  const shade::Colormap* colormap = nullptr;
-  double lo = 0, hi = 0;  // the transfer range mapped onto the colormap
-  SplatSettings settings;
+// The program's side of pipeline/scene_render.h's prepare_scene: the note when a point file's
+// embree boundary distance falls back to box.
+PreparedScene prepare_points(const Scene& scene, const PointSet& points, Image::Format format,
+                             RenderTimings* timings = nullptr);
 
-  FrameUniforms uniforms(const View& view) const;
-};
-
-// `timings` (if given) receives ms_transfer, ms_boundary and, in ms_view, the splat planes.
-PreparedScene prepare_scene(const Scene& scene, const PointSet& points, Image::Format format, RenderTimings* timings = nullptr);
-
-// Renders `points` as `scene` says, in the image format `format`; `gl_context` with backend gl
-// (GlUnavailable, e.g. EGL without a GPU, becomes a UsageError).
+// Renders `points` as `scene` says (pipeline/scene_render.h's render_scene), in the image
+// format `format`; `gl_context` with backend gl (GlUnavailable, e.g. EGL without a GPU,
+// becomes a UsageError).
 Image render_points(const Scene& scene, const PointSet& points, Image::Format format, RenderTimings* timings,
                     GlContextKind gl_context = GlContextKind::OSMesa);
 

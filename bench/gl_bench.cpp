@@ -20,9 +20,8 @@
 #include "core/sample/sampler.h"
 #include "core/shade/colormap.h"
 #include "core/view/view.h"
-#include "gl/gl_renderer.h"
 #include "gl/image_diff.h"
-#include "raster/splatter.h"
+#include "gl/renderer_factory.h"
 
 namespace {
 
@@ -69,7 +68,7 @@ struct Workload {
 };
 
 void run(const Workload& w, const std::vector<Composite>& modes, const std::vector<int>& sizes, int frames,
-         Splatter& splatter, GlRenderer& gl) {
+         Renderer& splatter, Renderer& gl) {
   ViewSpec spec;
   spec.angles_deg = {30, 20, 40, 10, 25, 15};
   spec.width = spec.height = 1024;
@@ -122,8 +121,10 @@ int main(int argc, char** argv) {
   const std::vector<Composite> modes = quick ? std::vector<Composite>{Composite::Over}
                                              : std::vector<Composite>{Composite::Over, Composite::Add, Composite::Max};
   const std::vector<int> sizes = quick ? std::vector<int>{1} : std::vector<int>{1, 3};
-  Splatter splatter(2);
-  GlRenderer gl;
+  const std::unique_ptr<Renderer> splatter_renderer = make_renderer(Backend::Raster, GlContextKind::OSMesa, 2);
+  const std::unique_ptr<Renderer> gl_renderer = make_renderer(Backend::Gl, GlContextKind::OSMesa);
+  Renderer& splatter = *splatter_renderer;
+  Renderer& gl = *gl_renderer;
   std::printf("GL: %s (LP_NUM_THREADS=%s); splatter: %d threads; %u hardware threads; %d frames per row\n",
               gl.description().c_str(), std::getenv("LP_NUM_THREADS") ? std::getenv("LP_NUM_THREADS") : "unset",
               splatter.threads(), std::thread::hardware_concurrency(), frames);

@@ -18,7 +18,7 @@
 #include "core/sample/sampler.h"
 #include "core/shade/colormap.h"
 #include "core/view/view.h"
-#include "raster/splatter.h"
+#include "gl/renderer_factory.h"
 
 namespace {
 
@@ -36,7 +36,7 @@ double process_cpu_ms() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-Timing time_frames(Splatter& splatter, const SplatPoints& pts, const FrameUniforms& u, const SplatSettings& s,
+Timing time_frames(Renderer& splatter, const SplatPoints& pts, const FrameUniforms& u, const SplatSettings& s,
                    int frames) {
   std::vector<double> ms, cpu;
   Image im;
@@ -89,13 +89,13 @@ int main(int argc, char** argv) {
     std::printf("Preset a, sampler order (%.2f M points), 1024x1024:\n\n", ps.size() / 1e6);
     std::printf("| points | threads | composite | size | min ms | median ms | CPU ms/frame |\n|---|---|---|---|---|---|---|\n");
     for (int threads : thread_counts) {
-      Splatter splatter(threads);
+      const std::unique_ptr<Renderer> splatter = make_renderer(Backend::Raster, GlContextKind::OSMesa, threads);
       for (Composite mode : modes)
         for (int size : sizes) {
           SplatSettings s;
           s.composite = mode;
           s.point_size = size;
-          const Timing tm = time_frames(splatter, pts, u, s, frames);
+          const Timing tm = time_frames(*splatter, pts, u, s, frames);
           std::printf("| a %.2f M | %d | %s | %d | %.2f | %.2f | %.2f |\n", ps.size() / 1e6, threads,
                       std::string(composite_name(mode)).c_str(), size, tm.min_ms, tm.median_ms, tm.cpu_ms);
           std::fflush(stdout);
@@ -116,13 +116,13 @@ int main(int argc, char** argv) {
     const View view = resolve_view(spec, &ps);
     const FrameUniforms u = frame_uniforms(view, shade::Illumination{}, *shade::find_colormap("viridis"), -2.0, 2.0);
     for (int threads : thread_counts) {
-      Splatter splatter(threads);
+      const std::unique_ptr<Renderer> splatter = make_renderer(Backend::Raster, GlContextKind::OSMesa, threads);
       for (Composite mode : modes)
         for (int size : sizes) {
           SplatSettings s;
           s.composite = mode;
           s.point_size = size;
-          const Timing tm = time_frames(splatter, pts, u, s, frames);
+          const Timing tm = time_frames(*splatter, pts, u, s, frames);
           std::printf("| %.2f M | %d | %s | %d | %.2f | %.2f | %.2f |\n", m, threads,
                       std::string(composite_name(mode)).c_str(), size, tm.min_ms, tm.median_ms, tm.cpu_ms);
           std::fflush(stdout);

@@ -16,8 +16,9 @@ add_custom_command(
   COMMENT "Pasting core/shade/shading.glsl into the GL shaders"
   VERBATIM)
 
-# libdl: the EGL path opens libEGL at run time, so surf4 runs where it is absent.
-surf4_module(gl DIR gl DEPS raster shade view geom io util PRIVATE_LIBS PkgConfig::OSMESA ${CMAKE_DL_LIBS})
+# libdl: the EGL path opens libEGL at run time, so surf4 runs where it is absent. The renderer
+# draws to core/render's contract; raster is here for make_renderer (gl/renderer_factory.h) alone.
+surf4_module(gl DIR gl DEPS render raster shade view geom io util PRIVATE_LIBS PkgConfig::OSMESA ${CMAKE_DL_LIBS})
 target_sources(surf4_gl PRIVATE ${SURF4_GL_GENERATED}/gl/shading_glsl.h)
 target_include_directories(surf4_gl PRIVATE ${SURF4_GL_GENERATED})
 target_compile_definitions(surf4_gl PRIVATE GL_GLEXT_PROTOTYPES)

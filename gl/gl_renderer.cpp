@@ -13,6 +13,8 @@
 #include <functional>
 #include <vector>
 
+#include "core/render/point_rule.h"
+#include "core/render/resolve.h"
 #include "core/shade/shading.h"
 #include "gl/gl_context.h"
 #include "gl/gl_program.h"
@@ -58,33 +60,6 @@ std::string error_name(GLenum e) {
 void check(const GlApi& gl, const char* step) {
   const GLenum e = gl.GetError();
   if (e != GL_NO_ERROR) throw GlError(std::string("GL: ") + step + ": " + error_name(e));
-}
-
-inline uint8_t unorm8(float v) {  // the splatter's quantisation: round half up after clamping
-  return static_cast<uint8_t>(static_cast<int>(shade::surf4_clamp01(v) * 255.0f + 0.5f));
-}
-
-// Add and max, from RGBA32F as GL blended it (alpha counts the points for add, is 1 for max,
-// 0 where no point landed) to the output pixels: the same arithmetic as the splatter's resolve
-// (raster/splatter.cpp), through the shared exp2. The GL test suite's add and max scenes fail
-// if the two drift apart.
-template <bool kAdd, bool k8>
-void resolve_pixels(const float* __restrict a, std::size_t begin, std::size_t end, float k2, const float* bg,
-                    uint8_t* __restrict out8, float* __restrict outf) {
-  for (std::size_t p = begin; p < end; ++p) {
-    const bool covered = a[4 * p + 3] > 0.0f;
-    float v[3] = {a[4 * p], a[4 * p + 1], a[4 * p + 2]};
-    if constexpr (kAdd)
-      for (float& x : v) x = 1.0f - shade::surf4_exp2_nonpositive(-k2 * x);
-    const float o[4] = {shade::surf4_select(bg[0], v[0], covered), shade::surf4_select(bg[1], v[1], covered),
-                        shade::surf4_select(bg[2], v[2], covered), shade::surf4_select(bg[3], 1.0f, covered)};
-    for (int c = 0; c < 4; ++c) {
-      if constexpr (k8)
-        out8[4 * p + c] = unorm8(o[c]);
-      else
-        outf[4 * p + c] = o[c];
-    }
-  }
 }
 
 }  // namespace
@@ -278,7 +253,7 @@ struct GlRenderer::Impl {
       g.ReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba8.data());
       check(g, "reading the RGBA8 framebuffer");
       uint8_t bg8[4];
-      for (int c = 0; c < 4; ++c) bg8[c] = unorm8(bg[c]);
+      for (int c = 0; c < 4; ++c) bg8[c] = render::unorm8(bg[c]);
       uint8_t* px = image.rgba8.data();
       for (std::size_t p = 0; p < pixels; ++p)
         if (px[4 * p + 3] == 0) std::memcpy(px + 4 * p, bg8, 4);
@@ -334,30 +309,10 @@ struct GlRenderer::Impl {
       }
       return;
     }
+    // Add and max: the splatter's resolve (core/render/resolve.h), whole-image exposure sum.
     float k = settings.exposure;
-    if (mode == Composite::Add && !(k > 0.0f)) {
-      // The splatter's automatic exposure: k = 1/(mean over covered pixels of the largest
-      // channel), the sum in double (it sums by bands of rows; the double sums agree to ~1e-16,
-      // far inside k's float rounding).
-      double sum = 0.0;
-      std::size_t covered = 0;
-      for (std::size_t p = 0; p < pixels; ++p)
-        if (a[4 * p + 3] > 0.0f) {
-          sum += std::max({a[4 * p], a[4 * p + 1], a[4 * p + 2]});
-          ++covered;
-        }
-      k = (covered > 0 && sum > 0.0) ? static_cast<float>(covered / sum) : 1.0f;
-    }
-    const float k2 = k * 1.44269504f;
-    const bool add = mode == Composite::Add, out8 = image.format == Image::Format::RGBA8;
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
-      uint8_t* o8 = out8 ? image.rgba8.data() : nullptr;
-      float* of = out8 ? nullptr : image.rgbaf.data();
-      if (add && out8) resolve_pixels<true, true>(a, r.begin(), r.end(), k2, bg, o8, of);
-      else if (add) resolve_pixels<true, false>(a, r.begin(), r.end(), k2, bg, o8, of);
-      else if (out8) resolve_pixels<false, true>(a, r.begin(), r.end(), k2, bg, o8, of);
-      else resolve_pixels<false, false>(a, r.begin(), r.end(), k2, bg, o8, of);
-    });
+    if (mode == Composite::Add && !(k > 0.0f)) k = render::add_exposure(k, render::exposure_sum(a, 0, pixels));
+    render::resolve_accumulation(a, mode, k, settings.background, image);
   }
 };
 
@@ -390,13 +345,6 @@ GlRenderer::~GlRenderer() {
   } catch (const GlError&) {
     // Destroying the context frees its objects anyway.
   }
-}
-
-Image GlRenderer::render(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,
-                         SplatStats* stats) {
-  Image image;
-  render_into(points, uniforms, settings, image, stats);
-  return image;
 }
 
 void GlRenderer::render_into(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,

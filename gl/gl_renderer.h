@@ -9,8 +9,9 @@
 #include <string_view>
 
 #include "core/io/image_io.h"
-#include "raster/splat_points.h"
-#include "raster/splatter.h"
+#include "core/render/frame.h"
+#include "core/render/renderer.h"
+#include "core/render/splat_points.h"
 
 namespace surf4 {
 
@@ -37,7 +38,7 @@ class GlUnavailable : public GlError {
   using GlError::GlError;
 };
 
-class GlRenderer {
+class GlRenderer final : public Renderer {
  public:
   // Creates the context, compiles the shaders (Mesa's shader cache is switched off first:
   // MESA_SHADER_CACHE_DISABLE=true, unless the environment already sets it). Throws
@@ -45,27 +46,27 @@ class GlRenderer {
   explicit GlRenderer(GlContextKind kind = GlContextKind::OSMesa);
   // On a context made by gl/gl_context.h (the tests run the EGL path on Mesa's software device).
   GlRenderer(std::unique_ptr<gl::GlContext> context, GlContextKind kind);
-  ~GlRenderer();
-  GlRenderer(const GlRenderer&) = delete;
-  GlRenderer& operator=(const GlRenderer&) = delete;
+  ~GlRenderer() override;
 
-  // Splatter::render's contract: one frame of `points`, with the same results up to float
+  using Renderer::render;
+  // Renderer's contract: one frame of `points`, with the splatter's results up to float
   // rounding inside the driver (see gl/README.md for what remains). Uploads the points first,
   // unless they are the point set (SplatPoints::id) uploaded last.
-  Image render(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,
-               SplatStats* stats = nullptr);
   void render_into(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,
-                   Image& image, SplatStats* stats = nullptr);
+                   Image& image, SplatStats* stats = nullptr) override;
 
   // The two halves of render_into, for frames of points already in GL's memory (an animation,
   // a benchmark): upload copies the points into a vertex buffer (the paper's 12 floats, then
   // t and D), draw_into renders the uploaded points.
-  void upload(const SplatPoints& points);
+  void upload(const SplatPoints& points) override;
   void draw_into(const FrameUniforms& uniforms, const SplatSettings& settings, Image& image,
-                 SplatStats* stats = nullptr);
+                 SplatStats* stats = nullptr) override;
 
+  std::string_view name() const override { return "gl"; }
   // GL_RENDERER and GL_VERSION, e.g. "llvmpipe (LLVM 15.0.6, 256 bits), 4.5 (Core Profile) Mesa 22.3.6".
-  std::string description() const;
+  std::string description() const override;
+  int threads() const override { return 0; }  // the driver runs its own
+  bool concurrent_instances() const override { return false; }
   GlContextKind kind() const;
 
  private:

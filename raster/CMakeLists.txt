@@ -1,2 +1,2 @@
 # surf4_raster: the multithreaded CPU point splatter (the reference renderer).
-surf4_module(raster DIR raster DEPS shade view geom io util)
+surf4_module(raster DIR raster DEPS render shade view geom io util)

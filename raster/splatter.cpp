@@ -15,8 +15,10 @@
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
+#include "core/render/resolve.h"
 #include "core/util/thread_count.h"
 
 namespace surf4 {
@@ -24,53 +26,18 @@ namespace surf4 {
 using shade::vec2;
 using shade::vec4;
 
-std::string_view composite_name(Composite c) {
-  switch (c) {
-    case Composite::Over: return "over";
-    case Composite::Add: return "add";
-    case Composite::Max: return "max";
-  }
-  return "over";
-}
-
-std::optional<Composite> parse_composite(std::string_view name) {
-  if (name == "over") return Composite::Over;
-  if (name == "add") return Composite::Add;
-  if (name == "max") return Composite::Max;
-  return std::nullopt;
-}
-
-FrameUniforms frame_uniforms(const View& view, const shade::Illumination& light,
-                             const shade::Colormap& colormap, double range_lo, double range_hi) {
-  FrameUniforms u;
-  u.view = shade::view_uniforms(view);
-  u.shading = shade::shading_uniforms(view, light, range_lo, range_hi);
-  u.colormap = &colormap.table[0].x;
-  u.width = view.width;
-  u.height = view.height;
-  return u;
-}
-
 namespace {
 
 constexpr std::size_t kChunk = 16384;   // points per chunk: its scratch stays in L2
 constexpr uint32_t kHidden = 0xFFFFFFFFu;
 constexpr int kKeyBias = 32;            // keys hold x0 + 32, y0 + 32 (x0, y0 >= -15)
 
-// round(256·w) to nearest, ties to even (the FPU's rounding): adding and removing 1.5·2^23
-// leaves an integer for |256·w| <= 2^22, i.e. window coordinates up to 16384.
-inline int snap_256(float w) {
-  const float v = w * 256.0f;
-  const float r = (v + 12582912.0f) - 12582912.0f;
-  return static_cast<int>(r);
-}
-
-// ceil((X − 128(s + 1))/256): the first pixel whose centre is >= xs − s/2, X = 256·xs.
-inline int first_pixel(int snapped, int bias) { return (snapped - bias) >> 8; }
-inline int pixel_bias(int point_size) { return 128 * (point_size + 1) - 255; }
+using point_rule::first_pixel;
+using point_rule::pixel_bias;
+using point_rule::snap_256;
 
 inline uint32_t pack_unorm8(vec4 c) {
-  auto q = [](float v) { return static_cast<uint32_t>(static_cast<int>(shade::surf4_clamp01(v) * 255.0f + 0.5f)); };
+  auto q = [](float v) { return static_cast<uint32_t>(render::unorm8(v)); };
   return q(c.x) | (q(c.y) << 8) | (q(c.z) << 16) | (q(c.w) << 24);
 }
 
@@ -262,33 +229,7 @@ inline void for_block(uint32_t key, int s, int W, int row_lo, int row_hi, Write 
     for (int x = xa; x < xb; ++x) write(static_cast<std::size_t>(y) * W + x);
 }
 
-// Add and max: from the RGBA32F accumulation (alpha counts the points) to the output pixels,
-// tone-mapped for add; uncovered pixels take the background. One branch-free loop per variant.
-template <bool kAdd, bool k8>
-void resolve_pixels(const float* __restrict a, std::size_t begin, std::size_t end, float k2, const float* bg,
-                    uint8_t* __restrict out8, float* __restrict outf) {
-  const float bg0 = bg[0], bg1 = bg[1], bg2 = bg[2], bg3 = bg[3];
-  for (std::size_t p = begin; p < end; ++p) {
-    const bool covered = a[4 * p + 3] > 0.0f;
-    float v[3] = {a[4 * p], a[4 * p + 1], a[4 * p + 2]};
-    if constexpr (kAdd)
-      for (float& x : v) x = 1.0f - shade::surf4_exp2_nonpositive(-k2 * x);
-    const float o[4] = {shade::surf4_select(bg0, v[0], covered), shade::surf4_select(bg1, v[1], covered),
-                        shade::surf4_select(bg2, v[2], covered), shade::surf4_select(bg3, 1.0f, covered)};
-    for (int c = 0; c < 4; ++c) {
-      if constexpr (k8)
-        out8[4 * p + c] = static_cast<uint8_t>(static_cast<int>(shade::surf4_clamp01(o[c]) * 255.0f + 0.5f));
-      else
-        outf[4 * p + c] = o[c];
-    }
-  }
-}
-
 }  // namespace
-
-int first_covered_pixel(float window_coordinate, int point_size) {
-  return first_pixel(snap_256(window_coordinate), pixel_bias(point_size));
-}
 
 struct Splatter::Impl {
   explicit Impl(int threads)
@@ -306,19 +247,21 @@ struct Splatter::Impl {
     float range_lo = 0, range_scale = 0;
     bool operator==(const ColourKey&) const = default;
   } colour_key;
-  std::vector<double> band_sum;   // add's automatic exposure, per band
-  std::vector<std::size_t> band_covered;
+  std::vector<render::ExposureSum> band_exposure;  // add's automatic exposure, per band
+  const SplatPoints* uploaded = nullptr;           // Renderer::upload's points (the caller's)
 };
 
 Splatter::Splatter(int threads) : impl_(std::make_unique<Impl>(threads)) {}
 Splatter::~Splatter() = default;
 int Splatter::threads() const { return impl_->arena.max_concurrency(); }
 
-Image Splatter::render(const SplatPoints& P, const FrameUniforms& U, const SplatSettings& settings,
-                       SplatStats* stats) {
-  Image image;
-  render_into(P, U, settings, image, stats);
-  return image;
+std::string Splatter::description() const { return "raster, " + std::to_string(threads()) + " threads"; }
+
+void Splatter::upload(const SplatPoints& points) { impl_->uploaded = &points; }
+
+void Splatter::draw_into(const FrameUniforms& uniforms, const SplatSettings& settings, Image& image, SplatStats* stats) {
+  static const SplatPoints none;
+  render_into(impl_->uploaded ? *impl_->uploaded : none, uniforms, settings, image, stats);
 }
 
 void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const SplatSettings& settings,
@@ -403,8 +346,7 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
 
     // (2) Replay band by band; within a band, chunk by chunk, each bucket in point order.
     if (accumulate) {
-      m.band_sum.assign(bands.count, 0.0);
-      m.band_covered.assign(bands.count, 0);
+      m.band_exposure.assign(bands.count, render::ExposureSum{});
     }
     tbb::parallel_for(
         tbb::blocked_range<int>(0, bands.count, 1),
@@ -416,7 +358,7 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
               uint8_t* img = image.rgba8.data();
               uint8_t bg8[4];
               for (int c = 0; c < 4; ++c)
-                bg8[c] = static_cast<uint8_t>(static_cast<int>(shade::surf4_clamp01(bg[c]) * 255.0f + 0.5f));
+                bg8[c] = render::unorm8(bg[c]);
               for (std::size_t p = p_lo; p < p_hi; ++p) std::memcpy(img + 4 * p, bg8, 4);
               for (std::size_t c = 0; c < chunks; ++c) {
                 const uint32_t* off = m.offsets.data() + c * stride;
@@ -457,17 +399,7 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
                     for_block(en.key, s, W, row_lo, row_hi, write);
                 }
               }
-              if (mode == Composite::Add) {
-                double sum = 0.0;
-                std::size_t covered = 0;
-                for (std::size_t p = p_lo; p < p_hi; ++p)
-                  if (dst[4 * p + 3] > 0.0f) {
-                    sum += std::max({dst[4 * p], dst[4 * p + 1], dst[4 * p + 2]});
-                    ++covered;
-                  }
-                m.band_sum[b] = sum;
-                m.band_covered[b] = covered;
-              }
+              if (mode == Composite::Add) m.band_exposure[b] = render::exposure_sum(dst, p_lo, p_hi);
             }
           }
         },
@@ -475,32 +407,11 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
 
     // (3) Add and max: resolve the accumulation into the output (tone map, background).
     if (accumulate) {
-      float k = settings.exposure;
-      if (mode == Composite::Add && !(k > 0.0f)) {
-        double sum = 0.0;
-        std::size_t covered = 0;
-        for (int b = 0; b < bands.count; ++b) sum += m.band_sum[b], covered += m.band_covered[b];
-        k = (covered > 0 && sum > 0.0) ? static_cast<float>(covered / sum) : 1.0f;
-      }
-      // 1 − exp(−k·v) = 1 − 2^(−k·log2(e)·v), with the shared (vectorisable) exp2.
-      const float k2 = k * 1.44269504f;
-      const float* a = m.accum.data();
-      tbb::parallel_for(
-          tbb::blocked_range<std::size_t>(0, image.pixels(), 1 << 14),
-          [&](const tbb::blocked_range<std::size_t>& range) {
-            const bool add = mode == Composite::Add;
-            if (image.format == Image::Format::RGBA8) {
-              if (add)
-                resolve_pixels<true, true>(a, range.begin(), range.end(), k2, bg.data(), image.rgba8.data(), nullptr);
-              else
-                resolve_pixels<false, true>(a, range.begin(), range.end(), k2, bg.data(), image.rgba8.data(), nullptr);
-            } else {
-              if (add)
-                resolve_pixels<true, false>(a, range.begin(), range.end(), k2, bg.data(), nullptr, image.rgbaf.data());
-              else
-                resolve_pixels<false, false>(a, range.begin(), range.end(), k2, bg.data(), nullptr, image.rgbaf.data());
-            }
-          });
+      render::ExposureSum exposure;
+      if (mode == Composite::Add)
+        for (int b = 0; b < bands.count; ++b) exposure += m.band_exposure[b];
+      const float k = mode == Composite::Add ? render::add_exposure(settings.exposure, exposure) : settings.exposure;
+      render::resolve_accumulation(m.accum.data(), mode, k, bg, image);
     }
   });
 

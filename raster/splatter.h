@@ -2,78 +2,38 @@
 // vertex and fragment source per point and composites as GL does with depth test off.
 #pragma once
 
-#include <array>
 #include <memory>
-#include <optional>
+#include <string>
 #include <string_view>
 
 #include "core/io/image_io.h"
-#include "core/shade/colormap.h"
-#include "core/shade/shading.h"
-#include "core/view/view.h"
-#include "raster/splat_points.h"
+#include "core/render/frame.h"
+#include "core/render/point_rule.h"
+#include "core/render/renderer.h"
+#include "core/render/splat_points.h"
 
 namespace surf4 {
 
-// The compositing modes of docs/DESIGN.md §5.
-//  - Over: the point last in buffer order wins its pixels (GL, blending and depth test off).
-//  - Add: shaded colours summed per pixel in buffer order (GL_FUNC_ADD, ONE, ONE into RGBA32F),
-//    then tone-mapped: out = 1 − exp(−k·sum) per channel, k = `exposure`, or when exposure is
-//    0, k = 1/(mean over covered pixels of the sum's largest channel), so an average pixel
-//    shows 1 − 1/e ≈ 0.63 of full intensity.
-//  - Max: the per-channel maximum of the shaded colours (GL_MAX).
-// Pixels no point covers show the background in every mode.
-enum class Composite { Over, Add, Max };
-std::string_view composite_name(Composite c);
-std::optional<Composite> parse_composite(std::string_view name);
-
-inline constexpr int kMaxPointSize = 16;
-
-struct SplatSettings {
-  Composite composite = Composite::Over;
-  int point_size = 1;                                // 1..kMaxPointSize pixels, square
-  std::array<float, 4> background{0.0f, 0.0f, 0.0f, 1.0f};
-  Image::Format format = Image::Format::RGBA8;       // of the image returned
-  float exposure = 0.0f;                             // Add's k; 0 = automatic
-};
-
-// Everything one frame needs besides the points: what the GL backend uploads as uniforms.
-struct FrameUniforms {
-  shade::Surf4View view;
-  shade::Surf4Shading shading;
-  const float* colormap = nullptr;  // 256 entries of r, g, b, a
-  int width = 0, height = 0;
-};
-
-FrameUniforms frame_uniforms(const View& view, const shade::Illumination& light,
-                             const shade::Colormap& colormap, double range_lo, double range_hi);
-
-struct SplatStats {
-  std::size_t drawn = 0;  // points with at least one pixel in the image
-};
-
-// Pixel coverage of GL's point rule for a window coordinate and size s: window coordinates
-// snapped to 1/256 pixel, pixel i covered when its centre i + ½ lies in [xs − s/2, xs + s/2).
-// Returns the first covered pixel index (the last is first + s − 1).
-int first_covered_pixel(float window_coordinate, int point_size);
-
-class Splatter {
+class Splatter final : public Renderer {
  public:
   // threads <= 0: all cores. Images are identical for every thread count.
   explicit Splatter(int threads = 0);
-  ~Splatter();
-  Splatter(const Splatter&) = delete;
-  Splatter& operator=(const Splatter&) = delete;
+  ~Splatter() override;
 
-  // Renders one frame. Reuses its buffers from frame to frame.
-  Image render(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,
-               SplatStats* stats = nullptr);
-  // The same into `image`, whose pixels are reused when its size and format already match
-  // (an animation or benchmark then allocates nothing per frame). Every pixel is written.
+  using Renderer::render;
+  // Renders one frame into `image` (Renderer::render_into). Reuses its buffers from frame to frame.
   void render_into(const SplatPoints& points, const FrameUniforms& uniforms, const SplatSettings& settings,
-                   Image& image, SplatStats* stats = nullptr);
+                   Image& image, SplatStats* stats = nullptr) override;
+  // Keeps a reference to `points` (nothing to copy: the splatter reads the planes as they are).
+  void upload(const SplatPoints& points) override;
+  // Renders the points of the last upload (none: an empty point set).
+  void draw_into(const FrameUniforms& uniforms, const SplatSettings& settings, Image& image,
+                 SplatStats* stats = nullptr) override;
 
-  int threads() const;
+  std::string_view name() const override { return "raster"; }
+  std::string description() const override;
+  int threads() const override;
+  bool concurrent_instances() const override { return true; }
 
  private:
   struct Impl;

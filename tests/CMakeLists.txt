@@ -13,7 +13,7 @@ foreach(dir ${SURF4_TEST_DIRS})
     if(sources)
       set(target surf4_${module}_tests)
       add_executable(${target} ${sources})
-      target_link_libraries(${target} PRIVATE surf4_core surf4_raster surf4_gl
+      target_link_libraries(${target} PRIVATE surf4_core surf4_raster surf4_gl surf4_pipeline
         GTest::gtest GTest::gtest_main ${MPFI_LIBRARY} ${MPFR_LIBRARY} ${GMP_LIBRARY})
       target_compile_definitions(${target} PRIVATE SURF4_BINARY="$<TARGET_FILE:surf4>"
         SURF4_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,5 +1,5 @@
-// Scenes for the backend-independent suite: a preset sampled once (cached), shaded as a scene
-// says, turned into the splatter's inputs, and rendered by either backend.
+// Scenes for the backend-independent suite: a preset sampled once (cached), prepared as a Scene
+// by the library's pipeline (pipeline/scene_render.h), and rendered by either backend.
 #pragma once
 
 #include <array>
@@ -10,12 +10,11 @@
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
 #include "core/geom/box.h"
+#include "core/io/scene.h"
 #include "core/sample/sampler.h"
-#include "core/shade/colormap.h"
-#include "core/shade/point_attributes.h"
-#include "core/view/view.h"
 #include "gl/gl_renderer.h"
-#include "raster/splatter.h"
+#include "gl/renderer_factory.h"
+#include "pipeline/scene_render.h"
 
 namespace surf4::test {
 
@@ -58,28 +57,31 @@ inline const PointSet& sampled(const std::string& preset, int depth) {
 
 inline PreparedScene prepare(const BackendScene& s) {
   const PointSet& ps = sampled(s.preset, s.depth);
-  const std::vector<float> t = shade::evaluate_transfer(compile_scalar(s.transfer, 4), ps);
-  const auto [lo, hi] = shade::finite_range(t);
-  std::vector<float> d;
-  if (s.box_boundary) d = shade::box_boundary_distance(ps, Box::cube(4, -2, 2));
-  ViewSpec spec;
-  spec.angles_deg = s.angles;
-  spec.width = spec.height = s.size;
-  const View view = resolve_view(spec, &ps);
-  PreparedScene p;
-  p.points = make_splat_points(ps, t, d);
-  p.uniforms = frame_uniforms(view, s.light, *shade::find_colormap(s.colormap), lo, hi);
-  p.settings.composite = s.composite;
-  p.settings.point_size = s.point_size;
+  Scene scene;
+  scene.preset = s.preset;
+  scene.depth = s.depth;
+  scene.angles = s.angles;
+  scene.width = scene.height = s.size;
+  scene.ambient = s.light.ambient, scene.specular = s.light.specular;
+  scene.silhouette = s.light.silhouette, scene.boundary = s.light.boundary;
+  scene.boundary_distance = s.box_boundary ? "box" : "off";
+  scene.transfer = s.transfer;
+  scene.colormap = s.colormap;
+  scene.point_size = s.point_size;
+  scene.composite = std::string(composite_name(s.composite));
   // Transparent background: alpha > 0 then marks the pixels some point covered.
-  p.settings.background = {0.0f, 0.0f, 0.0f, 0.0f};
-  p.settings.format = s.format;
+  scene.background = {0.0, 0.0, 0.0, 0.0};
+  const SceneSurface surface{nullptr, [] { return Box::cube(4, -2, 2); }};
+  surf4::PreparedScene prepared = prepare_scene(scene, ps, surface, s.format);
+  PreparedScene p;
+  p.uniforms = prepared.uniforms(scene_view(scene, ps));
+  p.points = std::move(prepared.points);
+  p.settings = prepared.settings;
   return p;
 }
 
 inline Image render_raster(const PreparedScene& p) {
-  Splatter splatter(2);
-  return splatter.render(p.points, p.uniforms, p.settings);
+  return make_renderer(Backend::Raster, GlContextKind::OSMesa, 2)->render(p.points, p.uniforms, p.settings);
 }
 
 // One OSMesa renderer for the whole run: creating a context and compiling costs ~100 ms.

@@ -1,5 +1,5 @@
 // Transposing a PointSet (12 floats per point, AoS) into the splatter's planes, in parallel.
-#include "raster/splat_points.h"
+#include "core/render/splat_points.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -1,4 +1,4 @@
-// The splatter's input: a point set transposed once into structure-of-arrays planes (position,
+// Every backend's input: a point set transposed once into structure-of-arrays planes (position,
 // the two tangent vectors, the transfer value t and the boundary distance D per point).
 #pragma once
 
@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/geom/point_set.h"
-#include "raster/big_array.h"
+#include "core/render/big_array.h"
 
 namespace surf4 {
 

@@ -1,0 +1,55 @@
+// The frame contract every backend draws to: how points composite (Composite), the settings and
+// uniforms of one frame, and what a frame reports. It lives below the backends so that each of
+// them (raster/, gl/) implements it without including another backend's headers.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <string_view>
+
+#include "core/io/image_io.h"
+#include "core/shade/colormap.h"
+#include "core/shade/shading.h"
+#include "core/view/view.h"
+
+namespace surf4 {
+
+// The compositing modes of docs/DESIGN.md §5.
+//  - Over: the point last in buffer order wins its pixels (GL, blending and depth test off).
+//  - Add: shaded colours summed per pixel in buffer order (GL_FUNC_ADD, ONE, ONE into RGBA32F),
+//    then tone-mapped: out = 1 − exp(−k·sum) per channel, k = `exposure`, or when exposure is
+//    0, k = 1/(mean over covered pixels of the sum's largest channel), so an average pixel
+//    shows 1 − 1/e ≈ 0.63 of full intensity.
+//  - Max: the per-channel maximum of the shaded colours (GL_MAX).
+// Pixels no point covers show the background in every mode.
+enum class Composite { Over, Add, Max };
+std::string_view composite_name(Composite c);
+std::optional<Composite> parse_composite(std::string_view name);
+
+inline constexpr int kMaxPointSize = 16;
+
+struct SplatSettings {
+  Composite composite = Composite::Over;
+  int point_size = 1;                                // 1..kMaxPointSize pixels, square
+  std::array<float, 4> background{0.0f, 0.0f, 0.0f, 1.0f};
+  Image::Format format = Image::Format::RGBA8;       // of the image returned
+  float exposure = 0.0f;                             // Add's k; 0 = automatic
+};
+
+// Everything one frame needs besides the points: what the GL backend uploads as uniforms.
+struct FrameUniforms {
+  shade::Surf4View view;
+  shade::Surf4Shading shading;
+  const float* colormap = nullptr;  // 256 entries of r, g, b, a
+  int width = 0, height = 0;
+};
+
+FrameUniforms frame_uniforms(const View& view, const shade::Illumination& light,
+                             const shade::Colormap& colormap, double range_lo, double range_hi);
+
+struct SplatStats {
+  std::size_t drawn = 0;  // points with at least one pixel in the image
+};
+
+}  // namespace surf4

@@ -1,0 +1,52 @@
+// The shared resolve: one branch-free loop per variant (add or max, 8-bit or float output),
+// so that it vectorises.
+#include "core/render/resolve.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+namespace surf4::render {
+namespace {
+
+template <bool kAdd, bool k8>
+void resolve_pixels(const float* __restrict a, std::size_t begin, std::size_t end, float k2, const float* bg,
+                    uint8_t* __restrict out8, float* __restrict outf) {
+  const float bg0 = bg[0], bg1 = bg[1], bg2 = bg[2], bg3 = bg[3];
+  for (std::size_t p = begin; p < end; ++p) {
+    const bool covered = a[4 * p + 3] > 0.0f;
+    float v[3] = {a[4 * p], a[4 * p + 1], a[4 * p + 2]};
+    if constexpr (kAdd)
+      for (float& x : v) x = 1.0f - shade::surf4_exp2_nonpositive(-k2 * x);
+    const float o[4] = {shade::surf4_select(bg0, v[0], covered), shade::surf4_select(bg1, v[1], covered),
+                        shade::surf4_select(bg2, v[2], covered), shade::surf4_select(bg3, 1.0f, covered)};
+    for (int c = 0; c < 4; ++c) {
+      if constexpr (k8)
+        out8[4 * p + c] = unorm8(o[c]);
+      else
+        outf[4 * p + c] = o[c];
+    }
+  }
+}
+
+}  // namespace
+
+void resolve_accumulation(const float* a, Composite mode, float k, const std::array<float, 4>& background, Image& image) {
+  // 1 − exp(−k·v) = 1 − 2^(−k·log2(e)·v), with the shared (vectorisable) exp2.
+  const float k2 = k * 1.44269504f;
+  const float* bg = background.data();
+  const bool add = mode == Composite::Add, out8 = image.format == Image::Format::RGBA8;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, image.pixels(), 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+    uint8_t* o8 = out8 ? image.rgba8.data() : nullptr;
+    float* of = out8 ? nullptr : image.rgbaf.data();
+    if (add && out8)
+      resolve_pixels<true, true>(a, r.begin(), r.end(), k2, bg, o8, of);
+    else if (add)
+      resolve_pixels<true, false>(a, r.begin(), r.end(), k2, bg, o8, of);
+    else if (out8)
+      resolve_pixels<false, true>(a, r.begin(), r.end(), k2, bg, o8, of);
+    else
+      resolve_pixels<false, false>(a, r.begin(), r.end(), k2, bg, o8, of);
+  });
+}
+
+}  // namespace surf4::render

@@ -1,0 +1,110 @@
+// Scene -> image: points -> transfer values and boundary distances (prepare_scene) -> view ->
+// renderer -> image.
+#include "pipeline/scene_render.h"
+
+#include <chrono>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/boundary/boundary_distance.h"
+#include "core/expr/compile.h"
+#include "core/shade/point_attributes.h"
+
+namespace surf4 {
+namespace {
+
+double elapsed_ms(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneSurface& surface, Image::Format format,
+                            RenderTimings* timings) {
+  PreparedScene p;
+  auto t0 = std::chrono::steady_clock::now();
+  const Tape transfer = compile_scalar(s.transfer, 4);
+  const std::vector<float> tv = shade::evaluate_transfer(transfer, points);
+  if (s.range) {
+    p.lo = (*s.range)[0], p.hi = (*s.range)[1];
+  } else {
+    std::tie(p.lo, p.hi) = shade::finite_range(tv);
+  }
+  if (timings) timings->ms_transfer = elapsed_ms(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  std::vector<float> d;
+  std::string mode = s.boundary_distance;
+  // A point file carries no map, and Embree's boundary needs F on the facets of Ω.
+  if (mode == "embree" && !s.points.empty()) mode = "box";
+  if (mode == "box") {
+    d = shade::box_boundary_distance(points, surface.domain());
+  } else if (mode == "embree") {
+    BoundaryOptions opt;
+    opt.threads = s.threads;
+    opt.seed = s.seed;
+    const BoundaryDistance bd = BoundaryDistance::build(surface.map(), surface.domain(), opt);
+    d.resize(points.size());
+    // Beyond 1/kb, fb = 1 whatever D is: the search stops there (a hair beyond, so that
+    // kb·D rounds to >= 1 rather than just under it).
+    const double radius = s.boundary > 0 ? 1.0001 / s.boundary : std::numeric_limits<double>::infinity();
+    bd.distances(points, radius, d.data());
+  }
+  if (timings) timings->ms_boundary = elapsed_ms(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  p.points = make_splat_points(points, tv, d);
+  if (timings) timings->ms_view = elapsed_ms(t0);  // render_scene adds the view's own time
+
+  p.light = shade::Illumination{s.ambient, s.specular, s.silhouette, s.boundary};
+  p.colormap = shade::find_colormap(s.colormap);
+  if (!p.colormap) throw std::invalid_argument("unknown colormap '" + s.colormap + "'");
+  const std::optional<Composite> composite = parse_composite(s.composite);
+  if (!composite) throw std::invalid_argument("unknown composite '" + s.composite + "'");
+  p.settings.composite = *composite;
+  p.settings.point_size = s.point_size;
+  for (int c = 0; c < 4; ++c) p.settings.background[c] = static_cast<float>(s.background[c]);
+  p.settings.format = format;
+  p.settings.exposure = static_cast<float>(s.exposure);
+  return p;
+}
+
+FrameUniforms PreparedScene::uniforms(const View& view) const { return frame_uniforms(view, light, *colormap, lo, hi); }
+
+View scene_view(const Scene& s, const PointSet& points) {
+  ViewSpec spec;
+  spec.angles_deg = s.angles;
+  spec.width = s.width;
+  spec.height = s.height;
+  spec.fit = !s.scale && !s.center;
+  spec.scale = s.scale.value_or(1.0);
+  spec.center = s.center.value_or(Vec4d{});
+  return resolve_view(spec, &points);
+}
+
+Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& surface, Image::Format format,
+                   RenderTimings* timings, GlContextKind gl_context) {
+  const std::optional<Backend> backend = parse_backend(s.backend);
+  if (!backend) throw std::invalid_argument("unknown backend '" + s.backend + "'");
+  RenderTimings t;
+  const PreparedScene prepared = prepare_scene(s, points, surface, format, &t);
+
+  auto t0 = std::chrono::steady_clock::now();
+  const View view = scene_view(s, points);
+  const FrameUniforms u = prepared.uniforms(view);
+  t.ms_view += elapsed_ms(t0);
+
+  const std::unique_ptr<Renderer> renderer = make_renderer(*backend, gl_context, s.threads);
+  SplatStats st;
+  t0 = std::chrono::steady_clock::now();
+  Image image = renderer->render(prepared.points, u, prepared.settings, &st);
+  t.ms_render = elapsed_ms(t0);
+  t.threads = renderer->threads();
+  t.drawn = st.drawn;
+  if (timings) *timings = t;
+  return image;
+}
+
+}  // namespace surf4

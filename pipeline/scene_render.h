@@ -1,0 +1,67 @@
+// A Scene rendered as a library: the points' view-independent half (transfer values, boundary
+// distances, splat planes, light, colormap, compositing) prepared once, then any number of
+// views drawn by either backend. `surf4 render`, `animate`, `diff` and `demo`, the
+// backend-independent tests and the benchmarks all draw through here. It sees every backend
+// (through gl/renderer_factory.h) and the boundary-distance module, so it sits above both.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+
+#include "core/expr/tape.h"
+#include "core/geom/box.h"
+#include "core/geom/point_set.h"
+#include "core/io/image_io.h"
+#include "core/io/scene.h"
+#include "core/render/frame.h"
+#include "core/render/splat_points.h"
+#include "core/shade/colormap.h"
+#include "core/shade/shading.h"
+#include "core/view/view.h"
+#include "gl/renderer_factory.h"
+
+namespace surf4 {
+
+// Where a scene's map F and domain Ω come from when the boundary distance needs them. They are
+// asked for only then, so a scene that never needs them never parses them (the program's
+// versions report errors as usage errors).
+struct SceneSurface {
+  std::function<Tape()> map;     // F: R4 -> R2 (the embree boundary distance)
+  std::function<Box()> domain;   // Ω (the embree and box boundary distances)
+};
+
+struct RenderTimings {
+  double ms_transfer = 0, ms_boundary = 0, ms_view = 0, ms_render = 0;
+  std::size_t drawn = 0;
+  int threads = 0;
+};
+
+// The half of a render that does not depend on the view. `render_scene` draws one view of it;
+// an animation draws many (so its frames are a render's pixels).
+struct PreparedScene {
+  SplatPoints points;
+  shade::Illumination light;
+  const shade::Colormap* colormap = nullptr;
+  double lo = 0, hi = 0;  // the transfer range mapped onto the colormap
+  SplatSettings settings;
+
+  FrameUniforms uniforms(const View& view) const;
+};
+
+// `scene` must be valid (names, ranges and the transfer expression checked). A scene whose
+// points come from a file has no map: its embree boundary distance falls back to box.
+// `timings` (if given) receives ms_transfer, ms_boundary and, in ms_view, the splat planes.
+PreparedScene prepare_scene(const Scene& scene, const PointSet& points, const SceneSurface& surface, Image::Format format,
+                            RenderTimings* timings = nullptr);
+
+// The scene's view of `points`: its angles and size, fitted to the points unless it gives a
+// scale or a centre.
+View scene_view(const Scene& scene, const PointSet& points);
+
+// Renders `points` as `scene` says, in the image format `format`, with the scene's backend
+// (`gl_context` for gl; GlUnavailable when that context cannot exist here). The backend's
+// context and shaders are made outside ms_render.
+Image render_scene(const Scene& scene, const PointSet& points, const SceneSurface& surface, Image::Format format,
+                   RenderTimings* timings = nullptr, GlContextKind gl_context = GlContextKind::OSMesa);
+
+}  // namespace surf4
