@@ -11,6 +11,8 @@
 
 #include "gl/gl_program.h"
 #include "gl/image_diff.h"
+#include "gl/renderer_factory.h"
+#include "raster/splatter.h"
 #include "tests/gl/backend_scenes.h"
 
 namespace surf4::test {
@@ -242,6 +244,24 @@ TEST(GlRenderer, ContextNames) {
   EXPECT_EQ(parse_gl_context("egl"), GlContextKind::Egl);
   EXPECT_FALSE(parse_gl_context("glx"));
   EXPECT_EQ(gl_context_name(GlContextKind::Egl), "egl");
+}
+
+// Backends by name, and make_renderer's two kinds behind the one interface.
+TEST(RendererFactory, NamesAndKinds) {
+  EXPECT_EQ(parse_backend("raster"), Backend::Raster);
+  EXPECT_EQ(parse_backend("gl"), Backend::Gl);
+  EXPECT_FALSE(parse_backend("GL").has_value());
+  EXPECT_FALSE(parse_backend("").has_value());
+  for (Backend b : {Backend::Raster, Backend::Gl}) EXPECT_EQ(parse_backend(backend_name(b)), b);
+  const std::unique_ptr<Renderer> raster = make_renderer(Backend::Raster, GlContextKind::OSMesa, 2);
+  EXPECT_EQ(raster->name(), "raster");
+  EXPECT_EQ(raster->threads(), 2);
+  const std::unique_ptr<Renderer> gl = make_renderer(Backend::Gl, GlContextKind::OSMesa);
+  EXPECT_EQ(gl->name(), "gl");
+  EXPECT_EQ(gl->threads(), 0);
+  EXPECT_FALSE(gl->concurrent_instances());
+  const PreparedScene p = prepare({.name = "factory", .preset = "b", .composite = Composite::Add});
+  EXPECT_EQ(gl->render(p.points, p.uniforms, p.settings).rgba8, shared_gl().render(p.points, p.uniforms, p.settings).rgba8);
 }
 
 }  // namespace

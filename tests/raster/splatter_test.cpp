@@ -223,6 +223,39 @@ TEST(SplatterDeterminism, ReusedSplatterFollowsColormapAndRangeChanges) {
     }
 }
 
+// Renderer's two halves: upload keeps the points, draw_into renders them as render_into does.
+TEST(SplatterRenderer, UploadThenDrawIntoIsRenderInto) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  Scene2D s{48, 40, {}, {}};
+  for (int i = 0; i < 3000; ++i) {
+    s.xy.push_back({u(rng), u(rng)});
+    s.t.push_back(0.5f + 0.5f * u(rng));
+  }
+  const PointSet ps = s.points();
+  const SplatPoints sp = make_splat_points(ps, s.t, {});
+  View v;
+  v.width = 48, v.height = 40;
+  FrameUniforms fu = frame_uniforms(v, shade::Illumination{0.0, 1.0, 1.0, 1.0}, *shade::find_colormap("viridis"), 0.0, 1.0);
+  fu.view.ndc_scale = shade::vec2(1.0f, 1.0f);
+  Splatter splatter(2);
+  Renderer& renderer = splatter;
+  EXPECT_EQ(renderer.name(), "raster");
+  EXPECT_TRUE(renderer.concurrent_instances());
+  for (Composite mode : {Composite::Over, Composite::Add, Composite::Max}) {
+    SplatSettings st;
+    st.composite = mode;
+    st.point_size = 2;
+    Image direct, drawn;
+    SplatStats a, b;
+    renderer.render_into(sp, fu, st, direct, &a);
+    renderer.upload(sp);
+    renderer.draw_into(fu, st, drawn, &b);
+    EXPECT_EQ(direct.rgba8, drawn.rgba8) << composite_name(mode);
+    EXPECT_EQ(a.drawn, b.drawn);
+  }
+}
+
 TEST(SplatterDeterminism, OverMatchesASequentialReference) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
