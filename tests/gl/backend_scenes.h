@@ -36,6 +36,8 @@ struct BackendScene {
   Image::Format format = Image::Format::RGBA8;
 };
 
+// One frame of a library PreparedScene (pipeline/scene_render.h): its points and settings, and
+// the uniforms of the scene's view.
 struct PreparedScene {
   SplatPoints points;
   FrameUniforms uniforms;
