@@ -169,15 +169,10 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
                std::to_string(done) + "/" + std::to_string(a.frames) + " frames, " + seconds_text(left) + " left");
   };
   // Every frame is drawn and appended, then the file is finished; on any failure the partial
-  // file is removed and the error goes on. gl/'s errors are std::runtime_errors, not
-  // surf4::Errors: no GL context on this machine is the user's to fix (another --gl-context or
-  // --backend), so it goes on as a UsageError (exit 2).
+  // file is removed and the error goes on (no GL context here is a usage error: GlUnavailable).
   auto abort_on_failure = [&writer](auto&& step) {
     try {
       step();
-    } catch (const GlUnavailable& e) {
-      writer->abort();
-      throw UsageError(e.what());
     } catch (...) {
       writer->abort();
       throw;

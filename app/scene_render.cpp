@@ -8,9 +8,10 @@
 #include "app/command.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
-#include "core/io/atomic_file.h"
+#include "core/os/atomic_file.h"
 #include "core/io/point_io.h"
 #include "core/shade/colormap.h"
+#include "core/util/parse_size.h"
 #include "core/util/printable.h"
 
 namespace surf4::app {
@@ -85,11 +86,7 @@ GlContextKind RenderOptions::gl_context_kind() const {
 Scene RenderOptions::resolve(const CLI::App& cmd) const {
   Scene s;
   if (!scene_file.empty()) {
-    try {
-      s = read_scene(scene_file);
-    } catch (const SceneFileError& e) {
-      throw UsageError(e.what());
-    }
+    s = read_scene(scene_file);
   }
   auto given = [&](const char* name) { return cmd.count(name) > 0; };
   if (given("--f") || given("--preset") || given("--points")) s.f = sampling.f, s.preset = sampling.preset, s.points = points;
@@ -104,11 +101,8 @@ Scene RenderOptions::resolve(const CLI::App& cmd) const {
   if (given("--threads")) s.threads = sampling.threads;
   if (given("--angles")) s.angles = fixed_numbers<6>(angles, "--angles");
   if (given("--size")) {
-    int w = 0, h = 0;
-    char tail = 0;
-    if (std::sscanf(size.c_str(), "%dx%d%c", &w, &h, &tail) != 2)
-      throw UsageError("--size: expected WxH, e.g. 1024x768, got '" + size + "'");
-    s.width = w, s.height = h;
+    const SizeWxH wh = parse_size(size, "--size", 1, 16384);
+    s.width = wh.width, s.height = wh.height;
   }
   if (given("--scale")) s.scale = fixed_numbers<1>(scale, "--scale")[0];
   if (given("--center")) s.center = fixed_numbers<4>(center, "--center");
@@ -209,11 +203,7 @@ PreparedScene prepare_points(const Scene& s, const PointSet& points, Image::Form
 Image render_points(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings,
                     GlContextKind gl_context) {
   note_boundary_fallback(s);
-  try {
-    return render_scene(s, points, scene_surface(s), format, timings, gl_context);
-  } catch (const GlUnavailable& e) {
-    throw UsageError(e.what());
-  }
+  return render_scene(s, points, scene_surface(s), format, timings, gl_context);
 }
 
 ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line) {

@@ -21,6 +21,7 @@
 #include "core/shade/colormap.h"
 #include "core/view/view.h"
 #include "gl/image_diff.h"
+#include "core/util/timing.h"
 #include "gl/renderer_factory.h"
 
 namespace {
@@ -28,7 +29,6 @@ namespace {
 using namespace surf4;
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 using bench::clifford_torus;
 

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "core/io/image_io.h"
+#include "core/util/error.h"
 #include "core/render/frame.h"
 #include "core/render/renderer.h"
 #include "core/render/splat_points.h"
@@ -28,14 +29,16 @@ std::string_view gl_context_name(GlContextKind kind);
 std::optional<GlContextKind> parse_gl_context(std::string_view name);
 
 // The GL side failed: no context, a shader that does not compile, a framebuffer GL rejects.
-class GlError : public std::runtime_error {
+// A system error (exit status 1): the driver or the machine failed.
+class GlError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit GlError(const std::string& what, ErrorCategory category = ErrorCategory::System) : Error(category, what) {}
 };
-// The context asked for cannot exist on this machine (EGL without a GPU or without libEGL).
+// The context asked for cannot exist on this machine (EGL without a GPU or without libEGL): a
+// usage error (exit status 2), since another --gl-context or --backend is the user's to choose.
 class GlUnavailable : public GlError {
  public:
-  using GlError::GlError;
+  explicit GlUnavailable(const std::string& what) : GlError(what, ErrorCategory::Usage) {}
 };
 
 class GlRenderer final : public Renderer {

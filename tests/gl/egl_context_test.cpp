@@ -51,3 +51,20 @@ TEST(EglContext, SoftwareDeviceRunsTheEglPath) {
 
 }  // namespace
 }  // namespace surf4::test
+
+namespace surf4 {
+namespace {
+
+// GL failures are surf4::Errors like every other: no context of the kind asked for is the
+// user's to change (exit 2), a driver failure is the machine's (exit 1).
+TEST(GlErrors, UnavailableIsAUsageErrorAndDriverFailuresAreSystemErrors) {
+  const GlUnavailable unavailable("no GPU");
+  const GlError driver("shader did not compile");
+  EXPECT_EQ(static_cast<const Error&>(unavailable).category(), ErrorCategory::Usage);
+  EXPECT_EQ(static_cast<const Error&>(driver).category(), ErrorCategory::System);
+  EXPECT_EQ(exit_status(unavailable.category()), 2);
+  EXPECT_EQ(exit_status(driver.category()), 1);
+}
+
+}  // namespace
+}  // namespace surf4
