@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "core/eval/interval_ops_lanes.h"
+#include "core/ops/interval_ops_lanes.h"
 
 using namespace surf4;
 

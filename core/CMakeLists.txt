@@ -5,8 +5,9 @@
 #   os        what talks to the operating system: atomic output files, signal-safe cleanup,
 #             finding and starting programs
 #   geom      the shared geometric types: Box (domains, KD-tree cells) and PointSet
-#   expr      expressions: parser, graph, tape, presets (and the operations' point and
-#             interval semantics it folds constants with, from eval)
+#   ops       the operations: opcodes, their point semantics and rigorous interval kernels
+#             (what expr folds constants with and eval runs), below both
+#   expr      expressions: parser, graph, tape, presets
 #   eval      the point, gradient and interval evaluators of a tape
 #   sample    KD-tree exploration, projection, refinement
 #   view      4-D views, paths, fitting
@@ -27,8 +28,9 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 surf4_module(util DIR core/util LIBS TBB::tbb Threads::Threads)
 surf4_module(os DIR core/os DEPS util)
 surf4_module(geom DIR core/geom DEPS util)
-surf4_module(expr DIR core/expr DEPS util eval)
-surf4_module(eval DIR core/eval DEPS expr util)
+surf4_module(ops DIR core/ops DEPS util)
+surf4_module(expr DIR core/expr DEPS ops util)
+surf4_module(eval DIR core/eval DEPS expr ops util)
 surf4_module(sample DIR core/sample DEPS geom eval expr util)
 surf4_module(view DIR core/view DEPS geom util)
 surf4_module(shade DIR core/shade DEPS view geom eval expr util LIBS glm::glm)
@@ -62,5 +64,5 @@ set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/io/point_io.cpp APPEND PROPERTY
   COMPILE_DEFINITIONS SURF4_VERSION="${PROJECT_VERSION}")
 
 add_library(surf4_core INTERFACE)
-target_link_libraries(surf4_core INTERFACE surf4_util surf4_os surf4_geom surf4_expr surf4_eval surf4_sample surf4_view
+target_link_libraries(surf4_core INTERFACE surf4_util surf4_os surf4_geom surf4_ops surf4_expr surf4_eval surf4_sample surf4_view
   surf4_shade surf4_boundary surf4_io surf4_render)

@@ -92,8 +92,9 @@ if(SURF4_FUZZ_CHECK_INTERVALS)
 endif()
 surf4_add_fuzzer(parser_fuzz
   SOURCES ${fuzz_expr_sources}
-          ${PROJECT_SOURCE_DIR}/core/eval/interval_ops.cpp
+          ${PROJECT_SOURCE_DIR}/core/ops/interval_ops.cpp
           ${PROJECT_SOURCE_DIR}/core/eval/interval_evaluator.cpp
+          ${PROJECT_SOURCE_DIR}/core/eval/interval_plan.cpp
           ${PROJECT_SOURCE_DIR}/core/eval/point_program.cpp
           ${PROJECT_SOURCE_DIR}/core/eval/point_evaluator.cpp
           ${PROJECT_SOURCE_DIR}/core/eval/gradient_evaluator.cpp

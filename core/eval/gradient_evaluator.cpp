@@ -8,7 +8,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "core/eval/point_ops.h"
+#include "core/ops/point_ops.h"
 
 namespace surf4 {
 namespace {

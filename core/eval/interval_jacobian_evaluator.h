@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/eval/interval.h"
+#include "core/ops/interval.h"
 #include "core/expr/tape.h"
 
 namespace surf4 {

@@ -1,7 +1,7 @@
 // Hash-consing, constant folding and flattening of the expression graph.
 #include "core/expr/graph.h"
 
-#include "core/eval/point_ops.h"
+#include "core/ops/point_ops.h"
 
 #include <bit>
 #include <cmath>

@@ -8,8 +8,8 @@
 #include <unordered_map>
 #include <vector>
 
-#include "core/eval/interval.h"
-#include "core/expr/opcode.h"
+#include "core/ops/interval.h"
+#include "core/ops/opcode.h"
 #include "core/expr/tape.h"
 
 namespace surf4 {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "core/expr/opcode.h"
+#include "core/ops/opcode.h"
 
 namespace surf4 {
 

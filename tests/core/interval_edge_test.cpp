@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "core/eval/interval.h"
+#include "core/ops/interval.h"
 #include "tests/core/interval_test_oracle.h"
 
 namespace surf4 {

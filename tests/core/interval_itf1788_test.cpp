@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "core/eval/interval.h"
-#include "core/expr/opcode.h"
+#include "core/ops/interval.h"
+#include "core/ops/opcode.h"
 
 namespace surf4 {
 namespace {

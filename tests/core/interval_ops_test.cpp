@@ -12,9 +12,9 @@
 #include <utility>
 #include <vector>
 
-#include "core/eval/interval.h"
-#include "core/eval/interval_ops_elementary.h"
-#include "core/eval/interval_ops_lanes.h"
+#include "core/ops/interval.h"
+#include "core/ops/interval_ops_elementary.h"
+#include "core/ops/interval_ops_lanes.h"
 #include "tests/core/interval_test_oracle.h"
 
 namespace surf4 {

@@ -9,7 +9,7 @@
 #include <random>
 #include <set>
 
-#include "core/eval/point_ops.h"
+#include "core/ops/point_ops.h"
 #include "core/eval/point_program.h"
 #include "tests/core/point_test_support.h"
 

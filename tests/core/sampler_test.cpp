@@ -10,7 +10,7 @@
 #include <string>
 
 #include "core/eval/gradient_evaluator.h"
-#include "core/eval/interval.h"
+#include "core/ops/interval.h"
 #include "core/eval/interval_jacobian_evaluator.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"

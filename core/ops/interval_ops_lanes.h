@@ -1,14 +1,14 @@
 // Structure-of-arrays kernels behind every interval operation: out[i] = op(a[i], b[i]) for
 // i < count. apply_interval (count 1), the batched evaluators and the interval Jacobian all run
-// these same loops, so single-box and batched results agree bit for bit. Private to core/eval.
+// these same loops, so single-box and batched results agree bit for bit. Private to core/ops
+// and core/eval (the evaluators' loops call them directly).
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
-#include "core/eval/interval.h"
-#include "core/expr/opcode.h"
-#include "core/expr/tape.h"
+#include "core/ops/interval.h"
+#include "core/ops/opcode.h"
 
 namespace surf4::ivl {
 
@@ -41,13 +41,6 @@ Interval one(Opcode op, int32_t imm, Interval a, Interval b, bool& clipped);
 void pair(Opcode op, int count, const Rows& r, double* lo2, double* hi2);
 void pair_one(Opcode op, Interval a, Interval& first, Interval& second);
 
-// Such pairs in a tape: fused[i] = j when clause i and the later clause j are sin and cos
-// (sinh and cosh) of the same slot, both to be run at i; kFusedLater for such a j; kAlone
-// otherwise. Evaluating a later clause early is safe: its operand exists already and its
-// slot is only read after it.
-inline constexpr int32_t kAlone = -1, kFusedLater = -2;
-std::vector<int32_t> fused_plan(const Tape& tape);
-
 // For a fused step: pair()'s op, and which of the two clauses gives its first output.
 inline Opcode pair_kind(Opcode op) {
   return op == Opcode::Sin || op == Opcode::Cos ? Opcode::Sin : Opcode::Sinh;
@@ -62,15 +55,5 @@ void sub(int count, const Rows& r);
 void mul(int count, const Rows& r);
 void div(int count, const Rows& r);
 void square(int count, const Rows& r);
-
-// Throws std::invalid_argument unless every clause writes its own slot from earlier slots,
-// no clause is Const or Var, and every output names a slot. The evaluators call it once.
-void validate_tape(const Tape& tape);
-
-// The opcode a clause is evaluated with: x*x (both operands the same slot) is a square,
-// which is exact in sign ([-1,2]*[-1,2] = [-2,4] but [-1,2]^2 = [0,4]).
-inline Opcode effective_op(const Clause& c) {
-  return (c.op == Opcode::Mul && c.a == c.b) ? Opcode::Square : c.op;
-}
 
 }  // namespace surf4::ivl

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "core/expr/opcode.h"
+#include "core/ops/opcode.h"
 
 // glibc's libmvec (linked through libm's AS_NEEDED): AVX2 versions of every transcendental
 // function surf4 uses, in glibc 2.35 and later.

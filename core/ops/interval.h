@@ -4,7 +4,7 @@
 
 #include <cstdint>
 
-#include "core/expr/opcode.h"
+#include "core/ops/opcode.h"
 
 namespace surf4 {
 
