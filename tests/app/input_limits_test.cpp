@@ -114,6 +114,9 @@ TEST(InputLimits, ExtremeButValidNumbersRun) {
 }
 
 TEST(InputLimits, WorkThatCannotFitIsRefusedBeforeItStarts) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space for its shadow: ulimit -v cannot apply";
+#endif
   // Under ulimit -v 3 GB: 2000-odd leaves refined 8 times with --refine-keep would need ~40 GB.
   const CliResult r =
       run_cli("sample --preset a --depth 16 --refine 8 --refine-keep -o " + path("big.ply"), "ulimit -v 3000000;");

@@ -324,6 +324,9 @@ TEST(Sampler, StopsOnThickZeroSets) {
 // leaves are counted, so a request too big for the limit is refused then, with the knobs to
 // turn, instead of allocating until std::bad_alloc.
 TEST(Sampler, RefusesWorkThatCannotFitBeforeMakingPoints) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space for its shadow: RLIMIT_AS cannot apply";
+#endif
   rlimit old{};
   ASSERT_EQ(getrlimit(RLIMIT_AS, &old), 0);
   std::FILE* f = std::fopen("/proc/self/statm", "r");
