@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
     report(surf4::message_prefix(e.category()), e.what());
     return surf4::exit_status(e.category());
   } catch (const std::exception& e) {
-    // Not surf4's own (the standard library, a dependency, gl/'s errors): as a System error.
+    // Not surf4's own (the standard library, a dependency): as a System error.
     report("error: ", e.what());
     return 1;
   }
