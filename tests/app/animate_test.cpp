@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -29,7 +28,6 @@
 #include "core/view/view_sequence.h"
 #include "gl/image_diff.h"
 
-extern char** environ;
 
 namespace {
 
@@ -229,17 +227,8 @@ TEST(AnimateCommand, BadInputExitsTwoAndWritesNothing) {
 // Starts surf4 with `args`, waits until a file named `prefix`... is in `dir`, sends SIGINT, and
 // returns the status.
 int interrupt_when(const std::vector<std::string>& args, const std::string& dir, const std::string& prefix) {
-  std::vector<std::string> all = {SURF4_BINARY};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
-  pid_t pid = 0;
-  EXPECT_EQ(posix_spawn(&pid, SURF4_BINARY, &fa, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
+  const pid_t pid = surf4::test::start_cli(args);
+  EXPECT_NE(pid, 0) << "surf4 could not be started";
   const auto t0 = std::chrono::steady_clock::now();
   while (!has_file_starting(dir, prefix) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
     std::this_thread::sleep_for(std::chrono::milliseconds(5));

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,7 +24,6 @@
 #include "core/io/point_io.h"
 #include "tests/support/cli_run.h"
 
-extern char** environ;
 
 namespace {
 
@@ -64,32 +62,9 @@ bool has_file_starting(const std::string& dir, const std::string& prefix) {
   return false;
 }
 
-// surf4 started directly (no shell), with SIGINT and SIGTERM at their default actions as a
-// terminal would leave them, whatever the test runner did with its own.
 pid_t start(const std::vector<std::string>& args) {
-  std::vector<std::string> all = {SURF4_BINARY};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  sigset_t dfl;
-  sigemptyset(&dfl);
-  sigaddset(&dfl, SIGINT);
-  sigaddset(&dfl, SIGTERM);
-  posix_spawnattr_setsigdefault(&attr, &dfl);
-  sigset_t none;
-  sigemptyset(&none);
-  posix_spawnattr_setsigmask(&attr, &none);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
-  pid_t pid = 0;
-  EXPECT_EQ(posix_spawn(&pid, SURF4_BINARY, &fa, &attr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
-  posix_spawnattr_destroy(&attr);
+  const pid_t pid = surf4::test::start_cli(args);
+  EXPECT_NE(pid, 0) << "surf4 could not be started";
   return pid;
 }
 

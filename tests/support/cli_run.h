@@ -2,6 +2,9 @@
 // scratch folders. Shared by the command tests of every folder under tests/.
 #pragma once
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -9,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #ifndef SURF4_BINARY
 #error "SURF4_BINARY (the path of the surf4 program) must be defined by the build"
@@ -54,6 +58,36 @@ inline std::string fresh_folder(const std::string& prefix, const std::string& na
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();
+}
+
+// surf4 `args` started directly (no shell), stderr to /dev/null, with SIGINT and SIGTERM at
+// their default actions as a terminal would leave them, whatever the test runner did with its
+// own. Returns the child's pid (0 when it could not be started).
+inline pid_t start_cli(const std::vector<std::string>& args) {
+  std::vector<std::string> all = {SURF4_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t dfl;
+  sigemptyset(&dfl);
+  sigaddset(&dfl, SIGINT);
+  sigaddset(&dfl, SIGTERM);
+  posix_spawnattr_setsigdefault(&attr, &dfl);
+  sigset_t none;
+  sigemptyset(&none);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, SURF4_BINARY, &fa, &attr, argv.data(), environ) != 0) pid = 0;
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
+  return pid;
 }
 
 }  // namespace surf4::test
