@@ -165,7 +165,11 @@ class InputFile {
     std::size_t line_start = 0;  // where the line that is still open began
     for (;;) {
       const std::size_t old = buf.size();
-      if (append(buf, 1 << 20) == 0) break;
+      // A chunk is zero-filled before it is read into: a regular file asks for what is left
+      // of it (plus a byte, to see the end), not a whole MiB for a 1 KB file.
+      std::size_t chunk = std::size_t{1} << 20;
+      if (size_ && *size_ >= buf.size()) chunk = std::min<std::size_t>(chunk, static_cast<std::size_t>(*size_) - buf.size() + 1);
+      if (append(buf, chunk) == 0) break;
       if (static_cast<double>(buf.size()) > budget.bytes) too_big(static_cast<double>(buf.size()));
       if (!lines) continue;
       const void* nl = ::memrchr(buf.data() + old, '\n', buf.size() - old);
