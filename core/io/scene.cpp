@@ -140,6 +140,11 @@ std::optional<std::pair<int, int>> non_ascii_outside_strings(std::string_view te
       case In::Basic:
       case In::MultiBasic:
         if (c == '\\') {
+          // toml++ 3.3 asks its whitespace table about the character after a backslash in a
+          // multi-line basic string, which reaches __builtin_unreachable() for a non-ASCII one
+          // (found by scene_fuzz); no escape starts with such a character anyway.
+          if (in == In::MultiBasic && i + 1 < text.size() && static_cast<unsigned char>(text[i + 1]) >= 0x80)
+            return std::pair{line, column + 1};
           // The escaped character cannot close the string (a line-ending backslash escapes
           // the newline, which still counts as a line).
           if (i + 1 < text.size() && text[i + 1] != '\n') ++i, ++column;
@@ -217,7 +222,7 @@ Scene read_scene(const std::string& path) {
     if (in.bad()) throw SceneFileError("scene file '" + path + "': cannot be read");
   }
   if (const auto at = non_ascii_outside_strings(text))
-    throw SceneFileError("scene file '" + path + "': a non-ASCII character outside a string or comment (line " +
+    throw SceneFileError("scene file '" + path + "': a non-ASCII character outside a string or comment, or escaped by a backslash in a \"\"\" string (line " +
                          std::to_string(at->first) + ", column " + std::to_string(at->second) + ")");
   toml::table root;
   try {

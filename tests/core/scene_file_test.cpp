@@ -56,6 +56,13 @@ TEST_F(SceneFileTest, AQuoteWhereNoStringMayStartDoesNotHideBytesFromTheCheck) {
   EXPECT_EQ(rejection(write("[surface]\npoints = \"caf\xC3\xA9.ply\"\nf = 'x'\n")), "");
 }
 
+TEST_F(SceneFileTest, ABackslashBeforeNonAsciiInAMultiLineBasicStringIsRefused) {
+  // toml++ 3.3 reached __builtin_unreachable() on `\` then U+05C5 inside a """ string (scene_fuzz).
+  const std::string message = rejection(write("[surface]\nf = \"\"\"\nx + y,\n\\\xD7\x85\"\"\"\n"));
+  EXPECT_NE(message.find("non-ASCII"), std::string::npos) << message;
+  EXPECT_NE(message.find("line 4, column 2"), std::string::npos) << message;
+}
+
 TEST_F(SceneFileTest, NonAsciiOutsideStringsIsRefusedWithItsPlace) {
   // é after a value, α and U+3001 there, and one in a bare key: each once undefined behaviour
   // inside toml++ 3.3 or an error anyway.
