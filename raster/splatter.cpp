@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/render/resolve.h"
+#include "core/render/surfel.h"
 #include "core/util/thread_count.h"
 
 namespace surf4 {
@@ -229,6 +230,167 @@ inline void for_block(uint32_t key, int s, int W, int row_lo, int row_hi, Write 
     for (int x = xa; x < xb; ++x) write(static_cast<std::size_t>(y) * W + x);
 }
 
+
+// ---- Surfels (docs/DESIGN.md §5, "Surfels").
+
+// One visible surfel as the band replay reads it: window centre, conic (a, 2b, c), colour and
+// its pixel box (inclusive, clipped to the image).
+struct SurfelEntry {
+  float cx, cy, a, b2, c, r, g, b;
+  int16_t x0, x1, y0, y1;
+};
+static_assert(sizeof(SurfelEntry) == 40);
+
+struct SurfelScratch {
+  std::vector<float> cx, cy, a, b2, c, r, g, b;
+  std::vector<int> x0, x1, y0, y1;
+  void reserve() {
+    for (auto* v : {&cx, &cy, &a, &b2, &c, &r, &g, &b}) v->resize(kChunk);
+    for (auto* v : {&x0, &x1, &y0, &y1}) v->resize(kChunk);
+  }
+};
+
+// The surfel version of shade_chunk: the shared footprint (surf4_surfel_covariance, _conic) and
+// shading per point, and the pixel box that holds every pixel the weight can reach (a box
+// from 2√V per axis, widened by a hair so that rounding never drops a pixel the weight covers;
+// coverage itself is decided per pixel by surf4_surfel_weight, as in GL).
+[[gnu::noinline]] void shade_surfel_chunk(const SplatPoints& P, const BaseColours& base, const float* radius,
+                                          std::size_t begin, std::size_t n, const FrameUniforms& U, float scale,
+                                          SurfelScratch& out) {
+  const shade::Surf4View view = U.view;
+  const shade::Surf4Shading sh = U.shading;
+  const vec2 half(0.5f * static_cast<float>(U.width), 0.5f * static_cast<float>(U.height));
+  const int W = U.width, H = U.height;
+  const float* __restrict px = P.px.data() + begin;
+  const float* __restrict py = P.py.data() + begin;
+  const float* __restrict pz = P.pz.data() + begin;
+  const float* __restrict pw = P.pw.data() + begin;
+  const float* __restrict ax = P.ax.data() + begin;
+  const float* __restrict ay = P.ay.data() + begin;
+  const float* __restrict az = P.az.data() + begin;
+  const float* __restrict aw = P.aw.data() + begin;
+  const float* __restrict bx = P.bx.data() + begin;
+  const float* __restrict by = P.by.data() + begin;
+  const float* __restrict bz = P.bz.data() + begin;
+  const float* __restrict bw = P.bw.data() + begin;
+  const float* __restrict cr = base.r + begin;
+  const float* __restrict cg = base.g + begin;
+  const float* __restrict cb = base.b + begin;
+  const float* __restrict dv = P.d.data() + begin;
+  const float* __restrict rad = radius + begin;
+  float* __restrict ocx = out.cx.data();
+  float* __restrict ocy = out.cy.data();
+  float* __restrict oa = out.a.data();
+  float* __restrict ob2 = out.b2.data();
+  float* __restrict oc = out.c.data();
+  float* __restrict orr = out.r.data();
+  float* __restrict og = out.g.data();
+  float* __restrict ob = out.b.data();
+  int* __restrict ox0 = out.x0.data();
+  int* __restrict ox1 = out.x1.data();
+  int* __restrict oy0 = out.y0.data();
+  int* __restrict oy1 = out.y1.data();
+#pragma GCC ivdep
+  for (std::size_t k = 0; k < n; ++k) {
+    const vec2 ndc = shade::surf4_ndc(vec4(px[k], py[k], pz[k], pw[k]), view);
+    const bool inside = (ndc.x >= -1.0f) & (ndc.x <= 1.0f) & (ndc.y >= -1.0f) & (ndc.y <= 1.0f);
+    const vec2 win = shade::surf4_window(
+        vec2(shade::surf4_select(0.0f, ndc.x, inside), shade::surf4_select(0.0f, ndc.y, inside)), half);
+    const vec4 v1(ax[k], ay[k], az[k], aw[k]), v2(bx[k], by[k], bz[k], bw[k]);
+    const vec4 cov = shade::surf4_surfel_covariance(v1, v2, scale * rad[k], view, half);
+    const vec4 conic = shade::surf4_surfel_conic(cov);
+    const float hx = 2.0f * std::sqrt(cov.x) * 1.0001f + 0.01f, hy = 2.0f * std::sqrt(cov.z) * 1.0001f + 0.01f;
+    // floor and ceil by truncation of a positive value (std::floor would keep the loop scalar):
+    // win ∈ [0, 16384] for visible points and h <= 62, so the operands are positive; the
+    // additions round by <= 1/256 px, inside the 0.01 px the box is widened by.
+    const int x0 = std::max(16384 - static_cast<int>(16384.0f - (win.x - hx - 0.5f)), 0);
+    const int x1 = std::min(std::min(static_cast<int>(16384.0f + (win.x + hx - 0.5f)) - 16384, W - 1), x0 + 127);
+    const int y0 = std::max(16384 - static_cast<int>(16384.0f - (win.y - hy - 0.5f)), 0);
+    const int y1 = std::min(static_cast<int>(16384.0f + (win.y + hy - 0.5f)) - 16384, H - 1);
+    const bool visible = inside & (x0 <= x1) & (y0 <= y1);
+    ocx[k] = win.x, ocy[k] = win.y;
+    oa[k] = conic.x, ob2[k] = conic.y, oc[k] = conic.z;
+    ox0[k] = visible ? x0 : 1, ox1[k] = visible ? x1 : 0;  // hidden: an empty box
+    oy0[k] = y0, oy1[k] = y1;
+    const vec4 col = shade::surf4_shade_base(v1, v2, vec4(cr[k], cg[k], cb[k], 1.0f), dv[k], sh);
+    orr[k] = col.x, og[k] = col.y, ob[k] = col.z;
+  }
+}
+
+// Files one chunk's visible surfels into per-band buckets (a surfel goes to every band its box
+// touches), in point order. offsets[b]..offsets[b+1] delimit band b. Returns the visible count.
+std::size_t bucket_surfels(const SurfelScratch& sc, std::size_t n, const Bands& bands, uint32_t* offsets,
+                           std::vector<SurfelEntry>& out) {
+  const int nb = bands.count;
+  std::fill(offsets, offsets + nb + 2, 0u);
+  uint32_t* count = offsets + 1;
+  std::size_t visible = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (sc.x0[k] > sc.x1[k]) continue;
+    ++visible;
+    for (int b = sc.y0[k] >> bands.shift, b1 = sc.y1[k] >> bands.shift; b <= b1; ++b) ++count[b];
+  }
+  for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
+  out.resize(offsets[nb]);
+  uint32_t cursor[1026];
+  std::copy(offsets, offsets + nb + 1, cursor);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (sc.x0[k] > sc.x1[k]) continue;
+    const SurfelEntry e{sc.cx[k], sc.cy[k], sc.a[k], sc.b2[k], sc.c[k], sc.r[k], sc.g[k], sc.b[k],
+                        static_cast<int16_t>(sc.x0[k]), static_cast<int16_t>(sc.x1[k]),
+                        static_cast<int16_t>(sc.y0[k]), static_cast<int16_t>(sc.y1[k])};
+    for (int b = sc.y0[k] >> bands.shift, b1 = sc.y1[k] >> bands.shift; b <= b1; ++b) out[cursor[b]++] = e;
+  }
+  return visible;
+}
+
+// Rasterises one surfel into rows [row_lo, row_hi) of the RGBA32F accumulation: the shared
+// weight at every pixel centre of its box; mean and add sum w·colour and w, over writes the
+// colour where w > 0 (the last such point wins), max takes the per-channel maximum there.
+// The largest box raster_surfel takes in one piece (rows beyond are done in further pieces).
+constexpr int kBoxPixels = 512;
+
+template <Composite kMode>
+inline void raster_surfel(const SurfelEntry& e, int W, int row_lo, int row_hi, float* __restrict dst) {
+  const vec4 conic(e.a, e.b2, e.c, 0.0f);
+  const int ya = std::max<int>(e.y0, row_lo), yb = std::min<int>(e.y1 + 1, row_hi);
+  const int nx = e.x1 - e.x0 + 1;  // <= 128 (shade_surfel_chunk)
+  const int rows_per_piece = kBoxPixels / nx;
+  alignas(64) float dx[kBoxPixels + 16], dy[kBoxPixels + 16], w[kBoxPixels + 16];
+  for (int y0 = ya; y0 < yb; y0 += rows_per_piece) {
+    const int y1 = std::min(yb, y0 + rows_per_piece);
+    // The piece's pixel offsets, then all its weights in one loop whose trip count is rounded
+    // up to whole vectors (boxes are a few pixels wide: a loop per row would run its scalar
+    // remainder only); the padding's weights are computed and never used.
+    int count = 0;
+    for (int y = y0; y < y1; ++y) {
+      const float oy = (static_cast<float>(y) + 0.5f) - e.cy;
+      for (int i = 0; i < nx; ++i, ++count) {
+        dx[count] = (static_cast<float>(e.x0 + i) + 0.5f) - e.cx;
+        dy[count] = oy;
+      }
+    }
+    const int padded = (count + 15) & ~15;
+    for (int i = count; i < padded; ++i) dx[i] = 0.0f, dy[i] = 0.0f;
+    for (int i = 0; i < padded; ++i) w[i] = shade::surf4_surfel_weight(vec2(dx[i], dy[i]), conic);
+    count = 0;
+    for (int y = y0; y < y1; ++y) {
+      float* p = dst + 4 * (static_cast<std::size_t>(y) * W + e.x0);
+      for (int i = 0; i < nx; ++i, ++count, p += 4) {
+        const float wi = w[count];
+        if constexpr (kMode == Composite::Mean || kMode == Composite::Add) {
+          p[0] += wi * e.r, p[1] += wi * e.g, p[2] += wi * e.b, p[3] += wi;
+        } else if (wi > 0.0f) {
+          if constexpr (kMode == Composite::Over) {
+            p[0] = e.r, p[1] = e.g, p[2] = e.b, p[3] = 1.0f;
+          } else {
+            p[0] = std::max(p[0], e.r), p[1] = std::max(p[1], e.g), p[2] = std::max(p[2], e.b), p[3] = 1.0f;
+          }
+        }
+      }
+    }
+  }
+}
 }  // namespace
 
 struct Splatter::Impl {
@@ -249,7 +411,84 @@ struct Splatter::Impl {
   } colour_key;
   std::vector<render::ExposureSum> band_exposure;  // add's automatic exposure, per band
   const SplatPoints* uploaded = nullptr;           // Renderer::upload's points (the caller's)
+  // Surfels: per-chunk buckets, and the estimated radii of the last point set without its own.
+  std::vector<std::vector<SurfelEntry>> surfels;
+  BigArray<float> radius;
+  uint64_t radius_points = 0;  // SplatPoints::id of `radius` (0: none)
+
+  void render_surfels(const SplatPoints& P, const FrameUniforms& U, const SplatSettings& settings, Image& image,
+                      const BaseColours& base, std::size_t* drawn);
 };
+
+void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U, const SplatSettings& settings,
+                                    Image& image, const BaseColours& base, std::size_t* drawn) {
+  const int W = U.width, H = U.height;
+  const Composite mode = settings.composite;
+  const std::size_t n = P.count;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  const Bands bands = make_bands(W, H, 16);
+  const std::size_t stride = static_cast<std::size_t>(bands.count) + 2;
+  offsets.assign(chunks * stride, 0);
+  visible.assign(chunks, 0);
+  if (surfels.size() < chunks) surfels.resize(chunks);
+  const float* radii = P.radius.data();
+  if (P.radius.empty()) {
+    if (radius_points != P.id || P.id == 0) {
+      radius.allocate(n);
+      arena.execute([&] { estimate_surfel_radii(P, radius.data()); });
+      radius_points = P.id;
+    }
+    radii = radius.data();
+  }
+  const auto bg = settings.background;
+  const float scale = settings.surfel_scale;
+  arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, chunks, 1),
+        [&](const tbb::blocked_range<std::size_t>& range) {
+          thread_local SurfelScratch scratch;
+          scratch.reserve();
+          for (std::size_t c = range.begin(); c != range.end(); ++c) {
+            const std::size_t begin = c * kChunk, count = std::min(kChunk, n - begin);
+            shade_surfel_chunk(P, base, radii, begin, count, U, scale, scratch);
+            visible[c] = bucket_surfels(scratch, count, bands, offsets.data() + c * stride, surfels[c]);
+          }
+        },
+        tbb::simple_partitioner());
+    if (mode == Composite::Add) band_exposure.assign(bands.count, render::ExposureSum{});
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, bands.count, 1),
+        [&](const tbb::blocked_range<int>& range) {
+          for (int b = range.begin(); b != range.end(); ++b) {
+            const int row_lo = bands.lo(b), row_hi = bands.hi(b);
+            const std::size_t p_lo = static_cast<std::size_t>(row_lo) * W, p_hi = static_cast<std::size_t>(row_hi) * W;
+            float* dst = accum.data();
+            std::fill(dst + 4 * p_lo, dst + 4 * p_hi, 0.0f);
+            for (std::size_t c = 0; c < chunks; ++c) {
+              const uint32_t* off = offsets.data() + c * stride;
+              const SurfelEntry* e = surfels[c].data();
+              for (uint32_t k = off[b]; k < off[b + 1]; ++k) {
+                switch (mode) {
+                  case Composite::Over: raster_surfel<Composite::Over>(e[k], W, row_lo, row_hi, dst); break;
+                  case Composite::Add: raster_surfel<Composite::Add>(e[k], W, row_lo, row_hi, dst); break;
+                  case Composite::Max: raster_surfel<Composite::Max>(e[k], W, row_lo, row_hi, dst); break;
+                  case Composite::Mean: raster_surfel<Composite::Mean>(e[k], W, row_lo, row_hi, dst); break;
+                }
+              }
+            }
+            if (mode == Composite::Add) band_exposure[b] = render::exposure_sum(dst, p_lo, p_hi);
+          }
+        },
+        tbb::simple_partitioner());
+    render::ExposureSum exposure;
+    if (mode == Composite::Add)
+      for (int b = 0; b < bands.count; ++b) exposure += band_exposure[b];
+    const float k = mode == Composite::Add ? render::add_exposure(settings.exposure, exposure) : settings.exposure;
+    render::resolve_accumulation(accum.data(), mode, k, bg, image);
+  });
+  *drawn = 0;
+  for (std::size_t v : visible) *drawn += v;
+}
 
 Splatter::Splatter(int threads) : impl_(std::make_unique<Impl>(threads)) {}
 Splatter::~Splatter() = default;
@@ -282,14 +521,19 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
   const std::size_t stride = static_cast<std::size_t>(bands.count) + 2;
   m.offsets.assign(chunks * stride, 0);
   m.visible.assign(chunks, 0);
-  if (over8)
+  if (settings.splat == SplatMode::Surfel) {
+    if (!(settings.surfel_scale > 0.0f) || !(settings.surfel_scale <= kMaxSurfelScale))
+      throw std::invalid_argument("surfel scale must be in (0, 8]");
+    if (!P.radius.empty() && P.radius.size() != n) throw std::invalid_argument("surfel radii: one per point expected");
+  } else if (over8) {
     m.entries8.allocate(chunks * cap);
-  else
+  } else {
     m.entriesf.allocate(chunks * cap);
+  }
 
   if (image.width != W || image.height != H || image.format != settings.format) image = Image::make(W, H, settings.format);
   const auto bg = settings.background;
-  if (accumulate) m.accum.allocate(4 * image.pixels());
+  if (accumulate || settings.splat == SplatMode::Surfel) m.accum.allocate(4 * image.pixels());
 
   // (0) The points' colours T(p) = g(t), unless this point set, colormap and range are the
   // ones of the previous frame.
@@ -314,6 +558,13 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
     m.colour_key = key;
   }
   const BaseColours base{m.cr.data(), m.cg.data(), m.cb.data()};
+
+  if (settings.splat == SplatMode::Surfel) {
+    std::size_t drawn = 0;
+    m.render_surfels(P, U, settings, image, base, &drawn);
+    if (stats) stats->drawn = drawn;
+    return;
+  }
 
   m.arena.execute([&] {
     // (1) Shade and bucket, chunk by chunk.
@@ -386,7 +637,7 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
                     float* px = dst + 4 * p;
                     if (mode == Composite::Over) {
                       px[0] = en.r, px[1] = en.g, px[2] = en.b, px[3] = 1.0f;
-                    } else if (mode == Composite::Add) {
+                    } else if (mode == Composite::Add || mode == Composite::Mean) {
                       px[0] += en.r, px[1] += en.g, px[2] += en.b, px[3] += 1.0f;
                     } else {
                       px[0] = std::max(px[0], en.r), px[1] = std::max(px[1], en.g);

@@ -21,6 +21,11 @@ struct PointSet {
   // Optional: the positions in double precision (dim per point) before rounding to float,
   // filled by the sampler when asked (SampleOptions::double_positions); empty otherwise.
   std::vector<double, BulkAllocator<double>> positions64;
+  // Optional: per point, the radius of the tangent disc it stands for (its share of the
+  // surface's area is π·radius²), finite and >= 0; read from a point file's `radius` column.
+  // Empty when unknown: a surfel renderer then estimates it from the neighbours
+  // (core/render/surfel.h, docs/DESIGN.md §5).
+  std::vector<float> radius;
 
   std::size_t stride() const { return static_cast<std::size_t>(dim) * (1 + tangent_dim); }
   std::size_t size() const { return stride() ? data.size() / stride() : 0; }

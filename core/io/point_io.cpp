@@ -10,6 +10,7 @@
 #include <bit>
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
@@ -63,6 +64,8 @@ void check_shape(const PointSet& ps, const std::string& path) {
   if (ps.data.size() % ps.stride() != 0)
     fail(path, "point set data size " + std::to_string(ps.data.size()) + " is not a multiple of " +
                    std::to_string(ps.stride()) + " floats per point");
+  if (!ps.radius.empty() && ps.radius.size() != ps.size())
+    fail(path, "point set has " + std::to_string(ps.radius.size()) + " radii for " + std::to_string(ps.size()) + " points");
 }
 
 std::vector<std::string> column_names(int dim, int tangent_dim) {
@@ -86,14 +89,32 @@ void write_ply(const PointSet& ps, AtomicFile& out, const std::string& comment) 
   header += std::string("comment surf4 leaf_diagonal ") + diag + "\n";
   header += "element vertex " + std::to_string(ps.size()) + "\n";
   for (const std::string& n : column_names(ps.dim, ps.tangent_dim)) header += "property float " + n + "\n";
+  if (!ps.radius.empty()) header += "property float radius\n";
   header += "end_header\n";
   out.write(header);
-  out.write(ps.data.data(), ps.data.size() * sizeof(float));
+  if (ps.radius.empty()) {
+    out.write(ps.data.data(), ps.data.size() * sizeof(float));
+    return;
+  }
+  // With radii: each record is the point's floats, then its radius (interleaved in blocks).
+  const std::size_t stride = ps.stride(), n = ps.size(), block = 1 << 14;
+  std::vector<float> buf;
+  for (std::size_t i0 = 0; i0 < n; i0 += block) {
+    const std::size_t i1 = std::min(n, i0 + block);
+    buf.clear();
+    for (std::size_t i = i0; i < i1; ++i) {
+      buf.insert(buf.end(), ps.point(i), ps.point(i) + stride);
+      buf.push_back(ps.radius[i]);
+    }
+    out.write(buf.data(), buf.size() * sizeof(float));
+  }
 }
 
 void write_csv(const PointSet& ps, AtomicFile& out) {
   std::string line;
-  const auto names = column_names(ps.dim, ps.tangent_dim);
+  auto names = column_names(ps.dim, ps.tangent_dim);
+  const bool radius = !ps.radius.empty();
+  if (radius) names.push_back("radius");
   for (std::size_t i = 0; i < names.size(); ++i) line += (i ? "," : "") + names[i];
   line += '\n';
   out.write(line);
@@ -103,7 +124,7 @@ void write_csv(const PointSet& ps, AtomicFile& out) {
   std::size_t used = 0;
   const std::size_t stride = ps.stride();
   for (std::size_t i = 0; i < ps.size(); ++i) {
-    if (buf.size() - used < stride * 20) {
+    if (buf.size() - used < (stride + 1) * 20) {
       out.write(buf.data(), used);
       used = 0;
     }
@@ -113,6 +134,10 @@ void write_csv(const PointSet& ps, AtomicFile& out) {
     for (std::size_t j = 0; j < stride; ++j) {
       if (j) *c++ = ',';
       c = std::to_chars(c, end, p[j]).ptr;
+    }
+    if (radius) {
+      *c++ = ',';
+      c = std::to_chars(c, end, ps.radius[i]).ptr;
     }
     *c++ = '\n';
     used = static_cast<std::size_t>(c - buf.data());
@@ -245,7 +270,10 @@ std::string tan_name(bool numbered, int k, int axis) {
 // Maps vertex property / CSV column names to PointSet slots; decides dim and tangent_dim.
 struct Layout {
   int dim = 0, tangent_dim = 0;
+  bool radius = false;    // a `radius` property: read into the slot after the point's floats
   std::vector<int> slot;  // per property: index within a point's stride, or -1 (ignored)
+  // Floats read per point: the point's, plus its radius when there is one.
+  std::size_t read_stride() const { return static_cast<std::size_t>(dim) * (1 + tangent_dim) + (radius ? 1 : 0); }
 };
 
 Layout map_names(const std::vector<std::string>& names, const std::string& path, const char* what) {
@@ -293,8 +321,33 @@ Layout map_names(const std::vector<std::string>& names, const std::string& path,
       for (int k = 1; k <= L.tangent_dim; ++k)
         if (names[i] == tan_name(numbered, k, a)) L.slot[i] = L.dim * k + a;
     }
+    if (names[i] == "radius") {
+      L.radius = true;
+      L.slot[i] = L.dim * (1 + L.tangent_dim);
+    }
   }
   return L;
+}
+
+// Points read with a radius slot after each point's floats: the radii moved into
+// PointSet::radius (each finite and >= 0, or the file is refused), the data compacted.
+PointSet split_radius(PointSet ps, const Layout& L, const std::string& path) {
+  if (!L.radius) return ps;
+  const std::size_t wide = L.read_stride(), stride = wide - 1, n = ps.data.size() / wide;
+  ps.radius.resize(n);
+  float* d = ps.data.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const float r = d[i * wide + stride];
+    if (!(r >= 0.0f) || !std::isfinite(r)) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%g", static_cast<double>(r));
+      fail(path, "point " + std::to_string(i) + ": radius " + text + " is not a finite number >= 0");
+    }
+    ps.radius[i] = r;
+    std::memmove(d + i * stride, d + i * wide, stride * sizeof(float));
+  }
+  ps.data.resize(n * stride);
+  return ps;
 }
 
 enum class PlyType { Int8, UInt8, Int16, UInt16, Int32, UInt32, Float32, Float64 };
@@ -513,7 +566,7 @@ PointSet read_ply(const std::string& path) {
   ps.dim = L.dim;
   ps.tangent_dim = L.tangent_dim;
   ps.leaf_diagonal = h.leaf_diagonal;
-  const std::size_t stride = ps.stride();
+  const std::size_t stride = L.read_stride();
 
   // surf4's own files: one element of float properties in PointSet order. Its bytes are
   // the PointSet, read bit for bit straight into place.
@@ -536,7 +589,7 @@ PointSet read_ply(const std::string& path) {
     char* dst = reinterpret_cast<char*>(ps.data.data());
     if (buffered) std::memcpy(dst, file.data() + h.data_offset, buffered);
     in.read_exact(dst + buffered, static_cast<std::size_t>(bytes) - buffered);
-    return ps;
+    return split_radius(std::move(ps), L, path);
   }
 
   in.append_rest(file, h.ascii);
@@ -610,7 +663,7 @@ PointSet read_ply(const std::string& path) {
     }
     if (p != end)
       fail(path, std::to_string(end - p) + " bytes after the data the header declares (wrong counts?)");
-    return ps;
+    return split_radius(std::move(ps), L, path);
   }
 
   // ASCII: one record per line.
@@ -667,7 +720,7 @@ PointSet read_ply(const std::string& path) {
   }
   std::string_view extra;
   if (next_line(extra)) fail(path, "line " + std::to_string(line_no) + ": data after the records the header declares (wrong counts?)");
-  return ps;
+  return split_radius(std::move(ps), L, path);
 }
 
 PointSet read_csv(const std::string& path) {
@@ -707,7 +760,7 @@ PointSet read_csv(const std::string& path) {
   PointSet ps;
   ps.dim = L.dim;
   ps.tangent_dim = L.tangent_dim;
-  const std::size_t stride = ps.stride();
+  const std::size_t stride = L.read_stride();
   // A reservation from the size (a field takes 4 bytes or more in practice) avoids most
   // regrowth; it never exceeds the file's own size in bytes.
   ps.data.reserve(file.size() / (4 * names.size() + 1) * stride);
@@ -727,7 +780,7 @@ PointSet read_csv(const std::string& path) {
     }
     ps.data.insert(ps.data.end(), row.begin(), row.end());
   }
-  return ps;
+  return split_radius(std::move(ps), L, path);
 }
 
 }  // namespace

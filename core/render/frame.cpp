@@ -7,6 +7,7 @@ std::string_view composite_name(Composite c) {
     case Composite::Over: return "over";
     case Composite::Add: return "add";
     case Composite::Max: return "max";
+    case Composite::Mean: return "mean";
   }
   return "over";
 }
@@ -15,6 +16,15 @@ std::optional<Composite> parse_composite(std::string_view name) {
   if (name == "over") return Composite::Over;
   if (name == "add") return Composite::Add;
   if (name == "max") return Composite::Max;
+  if (name == "mean") return Composite::Mean;
+  return std::nullopt;
+}
+
+std::string_view splat_name(SplatMode s) { return s == SplatMode::Surfel ? "surfel" : "point"; }
+
+std::optional<SplatMode> parse_splat(std::string_view name) {
+  if (name == "point") return SplatMode::Point;
+  if (name == "surfel") return SplatMode::Surfel;
   return std::nullopt;
 }
 

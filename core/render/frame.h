@@ -22,16 +22,37 @@ namespace surf4 {
 //    0, k = 1/(mean over covered pixels of the sum's largest channel), so an average pixel
 //    shows 1 − 1/e ≈ 0.63 of full intensity.
 //  - Max: the per-channel maximum of the shaded colours (GL_MAX).
+//  - Mean: Σ w·colour / Σ w per pixel, w the splat's weight at the pixel (1 for point splats):
+//    float sums, then one division (core/render/resolve.h). The order of the points changes
+//    only the sums' rounding (docs/DESIGN.md §5, surfels).
 // Pixels no point covers show the background in every mode.
-enum class Composite { Over, Add, Max };
+enum class Composite { Over, Add, Max, Mean };
 std::string_view composite_name(Composite c);
 std::optional<Composite> parse_composite(std::string_view name);
 
 inline constexpr int kMaxPointSize = 16;
 
+// How a point becomes pixels (docs/DESIGN.md §5):
+//  - Point: a square of point_size pixels under GL's point rule (core/render/point_rule.h).
+//  - Surfel: the tangent disc the point stands for (SplatPoints::radius, or estimated from its
+//    neighbours, core/render/surfel.h), mapped by the view to a screen ellipse and widened by a
+//    low-pass of kSurfelLowPass px², rasterised with a truncated Gaussian weight
+//    (surf4_surfel_* in core/shade/shading.glsl).
+enum class SplatMode { Point, Surfel };
+std::string_view splat_name(SplatMode s);
+std::optional<SplatMode> parse_splat(std::string_view name);
+
+// The surfel footprint's Gaussian σ is surfel_scale × the point's radius (its truncation at
+// 2σ). The value below is the one measured to close the holes of every preset at its demo
+// view from 256² to 2048² (bench/RESULTS.md, surfel quality).
+inline constexpr float kDefaultSurfelScale = 1.0f;
+inline constexpr float kMaxSurfelScale = 8.0f;
+
 struct SplatSettings {
   Composite composite = Composite::Over;
-  int point_size = 1;                                // 1..kMaxPointSize pixels, square
+  SplatMode splat = SplatMode::Point;
+  int point_size = 1;                                // 1..kMaxPointSize pixels, square (Point only)
+  float surfel_scale = kDefaultSurfelScale;          // (0, kMaxSurfelScale] (Surfel only)
   std::array<float, 4> background{0.0f, 0.0f, 0.0f, 1.0f};
   Image::Format format = Image::Format::RGBA8;       // of the image returned
   float exposure = 0.0f;                             // Add's k; 0 = automatic

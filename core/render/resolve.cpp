@@ -8,7 +8,7 @@
 namespace surf4::render {
 namespace {
 
-template <bool kAdd, bool k8>
+template <bool kAdd, bool k8, bool kMean = false>
 void resolve_pixels(const float* __restrict a, std::size_t begin, std::size_t end, float k2, const float* bg,
                     uint8_t* __restrict out8, float* __restrict outf) {
   const float bg0 = bg[0], bg1 = bg[1], bg2 = bg[2], bg3 = bg[3];
@@ -17,6 +17,11 @@ void resolve_pixels(const float* __restrict a, std::size_t begin, std::size_t en
     float v[3] = {a[4 * p], a[4 * p + 1], a[4 * p + 2]};
     if constexpr (kAdd)
       for (float& x : v) x = 1.0f - shade::surf4_exp2_nonpositive(-k2 * x);
+    if constexpr (kMean) {
+      // Σ w·colour / Σ w; the divisor is 1 where nothing landed (the background is chosen then).
+      const float inv = 1.0f / shade::surf4_select(1.0f, a[4 * p + 3], covered);
+      for (float& x : v) x = x * inv;
+    }
     const float o[4] = {shade::surf4_select(bg0, v[0], covered), shade::surf4_select(bg1, v[1], covered),
                         shade::surf4_select(bg2, v[2], covered), shade::surf4_select(bg3, 1.0f, covered)};
     for (int c = 0; c < 4; ++c) {
@@ -35,10 +40,15 @@ void resolve_accumulation(const float* a, Composite mode, float k, const std::ar
   const float k2 = k * 1.44269504f;
   const float* bg = background.data();
   const bool add = mode == Composite::Add, out8 = image.format == Image::Format::RGBA8;
+  const bool mean = mode == Composite::Mean;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, image.pixels(), 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
     uint8_t* o8 = out8 ? image.rgba8.data() : nullptr;
     float* of = out8 ? nullptr : image.rgbaf.data();
-    if (add && out8)
+    if (mean && out8)
+      resolve_pixels<false, true, true>(a, r.begin(), r.end(), k2, bg, o8, of);
+    else if (mean)
+      resolve_pixels<false, false, true>(a, r.begin(), r.end(), k2, bg, o8, of);
+    else if (add && out8)
       resolve_pixels<true, true>(a, r.begin(), r.end(), k2, bg, o8, of);
     else if (add)
       resolve_pixels<true, false>(a, r.begin(), r.end(), k2, bg, o8, of);

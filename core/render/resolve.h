@@ -46,9 +46,10 @@ inline float add_exposure(float exposure, const ExposureSum& e) {
   return (e.covered > 0 && e.sum > 0.0) ? static_cast<float>(e.covered / e.sum) : 1.0f;
 }
 
-// Add and max: the accumulation `a` (image.pixels() RGBA32F pixels) into `image` (RGBA8 or
-// RGBA32F), tone-mapped for add with k (from add_exposure), the background where no point
-// landed. Runs in parallel, in the calling task arena.
+// Add, max and mean (and over drawn by surfels, which resolves as max: the colour as it lies):
+// the accumulation `a` (image.pixels() RGBA32F pixels) into `image` (RGBA8 or RGBA32F),
+// tone-mapped for add with k (from add_exposure), divided by its alpha (Σ w) for mean, the
+// background where no point landed (alpha 0). Runs in parallel, in the calling task arena.
 void resolve_accumulation(const float* a, Composite mode, float k, const std::array<float, 4>& background, Image& image);
 
 }  // namespace surf4::render

@@ -4,6 +4,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -50,6 +51,8 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
     throw std::invalid_argument("transfer values: one per point expected");
   if (!distance.empty() && distance.size() != n)
     throw std::invalid_argument("boundary distances: one per point expected");
+  if (!points.radius.empty() && points.radius.size() != n)
+    throw std::invalid_argument("surfel radii: one per point expected");
   static std::atomic<uint64_t> next_id{1};
   SplatPoints s;
   s.count = n;
@@ -81,6 +84,10 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
       dp[i] = dr ? dr[i] : none;
     }
   });
+  if (!points.radius.empty()) {
+    s.radius.allocate(n);
+    std::copy(points.radius.begin(), points.radius.end(), s.radius.data());
+  }
   return s;
 }
 

@@ -21,6 +21,8 @@ struct SplatPoints {
   BigArray<float> bx, by, bz, bw;  // tangent v2
   BigArray<float> t;               // transfer value (NaN already replaced by -inf)
   BigArray<float> d;               // boundary distance D(p); >= 3e38 means none
+  BigArray<float> radius;          // the surfel radius (PointSet::radius); empty: unknown, the
+                                   // renderers estimate it (core/render/surfel.h)
   uint64_t id = 0;                 // unique per make_splat_points: caches derived from it key on it
 };
 
@@ -29,6 +31,7 @@ struct SplatPoints {
 // Frames are orthonormalised in double (the shading's cos²α = ⟨r,v1⟩² + ⟨r,v2⟩² needs it; the
 // sampler's QR frames change only by rounding); a degenerate or non-finite frame becomes zero,
 // which shades the point with the ambient term alone. A GL backend uploads these planes.
+// PointSet::radius, when present (one per point), is copied into `radius`.
 SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer,
                               std::span<const float> distance);
 

@@ -237,3 +237,55 @@ SURF4_FN vec4 surf4_shade_base(vec4 v1, vec4 v2, vec4 base, float D, Surf4Shadin
 SURF4_FN vec4 surf4_shade(vec4 v1, vec4 v2, float t, float D, Surf4Shading s SURF4_COLORMAP_PARAM) {
   return surf4_shade_base(v1, v2, surf4_colormap(t, s SURF4_COLORMAP_ARG), D, s);
 }
+
+// ---- Surfels (docs/DESIGN.md §5, "Surfels"): the tangent disc a point stands for, mapped by
+// the view to a screen ellipse, rasterised with a truncated Gaussian weight. The splatter and
+// the GL mirror both call these two functions, so footprint and weight are written once.
+
+// The footprint's screen covariance in px², as vec4(Vxx, Vxy, Vyy, 0). The disc's Gaussian has
+// σ = sigma (world units) along the orthonormal frame (v1, v2); the view maps tangent
+// coordinates u to window pixels by the 2×2 matrix J = diag(sx, sy)·[⟨m1,v1⟩ ⟨m1,v2⟩;
+// ⟨m2,v1⟩ ⟨m2,v2⟩], sx, sy = γ·(NDC scale)·(W/2, H/2) the pixels per world unit, so
+// V = σ²·J·Jᵀ + ½·I: the low-pass of ½ px² (EWA's screen filter) keeps an edge-on disc at least
+// about 2·√½ ≈ 1.4 px wide out to its truncation (q = 4, below), so no point vanishes. σ² is
+// capped so that σ·(pixels per unit) <= 30 px (an isolated point with a huge radius stays a
+// splat of <= 61 px half-width, inside every GL point-size limit). A zero frame (degenerate,
+// docs/DESIGN.md §6) gives J = 0: the low-pass alone.
+SURF4_FN vec4 surf4_surfel_covariance(vec4 v1, vec4 v2, float sigma, Surf4View v, vec2 half_size) {
+  SURF4_PRECISE float sx = v.ndc_scale.x * half_size.x;
+  SURF4_PRECISE float sy = v.ndc_scale.y * half_size.y;
+  SURF4_PRECISE float j11 = surf4_dot(v.m1, v1) * sx;
+  SURF4_PRECISE float j12 = surf4_dot(v.m1, v2) * sx;
+  SURF4_PRECISE float j21 = surf4_dot(v.m2, v1) * sy;
+  SURF4_PRECISE float j22 = surf4_dot(v.m2, v2) * sy;
+  SURF4_PRECISE float s2_wanted = sigma * sigma;
+  SURF4_PRECISE float s2_cap = 1800.0f / (sx * sx + sy * sy);
+  float s2 = surf4_min(s2_wanted, s2_cap);
+  SURF4_PRECISE float vxx = s2 * (j11 * j11 + j12 * j12) + 0.5f;
+  SURF4_PRECISE float vxy = s2 * (j11 * j21 + j12 * j22);
+  SURF4_PRECISE float vyy = s2 * (j21 * j21 + j22 * j22) + 0.5f;
+  return vec4(vxx, vxy, vyy, 0.0f);
+}
+
+// The conic of a covariance: vec4(a, 2b, c, 0) with [a b; b c] = V⁻¹. det V >= ¼ (the
+// low-pass), so the division is safe.
+SURF4_FN vec4 surf4_surfel_conic(vec4 cov) {
+  SURF4_PRECISE float det = cov.x * cov.z - cov.y * cov.y;
+  SURF4_PRECISE float inv = 1.0f / det;
+  SURF4_PRECISE float a = cov.z * inv;
+  SURF4_PRECISE float b2 = -2.0f * cov.y * inv;
+  SURF4_PRECISE float c = cov.x * inv;
+  return vec4(a, b2, c, 0.0f);
+}
+
+// The weight at offset d (pixel centre − the point's window position) of a footprint with
+// conic (a, 2b, c): q = a·dx² + 2b·dx·dy + c·dy², w = e^(−q/2) − e^(−2) for q < 4 (the
+// Gaussian truncated at 2σ and lowered to reach 0 there, so it has no step), else 0. A pixel
+// is covered by the point exactly when w > 0.
+SURF4_FN float surf4_surfel_weight(vec2 d, vec4 conic) {
+  SURF4_PRECISE float q = (conic.x * d.x + conic.y * d.y) * d.x + conic.z * d.y * d.y;
+  SURF4_PRECISE float g = surf4_exp2_nonpositive(q * -0.72134752f);  // 2^(−q·log2(e)/2)
+  SURF4_PRECISE float w = g - 0.135335283f;                            // e^(−2)
+  float inside = surf4_select(0.0f, w, q < 4.0f);
+  return surf4_select(0.0f, inside, inside > 0.0f);
+}

@@ -1,0 +1,220 @@
+// Surfel splatting (docs/DESIGN.md §5, "Surfels"): image quality and frame time.
+//   surfel_bench quality [--presets a,b,..] [--sizes 256,1024,2048] [--scale S] [--png DIR] [--cache DIR]
+//     every preset at its `surf4 demo` view and default sampling (depth 28, 2 refinements),
+//     point+over (today's default) against surfel+mean: hole fraction and speckle
+//     (tests/support/image_metrics.h) per image size, as a Markdown table.
+//   surfel_bench speed [--frames N] [--cache DIR]
+//     preset a (1.72 M points) at 1024² and 2048², 2 threads: min and median ms per warm frame of
+//     point+over, surfel+mean, surfel+over, alternating A/B rounds.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/expr/compile.h"
+#include "core/expr/presets.h"
+#include "core/io/point_io.h"
+#include "core/sample/sampler.h"
+#include "gl/renderer_factory.h"
+#include "core/render/surfel.h"
+#include "pipeline/scene_render.h"
+#include "tests/support/image_metrics.h"
+
+namespace {
+
+using namespace surf4;
+
+// app/cmd_demo.cpp's views and colours (copied: app/ is above the benchmarks).
+struct Look {
+  const char* preset;
+  std::array<double, 6> angles;
+  const char* transfer;
+  const char* colormap;
+};
+const Look kLooks[] = {
+    {"a", {30, 20, 40, 10, 25, 15}, "atan2(y, x)", "twilight"},
+    {"b", {20, 30, 10, 40, 20, 0}, "z", "viridis"},
+    {"c", {15, 30, 45, 20, 10, 0}, "atan2(w, z)", "hsv"},
+    {"d", {45, 30, 60, 20, 40, 10}, "atan2(y, x)", "hsv"},
+    {"e", {10, 30, 20, 30, 15, 0}, "w", "hsv"},
+    {"f", {25, 15, 35, 20, 30, 10}, "x", "plasma"},
+    {"g", {20, 25, 30, 35, 40, 5}, "sqrt(x^2 + y^2)", "magma"},
+    {"h", {20, 30, 25, 15, 20, 0}, "atan2(y, x)", "hsv"},
+    {"i", {15, 30, 45, 20, 10, 0}, "atan2(y, x)", "twilight"},
+    {"j", {10, 60, 20, 50, 30, 0}, "sqrt(x^2 + y^2)", "viridis"},
+    {"k", {20, 30, 10, 40, 20, 0}, "w", "inferno"},
+    {"fig1", {20, 30, 10, 40, 20, 0}, "x", "turbo"},
+    {"cos", {20, 40, 30, 10, 50, 0}, "atan2(y, x)", "hsv"},
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');) out.push_back(item);
+  return out;
+}
+
+PointSet preset_points(const std::string& name, const std::string& cache) {
+  const std::string path = cache.empty() ? "" : cache + "/" + name + ".ply";
+  if (!path.empty() && std::filesystem::exists(path)) return read_points(path);
+  SampleOptions opt;
+  PointSet ps = sample(compile_map(find_preset(name)->map), Box::cube(4, -2, 2), opt);
+  if (!path.empty()) write_points(ps, path);
+  return ps;
+}
+
+Scene look_scene(const Look& look, int size) {
+  Scene s;
+  s.preset = look.preset;
+  s.angles = look.angles;
+  s.transfer = look.transfer;
+  s.colormap = look.colormap;
+  s.width = s.height = size;
+  return s;
+}
+
+SceneSurface surface_of(const std::string& preset) {
+  SceneSurface surface;
+  surface.map = [preset] { return compile_map(find_preset(preset)->map); };
+  surface.domain = [] { return Box::cube(4, -2, 2); };
+  return surface;
+}
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string command = argc > 1 ? argv[1] : "quality";
+  std::vector<std::string> presets;
+  std::vector<int> sizes = {256, 1024, 2048};
+  float scale = kDefaultSurfelScale;
+  std::string png, cache;
+  int frames = 15;
+  for (int i = 2; i < argc; ++i) {
+    auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
+    if (!std::strcmp(argv[i], "--presets")) presets = split(next());
+    else if (!std::strcmp(argv[i], "--sizes")) {
+      sizes.clear();
+      for (const auto& s : split(next())) sizes.push_back(std::stoi(s));
+    } else if (!std::strcmp(argv[i], "--scale")) scale = std::stof(next());
+    else if (!std::strcmp(argv[i], "--png")) png = next();
+    else if (!std::strcmp(argv[i], "--cache")) cache = next();
+    else if (!std::strcmp(argv[i], "--frames")) frames = std::stoi(next());
+  }
+  if (presets.empty())
+    for (const Look& l : kLooks) presets.push_back(l.preset);
+
+  if (command == "quality") {
+    std::printf("| preset | points | size | point+over holes %% | speckle | surfel+mean holes %% | speckle | ms/frame | surfel+over holes %% | speckle |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const std::string& name : presets) {
+      const Look* look = nullptr;
+      for (const Look& l : kLooks)
+        if (name == l.preset) look = &l;
+      if (!look) continue;
+      const PointSet ps = preset_points(name, cache);
+      Scene s0 = look_scene(*look, 1024);
+      PreparedScene prep = prepare_scene(s0, ps, surface_of(name), Image::Format::RGBA8);
+      prep.settings.background = {0, 0, 0, 0};
+      const auto renderer = make_renderer(Backend::Raster, GlContextKind::OSMesa, 0);
+      for (int size : sizes) {
+        const Scene s = look_scene(*look, size);
+        const FrameUniforms u = prep.uniforms(scene_view(s, ps));
+        SplatSettings point = prep.settings;
+        SplatSettings surfel = prep.settings;
+        surfel.splat = SplatMode::Surfel;
+        surfel.composite = Composite::Mean;
+        surfel.surfel_scale = scale;
+        const Image a = renderer->render(prep.points, u, point);
+        Image b = renderer->render(prep.points, u, surfel);  // first: estimates the radii
+        const auto t0 = std::chrono::steady_clock::now();
+        renderer->render_into(prep.points, u, surfel, b);
+        const double ms = ms_since(t0);
+        SplatSettings surfel_over = surfel;
+        surfel_over.composite = Composite::Over;
+        const Image c = renderer->render(prep.points, u, surfel_over);
+        const metrics::Quality qa = metrics::quality(a), qb = metrics::quality(b), qc = metrics::quality(c);
+        std::printf("| %s | %zu | %d | %.2f | %.2f | %.4f | %.3f | %.1f | %.4f | %.3f |\n", name.c_str(), ps.size(), size,
+                    100 * qa.hole_fraction, qa.speckle, 100 * qb.hole_fraction, qb.speckle, ms, 100 * qc.hole_fraction,
+                    qc.speckle);
+        std::fflush(stdout);
+        if (!png.empty()) {
+          std::filesystem::create_directories(png);
+          // Opaque copies for viewing (the metrics read alpha).
+          for (auto [im, tag] : {std::pair<const Image*, const char*>{&a, "point"}, {&b, "surfel"}, {&c, "surfel-over"}}) {
+            Image v = *im;
+            for (std::size_t p = 0; p < v.pixels(); ++p) v.rgba8[4 * p + 3] = 255;
+            write_image(v, png + "/" + name + "-" + std::to_string(size) + "-" + tag + ".png");
+            // A 4× zoom (nearest) of the 160×160 pixels at the centre, to see speckle and holes.
+            const int c = std::min(160, size), x0 = (size - c) / 2, zoom = 4;
+            Image z = Image::make(c * zoom, c * zoom, Image::Format::RGBA8);
+            for (int y = 0; y < c * zoom; ++y)
+              for (int x = 0; x < c * zoom; ++x)
+                for (int k = 0; k < 4; ++k)
+                  z.rgba8[4 * (std::size_t(y) * c * zoom + x) + k] =
+                      v.rgba8[4 * (std::size_t(x0 + y / zoom) * size + x0 + x / zoom) + k];
+            write_image(z, png + "/" + name + "-" + std::to_string(size) + "-" + tag + "-zoom.png");
+          }
+        }
+      }
+    }
+    return 0;
+  }
+
+  if (command == "speed") {
+    const PointSet ps = preset_points("a", cache);
+    const Look& look = kLooks[0];
+    PreparedScene prep = prepare_scene(look_scene(look, 1024), ps, surface_of("a"), Image::Format::RGBA8);
+    const auto renderer = make_renderer(Backend::Raster, GlContextKind::OSMesa, 2);
+    std::printf("Preset a (%.2f M points), %s, A/B rounds alternating, %d frames each:\n\n", ps.size() / 1e6,
+                renderer->description().c_str(), frames);
+    std::printf("| size | splat | composite | min ms | median ms |\n|---|---|---|---|---|\n");
+    struct Variant {
+      SplatMode splat;
+      Composite composite;
+    };
+    const Variant variants[] = {{SplatMode::Point, Composite::Over}, {SplatMode::Surfel, Composite::Mean},
+                                {SplatMode::Surfel, Composite::Over}};
+    for (int size : {1024, 2048}) {
+      const FrameUniforms u = prep.uniforms(scene_view(look_scene(look, size), ps));
+      std::vector<std::vector<double>> ms(3);
+      Image im[3];
+      for (int v = 0; v < 3; ++v) {
+        SplatSettings st = prep.settings;
+        st.splat = variants[v].splat;
+        st.composite = variants[v].composite;
+        renderer->render_into(prep.points, u, st, im[v]);  // warm-up (radii estimated once)
+      }
+      for (int f = 0; f < frames; ++f)
+        for (int v = 0; v < 3; ++v) {
+          SplatSettings st = prep.settings;
+          st.splat = variants[v].splat;
+          st.composite = variants[v].composite;
+          const auto t0 = std::chrono::steady_clock::now();
+          renderer->render_into(prep.points, u, st, im[v]);
+          ms[v].push_back(ms_since(t0));
+        }
+      for (int v = 0; v < 3; ++v) {
+        std::sort(ms[v].begin(), ms[v].end());
+        std::printf("| %d | %s | %s | %.2f | %.2f |\n", size, std::string(splat_name(variants[v].splat)).c_str(),
+                    std::string(composite_name(variants[v].composite)).c_str(), ms[v].front(), ms[v][ms[v].size() / 2]);
+      }
+    }
+    // The one-time radius estimate.
+    SplatPoints fresh = make_splat_points(ps, {}, {});
+    std::vector<float> r(fresh.count);
+    const auto t0 = std::chrono::steady_clock::now();
+    estimate_surfel_radii(fresh, r.data());
+    std::printf("\nRadius estimate (once per point set): %.0f ms\n", ms_since(t0));
+    return 0;
+  }
+  std::fprintf(stderr, "usage: surfel_bench quality|speed [options]\n");
+  return 2;
+}

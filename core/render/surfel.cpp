@@ -1,0 +1,246 @@
+// The surfel radius estimate: k nearest neighbours in R4 on a Morton-ordered uniform grid.
+#include "core/render/surfel.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace surf4 {
+namespace {
+
+// Neighbours are searched among a quarter of the points: d_k among a fraction f of the points
+// is d_k/√f of the full set's, so radius = d_k·√(f/k) with f measured. Four times fewer
+// distances, and the estimate averages over a disc of 4k points, which smooths it.
+constexpr int kSubsample = 4;
+
+// The 16 low bits of x moved to every fourth bit.
+inline uint64_t spread4(uint64_t x) {
+  x &= 0xFFFFu;
+  x = (x | (x << 24)) & 0x000000FF000000FFull;
+  x = (x | (x << 12)) & 0x000F000F000F000Full;
+  x = (x | (x << 6)) & 0x0303030303030303ull;
+  x = (x | (x << 3)) & 0x1111111111111111ull;
+  return x;
+}
+
+inline uint64_t morton4(uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
+  return spread4(a) | (spread4(b) << 1) | (spread4(c) << 2) | (spread4(d) << 3);
+}
+
+struct Bounds {
+  std::array<float, 4> lo{std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
+                          std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity()};
+  std::array<float, 4> hi{-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                          -std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()};
+  std::size_t finite = 0;
+};
+
+// Open addressing: Morton prefix of a cell -> its index among the occupied cells.
+class CellTable {
+ public:
+  explicit CellTable(std::size_t cells) {
+    std::size_t size = 16;
+    while (size < 2 * cells) size <<= 1;
+    mask_ = size - 1;
+    keys_.assign(size, kEmpty);
+    values_.assign(size, 0);
+  }
+  void insert(uint64_t key, uint32_t value) {
+    std::size_t h = hash(key);
+    while (keys_[h] != kEmpty) h = (h + 1) & mask_;
+    keys_[h] = key;
+    values_[h] = value;
+  }
+  // The index of `key`, or -1.
+  int64_t find(uint64_t key) const {
+    for (std::size_t h = hash(key);; h = (h + 1) & mask_) {
+      if (keys_[h] == key) return values_[h];
+      if (keys_[h] == kEmpty) return -1;
+    }
+  }
+
+ private:
+  static constexpr uint64_t kEmpty = ~uint64_t{0};
+  std::size_t hash(uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask_; }
+  std::size_t mask_ = 0;
+  std::vector<uint64_t> keys_;
+  std::vector<uint32_t> values_;
+};
+
+// Whether a point is one of the candidates (about a quarter of the points): a hash of its
+// coordinates' bits, so the choice does not depend on the order of the points.
+inline bool candidate(float x, float y, float z, float w) {
+  uint32_t b[4];
+  std::memcpy(&b[0], &x, 4), std::memcpy(&b[1], &y, 4), std::memcpy(&b[2], &z, 4), std::memcpy(&b[3], &w, 4);
+  uint64_t h = 0x9E3779B97F4A7C15ull;
+  for (uint32_t v : b) h = (h ^ v) * 0xBF58476D1CE4E5B9ull, h ^= h >> 29;
+  return (h >> 40) % kSubsample == 0;
+}
+
+}  // namespace
+
+void estimate_surfel_radii(const SplatPoints& P, float* out) {
+  const std::size_t n = P.count;
+  const float* pl[4] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data()};
+  auto finite = [&](std::size_t i) {
+    return std::isfinite(pl[0][i]) && std::isfinite(pl[1][i]) && std::isfinite(pl[2][i]) && std::isfinite(pl[3][i]);
+  };
+  std::fill(out, out + n, 0.0f);
+  const Bounds b = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, n, 1 << 14), Bounds{},
+      [&](const tbb::blocked_range<std::size_t>& r, Bounds acc) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          if (!finite(i)) continue;
+          ++acc.finite;
+          for (int k = 0; k < 4; ++k) acc.lo[k] = std::min(acc.lo[k], pl[k][i]), acc.hi[k] = std::max(acc.hi[k], pl[k][i]);
+        }
+        return acc;
+      },
+      [](Bounds x, const Bounds& y) {
+        for (int k = 0; k < 4; ++k) x.lo[k] = std::min(x.lo[k], y.lo[k]), x.hi[k] = std::max(x.hi[k], y.hi[k]);
+        x.finite += y.finite;
+        return x;
+      });
+  if (b.finite < 2) return;
+  double side = 0;
+  for (int k = 0; k < 4; ++k) side = std::max(side, double(b.hi[k]) - double(b.lo[k]));
+  if (!(side > 0) || !std::isfinite(side)) return;
+
+  // Quantise to 16 bits per axis of the cube [lo, lo + side] and sort by Morton code: a cell of
+  // level j (side side/2^j) is then a run of equal code prefixes.
+  const double to_q = 65535.0 / side;
+  std::vector<std::pair<uint64_t, uint32_t>> order;
+  order.reserve(b.finite);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!finite(i)) continue;
+    uint32_t q[4];
+    for (int k = 0; k < 4; ++k)
+      q[k] = static_cast<uint32_t>(std::clamp((double(pl[k][i]) - b.lo[k]) * to_q, 0.0, 65535.0));
+    order.emplace_back(morton4(q[0], q[1], q[2], q[3]), static_cast<uint32_t>(i));
+  }
+  tbb::parallel_sort(order.begin(), order.end());
+  const std::size_t m = order.size();
+
+  // The finest level whose occupied cells hold >= 4 candidates on average.
+  int level = 0;
+  for (int j = 16; j >= 1; --j) {
+    const int shift = 4 * (16 - j);
+    std::size_t cells = 1;
+    for (std::size_t i = 1; i < m; ++i) cells += (order[i].first >> shift) != (order[i - 1].first >> shift);
+    if (m >= 4 * kSubsample * cells) {
+      level = j;
+      break;
+    }
+  }
+  const int shift = 4 * (16 - level), qshift = 16 - level;
+  const double h = side / double(1 << level);  // the cell side
+
+  std::vector<uint32_t> cell_begin;  // runs of equal prefix in `order`
+  for (std::size_t i = 0; i < m; ++i)
+    if (i == 0 || (order[i].first >> shift) != (order[i - 1].first >> shift)) cell_begin.push_back(static_cast<uint32_t>(i));
+  const std::size_t cells = cell_begin.size();
+  cell_begin.push_back(static_cast<uint32_t>(m));
+  // Within each cell, the candidates first (stable: the order stays the Morton order).
+  std::vector<uint32_t> cand_end(cells);
+  std::size_t total_candidates = 0;
+  {
+    std::vector<std::pair<uint64_t, uint32_t>> rest;
+    for (std::size_t c = 0; c < cells; ++c) {
+      rest.clear();
+      uint32_t at = cell_begin[c];
+      for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
+        const uint32_t p = order[i].second;
+        if (candidate(pl[0][p], pl[1][p], pl[2][p], pl[3][p])) order[at++] = order[i];
+        else rest.push_back(order[i]);
+      }
+      cand_end[c] = at;
+      total_candidates += at - cell_begin[c];
+      std::copy(rest.begin(), rest.end(), order.begin() + at);
+    }
+  }
+  if (total_candidates <= static_cast<std::size_t>(kSurfelNeighbours)) return;
+  const float fraction = static_cast<float>(double(total_candidates) / double(m));
+  CellTable table(cells);
+  for (std::size_t c = 0; c < cells; ++c) table.insert(order[cell_begin[c]].first >> shift, static_cast<uint32_t>(c));
+  // Positions in sorted order, relative to lo (cells' neighbours are then near in memory).
+  std::vector<float> s[4];
+  for (int k = 0; k < 4; ++k) s[k].resize(m);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i)
+      for (int k = 0; k < 4; ++k) s[k][i] = pl[k][order[i].second] - b.lo[k];
+  });
+  const int top = (1 << level) - 1;
+  const float h2 = static_cast<float>(h * h);
+  const float inv_sqrt_k = std::sqrt(fraction / static_cast<float>(kSurfelNeighbours));
+
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 64), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<float> cand[4];
+    std::vector<uint32_t> cand_index;
+    std::vector<float> dist;
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      // The cell's integer coordinates, from its first point's code.
+      const uint64_t code = order[cell_begin[c]].first;
+      int q[4];
+      for (int k = 0; k < 4; ++k) {
+        uint32_t v = 0;
+        for (int bit = 0; bit < 16; ++bit) v |= static_cast<uint32_t>((code >> (4 * bit + k)) & 1u) << bit;
+        q[k] = static_cast<int>(v >> qshift);
+      }
+      for (auto& v : cand) v.clear();
+      cand_index.clear();
+      for (int d = 0; d < 81; ++d) {
+        int nq[4], rest = d;
+        bool ok = true;
+        for (int k = 0; k < 4; ++k) {
+          nq[k] = q[k] + rest % 3 - 1;
+          rest /= 3;
+          ok = ok && nq[k] >= 0 && nq[k] <= top;
+        }
+        if (!ok) continue;
+        const uint64_t key = morton4(nq[0], nq[1], nq[2], nq[3]);
+        const int64_t at = table.find(key);
+        if (at < 0) continue;
+        for (uint32_t i = cell_begin[at]; i < cand_end[at]; ++i) {
+          for (int k = 0; k < 4; ++k) cand[k].push_back(s[k][i]);
+          cand_index.push_back(i);
+        }
+      }
+      const std::size_t nc = cand_index.size();
+      if (dist.size() < nc) dist.resize(nc);
+      for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
+        float best[kSurfelNeighbours];
+        std::fill(best, best + kSurfelNeighbours, h2);
+        const float x = s[0][i], y = s[1][i], z = s[2][i], w = s[3][i];
+        const float *c0 = cand[0].data(), *c1 = cand[1].data(), *c2 = cand[2].data(), *c3 = cand[3].data();
+        float* __restrict d2s = dist.data();
+        for (std::size_t j = 0; j < nc; ++j) {
+          const float dx = c0[j] - x, dy = c1[j] - y, dz = c2[j] - z, dw = c3[j] - w;
+          d2s[j] = ((dx * dx + dy * dy) + dz * dz) + dw * dw;
+        }
+        for (std::size_t j = 0; j < nc; ++j) {
+          const float d2 = d2s[j];
+          if (d2 >= best[kSurfelNeighbours - 1] || cand_index[j] == i) continue;
+          int at = kSurfelNeighbours - 1;
+          while (at > 0 && best[at - 1] > d2) {
+            best[at] = best[at - 1];
+            --at;
+          }
+          best[at] = d2;
+        }
+        out[order[i].second] = std::sqrt(best[kSurfelNeighbours - 1]) * inv_sqrt_k;
+      }
+    }
+  });
+}
+
+}  // namespace surf4
