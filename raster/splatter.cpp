@@ -236,16 +236,16 @@ inline void for_block(uint32_t key, int s, int W, int row_lo, int row_hi, Write 
 // One visible surfel as the band replay reads it: window centre, conic (a, 2b, c), colour and
 // its pixel box (inclusive, clipped to the image).
 struct SurfelEntry {
-  float cx, cy, a, b2, c, r, g, b;
+  float cx, cy, a, b2, c, area, r, g, b;
   int16_t x0, x1, y0, y1;
 };
-static_assert(sizeof(SurfelEntry) == 40);
+static_assert(sizeof(SurfelEntry) == 44);
 
 struct SurfelScratch {
-  std::vector<float> cx, cy, a, b2, c, r, g, b;
+  std::vector<float> cx, cy, a, b2, c, area, r, g, b;
   std::vector<int> x0, x1, y0, y1;
   void reserve() {
-    for (auto* v : {&cx, &cy, &a, &b2, &c, &r, &g, &b}) v->resize(kChunk);
+    for (auto* v : {&cx, &cy, &a, &b2, &c, &area, &r, &g, &b}) v->resize(kChunk);
     for (auto* v : {&x0, &x1, &y0, &y1}) v->resize(kChunk);
   }
 };
@@ -256,7 +256,8 @@ struct SurfelScratch {
 // coverage itself is decided per pixel by surf4_surfel_weight, as in GL).
 [[gnu::noinline]] void shade_surfel_chunk(const SplatPoints& P, const BaseColours& base, const float* radius,
                                           std::size_t begin, std::size_t n, const FrameUniforms& U, float scale,
-                                          SurfelScratch& out) {
+                                          float area_scale, SurfelScratch& out) {
+  const bool weighted = area_scale > 0.0f;
   const shade::Surf4View view = U.view;
   const shade::Surf4Shading sh = U.shading;
   const vec2 half(0.5f * static_cast<float>(U.width), 0.5f * static_cast<float>(U.height));
@@ -283,6 +284,7 @@ struct SurfelScratch {
   float* __restrict oa = out.a.data();
   float* __restrict ob2 = out.b2.data();
   float* __restrict oc = out.c.data();
+  float* __restrict oarea = out.area.data();
   float* __restrict orr = out.r.data();
   float* __restrict og = out.g.data();
   float* __restrict ob = out.b.data();
@@ -298,7 +300,7 @@ struct SurfelScratch {
         vec2(shade::surf4_select(0.0f, ndc.x, inside), shade::surf4_select(0.0f, ndc.y, inside)), half);
     const vec4 v1(ax[k], ay[k], az[k], aw[k]), v2(bx[k], by[k], bz[k], bw[k]);
     const vec4 cov = shade::surf4_surfel_covariance(v1, v2, scale * rad[k], view, half);
-    const vec4 conic = shade::surf4_surfel_conic(cov);
+    const vec4 conic = shade::surf4_surfel_conic(cov, shade::surf4_select(1.0f, area_scale * rad[k] * rad[k], weighted));
     const float hx = 2.0f * std::sqrt(cov.x) * 1.0001f + 0.01f, hy = 2.0f * std::sqrt(cov.z) * 1.0001f + 0.01f;
     // floor and ceil by truncation of a positive value (std::floor would keep the loop scalar):
     // win ∈ [0, 16384] for visible points and h <= 62, so the operands are positive; the
@@ -309,7 +311,7 @@ struct SurfelScratch {
     const int y1 = std::min(static_cast<int>(16384.0f + (win.y + hy - 0.5f)) - 16384, H - 1);
     const bool visible = inside & (x0 <= x1) & (y0 <= y1);
     ocx[k] = win.x, ocy[k] = win.y;
-    oa[k] = conic.x, ob2[k] = conic.y, oc[k] = conic.z;
+    oa[k] = conic.x, ob2[k] = conic.y, oc[k] = conic.z, oarea[k] = conic.w;
     ox0[k] = visible ? x0 : 1, ox1[k] = visible ? x1 : 0;  // hidden: an empty box
     oy0[k] = y0, oy1[k] = y1;
     const vec4 col = shade::surf4_shade_base(v1, v2, vec4(cr[k], cg[k], cb[k], 1.0f), dv[k], sh);
@@ -336,7 +338,7 @@ std::size_t bucket_surfels(const SurfelScratch& sc, std::size_t n, const Bands& 
   std::copy(offsets, offsets + nb + 1, cursor);
   for (std::size_t k = 0; k < n; ++k) {
     if (sc.x0[k] > sc.x1[k]) continue;
-    const SurfelEntry e{sc.cx[k], sc.cy[k], sc.a[k], sc.b2[k], sc.c[k], sc.r[k], sc.g[k], sc.b[k],
+    const SurfelEntry e{sc.cx[k], sc.cy[k], sc.a[k], sc.b2[k], sc.c[k], sc.area[k], sc.r[k], sc.g[k], sc.b[k],
                         static_cast<int16_t>(sc.x0[k]), static_cast<int16_t>(sc.x1[k]),
                         static_cast<int16_t>(sc.y0[k]), static_cast<int16_t>(sc.y1[k])};
     for (int b = sc.y0[k] >> bands.shift, b1 = sc.y1[k] >> bands.shift; b <= b1; ++b) out[cursor[b]++] = e;
@@ -352,7 +354,7 @@ constexpr int kBoxPixels = 512;
 
 template <Composite kMode>
 inline void raster_surfel(const SurfelEntry& e, int W, int row_lo, int row_hi, float* __restrict dst) {
-  const vec4 conic(e.a, e.b2, e.c, 0.0f);
+  const vec4 conic(e.a, e.b2, e.c, e.area);
   const int ya = std::max<int>(e.y0, row_lo), yb = std::min<int>(e.y1 + 1, row_hi);
   const int nx = e.x1 - e.x0 + 1;  // <= 128 (shade_surfel_chunk)
   const int rows_per_piece = kBoxPixels / nx;
@@ -415,6 +417,8 @@ struct Splatter::Impl {
   std::vector<std::vector<SurfelEntry>> surfels;
   BigArray<float> radius;
   uint64_t radius_points = 0;  // SplatPoints::id of `radius` (0: none)
+  double radius_mean2 = 0;     // mean radius² of the point set radius_mean_points
+  uint64_t radius_mean_points = 0;
 
   void render_surfels(const SplatPoints& P, const FrameUniforms& U, const SplatSettings& settings, Image& image,
                       const BaseColours& base, std::size_t* drawn);
@@ -442,6 +446,14 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
   }
   const auto bg = settings.background;
   const float scale = settings.surfel_scale;
+  // Area weights radius²/mean(radius²) (surf4_surfel_conic); 1 when every radius is 0.
+  if (radius_mean_points != (P.radius.empty() ? radius_points : P.id) || P.id == 0) {
+    double sum = 0;
+    for (std::size_t i = 0; i < n; ++i) sum += double(radii[i]) * radii[i];
+    radius_mean2 = n ? sum / double(n) : 0.0;
+    radius_mean_points = P.radius.empty() ? radius_points : P.id;
+  }
+  const float area_scale = radius_mean2 > 0 ? static_cast<float>(1.0 / radius_mean2) : 0.0f;
   arena.execute([&] {
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, chunks, 1),
@@ -450,7 +462,7 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
           scratch.reserve();
           for (std::size_t c = range.begin(); c != range.end(); ++c) {
             const std::size_t begin = c * kChunk, count = std::min(kChunk, n - begin);
-            shade_surfel_chunk(P, base, radii, begin, count, U, scale, scratch);
+            shade_surfel_chunk(P, base, radii, begin, count, U, scale, area_scale, scratch);
             visible[c] = bucket_surfels(scratch, count, bands, offsets.data() + c * stride, surfels[c]);
           }
         },
