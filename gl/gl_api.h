@@ -58,6 +58,7 @@ namespace surf4::gl {
   X(PFNGLDELETEBUFFERSPROC, DeleteBuffers)                                  \
   X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)                      \
   X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray)              \
+  X(PFNGLDISABLEVERTEXATTRIBARRAYPROC, DisableVertexAttribArray)            \
   X(PFNGLGENTEXTURESPROC, GenTextures)                                      \
   X(PFNGLBINDTEXTUREPROC, BindTexture)                                      \
   X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                                  \

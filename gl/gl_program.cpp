@@ -39,13 +39,19 @@ layout(location = 1) in vec4 a_v1;
 layout(location = 2) in vec4 a_v2;
 layout(location = 3) in float a_t;
 layout(location = 4) in float a_d;
+layout(location = 5) in float a_radius;
 uniform Surf4View u_view;
 uniform vec2 u_half_size;
 uniform float u_point_size;
+uniform int u_surfel;
+uniform float u_surfel_scale;
+uniform float u_area_scale;
 flat out vec4 f_v1;
 flat out vec4 f_v2;
 flat out float f_t;
 flat out float f_d;
+flat out vec2 f_center;
+flat out vec4 f_conic;
 void main() {
   vec2 ndc = surf4_ndc(a_position, u_view);
   bool inside = ndc.x >= -1.0f && ndc.x <= 1.0f && ndc.y >= -1.0f && ndc.y <= 1.0f;
@@ -54,6 +60,17 @@ void main() {
   precise vec2 snapped_ndc = (snapped - u_half_size) / u_half_size;
   gl_Position = inside ? vec4(snapped_ndc, 0.0f, 1.0f) : vec4(0.0f, 0.0f, 2.0f, 1.0f);
   gl_PointSize = u_point_size;
+  f_center = window;
+  f_conic = vec4(0.0f);
+  if (u_surfel != 0) {
+    // The splatter's footprint (shared), and a sprite square around the snapped centre that
+    // holds the splatter's pixel box with a margin; the fragment stage decides coverage.
+    vec4 cov = surf4_surfel_covariance(a_v1, a_v2, u_surfel_scale * a_radius, u_view, u_half_size);
+    precise float area = u_area_scale * a_radius * a_radius;
+    f_conic = surf4_surfel_conic(cov, surf4_select(1.0f, area, u_area_scale > 0.0f));
+    float h = 2.0f * sqrt(max(cov.x, cov.z)) * 1.0001f + 0.01f;
+    gl_PointSize = 2.0f * ceil(h) + 4.0f;
+  }
   f_v1 = a_v1;
   f_v2 = a_v2;
   f_t = a_t;
@@ -67,10 +84,23 @@ flat in vec4 f_v1;
 flat in vec4 f_v2;
 flat in float f_t;
 flat in float f_d;
+flat in vec2 f_center;
+flat in vec4 f_conic;
 uniform Surf4Shading u_shading;
+uniform int u_surfel;
+uniform int u_weighted;
 layout(location = 0) out vec4 o_color;
 void main() {
-  o_color = surf4_shade(f_v1, f_v2, f_t, f_d, u_shading);
+  vec4 c = surf4_shade(f_v1, f_v2, f_t, f_d, u_shading);
+  if (u_surfel != 0) {
+    // gl_FragCoord.xy is the pixel centre (i + ½, j + ½), as the splatter's.
+    precise vec2 d = gl_FragCoord.xy - f_center;
+    float w = surf4_surfel_weight(d, f_conic);
+    if (!(w > 0.0f)) discard;
+    precise vec4 weighted = vec4(c.x * w, c.y * w, c.z * w, w);
+    c = u_weighted != 0 ? weighted : vec4(c.xyz, 1.0f);
+  }
+  o_color = c;
 }
 )glsl";
 
@@ -146,6 +176,10 @@ GLuint build_program(const GlApi& gl, ProgramUniforms* u) {
   u->range_lo = at("u_shading.range_lo");
   u->range_scale = at("u_shading.range_scale");
   u->colormap = at("u_colormap");
+  u->surfel = at("u_surfel");
+  u->weighted = at("u_weighted");
+  u->surfel_scale = at("u_surfel_scale");
+  u->area_scale = at("u_area_scale");
   return program;
 }
 

@@ -15,6 +15,7 @@
 
 #include "core/render/point_rule.h"
 #include "core/render/resolve.h"
+#include "core/render/surfel.h"
 #include "core/shade/shading.h"
 #include "gl/gl_context.h"
 #include "gl/gl_program.h"
@@ -68,7 +69,8 @@ struct GlRenderer::Impl {
   GlContextKind kind;
   std::unique_ptr<gl::GlContext> context;
   gl::ProgramUniforms u{};
-  GLuint program = 0, vao = 0, vbo = 0, colormap = 0, fbo = 0, rbo = 0;
+  GLuint program = 0, vao = 0, vbo = 0, colormap = 0, fbo = 0, rbo = 0, radius_vbo = 0;
+  bool radius_ready = false;  // radius_vbo holds the uploaded points' radii
   int fbo_width = 0, fbo_height = 0;
   GLenum fbo_format = 0;
   std::size_t uploaded = 0;
@@ -77,6 +79,7 @@ struct GlRenderer::Impl {
   float max_point_size = 1.0f;
   std::string description;
   std::vector<float> readback;  // RGBA32F framebuffers come back here
+  float area_scale = 0;         // surfel_area_scale of the uploaded radii
 
   const GlApi& gl() const { return context->api(); }
 
@@ -110,6 +113,11 @@ struct GlRenderer::Impl {
     attrib(gl::kAttribV2, 4, 8);
     attrib(gl::kAttribT, 1, 12);
     attrib(gl::kAttribD, 1, 13);
+    g.GenBuffers(1, &radius_vbo);
+    g.BindBuffer(GL_ARRAY_BUFFER, radius_vbo);
+    g.VertexAttribPointer(gl::kAttribRadius, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
+    g.DisableVertexAttribArray(gl::kAttribRadius);  // enabled for surfel frames only
+    g.BindBuffer(GL_ARRAY_BUFFER, vbo);
     g.BindVertexArray(0);
 
     g.GenTextures(1, &colormap);
@@ -130,6 +138,7 @@ struct GlRenderer::Impl {
     g.DeleteRenderbuffers(1, &rbo);
     g.DeleteTextures(1, &colormap);
     g.DeleteBuffers(1, &vbo);
+    g.DeleteBuffers(1, &radius_vbo);
     g.DeleteVertexArrays(1, &vao);
     g.DeleteProgram(program);
   }
@@ -165,6 +174,9 @@ struct GlRenderer::Impl {
     auto* dst = static_cast<float*>(g.MapBufferRange(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes),
                                                      GL_MAP_WRITE_BIT | GL_MAP_INVALIDATE_BUFFER_BIT));
     if (!dst) throw GlError("GL: mapping the vertex buffer failed (" + error_name(g.GetError()) + ")");
+    // The points' own surfel radii go up now; without them the first surfel frame estimates them.
+    radius_ready = false;
+    if (!P.radius.empty()) upload_radii(P.radius.data(), n);
     const float* planes[gl::kFloatsPerPoint] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data(),
                                                 P.ax.data(), P.ay.data(), P.az.data(), P.aw.data(),
                                                 P.bx.data(), P.by.data(), P.bz.data(), P.bw.data(),
@@ -182,6 +194,39 @@ struct GlRenderer::Impl {
     uploaded_id = P.id;
   }
 
+  void upload_radii(const float* radii, std::size_t n) {
+    const GlApi& g = gl();
+    g.BindBuffer(GL_ARRAY_BUFFER, radius_vbo);
+    g.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(n * sizeof(float)), radii, GL_STATIC_DRAW);
+    g.BindBuffer(GL_ARRAY_BUFFER, vbo);
+    check(g, "filling the radius buffer");
+    area_scale = surfel_area_scale(radii, n);
+    radius_ready = true;
+  }
+
+  // The splatter's radius estimate (core/render/surfel.h) from the positions in the vertex
+  // buffer: the same floats, so the same radii.
+  void estimate_radii() {
+    const GlApi& g = gl();
+    SplatPoints P;
+    P.count = uploaded;
+    for (auto* plane : {&P.px, &P.py, &P.pz, &P.pw}) plane->allocate(uploaded);
+    if (uploaded > 0) {
+      g.BindBuffer(GL_ARRAY_BUFFER, vbo);
+      const auto bytes = static_cast<GLsizeiptr>(uploaded * gl::kFloatsPerPoint * sizeof(float));
+      const auto* rec = static_cast<const float*>(g.MapBufferRange(GL_ARRAY_BUFFER, 0, bytes, GL_MAP_READ_BIT));
+      if (!rec) throw GlError("GL: mapping the vertex buffer for reading failed (" + error_name(g.GetError()) + ")");
+      for (std::size_t i = 0; i < uploaded; ++i) {
+        const float* p = rec + i * gl::kFloatsPerPoint;
+        P.px[i] = p[0], P.py[i] = p[1], P.pz[i] = p[2], P.pw[i] = p[3];
+      }
+      g.UnmapBuffer(GL_ARRAY_BUFFER);
+    }
+    std::vector<float> radii(uploaded);
+    estimate_surfel_radii(P, radii.data());
+    upload_radii(radii.data(), uploaded);
+  }
+
   void draw(const FrameUniforms& U, const SplatSettings& settings, Image& image, SplatStats* stats) {
     const int W = U.width, H = U.height, s = settings.point_size;
     if (W <= 0 || H <= 0 || W > 16384 || H > 16384)
@@ -193,9 +238,15 @@ struct GlRenderer::Impl {
                     std::to_string(max_size) + " pixels a side");
     if (static_cast<float>(s) > max_point_size)
       throw GlError("GL: point size " + std::to_string(s) + " exceeds this context's largest, " + std::to_string(max_point_size));
+    const bool surfel = settings.splat == SplatMode::Surfel;
+    if (surfel && !(settings.surfel_scale > 0.0f && settings.surfel_scale <= kMaxSurfelScale))
+      throw std::invalid_argument("surfel scale must be in (0, 8]");
+    if (surfel && max_point_size < 128.0f)
+      throw GlError("GL: surfels need points up to 128 pixels, this context draws at most " + std::to_string(max_point_size));
     const GlApi& g = gl();
     const Composite mode = settings.composite;
-    const bool over8 = mode == Composite::Over && settings.format == Image::Format::RGBA8;
+    // Surfels always go through RGBA32F and the shared resolve (over included).
+    const bool over8 = mode == Composite::Over && settings.format == Image::Format::RGBA8 && !surfel;
     framebuffer(W, H, over8 ? GL_RGBA8 : GL_RGBA32F);
     g.Viewport(0, 0, W, H);
     // Cleared to 0 everywhere, alpha included: every fragment writes alpha 1 (and add sums a
@@ -211,7 +262,7 @@ struct GlRenderer::Impl {
       g.Disable(GL_BLEND);  // the later point overwrites: GL draws in primitive order
     } else {
       g.Enable(GL_BLEND);
-      g.BlendEquation(mode == Composite::Add ? GL_FUNC_ADD : GL_MAX);
+      g.BlendEquation(mode == Composite::Add || mode == Composite::Mean ? GL_FUNC_ADD : GL_MAX);
       g.BlendFunc(GL_ONE, GL_ONE);  // ignored by GL_MAX
     }
     g.UseProgram(program);
@@ -232,13 +283,22 @@ struct GlRenderer::Impl {
     g.Uniform1f(u.range_lo, sh.range_lo);
     g.Uniform1f(u.range_scale, sh.range_scale);
     g.Uniform1i(u.colormap, 0);
+    g.Uniform1i(u.surfel, surfel ? 1 : 0);
+    g.Uniform1i(u.weighted, mode == Composite::Add || mode == Composite::Mean ? 1 : 0);
+    g.Uniform1f(u.surfel_scale, settings.surfel_scale);
     g.ActiveTexture(GL_TEXTURE0);
     g.BindTexture(GL_TEXTURE_1D, colormap);
     g.TexSubImage1D(GL_TEXTURE_1D, 0, 0, 256, GL_RGBA, GL_FLOAT, U.colormap);
     check(g, "setting the uniforms");
 
+    if (surfel && !radius_ready) estimate_radii();
+    g.Uniform1f(u.area_scale, area_scale);
     if (uploaded > 0) {
       g.BindVertexArray(vao);
+      if (surfel)
+        g.EnableVertexAttribArray(gl::kAttribRadius);
+      else
+        g.DisableVertexAttribArray(gl::kAttribRadius);
       g.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(uploaded));
       g.BindVertexArray(0);
       check(g, "drawing the points");
@@ -261,16 +321,16 @@ struct GlRenderer::Impl {
       readback.resize(4 * pixels);
       g.ReadPixels(0, 0, W, H, GL_RGBA, GL_FLOAT, readback.data());
       check(g, "reading the RGBA32F framebuffer");
-      resolve(mode, settings, image);
+      resolve(mode, settings, image, surfel);
     }
-    if (stats) stats->drawn = count_drawn(U, s);
+    if (stats) stats->drawn = count_drawn(U, s, surfel);
   }
 
   // SplatStats::drawn as the splatter defines it (centre inside the clip volume, some covered
   // pixel inside the image), from the vertex buffer through the shared vertex code. GL has no
   // reliable count of its own here: llvmpipe's GL_CLIPPING_OUTPUT_PRIMITIVES gave 200000 for a
   // draw of 200000 points of which 199999 lie inside.
-  std::size_t count_drawn(const FrameUniforms& U, int s) {
+  std::size_t count_drawn(const FrameUniforms& U, int s, bool surfel) {
     if (uploaded == 0) return 0;
     const GlApi& g = gl();
     g.BindBuffer(GL_ARRAY_BUFFER, vbo);
@@ -287,7 +347,8 @@ struct GlRenderer::Impl {
             const bool inside = ndc.x >= -1.0f && ndc.x <= 1.0f && ndc.y >= -1.0f && ndc.y <= 1.0f;
             const shade::vec2 win = shade::surf4_window(ndc, half);
             const int x0 = first_covered_pixel(win.x, s), y0 = first_covered_pixel(win.y, s);
-            acc += inside && x0 < U.width && x0 + s > 0 && y0 < U.height && y0 + s > 0;
+            // A surfel whose centre is inside always covers some pixel (its box is >= 2·√½ px).
+            acc += inside && (surfel || (x0 < U.width && x0 + s > 0 && y0 < U.height && y0 + s > 0));
           }
           return acc;
         },
@@ -297,11 +358,11 @@ struct GlRenderer::Impl {
     return n;
   }
 
-  void resolve(Composite mode, const SplatSettings& settings, Image& image) {
+  void resolve(Composite mode, const SplatSettings& settings, Image& image, bool surfel) {
     const std::size_t pixels = image.pixels();
     const float* a = readback.data();
     const float* bg = settings.background.data();
-    if (mode == Composite::Over) {  // float output: colours as drawn, background where none
+    if (mode == Composite::Over && !surfel) {  // float output: colours as drawn, background where none
       float* out = image.rgbaf.data();
       for (std::size_t p = 0; p < pixels; ++p) {
         const bool covered = a[4 * p + 3] > 0.0f;

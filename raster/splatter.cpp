@@ -417,8 +417,8 @@ struct Splatter::Impl {
   std::vector<std::vector<SurfelEntry>> surfels;
   BigArray<float> radius;
   uint64_t radius_points = 0;  // SplatPoints::id of `radius` (0: none)
-  double radius_mean2 = 0;     // mean radius² of the point set radius_mean_points
-  uint64_t radius_mean_points = 0;
+  float area_scale = 0;        // surfel_area_scale of the point set area_points
+  uint64_t area_points = 0;
 
   void render_surfels(const SplatPoints& P, const FrameUniforms& U, const SplatSettings& settings, Image& image,
                       const BaseColours& base, std::size_t* drawn);
@@ -447,13 +447,11 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
   const auto bg = settings.background;
   const float scale = settings.surfel_scale;
   // Area weights radius²/mean(radius²) (surf4_surfel_conic); 1 when every radius is 0.
-  if (radius_mean_points != (P.radius.empty() ? radius_points : P.id) || P.id == 0) {
-    double sum = 0;
-    for (std::size_t i = 0; i < n; ++i) sum += double(radii[i]) * radii[i];
-    radius_mean2 = n ? sum / double(n) : 0.0;
-    radius_mean_points = P.radius.empty() ? radius_points : P.id;
+  const uint64_t radii_id = P.radius.empty() ? radius_points : P.id;
+  if (area_points != radii_id || P.id == 0) {
+    area_scale = surfel_area_scale(radii, n);
+    area_points = radii_id;
   }
-  const float area_scale = radius_mean2 > 0 ? static_cast<float>(1.0 / radius_mean2) : 0.0f;
   arena.execute([&] {
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, chunks, 1),
@@ -462,7 +460,7 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
           scratch.reserve();
           for (std::size_t c = range.begin(); c != range.end(); ++c) {
             const std::size_t begin = c * kChunk, count = std::min(kChunk, n - begin);
-            shade_surfel_chunk(P, base, radii, begin, count, U, scale, area_scale, scratch);
+            shade_surfel_chunk(P, base, radii, begin, count, U, scale, area_scale, scratch);  // NOLINT
             visible[c] = bucket_surfels(scratch, count, bands, offsets.data() + c * stride, surfels[c]);
           }
         },

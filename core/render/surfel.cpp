@@ -243,4 +243,11 @@ void estimate_surfel_radii(const SplatPoints& P, float* out) {
   });
 }
 
+float surfel_area_scale(const float* radii, std::size_t n) {
+  double sum = 0;
+  for (std::size_t i = 0; i < n; ++i) sum += double(radii[i]) * radii[i];
+  const double mean = n ? sum / double(n) : 0.0;
+  return mean > 0 ? static_cast<float>(1.0 / mean) : 0.0f;
+}
+
 }  // namespace surf4

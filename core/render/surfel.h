@@ -24,4 +24,9 @@ inline constexpr int kSurfelNeighbours = 8;
 // result does not depend on the point order or the thread count. Runs in parallel (oneTBB).
 void estimate_surfel_radii(const SplatPoints& points, float* out);
 
+// The area weights' scale: 1/mean(radius²) over `radii` (summed in double, in order), so a
+// surfel's weight radius²·scale averages 1; 0 when every radius is 0 (the weights are then 1).
+// Both backends take it from here, so they weight alike (surf4_surfel_conic's `area`).
+float surfel_area_scale(const float* radii, std::size_t n);
+
 }  // namespace surf4
