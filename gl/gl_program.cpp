@@ -39,13 +39,12 @@ layout(location = 1) in vec4 a_v1;
 layout(location = 2) in vec4 a_v2;
 layout(location = 3) in float a_t;
 layout(location = 4) in float a_d;
-layout(location = 5) in float a_radius;
+layout(location = 5) in vec2 a_surfel;  // radius, weight
 uniform Surf4View u_view;
 uniform vec2 u_half_size;
 uniform float u_point_size;
 uniform int u_surfel;
 uniform float u_surfel_scale;
-uniform float u_area_scale;
 flat out vec4 f_v1;
 flat out vec4 f_v2;
 flat out float f_t;
@@ -65,9 +64,8 @@ void main() {
   if (u_surfel != 0) {
     // The splatter's footprint (shared), and a sprite square around the snapped centre that
     // holds the splatter's pixel box with a margin; the fragment stage decides coverage.
-    vec4 cov = surf4_surfel_covariance(a_v1, a_v2, u_surfel_scale * a_radius, u_view, u_half_size);
-    precise float area = u_area_scale * a_radius * a_radius;
-    f_conic = surf4_surfel_conic(cov, surf4_select(1.0f, area, u_area_scale > 0.0f));
+    vec4 cov = surf4_surfel_covariance(a_v1, a_v2, u_surfel_scale * a_surfel.x, u_view, u_half_size);
+    f_conic = surf4_surfel_conic(cov, a_surfel.y);
     float h = 2.0f * sqrt(max(cov.x, cov.z)) * 1.0001f + 0.01f;
     gl_PointSize = 2.0f * ceil(h) + 4.0f;
   }
@@ -179,7 +177,6 @@ GLuint build_program(const GlApi& gl, ProgramUniforms* u) {
   u->surfel = at("u_surfel");
   u->weighted = at("u_weighted");
   u->surfel_scale = at("u_surfel_scale");
-  u->area_scale = at("u_area_scale");
   return program;
 }
 

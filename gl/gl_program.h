@@ -10,9 +10,9 @@ namespace surf4::gl {
 
 // Vertex attribute locations, and the record the vertex buffer holds per point: the paper's
 // 12 floats (position, v1, v2), then the transfer value t and the boundary distance D. The
-// surfel radius comes from a second buffer, filled at the first surfel frame.
+// surfel radius and weight come from a second buffer, filled at the first surfel frame.
 inline constexpr GLuint kAttribPosition = 0, kAttribV1 = 1, kAttribV2 = 2, kAttribT = 3, kAttribD = 4, kAttribRadius = 5;
-inline constexpr int kFloatsPerPoint = 14;  // the radius (kAttribRadius) has a buffer of its own
+inline constexpr int kFloatsPerPoint = 14;  // kAttribRadius (radius, weight) has a buffer of its own
 
 // The complete GLSL of each stage (exposed for tests and for error messages).
 std::string vertex_shader_source();
@@ -22,7 +22,7 @@ std::string fragment_shader_source();
 struct ProgramUniforms {
   GLint view_m1, view_m2, view_center, view_ndc_scale, half_size, point_size;
   GLint r1, r2, ambient, specular, silhouette, boundary, range_lo, range_scale, colormap;
-  GLint surfel, weighted, surfel_scale, area_scale;  // surfels: docs/DESIGN.md §5
+  GLint surfel, weighted, surfel_scale;  // surfels: docs/DESIGN.md §5
 };
 
 // Compiles and links both stages in the current context; throws GlError with the driver's

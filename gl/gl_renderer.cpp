@@ -70,7 +70,8 @@ struct GlRenderer::Impl {
   std::unique_ptr<gl::GlContext> context;
   gl::ProgramUniforms u{};
   GLuint program = 0, vao = 0, vbo = 0, colormap = 0, fbo = 0, rbo = 0, radius_vbo = 0;
-  bool radius_ready = false;  // radius_vbo holds the uploaded points' radii
+  bool radius_ready = false;  // radius_vbo holds the uploaded points' radii and weights
+  std::vector<float> file_radius;  // the uploaded points' own radii (empty: estimated)
   int fbo_width = 0, fbo_height = 0;
   GLenum fbo_format = 0;
   std::size_t uploaded = 0;
@@ -79,7 +80,6 @@ struct GlRenderer::Impl {
   float max_point_size = 1.0f;
   std::string description;
   std::vector<float> readback;  // RGBA32F framebuffers come back here
-  float area_scale = 0;         // surfel_area_scale of the uploaded radii
 
   const GlApi& gl() const { return context->api(); }
 
@@ -115,7 +115,7 @@ struct GlRenderer::Impl {
     attrib(gl::kAttribD, 1, 13);
     g.GenBuffers(1, &radius_vbo);
     g.BindBuffer(GL_ARRAY_BUFFER, radius_vbo);
-    g.VertexAttribPointer(gl::kAttribRadius, 1, GL_FLOAT, GL_FALSE, sizeof(float), nullptr);
+    g.VertexAttribPointer(gl::kAttribRadius, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
     g.DisableVertexAttribArray(gl::kAttribRadius);  // enabled for surfel frames only
     g.BindBuffer(GL_ARRAY_BUFFER, vbo);
     g.BindVertexArray(0);
@@ -174,9 +174,10 @@ struct GlRenderer::Impl {
     auto* dst = static_cast<float*>(g.MapBufferRange(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes),
                                                      GL_MAP_WRITE_BIT | GL_MAP_INVALIDATE_BUFFER_BIT));
     if (!dst) throw GlError("GL: mapping the vertex buffer failed (" + error_name(g.GetError()) + ")");
-    // The points' own surfel radii go up now; without them the first surfel frame estimates them.
+    // Surfel radii and weights go up at the first surfel frame (surfel_inputs); the points' own
+    // radii are kept for it.
     radius_ready = false;
-    if (!P.radius.empty()) upload_radii(P.radius.data(), n);
+    file_radius.assign(P.radius.data(), P.radius.data() + P.radius.size());
     const float* planes[gl::kFloatsPerPoint] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data(),
                                                 P.ax.data(), P.ay.data(), P.az.data(), P.aw.data(),
                                                 P.bx.data(), P.by.data(), P.bz.data(), P.bw.data(),
@@ -194,19 +195,9 @@ struct GlRenderer::Impl {
     uploaded_id = P.id;
   }
 
-  void upload_radii(const float* radii, std::size_t n) {
-    const GlApi& g = gl();
-    g.BindBuffer(GL_ARRAY_BUFFER, radius_vbo);
-    g.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(n * sizeof(float)), radii, GL_STATIC_DRAW);
-    g.BindBuffer(GL_ARRAY_BUFFER, vbo);
-    check(g, "filling the radius buffer");
-    area_scale = surfel_area_scale(radii, n);
-    radius_ready = true;
-  }
-
-  // The splatter's radius estimate (core/render/surfel.h) from the positions in the vertex
-  // buffer: the same floats, so the same radii.
-  void estimate_radii() {
+  // The splatter's radii and weights (core/render/surfel.h) from the positions in the vertex
+  // buffer (the same floats, so the same results) and the points' own radii, into radius_vbo.
+  void upload_surfel_inputs() {
     const GlApi& g = gl();
     SplatPoints P;
     P.count = uploaded;
@@ -222,9 +213,18 @@ struct GlRenderer::Impl {
       }
       g.UnmapBuffer(GL_ARRAY_BUFFER);
     }
-    std::vector<float> radii(uploaded);
-    estimate_surfel_radii(P, radii.data());
-    upload_radii(radii.data(), uploaded);
+    if (file_radius.size() == uploaded) {
+      P.radius.allocate(uploaded);
+      std::copy(file_radius.begin(), file_radius.end(), P.radius.data());
+    }
+    const SurfelInputs in = surfel_inputs(P);
+    std::vector<float> pairs(2 * uploaded);
+    for (std::size_t i = 0; i < uploaded; ++i) pairs[2 * i] = in.radius[i], pairs[2 * i + 1] = in.weight[i];
+    g.BindBuffer(GL_ARRAY_BUFFER, radius_vbo);
+    g.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(pairs.size() * sizeof(float)), pairs.data(), GL_STATIC_DRAW);
+    g.BindBuffer(GL_ARRAY_BUFFER, vbo);
+    check(g, "filling the surfel buffer");
+    radius_ready = true;
   }
 
   void draw(const FrameUniforms& U, const SplatSettings& settings, Image& image, SplatStats* stats) {
@@ -291,8 +291,7 @@ struct GlRenderer::Impl {
     g.TexSubImage1D(GL_TEXTURE_1D, 0, 0, 256, GL_RGBA, GL_FLOAT, U.colormap);
     check(g, "setting the uniforms");
 
-    if (surfel && !radius_ready) estimate_radii();
-    g.Uniform1f(u.area_scale, area_scale);
+    if (surfel && !radius_ready) upload_surfel_inputs();
     if (uploaded > 0) {
       g.BindVertexArray(vao);
       if (surfel)

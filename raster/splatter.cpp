@@ -255,9 +255,8 @@ struct SurfelScratch {
 // from 2√V per axis, widened by a hair so that rounding never drops a pixel the weight covers;
 // coverage itself is decided per pixel by surf4_surfel_weight, as in GL).
 [[gnu::noinline]] void shade_surfel_chunk(const SplatPoints& P, const BaseColours& base, const float* radius,
-                                          std::size_t begin, std::size_t n, const FrameUniforms& U, float scale,
-                                          float area_scale, SurfelScratch& out) {
-  const bool weighted = area_scale > 0.0f;
+                                          const float* weight, std::size_t begin, std::size_t n,
+                                          const FrameUniforms& U, float scale, SurfelScratch& out) {
   const shade::Surf4View view = U.view;
   const shade::Surf4Shading sh = U.shading;
   const vec2 half(0.5f * static_cast<float>(U.width), 0.5f * static_cast<float>(U.height));
@@ -279,6 +278,7 @@ struct SurfelScratch {
   const float* __restrict cb = base.b + begin;
   const float* __restrict dv = P.d.data() + begin;
   const float* __restrict rad = radius + begin;
+  const float* __restrict wt = weight + begin;
   float* __restrict ocx = out.cx.data();
   float* __restrict ocy = out.cy.data();
   float* __restrict oa = out.a.data();
@@ -300,7 +300,7 @@ struct SurfelScratch {
         vec2(shade::surf4_select(0.0f, ndc.x, inside), shade::surf4_select(0.0f, ndc.y, inside)), half);
     const vec4 v1(ax[k], ay[k], az[k], aw[k]), v2(bx[k], by[k], bz[k], bw[k]);
     const vec4 cov = shade::surf4_surfel_covariance(v1, v2, scale * rad[k], view, half);
-    const vec4 conic = shade::surf4_surfel_conic(cov, shade::surf4_select(1.0f, area_scale * rad[k] * rad[k], weighted));
+    const vec4 conic = shade::surf4_surfel_conic(cov, wt[k]);
     const float hx = 2.0f * std::sqrt(cov.x) * 1.0001f + 0.01f, hy = 2.0f * std::sqrt(cov.z) * 1.0001f + 0.01f;
     // floor and ceil by truncation of a positive value (std::floor would keep the loop scalar):
     // win ∈ [0, 16384] for visible points and h <= 62, so the operands are positive; the
@@ -415,10 +415,8 @@ struct Splatter::Impl {
   const SplatPoints* uploaded = nullptr;           // Renderer::upload's points (the caller's)
   // Surfels: per-chunk buckets, and the estimated radii of the last point set without its own.
   std::vector<std::vector<SurfelEntry>> surfels;
-  BigArray<float> radius;
-  uint64_t radius_points = 0;  // SplatPoints::id of `radius` (0: none)
-  float area_scale = 0;        // surfel_area_scale of the point set area_points
-  uint64_t area_points = 0;
+  SurfelInputs surfel;          // radii and weights of the point set surfel_points
+  uint64_t surfel_points = 0;   // its SplatPoints::id (0: none)
 
   void render_surfels(const SplatPoints& P, const FrameUniforms& U, const SplatSettings& settings, Image& image,
                       const BaseColours& base, std::size_t* drawn);
@@ -435,23 +433,15 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
   offsets.assign(chunks * stride, 0);
   visible.assign(chunks, 0);
   if (surfels.size() < chunks) surfels.resize(chunks);
-  const float* radii = P.radius.data();
-  if (P.radius.empty()) {
-    if (radius_points != P.id || P.id == 0) {
-      radius.allocate(n);
-      arena.execute([&] { estimate_surfel_radii(P, radius.data()); });
-      radius_points = P.id;
-    }
-    radii = radius.data();
+  // Radii and weights (core/render/surfel.h), once per point set.
+  if (surfel_points != P.id || P.id == 0 || surfel.radius.size() != n) {
+    arena.execute([&] { surfel = surfel_inputs(P); });
+    surfel_points = P.id;
   }
+  const float* radii = surfel.radius.data();
+  const float* weights = surfel.weight.data();
   const auto bg = settings.background;
   const float scale = settings.surfel_scale;
-  // Area weights radius²/mean(radius²) (surf4_surfel_conic); 1 when every radius is 0.
-  const uint64_t radii_id = P.radius.empty() ? radius_points : P.id;
-  if (area_points != radii_id || P.id == 0) {
-    area_scale = surfel_area_scale(radii, n);
-    area_points = radii_id;
-  }
   arena.execute([&] {
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, chunks, 1),
@@ -460,7 +450,7 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
           scratch.reserve();
           for (std::size_t c = range.begin(); c != range.end(); ++c) {
             const std::size_t begin = c * kChunk, count = std::min(kChunk, n - begin);
-            shade_surfel_chunk(P, base, radii, begin, count, U, scale, area_scale, scratch);  // NOLINT
+            shade_surfel_chunk(P, base, radii, weights, begin, count, U, scale, scratch);
             visible[c] = bucket_surfels(scratch, count, bands, offsets.data() + c * stride, surfels[c]);
           }
         },

@@ -45,7 +45,7 @@ std::optional<SplatMode> parse_splat(std::string_view name);
 // The surfel footprint's Gaussian σ is surfel_scale × the point's radius (its truncation at
 // 2σ). The value below is the one measured to close the holes of every preset at its demo
 // view from 256² to 2048² (bench/RESULTS.md, surfel quality).
-inline constexpr float kDefaultSurfelScale = 2.0f;
+inline constexpr float kDefaultSurfelScale = 3.0f;
 inline constexpr float kMaxSurfelScale = 8.0f;
 
 struct SplatSettings {

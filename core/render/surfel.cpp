@@ -89,13 +89,15 @@ inline bool candidate(float x, float y, float z, float w) {
 
 }  // namespace
 
-void estimate_surfel_radii(const SplatPoints& P, float* out) {
+void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
+  float* density = weight;
   const std::size_t n = P.count;
   const float* pl[4] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data()};
   auto finite = [&](std::size_t i) {
     return std::isfinite(pl[0][i]) && std::isfinite(pl[1][i]) && std::isfinite(pl[2][i]) && std::isfinite(pl[3][i]);
   };
   std::fill(out, out + n, 0.0f);
+  if (weight) std::fill(weight, weight + n, 1.0f);
   const Bounds b = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, n, 1 << 14), Bounds{},
       [&](const tbb::blocked_range<std::size_t>& r, Bounds acc) {
@@ -184,7 +186,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out) {
   const float inv_sqrt_k = std::sqrt(fraction / static_cast<float>(kSurfelNeighbours));
 
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 64), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::vector<float> cand[4];
+    std::vector<float> cand[4], all[4], alld;
     std::vector<uint32_t> cand_index;
     std::vector<float> dist;
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
@@ -197,6 +199,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out) {
         q[k] = static_cast<int>(v >> qshift);
       }
       for (auto& v : cand) v.clear();
+      for (auto& v : all) v.clear();
       cand_index.clear();
       for (int d = 0; d < 81; ++d) {
         int nq[4], rest = d;
@@ -214,6 +217,9 @@ void estimate_surfel_radii(const SplatPoints& P, float* out) {
           for (int k = 0; k < 4; ++k) cand[k].push_back(s[k][i]);
           cand_index.push_back(i);
         }
+        if (density)
+          for (uint32_t i = cell_begin[at]; i < cell_begin[at + 1]; ++i)
+            for (int k = 0; k < 4; ++k) all[k].push_back(s[k][i]);
       }
       const std::size_t nc = cand_index.size();
       if (dist.size() < nc) dist.resize(nc);
@@ -237,17 +243,43 @@ void estimate_surfel_radii(const SplatPoints& P, float* out) {
           }
           best[at] = d2;
         }
-        out[order[i].second] = std::sqrt(best[kSurfelNeighbours - 1]) * inv_sqrt_k;
+        const float radius = std::sqrt(best[kSurfelNeighbours - 1]) * inv_sqrt_k;
+        out[order[i].second] = radius;
+        if (density) {
+          const float sigma = std::min(kDefaultSurfelScale * radius, 0.5f * static_cast<float>(h));
+          const float inv2s2 = sigma > 0 ? 1.0f / (2.0f * sigma * sigma) : 0.0f;
+          const std::size_t na = all[0].size();
+          if (alld.size() < na) alld.resize(na);
+          const float *a0 = all[0].data(), *a1 = all[1].data(), *a2 = all[2].data(), *a3 = all[3].data();
+          float sum = 0;
+          for (std::size_t j = 0; j < na; ++j) {
+            const float dx = a0[j] - x, dy = a1[j] - y, dz = a2[j] - z, dw = a3[j] - w;
+            const float q = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv2s2;
+            sum += q < 2.0f ? std::exp(-q) - 0.135335283f : 0.0f;
+          }
+          density[order[i].second] = sum;
+        }
       }
     }
   });
 }
 
-float surfel_area_scale(const float* radii, std::size_t n) {
+SurfelInputs surfel_inputs(const SplatPoints& P) {
+  const std::size_t n = P.count;
+  SurfelInputs in;
+  in.radius.resize(n);
+  in.weight.resize(n);
+  estimate_surfel_radii(P, in.radius.data(), in.weight.data());
+  // Weights 1/D normalised to a mean of 1 (D >= 1 - e^-2 > 0: the point itself counts).
   double sum = 0;
-  for (std::size_t i = 0; i < n; ++i) sum += double(radii[i]) * radii[i];
-  const double mean = n ? sum / double(n) : 0.0;
-  return mean > 0 ? static_cast<float>(1.0 / mean) : 0.0f;
+  for (std::size_t i = 0; i < n; ++i) {
+    in.weight[i] = in.weight[i] > 0.0f ? 1.0f / in.weight[i] : 0.0f;
+    sum += in.weight[i];
+  }
+  const double to_mean = sum > 0 ? double(n) / sum : 1.0;
+  for (std::size_t i = 0; i < n; ++i) in.weight[i] = static_cast<float>(in.weight[i] * to_mean);
+  if (!P.radius.empty()) std::copy(P.radius.data(), P.radius.data() + n, in.radius.begin());
+  return in;
 }
 
 }  // namespace surf4

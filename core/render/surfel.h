@@ -5,7 +5,9 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
+#include "core/render/frame.h"
 #include "core/render/splat_points.h"
 
 namespace surf4 {
@@ -22,11 +24,20 @@ inline constexpr int kSurfelNeighbours = 8;
 // splat). Points with non-finite coordinates get 0; with fewer than two finite points, or all
 // of them at one place, every radius is 0 (the footprint is then the low-pass alone). The
 // result does not depend on the point order or the thread count. Runs in parallel (oneTBB).
-void estimate_surfel_radii(const SplatPoints& points, float* out);
+// `weight` (if given) receives each point's surfel weight, normalised to a mean of 1: the
+// reciprocal of the sampling density around it, D_i = Σ_j (e^(−|p_i − p_j|²/2σ²) − e^(−2))
+// over the points within 2σ in R4 (itself included), σ = kDefaultSurfelScale·radius_i (capped
+// at half a cell): weighting each footprint by 1/D_i makes the weights of one sheet sum to
+// about 1 everywhere (a partition of unity in the manner of Shepard), which removes the
+// leaf-scale mottling that the random density otherwise leaves where sheets overlap under mean.
+// Up to float rounding (its sums run in the Morton order, ties by index) it is order independent.
+void estimate_surfel_radii(const SplatPoints& points, float* out, float* weight = nullptr);
 
-// The area weights' scale: 1/mean(radius²) over `radii` (summed in double, in order), so a
-// surfel's weight radius²·scale averages 1; 0 when every radius is 0 (the weights are then 1).
-// Both backends take it from here, so they weight alike (surf4_surfel_conic's `area`).
-float surfel_area_scale(const float* radii, std::size_t n);
+// Both backends' surfel inputs, per point: the radius (the points' own when they have one,
+// else estimated) and the weight (always estimated), from estimate_surfel_radii.
+struct SurfelInputs {
+  std::vector<float> radius, weight;
+};
+SurfelInputs surfel_inputs(const SplatPoints& points);
 
 }  // namespace surf4

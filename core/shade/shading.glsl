@@ -267,28 +267,28 @@ SURF4_FN vec4 surf4_surfel_covariance(vec4 v1, vec4 v2, float sigma, Surf4View v
   return vec4(vxx, vxy, vyy, 0.0f);
 }
 
-// The conic of a covariance and the point's weight: vec4(a, 2b, c, area) with [a b; b c] = V⁻¹
-// and `area` the share of the surface the point stands for, relative (radius² over the
-// mean radius²): weighting by it evens out the sampling density, whose variation at the scale
-// of the KD-tree leaves otherwise shows as mottling where sheets overlap under `mean`. det V >= ¼
+// The conic of a covariance and the point's weight: vec4(a, 2b, c, weight) with
+// [a b; b c] = V⁻¹ and `weight` the point's share of its sheet, 1/(sampling density around it)
+// normalised to a mean of 1 (core/render/surfel.h): it makes one sheet's weights sum to about
+// the same everywhere, so that `mean` blends overlapping sheets without mottling. det V >= ¼
 // (the low-pass), so the division is safe.
-SURF4_FN vec4 surf4_surfel_conic(vec4 cov, float area) {
+SURF4_FN vec4 surf4_surfel_conic(vec4 cov, float weight) {
   SURF4_PRECISE float det = cov.x * cov.z - cov.y * cov.y;
   SURF4_PRECISE float inv = 1.0f / det;
   SURF4_PRECISE float a = cov.z * inv;
   SURF4_PRECISE float b2 = -2.0f * cov.y * inv;
   SURF4_PRECISE float c = cov.x * inv;
-  return vec4(a, b2, c, area);
+  return vec4(a, b2, c, weight);
 }
 
 // The weight at offset d (pixel centre − the point's window position) of a footprint with
-// conic (a, 2b, c, area): q = a·dx² + 2b·dx·dy + c·dy², w = area·(e^(−q/2) − e^(−2)) for q < 4
-// (the Gaussian truncated at 2σ and lowered to reach 0 there, so it has no step), else 0. A
-// pixel is covered by the point exactly when w > 0 (area > 0).
+// conic (a, 2b, c, weight): q = a·dx² + 2b·dx·dy + c·dy², w = weight·(e^(−q/2) − e^(−2)) for
+// q < 4 (the Gaussian truncated at 2σ and lowered to reach 0 there, so it has no step), else 0.
+// A pixel is covered by the point exactly when w > 0 (weight > 0).
 SURF4_FN float surf4_surfel_weight(vec2 d, vec4 conic) {
   SURF4_PRECISE float q = (conic.x * d.x + conic.y * d.y) * d.x + conic.z * d.y * d.y;
   SURF4_PRECISE float g = surf4_exp2_nonpositive(q * -0.72134752f);  // 2^(−q·log2(e)/2)
-  SURF4_PRECISE float w = (g - 0.135335283f) * conic.w;                // e^(−2); × area
+  SURF4_PRECISE float w = (g - 0.135335283f) * conic.w;                // e^(−2); × weight
   float inside = surf4_select(0.0f, w, q < 4.0f);
   return surf4_select(0.0f, inside, inside > 0.0f);
 }

@@ -92,6 +92,7 @@ std::vector<SurfelScene> suite() {
       {.name = "a_surfel_add", .composite = Composite::Add},
       {.name = "a_surfel_max", .composite = Composite::Max},
       {.name = "d_surfel_mean_scale1", .preset = "d", .scale = 1.0f},
+      {.name = "a_surfel_mean_scale2_1024", .scale = 2.0f, .size = 1024},
       {.name = "c_surfel_mean_512", .preset = "c", .size = 512},
       {.name = "b_surfel_mean_file_radius", .preset = "b", .file_radius = true},
       {.name = "a_surfel_mean_float", .format = Image::Format::RGBAF32},
