@@ -209,10 +209,10 @@ int main(int argc, char** argv) {
     }
     // The one-time radius estimate.
     SplatPoints fresh = make_splat_points(ps, {}, {});
-    std::vector<float> r(fresh.count);
     const auto t0 = std::chrono::steady_clock::now();
-    estimate_surfel_radii(fresh, r.data());
-    std::printf("\nRadius estimate (once per point set): %.0f ms\n", ms_since(t0));
+    const SurfelInputs in = surfel_inputs(fresh);
+    std::printf("\nRadius and weight estimate (surfel_inputs, once per point set, %zu points): %.0f ms\n", in.radius.size(),
+                ms_since(t0));
     return 0;
   }
   std::fprintf(stderr, "usage: surfel_bench quality|speed [options]\n");
