@@ -223,6 +223,23 @@ TEST(Surfel, MeanIsOrderIndependent) {
   (void)a, (void)b;
 }
 
+// Surfel frames, like point frames, are the same bits for any thread count (fixed chunks and
+// bands; the radius and weight estimate writes each point's values from a fixed order).
+TEST(Surfel, SameImageForAnyThreadCount) {
+  const PointSet ps = torus(120000, 9);
+  const TorusFrame f = torus_frame(ps, 300, 200);
+  for (Composite c : {Composite::Mean, Composite::Over, Composite::Add, Composite::Max}) {
+    SplatSettings s;
+    s.splat = SplatMode::Surfel;
+    s.composite = c;
+    s.format = Image::Format::RGBAF32;
+    Splatter one(1), two(2);
+    const Image a = one.render(f.points, f.uniforms, s), b = two.render(f.points, f.uniforms, s);
+    ASSERT_EQ(a.rgbaf.size(), b.rgbaf.size());
+    EXPECT_EQ(std::memcmp(a.rgbaf.data(), b.rgbaf.data(), a.rgbaf.size() * sizeof(float)), 0) << composite_name(c);
+  }
+}
+
 TEST(Surfel, RadiusEstimateIsOrderIndependentAndScalesWithSpacing) {
   const PointSet ps = torus(40000, 5);
   PointSet rev = ps;
