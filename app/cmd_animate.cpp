@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "app/command.h"
+#include "core/util/number_text.h"
 #include "app/json_writer.h"
 #include "app/output_paths.h"
 #include "app/progress.h"
@@ -78,7 +79,7 @@ std::string seconds_text(double s) {
 
 void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   const auto t_start = Clock::now();
-  Scene scene = a.options.resolve(cmd);
+  Scene scene = a.options.resolve();
   validate_scene(scene);
   const GlContextKind gl_context = a.options.gl_context_kind();  // an unknown name: refused now
 
@@ -186,7 +187,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   };
   // The first renderer is made where a failure removes the partial file (no GL context, say).
   std::unique_ptr<Renderer> first;
-  abort_on_failure([&] { first = make_renderer(*parse_backend(scene.backend), gl_context, scene.threads); });
+  abort_on_failure([&] { first = make_renderer(scene.backend, gl_context, scene.threads); });
   if (!first->concurrent_instances()) {
     // One renderer (a GL context), frames in order: the points go up once, each frame is one draw.
     write_all_frames([&] {
@@ -213,7 +214,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
     tbb::concurrent_queue<Renderer*> idle;  // as many tokens in flight as renderers: a pop never waits
     renderers.push_back(std::move(first));
     while (static_cast<int>(renderers.size()) < in_flight)
-      renderers.push_back(make_renderer(*parse_backend(scene.backend), gl_context, scene.threads));
+      renderers.push_back(make_renderer(scene.backend, gl_context, scene.threads));
     for (const auto& r : renderers) idle.push(r.get());
     struct Job {
       int k = 0;
@@ -286,7 +287,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
     j.add("ms_per_frame", ms_frames / a.frames);
     j.add("ms_total", ms_total);
     j.add("frames_in_flight", static_cast<double>(in_flight));
-    j.add("backend", scene.backend);
+    j.add("backend", std::string(backend_name(scene.backend)));
     j.add("threads", static_cast<double>(threads));
     std::printf("%s\n", j.str().c_str());
   } else {

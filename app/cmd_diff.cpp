@@ -43,8 +43,8 @@ void write_render(const Image& im, const std::string& path, const Scene& scene) 
 void run_diff(const DiffArgs& a, const CLI::App& cmd) {
   if (cmd.count("--backend")) throw UsageError("--backend: diff renders with both backends (raster and gl); leave it out");
   if (!(a.gain > 0.0f) || !std::isfinite(a.gain)) throw UsageError("--gain: must be a positive number");
-  Scene scene = a.options.resolve(cmd);
-  scene.backend = "raster";
+  Scene scene = a.options.resolve();
+  scene.backend = Backend::Raster;
   validate_scene(scene);
   const GlContextKind gl_context = a.options.gl_context_kind();
   // The renders take the difference image's pixel format: .png compares 8-bit images, .exr floats.
@@ -68,7 +68,7 @@ void run_diff(const DiffArgs& a, const CLI::App& cmd) {
   compared.background[3] = 0.0;
   RenderTimings raster_t, gl_t;
   Image raster = render_points(compared, points, format, &raster_t);
-  compared.backend = "gl";
+  compared.backend = Backend::Gl;
   Image gl = render_points(compared, points, format, &gl_t, gl_context);
   const ImageComparison c = compare_images(raster, gl);
 
@@ -81,7 +81,7 @@ void run_diff(const DiffArgs& a, const CLI::App& cmd) {
   if (!a.gl_output.empty()) {
     restore_background_alpha(gl, scene.background[3]);
     Scene s = scene;
-    s.backend = "gl";
+    s.backend = Backend::Gl;
     write_render(gl, a.gl_output, s);
   }
   save_scene_if_asked(scene, a.options.save_scene);
@@ -106,7 +106,7 @@ void run_diff(const DiffArgs& a, const CLI::App& cmd) {
     std::printf("%s\n", j.str().c_str());
   } else {
     std::printf("surf4 diff: %zu points, %dx%d, %s, point size %d\n", points.size(), c.width, c.height,
-                scene.composite.c_str(), scene.point_size);
+                std::string(composite_name(scene.composite)).c_str(), scene.point_size);
     std::printf("  render         raster %.1f ms, gl %.1f ms\n", raster_t.ms_render, gl_t.ms_render);
     std::printf("  mean error     %.4f/255\n", 255.0 * c.mean_error);
     std::printf("  max error      %.2f/255\n", 255.0 * c.max_error);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "app/command.h"
+#include "core/util/number_text.h"
 #include "app/json_writer.h"
 #include "app/sampling_args.h"
 #include "core/eval/gradient_evaluator.h"

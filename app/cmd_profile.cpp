@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "app/command.h"
+#include "core/util/number_text.h"
 #include "app/output_paths.h"
 #include "app/scene_render.h"
 #include "app/progress.h"
@@ -40,7 +41,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct ProfileArgs {
-  SamplingArgs sampling;
+  SamplingOptions sampling_cli;
   // The default grid stops at depth 24: its reference (depth 24, 4 refinements) is 7-11 M points
   // and a whole profile takes about a minute on two cores; 20:28:2 needs a 27 M-point reference
   // for preset a (148 s, 2.5 GB) and about 110 M for f.
@@ -285,11 +286,12 @@ std::string make_plot(const std::vector<Cell>& cells, const std::vector<int>& re
   return run_gnuplot(gnuplot, g, path, cleanup);
 }
 
-void run_profile(ProfileArgs a, const CLI::App& cmd) {
+void run_profile(ProfileArgs& a, const CLI::App& cmd) {
   (void)cmd;
-  const Tape tape = a.sampling.tape();
-  const Box box = a.sampling.box();
-  if (a.sampling.vars != 4) throw UsageError("profile measures surfaces in R4: --vars must be 4");
+  const SamplingArgs sampling = a.sampling_cli.resolve();
+  const Tape tape = sampling.tape();
+  const Box box = sampling.box();
+  if (sampling.vars != 4) throw UsageError("profile measures surfaces in R4: --vars must be 4");
   check_surface_map(tape, "--f");
   const std::vector<int> depths = parse_range(a.depths, "--depths", 0, 60);
   const std::vector<int> refines = parse_range(a.refines, "--refines", 0, 8);
@@ -314,7 +316,7 @@ void run_profile(ProfileArgs a, const CLI::App& cmd) {
     if (gnuplot.empty())
       throw UsageError("--plot needs gnuplot, which is not on PATH: install Debian's gnuplot-nox package (apt-get install gnuplot-nox, or scripts/setup); the CSV needs nothing");
   }
-  SampleOptions base = a.sampling.options();
+  SampleOptions base = sampling.options();
   check_paths({}, {{"-o", a.output}, {"--plot", a.plot}});
   // Kills gnuplot on a signal (the outputs are AtomicFiles, whose temporaries go by themselves).
   SignalCleanup cleanup(1, 16);
@@ -332,7 +334,7 @@ void run_profile(ProfileArgs a, const CLI::App& cmd) {
   std::vector<float> reference;
   std::vector<uint8_t> footprint;
   View view;
-  const std::unique_ptr<Renderer> splatter = make_renderer(Backend::Raster, GlContextKind::OSMesa, a.sampling.threads);
+  const std::unique_ptr<Renderer> splatter = make_renderer(Backend::Raster, GlContextKind::OSMesa, sampling.scene.threads);
   {
     const PointSet ref = inside(sample(tape, box, ro, &rs), box);
     if (ref.empty()) throw UsageError("the reference sample (depth " + std::to_string(max_depth) + ") found no point of S in the domain");
@@ -345,7 +347,7 @@ void run_profile(ProfileArgs a, const CLI::App& cmd) {
     reference = positions_of(ref);
   }
   const double ms_reference = ms_since(t0);
-  std::fprintf(stderr, "surf4 profile: %s; reference depth %d, %d refinements: %zu points in %.1f s\n", a.sampling.label().c_str(),
+  std::fprintf(stderr, "surf4 profile: %s; reference depth %d, %d refinements: %zu points in %.1f s\n", sampling.label().c_str(),
                max_depth, ref_refine, reference.size() / 4, ms_reference / 1000.0);
 
   std::vector<Cell> cells;
@@ -392,7 +394,7 @@ void run_profile(ProfileArgs a, const CLI::App& cmd) {
   std::vector<AtomicFile*> files = {&csv};
   std::unique_ptr<AtomicFile> chart;
   if (!a.plot.empty()) {
-    const std::string title = "surf4 profile: " + a.sampling.label() + " (reference: depth " + std::to_string(max_depth) + ", " +
+    const std::string title = "surf4 profile: " + sampling.label() + " (reference: depth " + std::to_string(max_depth) + ", " +
                               std::to_string(ref_refine) + " refinements; holes at " + a.size + ", point size " + std::to_string(a.point_size) + ")";
     const std::string png = make_plot(cells, refines, title, gnuplot, a.plot, cleanup);
     chart = std::make_unique<AtomicFile>(a.plot);
@@ -421,7 +423,7 @@ const CommandRegistration kProfile{{
           "minute on two cores; deeper grids grow the reference sample 4x every 2 levels.\n"
           "  surf4 profile --preset a -o a.csv --plot a.png\n"
           "  surf4 profile --preset f --depths 16:24:4 --refines 0:2 -o f.csv");
-      a->sampling.add_to(cmd, true);
+      a->sampling_cli.add_to(cmd, true);
       auto* g = cmd.add_option_group("Grid", "The cells and how they are measured");
       g->add_option("--depths", a->depths, "depths FROM:TO[:STEP]")->capture_default_str();
       g->add_option("--refines", a->refines, "refinement steps FROM:TO[:STEP]")->capture_default_str();

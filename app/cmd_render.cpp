@@ -20,7 +20,7 @@ struct RenderArgs {
 
 void run_render(const RenderArgs& a, const CLI::App& cmd) {
   const auto t0 = std::chrono::steady_clock::now();
-  Scene scene = a.options.resolve(cmd);
+  Scene scene = a.options.resolve();
   validate_scene(scene);
   const GlContextKind gl_context = a.options.gl_context_kind();
   // Refuse colliding names and an unknown format before any work is done.

@@ -14,7 +14,7 @@ namespace surf4::app {
 namespace {
 
 struct SampleArgs {
-  SamplingArgs sampling;
+  SamplingOptions sampling_cli;
   std::string output;
   bool stats = false;
   std::string command_line;
@@ -37,7 +37,8 @@ std::string stats_json(const SampleStats& st, double ms_total, bool certify) {
   return j.str();
 }
 
-void run_sample(const SampleArgs& a) {
+void run_sample(SampleArgs& a) {
+  const SamplingArgs sampling = a.sampling_cli.resolve();
   const auto t0 = std::chrono::steady_clock::now();
   const std::string& out = a.output;
   auto ends_with = [&](const char* ext) {
@@ -50,9 +51,9 @@ void run_sample(const SampleArgs& a) {
   if (!ends_with(".ply") && !ends_with(".csv"))
     throw UsageError("-o must name a .ply or .csv file, got '" + out + "'");
   check_paths({}, {{"-o", out}});
-  Tape tape = a.sampling.tape();
-  Box box = a.sampling.box();
-  SampleOptions opt = a.sampling.options();
+  Tape tape = sampling.tape();
+  Box box = sampling.box();
+  SampleOptions opt = sampling.options();
   ProgressBar bar("sampling");
   opt.progress = [&bar](double f, const char* stage) { bar.update(f, stage); };
   SampleStats st;
@@ -87,7 +88,7 @@ const CommandRegistration kSample{{
           "  surf4 sample --preset a -o a.ply --stats\n"
           "  surf4 sample --f \"x^2 + y^2 - 1, z^2 + w^2 - 1\" --depth 24 -o torus.csv\n"
           "  surf4 sample --vars 3 --f \"x^2 + y^2 + z^2 - 1\" --domain -1.5,1.5 -o sphere.ply");
-      a->sampling.add_to(cmd);
+      a->sampling_cli.add_to(cmd);
       cmd.add_option("-o,--output", a->output, "output file: points.ply (binary) or points.csv")->required();
       cmd.add_flag("--stats", a->stats, "print one JSON object of counts and timings on stdout");
       cmd.callback([a] {

@@ -9,8 +9,9 @@
 #include <string>
 
 #include "app/sampling_args.h"
+#include "app/scene_options.h"
 #include "core/io/image_io.h"
-#include "core/io/scene.h"
+#include "core/scene/scene.h"
 #include "core/shade/colormap.h"
 #include "core/shade/shading.h"
 #include "core/geom/point_set.h"
@@ -21,31 +22,19 @@
 
 namespace surf4::app {
 
-// The command-line side of a Scene: raw option values and the options themselves, so that
-// only options actually given override a --scene file.
+// The command-line side of a Scene: the schema's options (app/scene_options.h), the scene
+// files, and the GL context, which is a choice of machine rather than part of the picture.
 struct RenderOptions {
-  SamplingArgs sampling;
-  std::string points, scene_file, save_scene;
-  std::string angles, size, scale, center, range, background;
-  int point_size = 1;
-  std::string composite = "over";
-  double ambient = 0.15, specular = 2.0, silhouette = 2.0, boundary = 2.0, exposure = 0.0;
-  std::string boundary_distance = "embree", transfer = "atan2(y, x)", colormap = "twilight", backend = "raster";
-  std::string gl_context = "osmesa";  // which GL context --backend gl draws with (not part of a Scene)
+  SceneOptions scene_options;
+  std::string scene_file, save_scene;
+  std::string gl_context = "osmesa";
 
   void add_to(CLI::App& cmd);
-  // Defaults, then --scene, then every option given on `cmd`. Throws UsageError.
-  Scene resolve(const CLI::App& cmd) const;
+  // Defaults, then --scene, then every option given on the command line. Throws UsageError.
+  Scene resolve() const;
   // --gl-context as a kind. Throws UsageError for an unknown name.
   GlContextKind gl_context_kind() const;
 };
-
-// Throws UsageError for anything a user can fix: names (colormap, composite, boundary mode,
-// backend), ranges (size 1..16384, point size 1..16, ks/ki/kb >= 0), the transfer expression
-// (ExprError propagates), a surface given zero or several ways.
-void validate_scene(const Scene& scene);
-// UsageError unless F is a map R4 -> R2 (what the renderer and the boundary need).
-void check_surface_map(const Tape& F, const std::string& option);
 
 // Points of a scene: read from scene.points, or sampled (sampling statistics into `stats`).
 PointSet scene_points(const Scene& scene, SampleStats* stats, const std::function<void(double, const char*)>& progress);

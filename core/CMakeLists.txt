@@ -13,9 +13,12 @@
 #   view      4-D views, paths, fitting
 #   shade     illumination, colormaps, transfer values
 #   boundary  distances to S on the facets of the domain (Embree)
-#   io        point, scene, image and animation files (OpenImageIO in a loaded module)
+#   io        point, image and animation files (OpenImageIO in a loaded module)
 #   render    the frame contract every backend draws to (composite modes, settings, uniforms,
-#             the splat planes), the Renderer interface, and the resolve both backends share
+#             the splat planes), the Renderer interface and the backends' names, and the
+#             resolve both backends share
+#   scene     the scene schema (scene_fields.h): the typed Scene every front end fills, its
+#             validation, text forms and TOML file
 # surf4_core links them all, for the programs, tests and benches.
 find_package(glm CONFIG REQUIRED)
 find_package(tomlplusplus CONFIG REQUIRED)
@@ -36,9 +39,12 @@ surf4_module(view DIR core/view DEPS geom util)
 surf4_module(shade DIR core/shade DEPS view geom eval expr util LIBS glm::glm)
 # Embree answers the boundary-distance queries; it stays private to the module.
 surf4_module(boundary DIR core/boundary DEPS sample geom eval expr util PRIVATE_LIBS embree)
-surf4_module(io DIR core/io DEPS geom os util PRIVATE_LIBS tomlplusplus::tomlplusplus ${CMAKE_DL_LIBS})
+surf4_module(io DIR core/io DEPS geom os util PRIVATE_LIBS ${CMAKE_DL_LIBS})
 # Below both backends (raster/, gl/), so that neither includes the other for the contract.
 surf4_module(render DIR core/render DEPS shade view geom io util)
+# Above what its enums and checks name (render's backends and composites, sample's projectors,
+# shade's colormaps, expr's presets and transfer expressions).
+surf4_module(scene DIR core/scene DEPS render sample shade expr os util PRIVATE_LIBS tomlplusplus::tomlplusplus)
 
 # surf4_oiio: every use of OpenImageIO, as a module that core/io/oiio_module.cpp loads on first
 # use, so that commands without image files do not load OpenImageIO's ~260 libraries (~0.5 s).
@@ -65,4 +71,4 @@ set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/io/point_io.cpp APPEND PROPERTY
 
 add_library(surf4_core INTERFACE)
 target_link_libraries(surf4_core INTERFACE surf4_util surf4_os surf4_geom surf4_ops surf4_expr surf4_eval surf4_sample surf4_view
-  surf4_shade surf4_boundary surf4_io surf4_render)
+  surf4_shade surf4_boundary surf4_io surf4_render surf4_scene)

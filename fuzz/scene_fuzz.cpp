@@ -1,15 +1,13 @@
 // libFuzzer target for scene files: the bytes become a .toml file and go to
 // surf4::read_scene. A rejection must be a SceneFileError; an accepted scene must survive
 // scene_to_toml and read_scene again as an equal scene (so --save-scene reproduces a render).
-#include <array>
-#include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <optional>
+#include <type_traits>
 #include <string>
 #include <string_view>
 
-#include "core/io/scene.h"
+#include "core/scene/scene.h"
 #include "fuzz/fuzz_temp_file.h"
 
 namespace {
@@ -22,62 +20,18 @@ surf4_fuzz::TempDir& temp() {
   return dir;
 }
 
-// Equal values; NaN equals NaN (TOML has nan, and a NaN read back is still the same setting).
-bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
-template <std::size_t N>
-bool same(const std::array<double, N>& a, const std::array<double, N>& b) {
-  for (std::size_t i = 0; i < N; ++i)
-    if (!same(a[i], b[i])) return false;
-  return true;
-}
-template <typename T>
-bool same(const std::optional<T>& a, const std::optional<T>& b) {
-  return a.has_value() == b.has_value() && (!a || same(*a, *b));
-}
-
-// Names the first field that differs, or returns nullptr.
-const char* difference(const surf4::Scene& a, const surf4::Scene& b) {
-  if (a.f != b.f) return "surface.f";
-  if (a.preset != b.preset) return "surface.preset";
-  if (a.points != b.points) return "surface.points";
-  if (a.domain != b.domain) return "sampling.domain";
-  if (a.depth != b.depth) return "sampling.depth";
-  if (a.refine != b.refine) return "sampling.refine";
-  if (a.refine_keep != b.refine_keep) return "sampling.refine_keep";
-  if (a.projector != b.projector) return "sampling.projector";
-  if (a.seed != b.seed) return "sampling.seed";
-  if (!same(a.angles, b.angles)) return "view.angles";
-  if (a.width != b.width) return "view.width";
-  if (a.height != b.height) return "view.height";
-  if (!same(a.scale, b.scale)) return "view.scale";
-  if (!same(a.center, b.center)) return "view.center";
-  if (!same(a.ambient, b.ambient)) return "light.ambient";
-  if (!same(a.specular, b.specular)) return "light.specular";
-  if (!same(a.silhouette, b.silhouette)) return "light.silhouette";
-  if (!same(a.boundary, b.boundary)) return "light.boundary";
-  if (a.boundary_distance != b.boundary_distance) return "light.boundary_distance";
-  if (a.transfer != b.transfer) return "colour.transfer";
-  if (a.colormap != b.colormap) return "colour.colormap";
-  if (!same(a.range, b.range)) return "colour.range";
-  if (a.point_size != b.point_size) return "image.point_size";
-  if (a.composite != b.composite) return "image.composite";
-  if (!same(a.background, b.background)) return "image.background";
-  if (!same(a.exposure, b.exposure)) return "image.exposure";
-  if (a.backend != b.backend) return "image.backend";
-  if (a.threads != b.threads) return "image.threads";
-  return nullptr;
-}
-
 // A string scene_to_toml cannot write yet: toml++ 3.3 prints a string with a line break as a
 // multi-line literal string even when the string holds three single quotes, and the file it
 // writes does not parse (colormap = "x\n'''" is saved as colormap = '''x, a line break, and
 // six quotes, which read_scene rejects). A bug of the writer, reported and left to it; such
 // scenes are skipped so that the fuzzer keeps looking for other round-trip failures.
 bool writer_cannot_quote(const surf4::Scene& s) {
-  for (const std::string* v : {&s.f, &s.preset, &s.points, &s.domain, &s.projector, &s.boundary_distance,
-                               &s.transfer, &s.colormap, &s.composite, &s.backend})
-    if (v->find("'''") != std::string::npos) return true;
-  return false;
+  bool cannot = false;
+  surf4::for_each_field(s, [&](const surf4::FieldInfo&, const auto& v) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>)
+      if (v.find("'''") != std::string::npos) cannot = true;
+  });
+  return cannot;
 }
 
 }  // namespace
@@ -100,8 +54,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::fprintf(stderr, "%s\n--- saved as ---\n%s\n", e.what(), saved.c_str());
     fail(kTarget, "a scene that was read does not read back after scene_to_toml");
   }
-  if (const char* field = difference(scene, again)) {
-    std::fprintf(stderr, "field %s differs; saved as:\n%s\n", field, saved.c_str());
+  // Fields compare by their text (field_text is exact for every type, and NaN reads back as
+  // NaN: the same setting).
+  if (const std::string field = surf4::first_difference(scene, again); !field.empty()) {
+    std::fprintf(stderr, "field %s differs; saved as:\n%s\n", field.c_str(), saved.c_str());
     fail(kTarget, "scene_to_toml and read_scene changed the scene");
   }
   return 0;

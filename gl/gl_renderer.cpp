@@ -21,14 +21,6 @@
 
 namespace surf4 {
 
-std::string_view gl_context_name(GlContextKind kind) { return kind == GlContextKind::Egl ? "egl" : "osmesa"; }
-
-std::optional<GlContextKind> parse_gl_context(std::string_view name) {
-  if (name == "osmesa") return GlContextKind::OSMesa;
-  if (name == "egl") return GlContextKind::Egl;
-  return std::nullopt;
-}
-
 namespace {
 
 using gl::GlApi;

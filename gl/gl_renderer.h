@@ -20,13 +20,7 @@ namespace gl {
 class GlContext;  // gl/gl_context.h
 }
 
-// Which OpenGL context draws.
-//  - OSMesa: Mesa's off-screen library, a 4.5 core profile on llvmpipe; needs no GPU, no display.
-//  - Egl: an EGL device context on the first GPU EGL lists (surfaceless, 4.5 core). Mesa's
-//    software device does not count: where there is no GPU this kind is unavailable.
-enum class GlContextKind { OSMesa, Egl };
-std::string_view gl_context_name(GlContextKind kind);
-std::optional<GlContextKind> parse_gl_context(std::string_view name);
+// GlContextKind (which context draws) is in core/render/renderer.h, beside Backend.
 
 // The GL side failed: no context, a shader that does not compile, a framebuffer GL rejects.
 // A system error (exit status 1): the driver or the machine failed.

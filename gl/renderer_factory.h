@@ -1,4 +1,4 @@
-// Backend by name, and the one place that makes a Renderer of either kind. It needs both
+// The one place that makes a Renderer of either kind. It needs both
 // backends, so it lives in gl/, the higher of the two (gl depends on raster for this alone;
 // the GL renderer itself draws to core/render's contract).
 #pragma once
@@ -11,11 +11,6 @@
 #include "gl/gl_renderer.h"
 
 namespace surf4 {
-
-// Which backend draws: the CPU splatter (raster/, the reference) or the GL mirror (gl/).
-enum class Backend { Raster, Gl };
-std::string_view backend_name(Backend backend);
-std::optional<Backend> parse_backend(std::string_view name);
 
 // A renderer of `backend`: the splatter on `threads` (<= 0: all cores), or GL on a context of
 // `gl_context` (throws GlUnavailable or GlError when it cannot be made).

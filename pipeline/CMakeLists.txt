@@ -1,3 +1,3 @@
 # surf4_pipeline: a Scene rendered as a library (prepare_scene, render_scene), above every
 # backend and the boundary distance, for the program, the tests and the benchmarks.
-surf4_module(pipeline DIR pipeline DEPS gl raster render boundary shade view io expr geom util)
+surf4_module(pipeline DIR pipeline DEPS scene gl raster render boundary sample shade view io expr geom util)

@@ -36,12 +36,12 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
 
   t0 = std::chrono::steady_clock::now();
   std::vector<float> d;
-  std::string mode = s.boundary_distance;
+  BoundaryMode mode = s.boundary_distance;
   // A point file carries no map, and Embree's boundary needs F on the facets of Ω.
-  if (mode == "embree" && !s.points.empty()) mode = "box";
-  if (mode == "box") {
+  if (mode == BoundaryMode::Embree && !s.points.empty()) mode = BoundaryMode::Box;
+  if (mode == BoundaryMode::Box) {
     d = shade::box_boundary_distance(points, surface.domain());
-  } else if (mode == "embree") {
+  } else if (mode == BoundaryMode::Embree) {
     BoundaryOptions opt;
     opt.threads = s.threads;
     opt.seed = s.seed;
@@ -60,10 +60,8 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
 
   p.light = shade::Illumination{s.ambient, s.specular, s.silhouette, s.boundary};
   p.colormap = shade::find_colormap(s.colormap);
-  if (!p.colormap) throw std::invalid_argument("unknown colormap '" + s.colormap + "'");
-  const std::optional<Composite> composite = parse_composite(s.composite);
-  if (!composite) throw std::invalid_argument("unknown composite '" + s.composite + "'");
-  p.settings.composite = *composite;
+  if (!p.colormap) throw SceneError("unknown colormap '" + s.colormap + "'");
+  p.settings.composite = s.composite;
   p.settings.point_size = s.point_size;
   for (int c = 0; c < 4; ++c) p.settings.background[c] = static_cast<float>(s.background[c]);
   p.settings.format = format;
@@ -86,8 +84,6 @@ View scene_view(const Scene& s, const PointSet& points) {
 
 Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& surface, Image::Format format,
                    RenderTimings* timings, GlContextKind gl_context) {
-  const std::optional<Backend> backend = parse_backend(s.backend);
-  if (!backend) throw std::invalid_argument("unknown backend '" + s.backend + "'");
   RenderTimings t;
   const PreparedScene prepared = prepare_scene(s, points, surface, format, &t);
 
@@ -96,7 +92,7 @@ Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& s
   const FrameUniforms u = prepared.uniforms(view);
   t.ms_view += elapsed_ms(t0);
 
-  const std::unique_ptr<Renderer> renderer = make_renderer(*backend, gl_context, s.threads);
+  const std::unique_ptr<Renderer> renderer = make_renderer(s.backend, gl_context, s.threads);
   SplatStats st;
   t0 = std::chrono::steady_clock::now();
   Image image = renderer->render(prepared.points, u, prepared.settings, &st);

@@ -12,7 +12,7 @@
 #include "core/geom/box.h"
 #include "core/geom/point_set.h"
 #include "core/io/image_io.h"
-#include "core/io/scene.h"
+#include "core/scene/scene.h"
 #include "core/render/frame.h"
 #include "core/render/splat_points.h"
 #include "core/shade/colormap.h"

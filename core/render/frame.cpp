@@ -2,22 +2,6 @@
 
 namespace surf4 {
 
-std::string_view composite_name(Composite c) {
-  switch (c) {
-    case Composite::Over: return "over";
-    case Composite::Add: return "add";
-    case Composite::Max: return "max";
-  }
-  return "over";
-}
-
-std::optional<Composite> parse_composite(std::string_view name) {
-  if (name == "over") return Composite::Over;
-  if (name == "add") return Composite::Add;
-  if (name == "max") return Composite::Max;
-  return std::nullopt;
-}
-
 FrameUniforms frame_uniforms(const View& view, const shade::Illumination& light,
                              const shade::Colormap& colormap, double range_lo, double range_hi) {
   FrameUniforms u;

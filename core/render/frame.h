@@ -6,11 +6,13 @@
 #include <array>
 #include <cstddef>
 #include <optional>
+#include <span>
 #include <string_view>
 
 #include "core/io/image_io.h"
 #include "core/shade/colormap.h"
 #include "core/shade/shading.h"
+#include "core/util/enum_names.h"
 #include "core/view/view.h"
 
 namespace surf4 {
@@ -24,8 +26,11 @@ namespace surf4 {
 //  - Max: the per-channel maximum of the shaded colours (GL_MAX).
 // Pixels no point covers show the background in every mode.
 enum class Composite { Over, Add, Max };
-std::string_view composite_name(Composite c);
-std::optional<Composite> parse_composite(std::string_view name);
+inline constexpr EnumName<Composite> kCompositeNames[] = {
+    {Composite::Over, "over"}, {Composite::Add, "add"}, {Composite::Max, "max"}};
+constexpr std::span<const EnumName<Composite>> enum_names(Composite) { return kCompositeNames; }
+constexpr std::string_view composite_name(Composite c) { return enum_name(c); }
+constexpr std::optional<Composite> parse_composite(std::string_view name) { return parse_enum<Composite>(name); }
 
 inline constexpr int kMaxPointSize = 16;
 

@@ -3,14 +3,36 @@
 // gl/renderer_factory.h makes one by name.
 #pragma once
 
+#include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 
 #include "core/io/image_io.h"
 #include "core/render/frame.h"
 #include "core/render/splat_points.h"
+#include "core/util/enum_names.h"
 
 namespace surf4 {
+
+// Which backend draws: the CPU splatter (raster/, the reference) or the GL mirror (gl/).
+// gl/renderer_factory.h makes either.
+enum class Backend { Raster, Gl };
+inline constexpr EnumName<Backend> kBackendNames[] = {{Backend::Raster, "raster"}, {Backend::Gl, "gl"}};
+constexpr std::span<const EnumName<Backend>> enum_names(Backend) { return kBackendNames; }
+constexpr std::string_view backend_name(Backend b) { return enum_name(b); }
+constexpr std::optional<Backend> parse_backend(std::string_view name) { return parse_enum<Backend>(name); }
+
+// Which OpenGL context the GL backend draws with.
+//  - OSMesa: Mesa's off-screen library, a 4.5 core profile on llvmpipe; needs no GPU, no display.
+//  - Egl: an EGL device context on the first GPU EGL lists (surfaceless, 4.5 core). Mesa's
+//    software device does not count: where there is no GPU this kind is unavailable.
+enum class GlContextKind { OSMesa, Egl };
+inline constexpr EnumName<GlContextKind> kGlContextKindNames[] = {{GlContextKind::OSMesa, "osmesa"},
+                                                                   {GlContextKind::Egl, "egl"}};
+constexpr std::span<const EnumName<GlContextKind>> enum_names(GlContextKind) { return kGlContextKindNames; }
+constexpr std::string_view gl_context_name(GlContextKind k) { return enum_name(k); }
+constexpr std::optional<GlContextKind> parse_gl_context(std::string_view name) { return parse_enum<GlContextKind>(name); }
 
 class Renderer {
  public:

@@ -4,9 +4,11 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "core/util/enum_names.h"
 #include "core/util/error.h"
 #include "core/expr/tape.h"
 #include "core/geom/box.h"
@@ -14,7 +16,11 @@
 
 namespace surf4 {
 
+// How a point is projected onto F = 0 (docs/DESIGN.md §3): Gauss-Newton, or the paper's eq. 1.
 enum class ProjectorKind { Newton, Paper };
+inline constexpr EnumName<ProjectorKind> kProjectorKindNames[] = {{ProjectorKind::Newton, "newton"},
+                                                                   {ProjectorKind::Paper, "paper"}};
+constexpr std::span<const EnumName<ProjectorKind>> enum_names(ProjectorKind) { return kProjectorKindNames; }
 
 struct SampleOptions {
   int depth = 28;            // binary splits from the root (docs/DESIGN.md §2)

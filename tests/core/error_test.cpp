@@ -14,7 +14,7 @@
 #include "core/io/animation_io.h"
 #include "core/io/image_io.h"
 #include "core/io/point_io.h"
-#include "core/io/scene.h"
+#include "core/scene/scene.h"
 #include "core/os/atomic_file.h"
 #include "core/os/process.h"
 #include "core/sample/kd_explorer.h"

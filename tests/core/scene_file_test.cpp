@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "core/io/scene.h"
+#include "core/scene/scene.h"
 
 namespace surf4 {
 namespace {
@@ -92,7 +92,7 @@ TEST_F(SceneFileTest, Utf8InsideStringsAndCommentsReads) {
   EXPECT_EQ(s.transfer, "atan2(y, x) \" \xCE\xB1");
   EXPECT_EQ(s.colormap, "tw\xC3\xADlight\"");  // the extra quote belongs to the string
   EXPECT_EQ(s.domain, "-2,\n2 \xC3\xA9");
-  EXPECT_EQ(s.projector, "newton");
+  EXPECT_EQ(s.projector, ProjectorKind::Newton);
 }
 
 TEST_F(SceneFileTest, WhatIsWrittenReadsBackEqual) {

@@ -10,7 +10,7 @@
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
 #include "core/geom/box.h"
-#include "core/io/scene.h"
+#include "core/scene/scene.h"
 #include "core/sample/sampler.h"
 #include "gl/gl_renderer.h"
 #include "gl/renderer_factory.h"
@@ -66,11 +66,11 @@ inline PreparedScene prepare(const BackendScene& s) {
   scene.width = scene.height = s.size;
   scene.ambient = s.light.ambient, scene.specular = s.light.specular;
   scene.silhouette = s.light.silhouette, scene.boundary = s.light.boundary;
-  scene.boundary_distance = s.box_boundary ? "box" : "off";
+  scene.boundary_distance = s.box_boundary ? BoundaryMode::Box : BoundaryMode::Off;
   scene.transfer = s.transfer;
   scene.colormap = s.colormap;
   scene.point_size = s.point_size;
-  scene.composite = std::string(composite_name(s.composite));
+  scene.composite = s.composite;
   // Transparent background: alpha > 0 then marks the pixels some point covered.
   scene.background = {0.0, 0.0, 0.0, 0.0};
   const SceneSurface surface{nullptr, [] { return Box::cube(4, -2, 2); }};
