@@ -20,20 +20,6 @@ surf4_fuzz::TempDir& temp() {
   return dir;
 }
 
-// A string scene_to_toml cannot write yet: toml++ 3.3 prints a string with a line break as a
-// multi-line literal string even when the string holds three single quotes, and the file it
-// writes does not parse (colormap = "x\n'''" is saved as colormap = '''x, a line break, and
-// six quotes, which read_scene rejects). A bug of the writer, reported and left to it; such
-// scenes are skipped so that the fuzzer keeps looking for other round-trip failures.
-bool writer_cannot_quote(const surf4::Scene& s) {
-  bool cannot = false;
-  surf4::for_each_field(s, [&](const surf4::FieldInfo&, const auto& v) {
-    if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>)
-      if (v.find("'''") != std::string::npos) cannot = true;
-  });
-  return cannot;
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -44,7 +30,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const surf4::SceneFileError&) {
     return 0;  // any other exception escapes: libFuzzer reports it as a crash
   }
-  if (writer_cannot_quote(scene)) return 0;
   const std::string saved = surf4::scene_to_toml(scene);
   const std::string again_path = temp().write("again.toml", saved);
   surf4::Scene again;

@@ -193,8 +193,14 @@ std::string scene_to_toml(const Scene& s) {
       if (f.section == "surface" && v.empty()) return;
     insert(*root.get(f.section)->as_table(), f.name, v);
   });
+  // Strings are written as basic strings ("...", with escapes), never literal ones: toml++ 3.3
+  // writes a string with a line break as a multi-line literal string even when it holds
+  // three single quotes, and that file does not parse (found by fuzz/scene_fuzz).
+  constexpr toml::format_flags flags = toml::toml_formatter::default_flags & ~toml::format_flags::allow_literal_strings &
+                                       ~toml::format_flags::allow_multi_line_strings;
   std::ostringstream out;
-  out << "# surf4 scene: `surf4 render --scene FILE -o image.png` renders it again.\n" << root << "\n";
+  out << "# surf4 scene: `surf4 render --scene FILE -o image.png` renders it again.\n" << toml::toml_formatter{root, flags}
+      << "\n";
   return out.str();
 }
 

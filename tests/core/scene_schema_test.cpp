@@ -90,6 +90,19 @@ TEST(SceneSchema, TomlFormReadsBack) {
   EXPECT_TRUE(s == back);
 }
 
+TEST(SceneSchema, StringsWithLineBreaksAndTripleQuotesReadBack) {
+  // toml++ would write such a string as a multi-line literal string that does not parse.
+  const std::string path = ::testing::TempDir() + "surf4_schema_q_" + std::to_string(::getpid()) + ".toml";
+  Scene s;
+  s.points = "a\n'''b.ply";
+  s.transfer = "x\n\"\"\"\t\\ y";
+  write_scene(s, path);
+  const Scene back = read_scene(path);
+  std::remove(path.c_str());
+  EXPECT_EQ(back.points, s.points);
+  EXPECT_EQ(back.transfer, s.transfer);
+}
+
 TEST(SceneSchema, TheFileRefusesWhatTheSchemaDoesNotKnow) {
   const std::string path = ::testing::TempDir() + "surf4_schema_bad_" + std::to_string(::getpid()) + ".toml";
   auto rejection = [&](const std::string& text) -> std::string {
