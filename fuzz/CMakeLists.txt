@@ -122,12 +122,15 @@ surf4_add_fuzzer(point_reader_fuzz
 # static_cast<size_t>(log10(v)) (toml_formatter.inl, toml_formatter_count_inline_columns),
 # undefined for 0 < |v| <= 0.1, NaN and infinities, so every scene with angles = [0.05, ...]
 # stopped the fuzzer inside the library. On x86 the cast yields a huge width, which only
-# makes the array print on several lines; scene.cpp itself casts no float to an integer.
+# makes the array print on several lines; core/scene itself casts no float to an integer.
 # With NDEBUG, as Debian builds libtomlplusplus.so: toml++'s internal assertions are stricter
 # than its error paths (parse_key asserts on "[,x]", which the library built without
-# assertions rejects as a parse error, the case that matters); scene.cpp has no assert.
+# assertions rejects as a parse error, the case that matters); core/scene has no assert.
 surf4_add_fuzzer(scene_fuzz
-  SOURCES ${PROJECT_SOURCE_DIR}/core/io/scene.cpp ${PROJECT_SOURCE_DIR}/core/os/atomic_file.cpp
+  SOURCES ${PROJECT_SOURCE_DIR}/core/scene/scene.cpp ${PROJECT_SOURCE_DIR}/core/scene/scene_toml.cpp
+          ${PROJECT_SOURCE_DIR}/core/os/atomic_file.cpp ${PROJECT_SOURCE_DIR}/core/util/number_text.cpp
+          # what the schema's checks name: presets and expressions, colormaps
+          ${fuzz_expr_sources} ${PROJECT_SOURCE_DIR}/core/ops/interval_ops.cpp ${PROJECT_SOURCE_DIR}/core/shade/colormap.cpp
   FLAGS -DTOML_HEADER_ONLY=1 -DNDEBUG -fno-sanitize=float-cast-overflow
   DICT ${CMAKE_CURRENT_SOURCE_DIR}/scene.dict
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_scene)

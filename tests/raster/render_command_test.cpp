@@ -81,7 +81,7 @@ TEST(DemoCommand, WritesImagesAndAContactSheet) {
   surf4::ImageMetadata meta;
   surf4::read_image((fs::path(dir) / "d.png").string(), &meta);
   ASSERT_FALSE(meta.parameters.empty());
-  EXPECT_NE(meta.parameters[0].second.find("preset = 'd'"), std::string::npos);
+  EXPECT_NE(meta.parameters[0].second.find("preset = \"d\""), std::string::npos);
   fs::remove_all(dir);
 }
 
