@@ -20,7 +20,7 @@
 #include "core/expr/presets.h"
 #include "core/sample/sampler.h"
 #include "core/util/timing.h"
-#include "tests/core/boundary_test_support.h"
+#include "tests/core/boundary/boundary_test_support.h"
 
 namespace {
 

@@ -1,4 +1,6 @@
-# One GoogleTest executable per folder under tests/ (tests/core -> surf4_core_tests, ...).
+# One GoogleTest executable per folder under tests/ (tests/core -> surf4_core_tests, ...), from
+# every .cpp below it: tests/core/<module>/ mirrors core/<module>/. tests/support holds headers
+# only (shared helpers, the conformance suites that backend folders instantiate).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 find_library(MPFI_LIBRARY mpfi REQUIRED)
@@ -9,7 +11,7 @@ file(GLOB SURF4_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURREN
 foreach(dir ${SURF4_TEST_DIRS})
   if(IS_DIRECTORY ${dir})
     get_filename_component(module ${dir} NAME)
-    file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+    file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
     if(sources)
       set(target surf4_${module}_tests)
       add_executable(${target} ${sources})

@@ -1,6 +1,7 @@
 // `surf4 animate` end to end (frame counts, first and last frames equal `surf4 render` at the
-// same zoom, MP4 through ffprobe, bad input, Ctrl-C), and its parts: angle paths, the fitted
-// sequence zoom, the GIF encoder (exact round trip, no banding on a cyclic colormap).
+// same zoom, MP4 through ffprobe, bad input, Ctrl-C; no banding in the GIF on a cyclic colormap).
+// Its parts are tested with their modules: tests/core/view (paths, the fitted sequence zoom) and
+// tests/core/io (the GIF encoder, output names).
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -13,7 +14,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <regex>
 #include <string>
 #include <thread>
@@ -22,10 +22,7 @@
 #include "tests/support/cli_run.h"
 #include "core/io/animation_io.h"
 #include "core/os/process.h"
-#include "core/io/gif_encoder.h"
 #include "core/io/image_io.h"
-#include "core/view/path.h"
-#include "core/view/view_sequence.h"
 #include "gl/image_diff.h"
 
 
@@ -260,134 +257,6 @@ TEST(AnimateCommand, CtrlCLeavesNoPartialOutput) {
   std::vector<std::string> left;
   for (const auto& e : fs::recursive_directory_iterator(dir)) left.push_back(e.path().string());
   EXPECT_TRUE(left.empty()) << left.size() << " left, e.g. " << left.front();
-}
-
-TEST(AnglePath, SegmentIsTheStraightLineWithExactEnds) {
-  const surf4::EulerAngles a{10, 20, 30, 40, 50, 60}, b{-10, 0, 90, 40, 5, 0};
-  const surf4::AnglePath p = surf4::AnglePath::segment(a, b);
-  const std::vector<surf4::EulerAngles> f = p.frames(5);
-  ASSERT_EQ(f.size(), 5u);
-  EXPECT_EQ(f.front(), a);
-  EXPECT_EQ(f.back(), b);
-  for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(f[1][i], 0.75 * a[i] + 0.25 * b[i]);
-  EXPECT_EQ(p.frames(1).front(), a);
-}
-
-TEST(AnglePath, CatmullRomPassesThroughKeyframesAndEasesAtOpenEnds) {
-  const std::vector<surf4::EulerAngles> keys = {{0, 0, 0, 0, 0, 0}, {30, 60, 0, 10, 0, 0}, {90, 0, 45, 10, 20, 0}, {0, 30, 0, 0, 0, 90}};
-  const surf4::AnglePath p = surf4::AnglePath::catmull_rom(keys);
-  EXPECT_FALSE(p.closed());
-  for (int j = 0; j < 4; ++j)
-    for (int i = 0; i < 6; ++i) EXPECT_NEAR(p.at(j / 3.0)[i], keys[j][i], 1e-12) << j;
-  // At rest at the ends: the change over a small step is second order, about
-  // (3h)^2 (3 |key difference| + |tangent|) <= 3e-5 here, where a nonzero end slope s would
-  // move it by 3h |s| (3e-3 for s = 10).
-  const double h = 1e-4;
-  for (int i = 0; i < 6; ++i) {
-    EXPECT_LT(std::abs(p.at(h)[i] - keys[0][i]), 1e-3);
-    EXPECT_LT(std::abs(p.at(1 - h)[i] - keys[3][i]), 1e-3);
-  }
-  // Smooth through an inner keyframe: equal one-sided slopes. One-sided differences are off
-  // by about h |f''| / 2 and f'' jumps at a keyframe, so the step must be small.
-  const double hs = 1e-7;
-  for (int i = 0; i < 6; ++i) {
-    const double left = (p.at(1 / 3.0)[i] - p.at(1 / 3.0 - hs)[i]) / hs, right = (p.at(1 / 3.0 + hs)[i] - p.at(1 / 3.0)[i]) / hs;
-    EXPECT_NEAR(left, right, 1e-2 * (1 + std::abs(left)));
-  }
-}
-
-TEST(AnglePath, ClosedPathHasEqualSlopesWhereItWraps) {
-  const std::vector<surf4::EulerAngles> keys = {{0, 0, 0, 0, 0, 0}, {90, 30, 0, 0, 0, 0}, {0, 60, 90, 0, 0, 0}, {0, 0, 0, 0, 0, 0}};
-  const surf4::AnglePath p = surf4::AnglePath::catmull_rom(keys);
-  EXPECT_TRUE(p.closed());
-  const double h = 1e-5;
-  for (int i = 0; i < 3; ++i) {
-    const double start = (p.at(h)[i] - p.at(0)[i]) / h, end = (p.at(1)[i] - p.at(1 - h)[i]) / h;
-    EXPECT_NEAR(start, end, 1e-2 * (1 + std::abs(start))) << i;
-  }
-  EXPECT_NE((p.at(h)[0] - p.at(0)[0]) / h, 0.0);  // not at rest
-}
-
-TEST(SequenceFit, EveryFrameFitsAndTheTightestTouchesTheMargin) {
-  // Points on a torus-like surface in R4, shifted off the origin.
-  surf4::PointSet ps;
-  for (int i = 0; i < 400; ++i) {
-    const double u = 0.0157 * i * 7, v = 0.0157 * i * 3;
-    const float p[12] = {float(1 + std::cos(u)), float(std::sin(u) + 0.5), float(2 * std::cos(v)), float(std::sin(v) - 1)};
-    ps.data.insert(ps.data.end(), p, p + 12);
-  }
-  const std::vector<surf4::EulerAngles> frames = surf4::AnglePath::segment({0, 0, 0, 0, 0, 0}, {0, 90, 0, 45, 0, 0}).frames(9);
-  const surf4::SequenceFit fit = surf4::fit_sequence(frames, 200, 100, ps);
-  double worst = 0;
-  for (const auto& f : frames) {
-    const surf4::View v = surf4::sequence_view(f, 200, 100, fit);
-    const auto ns = v.ndc_scale();
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-      const float* q = ps.point(i);
-      const auto s = v.project({q[0], q[1], q[2], q[3]});
-      worst = std::max({worst, std::abs(s[0] * ns[0]), std::abs(s[1] * ns[1])});
-    }
-  }
-  EXPECT_NEAR(worst, surf4::kFitMargin, 1e-9);
-}
-
-// A frame of at most 256 colours goes through LZW and back exactly, across table resets.
-TEST(GifEncoder, FewColoursRoundTripExactly) {
-  const std::string dir = folder("lzw");
-  std::mt19937 rng(7);
-  surf4::Image im = surf4::Image::make(300, 200, surf4::Image::Format::RGBA8);
-  for (std::size_t i = 0; i < im.pixels(); ++i) {
-    const uint32_t c = rng() % 256;  // 256 colours, noisy: thousands of codes, many clears
-    im.rgba8[4 * i] = static_cast<uint8_t>(c);
-    im.rgba8[4 * i + 1] = static_cast<uint8_t>(255 - c);
-    im.rgba8[4 * i + 2] = static_cast<uint8_t>((c * 7) & 0xFF);
-    im.rgba8[4 * i + 3] = 255;
-  }
-  for (int y = 0; y < 40; ++y)  // and a run-heavy stripe of colour 0
-    for (int x = 0; x < 300; ++x) {
-      uint8_t* p = &im.rgba8[4 * (static_cast<std::size_t>(y) * 300 + x)];
-      p[0] = 0, p[1] = 255, p[2] = 0;
-    }
-  const surf4::GifFrame f = surf4::quantize_frame(im);
-  EXPECT_EQ(f.palette.size, 256);
-  std::vector<uint8_t> bytes = surf4::gif_header(300, 200, "test");
-  for (int k = 0; k < 2; ++k) {
-    const std::vector<uint8_t> fr = surf4::encode_gif_frame(f, surf4::gif_delay(k, 25));
-    bytes.insert(bytes.end(), fr.begin(), fr.end());
-  }
-  bytes.push_back(surf4::kGifTrailer);
-  const std::string path = dir + "/few.gif";
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  const std::vector<surf4::Image> back = surf4::read_animation_frames(path);
-  ASSERT_EQ(back.size(), 2u);
-  for (const surf4::Image& b : back) {
-    ASSERT_EQ(b.width, 300);
-    ASSERT_EQ(b.height, 200);
-    for (std::size_t i = 0; i < im.pixels(); ++i)
-      for (int c = 0; c < 3; ++c) ASSERT_EQ(b.rgba8[4 * i + c], im.rgba8[4 * i + c]) << "pixel " << i;
-  }
-}
-
-TEST(GifEncoder, DelaysKeepTheAverageRate) {
-  int sum = 0;
-  for (int k = 0; k < 30; ++k) sum += surf4::gif_delay(k, 30);
-  EXPECT_EQ(sum, 100);
-  EXPECT_EQ(surf4::gif_delay(0, 30), 3);
-  EXPECT_EQ(surf4::gif_delay(0, 10), 10);
-  EXPECT_EQ(surf4::gif_delay(5, 200), 1);  // never 0 (some viewers read 0 as "as slow as you like")
-}
-
-TEST(AnimationTarget, NamesPickTheFormat) {
-  EXPECT_EQ(surf4::animation_target("x/a.GIF").kind, surf4::AnimationKind::Gif);
-  EXPECT_EQ(surf4::animation_target("a.mp4").kind, surf4::AnimationKind::Mp4);
-  const surf4::AnimationTarget s = surf4::animation_target("f/frame_%04d.exr");
-  EXPECT_EQ(s.kind, surf4::AnimationKind::Sequence);
-  EXPECT_EQ(s.format, surf4::Image::Format::RGBAF32);
-  EXPECT_EQ(surf4::sequence_frame_path("f/frame_%04d.png", 12), "f/frame_0012.png");
-  EXPECT_EQ(surf4::sequence_frame_path("100%%_%d.png", 3), "100%_3.png");
-  EXPECT_THROW(surf4::animation_target("a.webm"), surf4::AnimationFileError);
-  EXPECT_THROW(surf4::animation_target("a_%s.png"), surf4::AnimationFileError);
-  EXPECT_THROW(surf4::animation_target("a_%04d.gif"), surf4::AnimationFileError);
 }
 
 }  // namespace

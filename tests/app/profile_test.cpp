@@ -1,6 +1,6 @@
 // `surf4 profile` end to end (one row per cell with its columns, coverage improving with depth
-// on a smooth preset, the gnuplot chart, bad input) and its parts: the exact nearest-point grid
-// against brute force, mask closing and the hole fraction.
+// on a smooth preset, the gnuplot chart, bad input). Its parts (the nearest-point grid, mask
+// closing, the hole fraction) are tested in tests/core/sample.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -9,9 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <map>
-#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -19,8 +17,6 @@
 #include "tests/support/cli_run.h"
 #include "core/io/animation_io.h"
 #include "core/os/process.h"
-#include "core/sample/coverage.h"
-#include "core/sample/nearest_grid.h"
 
 namespace {
 
@@ -132,79 +128,6 @@ TEST(ProfileCommand, BadInputExitsTwo) {
   }
   EXPECT_EQ(run("profile --depths 8 -o " + dir + "/t.csv").status, 2);  // no map
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 0);
-}
-
-double brute(const std::vector<float>& pts, const float* q) {
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < pts.size(); i += 4) {
-    double s = 0;
-    for (int a = 0; a < 4; ++a) s += (double(q[a]) - pts[i + a]) * (double(q[a]) - pts[i + a]);
-    best = std::min(best, s);
-  }
-  return std::sqrt(best);
-}
-
-TEST(NearestGrid, MatchesBruteForceNearAndFar) {
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(0, 2 * M_PI), n(-1, 1);
-  // A torus patch in R4 with a gap, and a small far cluster.
-  std::vector<float> pts;
-  for (int i = 0; i < 3000; ++i) {
-    const double s = u(rng), t = 0.8 * u(rng);
-    for (double v : {std::cos(s), std::sin(s), 0.7 * std::cos(t), 0.7 * std::sin(t)}) pts.push_back(static_cast<float>(v));
-  }
-  for (int i = 0; i < 20; ++i)
-    for (int a = 0; a < 4; ++a) pts.push_back(static_cast<float>(5 + 0.01 * n(rng)));
-  const surf4::NearestGrid grid(pts.data(), pts.size() / 4, 4);
-  EXPECT_EQ(grid.size(), 3020u);
-  std::vector<float> queries;
-  for (int i = 0; i < 2000; ++i) {
-    const double s = u(rng), t = u(rng), e = i % 10 == 0 ? 3 * n(rng) : 0.05 * n(rng);  // near S, in the gap, far off
-    for (double v : {std::cos(s) + e, std::sin(s) - e, 0.7 * std::cos(t), 0.7 * std::sin(t) + e}) queries.push_back(static_cast<float>(v));
-  }
-  for (float v : {40.0f, -3.0f, 2.5f, 9.0f}) queries.push_back(v);  // outside the grid's key range
-  const std::vector<float> d = grid.nearest_distances(queries.data(), queries.size() / 4, 4);
-  ASSERT_EQ(d.size(), queries.size() / 4);
-  for (std::size_t i = 0; i < d.size(); ++i) {
-    const double b = brute(pts, &queries[4 * i]);
-    ASSERT_EQ(d[i], static_cast<float>(b)) << "query " << i;
-    const double one = grid.nearest({queries[4 * i], queries[4 * i + 1], queries[4 * i + 2], queries[4 * i + 3]});
-    ASSERT_EQ(one, b) << "query " << i;
-  }
-  const surf4::NearestGrid empty(pts.data(), 0, 4);
-  EXPECT_TRUE(std::isinf(empty.nearest({0, 0, 0, 0})));
-}
-
-TEST(Coverage, StatisticsOfTheNearestDistances) {
-  // Sample: the origin. Reference: 100 points at distances 0.01, 0.02, ..., 1.00 along x.
-  const std::vector<float> sample = {0, 0, 0, 0};
-  std::vector<float> ref;
-  for (int i = 1; i <= 100; ++i) ref.insert(ref.end(), {0.01f * i, 0, 0, 0});
-  const surf4::CoverageStats s = surf4::coverage(surf4::NearestGrid(sample.data(), 1, 4), ref);
-  EXPECT_EQ(s.queries, 100u);
-  EXPECT_FLOAT_EQ(static_cast<float>(s.max), 1.0f);
-  EXPECT_FLOAT_EQ(static_cast<float>(s.p99), 0.99f);
-  EXPECT_NEAR(s.mean, 0.505, 1e-6);
-}
-
-TEST(Coverage, ClosingFillsPinholesAndHoleFractionCountsTheRest) {
-  const int w = 8, h = 6;
-  std::vector<uint8_t> m(w * h, 0);
-  for (int y = 1; y < 5; ++y)
-    for (int x = 1; x < 7; ++x) m[y * w + x] = 1;
-  m[2 * w + 3] = 0;  // a pinhole
-  const std::vector<uint8_t> closed = surf4::close_mask(m, w, h, 1);
-  EXPECT_EQ(closed[2 * w + 3], 1) << "the pinhole is filled";
-  for (int i = 0; i < w * h; ++i) {
-    if (i == 2 * w + 3) continue;
-    EXPECT_EQ(closed[i], m[i]) << "pixel " << i << " moved";
-  }
-  EXPECT_DOUBLE_EQ(surf4::hole_fraction(closed, m), 1.0 / 24);
-  EXPECT_DOUBLE_EQ(surf4::hole_fraction(closed, closed), 0.0);
-  EXPECT_DOUBLE_EQ(surf4::hole_fraction(std::vector<uint8_t>(4, 0), std::vector<uint8_t>(4, 0)), 0.0);
-  // A footprint touching the image border keeps its border pixels.
-  const std::vector<uint8_t> full(w * h, 1);
-  EXPECT_EQ(surf4::close_mask(full, w, h, 2), full);
 }
 
 }  // namespace

@@ -10,7 +10,7 @@
 #include <random>
 
 #include "core/eval/point_evaluator.h"
-#include "tests/core/point_test_support.h"
+#include "tests/support/point_test_support.h"
 
 namespace surf4 {
 namespace {

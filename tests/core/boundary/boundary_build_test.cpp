@@ -12,7 +12,7 @@
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
 #include "core/sample/sampler.h"
-#include "tests/core/boundary_test_support.h"
+#include "tests/core/boundary/boundary_test_support.h"
 
 namespace surf4 {
 namespace {

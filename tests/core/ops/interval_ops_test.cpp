@@ -15,7 +15,7 @@
 #include "core/ops/interval.h"
 #include "core/ops/interval_ops_elementary.h"
 #include "core/ops/interval_ops_lanes.h"
-#include "tests/core/interval_test_oracle.h"
+#include "tests/support/interval_test_oracle.h"
 
 namespace surf4 {
 namespace {

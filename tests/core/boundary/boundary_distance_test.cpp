@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "tests/core/boundary_test_support.h"
+#include "tests/core/boundary/boundary_test_support.h"
 
 namespace surf4 {
 namespace {

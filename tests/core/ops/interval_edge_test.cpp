@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "core/ops/interval.h"
-#include "tests/core/interval_test_oracle.h"
+#include "tests/support/interval_test_oracle.h"
 
 namespace surf4 {
 namespace {

@@ -1,6 +1,6 @@
 // The ITF1788 interval test vectors (the IEEE 1788 test suites of libieeep1788, MPFI, FI_LIB,
 // C-XSC and the atan2 suite) for every operation surf4 has, converted by
-// tests/core/data/itf1788/convert.py into plain hex-float lines. Each surf4 result must contain
+// tests/core/ops/data/itf1788/convert.py into plain hex-float lines. Each surf4 result must contain
 // the expected (binary64-tightest) result: any non-containing result fails the test. A summary
 // per operation tells how many ulps each bound lies outside the expected one.
 //
@@ -56,7 +56,7 @@ bool read_interval(std::istringstream& in, Interval& v) {
 
 std::vector<Vector> load(const std::string& file) {
   std::vector<Vector> out;
-  std::ifstream f(std::string(SURF4_SOURCE_DIR).append("/tests/core/data/itf1788/").append(file));
+  std::ifstream f(std::string(SURF4_SOURCE_DIR).append("/tests/core/ops/data/itf1788/").append(file));
   EXPECT_TRUE(f.good()) << "cannot read " << file;
   std::string line;
   for (int n = 1; std::getline(f, line); ++n) {

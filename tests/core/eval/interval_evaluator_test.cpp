@@ -13,8 +13,8 @@
 #include "core/eval/interval_evaluator.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
-#include "tests/core/interval_test_oracle.h"
-#include "tests/core/point_test_support.h"
+#include "tests/support/interval_test_oracle.h"
+#include "tests/support/point_test_support.h"
 
 namespace surf4 {
 namespace {

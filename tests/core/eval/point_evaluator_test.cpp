@@ -11,7 +11,7 @@
 
 #include "core/ops/point_ops.h"
 #include "core/eval/point_program.h"
-#include "tests/core/point_test_support.h"
+#include "tests/support/point_test_support.h"
 
 namespace surf4 {
 namespace {

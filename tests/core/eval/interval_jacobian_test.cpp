@@ -15,7 +15,7 @@
 #include "core/eval/interval_jacobian_evaluator.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
-#include "tests/core/interval_test_oracle.h"
+#include "tests/support/interval_test_oracle.h"
 
 namespace surf4 {
 namespace {

@@ -8,7 +8,7 @@
 #include "core/eval/point_evaluator.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
-#include "tests/core/point_test_support.h"
+#include "tests/support/point_test_support.h"
 
 namespace surf4 {
 namespace {
