@@ -34,6 +34,8 @@ struct BackendScene {
   std::string colormap = "twilight";
   int size = 256;
   Image::Format format = Image::Format::RGBA8;
+  // Transparent by default: alpha > 0 then marks the pixels some point covered.
+  std::array<double, 4> background{0.0, 0.0, 0.0, 0.0};
 };
 
 // One frame of a library PreparedScene (pipeline/scene_render.h): its points and settings, and
@@ -71,8 +73,7 @@ inline PreparedScene prepare(const BackendScene& s) {
   scene.colormap = s.colormap;
   scene.point_size = s.point_size;
   scene.composite = std::string(composite_name(s.composite));
-  // Transparent background: alpha > 0 then marks the pixels some point covered.
-  scene.background = {0.0, 0.0, 0.0, 0.0};
+  scene.background = s.background;
   const SceneSurface surface{nullptr, [] { return Box::cube(4, -2, 2); }};
   surf4::PreparedScene prepared = prepare_scene(scene, ps, surface, s.format);
   PreparedScene p;

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "core/eval/point_evaluator.h"
+#include "tests/support/eval_backends.h"
 #include "tests/support/point_test_support.h"
 
 namespace surf4 {
@@ -86,44 +87,49 @@ void expect_jacobian_near(const std::vector<T>& got, const std::vector<double>& 
         << where << ", entry " << i;
 }
 
-template <typename T>
-void check_op_gradients(double rel, PointMath math) {
-  std::mt19937_64 rng(21);
-  for (const GradCase& c : grad_cases()) {
-    for (int imm : c.op == Opcode::PowInt ? kPowIntExponents : std::vector<int>{0}) {
-      const Tape tape = op_tape(c.op, imm);
-      GradientEvaluator<T> ev(tape, math);
-      MpfrTape ref(tape);
-      std::uniform_real_distribution<double> da(c.lo, c.hi), db(c.blo, c.bhi);
-      for (int i = 0; i < 300; ++i) {
-        const T xt[2] = {T(da(rng)), T(db(rng))};
-        if (near_singularity(c.op, xt[0], xt[1])) continue;
-        const std::vector<double> x = {double(xt[0]), double(xt[1])};
-        T value;
-        std::vector<T> jac(2);
-        ev.eval(xt, &value, jac.data());
-        const std::string where = std::string(name(c.op)) + " imm " + std::to_string(imm) +
-                                  " at (" + std::to_string(x[0]) + ", " + std::to_string(x[1]) +
-                                  ")";
-        expect_jacobian_near(jac, ref.jacobian(x), rel, where);
-        ASSERT_NEAR(double(value), ref.value(x)[0], rel * std::max(1.0, std::abs(ref.value(x)[0])))
-            << where;
+// Every opcode's value and derivatives against MPFR: a typed suite, run on every gradient
+// evaluator backend (tests/support/eval_backends.h): a new backend is one adapter there and one
+// entry here. Derivatives take a few roundings of their own: 1e-12 relative in double, 2e-5 in float.
+template <typename Backend>
+class GradientAccuracy : public ::testing::Test {
+ protected:
+  using T = typename Backend::Scalar;
+  static constexpr double kRel = sizeof(T) == sizeof(double) ? 1e-12 : 2e-5;
+  static void check_op_gradients(PointMath math) {
+    std::mt19937_64 rng(21);
+    for (const GradCase& c : grad_cases()) {
+      for (int imm : c.op == Opcode::PowInt ? kPowIntExponents : std::vector<int>{0}) {
+        const Tape tape = op_tape(c.op, imm);
+        Backend ev(tape, math);
+        MpfrTape ref(tape);
+        std::uniform_real_distribution<double> da(c.lo, c.hi), db(c.blo, c.bhi);
+        std::vector<T> xs;
+        for (int i = 0; i < 300; ++i) {
+          const T xt[2] = {T(da(rng)), T(db(rng))};
+          if (near_singularity(c.op, xt[0], xt[1])) continue;
+          xs.insert(xs.end(), xt, xt + 2);
+        }
+        const int count = static_cast<int>(xs.size() / 2);
+        std::vector<T> values(count), jacs(2 * static_cast<std::size_t>(count));
+        ev.eval(count, xs.data(), values.data(), jacs.data());
+        for (int i = 0; i < count; ++i) {
+          const std::vector<double> x = {double(xs[2 * i]), double(xs[2 * i + 1])};
+          const std::string where = std::string(name(c.op)) + " imm " + std::to_string(imm) + " at (" +
+                                    std::to_string(x[0]) + ", " + std::to_string(x[1]) + ")";
+          expect_jacobian_near(std::vector<T>(jacs.begin() + 2 * i, jacs.begin() + 2 * i + 2), ref.jacobian(x), kRel, where);
+          ASSERT_NEAR(double(values[i]), ref.value(x)[0], kRel * std::max(1.0, std::abs(ref.value(x)[0]))) << where;
+        }
       }
     }
   }
-}
-TEST(GradientEvaluator, EveryOpcodeMatchesMpfrDouble) {
-  check_op_gradients<double>(1e-12, PointMath::Libm);
-}
-TEST(GradientEvaluator, EveryOpcodeMatchesMpfrFloat) {
-  check_op_gradients<float>(2e-5, PointMath::Libm);
-}
-TEST(GradientEvaluator, VectorMathMatchesMpfrDouble) {
-  check_op_gradients<double>(1e-12, PointMath::Vector);
-}
-TEST(GradientEvaluator, VectorMathMatchesMpfrFloat) {
-  check_op_gradients<float>(2e-5, PointMath::Vector);
-}
+};
+using GradientBackends =
+    ::testing::Types<testing::SingleGradientBackend<double>, testing::SingleGradientBackend<float>,
+                     testing::BatchGradientBackend<double>, testing::BatchGradientBackend<float>>;
+TYPED_TEST_SUITE(GradientAccuracy, GradientBackends, testing::EvalBackendName);
+
+TYPED_TEST(GradientAccuracy, EveryOpcodeMatchesMpfr) { TestFixture::check_op_gradients(PointMath::Libm); }
+TYPED_TEST(GradientAccuracy, VectorMathMatchesMpfr) { TestFixture::check_op_gradients(PointMath::Vector); }
 
 TEST(GradientEvaluator, CompositeTapesMatchMpfr) {
   for (const Tape& t : composite_tapes())

@@ -1,18 +1,21 @@
 // The interval evaluators on whole expressions: the presets of docs/DESIGN.md §8 (compiled) and
 // hand-built tapes that use every operation, checked against 256-bit MPFR samples and the MPFI
-// natural extension, for tightness on small boxes, and batched against single bit for bit.
+// natural extension, for tightness on small boxes — a typed suite run on every interval
+// evaluator backend (tests/support/eval_backends.h) — and batched against single bit for bit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/eval/interval_evaluator.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
+#include "tests/support/eval_backends.h"
 #include "tests/support/interval_test_oracle.h"
 #include "tests/support/point_test_support.h"
 
@@ -132,81 +135,105 @@ std::string show_box(const std::vector<Interval>& box) {
   return s;
 }
 
-// Runs boxes through both evaluators: the single results are checked by `check`, and the
-// batched results (in batches of varying sizes) must equal them bit for bit, clip flags too.
-template <class Check>
-void run_both(const Tape& t, std::vector<std::vector<Interval>> boxes, Check check, int& mismatches) {
-  IntervalEvaluator single(t);
-  BatchIntervalEvaluator batch(t);
-  const int n = t.num_vars, m = t.num_outputs(), B = BatchIntervalEvaluator::kMaxBatch;
-  std::vector<std::vector<Interval>> out(boxes.size(), std::vector<Interval>(m));
-  std::vector<bool> clipped(boxes.size());
-  for (size_t i = 0; i < boxes.size(); ++i) {
-    clipped[i] = single.eval(boxes[i].data(), out[i].data());
-    check(boxes[i], out[i], clipped[i]);
+// The soundness suite, run on every interval evaluator backend: a new backend is one adapter
+// in tests/support/eval_backends.h and one entry here.
+template <typename Backend>
+class IntervalSoundness : public ::testing::Test {
+ protected:
+  // Evaluates `boxes` on the backend; `check` sees each box with its enclosures and clip flag.
+  template <class Check>
+  static void run(const Tape& t, const std::vector<std::vector<Interval>>& boxes, Check check) {
+    Backend backend(t);
+    const int n = t.num_vars, m = t.num_outputs();
+    std::vector<Interval> flat, out(boxes.size() * m);
+    for (const auto& b : boxes) flat.insert(flat.end(), b.begin(), b.begin() + n);
+    std::unique_ptr<bool[]> clipped(new bool[boxes.size()]);
+    backend.eval(static_cast<int>(boxes.size()), flat.data(), out.data(), clipped.get());
+    for (size_t i = 0; i < boxes.size(); ++i)
+      check(boxes[i], std::vector<Interval>(out.begin() + i * m, out.begin() + (i + 1) * m), clipped[i]);
   }
-  std::vector<std::vector<double>> lo(n, std::vector<double>(B)), hi(n, std::vector<double>(B));
-  std::vector<std::vector<double>> olo(m, std::vector<double>(B)), ohi(m, std::vector<double>(B));
-  std::vector<const double*> L(n), H(n);
-  std::vector<double*> OL(m), OH(m);
-  for (int v = 0; v < n; ++v) L[v] = lo[v].data(), H[v] = hi[v].data();
-  for (int k = 0; k < m; ++k) OL[k] = olo[k].data(), OH[k] = ohi[k].data();
-  const int sizes[] = {B, 1, 7, B - 1, 100};
-  for (size_t start = 0, round = 0; start < boxes.size(); ++round) {
-    const int count = static_cast<int>(std::min<size_t>(sizes[round % 5], boxes.size() - start));
-    for (int i = 0; i < count; ++i)
-      for (int v = 0; v < n; ++v) lo[v][i] = boxes[start + i][v].lo, hi[v][i] = boxes[start + i][v].hi;
-    batch.eval(count, L.data(), H.data(), OL.data(), OH.data());
-    for (int i = 0; i < count; ++i) {
-      bool same = batch.clipped(i) == clipped[start + i];
-      for (int k = 0; k < m; ++k) {
-        same = same && std::memcmp(&olo[k][i], &out[start + i][k].lo, sizeof(double)) == 0 &&
-               std::memcmp(&ohi[k][i], &out[start + i][k].hi, sizeof(double)) == 0;
-      }
-      if (!same && ++mismatches <= 5) ADD_FAILURE() << "batched differs from single on " << show_box(boxes[start + i]);
-    }
-    start += count;
+  // One box.
+  static bool eval(const Tape& t, std::vector<Interval> box, Interval* out) {
+    Backend backend(t);
+    bool clipped = false;
+    backend.eval(1, box.data(), out, &clipped);
+    return clipped;
   }
-}
+};
+using IntervalBackends = ::testing::Types<testing::SingleIntervalBackend, testing::BatchIntervalBackend>;
+TYPED_TEST_SUITE(IntervalSoundness, IntervalBackends, testing::EvalBackendName);
 
-TEST(IntervalEvaluator, PresetsAreSoundAndBatchedMatchesSingle) {
+TYPED_TEST(IntervalSoundness, PresetsAreSound) {
   BoxGen g(11);
-  int failures = 0, mismatches = 0;
+  int failures = 0;
   const std::vector<Tape> tapes = preset_tapes();
   for (size_t p = 0; p < tapes.size(); ++p) {
     const Tape& t = tapes[p];
     std::vector<std::vector<Interval>> boxes;
     for (int i = 0; i < 1000; ++i) boxes.push_back(random_box(g, t.num_vars));
     const std::string what(presets()[p].name);
-    run_both(t, boxes, [&](const std::vector<Interval>& box, const std::vector<Interval>& out, bool clipped) {
+    TestFixture::run(t, boxes, [&](const std::vector<Interval>& box, const std::vector<Interval>& out, bool clipped) {
       EXPECT_FALSE(clipped) << what;  // the presets are defined everywhere
       check_samples(t, box, out, clipped, g, failures, what + " " + show_box(box));
-    }, mismatches);
+    });
   }
   EXPECT_EQ(failures, 0);
-  EXPECT_EQ(mismatches, 0);
 }
 
-TEST(IntervalEvaluator, EveryOperationComposedIsSoundAndBatchedMatchesSingle) {
+TYPED_TEST(IntervalSoundness, EveryOperationComposedIsSound) {
   BoxGen g(12);
-  int failures = 0, mismatches = 0, clipped_boxes = 0, empty_outputs = 0;
+  int failures = 0, clipped_boxes = 0, empty_outputs = 0;
   for (const Tape& t : all_op_tapes()) {
     std::vector<std::vector<Interval>> boxes;
     for (int i = 0; i < 2500; ++i) boxes.push_back(random_box(g, t.num_vars));
-    run_both(t, boxes, [&](const std::vector<Interval>& box, const std::vector<Interval>& out, bool clipped) {
+    TestFixture::run(t, boxes, [&](const std::vector<Interval>& box, const std::vector<Interval>& out, bool clipped) {
       clipped_boxes += clipped;
       for (const Interval& o : out) {
         EXPECT_FALSE(std::isnan(o.lo) || std::isnan(o.hi));
         empty_outputs += o.empty();
       }
       check_samples(t, box, out, clipped, g, failures, t.to_string() + show_box(box));
-    }, mismatches);
+    });
   }
   EXPECT_EQ(failures, 0);
-  EXPECT_EQ(mismatches, 0);
   // The boxes do reach outside the domains, and whole components become empty.
   EXPECT_GT(clipped_boxes, 1000);
   EXPECT_GT(empty_outputs, 100);
+}
+
+// Boxes through both evaluators: the batched results (in batches of varying sizes) must equal
+// the single ones bit for bit, clip flags too.
+int batched_mismatches(const Tape& t, const std::vector<std::vector<Interval>>& boxes) {
+  testing::SingleIntervalBackend single(t);
+  testing::BatchIntervalBackend batch(t);
+  const int n = t.num_vars, m = t.num_outputs();
+  std::vector<Interval> flat, a(boxes.size() * m), b(boxes.size() * m);
+  for (const auto& box : boxes) flat.insert(flat.end(), box.begin(), box.begin() + n);
+  std::unique_ptr<bool[]> ca(new bool[boxes.size()]), cb(new bool[boxes.size()]);
+  single.eval(static_cast<int>(boxes.size()), flat.data(), a.data(), ca.get());
+  batch.eval(static_cast<int>(boxes.size()), flat.data(), b.data(), cb.get());
+  int mismatches = 0;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    bool same = ca[i] == cb[i];
+    for (int k = 0; k < m; ++k)
+      same = same && std::memcmp(&a[i * m + k].lo, &b[i * m + k].lo, sizeof(double)) == 0 &&
+             std::memcmp(&a[i * m + k].hi, &b[i * m + k].hi, sizeof(double)) == 0;
+    if (!same && ++mismatches <= 5) ADD_FAILURE() << "batched differs from single on " << show_box(boxes[i]);
+  }
+  return mismatches;
+}
+
+TEST(BatchIntervalEvaluator, EqualsSingleBitForBitOnPresetsAndEveryOperation) {
+  BoxGen g(14);
+  int mismatches = 0;
+  std::vector<Tape> tapes = preset_tapes();
+  for (Tape& t : all_op_tapes()) tapes.push_back(std::move(t));
+  for (const Tape& t : tapes) {
+    std::vector<std::vector<Interval>> boxes;
+    for (int i = 0; i < 2000; ++i) boxes.push_back(random_box(g, t.num_vars));
+    mismatches += batched_mismatches(t, boxes);
+  }
+  EXPECT_EQ(mismatches, 0);
 }
 
 // The MPFI natural extension of the same tape (x*x as a square, like the evaluators): ours,
@@ -255,13 +282,12 @@ bool mpfi_tape(const Tape& t, const std::vector<Interval>& box, std::vector<Mi>&
   return true;
 }
 
-TEST(IntervalEvaluator, PresetsContainTheNaturalExtensionAndAreTightOnSmallBoxes) {
+TYPED_TEST(IntervalSoundness, PresetsContainTheNaturalExtensionAndAreTightOnSmallBoxes) {
   BoxGen g(13);
   int failures = 0, compared = 0;
   const std::vector<Tape> tapes = preset_tapes();
   for (size_t p = 0; p < tapes.size(); ++p) {
     const Tape& t = tapes[p];
-    IntervalEvaluator ev(t);
     std::vector<Mi> slots(t.num_slots());
     std::vector<Interval> out(t.num_outputs());
     for (int i = 0; i < 500; ++i) {
@@ -272,7 +298,7 @@ TEST(IntervalEvaluator, PresetsContainTheNaturalExtensionAndAreTightOnSmallBoxes
         v = {c - r, c + r};
       }
       if (!mpfi_tape(t, box, slots)) continue;
-      ev.eval(box.data(), out.data());
+      TestFixture::eval(t, box, out.data());
       for (int k = 0; k < t.num_outputs(); ++k) {
         mpfi_srcptr ref = slots[t.outputs[k]];
         ++compared;
@@ -292,25 +318,21 @@ TEST(IntervalEvaluator, PresetsContainTheNaturalExtensionAndAreTightOnSmallBoxes
   EXPECT_GT(compared, 10000);
 }
 
-TEST(IntervalEvaluator, SquareOfSumAndEmptyComponents) {
+TYPED_TEST(IntervalSoundness, SquareOfSumAndEmptyComponents) {
   // x*x over [-1,2] is a square: [0,4], not [-2,4].
   Tape sq = compile_map("x*x, x*y", 2);
-  IntervalEvaluator ev(sq);
-  Interval box[2] = {{-1, 2}, {-1, 2}}, out[2];
-  EXPECT_FALSE(ev.eval(box, out));
+  Interval out[2];
+  EXPECT_FALSE(TestFixture::eval(sq, {{-1, 2}, {-1, 2}}, out));
   EXPECT_EQ(out[0].lo, 0.0);
   EXPECT_LE(out[0].hi, 4.0 + 1e-14);
   EXPECT_LE(out[1].lo, -2.0);
   // sqrt of a negative box empties that component only, and reports the clip.
   Tape t = compile_map("sqrt(x) + y, y", 2);
-  IntervalEvaluator e2(t);
-  Interval neg[2] = {{-3, -1}, {0, 1}};
-  EXPECT_TRUE(e2.eval(neg, out));
+  EXPECT_TRUE(TestFixture::eval(t, {{-3, -1}, {0, 1}}, out));
   EXPECT_TRUE(out[0].empty());
   EXPECT_FALSE(out[1].empty());
   // A NaN or inverted box side is an empty box: every component that uses it is empty.
-  Interval bad[2] = {{std::nan(""), 1}, {0, 1}};
-  e2.eval(bad, out);
+  TestFixture::eval(t, {{std::nan(""), 1}, {0, 1}}, out);
   EXPECT_TRUE(out[0].empty());
   EXPECT_EQ(out[1].lo, 0.0);
 }

@@ -1,5 +1,6 @@
-// Point evaluation: every opcode against libm, IEEE edge cases, batched against single bit
-// for bit, float against double, and the register program the evaluators run.
+// Point evaluation: every opcode against libm (a typed suite over every point evaluator
+// backend), IEEE edge cases, batched against single bit for bit, float against double, and the
+// register program the evaluators run.
 #include "core/eval/point_evaluator.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 
 #include "core/ops/point_ops.h"
 #include "core/eval/point_program.h"
+#include "tests/support/eval_backends.h"
 #include "tests/support/point_test_support.h"
 
 namespace surf4 {
@@ -138,44 +140,49 @@ double ulps(T got, T want) {
 }
 
 // Libm mode: libm's bits exactly. Vector mode: libmvec's documented bound (4 ulp from the
-// exact value, so within 5 of libm's result).
-template <typename T>
-void check_against_libm(PointMath math) {
-  std::mt19937_64 rng(7);
-  for (const OpCase& c : op_cases()) {
-    const std::vector<int> imms = c.op == Opcode::PowInt ? kPowIntExponents : std::vector<int>{0};
-    for (int imm : imms) {
-      const Tape tape = op_tape(c.op, imm);
-      PointEvaluator<T> ev(tape, math);
-      std::uniform_real_distribution<double> da(c.lo, c.hi), db(c.blo, c.bhi);
-      for (int i = 0; i < 2000; ++i) {
-        const T x[2] = {T(da(rng)), T(db(rng))};
-        T out;
-        ev.eval(x, &out);
-        const T want = reference<T>(c.op, x[0], x[1], imm);
-        if (c.op == Opcode::PowInt) {
-          // Products round once per step: a few ulps from pow's correctly rounded result.
-          const T tol = 4 * std::abs(imm) * std::numeric_limits<T>::epsilon() * std::abs(want);
-          ASSERT_NEAR(out, want, tol) << "x^" << imm << " at x = " << x[0];
-        } else if (math == PointMath::Libm) {
-          ASSERT_TRUE(same(out, want)) << name(c.op) << "(" << x[0] << ", " << x[1] << ") = " << out
-                                       << ", libm says " << want;
-        } else {
-          ASSERT_LE(ulps(out, want), 5.0) << name(c.op) << "(" << x[0] << ", " << x[1]
-                                          << ") = " << out << ", libm says " << want;
+// exact value, so within 5 of libm's result). A typed suite, run on every point evaluator
+// backend (tests/support/eval_backends.h): a new backend is one adapter there and one entry here.
+template <typename Backend>
+class PointAccuracy : public ::testing::Test {
+ protected:
+  using T = typename Backend::Scalar;
+  static void check_against_libm(PointMath math) {
+    std::mt19937_64 rng(7);
+    for (const OpCase& c : op_cases()) {
+      const std::vector<int> imms = c.op == Opcode::PowInt ? kPowIntExponents : std::vector<int>{0};
+      for (int imm : imms) {
+        const Tape tape = op_tape(c.op, imm);
+        Backend ev(tape, math);
+        std::uniform_real_distribution<double> da(c.lo, c.hi), db(c.blo, c.bhi);
+        constexpr int kCount = 2000;
+        std::vector<T> x(2 * kCount), out(kCount);
+        for (int i = 0; i < kCount; ++i) x[2 * i] = T(da(rng)), x[2 * i + 1] = T(db(rng));
+        ev.eval(kCount, x.data(), out.data());
+        for (int i = 0; i < kCount; ++i) {
+          const T a = x[2 * i], b = x[2 * i + 1];
+          const T want = reference<T>(c.op, a, b, imm);
+          if (c.op == Opcode::PowInt) {
+            // Products round once per step: a few ulps from pow's correctly rounded result.
+            const T tol = 4 * std::abs(imm) * std::numeric_limits<T>::epsilon() * std::abs(want);
+            ASSERT_NEAR(out[i], want, tol) << "x^" << imm << " at x = " << a;
+          } else if (math == PointMath::Libm) {
+            ASSERT_TRUE(same(out[i], want)) << name(c.op) << "(" << a << ", " << b << ") = " << out[i]
+                                            << ", libm says " << want;
+          } else {
+            ASSERT_LE(ulps(out[i], want), 5.0) << name(c.op) << "(" << a << ", " << b << ") = " << out[i]
+                                               << ", libm says " << want;
+          }
         }
       }
     }
   }
-}
-TEST(PointEvaluator, EveryOpcodeMatchesLibmDouble) { check_against_libm<double>(PointMath::Libm); }
-TEST(PointEvaluator, EveryOpcodeMatchesLibmFloat) { check_against_libm<float>(PointMath::Libm); }
-TEST(PointEvaluator, VectorMathWithinUlpsOfLibmDouble) {
-  check_against_libm<double>(PointMath::Vector);
-}
-TEST(PointEvaluator, VectorMathWithinUlpsOfLibmFloat) {
-  check_against_libm<float>(PointMath::Vector);
-}
+};
+using PointBackends = ::testing::Types<testing::SinglePointBackend<double>, testing::SinglePointBackend<float>,
+                                       testing::BatchPointBackend<double>, testing::BatchPointBackend<float>>;
+TYPED_TEST_SUITE(PointAccuracy, PointBackends, testing::EvalBackendName);
+
+TYPED_TEST(PointAccuracy, EveryOpcodeMatchesLibm) { TestFixture::check_against_libm(PointMath::Libm); }
+TYPED_TEST(PointAccuracy, VectorMathWithinUlpsOfLibm) { TestFixture::check_against_libm(PointMath::Vector); }
 
 double eval1(Opcode op, double a, double b = 0, int imm = 0, PointMath math = PointMath::Libm) {
   const Tape t = op_tape(op, imm);
