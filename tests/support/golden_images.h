@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
@@ -157,6 +158,8 @@ TEST_P(GoldenImage, MatchesTheCheckedInReference) {
   ASSERT_EQ(golden.height, im.height);
   const GoldenTolerance tol;
   const GoldenDiff d = golden_diff(golden, im, tol);
+  std::printf("[ golden   ] %s on %s: mean difference %.3f/255, %.3f %% of pixels off by more than %.0f/255, largest %.0f/255\n",
+              p.golden.name.c_str(), p.backend.name.c_str(), 255 * d.mean, 100 * d.off_fraction, 255 * tol.pixel, 255 * d.max);
   if (!golden_within(d, tol)) {
     const std::filesystem::path dir = std::filesystem::temp_directory_path() / "surf4_golden";
     std::filesystem::create_directories(dir);
