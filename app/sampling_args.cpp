@@ -66,8 +66,8 @@ Box SamplingArgs::box() const {
   b.dim = vars;
   if (v.size() == 2) {
     b = Box::cube(vars, v[0], v[1]);
-  } else if (v.size() == static_cast<size_t>(2 * vars)) {
-    for (int i = 0; i < vars; ++i) b.lo[i] = v[2 * i], b.hi[i] = v[2 * i + 1];
+  } else if (v.size() == 2 * static_cast<size_t>(vars)) {
+    for (int i = 0; i < vars; ++i) b.lo[i] = v[2 * static_cast<size_t>(i)], b.hi[i] = v[2 * static_cast<size_t>(i) + 1];
   } else {
     throw UsageError("--domain needs 2 numbers (lo,hi for every axis) or " + std::to_string(2 * vars) +
                      " (lo,hi per axis), got " + std::to_string(v.size()));

@@ -36,11 +36,9 @@ template <typename T>
 void insert(toml::table& t, std::string_view key, const T& v) {
   if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, double> || std::is_same_v<T, bool>) {
     t.insert(key, v);
-  } else if constexpr (std::is_same_v<T, int>) {
-    t.insert(key, static_cast<int64_t>(v));
-  } else if constexpr (std::is_same_v<T, uint64_t>) {
-    // TOML integers are signed: a seed of 2^63 or more is written as its int64 bits, and
-    // read back as the same bits.
+  } else if constexpr (is_integer<T>) {
+    // TOML integers are signed: a uint64 of 2^63 or more (a seed) is written as its int64
+    // bits, and read back as the same bits.
     t.insert(key, static_cast<int64_t>(v));
   } else if constexpr (is_list<T>) {
     t.insert(key, to_array(v));
