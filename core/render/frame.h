@@ -6,11 +6,13 @@
 #include <array>
 #include <cstddef>
 #include <optional>
+#include <span>
 #include <string_view>
 
 #include "core/io/image_io.h"
 #include "core/shade/colormap.h"
 #include "core/shade/shading.h"
+#include "core/util/enum_names.h"
 #include "core/view/view.h"
 
 namespace surf4 {
@@ -27,8 +29,11 @@ namespace surf4 {
 //    only the sums' rounding (docs/DESIGN.md §5, surfels).
 // Pixels no point covers show the background in every mode.
 enum class Composite { Over, Add, Max, Mean };
-std::string_view composite_name(Composite c);
-std::optional<Composite> parse_composite(std::string_view name);
+inline constexpr EnumName<Composite> kCompositeNames[] = {
+    {Composite::Over, "over"}, {Composite::Add, "add"}, {Composite::Max, "max"}, {Composite::Mean, "mean"}};
+constexpr std::span<const EnumName<Composite>> enum_names(Composite) { return kCompositeNames; }
+constexpr std::string_view composite_name(Composite c) { return enum_name(c); }
+constexpr std::optional<Composite> parse_composite(std::string_view name) { return parse_enum<Composite>(name); }
 
 inline constexpr int kMaxPointSize = 16;
 
@@ -36,11 +41,13 @@ inline constexpr int kMaxPointSize = 16;
 //  - Point: a square of point_size pixels under GL's point rule (core/render/point_rule.h).
 //  - Surfel: the tangent disc the point stands for (SplatPoints::radius, or estimated from its
 //    neighbours, core/render/surfel.h), mapped by the view to a screen ellipse and widened by a
-//    low-pass of kSurfelLowPass px², rasterised with a truncated Gaussian weight
+//    low-pass of ½ px², rasterised with a truncated Gaussian weight
 //    (surf4_surfel_* in core/shade/shading.glsl).
 enum class SplatMode { Point, Surfel };
-std::string_view splat_name(SplatMode s);
-std::optional<SplatMode> parse_splat(std::string_view name);
+inline constexpr EnumName<SplatMode> kSplatModeNames[] = {{SplatMode::Point, "point"}, {SplatMode::Surfel, "surfel"}};
+constexpr std::span<const EnumName<SplatMode>> enum_names(SplatMode) { return kSplatModeNames; }
+constexpr std::string_view splat_name(SplatMode s) { return enum_name(s); }
+constexpr std::optional<SplatMode> parse_splat(std::string_view name) { return parse_enum<SplatMode>(name); }
 
 // The surfel footprint's Gaussian σ is surfel_scale × the point's radius (its truncation at
 // 2σ). The value below is the one measured to close the holes of every preset at its demo

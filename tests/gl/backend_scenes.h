@@ -10,7 +10,7 @@
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
 #include "core/geom/box.h"
-#include "core/io/scene.h"
+#include "core/scene/scene.h"
 #include "core/sample/sampler.h"
 #include "gl/gl_renderer.h"
 #include "gl/renderer_factory.h"
@@ -34,6 +34,8 @@ struct BackendScene {
   std::string colormap = "twilight";
   int size = 256;
   Image::Format format = Image::Format::RGBA8;
+  // Transparent by default: alpha > 0 then marks the pixels some point covered.
+  std::array<double, 4> background{0.0, 0.0, 0.0, 0.0};
 };
 
 // One frame of a library PreparedScene (pipeline/scene_render.h): its points and settings, and
@@ -66,13 +68,12 @@ inline PreparedScene prepare(const BackendScene& s) {
   scene.width = scene.height = s.size;
   scene.ambient = s.light.ambient, scene.specular = s.light.specular;
   scene.silhouette = s.light.silhouette, scene.boundary = s.light.boundary;
-  scene.boundary_distance = s.box_boundary ? "box" : "off";
+  scene.boundary_distance = s.box_boundary ? BoundaryMode::Box : BoundaryMode::Off;
   scene.transfer = s.transfer;
   scene.colormap = s.colormap;
   scene.point_size = s.point_size;
-  scene.composite = std::string(composite_name(s.composite));
-  // Transparent background: alpha > 0 then marks the pixels some point covered.
-  scene.background = {0.0, 0.0, 0.0, 0.0};
+  scene.composite = s.composite;
+  scene.background = s.background;
   const SceneSurface surface{nullptr, [] { return Box::cube(4, -2, 2); }};
   surf4::PreparedScene prepared = prepare_scene(scene, ps, surface, s.format);
   PreparedScene p;

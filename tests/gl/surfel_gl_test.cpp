@@ -59,7 +59,7 @@ Frame prepare(const SurfelScene& s) {
   scene.depth = s.depth;
   scene.angles = {30, 20, 40, 10, 25, 15};
   scene.width = scene.height = s.size;
-  scene.boundary_distance = "box";
+  scene.boundary_distance = BoundaryMode::Box;
   scene.background = {0.0, 0.0, 0.0, 0.0};
   const SceneSurface surface{nullptr, [] { return Box::cube(4, -2, 2); }};
   PreparedScene p = prepare_scene(scene, ps, surface, s.format);
