@@ -114,7 +114,7 @@ TEST(SceneSchema, TheFileRefusesWhatTheSchemaDoesNotKnow) {
     }
     return "";
   };
-  EXPECT_NE(rejection("[image]\ncomposite = 'blend'\n").find("image.composite: 'blend': expected over, add or max"), std::string::npos);
+  EXPECT_NE(rejection("[image]\ncomposite = 'blend'\n").find("image.composite: 'blend': expected over, add, max or mean"), std::string::npos);
   EXPECT_NE(rejection("[image]\ncomposite = 3\n").find("image.composite: expected a string"), std::string::npos);
   EXPECT_NE(rejection("[image]\nsplat = 'x'\n").find("image.splat: unknown key"), std::string::npos);
   EXPECT_NE(rejection("[lights]\n").find("lights: unknown section"), std::string::npos);
@@ -162,7 +162,7 @@ TEST(SceneSchema, TextThatIsNotOfTheTypeIsRefusedNamingTheOption) {
   EXPECT_NE(message(scene_field::depth, "12abc").find("--depth"), std::string::npos);
   EXPECT_NE(message(scene_field::depth, "99999999999").find("out of range"), std::string::npos);
   EXPECT_NE(message(scene_field::seed, "-1").find("--seed"), std::string::npos);
-  EXPECT_NE(message(scene_field::composite, "blend").find("expected over, add or max"), std::string::npos);
+  EXPECT_NE(message(scene_field::composite, "blend").find("expected over, add, max or mean"), std::string::npos);
   EXPECT_NE(message(scene_field::backend, "vulkan").find("expected raster or gl"), std::string::npos);
   EXPECT_NE(message(scene_field::boundary_distance, "x").find("embree, box or off"), std::string::npos);
   EXPECT_NE(message(scene_field::ambient, "1e999").find("--ambient"), std::string::npos);
@@ -230,7 +230,7 @@ TEST(SceneSchema, TheSurfaceIsGivenExactlyOneWayAndFIsAMapOfR4ToR2) {
 }
 
 TEST(SceneSchema, HelpFormsOfTypesAndLimits) {
-  EXPECT_EQ(field_type_name(scene_field::composite), "over|add|max");
+  EXPECT_EQ(field_type_name(scene_field::composite), "over|add|max|mean");
   EXPECT_EQ(field_type_name(scene_field::depth), "INT");
   EXPECT_EQ(field_type_name(scene_field::center), "N1,..,N4");
   EXPECT_EQ(field_limits(scene_field::point_size), "1..16");
@@ -240,13 +240,13 @@ TEST(SceneSchema, HelpFormsOfTypesAndLimits) {
 }
 
 TEST(NamedEnums, NamesParseBackAndChoicesListThemInOrder) {
-  for (Composite c : {Composite::Over, Composite::Add, Composite::Max})
+  for (Composite c : {Composite::Over, Composite::Add, Composite::Max, Composite::Mean})
     EXPECT_EQ(parse_enum<Composite>(enum_name(c)), c);
   EXPECT_EQ(parse_enum<BoundaryMode>("box"), BoundaryMode::Box);
   EXPECT_FALSE(parse_enum<Backend>("Raster"));  // exact names only
   EXPECT_EQ(enum_choices<ProjectorKind>(), "newton or paper");
   EXPECT_EQ(enum_choices<GlContextKind>(), "osmesa or egl");
-  EXPECT_EQ(enum_choices<Composite>("|", "|"), "over|add|max");
+  EXPECT_EQ(enum_choices<Composite>("|", "|"), "over|add|max|mean");
 }
 
 }  // namespace
