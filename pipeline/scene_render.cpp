@@ -62,6 +62,8 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
   p.colormap = shade::find_colormap(s.colormap);
   if (!p.colormap) throw SceneError("unknown colormap '" + s.colormap + "'");
   p.settings.composite = s.composite;
+  p.settings.splat = s.splat;
+  p.settings.surfel_scale = static_cast<float>(s.surfel_scale);
   p.settings.point_size = s.point_size;
   for (int c = 0; c < 4; ++c) p.settings.background[c] = static_cast<float>(s.background[c]);
   p.settings.format = format;

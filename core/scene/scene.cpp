@@ -131,7 +131,8 @@ void parse_text(const FieldInfo& f, std::string_view text, T& out, const T& fall
 
 std::string limit_text(const FieldInfo& f) {
   const bool has_lo = std::isfinite(f.lo), has_hi = std::isfinite(f.hi);
-  if (has_lo && has_hi) return shortest_text(f.lo) + ".." + shortest_text(f.hi);
+  if (has_lo && has_hi)
+    return f.lo_open ? "> " + shortest_text(f.lo) + " and <= " + shortest_text(f.hi) : shortest_text(f.lo) + ".." + shortest_text(f.hi);
   if (has_lo) return (f.lo_open ? "> " : ">= ") + shortest_text(f.lo);
   if (has_hi) return "<= " + shortest_text(f.hi);
   return "a finite number";

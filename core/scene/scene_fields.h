@@ -56,9 +56,15 @@
   X(colour, range, std::optional<SceneRange>, std::nullopt,                                                      \
     field("lo,hi of t mapped onto the colormap; default: min,max over the points").finite().checked(check_range)) \
   /* [image]: compositing and output */                                                                          \
-  X(image, point_size, int, 1, field("point size in pixels").within(1, 16))                                      \
-  X(image, composite, Composite, Composite::Over,                                                                \
-    field("over (last point wins), add (summed, tone-mapped), max"))                                             \
+  X(image, splat, SplatMode, SplatMode::Surfel,                                                                 \
+    field("surfel (each point's tangent disc, an ellipse on the screen: no holes at any size) or point "       \
+          "(a square of point_size pixels, the paper's)"))                                                       \
+  X(image, surfel_scale, double, kDefaultSurfelScale,                                                            \
+    field("surfel footprint: the Gaussian's sigma in units of the point's radius").within(0, kMaxSurfelScale).positive()) \
+  X(image, point_size, int, 1, field("point size in pixels (point splats)").within(1, 16))                      \
+  X(image, composite, Composite, Composite::Mean,                                                                \
+    field("mean (weighted average of the sheets at a pixel, order-independent), over (last point wins), "       \
+          "add (summed, tone-mapped), max"))                                                                     \
   X(image, background, SceneRgba, (SceneRgba{0.0, 0.0, 0.0, 1.0}),                                              \
     field("background r,g,b[,a], each").within(0, 1).items_at_least(3))                                       \
   X(image, exposure, double, 0.0, field("add's tone map 1 - exp(-k sum): k (0 = automatic)").at_least(0))        \

@@ -38,6 +38,8 @@ Scene unusual_scene() {
   s.transfer = "x*y";
   s.colormap = "viridis";
   s.range = SceneRange{-1, 1};
+  s.splat = SplatMode::Point;
+  s.surfel_scale = 2;
   s.point_size = 3;
   s.composite = Composite::Max;
   s.background = {0.1, 0.2, 0.3, 0.5};
@@ -55,7 +57,7 @@ TEST(SceneSchema, EveryFieldIsListedOnceWithASectionAndAnOption) {
     EXPECT_NE(find_scene_field(f.section, f.name), nullptr) << f.key();
     if (f.has_option) EXPECT_TRUE(options.insert(f.option()).second) << f.option();
   }
-  EXPECT_EQ(keys.size(), 28u);
+  EXPECT_EQ(keys.size(), 30u);
   EXPECT_EQ(scene_field::point_size.option(), "--point-size");
   EXPECT_EQ(scene_field::point_size.key(), "image.point_size");
   EXPECT_EQ(find_scene_field("image", "nope"), nullptr);
@@ -116,7 +118,8 @@ TEST(SceneSchema, TheFileRefusesWhatTheSchemaDoesNotKnow) {
   };
   EXPECT_NE(rejection("[image]\ncomposite = 'blend'\n").find("image.composite: 'blend': expected over, add, max or mean"), std::string::npos);
   EXPECT_NE(rejection("[image]\ncomposite = 3\n").find("image.composite: expected a string"), std::string::npos);
-  EXPECT_NE(rejection("[image]\nsplat = 'x'\n").find("image.splat: unknown key"), std::string::npos);
+  EXPECT_NE(rejection("[image]\nsplats = 'x'\n").find("image.splats: unknown key"), std::string::npos);
+  EXPECT_NE(rejection("[image]\nsplat = 'disc'\n").find("image.splat: 'disc': expected point or surfel"), std::string::npos);
   EXPECT_NE(rejection("[lights]\n").find("lights: unknown section"), std::string::npos);
   EXPECT_NE(rejection("image = 3\n").find("image: expected a table"), std::string::npos);
   EXPECT_NE(rejection("[view]\ncenter = [1, 2]\n").find("view.center: expected an array of 4 numbers"), std::string::npos);
@@ -190,6 +193,8 @@ TEST(SceneSchema, ValidationEnforcesEachFieldsLimits) {
       {[](Scene& s) { s.colormap = "nope"; }, "--colormap (colour.colormap)"},
       {[](Scene& s) { s.range = SceneRange{1, 1}; }, "--range (colour.range)"},
       {[](Scene& s) { s.point_size = 17; }, "--point-size (image.point_size)"},
+      {[](Scene& s) { s.surfel_scale = 0; }, "--surfel-scale (image.surfel_scale)"},
+      {[](Scene& s) { s.surfel_scale = 8.5; }, "--surfel-scale (image.surfel_scale)"},
       {[](Scene& s) { s.background[3] = 1.5; }, "--background (image.background)"},
       {[](Scene& s) { s.exposure = -1; }, "--exposure (image.exposure)"},
       {[](Scene& s) { s.threads = -1; }, "--threads (image.threads)"},
@@ -236,6 +241,7 @@ TEST(SceneSchema, HelpFormsOfTypesAndLimits) {
   EXPECT_EQ(field_limits(scene_field::point_size), "1..16");
   EXPECT_EQ(field_limits(scene_field::specular), ">= 0");
   EXPECT_EQ(field_limits(scene_field::scale), "> 0");
+  EXPECT_EQ(field_limits(scene_field::surfel_scale), "> 0 and <= 8");
   EXPECT_EQ(field_limits(scene_field::transfer), "");
 }
 
