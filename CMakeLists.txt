@@ -16,11 +16,29 @@ option(SURF4_NATIVE "Compile for the host CPU (-march=native)" ON)
 option(SURF4_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SURF4_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(SURF4_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SURF4_WERROR "Treat compiler warnings as errors (CI: the ci preset and .ci/run)" OFF)
 
 # Warnings on everywhere; no FMA contraction anywhere: the interval code relies on each
 # operation rounding once, and the raster backend must reproduce GL's float arithmetic.
 # No errno from libm: it changes no value, and lets loops with sqrt vectorise.
 add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
+# GCC 12's late (after-inlining) access warnings fire inside libstdc++ on correct code, so they
+# are off by name for GCC; every other warning stays on:
+#   -Wrestrict           std::string assigned a one-character literal (`dir = "."` in
+#                        core/os/process.cpp): "accessing 9223372036854775810 or more bytes ...
+#                        may overlap" in char_traits::copy, GCC PR 105329;
+#   -Wstringop-overflow  std::vector<uint8_t>::insert(end(), {...}) into an empty vector
+#                        (core/io/gif_encoder.cpp): "writing 1 or more bytes into a region of
+#                        size 0" in __copy_move, GCC PR 106199 / PR 100366.
+# Clang has neither warning's false positives.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
+  add_compile_options(-Wno-restrict -Wno-stringop-overflow)
+endif()
+# Warnings as errors for every target of this project (external headers are system headers,
+# whose warnings the compilers do not report).
+if(SURF4_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(SURF4_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -34,6 +52,11 @@ find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 
 include(CTest)
+include(GNUInstallDirs)
+# Where `cmake --install` puts the OpenImageIO module (beside nothing else of surf4's) and the
+# public headers (include/surf4/core/util/error.h, ...: #include "core/util/error.h").
+set(SURF4_INSTALL_MODULEDIR ${CMAKE_INSTALL_LIBDIR}/surf4)
+set(SURF4_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/surf4)
 include(cmake/surf4_module.cmake)
 
 add_subdirectory(core)
@@ -44,8 +67,10 @@ add_subdirectory(app)
 if(SURF4_BUILD_TESTS AND BUILD_TESTING)
   add_subdirectory(tests)
   add_subdirectory(fuzz)
+  include(cmake/surf4_build_tests.cmake)
 endif()
 if(SURF4_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 surf4_layering_check()
+include(cmake/surf4_install.cmake)

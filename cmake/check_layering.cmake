@@ -1,5 +1,8 @@
 # The layering check: every #include "<module dir>/..." in a module's sources must name the
-# module itself or one it depends on (directly or through others). Run as
+# module itself or one it depends on (directly or through others). And a module's private
+# headers, those under a detail/ folder of its directory (<module dir>/detail/...), are its
+# own: no other module may include them, nor may any of its public headers (a .h outside
+# detail/, which `cmake --install` installs without the detail/ ones). Run as
 #   cmake -DTABLE=<file> -DROOT=<source dir> [-DSTAMP=<file>] -P check_layering.cmake
 # where each line of TABLE is "<name> <dir relative to ROOT> [<dep> ...]". Prints every
 # forbidden include as file:line and fails; on success touches STAMP (for the build's rule).
@@ -36,6 +39,17 @@ foreach(m IN LISTS modules)
   set(allowed_${m} ${seen})
 endforeach()
 
+# Whether a path (relative to ROOT) lies under a detail/ folder of module m's directory.
+function(is_private path m out)
+  string(LENGTH "${dir_${m}}/" len)
+  string(SUBSTRING "${path}" ${len} -1 rest)
+  if(rest MATCHES "(^|/)detail/")
+    set(${out} TRUE PARENT_SCOPE)
+  else()
+    set(${out} FALSE PARENT_SCOPE)
+  endif()
+endfunction()
+
 # The module an include path belongs to: the one with the longest directory prefix.
 function(module_of path out)
   set(best "")
@@ -61,6 +75,13 @@ foreach(m IN LISTS modules)
     if(NOT owner STREQUAL m)
       continue()  # a file of a nested module is checked as that module's
     endif()
+    set(public_header FALSE)
+    if(rel MATCHES "\\.h$")
+      is_private("${rel}" ${m} private_file)
+      if(NOT private_file)
+        set(public_header TRUE)
+      endif()
+    endif()
     file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*\"")
     foreach(line IN LISTS lines)
       string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*\"([^\"]*)\".*" "\\1" inc "${line}")
@@ -69,6 +90,17 @@ foreach(m IN LISTS modules)
         message(SEND_ERROR "${rel}: #include \"${inc}\": module '${m}' may not use module '${target}' "
                            "(it may use: ${allowed_${m}}); declare the dependency in its CMakeLists.txt if it is right")
         math(EXPR errors "${errors} + 1")
+      elseif(target)
+        is_private("${inc}" ${target} private_inc)
+        if(private_inc AND NOT target STREQUAL m)
+          message(SEND_ERROR "${rel}: #include \"${inc}\": a private header of module '${target}' (under its detail/), "
+                             "which only '${target}' may include; include one of its public headers instead")
+          math(EXPR errors "${errors} + 1")
+        elseif(private_inc AND public_header)
+          message(SEND_ERROR "${rel}: #include \"${inc}\": a public header may not include a private (detail/) one, "
+                             "which is not installed; include it from a .cpp or a detail/ header, or make it public")
+          math(EXPR errors "${errors} + 1")
+        endif()
       endif()
     endforeach()
   endforeach()

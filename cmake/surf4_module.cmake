@@ -5,6 +5,10 @@
 # depends on linked PUBLIC. The declared DEPS are also the layering rule: the layering check
 # (cmake/check_layering.cmake, run by every build) fails on any #include of another
 # module's header that the DEPS, followed transitively, do not allow.
+# Headers: the .h (and .glsl) files directly in <dir> are the module's public headers,
+# installed under include/surf4/<dir>/; those under <dir>/detail/ are private to the module
+# (only its own files may include them, and none of its public headers: the layering check
+# enforces both) and are not installed.
 function(surf4_module name)
   cmake_parse_arguments(M "" "DIR;EXCLUDE" "DEPS;LIBS;PRIVATE_LIBS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${M_DIR}/*.cpp)
@@ -14,13 +18,14 @@ function(surf4_module name)
   if(sources)
     add_library(surf4_${name} STATIC ${sources})
     set_target_properties(surf4_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
-    target_include_directories(surf4_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_include_directories(surf4_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
     set(scope PUBLIC)
   else()
     add_library(surf4_${name} INTERFACE)
-    target_include_directories(surf4_${name} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_include_directories(surf4_${name} INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
     set(scope INTERFACE)
   endif()
+  set_target_properties(surf4_${name} PROPERTIES EXPORT_NAME ${name})
   foreach(d IN LISTS M_DEPS)
     target_link_libraries(surf4_${name} ${scope} surf4_${d})
   endforeach()
@@ -33,6 +38,8 @@ function(surf4_module name)
   string(JOIN " " deps ${M_DEPS})
   set_property(GLOBAL APPEND PROPERTY SURF4_LAYERS "${name} ${M_DIR} ${deps}")
   set_property(GLOBAL APPEND PROPERTY SURF4_LAYER_DIRS "${M_DIR}")
+  set_property(GLOBAL APPEND PROPERTY SURF4_LIBRARY_MODULES "${name}")
+  set_property(GLOBAL PROPERTY SURF4_MODULE_DIR_${name} "${M_DIR}")
 endfunction()
 
 # A module that is not a library (the program, the GL backend's generated parts...): only its

@@ -49,8 +49,16 @@ set_target_properties(surf4_oiio PROPERTIES CXX_VISIBILITY_PRESET hidden)
 target_link_libraries(surf4_oiio PRIVATE PkgConfig::OIIO)
 target_link_options(surf4_oiio PRIVATE -Wl,--no-undefined)
 add_dependencies(surf4_io surf4_oiio)
+set_target_properties(surf4_oiio PROPERTIES EXPORT_NAME oiio)
+# Where the module is: SURF4_OIIO_MODULE_PATH in the build tree, SURF4_OIIO_MODULE_RELPATH from
+# the folder of the installed program (bin/ -> lib/surf4/, cmake/surf4_install.cmake), which
+# oiio_module.cpp tries first, so that an installed prefix can be moved.
+cmake_path(SET surf4_bin NORMALIZE "/${CMAKE_INSTALL_BINDIR}")
+cmake_path(SET surf4_moddir NORMALIZE "/${SURF4_INSTALL_MODULEDIR}")
+cmake_path(RELATIVE_PATH surf4_moddir BASE_DIRECTORY "${surf4_bin}" OUTPUT_VARIABLE surf4_module_rel)
 set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/io/oiio_module.cpp APPEND PROPERTY
-  COMPILE_DEFINITIONS SURF4_OIIO_MODULE_PATH="$<TARGET_FILE:surf4_oiio>")
+  COMPILE_DEFINITIONS SURF4_OIIO_MODULE_PATH="$<TARGET_FILE:surf4_oiio>"
+  SURF4_OIIO_MODULE_RELPATH="${surf4_module_rel}/$<TARGET_FILE_NAME:surf4_oiio>")
 if(SURF4_SANITIZE)
   # GCC 12's LeakSanitizer crashes at exit ("Tracer caught signal 11", a stale DTLS entry) in
   # processes that dlopen a library with thread-local storage, as OpenImageIO has: sanitizer
@@ -64,5 +72,6 @@ set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/io/point_io.cpp APPEND PROPERTY
   COMPILE_DEFINITIONS SURF4_VERSION="${PROJECT_VERSION}")
 
 add_library(surf4_core INTERFACE)
+set_target_properties(surf4_core PROPERTIES EXPORT_NAME core)
 target_link_libraries(surf4_core INTERFACE surf4_util surf4_os surf4_geom surf4_ops surf4_expr surf4_eval surf4_sample surf4_view
   surf4_shade surf4_boundary surf4_io surf4_render)

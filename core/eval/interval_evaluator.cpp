@@ -6,7 +6,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "core/eval/interval_plan.h"
+#include "core/eval/detail/interval_plan.h"
 
 namespace surf4 {
 

@@ -17,7 +17,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "core/eval/interval_plan.h"
+#include "core/eval/detail/interval_plan.h"
 
 namespace surf4 {
 namespace {

@@ -1,5 +1,5 @@
-// The interval evaluators' plan of a tape (interval_plan.h).
-#include "core/eval/interval_plan.h"
+// The interval evaluators' plan of a tape (detail/interval_plan.h).
+#include "core/eval/detail/interval_plan.h"
 
 #include <stdexcept>
 #include <string>

@@ -1,8 +1,8 @@
 // compile_map / compile_scalar: parse, build the deduplicated graph, flatten to a tape.
 #include "core/expr/compile.h"
 
-#include "core/expr/graph.h"
-#include "core/expr/parser.h"
+#include "core/expr/detail/graph.h"
+#include "core/expr/detail/parser.h"
 #include "core/util/printable.h"
 
 #include <algorithm>

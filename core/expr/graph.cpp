@@ -1,5 +1,5 @@
 // Hash-consing, constant folding and flattening of the expression graph.
-#include "core/expr/graph.h"
+#include "core/expr/detail/graph.h"
 
 #include "core/ops/point_ops.h"
 

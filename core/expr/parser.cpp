@@ -3,7 +3,7 @@
 //   term := unary (('*'|'/') unary)*      unary := ('-'|'+') unary | power
 //   power := primary ('^' unary)?  (right associative; -x^2 = -(x^2); 2^-x allowed)
 //   primary := number | pi | e | variable | function '(' args ')' | '(' expr ')'
-#include "core/expr/parser.h"
+#include "core/expr/detail/parser.h"
 
 #include <cctype>
 #include <cerrno>

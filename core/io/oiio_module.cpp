@@ -2,6 +2,7 @@
 #include "core/io/oiio_module.h"
 
 #include <dlfcn.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <mutex>
@@ -11,6 +12,9 @@
 
 #ifndef SURF4_OIIO_MODULE_PATH
 #error "SURF4_OIIO_MODULE_PATH (where the build puts libsurf4_oiio.so) must be defined"
+#endif
+#ifndef SURF4_OIIO_MODULE_RELPATH
+#error "SURF4_OIIO_MODULE_RELPATH (where the install puts libsurf4_oiio.so, from the program's folder) must be defined"
 #endif
 
 namespace surf4 {
@@ -22,6 +26,21 @@ std::once_flag g_once;
 const OiioModule* g_module = nullptr;
 std::string* g_failure = nullptr;
 
+// The installed module: SURF4_OIIO_MODULE_RELPATH (bin/../lib/surf4/libsurf4_oiio.so) from the
+// folder of the running program, when that file exists; empty otherwise (a program in the
+// build tree, or one that links surf4's libraries elsewhere). So an installed surf4 finds its
+// module wherever its prefix is moved.
+std::string installed_module_path() {
+  std::string exe(4096, '\0');
+  const ssize_t n = readlink("/proc/self/exe", exe.data(), exe.size());
+  if (n <= 0 || static_cast<std::size_t>(n) >= exe.size()) return {};
+  exe.resize(static_cast<std::size_t>(n));
+  const std::size_t slash = exe.rfind('/');
+  if (slash == std::string::npos) return {};
+  std::string path = exe.substr(0, slash + 1) + SURF4_OIIO_MODULE_RELPATH;
+  return access(path.c_str(), F_OK) == 0 ? path : std::string();
+}
+
 void load() {
   const char* env = std::getenv("SURF4_OIIO_MODULE");
 #ifdef SURF4_OIIO_LINKED
@@ -32,7 +51,13 @@ void load() {
     return;
   }
 #endif
-  const std::string path = env && *env ? env : SURF4_OIIO_MODULE_PATH;
+  std::string path;
+  if (env && *env) {
+    path = env;
+  } else {
+    path = installed_module_path();
+    if (path.empty()) path = SURF4_OIIO_MODULE_PATH;
+  }
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) {
     const char* why = dlerror();

@@ -36,7 +36,8 @@ struct OiioModule {
 inline constexpr int kOiioModuleAbi = 2;
 
 // The module, loaded once (thread-safe). Throws ImageFileError saying where it looked when it
-// cannot be loaded. Looked for at $SURF4_OIIO_MODULE, then where the build put it.
+// cannot be loaded. Looked for at $SURF4_OIIO_MODULE, then beside an installed program
+// (<program's folder>/../lib/surf4/libsurf4_oiio.so), then where the build put it.
 const OiioModule& oiio_module();
 
 // Starts loading the module on a background thread (once; later calls do nothing), so that a

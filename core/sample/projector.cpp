@@ -1,6 +1,6 @@
 // The projectors, specialised on (n, m) so the small linear algebra unrolls and the lane
 // loops vectorise. Converged lanes leave the batch; the rest are compacted and iterated.
-#include "core/sample/projector.h"
+#include "core/sample/detail/projector.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 
 #include "core/eval/gradient_evaluator.h"
 #include "core/eval/point_evaluator.h"
-#include "core/sample/lane_vector.h"
-#include "core/sample/tangent_frame.h"
+#include "core/sample/detail/lane_vector.h"
+#include "core/sample/detail/tangent_frame.h"
 
 namespace surf4 {
 namespace {

@@ -17,10 +17,10 @@
 #include <memory>
 #include <string>
 
-#include "core/sample/counter_rng.h"
+#include "core/sample/detail/counter_rng.h"
 #include "core/util/memory_budget.h"
 #include "core/sample/kd_explorer.h"
-#include "core/sample/projector.h"
+#include "core/sample/detail/projector.h"
 #include "core/util/thread_count.h"
 #include "core/util/timing.h"
 

@@ -1,4 +1,4 @@
-// Colormap tables: matplotlib's published data (colormap_data.inc) for the perceptual maps,
+// Colormap tables: matplotlib's published data (detail/colormap_data.inc) for the perceptual maps,
 // computed ones for hsv and gray.
 #include "core/shade/colormap.h"
 
@@ -8,7 +8,7 @@
 namespace surf4::shade {
 namespace {
 
-#include "core/shade/colormap_data.inc"
+#include "core/shade/detail/colormap_data.inc"
 
 std::array<vec4, 256> from_table(const float (&t)[256][3]) {
   std::array<vec4, 256> out;

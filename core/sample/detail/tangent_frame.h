@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "core/sample/lane_vector.h"
+#include "core/sample/detail/lane_vector.h"
 
 namespace surf4 {
 

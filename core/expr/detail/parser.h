@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-#include "core/expr/graph.h"
+#include "core/expr/detail/graph.h"
 
 namespace surf4 {
 

@@ -1,0 +1,2 @@
+// Forbidden: another module's private header.
+#include "low/detail/impl.h"

@@ -1,0 +1,2 @@
+// bad: a private header.
+#pragma once

@@ -1,0 +1,2 @@
+// low: a public header.
+#pragma once
