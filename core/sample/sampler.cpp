@@ -18,9 +18,9 @@
 #include <string>
 
 #include "core/sample/detail/counter_rng.h"
-#include "core/util/memory_budget.h"
-#include "core/sample/kd_explorer.h"
 #include "core/sample/detail/projector.h"
+#include "core/sample/kd_explorer.h"
+#include "core/util/memory_budget.h"
 #include "core/util/thread_count.h"
 #include "core/util/timing.h"
 
