@@ -35,14 +35,15 @@ file(RENAME ${WORK}/staged ${WORK}/moved)
 set(surf4 ${WORK}/moved/bin/surf4)
 set(png ${WORK}/x.png)
 
-# LD_DEBUG=files makes the dynamic loader name every library it opens (on stderr).
-execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=SURF4_OIIO_MODULE LD_DEBUG=files
+# LD_DEBUG=files,libs makes the dynamic loader name every library it opens (on stderr): the
+# module's path given to dlopen, or (sanitizer builds, which link it) the path its RUNPATH led to.
+execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=SURF4_OIIO_MODULE LD_DEBUG=files,libs
                         ${surf4} render --preset a --depth 16 --size 64x64 -o ${png}
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the moved surf4 failed to render (${rc}):\n${out}\n${err}")
 endif()
-string(REGEX MATCHALL "file=[^ \t\n]*libsurf4_oiio[^ \t\n]*" loaded "${err}")
+string(REGEX MATCHALL "file=/[^ \t\n]*libsurf4_oiio[^ \t\n]*" loaded "${err}")
 list(REMOVE_DUPLICATES loaded)
 list(LENGTH loaded n)
 if(NOT n EQUAL 1 OR NOT loaded MATCHES "/moved/bin/\\.\\./lib/surf4/libsurf4_oiio\\.so$")
