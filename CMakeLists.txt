@@ -34,6 +34,12 @@ add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
   add_compile_options(-Wno-restrict -Wno-stringop-overflow)
 endif()
+# Clang (14 and later, in -Wall): -Wbitwise-instead-of-logical flags `is_empty(a) | is_empty(b)`
+# on bools; the interval kernels (core/ops/interval_ops.cpp) combine conditions with | and &
+# on purpose, both sides evaluated and branch-free, so that the batched loops vectorise.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_compile_options(-Wno-bitwise-instead-of-logical)
+endif()
 # Warnings as errors for every target of this project (external headers are system headers,
 # whose warnings the compilers do not report).
 if(SURF4_WERROR)

@@ -248,7 +248,7 @@ struct IntervalPair {
 // -inf below where the interval reaches 0, +inf above for an infinite upper bound.
 [[gnu::always_inline]] inline Interval log_k(double alo, double ahi) {
   const bool e = is_empty(alo, ahi) | (ahi <= 0.0);
-  const double xl = alo > 0.0 ? alo : 1.0, xh = (ahi > 0.0) & (ahi < kInf) ? ahi : 1.0;
+  const double xl = alo > 0.0 ? alo : 1.0, xh = ((ahi > 0.0) & (ahi < kInf)) ? ahi : 1.0;
   double lo = alo > 0.0 ? elem::enclose_down(elem::log_dd(xl), 0.0) : -kInf;
   double hi = ahi < kInf ? elem::enclose_up(elem::log_dd(xh), 0.0) : kInf;
   lo = alo >= 1.0 ? max2(lo, 0.0) : lo;  // log >= 0 on [1, inf): keeps sqrt(log(x)) unclipped
@@ -318,13 +318,13 @@ struct Turns {
 // bounds matter here: sin over [0, pi] (pi the double below pi) must see t <= 2 exactly.
 [[gnu::always_inline]] inline double div_down(double x, double d) {
   const double q = x / d;
-  const double tiny = (q == 0.0) & (x == 0.0) ? 0.0 : q - kTiny;
+  const double tiny = ((q == 0.0) & (x == 0.0)) ? 0.0 : q - kTiny;
   const double exact = std::fma(q, d, -x) > 0.0 ? next_down(q) : q;
   return std::fabs(q) < 0x1p-1000 ? tiny : exact;
 }
 [[gnu::always_inline]] inline double div_up(double x, double d) {
   const double q = x / d;
-  const double tiny = (q == 0.0) & (x == 0.0) ? 0.0 : q + kTiny;
+  const double tiny = ((q == 0.0) & (x == 0.0)) ? 0.0 : q + kTiny;
   const double exact = std::fma(q, d, -x) < 0.0 ? next_up(q) : q;
   return std::fabs(q) < 0x1p-1000 ? tiny : exact;
 }
@@ -513,7 +513,7 @@ inline double mul_dir(double p, double q, double d) {
   const double t = p * q;
   const double m = d < 0.0 ? min2(t, kMax) : t;
   const double r = max2(m + d * (std::fabs(m) * kUlp + kTiny), 0.0);
-  return (p == 0.0) | (q == 0.0) ? 0.0 : r;  // 0^m is exactly 0: [0,0]^-3 stays empty
+  return ((p == 0.0) | (q == 0.0)) ? 0.0 : r;  // 0^m is exactly 0: [0,0]^-3 stays empty
 }
 
 void pow_chain(uint32_t m, int len, double* __restrict x, const double* __restrict d,
