@@ -34,6 +34,12 @@ add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
   add_compile_options(-Wno-restrict -Wno-stringop-overflow)
 endif()
+# And with the sanitizers, GCC 12 reports -Wmaybe-uninitialized in std::function's move
+# constructor inside std::regex's NFA (regex_automaton.h, from the tests' std::regex): the
+# instrumentation hides the initialisation from the warning's flow analysis.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND SURF4_SANITIZE)
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 # Clang (14 and later, in -Wall): -Wbitwise-instead-of-logical flags `is_empty(a) | is_empty(b)`
 # on bools; the interval kernels (core/ops/interval_ops.cpp) combine conditions with | and &
 # on purpose, both sides evaluated and branch-free, so that the batched loops vectorise.
