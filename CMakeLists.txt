@@ -43,8 +43,9 @@ endif()
 # Clang (14 and later, in -Wall): -Wbitwise-instead-of-logical flags `is_empty(a) | is_empty(b)`
 # on bools; the interval kernels (core/ops/interval_ops.cpp) combine conditions with | and &
 # on purpose, both sides evaluated and branch-free, so that the batched loops vectorise.
+# -Wunknown-pragmas: raster/splatter.cpp's `#pragma GCC ivdep` is GCC's, which clang ignores.
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_compile_options(-Wno-bitwise-instead-of-logical)
+  add_compile_options(-Wno-bitwise-instead-of-logical -Wno-unknown-pragmas)
 endif()
 # Warnings as errors for every target of this project (external headers are system headers,
 # whose warnings the compilers do not report).
