@@ -47,7 +47,7 @@ const DemoLook kLooks[] = {
 struct DemoArgs {
   std::string folder = "surf4-demo";
   std::string size = "768x768";
-  int depth = 28, refine = 2, threads = 0, point_size = 2, tile = 256, columns = 5;
+  int depth = 28, refine = 2, threads = 0, tile = 256, columns = 5;
   std::vector<std::string> only;
 };
 
@@ -83,7 +83,6 @@ void run_demo(const DemoArgs& a) {
     s.colormap = look.colormap;
     s.width = w;
     s.height = h;
-    s.point_size = a.point_size;
     validate_scene(s);
     SampleStats st;
     PointSet points;
@@ -133,7 +132,8 @@ const CommandRegistration kDemo{{
       auto a = std::make_shared<DemoArgs>();
       cmd.description(
           "Sample and render every preset of `surf4 presets` (depth 28, 2 refinements: the paper's\n"
-          "workload) with a view and colouring chosen for it, into FOLDER/<preset>.png, plus a labelled\n"
+          "workload) with a view and colouring chosen for it and the render defaults (surfels blended by\n"
+          "their weights, `--splat surfel --composite mean`), into FOLDER/<preset>.png, plus a labelled\n"
           "contact sheet FOLDER/index.png. Each image stores its scene: `surf4 render --scene` can\n"
           "reproduce it after `--save-scene`, and its metadata holds the TOML.\n"
           "  surf4 demo\n"
@@ -142,7 +142,6 @@ const CommandRegistration kDemo{{
       cmd.add_option("--size", a->size, "image size WxH")->capture_default_str();
       cmd.add_option("--depth", a->depth, "KD-tree depth of the sampling")->capture_default_str();
       cmd.add_option("--refine", a->refine, "refinement steps")->capture_default_str();
-      cmd.add_option("--point-size", a->point_size, "point size in pixels")->capture_default_str()->check(CLI::Range(1, 16));
       cmd.add_option("--threads", a->threads, "worker threads (0 = all cores)")->capture_default_str();
       cmd.add_option("--tile", a->tile, "contact-sheet tile size in pixels")->capture_default_str()->check(CLI::Range(32, 2048));
       cmd.add_option("--columns", a->columns, "contact-sheet columns")->capture_default_str()->check(CLI::Range(1, 64));

@@ -29,6 +29,7 @@
 #include "core/sample/coverage.h"
 #include "core/sample/nearest_grid.h"
 #include "core/sample/sampler.h"
+#include "core/scene/scene.h"
 #include "core/shade/colormap.h"
 #include "core/util/parse_size.h"
 #include "core/util/timing.h"
@@ -49,6 +50,7 @@ struct ProfileArgs {
   int reference_refine = -1;  // -1: the grid's largest refinement + 1
   std::string size = "512x512", angles = "0,0,0,0,0,0";
   int point_size = 1, repeat = 1;
+  std::string splat = std::string(enum_name(Scene{}.splat));  // the render default
 };
 
 // "a", "a:b" or "a:b:step" -> a, a + step, ..., up to b.
@@ -102,11 +104,12 @@ struct Cell {
 
 // Pixels that at least one point reaches, through the real splatter: every point shades to
 // white (ambient 1, grey colormap at its top), the background is black.
-std::vector<uint8_t> reach_mask(Renderer& splatter, const PointSet& points, const View& view, int point_size) {
+std::vector<uint8_t> reach_mask(Renderer& splatter, const PointSet& points, const View& view, SplatMode splat, int point_size) {
   const std::vector<float> ones(points.size(), 1.0f);
   const SplatPoints sp = make_splat_points(points, ones, {});
   const FrameUniforms u = frame_uniforms(view, shade::Illumination{1.0, 0.0, 0.0, 0.0}, *shade::find_colormap("gray"), 0.0, 1.0);
   SplatSettings s;
+  s.splat = splat;
   s.point_size = point_size;
   s.background = {0, 0, 0, 1};
   const Image im = splatter.render(sp, u, s);
@@ -305,6 +308,8 @@ void run_profile(ProfileArgs& a, const CLI::App& cmd) {
   const SizeWxH size = parse_size(a.size, "--size", 8, 8192);
   const int w = size.width, h = size.height;
   if (a.point_size < 1 || a.point_size > kMaxPointSize) throw UsageError("--point-size: must be 1..16");
+  const std::optional<SplatMode> splat = parse_enum<SplatMode>(a.splat);
+  if (!splat) throw UsageError("--splat '" + a.splat + "': expected " + enum_choices<SplatMode>());
   const std::vector<double> ang = parse_numbers(a.angles, "--angles");
   if (ang.size() != 6) throw UsageError("--angles: expected 6 comma-separated angles, got " + std::to_string(ang.size()));
   std::string gnuplot;
@@ -343,7 +348,7 @@ void run_profile(ProfileArgs& a, const CLI::App& cmd) {
     spec.width = w;
     spec.height = h;
     view = resolve_view(spec, &ref);
-    footprint = close_mask(reach_mask(*splatter, ref, view, a.point_size), w, h, 1);
+    footprint = close_mask(reach_mask(*splatter, ref, view, *splat, a.point_size), w, h, 1);
     reference = positions_of(ref);
   }
   const double ms_reference = ms_since(t0);
@@ -379,7 +384,7 @@ void run_profile(ProfileArgs& a, const CLI::App& cmd) {
       c.point_bytes = best.data.size() * sizeof(float);
       const NearestGrid grid(best.data.data(), best.size(), best.stride());
       c.cover = coverage(grid, reference);
-      c.holes = hole_fraction(footprint, reach_mask(*splatter, best, view, a.point_size));
+      c.holes = hole_fraction(footprint, reach_mask(*splatter, best, view, *splat, a.point_size));
       cells.push_back(std::move(c));
     }
   bar.finish();
@@ -416,7 +421,7 @@ const CommandRegistration kProfile{{
           "refinement more, points that refinement carried out of the domain dropped):\n"
           "  coverage_max / coverage_p99 / coverage_mean: distance from each reference point to the nearest\n"
           "    point of the cell's sample (the largest approximates the one-sided Hausdorff distance);\n"
-          "  hole_fraction: pixels of the reference's projected footprint (--size, --point-size, --angles)\n"
+          "  hole_fraction: pixels of the reference's projected footprint (--size, --splat, --point-size, --angles)\n"
           "    that no point of the cell reaches, through the CPU splatter.\n"
           "Writes one CSV row per cell; --plot draws time against quality with gnuplot, one curve per\n"
           "refinement count, the cheapest way to each quality level marked. The default grid takes under a\n"
@@ -429,7 +434,8 @@ const CommandRegistration kProfile{{
       g->add_option("--refines", a->refines, "refinement steps FROM:TO[:STEP]")->capture_default_str();
       g->add_option("--reference-refine", a->reference_refine, "refinements of the reference (default: the grid's largest + 1)");
       g->add_option("--size", a->size, "image size WxH for the hole fraction")->capture_default_str();
-      g->add_option("--point-size", a->point_size, "point size in pixels for the hole fraction")->capture_default_str();
+      g->add_option("--splat", a->splat, "splat mode of the hole fraction: surfel (the render default) or point")->capture_default_str();
+      g->add_option("--point-size", a->point_size, "point size in pixels for the hole fraction (--splat point)")->capture_default_str();
       g->add_option("--angles", a->angles, "view angles th1..th6 for the hole fraction")->capture_default_str();
       g->add_option("--repeat", a->repeat, "sample each cell this many times and keep the fastest (timings on a busy machine are noisy)")
           ->capture_default_str();

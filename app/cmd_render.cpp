@@ -18,7 +18,7 @@ struct RenderArgs {
   bool stats = false;
 };
 
-void run_render(const RenderArgs& a, const CLI::App& cmd) {
+void run_render(const RenderArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   Scene scene = a.options.resolve();
   validate_scene(scene);
@@ -79,8 +79,7 @@ const CommandRegistration kRender{{
       a->options.add_to(cmd);
       cmd.add_option("-o,--output", a->output, "output image: .png (8-bit RGBA), .exr (float RGBA) or .tif")->required();
       cmd.add_flag("--stats", a->stats, "print one JSON object of counts and timings on stdout");
-      CLI::App* self = &cmd;
-      cmd.callback([a, self] { run_render(*a, *self); });
+      cmd.callback([a] { run_render(*a); });
     }}};
 
 }  // namespace

@@ -9,8 +9,9 @@ find_library(GMP_LIBRARY gmp REQUIRED)
 
 file(GLOB SURF4_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${SURF4_TEST_DIRS})
-  if(IS_DIRECTORY ${dir})
-    get_filename_component(module ${dir} NAME)
+  get_filename_component(module ${dir} NAME)
+  # tests/layering holds source trees for the layering check (below), not tests to compile.
+  if(IS_DIRECTORY ${dir} AND NOT module STREQUAL "layering")
     file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
     if(sources)
       set(target surf4_${module}_tests)

@@ -57,7 +57,7 @@ std::vector<Row> read_csv(const std::string& path, std::vector<std::string>* hea
 TEST(ProfileCommand, OneRowPerCellAndCoverageFallsWithDepth) {
   const std::string dir = folder("table");
   // Preset d, the Clifford torus: smooth and without boundary.
-  Result r = run("profile --preset d --depths 8:16:4 --refines 0:1 --size 64x64 -o " + dir + "/t.csv");
+  Result r = run("profile --preset d --depths 8:16:4 --refines 0:1 --size 64x64 --splat point -o " + dir + "/t.csv");
   ASSERT_EQ(r.status, 0) << r.err;
   std::vector<std::string> header;
   const std::vector<Row> rows = read_csv(dir + "/t.csv", &header);
@@ -87,6 +87,16 @@ TEST(ProfileCommand, OneRowPerCellAndCoverageFallsWithDepth) {
       EXPECT_LT(std::stod(fine.at("coverage_max")), std::stod(coarse.at("coverage_max")));
       EXPECT_LT(std::stod(fine.at("hole_fraction")), std::stod(coarse.at("hole_fraction")));
     }
+  // Surfels (the default) cover at least what point splats cover, cell by cell: the holes that
+  // needed more points close with the footprints.
+  r = run("profile --preset d --depths 8:16:4 --refines 0:1 --size 64x64 -o " + dir + "/s.csv");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<Row> surfel_rows = read_csv(dir + "/s.csv", &header);
+  ASSERT_EQ(surfel_rows.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    EXPECT_LE(std::stod(surfel_rows[i].at("hole_fraction")), std::stod(rows[i].at("hole_fraction")) + 1e-12) << "row " << i;
+  EXPECT_LT(std::stod(surfel_rows.back().at("hole_fraction")), 0.01);
+  EXPECT_EQ(run("profile --preset d --depths 8 --refines 0 --splat disc -o " + dir + "/x.csv").status, 2);
 }
 
 TEST(ProfileCommand, PlotNeedsGnuplotAndMakesAPng) {

@@ -55,7 +55,9 @@ TEST(SceneSchema, EveryFieldIsListedOnceWithASectionAndAnOption) {
     EXPECT_TRUE(keys.insert(f.key()).second) << f.key();
     EXPECT_FALSE(f.help.empty()) << f.key();
     EXPECT_NE(find_scene_field(f.section, f.name), nullptr) << f.key();
-    if (f.has_option) EXPECT_TRUE(options.insert(f.option()).second) << f.option();
+    if (f.has_option) {
+      EXPECT_TRUE(options.insert(f.option()).second) << f.option();
+    }
   }
   EXPECT_EQ(keys.size(), 30u);
   EXPECT_EQ(scene_field::point_size.option(), "--point-size");
@@ -68,7 +70,9 @@ TEST(SceneSchema, EveryFieldOfTheUnusualSceneDiffersFromTheDefault) {
   // So that the round trips below see every field.
   const Scene defaults, s = unusual_scene();
   for (const FieldInfo& f : scene_fields())
-    if (f.section != "surface" || f.name == "f") EXPECT_NE(field_text(s, f), field_text(defaults, f)) << f.key();
+    if (f.section != "surface" || f.name == "f") {
+      EXPECT_NE(field_text(s, f), field_text(defaults, f)) << f.key();
+    }
 }
 
 TEST(SceneSchema, TextFormsReadBack) {
