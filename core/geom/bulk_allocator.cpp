@@ -23,14 +23,15 @@ struct Cache {
   std::mutex mutex;
   std::vector<Block> blocks;
   std::size_t bytes = 0;
-  ~Cache() {
-    for (Block& b : blocks) std::free(b.p);
-  }
 };
 
+// Never destroyed: a PointSet in static storage (a test's or a program's cache of samples) is
+// freed by its destructor at exit, which may run after this cache's would have (the cache is
+// made by the first allocation, after such a static). A destroyed cache then freed its blocks
+// twice ("double free or corruption" at exit). What it holds at exit the process releases.
 Cache& cache() {
-  static Cache c;
-  return c;
+  static Cache* c = new Cache;
+  return *c;
 }
 
 std::size_t rounded(std::size_t bytes) { return (bytes + kHugePage - 1) / kHugePage * kHugePage; }

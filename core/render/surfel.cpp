@@ -270,10 +270,15 @@ SurfelInputs surfel_inputs(const SplatPoints& P) {
   in.radius.resize(n);
   in.weight.resize(n);
   estimate_surfel_radii(P, in.radius.data(), in.weight.data());
-  // Weights 1/D normalised to a mean of 1 (D >= 1 - e^-2 > 0: the point itself counts).
+  // Weights 1/D normalised to a mean of 1. The point itself counts, so D >= 1 - e^-2; a D
+  // below that (the neighbour search found no cell for a sparse, lattice-like sample, such as
+  // preset d at depth 8, whose every weight was 0 and whose image was background) is the point
+  // alone.
+  constexpr float kSelf = 1.0f - 0.135335283f;
   double sum = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    in.weight[i] = in.weight[i] > 0.0f ? 1.0f / in.weight[i] : 0.0f;
+    const float d = in.weight[i];
+    in.weight[i] = 1.0f / (std::isfinite(d) && d >= kSelf ? d : kSelf);
     sum += in.weight[i];
   }
   const double to_mean = sum > 0 ? double(n) / sum : 1.0;

@@ -36,7 +36,9 @@ std::string folder(const std::string& name) { return surf4::test::fresh_folder("
 const std::string kSmall = "--preset d --depth 14 --refine 1 --size 64x64";
 const std::string kTiny = "--preset d --depth 12 --refine 0 --size 16x16";
 // About 37 KB as a PNG: more than the room left on the full disk below.
-const std::string kBig = "--preset a --depth 16 --refine 1 --size 384x384";
+// Point splats: their speckle makes images and videos that do not compress below what the
+// small filesystem holds (smooth surfel frames made an MP4 that fitted).
+const std::string kBig = "--preset a --depth 16 --refine 1 --size 384x384 --splat point --composite over";
 
 std::string read_all(const std::string& p) {
   std::ifstream in(p, std::ios::binary);

@@ -27,6 +27,7 @@ struct BackendScene {
   int depth = 18;
   std::array<double, 6> angles{30, 20, 40, 10, 25, 15};
   Composite composite = Composite::Over;
+  SplatMode splat = SplatMode::Point;  // the paper's splats: these scenes test the point rule
   int point_size = 1;
   shade::Illumination light{};
   bool box_boundary = true;  // D by the paper's box rule, else none (fb = 1)
@@ -73,6 +74,7 @@ inline PreparedScene prepare(const BackendScene& s) {
   scene.colormap = s.colormap;
   scene.point_size = s.point_size;
   scene.composite = s.composite;
+  scene.splat = s.splat;
   scene.background = s.background;
   const SceneSurface surface{nullptr, [] { return Box::cube(4, -2, 2); }};
   surf4::PreparedScene prepared = prepare_scene(scene, ps, surface, s.format);
