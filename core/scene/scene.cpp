@@ -25,12 +25,12 @@ constexpr FieldInfo kFields[] = {
 };
 
 constexpr SceneSection kSections[] = {
-    {"surface", "Surface", "The surface: a map F, a preset or a point file (one of these)"},
-    {"sampling", "Sampling", "How S is sampled (docs/DESIGN.md §2-§4; ignored with --points)"},
+    {"surface", "Surface", "The surface (one of these)"},
+    {"sampling", "Sampling", "How S is sampled (docs/DESIGN.md §2-§4)"},
     {"view", "View", "The 4-D view (docs/DESIGN.md §5)"},
     {"light", "Light", "Illumination I = Ia + Is*fs*fb (docs/DESIGN.md §6)"},
     {"colour", "Colour", "Transfer function T = g(t) (docs/DESIGN.md §7)"},
-    {"image", "Image", "Compositing and output"},
+    {"image", "Image", "Splats, compositing, the backend and worker threads"},
 };
 
 // Every field's section is one of kSections, and the rows of a section are together, in

@@ -12,6 +12,11 @@ namespace surf4 {
 
 std::string shortest_text(double v) {
   char buf[32];
+  // Whole numbers as such (60, not 6e+01, which %.1g writes and which also reads back).
+  if (std::isfinite(v) && v == std::trunc(v) && std::fabs(v) < 1e15) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+    return buf;
+  }
   for (int digits = 1; digits <= 17; ++digits) {
     std::snprintf(buf, sizeof buf, "%.*g", digits, v);
     if (std::strtod(buf, nullptr) == v) break;
