@@ -56,13 +56,18 @@ void run_render(const RenderArgs& a) {
     j.add("ms_transfer", rt.ms_transfer);
     j.add("ms_boundary", rt.ms_boundary);
     j.add("ms_view", rt.ms_view);
+    j.add("ms_surfel", rt.ms_surfel);
     j.add("ms_render", rt.ms_render);
     j.add("ms_total", ms_total);
     j.add("threads", static_cast<double>(rt.threads));
     std::printf("%s\n", j.str().c_str());
   } else {
-    std::fprintf(stderr, "surf4: %zu points, %zu drawn, rendered in %.1f ms -> %s\n", points.size(), rt.drawn,
-                 rt.ms_render, a.output.c_str());
+    if (rt.ms_surfel > 0)
+      std::fprintf(stderr, "surf4: %zu points, %zu drawn, surfel radii in %.0f ms, rendered in %.1f ms -> %s\n", points.size(),
+                   rt.drawn, rt.ms_surfel, rt.ms_render, a.output.c_str());
+    else
+      std::fprintf(stderr, "surf4: %zu points, %zu drawn, rendered in %.1f ms -> %s\n", points.size(), rt.drawn, rt.ms_render,
+                   a.output.c_str());
   }
 }
 

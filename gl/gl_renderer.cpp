@@ -8,6 +8,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
@@ -283,7 +284,12 @@ struct GlRenderer::Impl {
     g.TexSubImage1D(GL_TEXTURE_1D, 0, 0, 256, GL_RGBA, GL_FLOAT, U.colormap);
     check(g, "setting the uniforms");
 
-    if (surfel && !radius_ready) upload_surfel_inputs();
+    double ms_surfel_inputs = 0;
+    if (surfel && !radius_ready) {
+      const auto t0 = std::chrono::steady_clock::now();
+      upload_surfel_inputs();
+      ms_surfel_inputs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    }
     if (uploaded > 0) {
       g.BindVertexArray(vao);
       if (surfel)
@@ -314,7 +320,7 @@ struct GlRenderer::Impl {
       check(g, "reading the RGBA32F framebuffer");
       resolve(mode, settings, image, surfel);
     }
-    if (stats) stats->drawn = count_drawn(U, s, surfel);
+    if (stats) stats->drawn = count_drawn(U, s, surfel), stats->ms_surfel_inputs = ms_surfel_inputs;
   }
 
   // SplatStats::drawn as the splatter defines it (centre inside the clip volume, some covered

@@ -98,7 +98,8 @@ Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& s
   SplatStats st;
   t0 = std::chrono::steady_clock::now();
   Image image = renderer->render(prepared.points, u, prepared.settings, &st);
-  t.ms_render = elapsed_ms(t0);
+  t.ms_surfel = st.ms_surfel_inputs;
+  t.ms_render = elapsed_ms(t0) - t.ms_surfel;
   t.threads = renderer->threads();
   t.drawn = st.drawn;
   if (timings) *timings = t;

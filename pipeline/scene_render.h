@@ -32,6 +32,7 @@ struct SceneSurface {
 
 struct RenderTimings {
   double ms_transfer = 0, ms_boundary = 0, ms_view = 0, ms_render = 0;
+  double ms_surfel = 0;  // the surfel radii and weights, estimated inside the render (not in ms_render)
   std::size_t drawn = 0;
   int threads = 0;
 };

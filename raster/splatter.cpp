@@ -12,6 +12,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -418,6 +419,7 @@ struct Splatter::Impl {
   SurfelInputs surfel;          // radii and weights of the point set surfel_points
   uint64_t surfel_points = 0;   // its SplatPoints::id (0: none)
 
+  double ms_surfel_inputs = 0;  // of the last surfel frame
   void render_surfels(const SplatPoints& P, const FrameUniforms& U, const SplatSettings& settings, Image& image,
                       const BaseColours& base, std::size_t* drawn);
 };
@@ -434,9 +436,12 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
   visible.assign(chunks, 0);
   if (surfels.size() < chunks) surfels.resize(chunks);
   // Radii and weights (core/render/surfel.h), once per point set.
+  ms_surfel_inputs = 0;
   if (surfel_points != P.id || P.id == 0 || surfel.radius.size() != n) {
+    const auto t0 = std::chrono::steady_clock::now();
     arena.execute([&] { surfel = surfel_inputs(P); });
     surfel_points = P.id;
+    ms_surfel_inputs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
   const float* radii = surfel.radius.data();
   const float* weights = surfel.weight.data();
@@ -562,7 +567,7 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
   if (settings.splat == SplatMode::Surfel) {
     std::size_t drawn = 0;
     m.render_surfels(P, U, settings, image, base, &drawn);
-    if (stats) stats->drawn = drawn;
+    if (stats) stats->drawn = drawn, stats->ms_surfel_inputs = m.ms_surfel_inputs;
     return;
   }
 

@@ -78,6 +78,9 @@ FrameUniforms frame_uniforms(const View& view, const shade::Illumination& light,
 
 struct SplatStats {
   std::size_t drawn = 0;  // points with at least one pixel in the image
+  // Of the frame's time, what estimating the surfel radii and weights took (core/render/surfel.h;
+  // once per point set, so 0 when they were cached or not needed).
+  double ms_surfel_inputs = 0;
 };
 
 }  // namespace surf4
