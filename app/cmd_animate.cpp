@@ -254,7 +254,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
                                                          }) &
                                  tbb::make_filter<int, std::shared_ptr<Job>>(tbb::filter_mode::parallel, render_frame) &
                                  tbb::make_filter<std::shared_ptr<Job>, void>(tbb::filter_mode::serial_in_order,
-                                                                              [&](std::shared_ptr<Job> job) {
+                                                                              [&](const std::shared_ptr<Job>& job) {
                                                                                 writer->append(std::move(job->encoded), job->k);
                                                                                 progress(bar);
                                                                               }));

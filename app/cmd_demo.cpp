@@ -102,6 +102,7 @@ void run_demo(const DemoArgs& a) {
   }
   if (images.empty()) throw UsageError("--only: no such preset in the gallery");
   std::vector<const Image*> ptrs;
+  ptrs.reserve(images.size());
   for (const Image& im : images) ptrs.push_back(&im);
   const float bg[4] = {0.08f, 0.08f, 0.08f, 1.0f};
   const Image sheet = contact_sheet(ptrs, captions, a.columns, a.tile, bg);
@@ -119,6 +120,7 @@ void run_demo(const DemoArgs& a) {
   files.push_back(std::make_unique<AtomicFile>(index));
   write_image(sheet, *files.back(), meta);
   std::vector<AtomicFile*> all;
+  all.reserve(files.size());
   for (auto& f : files) all.push_back(f.get());
   commit_all(all);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -28,7 +28,7 @@ const std::string& command_line() { return g_command_line; }
 
 }  // namespace surf4::app
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): setup before the try only throws on allocation failure or a CLI11 setup bug; terminating is right
   using namespace surf4::app;
   for (int i = 0; i < argc; ++i) {
     std::string arg = argv[i];

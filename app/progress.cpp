@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 
 namespace surf4::app {
@@ -22,12 +23,12 @@ void ProgressBar::update(double fraction, const std::string& stage) {
   if (fraction < 0) fraction = 0;
   if (fraction > 1) fraction = 1;
   constexpr int kWidth = 30;
-  int filled = static_cast<int>(fraction * kWidth + 0.5);
+  int filled = static_cast<int>(std::lround(fraction * kWidth));
   std::string bar(static_cast<size_t>(filled), '#');
   bar.append(static_cast<size_t>(kWidth - filled), '.');
   double secs = std::chrono::duration<double>(now - start_).count();
   std::fprintf(stderr, "\r%s [%s] %3d%% %-10s %6.1fs", label_.c_str(), bar.c_str(),
-               static_cast<int>(fraction * 100 + 0.5), stage.c_str(), secs);
+               static_cast<int>(std::lround(fraction * 100)), stage.c_str(), secs);
   std::fflush(stderr);
   drawn_ = true;
 }

@@ -97,7 +97,7 @@ struct GlRenderer::Impl {
     g.BindBuffer(GL_ARRAY_BUFFER, vbo);
     const GLsizei stride = gl::kFloatsPerPoint * sizeof(float);
     auto attrib = [&](GLuint loc, GLint size, int offset) {
-      g.VertexAttribPointer(loc, size, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offset * sizeof(float)));
+      g.VertexAttribPointer(loc, size, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offset * sizeof(float)));  // NOLINT(performance-no-int-to-ptr): GL passes a buffer offset as a pointer
       g.EnableVertexAttribArray(loc);
     };
     attrib(gl::kAttribPosition, 4, 0);

@@ -66,7 +66,7 @@ Image difference_image(const Image& a, const Image& b, float gain) {
     }
     for (int k = 0; k < 4; ++k) {
       if (d.format == Image::Format::RGBA8)
-        d.rgba8[4 * p + k] = static_cast<uint8_t>(static_cast<int>(o[k] * 255.0f + 0.5f));
+        d.rgba8[4 * p + k] = static_cast<uint8_t>(static_cast<int>(o[k] * 255.0f + 0.5f));  // NOLINT(bugprone-incorrect-roundings): o[k] is in [0, 1]; round half up as GL does; lround would change images
       else
         d.rgbaf[4 * p + k] = o[k];
     }

@@ -53,7 +53,7 @@ bool clip(float* a, float* b, const float* lo, const float* hi, int dim) {
 
 }  // namespace
 
-BoundaryDistance BoundaryDistance::from_samples(const Box& domain, std::vector<FacetSamples> facets, int threads) {
+BoundaryDistance BoundaryDistance::from_samples(const Box& domain, const std::vector<FacetSamples>& facets, int threads) {
   const int n = domain.dim;
   if (n < 2 || n > 4) throw std::invalid_argument("BoundaryDistance: the domain must have 2 to 4 dimensions");
   if (!domain.valid()) throw std::invalid_argument("BoundaryDistance: invalid domain box");

@@ -83,7 +83,7 @@ class BoundaryDistance {
                                 BoundaryStats* stats = nullptr);
 
   // From boundary samples already computed (tests, synthetic curves, other samplers).
-  static BoundaryDistance from_samples(const Box& domain, std::vector<FacetSamples> facets, int threads = 0);
+  static BoundaryDistance from_samples(const Box& domain, const std::vector<FacetSamples>& facets, int threads = 0);
 
   // out[i] = min(D(p_i), max_radius) as float, for every point of `points` (dim = n).
   // Beyond max_radius the exact value does not matter (fb = min(1, kb·D) = 1 for

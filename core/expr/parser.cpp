@@ -310,7 +310,14 @@ class Parser {
     const std::string name(t.text);
     for (const FunctionEntry& f : functions_) {
       if (f.name != name) continue;
-      if (peek().kind != Tok::LParen) fail("function '" + name + "' needs parentheses: " + name + "(...)", t.column);
+      if (peek().kind != Tok::LParen) {
+        std::string msg = "function '";
+        msg += name;
+        msg += "' needs parentheses: ";
+        msg += name;
+        msg += "(...)";
+        fail(msg, t.column);
+      }
       const Token open = next();
       std::vector<NodeId> args;
       if (peek().kind != Tok::RParen) {
@@ -376,6 +383,7 @@ class Parser {
 
 std::vector<std::string> variable_names(int num_vars) {
   std::vector<std::string> out;
+  if (num_vars > 0) out.reserve(static_cast<std::size_t>(num_vars));
   static constexpr const char* kXyzw[] = {"x", "y", "z", "w"};
   for (int i = 0; i < num_vars; ++i)
     out.push_back(num_vars <= 4 ? std::string(kXyzw[i]) : std::string("x").append(std::to_string(i + 1)));

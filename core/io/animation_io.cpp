@@ -179,7 +179,7 @@ class Mp4AnimationWriter final : public AnimationWriter {
     // Top-down RGBA rows, padded on the right and at the bottom with the background.
     std::vector<uint8_t> raw(4 * static_cast<std::size_t>(width_) * height_);
     uint8_t bg[4];
-    for (int c = 0; c < 4; ++c) bg[c] = static_cast<uint8_t>(std::clamp(settings_.background[c], 0.0f, 1.0f) * 255.0f + 0.5f);
+    for (int c = 0; c < 4; ++c) bg[c] = static_cast<uint8_t>(std::clamp(settings_.background[c], 0.0f, 1.0f) * 255.0f + 0.5f);  // NOLINT(bugprone-incorrect-roundings): round half up of a non-negative value, as GL does; lround would change images
     for (std::size_t i = 0; i < raw.size(); i += 4) std::memcpy(&raw[i], bg, 4);
     for (int y = 0; y < frame.height; ++y)
       std::memcpy(&raw[4 * static_cast<std::size_t>(y) * width_],

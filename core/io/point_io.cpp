@@ -70,6 +70,7 @@ void check_shape(const PointSet& ps, const std::string& path) {
 
 std::vector<std::string> column_names(int dim, int tangent_dim) {
   std::vector<std::string> names;
+  if (dim > 0 && tangent_dim >= 0) names.reserve(static_cast<std::size_t>(dim) * (1 + static_cast<std::size_t>(tangent_dim)));
   for (int a = 0; a < dim; ++a) names.push_back(coordinate_name(dim, a));
   for (int k = 1; k <= tangent_dim; ++k)
     for (int a = 0; a < dim; ++a) names.push_back(tangent_name(dim, k, a));
@@ -400,7 +401,7 @@ float binary_value(PlyType t, const char* p) {
 bool binary_count(PlyType t, const char* p, uint64_t& n) {
   int64_t v;
   switch (t) {
-    case PlyType::Int8: v = load<int8_t>(p); break;
+    case PlyType::Int8: v = load<int8_t>(p); break;  // NOLINT(bugprone-signed-char-misuse): PLY int8 is signed; sign extension is meant
     case PlyType::UInt8: v = load<uint8_t>(p); break;
     case PlyType::Int16: v = load<int16_t>(p); break;
     case PlyType::UInt16: v = load<uint16_t>(p); break;

@@ -71,11 +71,11 @@ inline T sign(T x) {
 // both select b, which has the same value; its partials are the ones the gradient takes.
 template <typename T>
 inline bool min_selects_a(T a, T b) {
-  return a < b || a != a;
+  return a < b || a != a;  // NOLINT(misc-redundant-expression): a != a is the NaN test
 }
 template <typename T>
 inline bool max_selects_a(T a, T b) {
-  return a > b || a != a;
+  return a > b || a != a;  // NOLINT(misc-redundant-expression): a != a is the NaN test
 }
 template <typename T>
 inline T min(T a, T b) {

@@ -125,7 +125,8 @@ std::string resolve_output_target(const std::string& path) {
     const ssize_t n = ::readlink(p.c_str(), buf, sizeof buf - 1);
     if (n < 0) return p;
     const std::string link(buf, static_cast<std::size_t>(n));
-    p = !link.empty() && link.front() == '/' ? link : folder_of(p) + link;
+    if (!link.empty() && link.front() == '/') p = link;
+    else p = folder_of(p).append(link);
   }
   throw OutputFileError("cannot write '" + path + "': " + why_errno(ELOOP));
 }
@@ -145,7 +146,13 @@ AtomicFile::AtomicFile(const std::string& path) : path_(path) {
   static std::atomic<unsigned> counter{0};
   ensure_handlers();
   for (int attempt = 0; attempt < 100; ++attempt) {
-    temp_ = folder + "." + base + ".tmp" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
+    temp_ = folder;
+    temp_ += '.';
+    temp_ += base;
+    temp_ += ".tmp";
+    temp_ += std::to_string(::getpid());
+    temp_ += '-';
+    temp_ += std::to_string(counter.fetch_add(1));
     Node* node = claim_node(temp_);
     // Held off in this thread between creating the file and making it visible to the handler.
     sigset_t block, old;

@@ -90,7 +90,7 @@ SignalCleanup::SignalCleanup(std::size_t capacity, std::size_t max_path) {
   Table* expected = nullptr;
   Table* raw = t.get();
   if (!g_table.compare_exchange_strong(expected, raw)) throw std::logic_error("SignalCleanup: one at a time");
-  t.release();
+  static_cast<void>(t.release());  // g_table owns it now
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);

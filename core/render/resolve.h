@@ -15,7 +15,7 @@
 namespace surf4::render {
 
 // Clamp to [0, 1], then round half up to 0..255: what GL's RGBA8 framebuffer stores.
-inline uint8_t unorm8(float v) { return static_cast<uint8_t>(static_cast<int>(shade::surf4_clamp01(v) * 255.0f + 0.5f)); }
+inline uint8_t unorm8(float v) { return static_cast<uint8_t>(static_cast<int>(shade::surf4_clamp01(v) * 255.0f + 0.5f)); }  // NOLINT(bugprone-incorrect-roundings): round half up of a non-negative value, as GL does; lround would change images
 
 // Add's automatic exposure is k = covered / sum over covered pixels of the largest channel.
 // The sum is in double; a backend may sum by parts (the splatter sums bands of rows) and add

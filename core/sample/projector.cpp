@@ -147,7 +147,7 @@ class ProjectorNM final : public Projector {
             A[k][l] = acc;
           }
         }
-        Mask good = (zero == zero);
+        Mask good = (zero == zero);  // NOLINT(misc-redundant-expression): an all-true lane mask
         V inv[M];
         for (int k = 0; k < M; ++k) {
           good &= A[k][k] > 0;

@@ -138,7 +138,7 @@ Image contact_sheet(const std::vector<const Image*>& images, const std::vector<s
     const int x0 = gap + (i % cols) * cell_w, y0 = gap + (i / cols) * cell_h;
     const Image& im = *images[i];
     const double s = static_cast<double>(tile) / std::max(im.width, im.height);
-    const int w = std::max(1, static_cast<int>(im.width * s + 0.5)), h = std::max(1, static_cast<int>(im.height * s + 0.5));
+    const int w = std::max(1, static_cast<int>(im.width * s + 0.5)), h = std::max(1, static_cast<int>(im.height * s + 0.5));  // NOLINT(bugprone-incorrect-roundings): round half up of a positive tile size; lround would change contact sheets
     OIIO::ImageBuf scaled;
     OIIO::ImageBufAlgo::resize(scaled, to_imagebuf(im), "", 0.0f, OIIO::ROI(0, w, 0, h, 0, 1, 0, 4));
     OIIO::ImageBufAlgo::paste(sheet, x0 + (tile - w) / 2, y0 + (tile - h) / 2, 0, 0, scaled);
@@ -159,7 +159,7 @@ Image contact_sheet(const std::vector<const Image*>& images, const std::vector<s
     for (int x = 0; x < W; ++x)
       for (int c = 0; c < 4; ++c) {
         const float v = std::clamp(px[4 * (static_cast<std::size_t>(H - 1 - y) * W + x) + c], 0.0f, 1.0f);
-        out.rgba8[4 * (static_cast<std::size_t>(y) * W + x) + c] = static_cast<uint8_t>(v * 255.0f + 0.5f);
+        out.rgba8[4 * (static_cast<std::size_t>(y) * W + x) + c] = static_cast<uint8_t>(v * 255.0f + 0.5f);  // NOLINT(bugprone-incorrect-roundings): round half up of a non-negative value, as GL does; lround would change images
       }
   return out;
 }
