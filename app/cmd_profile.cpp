@@ -61,7 +61,13 @@ std::vector<int> parse_range(const std::string& text, const std::string& option,
   while (std::getline(ss, item, ':')) {
     char* end = nullptr;
     const long v = std::strtol(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0') throw UsageError(option + ": '" + text + "' is not FROM[:TO[:STEP]] in whole numbers");
+    if (item.empty() || *end != '\0') {
+      std::string msg = option;
+      msg += ": '";
+      msg += text;
+      msg += "' is not FROM[:TO[:STEP]] in whole numbers";
+      throw UsageError(msg);
+    }
     parts.push_back(static_cast<int>(v));
   }
   if (parts.empty() || parts.size() > 3 || text.back() == ':')
@@ -182,6 +188,7 @@ std::string csv_table(const std::vector<Cell>& cells, int max_refine) {
 // way to each quality level.
 std::vector<const Cell*> pareto(const std::vector<Cell>& cells, double (*quality)(const Cell&)) {
   std::vector<const Cell*> by_time;
+  by_time.reserve(cells.size());
   for (const Cell& c : cells) by_time.push_back(&c);
   std::stable_sort(by_time.begin(), by_time.end(),
                    [&](const Cell* a, const Cell* b) {
@@ -274,10 +281,22 @@ std::string make_plot(const std::vector<Cell>& cells, const std::vector<int>& re
   auto panel = [&](int col, int front, const std::string& ylabel, bool logy) {
     std::string p = std::string(logy ? "set logscale y\nset key top right\n" : "unset logscale y\nset yrange [0:*]\nset key bottom left\n");
     p += "set xlabel 'sampling time (ms)'\nset ylabel " + quote(ylabel) + "\nplot ";
-    for (std::size_t i = 0; i < refines.size(); ++i)
-      p += data + " index " + std::to_string(i) + " using 1:" + std::to_string(col) + " with linespoints pt 7 lw 2 title 'refine " +
-           std::to_string(refines[i]) + "', " + data + " index " + std::to_string(i) + " using 1:" + std::to_string(col) +
-           ":4 with labels offset char 0,0.8 font ',8' notitle, ";
+    for (std::size_t i = 0; i < refines.size(); ++i) {
+      p += data;
+      p += " index ";
+      p += std::to_string(i);
+      p += " using 1:";
+      p += std::to_string(col);
+      p += " with linespoints pt 7 lw 2 title 'refine ";
+      p += std::to_string(refines[i]);
+      p += "', ";
+      p += data;
+      p += " index ";
+      p += std::to_string(i);
+      p += " using 1:";
+      p += std::to_string(col);
+      p += ":4 with labels offset char 0,0.8 font ',8' notitle, ";
+    }
     p += data + " index " + std::to_string(front) + " using 1:2 with steps lw 1.5 dt 2 lc rgb 'black' title 'cheapest way to each level', " +
          data + " index " + std::to_string(front) + " using 1:2 with points pt 6 ps 2.2 lc rgb 'black' notitle, " +
          data + " index " + std::to_string(front) + " using 1:2:3 with labels offset char 0,-1.1 font ',8' tc rgb 'black' notitle\n";
