@@ -142,7 +142,7 @@ BoundaryDistance BoundaryDistance::build(const Tape& F, const Box& domain, const
   }
   st.ms_sample = ms_since(t0);
   const auto t1 = Clock::now();
-  BoundaryDistance bd = from_samples(domain, std::move(facets), options.threads);
+  BoundaryDistance bd = from_samples(domain, facets, options.threads);
   st.ms_index = ms_since(t1);
   st.samples = bd.sample_count();
   st.facets_with_boundary = static_cast<int>(bd.facets_.size());
