@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "app/command.h"
+#include "core/scene/preset_looks.h"
 #include "app/output_paths.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
@@ -18,31 +19,6 @@
 
 namespace surf4::app {
 namespace {
-
-// How each preset is shown: a view that separates its sheets, and a transfer function that
-// says something about it (phases of complex graphs on cyclic maps, a coordinate elsewhere).
-struct DemoLook {
-  const char* preset;
-  std::array<double, 6> angles;
-  const char* transfer;
-  const char* colormap;
-};
-
-const DemoLook kLooks[] = {
-    {"a", {30, 20, 40, 10, 25, 15}, "atan2(y, x)", "twilight"},
-    {"b", {20, 30, 10, 40, 20, 0}, "z", "viridis"},
-    {"c", {15, 30, 45, 20, 10, 0}, "atan2(w, z)", "hsv"},
-    {"d", {45, 30, 60, 20, 40, 10}, "atan2(y, x)", "hsv"},
-    {"e", {10, 30, 20, 30, 15, 0}, "w", "hsv"},
-    {"f", {25, 15, 35, 20, 30, 10}, "x", "plasma"},
-    {"g", {20, 25, 30, 35, 40, 5}, "sqrt(x^2 + y^2)", "magma"},
-    {"h", {20, 30, 25, 15, 20, 0}, "atan2(y, x)", "hsv"},
-    {"i", {15, 30, 45, 20, 10, 0}, "atan2(y, x)", "twilight"},
-    {"j", {10, 60, 20, 50, 30, 0}, "sqrt(x^2 + y^2)", "viridis"},
-    {"k", {20, 30, 10, 40, 20, 0}, "w", "inferno"},
-    {"fig1", {20, 30, 10, 40, 20, 0}, "x", "turbo"},
-    {"cos", {20, 40, 30, 10, 50, 0}, "atan2(y, x)", "hsv"},
-};
 
 struct DemoArgs {
   std::string folder = "surf4-demo";
@@ -60,7 +36,7 @@ void run_demo(const DemoArgs& a) {
   if (ec) throw UsageError("cannot create folder '" + a.folder + "': " + ec.message());
   {
     std::vector<NamedPath> outputs = {{"-o", (fs::path(a.folder) / "index.png").string()}};
-    for (const DemoLook& look : kLooks) outputs.push_back({"-o", (fs::path(a.folder) / (std::string(look.preset) + ".png")).string()});
+    for (const PresetLook& look : preset_looks()) outputs.push_back({"-o", (fs::path(a.folder) / (std::string(look.preset) + ".png")).string()});
     check_paths({}, outputs);  // a folder we cannot write is refused before the work
   }
   // OpenImageIO loads while the first surface is sampled. A module that cannot load shows when
@@ -71,34 +47,30 @@ void run_demo(const DemoArgs& a) {
   std::vector<std::string> paths;
   std::vector<ImageMetadata> metas;
   const auto t0 = std::chrono::steady_clock::now();
-  for (const DemoLook& look : kLooks) {
+  for (const PresetLook& look : preset_looks()) {
     if (!a.only.empty() && std::find(a.only.begin(), a.only.end(), look.preset) == a.only.end()) continue;
-    Scene s;
-    s.preset = look.preset;
+    Scene s = look_scene(look);
     s.depth = a.depth;
     s.refine = a.refine;
     s.threads = a.threads;
-    s.angles = look.angles;
-    s.transfer = look.transfer;
-    s.colormap = look.colormap;
     s.width = w;
     s.height = h;
     validate_scene(s);
     SampleStats st;
     PointSet points;
     {
-      ProgressBar bar(std::string("sampling ") + look.preset);
+      ProgressBar bar("sampling " + s.preset);
       points = scene_points(s, &st, [&bar](double f, const char* stage) { bar.update(f, stage); });
     }
     RenderTimings rt;
     Image im = render_points(s, points, Image::Format::RGBA8, &rt);
     const std::string path = (fs::path(a.folder) / (std::string(look.preset) + ".png")).string();
-    std::fprintf(stderr, "surf4: %-4s %8zu points, sampled in %6.0f ms, rendered in %5.1f ms\n", look.preset,
+    std::fprintf(stderr, "surf4: %-4s %8zu points, sampled in %6.0f ms, rendered in %5.1f ms\n", s.preset.c_str(),
                  points.size(), st.ms_sample, rt.ms_render);
     images.push_back(std::move(im));
     paths.push_back(path);
     metas.push_back(scene_metadata(s, command_line()));
-    captions.push_back(std::string(look.preset) + ": " + look.transfer + ", " + look.colormap);
+    captions.push_back(s.preset + ": " + s.transfer + ", " + s.colormap);
   }
   if (images.empty()) throw UsageError("--only: no such preset in the gallery");
   std::vector<const Image*> ptrs;

@@ -22,34 +22,12 @@
 #include "gl/renderer_factory.h"
 #include "core/render/surfel.h"
 #include "pipeline/scene_render.h"
+#include "core/scene/preset_looks.h"
 #include "tests/support/image_metrics.h"
 
 namespace {
 
 using namespace surf4;
-
-// app/cmd_demo.cpp's views and colours (copied: app/ is above the benchmarks).
-struct Look {
-  const char* preset;
-  std::array<double, 6> angles;
-  const char* transfer;
-  const char* colormap;
-};
-const Look kLooks[] = {
-    {"a", {30, 20, 40, 10, 25, 15}, "atan2(y, x)", "twilight"},
-    {"b", {20, 30, 10, 40, 20, 0}, "z", "viridis"},
-    {"c", {15, 30, 45, 20, 10, 0}, "atan2(w, z)", "hsv"},
-    {"d", {45, 30, 60, 20, 40, 10}, "atan2(y, x)", "hsv"},
-    {"e", {10, 30, 20, 30, 15, 0}, "w", "hsv"},
-    {"f", {25, 15, 35, 20, 30, 10}, "x", "plasma"},
-    {"g", {20, 25, 30, 35, 40, 5}, "sqrt(x^2 + y^2)", "magma"},
-    {"h", {20, 30, 25, 15, 20, 0}, "atan2(y, x)", "hsv"},
-    {"i", {15, 30, 45, 20, 10, 0}, "atan2(y, x)", "twilight"},
-    {"j", {10, 60, 20, 50, 30, 0}, "sqrt(x^2 + y^2)", "viridis"},
-    {"k", {20, 30, 10, 40, 20, 0}, "w", "inferno"},
-    {"fig1", {20, 30, 10, 40, 20, 0}, "x", "turbo"},
-    {"cos", {20, 40, 30, 10, 50, 0}, "atan2(y, x)", "hsv"},
-};
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
@@ -67,12 +45,8 @@ PointSet preset_points(const std::string& name, const std::string& cache) {
   return ps;
 }
 
-Scene look_scene(const Look& look, int size) {
-  Scene s;
-  s.preset = look.preset;
-  s.angles = look.angles;
-  s.transfer = look.transfer;
-  s.colormap = look.colormap;
+Scene look_scene(const PresetLook& look, int size) {
+  Scene s = look_scene(look);
   s.width = s.height = size;
   return s;
 }
@@ -109,15 +83,13 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--frames")) frames = std::stoi(next());
   }
   if (presets.empty())
-    for (const Look& l : kLooks) presets.push_back(l.preset);
+    for (const PresetLook& l : preset_looks()) presets.emplace_back(l.preset);
 
   if (command == "quality") {
     std::printf("| preset | points | size | point+over holes %% | speckle | surfel+mean holes %% | speckle | ms/frame | surfel+over holes %% | speckle |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     for (const std::string& name : presets) {
-      const Look* look = nullptr;
-      for (const Look& l : kLooks)
-        if (name == l.preset) look = &l;
+      const PresetLook* look = find_preset_look(name);
       if (!look) continue;
       const PointSet ps = preset_points(name, cache);
       Scene s0 = look_scene(*look, 1024);
@@ -170,7 +142,7 @@ int main(int argc, char** argv) {
 
   if (command == "speed") {
     const PointSet ps = preset_points("a", cache);
-    const Look& look = kLooks[0];
+    const PresetLook& look = *find_preset_look("a");
     PreparedScene prep = prepare_scene(look_scene(look, 1024), ps, surface_of("a"), Image::Format::RGBA8);
     const auto renderer = make_renderer(Backend::Raster, GlContextKind::OSMesa, 2);
     std::printf("Preset a (%.2f M points), %s, A/B rounds alternating, %d frames each:\n\n", ps.size() / 1e6,

@@ -17,6 +17,7 @@
 #include "core/expr/presets.h"
 #include "core/io/point_io.h"
 #include "core/render/surfel.h"
+#include "core/scene/preset_looks.h"
 #include "core/sample/sampler.h"
 #include "core/shade/colormap.h"
 #include "pipeline/scene_render.h"
@@ -310,22 +311,13 @@ TEST(Surfel, RadiusColumnInPointFiles) {
 
 // The targets on sampled presets at their demo views and default sampling: hole fraction
 // <= 0.1 % and speckle <= 0.6 grey levels with surfel+mean at the default surfel scale.
-struct PresetCase {
-  const char* preset;
-  std::array<double, 6> angles;
-  const char* transfer;
-  const char* colormap;
-};
-
-void check_preset(const PresetCase& c, const std::vector<int>& sizes) {
-  const PointSet ps = sample(compile_map(find_preset(c.preset)->map), Box::cube(4, -2, 2), SampleOptions{});
-  Scene s;
-  s.preset = c.preset;
-  s.angles = c.angles;
-  s.transfer = c.transfer;
-  s.colormap = c.colormap;
+void check_preset(const char* preset, const std::vector<int>& sizes) {
+  const PresetLook* look = find_preset_look(preset);
+  ASSERT_NE(look, nullptr) << preset;
+  const PointSet ps = sample(compile_map(find_preset(preset)->map), Box::cube(4, -2, 2), SampleOptions{});
+  Scene s = look_scene(*look);
   SceneSurface surface;
-  surface.map = [&] { return compile_map(find_preset(c.preset)->map); };
+  surface.map = [&] { return compile_map(find_preset(preset)->map); };
   surface.domain = [] { return Box::cube(4, -2, 2); };
   PreparedScene prep = prepare_scene(s, ps, surface, Image::Format::RGBA8);
   prep.settings.splat = SplatMode::Surfel;
@@ -336,14 +328,14 @@ void check_preset(const PresetCase& c, const std::vector<int>& sizes) {
     s.width = s.height = size;
     const Image im = splatter.render(prep.points, prep.uniforms(scene_view(s, ps)), prep.settings);
     const metrics::Quality q = metrics::quality(im);
-    EXPECT_GT(q.interior, std::size_t(size) * size / 10) << c.preset << " at " << size;
-    EXPECT_LE(q.hole_fraction, 0.001) << c.preset << " at " << size;
-    EXPECT_LE(q.speckle, 0.6) << c.preset << " at " << size;
+    EXPECT_GT(q.interior, std::size_t(size) * size / 10) << preset << " at " << size;
+    EXPECT_LE(q.hole_fraction, 0.001) << preset << " at " << size;
+    EXPECT_LE(q.speckle, 0.6) << preset << " at " << size;
   }
 }
 
-TEST(SurfelPresets, ClosedTorusD) { check_preset({"d", {45, 30, 60, 20, 40, 10}, "atan2(y, x)", "hsv"}, {1024, 2048}); }
-TEST(SurfelPresets, SquareRootA) { check_preset({"a", {30, 20, 40, 10, 25, 15}, "atan2(y, x)", "twilight"}, {256, 1024, 2048}); }
+TEST(SurfelPresets, ClosedTorusD) { check_preset("d", {1024, 2048}); }
+TEST(SurfelPresets, SquareRootA) { check_preset("a", {256, 1024, 2048}); }
 
 // The metrics themselves: a full disc has no holes; a disc with every 5th pixel missing has 20 %.
 TEST(SurfelMetrics, HoleFractionAndSpeckleOfKnownImages) {
