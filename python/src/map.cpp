@@ -1,0 +1,177 @@
+// surf4.Map: a compiled map, its values and Jacobians at many points (the batched gradient
+// evaluator, in parallel, outside the GIL) and rigorous enclosures over boxes.
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "core/eval/gradient_evaluator.h"
+#include "core/eval/interval_evaluator.h"
+#include "core/eval/interval_jacobian_evaluator.h"
+#include "core/util/thread_count.h"
+#include "python/src/bindings.h"
+
+namespace surf4::python {
+namespace {
+
+using Evaluator = BatchGradientEvaluator<double>;
+constexpr int kBatch = Evaluator::kMaxBatch;
+
+// One batch's structure-of-arrays buffers around the evaluator (the points come in as rows).
+struct BatchWorker {
+  Evaluator ev;
+  int n, m;
+  std::vector<double> x, value, jac;
+  std::vector<const double*> xp;
+  std::vector<double*> vp, jp;
+
+  BatchWorker(const Tape& t)
+      : ev(t), n(t.num_vars), m(t.num_outputs()), x(static_cast<size_t>(n) * kBatch),
+        value(static_cast<size_t>(m) * kBatch), jac(static_cast<size_t>(m) * n * kBatch) {
+    for (int j = 0; j < n; ++j) xp.push_back(x.data() + static_cast<size_t>(j) * kBatch);
+    for (int k = 0; k < m; ++k) vp.push_back(value.data() + static_cast<size_t>(k) * kBatch);
+    for (int e = 0; e < m * n; ++e) jp.push_back(jac.data() + static_cast<size_t>(e) * kBatch);
+  }
+
+  // Rows [begin, begin + count) of P (N x n) into F (N x m) and J (N x m x n).
+  void run(const double* P, size_t begin, int count, double* F, double* J) {
+    for (int i = 0; i < count; ++i)
+      for (int j = 0; j < n; ++j) x[static_cast<size_t>(j) * kBatch + i] = P[(begin + i) * n + j];
+    ev.eval(count, xp.data(), vp.data(), jp.data());
+    for (int i = 0; i < count; ++i) {
+      double* f = F + (begin + i) * m;
+      for (int k = 0; k < m; ++k) f[k] = value[static_cast<size_t>(k) * kBatch + i];
+      double* jr = J + (begin + i) * m * n;
+      for (int e = 0; e < m * n; ++e) jr[e] = jac[static_cast<size_t>(e) * kBatch + i];
+    }
+  }
+};
+
+py::tuple map_eval(const PyMap& map, py::handle points, int threads) {
+  const Tape& t = *map.tape;
+  const int n = t.num_vars, m = t.num_outputs();
+  py::array_t<double, py::array::c_style> P = real_array(points, "P");
+  const bool single = P.ndim() == 1;
+  if (!(P.ndim() == 2 && P.shape(1) == n) && !(single && P.shape(0) == n))
+    throw py::value_error("P must have shape (N, " + std::to_string(n) + ") (or (" + std::to_string(n) +
+                          ",) for one point) for a map of " + std::to_string(n) + " variables, got shape " +
+                          py::str(py::getattr(P, "shape")).cast<std::string>());
+  const size_t N = single ? 1 : static_cast<size_t>(P.shape(0));
+  py::array_t<double> F(single ? std::vector<py::ssize_t>{m} : std::vector<py::ssize_t>{static_cast<py::ssize_t>(N), m});
+  py::array_t<double> J(single ? std::vector<py::ssize_t>{m, n}
+                               : std::vector<py::ssize_t>{static_cast<py::ssize_t>(N), m, n});
+  const double* p = P.data();
+  double* f = F.mutable_data();
+  double* j = J.mutable_data();
+  {
+    py::gil_scoped_release release;
+    const size_t batches = (N + kBatch - 1) / kBatch;
+    const int requested = clamp_thread_count(threads);
+    if (batches <= 1 || requested == 1) {
+      BatchWorker w(t);
+      for (size_t b = 0; b < batches; ++b) w.run(p, b * kBatch, static_cast<int>(std::min<size_t>(kBatch, N - b * kBatch)), f, j);
+    } else {
+      tbb::task_arena arena(requested > 0 ? requested : tbb::task_arena::automatic);
+      arena.execute([&] {
+        tbb::enumerable_thread_specific<BatchWorker> workers([&] { return BatchWorker(t); });
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, batches, 16), [&](const tbb::blocked_range<size_t>& r) {
+          BatchWorker& w = workers.local();
+          for (size_t b = r.begin(); b < r.end(); ++b)
+            w.run(p, b * kBatch, static_cast<int>(std::min<size_t>(kBatch, N - b * kBatch)), f, j);
+        });
+      });
+    }
+  }
+  return py::make_tuple(F, J);
+}
+
+// Boxes as (n, 2) or (B, n, 2) of [lo, hi] -> (m, 2) or (B, m, 2), and with jacobian the
+// enclosures of J, (m, n, 2) or (B, m, n, 2).
+py::object map_enclose(const PyMap& map, py::handle box, bool jacobian) {
+  const Tape& t = *map.tape;
+  const int n = t.num_vars, m = t.num_outputs();
+  py::array_t<double, py::array::c_style> b = real_array(box, "box");
+  const bool single = b.ndim() == 2;
+  if (!(single && b.shape(0) == n && b.shape(1) == 2) && !(b.ndim() == 3 && b.shape(1) == n && b.shape(2) == 2))
+    throw py::value_error("box must have shape (" + std::to_string(n) + ", 2) (one [lo, hi] per variable) or (B, " +
+                          std::to_string(n) + ", 2), got shape " + py::str(py::getattr(b, "shape")).cast<std::string>());
+  const size_t B = single ? 1 : static_cast<size_t>(b.shape(0));
+  const double* in = b.data();
+  for (size_t i = 0; i < B * n; ++i)
+    if (!(in[2 * i] <= in[2 * i + 1]))
+      throw py::value_error("box: variable " + std::to_string(i % n + 1) + (single ? "" : " of box " + std::to_string(i / n)) +
+                            " has lo > hi (or a NaN)");
+  auto shape = [&](std::vector<py::ssize_t> s) {
+    if (!single) s.insert(s.begin(), static_cast<py::ssize_t>(B));
+    return s;
+  };
+  py::array_t<double> F(shape({m, 2}));
+  py::array_t<double> J(shape({m, n, 2}));
+  double* f = F.mutable_data();
+  double* j = J.mutable_data();
+  {
+    py::gil_scoped_release release;
+    std::vector<Interval> x(n), value(m), jac(static_cast<size_t>(m) * n);
+    IntervalEvaluator ev(t);
+    std::optional<IntervalJacobianEvaluator> jev;
+    if (jacobian) jev.emplace(t);
+    for (size_t k = 0; k < B; ++k) {
+      for (int v = 0; v < n; ++v) x[v] = Interval(in[(k * n + v) * 2], in[(k * n + v) * 2 + 1]);
+      ev.eval(x.data(), value.data());
+      for (int c = 0; c < m; ++c) f[(k * m + c) * 2] = value[c].lo, f[(k * m + c) * 2 + 1] = value[c].hi;
+      if (jev) {
+        jev->eval(x.data(), value.data(), jac.data());
+        for (int e = 0; e < m * n; ++e) j[(k * m * n + e) * 2] = jac[e].lo, j[(k * m * n + e) * 2 + 1] = jac[e].hi;
+      }
+    }
+  }
+  if (!jacobian) return F;
+  return py::make_tuple(F, J);
+}
+
+}  // namespace
+
+void bind_map(py::module_& m) {
+  py::class_<PyMap>(m, "Map", R"(A map F: R^n -> R^m given as comma-separated expressions (docs/DESIGN.md §1).
+
+    Map("y - 2*z*w, x - z^2 + w^2")      # in x y z w
+    Map("x1^2 + x2^2 - 1", vars=2)        # x1..xn (or x y z w) for n variables
+    Map.preset("a")                      # a gallery preset (surf4.presets())
+
+A bad expression raises ValueError with the column and a caret under it.)")
+      .def(py::init([](const std::string& f, int vars) { return PyMap::compile(f, vars); }), py::arg("f"), py::arg("vars") = 4)
+      .def_static("preset", &PyMap::from_preset, py::arg("name"), "The gallery preset `name` (a map of x y z w).")
+      .def_static(
+          "complex",
+          [](const std::string&) -> PyMap {
+            PyErr_SetString(PyExc_NotImplementedError, "complex input is not in this build yet");
+            throw py::error_already_set();
+          },
+          py::arg("g"),
+          "The real map (Re G, Im G) of one complex equation G(u, v) = 0, u = x + iy, v = z + iw.\n"
+          "Raises NotImplementedError: complex input is not in this build yet.")
+      .def_property_readonly("text", [](const PyMap& p) { return p.text; }, "the expressions, comma-separated")
+      .def_property_readonly("name", [](const PyMap& p) -> py::object { return p.preset.empty() ? py::object(py::none()) : py::object(py::str(p.preset)); },
+                             "the preset's name, or None")
+      .def_property_readonly("n", [](const PyMap& p) { return p.tape->num_vars; }, "the number of variables")
+      .def_property_readonly("m", [](const PyMap& p) { return p.tape->num_outputs(); }, "the number of components")
+      .def("eval", &map_eval, py::arg("P"), py::arg("threads") = 0,
+           R"(F and its Jacobian at the rows of P: P (N, n) -> (F (N, m), J (N, m, n)), float64,
+J[i, k, j] = dF_k/dx_j at point i; a point (n,) gives F (m,) and J (m, n). Batched and
+parallel (threads=0: all cores), outside the GIL; the values are bit for bit `surf4 eval`'s.
+Outside F's natural domain a value is nan.)")
+      .def("enclose", &map_enclose, py::arg("box"), py::arg("jacobian") = false,
+           R"(Rigorous enclosures of F over a box: box (n, 2) of [lo, hi] -> (m, 2) of [lo, hi]; every
+value F takes on the box lies inside. Many boxes (B, n, 2) give (B, m, 2). With jacobian=True,
+returns (F, J) with J (m, n, 2) enclosing the Jacobian. A component whose box lies wholly
+outside F's natural domain is empty: [inf, -inf].)")
+      .def("__repr__", [](const PyMap& p) {
+        return p.preset.empty() ? "surf4.Map(" + py::repr(py::str(p.text)).cast<std::string>() + ", vars=" + std::to_string(p.vars) + ")"
+                                : "surf4.Map.preset('" + p.preset + "')";
+      });
+}
+
+}  // namespace surf4::python

@@ -1,0 +1,138 @@
+"""surf4.Map: values and Jacobians against `surf4 eval`, enclosures against `surf4 eval --box` and
+against the values at random points inside the box, and the errors of bad input."""
+
+import numpy as np
+import pytest
+
+import surf4
+
+TRANSCENDENTAL = "sin(x)*exp(y) - z*w, cos(w)*x + y^2 - atan2(z, 1 + x^2)"
+
+
+def json_float(v):
+    return float(v)  # "inf", "-inf" and "nan" are strings in surf4's JSON; float() reads them all
+
+
+def test_eval_equals_the_cli_bit_for_bit(cli_json):
+    F = surf4.Map(TRANSCENDENTAL)
+    rng = np.random.default_rng(7)
+    P = rng.uniform(-2, 2, (5, 4))
+    values, jac = F.eval(P)
+    assert values.shape == (5, 2) and jac.shape == (5, 2, 4)
+    assert values.dtype == np.float64 and jac.dtype == np.float64
+    for i, p in enumerate(P):
+        out = cli_json("eval", "--f", TRANSCENDENTAL, "--at", ",".join(repr(float(c)) for c in p), "--json")
+        assert values[i].tolist() == [json_float(v) for v in out["F"]]
+        assert jac[i].tolist() == [[json_float(v) for v in row] for row in out["J"]]
+
+
+def test_eval_jacobian_of_preset_a_is_exact():
+    F = surf4.Map.preset("a")  # y - 2zw, x - z^2 + w^2
+    P = np.random.default_rng(1).uniform(-2, 2, (1000, 4))
+    x, y, z, w = P.T
+    values, jac = F.eval(P)
+    np.testing.assert_array_equal(values[:, 0], y - 2 * z * w)
+    np.testing.assert_allclose(values[:, 1], x - z**2 + w**2, rtol=0, atol=1e-14)
+    zero, one = np.zeros_like(x), np.ones_like(x)
+    expected = np.stack([np.stack([zero, one, -2 * w, -2 * z], 1), np.stack([one, zero, -2 * z, 2 * w], 1)], 1)
+    np.testing.assert_array_equal(jac, expected)
+
+
+def test_eval_is_the_same_for_any_thread_count_and_batch_remainder():
+    F = surf4.Map(TRANSCENDENTAL)
+    P = np.random.default_rng(3).uniform(-2, 2, (256 * 37 + 5, 4))
+    v1, j1 = F.eval(P, threads=1)
+    v0, j0 = F.eval(P)
+    np.testing.assert_array_equal(v0, v1)
+    np.testing.assert_array_equal(j0, j1)
+    # One point, as (n,), and the rows of a list.
+    v, j = F.eval(P[17])
+    assert v.shape == (2,) and j.shape == (2, 4)
+    np.testing.assert_array_equal(v, v1[17])
+    np.testing.assert_array_equal(F.eval(P[:3].tolist())[0], v1[:3])
+    # A strided (non-contiguous) float32 view reads the same points.
+    P32 = np.asarray(P[::2], dtype=np.float32)
+    np.testing.assert_array_equal(F.eval(P32)[0], F.eval(P32.astype(np.float64))[0])
+
+
+def test_eval_other_dimensions_and_nan_outside_the_domain():
+    F = surf4.Map("x1^2 + x2^2 + x3^2 - 1", vars=3)
+    assert (F.n, F.m) == (3, 1)
+    v, j = F.eval([[1, 2, 3]])
+    assert v.tolist() == [[13.0]] and j.tolist() == [[[2.0, 4.0, 6.0]]]
+    v, _ = surf4.Map("sqrt(x), y").eval([[-1, 0, 0, 0]])
+    assert np.isnan(v[0, 0]) and v[0, 1] == 0
+
+
+def test_enclose_equals_the_cli(cli_json):
+    F = surf4.Map(TRANSCENDENTAL)
+    box = [[0, 1], [-0.5, 0.25], [1, 2], [-2, -1]]
+    enc, jenc = F.enclose(box, jacobian=True)
+    assert enc.shape == (2, 2) and jenc.shape == (2, 4, 2)
+    out = cli_json("eval", "--f", TRANSCENDENTAL, "--box", ",".join(str(v) for b in box for v in b), "--json")
+    assert enc.tolist() == [[json_float(a), json_float(b)] for a, b in out["F"]]
+    assert jenc.tolist() == [[[json_float(a), json_float(b)] for a, b in row] for row in out["J"]]
+    np.testing.assert_array_equal(F.enclose(box), enc)
+
+
+def test_enclosures_contain_every_sampled_value():
+    F = surf4.Map(TRANSCENDENTAL)
+    rng = np.random.default_rng(11)
+    lo = rng.uniform(-2, 1.5, (200, 4))
+    boxes = np.stack([lo, lo + rng.uniform(0, 0.5, (200, 4))], axis=2)  # (B, n, 2)
+    enc, jenc = F.enclose(boxes, jacobian=True)
+    assert enc.shape == (200, 2, 2) and jenc.shape == (200, 2, 4, 2)
+    for b in range(len(boxes)):
+        t = rng.uniform(size=(64, 4))
+        P = boxes[b, :, 0] + t * (boxes[b, :, 1] - boxes[b, :, 0])
+        P = np.vstack([P, boxes[b, :, 0], boxes[b, :, 1]])  # the corners too
+        v, j = F.eval(P)
+        assert np.all(enc[b, :, 0] <= v) and np.all(v <= enc[b, :, 1]), b
+        assert np.all(jenc[b, ..., 0] <= j) and np.all(j <= jenc[b, ..., 1]), b
+
+
+def test_enclosure_outside_the_natural_domain_is_empty():
+    enc = surf4.Map("sqrt(x), y").enclose([[-2, -1], [0, 1], [0, 1], [0, 1]])
+    assert enc[0, 0] == np.inf and enc[0, 1] == -np.inf
+    assert enc[1].tolist() == [0.0, 1.0]
+
+
+def test_parse_errors_are_value_errors_with_column_and_caret():
+    with pytest.raises(ValueError) as e:
+        surf4.Map("2x + y, z")
+    msg = str(e.value)
+    assert "column 2" in msg and "2*x" in msg and "\n   ^" in msg
+
+
+def test_presets_and_complex_input():
+    assert set(surf4.presets()) >= {"a", "b", "cos", "fig1"}
+    assert surf4.Map.preset("cos").text == surf4.presets()["cos"]
+    with pytest.raises(ValueError, match="unknown preset 'zz'"):
+        surf4.Map.preset("zz")
+    with pytest.raises(NotImplementedError, match="complex input is not in this build yet"):
+        surf4.Map.complex("u^2 - v")
+
+
+@pytest.mark.parametrize("P, what", [
+    (np.zeros((5, 3)), r"shape \(N, 4\)"),
+    (np.zeros((5, 4, 1)), r"shape \(N, 4\)"),
+    (np.zeros(5), r"shape \(N, 4\)"),
+    (np.zeros((5, 4), dtype=complex), "real numbers"),
+    (np.array([["a", "b", "c", "d"]]), "real numbers"),
+    ([[1, 2], [3]], ""),
+])
+def test_eval_refuses_bad_arrays(P, what):
+    with pytest.raises(ValueError, match=what):
+        surf4.Map.preset("a").eval(P)
+
+
+@pytest.mark.parametrize("box, what", [
+    ([[0, 1]] * 3, r"shape \(4, 2\)"),
+    (np.zeros((4, 3)), r"shape \(4, 2\)"),
+    ([[1, 0]] * 4, "lo > hi"),
+    ([[0, np.nan]] * 4, "lo > hi"),
+    (np.zeros((4, 2), dtype=bool), "real numbers"),
+])
+def test_enclose_refuses_bad_boxes(box, what):
+    with pytest.raises(ValueError, match=what):
+        surf4.Map.preset("a").enclose(box)
