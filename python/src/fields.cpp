@@ -195,9 +195,8 @@ void apply_fields(Scene& scene, const py::dict& kwargs, FieldFilter keep, std::i
     if (!field) {
       std::string valid;
       for (const FieldInfo& f : scene_fields()) {
-        if (!keep(f)) continue;
         if (f.name == "width" && size) valid += (valid.empty() ? "" : ", ") + std::string("size");
-        if (f.has_option) valid += (valid.empty() ? "" : ", ") + std::string(f.name);
+        if (keep(f)) valid += (valid.empty() ? "" : ", ") + std::string(f.name);
       }
       for (const char* e : extra) valid += (valid.empty() ? "" : ", ") + std::string(e);
       throw py::type_error("unexpected keyword argument '" + printable(name, 60) + "'; the valid ones are: " + valid);
@@ -210,11 +209,10 @@ py::list field_table(FieldFilter keep, bool size) {
   const Scene defaults;
   py::list out;
   for (const FieldInfo& f : scene_fields()) {
-    if (!keep(f)) continue;
     if (size && f.name == "width")
       out.append(py::make_tuple("size", py::make_tuple(defaults.width, defaults.height), "image size (width, height) in pixels",
                                 "(INT, INT)", field_limits(f)));
-    if (!f.has_option) continue;
+    if (!keep(f)) continue;
     out.append(py::make_tuple(std::string(f.name), get_field(defaults, f), std::string(f.help), field_type_name(f),
                               field_limits(f)));
   }

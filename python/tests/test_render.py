@@ -97,10 +97,10 @@ def test_unknown_and_bad_options():
     with pytest.raises(TypeError) as e:
         surf4.render(preset="a", colourmap="viridis")
     msg = str(e.value)
-    assert "colourmap" in msg and "colormap" in msg and "size" in msg and "hdr" in msg
+    assert "colourmap" in msg and "colormap" in msg and ", size," in msg and "hdr" in msg
     with pytest.raises(ValueError, match="colormap"):
         surf4.render(preset="a", depth=10, colormap="rainbow")
-    with pytest.raises(ValueError, match=r"column 3[\s\S]*\^"):
+    with pytest.raises(ValueError, match=r"column 4[\s\S]*\n     \^"):
         surf4.render(preset="a", depth=10, transfer="x +* y")
     with pytest.raises(ValueError, match="size"):
         surf4.render(preset="a", depth=10, size=(0, 10))

@@ -137,7 +137,7 @@ def test_progress_reports_fractions_and_stages():
     surf4.sample(surf4.Map.preset("a"), depth=16, progress=lambda f, stage: seen.append((f, stage)))
     fractions = [f for f, _ in seen]
     assert fractions == sorted(fractions) and fractions[-1] == pytest.approx(1.0)
-    assert {s for _, s in seen} >= {"explore", "seed", "refine"}
+    assert {s for _, s in seen} >= {"explore", "seeds", "refine"}
 
     def stop(fraction, stage):
         raise RuntimeError("stopped by the callback")
