@@ -7,7 +7,7 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${WO
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed (${rc})")
 endif()
-set(script "import surf4, sys; p = surf4.__file__; assert p.startswith(sys.argv[1]), p; "
+string(CONCAT script "import surf4, sys; p = surf4.__file__; assert p.startswith(sys.argv[1]), p; "
            "ps = surf4.sample(surf4.Map.preset('a'), depth=12); img = surf4.render(ps, size=(32, 32)); "
            "assert len(ps) > 0 and img.shape == (32, 32, 4) and img[..., :3].any(); print('installed surf4 at', p)")
 execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=SURF4_OIIO_MODULE "PYTHONPATH=${WORK}/prefix/${SITE}"
