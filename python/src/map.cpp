@@ -50,7 +50,27 @@ struct BatchWorker {
   }
 };
 
-py::tuple map_eval(const PyMap& map, py::handle points, int threads) {
+// out=(F, J): the caller's float64 C-contiguous arrays of the result's shapes, written in place
+// (repeated calls then touch no fresh memory).
+py::array_t<double> output(py::handle given, const std::vector<py::ssize_t>& shape, const char* what) {
+  if (given.is_none()) return py::array_t<double>(shape);
+  std::string want = "(";
+  for (std::size_t i = 0; i < shape.size(); ++i) want += (i ? ", " : "") + std::to_string(shape[i]);
+  want += shape.size() == 1 ? ",)" : ")";
+  if (!py::isinstance<py::array>(given))
+    throw py::value_error(std::string("out: ") + what + " must be a NumPy array of shape " + want);
+  py::array a = py::reinterpret_borrow<py::array>(given);
+  const bool ok = a.dtype().is(py::dtype::of<double>()) && (a.flags() & py::array::c_style) && a.writeable() &&
+                  a.ndim() == static_cast<py::ssize_t>(shape.size()) &&
+                  std::equal(shape.begin(), shape.end(), a.shape());
+  if (!ok)
+    throw py::value_error(std::string("out: ") + what + " must be a writable C-contiguous float64 array of shape " + want +
+                          ", got " + py::str(a.dtype()).cast<std::string>() + " " +
+                          py::str(py::getattr(a, "shape")).cast<std::string>());
+  return py::reinterpret_borrow<py::array_t<double>>(a);
+}
+
+py::tuple map_eval(const PyMap& map, py::handle points, int threads, py::handle out) {
   const Tape& t = *map.tape;
   const int n = t.num_vars, m = t.num_outputs();
   py::array_t<double, py::array::c_style> P = real_array(points, "P");
@@ -60,9 +80,16 @@ py::tuple map_eval(const PyMap& map, py::handle points, int threads) {
                           ",) for one point) for a map of " + std::to_string(n) + " variables, got shape " +
                           py::str(py::getattr(P, "shape")).cast<std::string>());
   const size_t N = single ? 1 : static_cast<size_t>(P.shape(0));
-  py::array_t<double> F(single ? std::vector<py::ssize_t>{m} : std::vector<py::ssize_t>{static_cast<py::ssize_t>(N), m});
-  py::array_t<double> J(single ? std::vector<py::ssize_t>{m, n}
-                               : std::vector<py::ssize_t>{static_cast<py::ssize_t>(N), m, n});
+  py::handle out_f = py::none(), out_j = py::none();
+  if (!out.is_none()) {
+    if (!PyTuple_Check(out.ptr()) || py::len(out) != 2) throw py::value_error("out must be a tuple (F, J) of arrays");
+    out_f = py::reinterpret_borrow<py::tuple>(out)[0];
+    out_j = py::reinterpret_borrow<py::tuple>(out)[1];
+  }
+  const py::ssize_t rows = static_cast<py::ssize_t>(N);
+  py::array_t<double> F = output(out_f, single ? std::vector<py::ssize_t>{m} : std::vector<py::ssize_t>{rows, m}, "F");
+  py::array_t<double> J =
+      output(out_j, single ? std::vector<py::ssize_t>{m, n} : std::vector<py::ssize_t>{rows, m, n}, "J");
   const double* p = P.data();
   double* f = F.mutable_data();
   double* j = J.mutable_data();
@@ -158,11 +185,12 @@ A bad expression raises ValueError with the column and a caret under it.)")
                              "the preset's name, or None")
       .def_property_readonly("n", [](const PyMap& p) { return p.tape->num_vars; }, "the number of variables")
       .def_property_readonly("m", [](const PyMap& p) { return p.tape->num_outputs(); }, "the number of components")
-      .def("eval", &map_eval, py::arg("P"), py::arg("threads") = 0,
+      .def("eval", &map_eval, py::arg("P"), py::arg("threads") = 0, py::arg("out") = py::none(),
            R"(F and its Jacobian at the rows of P: P (N, n) -> (F (N, m), J (N, m, n)), float64,
 J[i, k, j] = dF_k/dx_j at point i; a point (n,) gives F (m,) and J (m, n). Batched and
 parallel (threads=0: all cores), outside the GIL; the values are bit for bit `surf4 eval`'s.
-Outside F's natural domain a value is nan.)")
+Outside F's natural domain a value is nan. out=(F, J): float64 C-contiguous arrays of those
+shapes to write into (and return), so that repeated calls allocate nothing.)")
       .def("enclose", &map_enclose, py::arg("box"), py::arg("jacobian") = false,
            R"(Rigorous enclosures of F over a box: box (n, 2) of [lo, hi] -> (m, 2) of [lo, hi]; every
 value F takes on the box lies inside. Many boxes (B, n, 2) give (B, m, 2). With jacobian=True,

@@ -55,6 +55,23 @@ def test_eval_is_the_same_for_any_thread_count_and_batch_remainder():
     np.testing.assert_array_equal(F.eval(P32)[0], F.eval(P32.astype(np.float64))[0])
 
 
+def test_eval_into_given_arrays():
+    F = surf4.Map(TRANSCENDENTAL)
+    P = np.random.default_rng(5).uniform(-2, 2, (300, 4))
+    out = (np.empty((300, 2)), np.empty((300, 2, 4)))
+    v, j = F.eval(P, out=out)
+    assert v is out[0] and j is out[1]
+    ref = F.eval(P)
+    np.testing.assert_array_equal(v, ref[0])
+    np.testing.assert_array_equal(j, ref[1])
+    with pytest.raises(ValueError, match=r"J must be a writable C-contiguous float64 array of shape \(300, 2, 4\)"):
+        F.eval(P, out=(out[0], np.empty((300, 2, 4), dtype=np.float32)))
+    with pytest.raises(ValueError, match=r"F must be .* shape \(300, 2\)"):
+        F.eval(P, out=(np.empty((2, 300)), out[1]))
+    with pytest.raises(ValueError, match="tuple"):
+        F.eval(P, out=out[0])
+
+
 def test_eval_other_dimensions_and_nan_outside_the_domain():
     F = surf4.Map("x1^2 + x2^2 + x3^2 - 1", vars=3)
     assert (F.n, F.m) == (3, 1)
