@@ -122,10 +122,14 @@ void from_python(const FieldInfo& f, py::handle v, T& out, const T& fallback) {
 
 template <typename T>
 py::object to_python(const T& v) {
-  if constexpr (std::is_same_v<T, std::string>) return py::str(v);
-  else if constexpr (std::is_same_v<T, bool>) return py::bool_(v);
-  else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, uint64_t>) return py::int_(v);
-  else if constexpr (std::is_same_v<T, double>) return py::float_(v);
+  if constexpr (std::is_same_v<T, std::string>)
+    return py::str(v);
+  else if constexpr (std::is_same_v<T, bool>)
+    return py::bool_(v);
+  else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, uint64_t>)
+    return py::int_(v);
+  else if constexpr (std::is_same_v<T, double>)
+    return py::float_(v);
   else if constexpr (IsList<T>::value) {
     py::tuple t(v.size());
     for (std::size_t i = 0; i < v.size(); ++i) t[i] = py::float_(v[i]);

@@ -29,8 +29,7 @@ struct BatchWorker {
   std::vector<double*> vp, jp;
 
   BatchWorker(const Tape& t)
-      : ev(t), n(t.num_vars), m(t.num_outputs()), x(static_cast<size_t>(n) * kBatch),
-        value(static_cast<size_t>(m) * kBatch), jac(static_cast<size_t>(m) * n * kBatch) {
+      : ev(t), n(t.num_vars), m(t.num_outputs()), x(static_cast<size_t>(n) * kBatch), value(static_cast<size_t>(m) * kBatch), jac(static_cast<size_t>(m) * n * kBatch) {
     for (int j = 0; j < n; ++j) xp.push_back(x.data() + static_cast<size_t>(j) * kBatch);
     for (int k = 0; k < m; ++k) vp.push_back(value.data() + static_cast<size_t>(k) * kBatch);
     for (int e = 0; e < m * n; ++e) jp.push_back(jac.data() + static_cast<size_t>(e) * kBatch);
@@ -180,11 +179,15 @@ A bad expression raises ValueError with the column and a caret under it.)")
           py::arg("g"),
           "The real map (Re G, Im G) of one complex equation G(u, v) = 0, u = x + iy, v = z + iw.\n"
           "Raises NotImplementedError: complex input is not in this build yet.")
-      .def_property_readonly("text", [](const PyMap& p) { return p.text; }, "the expressions, comma-separated")
-      .def_property_readonly("name", [](const PyMap& p) -> py::object { return p.preset.empty() ? py::object(py::none()) : py::object(py::str(p.preset)); },
-                             "the preset's name, or None")
-      .def_property_readonly("n", [](const PyMap& p) { return p.tape->num_vars; }, "the number of variables")
-      .def_property_readonly("m", [](const PyMap& p) { return p.tape->num_outputs(); }, "the number of components")
+      .def_property_readonly(
+          "text", [](const PyMap& p) { return p.text; }, "the expressions, comma-separated")
+      .def_property_readonly(
+          "name", [](const PyMap& p) -> py::object { return p.preset.empty() ? py::object(py::none()) : py::object(py::str(p.preset)); },
+          "the preset's name, or None")
+      .def_property_readonly(
+          "n", [](const PyMap& p) { return p.tape->num_vars; }, "the number of variables")
+      .def_property_readonly(
+          "m", [](const PyMap& p) { return p.tape->num_outputs(); }, "the number of components")
       .def("eval", &map_eval, py::arg("P"), py::arg("threads") = 0, py::arg("out") = py::none(),
            R"(F and its Jacobian at the rows of P: P (N, n) -> (F (N, m), J (N, m, n)), float64,
 J[i, k, j] = dF_k/dx_j at point i; a point (n,) gives F (m,) and J (m, n). Batched and

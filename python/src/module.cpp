@@ -33,11 +33,13 @@ PYBIND11_MODULE(_surf4, m) {
   bind_map(m);
   bind_points(m);
   bind_render(m);
-  m.def("presets", [] {
-    py::dict d;
-    for (const Preset& p : presets()) d[py::str(std::string(p.name))] = std::string(p.map);
-    return d;
-  }, "The gallery's presets: {name: map text}.");
+  m.def(
+      "presets", [] {
+        py::dict d;
+        for (const Preset& p : presets()) d[py::str(std::string(p.name))] = std::string(p.map);
+        return d;
+      },
+      "The gallery's presets: {name: map text}.");
 }
 
 }  // namespace surf4::python

@@ -184,15 +184,21 @@ void bind_points(py::module_& m) {
                              {static_cast<py::ssize_t>(sizeof(float))}, ps.set.radius.data(), self);
           },
           "(N,) float32 surfel radii from a point file's radius column, or None")
-      .def_property_readonly("stats", [](const PyPointSet& ps) { return ps.stats; }, "the sampler's statistics (`surf4 sample --stats`), {} when not sampled")
-      .def_property_readonly("dim", [](const PyPointSet& ps) { return ps.set.dim; }, "n, coordinates per point")
-      .def_property_readonly("tangent_dim", [](const PyPointSet& ps) { return ps.set.tangent_dim; }, "k, tangent vectors per point")
-      .def_property_readonly("leaf_diagonal", [](const PyPointSet& ps) { return ps.set.leaf_diagonal; },
-                             "the diagonal of the KD-tree leaves the points descend from (0: unknown)")
-      .def_property_readonly("map", [](const PyPointSet& ps) -> py::object { return ps.source.map ? py::cast(*ps.source.map) : py::none(); },
-                             "the Map that was sampled, or None")
-      .def_property_readonly("domain", [](const PyPointSet& ps) -> py::object { return ps.source.map ? py::object(py::str(ps.source.domain)) : py::object(py::none()); },
-                             "the sampled domain's text, or None")
+      .def_property_readonly(
+          "stats", [](const PyPointSet& ps) { return ps.stats; }, "the sampler's statistics (`surf4 sample --stats`), {} when not sampled")
+      .def_property_readonly(
+          "dim", [](const PyPointSet& ps) { return ps.set.dim; }, "n, coordinates per point")
+      .def_property_readonly(
+          "tangent_dim", [](const PyPointSet& ps) { return ps.set.tangent_dim; }, "k, tangent vectors per point")
+      .def_property_readonly(
+          "leaf_diagonal", [](const PyPointSet& ps) { return ps.set.leaf_diagonal; },
+          "the diagonal of the KD-tree leaves the points descend from (0: unknown)")
+      .def_property_readonly(
+          "map", [](const PyPointSet& ps) -> py::object { return ps.source.map ? py::cast(*ps.source.map) : py::none(); },
+          "the Map that was sampled, or None")
+      .def_property_readonly(
+          "domain", [](const PyPointSet& ps) -> py::object { return ps.source.map ? py::object(py::str(ps.source.domain)) : py::object(py::none()); },
+          "the sampled domain's text, or None")
       .def("__len__", [](const PyPointSet& ps) { return ps.set.size(); })
       .def("__repr__", [](const PyPointSet& ps) {
         return "<surf4.PointSet: " + std::to_string(ps.set.size()) + " points in R" + std::to_string(ps.set.dim) + ", " +

@@ -60,8 +60,10 @@ py::array render(Scene s, py::handle points, py::object progress, const std::str
                             " tangent vectors");
     // The scene names its surface as `surf4 render` would: the sampled map, or the point file.
     if (map && map->vars == 4 && map->tape->num_outputs() == 2) {
-      if (!map->preset.empty()) s.preset = map->preset;
-      else s.f = map->text;
+      if (!map->preset.empty())
+        s.preset = map->preset;
+      else
+        s.f = map->text;
     } else {
       map.reset();
       s.points = given->source.path.empty() ? "(arrays)" : given->source.path;
@@ -69,8 +71,10 @@ py::array render(Scene s, py::handle points, py::object progress, const std::str
   } else if (py::isinstance<PyMap>(points)) {
     only_surface("a Map");
     map = points.cast<PyMap>();
-    if (!map->preset.empty()) s.preset = map->preset;
-    else s.f = map->text;
+    if (!map->preset.empty())
+      s.preset = map->preset;
+    else
+      s.f = map->text;
   } else if (!points.is_none()) {
     only_surface("a point file");
     s.points = py::str(py::module_::import("os").attr("fspath")(points));
@@ -164,19 +168,26 @@ void bind_render(py::module_& m) {
           },
           py::arg("hdr") = false, py::arg("progress") = py::none(), py::arg("gl_context") = "osmesa",
           "Renders the scene as `surf4 render --scene` does: an (H, W, 4) uint8 array (float32 with hdr=True).")
-      .def("validate", [](const PyScene& s) { validate_scene(s.scene); }, "Raises ValueError when the scene would not render.")
-      .def("to_toml", [](const PyScene& s) { return scene_to_toml(s.scene); }, "The scene file's text.")
-      .def("to_dict", [](const PyScene& s) {
-        py::dict d;
-        for (const FieldInfo& f : scene_fields()) d[py::str(std::string(f.name))] = get_field(s.scene, f);
-        return d;
-      }, "Every field by name.")
-      .def("replace", [](const PyScene& s, py::kwargs kwargs) {
-        PyScene out = s;
-        apply_fields(out.scene, kwargs, scene_attribute, {}, true);
-        return out;
-      }, "A copy with the given fields changed.")
+      .def(
+          "validate", [](const PyScene& s) { validate_scene(s.scene); }, "Raises ValueError when the scene would not render.")
+      .def(
+          "to_toml", [](const PyScene& s) { return scene_to_toml(s.scene); }, "The scene file's text.")
+      .def(
+          "to_dict", [](const PyScene& s) {
+            py::dict d;
+            for (const FieldInfo& f : scene_fields()) d[py::str(std::string(f.name))] = get_field(s.scene, f);
+            return d;
+          },
+          "Every field by name.")
+      .def(
+          "replace", [](const PyScene& s, py::kwargs kwargs) {
+            PyScene out = s;
+            apply_fields(out.scene, kwargs, scene_attribute, {}, true);
+            return out;
+          },
+          "A copy with the given fields changed.")
       .def("__eq__", [](const PyScene& a, const PyScene& b) { return first_difference(a.scene, b.scene).empty(); })
+      .def("__eq__", [](const PyScene&, py::handle) { return false; })
       .def("__repr__", [](const PyScene& s) {
         std::string out = "surf4.Scene(";
         const Scene defaults;

@@ -28,6 +28,9 @@ class Image(_np.ndarray):
     """An (H, W, 4) RGBA image, rows from the top: a NumPy array that shows itself in Jupyter."""
 
     def _repr_png_(self):
+        # A slice or a reduction of an image is an Image too, but not always a picture.
+        if self.ndim != 3 or self.shape[2] != 4 or self.dtype.kind not in "uf":
+            return None
         return png_bytes(self)
 
 

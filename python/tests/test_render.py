@@ -123,6 +123,7 @@ def test_unknown_and_bad_options():
 def test_images_and_point_sets_show_themselves_as_png():
     img = surf4.render(preset="a", depth=12, size=(48, 40))
     np.testing.assert_array_equal(decode_png(img._repr_png_()), img)
+    assert img[..., :3]._repr_png_() is None
     ps = surf4.sample(surf4.Map.preset("a"), depth=12)
     shown = decode_png(ps._repr_png_())
     assert shown.shape == (384, 384, 4) and np.count_nonzero(shown[..., :3]) > 0
@@ -137,7 +138,7 @@ def test_scene_round_trip_and_render(cli, read_png, tmp_path):
     s.save(path)
     back = surf4.Scene.load(path)
     assert back == s and back.to_dict() == s.to_dict()
-    assert back != s.replace(depth=15)
+    assert back != s.replace(depth=15) and s != "a scene"
     ref = cli_render(cli, read_png, tmp_path, "--scene", path)
     np.testing.assert_array_equal(back.render(), ref)
     # A scene the CLI saved reads back to the same picture.

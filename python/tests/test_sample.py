@@ -157,13 +157,18 @@ def test_ctrl_c_stops_a_long_sample_within_a_second():
         sent.append(time.monotonic())
         os.kill(os.getpid(), signal.SIGINT)
 
+    # Python's own Ctrl-C handler, also where the test runner was started with SIGINT ignored
+    # (a background job).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, interrupt)
-    t0 = time.monotonic()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        surf4.sample(surf4.Map.preset("a"), **LONG)
-    stopped = time.monotonic()
-    timer.join()
+    try:
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            surf4.sample(surf4.Map.preset("a"), **LONG)
+        stopped = time.monotonic()
+    finally:
+        timer.join()
+        signal.signal(signal.SIGINT, previous)
     assert sent, "the sample ended before the interrupt: make LONG longer"
     assert stopped - sent[0] < 1.0
     # The library is usable after the interrupt.
