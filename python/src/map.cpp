@@ -37,14 +37,23 @@ struct BatchWorker {
 
   // Rows [begin, begin + count) of P (N x n) into F (N x m) and J (N x m x n).
   void run(const double* P, size_t begin, int count, double* F, double* J) {
+    if (n == 4 && m == 2) run_fixed<4, 2>(P, begin, count, F, J);  // surfaces in R4: unrolled copies
+    else run_fixed<0, 0>(P, begin, count, F, J);
+  }
+
+  // N, M > 0 fix the dimensions at compile time; 0 reads them from the tape.
+  template <int N, int M>
+  void run_fixed(const double* P, size_t begin, int count, double* F, double* J) {
+    const int nn = N > 0 ? N : n, mm = M > 0 ? M : m;
+    const double* p = P + begin * nn;
     for (int i = 0; i < count; ++i)
-      for (int j = 0; j < n; ++j) x[static_cast<size_t>(j) * kBatch + i] = P[(begin + i) * n + j];
+      for (int j = 0; j < nn; ++j) x[static_cast<size_t>(j) * kBatch + i] = p[i * nn + j];
     ev.eval(count, xp.data(), vp.data(), jp.data());
+    double* f = F + begin * mm;
+    double* jr = J + begin * mm * nn;
     for (int i = 0; i < count; ++i) {
-      double* f = F + (begin + i) * m;
-      for (int k = 0; k < m; ++k) f[k] = value[static_cast<size_t>(k) * kBatch + i];
-      double* jr = J + (begin + i) * m * n;
-      for (int e = 0; e < m * n; ++e) jr[e] = jac[static_cast<size_t>(e) * kBatch + i];
+      for (int k = 0; k < mm; ++k) f[i * mm + k] = value[static_cast<size_t>(k) * kBatch + i];
+      for (int e = 0; e < mm * nn; ++e) jr[i * mm * nn + e] = jac[static_cast<size_t>(e) * kBatch + i];
     }
   }
 };
