@@ -146,8 +146,9 @@ def test_progress_reports_fractions_and_stages():
         surf4.sample(surf4.Map.preset("a"), depth=16, progress=stop)
 
 
-# A sample that takes seconds on one core (preset a at depth 30, 3 refinement steps).
-LONG = dict(depth=30, refine=3, threads=1)
+# A sample that takes seconds on one core and little memory (preset f with the paper's projector:
+# 2.7 M points, 130 MB).
+LONG = dict(depth=28, refine=2, projector="paper", threads=1)
 
 
 def test_ctrl_c_stops_a_long_sample_within_a_second():
@@ -164,7 +165,7 @@ def test_ctrl_c_stops_a_long_sample_within_a_second():
     try:
         timer.start()
         with pytest.raises(KeyboardInterrupt):
-            surf4.sample(surf4.Map.preset("a"), **LONG)
+            surf4.sample(surf4.Map.preset("f"), **LONG)
         stopped = time.monotonic()
     finally:
         timer.join()
@@ -179,7 +180,7 @@ def test_sample_runs_outside_the_gil():
     # While a sample runs in another thread, this thread keeps running Python: with the GIL
     # held, it would stall for the whole sample.
     result = {}
-    worker = threading.Thread(target=lambda: result.setdefault("ps", surf4.sample(surf4.Map.preset("a"), depth=26, threads=1)))
+    worker = threading.Thread(target=lambda: result.setdefault("ps", surf4.sample(surf4.Map.preset("f"), threads=1)))
     last = time.monotonic()
     worker.start()
     start, gap, ticks = last, 0.0, 0
@@ -188,8 +189,8 @@ def test_sample_runs_outside_the_gil():
         gap, last, ticks = max(gap, now - last), now, ticks + 1
     elapsed = time.monotonic() - start
     assert len(result["ps"]) > 0
-    assert elapsed > 0.3, "the sample was too short to tell"
-    assert gap < max(0.1, elapsed / 4), (gap, elapsed)
+    assert elapsed > 0.2, "the sample was too short to tell"
+    assert gap < max(0.05, elapsed / 4), (gap, elapsed)
     assert ticks > 1000
 
 
@@ -199,7 +200,7 @@ def test_two_samples_in_threads_take_the_time_of_one():
     a = surf4.Map.preset("a")
 
     def one():
-        surf4.sample(a, depth=26, threads=1)
+        surf4.sample(a, depth=28, threads=1)
 
     t0 = time.perf_counter()
     one()
