@@ -1,12 +1,15 @@
 // `surf4 render`: sample (or read) S, shade and splat it, write PNG/EXR/TIFF (docs/DESIGN.md §9).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
 #include "app/command.h"
 #include "app/json_writer.h"
 #include "app/output_paths.h"
+#include "app/process_clock.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
+#include "core/io/oiio_module.h"
 #include "core/util/timing.h"
 
 namespace surf4::app {
@@ -19,7 +22,6 @@ struct RenderArgs {
 };
 
 void run_render(const RenderArgs& a) {
-  const auto t0 = std::chrono::steady_clock::now();
   Scene scene = a.options.resolve();
   validate_scene(scene);
   const GlContextKind gl_context = a.options.gl_context_kind();
@@ -30,19 +32,30 @@ void run_render(const RenderArgs& a) {
 
   SampleStats st;
   PointSet points;
+  const double ms_setup = ms_since(process_start());
+  const auto t_points = std::chrono::steady_clock::now();
   {
     ProgressBar bar("sampling");
     points = scene_points(scene, &st, [&bar](double f, const char* stage) { bar.update(f, stage); });
     bar.finish();
   }
+  const bool points_sampled = scene.points.empty();
   if (points.empty()) std::fprintf(stderr, "surf4: warning: no points to render (the image is background only)\n");
+  // Sampling, or reading --points (whose time is then ms_sample's: the points' own stage).
+  const double ms_points = ms_since(t_points);
   RenderTimings rt;
+  const auto t_render = std::chrono::steady_clock::now();
   const Image image = render_points(scene, points, format, &rt, gl_context);
+  const double ms_pipeline = ms_since(t_render);
   // The image and the scene file land together, and only now that the render succeeded (a
   // failure writes neither). No encoder (OpenImageIO's module missing, say) is an
   // ImageFileError (exit 2); a failure to write is an OutputFileError (exit 1).
+  const auto t_write = std::chrono::steady_clock::now();
   write_outputs(image, a.output, scene, a.options.save_scene, scene_metadata(scene, command_line()));
-  const double ms_total = ms_since(t0);
+  // OpenImageIO's load, where the write had to wait for it (0 for PNG, which needs none).
+  const double ms_load = oiio_load_times().ms_waited;
+  const double ms_write = ms_since(t_write) - ms_load;
+  const double ms_total = ms_since(process_start());
   if (a.stats) {
     JsonObject j;
     j.add("leaves", static_cast<double>(st.leaves));
@@ -52,12 +65,20 @@ void run_render(const RenderArgs& a) {
     j.add("ms_explore", st.ms_explore);
     j.add("ms_seed", st.ms_seed);
     j.add("ms_refine", st.ms_refine);
-    j.add("ms_sample", st.ms_sample);
+    j.add("ms_sample", points_sampled ? st.ms_sample : ms_points);
     j.add("ms_transfer", rt.ms_transfer);
     j.add("ms_boundary", rt.ms_boundary);
     j.add("ms_view", rt.ms_view);
     j.add("ms_surfel", rt.ms_surfel);
     j.add("ms_render", rt.ms_render);
+    j.add("ms_setup", ms_setup);
+    // What the render pipeline spent outside its timed stages (the image's allocation, the
+    // resolve to 8 bits), and the sampler outside its own clock.
+    j.add("ms_other", std::max(0.0, ms_pipeline - (rt.ms_transfer + rt.ms_boundary + rt.ms_view + rt.ms_surfel +
+                                                    rt.ms_render)) +
+                          std::max(0.0, ms_points - (points_sampled ? st.ms_sample : ms_points)));
+    j.add("ms_load", ms_load);
+    j.add("ms_write", ms_write);
     j.add("ms_total", ms_total);
     j.add("threads", static_cast<double>(rt.threads));
     std::printf("%s\n", j.str().c_str());

@@ -5,6 +5,7 @@
 #include "app/command.h"
 #include "app/json_writer.h"
 #include "app/output_paths.h"
+#include "app/process_clock.h"
 #include "app/progress.h"
 #include "app/sampling_args.h"
 #include "core/io/point_io.h"
@@ -20,7 +21,14 @@ struct SampleArgs {
   std::string command_line;
 };
 
-std::string stats_json(const SampleStats& st, double ms_total, bool certify) {
+// The stages of the command, in the order they run: they add up to ms_total.
+struct CommandTimes {
+  double ms_setup = 0;  // from the program's start: arguments, the map's compilation, checks
+  double ms_write = 0;  // the point file, encoded and written (fsync'ed)
+  double ms_total = 0;  // wall time of the command (app/process_clock.h)
+};
+
+std::string stats_json(const SampleStats& st, const CommandTimes& t, bool certify) {
   JsonObject j;
   j.add("leaves", static_cast<double>(st.leaves));
   if (certify) j.add("certified", static_cast<double>(st.certified));
@@ -32,14 +40,15 @@ std::string stats_json(const SampleStats& st, double ms_total, bool certify) {
   j.add("ms_sample", st.ms_sample);
   j.add("ms_boundary", 0.0);
   j.add("ms_render", 0.0);
-  j.add("ms_total", ms_total);
+  j.add("ms_setup", t.ms_setup);
+  j.add("ms_write", t.ms_write);
+  j.add("ms_total", t.ms_total);
   j.add("threads", static_cast<double>(st.threads));
   return j.str();
 }
 
 void run_sample(SampleArgs& a) {
   const SamplingArgs sampling = a.sampling_cli.resolve();
-  const auto t0 = std::chrono::steady_clock::now();
   const std::string& out = a.output;
   auto ends_with = [&](const char* ext) {
     std::string e(ext);
@@ -57,13 +66,17 @@ void run_sample(SampleArgs& a) {
   ProgressBar bar("sampling");
   opt.progress = [&bar](double f, const char* stage) { bar.update(f, stage); };
   SampleStats st;
+  CommandTimes times;
+  times.ms_setup = ms_since(process_start());
   PointSet ps = sample(tape, box, opt, &st);
   bar.finish();
   // The name was checked above: what fails now is the machine (OutputFileError, exit 1).
+  const auto t_write = std::chrono::steady_clock::now();
   write_points(ps, out, a.command_line);
-  const double ms_total = ms_since(t0);
+  times.ms_write = ms_since(t_write);
+  times.ms_total = ms_since(process_start());
   if (a.stats) {
-    std::printf("%s\n", stats_json(st, ms_total, opt.certify).c_str());
+    std::printf("%s\n", stats_json(st, times, opt.certify).c_str());
   } else {
     std::fprintf(stderr, "surf4: %llu points (%llu leaves, %llu seeds) in %.0f ms -> %s\n",
                  static_cast<unsigned long long>(st.points), static_cast<unsigned long long>(st.leaves),

@@ -39,7 +39,8 @@ surf4_module(view DIR core/view DEPS geom util)
 surf4_module(shade DIR core/shade DEPS view geom eval expr util LIBS glm::glm)
 # Embree answers the boundary-distance queries; it stays private to the module.
 surf4_module(boundary DIR core/boundary DEPS sample geom eval expr util PRIVATE_LIBS embree)
-surf4_module(io DIR core/io DEPS geom os util PRIVATE_LIBS ${CMAKE_DL_LIBS})
+find_package(ZLIB REQUIRED)
+surf4_module(io DIR core/io DEPS geom os util PRIVATE_LIBS ${CMAKE_DL_LIBS} ZLIB::ZLIB)
 # Below both backends (raster/, gl/), so that neither includes the other for the contract.
 surf4_module(render DIR core/render DEPS shade view geom io util)
 # Above what its enums and checks name (render's backends and composites, sample's projectors,

@@ -4,11 +4,16 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <mutex>
 #include <string>
 #include <system_error>
 #include <thread>
+
+#include "core/util/thread_count.h"
+#include "core/util/timing.h"
 
 #ifndef SURF4_OIIO_MODULE_PATH
 #error "SURF4_OIIO_MODULE_PATH (where the build puts libsurf4_oiio.so) must be defined"
@@ -25,6 +30,8 @@ namespace {
 std::once_flag g_once;
 const OiioModule* g_module = nullptr;
 std::string* g_failure = nullptr;
+std::atomic<double> g_ms_loading{0.0}, g_ms_waited{0.0};
+std::atomic<bool> g_background{false};
 
 // The installed module: SURF4_OIIO_MODULE_RELPATH (bin/../lib/surf4/libsurf4_oiio.so) from the
 // folder of the running program, when that file exists; empty otherwise (a program in the
@@ -41,7 +48,15 @@ std::string installed_module_path() {
   return access(path.c_str(), F_OK) == 0 ? path : std::string();
 }
 
+void load_module();
+
 void load() {
+  const auto t0 = std::chrono::steady_clock::now();
+  load_module();
+  g_ms_loading.store(ms_since(t0));
+}
+
+void load_module() {
   const char* env = std::getenv("SURF4_OIIO_MODULE");
 #ifdef SURF4_OIIO_LINKED
   // Sanitizer builds link the module (core/CMakeLists.txt says why); an explicit path is
@@ -87,7 +102,9 @@ struct Preloader {
 }  // namespace
 
 const OiioModule& oiio_module() {
+  const auto t0 = std::chrono::steady_clock::now();
   std::call_once(g_once, load);
+  g_ms_waited.store(g_ms_waited.load() + ms_since(t0));  // nanoseconds once it is loaded
   if (!g_module) throw ImageFileError(*g_failure);
   return *g_module;
 }
@@ -96,10 +113,14 @@ void preload_oiio_module() {
   static Preloader preloader;
   static std::once_flag started;
   std::call_once(started, [] {
+    start_thread_runtime();
     try {
       preloader.thread = std::thread([] {
         try {
-          std::call_once(g_once, load);
+          std::call_once(g_once, [] {
+            g_background.store(true);
+            load();
+          });
         } catch (...) {
           // (Out of memory, say.) The flag stays unset: the first real use loads, or reports.
         }
@@ -109,5 +130,7 @@ void preload_oiio_module() {
     }
   });
 }
+
+OiioLoadTimes oiio_load_times() { return {g_ms_loading.load(), g_ms_waited.load(), g_background.load()}; }
 
 }  // namespace surf4

@@ -42,8 +42,18 @@ const OiioModule& oiio_module();
 
 // Starts loading the module on a background thread (once; later calls do nothing), so that a
 // command can sample and render while it loads; oiio_module() then waits for it. The thread is
-// joined at exit.
+// joined at exit. oneTBB's runtime is started first (core/util/thread_count.h): the load holds
+// the dynamic loader's lock, which oneTBB's first arena would otherwise wait for.
 void preload_oiio_module();
+
+// Where the module's loading time went, for --stats: `ms_loading` the load itself (on
+// whichever thread ran it; 0 until it is done), `ms_waited` the time callers of
+// oiio_module() spent waiting for it (the part that did not overlap other work).
+struct OiioLoadTimes {
+  double ms_loading = 0, ms_waited = 0;
+  bool background = false;  // loaded by preload_oiio_module()'s thread
+};
+OiioLoadTimes oiio_load_times();
 
 }  // namespace surf4
 

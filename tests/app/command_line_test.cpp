@@ -137,7 +137,8 @@ TEST(SampleCommand, BadInputExitsTwoAndWritesNothing) {
 // image files run without it, and a command that needs it says which file it could not load.
 TEST(OiioModule, LoadedOnlyByCommandsThatWriteImages) {
   const std::string missing = "SURF4_OIIO_MODULE=/nonexistent/libsurf4_oiio.so";
-  const std::string ply = tmp("nomodule.ply"), png = tmp("nomodule.png");
+  // PNG files are surf4's own (core/io/detail/png_encoder.h): a TIFF needs the module.
+  const std::string ply = tmp("nomodule.ply"), png = tmp("nomodule.tif");
   fs::remove(ply);
   fs::remove(png);
   surf4::test::CliResult r = surf4::test::run_cli("sample --preset d --depth 12 --refine 1 -o " + ply, missing);

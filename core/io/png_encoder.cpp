@@ -1,0 +1,190 @@
+// encode_png(): PNG chunks around one zlib stream of filtered rows. Each row takes the filter
+// (none, sub, up, average, Paeth) whose output has the least sum of absolute bytes, as libpng
+// and OpenImageIO choose, so files come out about as small as OpenImageIO's.
+#include "core/io/detail/png_encoder.h"
+
+#include <tbb/parallel_for.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <atomic>
+#include <stdexcept>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+namespace surf4::detail {
+namespace {
+
+void put32(std::vector<uint8_t>& out, uint32_t v) {
+  const uint8_t b[4] = {static_cast<uint8_t>(v >> 24), static_cast<uint8_t>(v >> 16), static_cast<uint8_t>(v >> 8),
+                        static_cast<uint8_t>(v)};
+  out.insert(out.end(), b, b + 4);
+}
+
+void chunk(std::vector<uint8_t>& out, const char type[4], const uint8_t* data, std::size_t n) {
+  put32(out, static_cast<uint32_t>(n));
+  const std::size_t at = out.size();
+  out.insert(out.end(), type, type + 4);
+  if (n) out.insert(out.end(), data, data + n);
+  put32(out, static_cast<uint32_t>(crc32(0L, out.data() + at, static_cast<uInt>(n + 4))));
+}
+
+void text_chunk(std::vector<uint8_t>& out, const std::string& key, const std::string& text, const std::string& path) {
+  if (key.empty() || key.size() > 79 || key.find('\0') != std::string::npos)
+    throw ImageFileError("cannot write image '" + path + "': the PNG text key '" + key +
+                         "' must be 1 to 79 characters");
+  std::vector<uint8_t> body(key.begin(), key.end());
+  body.push_back(0);
+  // A NUL would end the text early; PNG text holds none.
+  for (char c : text)
+    if (c != '\0') body.push_back(static_cast<uint8_t>(c));
+  chunk(out, "tEXt", body.data(), body.size());
+}
+
+uint8_t paeth(int a, int b, int c) {
+  const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+  return static_cast<uint8_t>(pa <= pb && pa <= pc ? a : (pb <= pc ? b : c));
+}
+
+uint64_t cost_of(const uint8_t* t, std::size_t n) {
+  uint64_t cost = 0;
+  for (std::size_t i = 0; i < n; ++i) cost += static_cast<uint64_t>(std::abs(static_cast<int>(static_cast<int8_t>(t[i]))));
+  return cost;
+}
+
+// Row `cur` (prev: the row above, zeros for the first) filtered five ways, one loop per
+// filter (so that each vectorises); the cheapest, preceded by its filter byte, goes to `out`.
+void filter_row(const uint8_t* cur, const uint8_t* prev, std::size_t n, std::vector<uint8_t> (&trial)[5],
+                std::vector<uint8_t>& out) {
+  constexpr std::size_t bpp = 4;
+  uint8_t* none = trial[0].data();
+  uint8_t* sub = trial[1].data();
+  uint8_t* up = trial[2].data();
+  uint8_t* avg = trial[3].data();
+  uint8_t* pae = trial[4].data();
+  std::memcpy(none, cur, n);
+  for (std::size_t i = 0; i < bpp; ++i) {
+    sub[i] = cur[i];
+    up[i] = static_cast<uint8_t>(cur[i] - prev[i]);
+    avg[i] = static_cast<uint8_t>(cur[i] - prev[i] / 2);
+    pae[i] = static_cast<uint8_t>(cur[i] - prev[i]);  // Paeth of (0, b, 0) is b
+  }
+  for (std::size_t i = bpp; i < n; ++i) sub[i] = static_cast<uint8_t>(cur[i] - cur[i - bpp]);
+  for (std::size_t i = bpp; i < n; ++i) up[i] = static_cast<uint8_t>(cur[i] - prev[i]);
+  for (std::size_t i = bpp; i < n; ++i) avg[i] = static_cast<uint8_t>(cur[i] - ((cur[i - bpp] + prev[i]) >> 1));
+  for (std::size_t i = bpp; i < n; ++i) pae[i] = static_cast<uint8_t>(cur[i] - paeth(cur[i - bpp], prev[i], prev[i - bpp]));
+  uint64_t best_cost = UINT64_MAX;
+  int best = 0;
+  for (int f = 0; f < 5; ++f) {
+    const uint64_t cost = cost_of(trial[f].data(), n);
+    if (cost < best_cost) best_cost = cost, best = f;
+  }
+  out.push_back(static_cast<uint8_t>(best));
+  out.insert(out.end(), trial[best].begin(), trial[best].begin() + static_cast<std::ptrdiff_t>(n));
+}
+
+uint8_t to8(float v) {
+  if (!(v > 0.0f)) return 0;  // NaN too
+  if (v >= 1.0f) return 255;
+  return static_cast<uint8_t>(v * 255.0f + 0.5f);
+}
+
+// Row y of the image (from the bottom) as 8-bit RGBA: the image's own bytes, or `buf` filled.
+const uint8_t* row8(const Image& image, std::size_t y, std::vector<uint8_t>& buf) {
+  const std::size_t row_bytes = 4 * static_cast<std::size_t>(image.width);
+  if (image.format == Image::Format::RGBA8) return image.rgba8.data() + y * row_bytes;
+  buf.resize(row_bytes);
+  const float* src = image.rgbaf.data() + y * row_bytes;
+  for (std::size_t i = 0; i < row_bytes; ++i) buf[i] = to8(src[i]);
+  return buf.data();
+}
+
+// Rows [r0, r1) of the file (top first), filtered and deflated as a raw stream that ends on a
+// byte boundary (Z_SYNC_FLUSH) or, for the last strip, with the final block: strips deflated
+// apart concatenate into one stream (the technique of pigz).
+std::vector<uint8_t> deflate_strip(const Image& image, std::size_t r0, std::size_t r1, bool last, int level) {
+  const std::size_t h = static_cast<std::size_t>(image.height), row_bytes = 4 * static_cast<std::size_t>(image.width);
+  std::vector<uint8_t> raw, trial[5], cur_buf, prev_buf, zeros;
+  raw.reserve((r1 - r0) * (row_bytes + 1));
+  for (auto& t : trial) t.resize(row_bytes);
+  for (std::size_t r = r0; r < r1; ++r) {
+    const uint8_t* prev;
+    if (r == 0) {
+      zeros.assign(row_bytes, 0);
+      prev = zeros.data();
+    } else {
+      prev = row8(image, h - r, prev_buf);  // the file row above: the image row above
+    }
+    const uint8_t* cur = row8(image, h - 1 - r, cur_buf);
+    filter_row(cur, prev, row_bytes, trial, raw);
+  }
+  z_stream z{};
+  if (deflateInit2(&z, level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) throw std::bad_alloc();
+  std::vector<uint8_t> packed(deflateBound(&z, static_cast<uLong>(raw.size())) + 64);
+  z.next_in = raw.data();
+  z.avail_in = static_cast<uInt>(raw.size());
+  z.next_out = packed.data();
+  z.avail_out = static_cast<uInt>(packed.size());
+  const int rc = deflate(&z, last ? Z_FINISH : Z_SYNC_FLUSH);
+  const std::size_t used = packed.size() - z.avail_out;
+  deflateEnd(&z);
+  if (rc != (last ? Z_STREAM_END : Z_OK) || z.avail_in != 0) throw std::runtime_error("zlib could not deflate a strip");
+  packed.resize(used);
+  // The strip's Adler-32 is of its unfiltered-by-zlib input: the filtered rows.
+  packed.reserve(used + 4);
+  const uLong adler = adler32(1L, raw.data(), static_cast<uInt>(raw.size()));
+  put32(packed, static_cast<uint32_t>(adler));
+  put32(packed, static_cast<uint32_t>(raw.size()));
+  return packed;
+}
+
+}  // namespace
+
+std::vector<uint8_t> encode_png(const Image& image, const std::string& path, const ImageMetadata& meta) {
+  if (image.width <= 0 || image.height <= 0) throw ImageFileError("cannot write image '" + path + "': it is empty");
+  const auto w = static_cast<std::size_t>(image.width), h = static_cast<std::size_t>(image.height);
+
+  // Strips of rows, filtered and deflated in parallel. Level 1: on preset a at 1024² the file is
+  // 18 % larger than at zlib's default level 6 and takes about a third of the time (bench/RESULTS.md).
+  constexpr int kLevel = 1;
+  constexpr std::size_t kStripRows = 64;
+  const std::size_t strips = (h + kStripRows - 1) / kStripRows;
+  std::vector<std::vector<uint8_t>> parts(strips);
+  std::atomic<bool> failed{false};
+  tbb::parallel_for(std::size_t{0}, strips, [&](std::size_t i) {
+    try {
+      parts[i] = deflate_strip(image, i * kStripRows, std::min(h, (i + 1) * kStripRows), i + 1 == strips, kLevel);
+    } catch (...) {
+      failed = true;
+    }
+  });
+  if (failed) throw ImageFileError("cannot encode image '" + path + "': zlib failed");
+  // One zlib stream: header, the strips' deflate data, the Adler-32 of all the rows.
+  std::vector<uint8_t> zdata = {0x78, 0x5e};  // deflate, 32 KB window, "fast" level; 0x785e % 31 == 0
+  uLong adler = 1L;
+  for (const auto& part : parts) {
+    const std::size_t n = part.size() - 8;
+    zdata.insert(zdata.end(), part.begin(), part.begin() + static_cast<std::ptrdiff_t>(n));
+    const uint8_t* tail = part.data() + n;
+    const uLong a = (uLong{tail[0]} << 24) | (uLong{tail[1]} << 16) | (uLong{tail[2]} << 8) | tail[3];
+    const z_off_t len = static_cast<z_off_t>((uLong{tail[4]} << 24) | (uLong{tail[5]} << 16) | (uLong{tail[6]} << 8) | tail[7]);
+    adler = adler32_combine(adler, a, len);
+  }
+  put32(zdata, static_cast<uint32_t>(adler));
+  std::vector<uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  out.reserve(zdata.size() + 4096);
+  std::vector<uint8_t> ihdr;
+  put32(ihdr, static_cast<uint32_t>(w));
+  put32(ihdr, static_cast<uint32_t>(h));
+  ihdr.insert(ihdr.end(), {8, 6, 0, 0, 0});  // 8 bits, RGBA, deflate, adaptive filters, no interlace
+  chunk(out, "IHDR", ihdr.data(), ihdr.size());
+  text_chunk(out, "Software", "surf4 0.1.0", path);
+  if (!meta.command_line.empty()) text_chunk(out, "Description", meta.command_line, path);
+  for (const auto& [name, value] : meta.parameters) text_chunk(out, "surf4:" + name, value, path);
+  chunk(out, "IDAT", zdata.data(), zdata.size());
+  chunk(out, "IEND", nullptr, 0);
+  return out;
+}
+
+}  // namespace surf4::detail
