@@ -10,6 +10,7 @@
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -48,9 +49,9 @@ void validate(const Tape& F, const Box& domain, const SampleOptions& o) {
   if (o.threads < 0) throw SampleError("--threads must be >= 0");
 }
 
-// What one leaf costs once it has grown into its points, at the peak: the last refinement
-// step holds its parents and every candidate slot of its children (reserved, if not all
-// touched: an address-space limit counts them), each point `record` bytes.
+// What one leaf costs once it has grown into its points, at the peak: every slot of its final
+// points (reserved, if not all touched: an address-space limit counts them), each point
+// `record` bytes. The generations before the last live in small per-thread buffers.
 struct LeafCost {
   double points;  // final points per leaf, at most
   double bytes;   // peak bytes per leaf
@@ -58,7 +59,7 @@ struct LeafCost {
 LeafCost leaf_cost(const SampleOptions& o, size_t record_bytes, int orthants) {
   const double per = orthants + (o.refine_keep ? 1 : 0);
   const double final_points = std::pow(per, o.refine);
-  const double peak_points = o.refine == 0 ? 1.0 : std::pow(per, o.refine - 1) * (1.0 + per);
+  const double peak_points = final_points;
   // A leaf's two cells in the explorer's level buffers, and its seed slot.
   return {final_points, 2.0 * sizeof(Cell) + peak_points * static_cast<double>(record_bytes)};
 }
@@ -144,16 +145,18 @@ struct Batch {
     if (pos64)
       for (int j = 0; j < n; ++j) pos64[j] = x[j][i];
   }
-  // The candidates p ± l μ u ± l μ v of parents [begin, begin + count), one per orthant,
-  // into lanes p * 2^k + q. N, K > 0 fix the dimensions at compile time (unrolled loops);
-  // 0 reads them from the point set.
+  // The candidates p ± l μ u ± l μ v of `count` parents (records `rec`, `stride` floats
+  // apart; double positions `pos64` when kept; lineage ids `ids`), one per orthant, into lanes
+  // p * 2^k + q. N, K > 0 fix the dimensions at compile time (unrolled loops); 0 reads n, k.
   template <int N, int K>
-  void candidates(const PointSet& parents, size_t begin, int count, double diag, uint64_t gen_key, bool keep64) {
-    const int n = N > 0 ? N : parents.dim, k = K > 0 ? K : parents.tangent_dim, orthants = 1 << k;
+  void candidates(const float* rec0, const double* pos64, const uint64_t* ids, int count, int n_, int k_, double diag,
+                  uint64_t gen_key) {
+    const int n = N > 0 ? N : n_, k = K > 0 ? K : k_, orthants = 1 << k;
+    const std::size_t stride = static_cast<std::size_t>(n) * (1 + k);
     for (int p = 0; p < count; ++p) {
-      const float* rec = parents.point(begin + p);
+      const float* rec = rec0 + static_cast<std::size_t>(p) * stride;
       double base[kMaxDim];
-      for (int j = 0; j < n; ++j) base[j] = keep64 ? parents.positions64[(begin + p) * n + j] : rec[j];
+      for (int j = 0; j < n; ++j) base[j] = pos64 ? pos64[static_cast<std::size_t>(p) * n + j] : rec[j];
       for (int q = 0; q < orthants; ++q) {
         const int lane = p * orthants + q;
         const int gray = q ^ (q >> 1);  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
@@ -162,7 +165,7 @@ struct Batch {
         for (int j = 0; j < n; ++j) c[j] = base[j];
         uint64_t bits = 0;
         for (int t = 0; t < k; ++t) {
-          if (t % 2 == 0) bits = CounterRng::bits(gen_key, begin + p, static_cast<uint32_t>(q), static_cast<uint32_t>(t / 2));
+          if (t % 2 == 0) bits = CounterRng::bits(gen_key, ids[p], static_cast<uint32_t>(q), static_cast<uint32_t>(t / 2));
           const double mu = CounterRng::uniform32(bits, t % 2);
           const double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
           const float* u = rec + n * (1 + t);
@@ -181,10 +184,23 @@ struct Batch {
   }
 };
 
+// One generation of a leaf block's points, held by a worker between refinement steps:
+// records, double positions (when kept) and lineage ids (the RNG keys of their candidates).
+struct Generation {
+  std::vector<float> rec;
+  std::vector<double> pos64;
+  std::vector<uint64_t> ids;
+  std::size_t size = 0;
+};
+
 struct Worker {
   std::unique_ptr<Projector> projector;
   Batch batch;
   ProjectionStats seed_stats, refine_stats;
+  Generation gen[2];  // P_i and P_{i+1} of the block in hand (allocated once, reused)
+  // Thread time in each stage (seeds, then every refinement step) and the points each made.
+  std::vector<double> ms_stage;
+  std::vector<uint64_t> made;
 };
 
 }  // namespace
@@ -219,7 +235,12 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
     ProjectorConfig pc;
     pc.kind = o.projector;
     pc.max_distance = 3 * diag;
-    tbb::enumerable_thread_specific<Worker> workers([&] { return Worker{Projector::create(F, pc), {}, {}, {}}; });
+    tbb::enumerable_thread_specific<Worker> workers([&] {
+      Worker w{Projector::create(F, pc), {}, {}, {}, {}, {}, {}};
+      w.ms_stage.assign(static_cast<std::size_t>(o.refine) + 1, 0.0);
+      w.made.assign(static_cast<std::size_t>(o.refine) + 1, 0);
+      return w;
+    });
     // Progress weights by expected work: exploring and seeding like one leaf's worth each,
     // refinement step g like its (2^k)^(g+1) candidates per leaf.
     std::vector<double> stage_start{0.0, 1.0, 2.0};
@@ -253,72 +274,129 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
     st.leaves = ex.leaves.size();
     st.certified = ex.certified_count;
 
-    // Seeds: leaf centres projected onto S.
+    // Seeds and refinement, fused per block of leaves: a block's seeds (P_0), then each
+    // generation P_1 .. P_R in turn, all in the worker's own small buffers, only P_R going to
+    // the output. So P_0 .. P_{R-1} are never materialised. A point's random offsets are keyed
+    // by its lineage (leaf index, then per generation the orthant that made it), not by its
+    // place in P_i, which a fused pass does not know: the same for any thread count.
     t0 = Clock::now();
-    // Lanes per projector call (64, 128 and 256 measured alike here).
-    constexpr int B = Projector::kMaxBatch;
-    const size_t leaf_blocks = (ex.leaves.size() + B - 1) / B;
+    constexpr int B = Projector::kMaxBatch;  // lanes per projector call (64, 128, 256 alike)
     const bool keep64 = o.double_positions;
-    generate_in_order(leaf_blocks, B, ps, keep64, [&](size_t blk, Slots out) {
+    const CounterRng rng{o.seed};
+    const int per_parent = orthants + (o.refine_keep ? 1 : 0);
+    const int parents_per_call = B / orthants;
+    // Leaves per block: a block's final points (per_parent^R each) stay at most 2^16 slots.
+    const double grown = std::pow(per_parent, o.refine);
+    const int leaves_per_block = static_cast<int>(std::clamp(65536.0 / grown, 1.0, static_cast<double>(B)));
+    const std::size_t slots_per_block = static_cast<std::size_t>(leaves_per_block * grown);
+    const std::size_t leaf_blocks = (ex.leaves.size() + leaves_per_block - 1) / leaves_per_block;
+    const std::size_t inner = o.refine > 0 ? static_cast<std::size_t>(leaves_per_block * grown / per_parent) : 0;
+    std::vector<uint64_t> gen_keys;
+    for (int g = 0; g < o.refine; ++g) gen_keys.push_back(rng.generation_key(static_cast<uint32_t>(g)));
+    generate_in_order(leaf_blocks, static_cast<int>(slots_per_block), ps, keep64, [&](size_t blk, Slots out) {
       Worker& w = workers.local();
-      const size_t begin = blk * B;
-      const int count = static_cast<int>(std::min<size_t>(B, ex.leaves.size() - begin));
+      auto t_stage = Clock::now();
+      auto lap = [&](int stage) {
+        const auto now = Clock::now();
+        w.ms_stage[static_cast<std::size_t>(stage)] += std::chrono::duration<double, std::milli>(now - t_stage).count();
+        t_stage = now;
+      };
+      const size_t begin = blk * leaves_per_block;
+      const int count = static_cast<int>(std::min<size_t>(leaves_per_block, ex.leaves.size() - begin));
       for (int i = 0; i < count; ++i) {
         Box b = explorer.cell_box(ex.leaves[begin + i]);
         for (int j = 0; j < n; ++j) w.batch.x[j][i] = 0.5 * (b.lo[j] + b.hi[j]);
       }
       w.projector->project(count, w.batch.xp, w.batch.tp, w.batch.ok, w.seed_stats);
-      for (int i = 0; i < B; ++i) {
-        out.ok[i] = i < count && w.batch.ok[i];
-        if (out.ok[i]) w.batch.store(i, n, k, out.rec + i * stride, out.pos64 ? out.pos64 + i * n : nullptr);
+      // Where generation g's points go: the output's slots for the last, a buffer before it.
+      std::size_t out_n = 0;
+      auto sink = [&](int g, float*& rec, double*& pos, uint64_t*& id) {
+        if (g == o.refine) {
+          rec = out.rec + out_n * stride;
+          pos = out.pos64 ? out.pos64 + out_n * n : nullptr;
+          id = nullptr;
+          ++out_n;
+          return;
+        }
+        Generation& G = w.gen[g % 2];
+        if (G.rec.size() < inner * stride) {
+          G.rec.resize(inner * stride);
+          G.ids.resize(inner);
+          if (keep64) G.pos64.resize(inner * n);
+        }
+        rec = G.rec.data() + G.size * stride;
+        pos = keep64 ? G.pos64.data() + G.size * n : nullptr;
+        id = G.ids.data() + G.size;
+        ++G.size;
+      };
+      w.gen[0].size = 0;
+      for (int i = 0; i < count; ++i) {
+        if (!w.batch.ok[i]) continue;
+        float* rec;
+        double* pos;
+        uint64_t* id;
+        sink(0, rec, pos, id);
+        w.batch.store(i, n, k, rec, pos);
+        if (id) *id = begin + i;
+        ++w.made[0];
       }
-    }, [&](double f) { report(1, f, "seeds"); });
-    st.seeds = ps.size();
-    st.ms_seed = ms_since(t0);
-
-    // Refinement: P_{i+1} = the converged candidates p ± l μ u ± l μ v (one per orthant),
-    // preceded by p itself with --refine-keep.
-    const CounterRng rng{o.seed};
-    const int per_parent = orthants + (o.refine_keep ? 1 : 0);
-    const int parents_per_block = B / orthants;
-    for (int gen = 0; gen < o.refine; ++gen) {
-      t0 = Clock::now();
-      PointSet parents = std::move(ps);
-      ps = PointSet{};
-      ps.dim = n;
-      ps.tangent_dim = k;
-      ps.leaf_diagonal = diag;
-      const size_t np = parents.size();
-      const size_t blocks = (np + parents_per_block - 1) / parents_per_block;
-      const uint64_t gen_key = rng.generation_key(static_cast<uint32_t>(gen));
-      generate_in_order(blocks, parents_per_block * per_parent, ps, keep64, [&](size_t blk, Slots out) {
-        Worker& w = workers.local();
-        const size_t begin = blk * parents_per_block;
-        const int count = static_cast<int>(std::min<size_t>(parents_per_block, np - begin));
-        if (n == 4 && k == 2) w.batch.candidates<4, 2>(parents, begin, count, diag, gen_key, keep64);
-        else w.batch.candidates<0, 0>(parents, begin, count, diag, gen_key, keep64);
-        w.projector->project(count * orthants, w.batch.xp, w.batch.tp, w.batch.ok, w.refine_stats);
-        for (int p = 0; p < parents_per_block; ++p) {
-          const size_t slot0 = static_cast<size_t>(p) * per_parent;
-          int slot = 0;
-          if (o.refine_keep) {
-            out.ok[slot0] = p < count;
-            if (p < count) {
-              std::copy_n(parents.point(begin + p), stride, out.rec + slot0 * stride);
-              if (out.pos64) std::copy_n(&parents.positions64[(begin + p) * n], n, out.pos64 + slot0 * n);
+      lap(0);
+      for (int g = 0; g < o.refine; ++g) {
+        const Generation& P = w.gen[g % 2];
+        w.gen[(g + 1) % 2].size = 0;
+        for (std::size_t first = 0; first < P.size; first += parents_per_call) {
+          const int m = static_cast<int>(std::min<std::size_t>(parents_per_call, P.size - first));
+          const float* prec = P.rec.data() + first * stride;
+          const double* ppos = keep64 ? P.pos64.data() + first * n : nullptr;
+          const uint64_t* pid = P.ids.data() + first;
+          if (n == 4 && k == 2) w.batch.candidates<4, 2>(prec, ppos, pid, m, n, k, diag, gen_keys[g]);
+          else w.batch.candidates<0, 0>(prec, ppos, pid, m, n, k, diag, gen_keys[g]);
+          w.projector->project(m * orthants, w.batch.xp, w.batch.tp, w.batch.ok, w.refine_stats);
+          for (int p = 0; p < m; ++p) {
+            const uint64_t child0 = pid[p] * static_cast<uint64_t>(per_parent);
+            float* rec;
+            double* pos;
+            uint64_t* id;
+            if (o.refine_keep) {
+              sink(g + 1, rec, pos, id);
+              std::copy_n(prec + static_cast<std::size_t>(p) * stride, stride, rec);
+              if (pos) std::copy_n(ppos + static_cast<std::size_t>(p) * n, n, pos);
+              if (id) *id = child0;
+              ++w.made[g + 1];
             }
-            ++slot;
-          }
-          for (int q = 0; q < orthants; ++q, ++slot) {
-            const int lane = p * orthants + q;
-            const size_t s = slot0 + slot;
-            out.ok[s] = p < count && w.batch.ok[lane];
-            if (out.ok[s]) w.batch.store(lane, n, k, out.rec + s * stride, out.pos64 ? out.pos64 + s * n : nullptr);
+            for (int q = 0; q < orthants; ++q) {
+              const int lane = p * orthants + q;
+              if (!w.batch.ok[lane]) continue;
+              sink(g + 1, rec, pos, id);
+              w.batch.store(lane, n, k, rec, pos);
+              if (id) *id = child0 + static_cast<uint64_t>(o.refine_keep ? 1 : 0) + static_cast<uint64_t>(q);
+              ++w.made[g + 1];
+            }
           }
         }
-      }, [&](double f) { report(2 + gen, f, "refine"); });
-      st.ms_refine.push_back(ms_since(t0));
-      st.refine_points.push_back(ps.size());
+        lap(g + 1);
+      }
+      for (std::size_t s = 0; s < slots_per_block; ++s) out.ok[s] = s < out_n;
+    }, [&](double f) {
+      if (o.progress) o.progress((1.0 + f * (total_work - 1.0)) / total_work, o.refine ? "refine" : "seeds");
+    });
+    // The fused pass's wall time, shared among its stages by the thread time each took.
+    const double ms_fused = ms_since(t0);
+    std::vector<double> stage_ms(static_cast<std::size_t>(o.refine) + 1, 0.0);
+    std::vector<uint64_t> made(stage_ms.size(), 0);
+    double thread_ms = 0;
+    for (const Worker& w : workers)
+      for (std::size_t g = 0; g < stage_ms.size(); ++g) {
+        stage_ms[g] += w.ms_stage[g];
+        made[g] += w.made[g];
+        thread_ms += w.ms_stage[g];
+      }
+    for (double& v : stage_ms) v = thread_ms > 0 ? ms_fused * v / thread_ms : 0.0;
+    st.seeds = made[0];
+    st.ms_seed = stage_ms[0];
+    for (int g = 0; g < o.refine; ++g) {
+      st.ms_refine.push_back(stage_ms[static_cast<std::size_t>(g) + 1]);
+      st.refine_points.push_back(made[static_cast<std::size_t>(g) + 1]);
     }
     for (const Worker& w : workers) {
       st.seed_attempts += w.seed_stats.attempted;
