@@ -33,6 +33,7 @@ struct AnimateArgs {
   RenderOptions options;
   std::string from, to, path, output;
   int frames = 60;
+  std::string frame_range;  // "A:B": frames A..B-1 of the N
   double fps = 30.0;
   bool stats = false;
 };
@@ -77,6 +78,26 @@ std::string seconds_text(double s) {
   return buf;
 }
 
+// --frame-range "A:B" of an N-frame animation: [A, B), 0 <= A < B <= N. Empty: all frames.
+std::pair<int, int> parse_frame_range(const std::string& text, int frames) {
+  if (text.empty()) return {0, frames};
+  const std::size_t colon = text.find(':');
+  auto whole = [&](const std::string& part, long long& v) {
+    if (part.empty() || part.size() > 12 || part.find_first_not_of("0123456789") != std::string::npos) return false;
+    v = std::stoll(part);
+    return true;
+  };
+  long long lo = 0, hi = 0;
+  if (colon == std::string::npos || !whole(text.substr(0, colon), lo) || !whole(text.substr(colon + 1), hi))
+    throw UsageError("--frame-range: expected A:B, frames A..B-1 of the --frames N (0 <= A < B <= N), got '" + text + "'");
+  if (lo >= hi)
+    throw UsageError("--frame-range " + text + ": the range is empty (A:B holds frames A..B-1, so A must be less than B)");
+  if (hi > frames)
+    throw UsageError("--frame-range " + text + ": beyond the animation's " + std::to_string(frames) +
+                     " frames (--frames " + std::to_string(frames) + " numbers them 0.." + std::to_string(frames - 1) + ")");
+  return {static_cast<int>(lo), static_cast<int>(hi)};
+}
+
 void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   const auto t_start = Clock::now();
   Scene scene = a.options.resolve();
@@ -96,6 +117,14 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
     throw UsageError("--fps " + json_number(a.fps) +
                      ": GIF delays are counted in 1/100 s and viewers slow delays under 2/100 s down to 1/10 s; use --fps 50 or less for a GIF, or write an MP4");
   if (target.kind == AnimationKind::Mp4 && find_program("ffmpeg").empty()) throw UsageError(ffmpeg_missing_message());
+  // The frames this run makes: a piece [frame_lo, frame_hi) of the N-frame animation, at the view and
+  // the fitted zoom of the whole, so that pieces run anywhere add up to the whole sequence.
+  const auto [frame_lo, frame_hi] = parse_frame_range(a.frame_range, a.frames);
+  if (!a.frame_range.empty() && target.kind != AnimationKind::Sequence)
+    throw UsageError("--frame-range splits image sequences (-o frames/frame_%04d.png), not a " +
+                     std::string(target.kind == AnimationKind::Gif ? "GIF" : "MP4") +
+                     ": render the pieces as images, then join them (ffmpeg, gifsicle)");
+  const int count = frame_hi - frame_lo;
   const bool given_path = cmd.count("--path") > 0;
   if (given_path && (cmd.count("--from") || cmd.count("--to")))
     throw UsageError("give the angles either as --from/--to or as --path keyframes, not both");
@@ -112,7 +141,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   {
     std::vector<NamedPath> outputs = {{"--save-scene", a.options.save_scene}};
     if (target.kind == AnimationKind::Sequence) {
-      for (int k = 0; k < a.frames; ++k) outputs.push_back({"-o", sequence_frame_path(a.output, k), true});
+      for (int k = frame_lo; k < frame_hi; ++k) outputs.push_back({"-o", sequence_frame_path(a.output, k), true});
     } else {
       outputs.push_back({"-o", a.output});
     }
@@ -121,7 +150,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
 
   // Installed before sampling: until something is written its table is empty, so a Ctrl-C then
   // simply ends the program.
-  SignalCleanup cleanup(2 * static_cast<std::size_t>(a.frames) + 8, a.output.size() + 64);
+  SignalCleanup cleanup(2 * static_cast<std::size_t>(count) + 8, a.output.size() + 64);
 
   SampleStats st;
   PointSet points;
@@ -149,7 +178,8 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   AnimationSettings as;
   as.width = scene.width;
   as.height = scene.height;
-  as.frames = a.frames;
+  as.frames = count;
+  as.first_frame = frame_lo;
   as.fps = a.fps;
   Scene recorded = scene;
   recorded.scale = fit.scale;
@@ -165,9 +195,9 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   auto progress = [&](ProgressBar& bar) {
     ++done;
     const double elapsed = ms_since(t0) / 1000.0;
-    const double left = elapsed / done * (a.frames - done);
-    bar.update(static_cast<double>(done) / a.frames,
-               std::to_string(done) + "/" + std::to_string(a.frames) + " frames, " + seconds_text(left) + " left");
+    const double left = elapsed / done * (count - done);
+    bar.update(static_cast<double>(done) / count,
+               std::to_string(done) + "/" + std::to_string(count) + " frames, " + seconds_text(left) + " left");
   };
   // Every frame is drawn and appended, then the file is finished; on any failure the partial
   // file is removed and the error goes on (no GL context here is a usage error: GlUnavailable).
@@ -195,11 +225,11 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
       Renderer& renderer = *first;
       renderer.upload(source.points);
       Image image;
-      for (int k = 0; k < a.frames; ++k) {
+      for (int k = frame_lo; k < frame_hi; ++k) {
         const View view = sequence_view(angles[k], scene.width, scene.height, fit);
         SplatStats ss;
         renderer.draw_into(source.uniforms(view), source.settings, image, &ss);
-        if (k == 0) drawn_first = ss.drawn;
+        if (k == frame_lo) drawn_first = ss.drawn;
         writer->append(writer->encode(image, k), k);
         progress(bar);
       }
@@ -209,7 +239,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
     // Frames in flight, each with its own renderer (whose buffers it reuses): rendering and
     // encoding run in parallel, appending runs in frame order.
     const int concurrency = scene.threads > 0 ? scene.threads : tbb::info::default_concurrency();
-    in_flight = std::max(1, std::min({a.frames, std::max(2, concurrency), 4}));
+    in_flight = std::max(1, std::min({count, std::max(2, concurrency), 4}));
     std::vector<std::unique_ptr<Renderer>> renderers;
     tbb::concurrent_queue<Renderer*> idle;  // as many tokens in flight as renderers: a pop never waits
     renderers.push_back(std::move(first));
@@ -231,7 +261,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
         SplatStats ss;
         Image image;
         sp->render_into(source.points, source.uniforms(view), source.settings, image, &ss);
-        if (k == 0) drawn_first = ss.drawn;
+        if (k == frame_lo) drawn_first = ss.drawn;
         job->encoded = writer->encode(image, k);
       } catch (...) {
         idle.push(sp);
@@ -240,13 +270,13 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
       idle.push(sp);
       return job;
     };
-    int next = 0;
+    int next = frame_lo;
     write_all_frames([&] {
       ProgressBar bar("frames");
       tbb::parallel_pipeline(static_cast<std::size_t>(in_flight),
                              tbb::make_filter<void, int>(tbb::filter_mode::serial_in_order,
                                                          [&](tbb::flow_control& fc) -> int {
-                                                           if (next >= a.frames) {
+                                                           if (next >= frame_hi) {
                                                              fc.stop();
                                                              return 0;
                                                            }
@@ -272,11 +302,12 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
     j.add("seeds", static_cast<double>(st.seeds));
     j.add("points", static_cast<double>(points.size()));
     j.add("frames", static_cast<double>(a.frames));
+    j.add("frame_range", std::vector<double>{static_cast<double>(frame_lo), static_cast<double>(frame_hi)});
     j.add("fps", a.fps);
     j.add("scale", fit.scale);
     j.add("center", std::vector<double>(fit.center.begin(), fit.center.end()));
-    j.add("first_angles", std::vector<double>(angles.front().begin(), angles.front().end()));
-    j.add("last_angles", std::vector<double>(angles.back().begin(), angles.back().end()));
+    j.add("first_angles", std::vector<double>(angles[frame_lo].begin(), angles[frame_lo].end()));
+    j.add("last_angles", std::vector<double>(angles[frame_hi - 1].begin(), angles[frame_hi - 1].end()));
     j.add("drawn_first", static_cast<double>(drawn_first));
     j.add("ms_explore", st.ms_explore);
     j.add("ms_seed", st.ms_seed);
@@ -284,15 +315,15 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
     j.add("ms_sample", ms_sample);
     j.add("ms_prepare", ms_prepare);
     j.add("ms_frames", ms_frames);
-    j.add("ms_per_frame", ms_frames / a.frames);
+    j.add("ms_per_frame", ms_frames / count);
     j.add("ms_total", ms_total);
     j.add("frames_in_flight", static_cast<double>(in_flight));
     j.add("backend", std::string(backend_name(scene.backend)));
     j.add("threads", static_cast<double>(threads));
     std::printf("%s\n", j.str().c_str());
   } else {
-    std::fprintf(stderr, "surf4: %zu points, %d frames in %.1f s (%.0f ms a frame), scale %.6g -> %s\n", points.size(), a.frames,
-                 ms_frames / 1000.0, ms_frames / a.frames, fit.scale, a.output.c_str());
+    std::fprintf(stderr, "surf4: %zu points, %d frames in %.1f s (%.0f ms a frame), scale %.6g -> %s\n", points.size(), count,
+                 ms_frames / 1000.0, ms_frames / count, fit.scale, a.output.c_str());
   }
 }
 
@@ -317,6 +348,9 @@ const CommandRegistration kAnimate{{
       g->add_option("--path", a->path, "keyframes \"a1,..,a6; a1,..,a6; ...\" on a Catmull-Rom curve (instead of --from/--to)");
       g->add_option("--frames", a->frames, "number of frames N")->capture_default_str();
       g->add_option("--fps", a->fps, "frames per second (GIF: at most 50)")->capture_default_str();
+      g->add_option("--frame-range", a->frame_range,
+                    "A:B: make only frames A..B-1 of the N (image sequences), at the zoom fitted to all N, so that "
+                    "pieces run on many machines add up to the whole sequence");
       cmd.add_option("-o,--output", a->output, "anim.gif, anim.mp4 or frames/frame_%04d.png")->required();
       cmd.add_flag("--stats", a->stats, "print one JSON object of counts, the fitted scale and centre, and timings on stdout");
       CLI::App* self = &cmd;

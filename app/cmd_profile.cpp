@@ -32,6 +32,7 @@
 #include "core/scene/scene.h"
 #include "core/shade/colormap.h"
 #include "core/util/parse_size.h"
+#include "core/util/printable.h"
 #include "core/util/timing.h"
 #include "core/view/view.h"
 #include "gl/renderer_factory.h"
@@ -51,6 +52,8 @@ struct ProfileArgs {
   std::string size = "512x512", angles = "0,0,0,0,0,0";
   int point_size = 1, repeat = 1;
   std::string splat = std::string(enum_name(Scene{}.splat));  // the render default
+  std::string cells;               // "I:J": only grid rows I..J-1
+  std::vector<std::string> merge;  // piece CSVs to join into -o (and --plot)
 };
 
 // "a", "a:b" or "a:b:step" -> a, a + step, ..., up to b.
@@ -100,6 +103,7 @@ bool reset_peak_rss() {
 }
 
 struct Cell {
+  int index = 0;  // the row of the whole grid: depths outer, refinements inner
   int depth = 0, refine = 0;
   SampleStats stats;
   std::size_t points = 0, point_bytes = 0;
@@ -154,10 +158,11 @@ std::string fmt(double v, const char* f = "%.6g") {
   return buf;
 }
 
-std::string csv_table(const std::vector<Cell>& cells, int max_refine) {
+// `grid_cells`: the size of the whole grid, of which `cells` may be a piece (--cells).
+std::string csv_table(const std::vector<Cell>& cells, int max_refine, std::size_t grid_cells) {
   std::string s = "depth,refine,leaves,seeds,points,ms_explore,ms_seed";
   for (int r = 1; r <= max_refine; ++r) s += ",ms_refine_" + std::to_string(r);
-  s += ",ms_sample,point_bytes,peak_rss_delta_bytes,coverage_max,coverage_p99,coverage_mean,hole_fraction\n";
+  s += ",ms_sample,point_bytes,peak_rss_delta_bytes,coverage_max,coverage_p99,coverage_mean,hole_fraction,cell,cells\n";
   // Field by field (`s += a + "," + b` chains trip GCC 12's -Wrestrict false positive).
   auto field = [&s](const std::string& v, char end = ',') {
     s += v;
@@ -179,7 +184,9 @@ std::string csv_table(const std::vector<Cell>& cells, int max_refine) {
     field(fmt(c.cover.max));
     field(fmt(c.cover.p99));
     field(fmt(c.cover.mean));
-    field(fmt(c.holes), '\n');
+    field(fmt(c.holes));
+    field(std::to_string(c.index));
+    field(std::to_string(grid_cells), '\n');
   }
   return s;
 }
@@ -257,19 +264,29 @@ std::string make_plot(const std::vector<Cell>& cells, const std::vector<int>& re
     for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
     return q + "'";
   };
-  // Blocks (gnuplot "index"): one per refinement count, then the two Pareto fronts.
+  // Blocks (gnuplot "index"): one per refinement count, then the two Pareto fronts. A cell on a
+  // panel's front is labelled by the front ("d16 r0", below it), the others by their depth in
+  // their curve's colour (above it): one label per point, so that they do not pile up.
+  const std::vector<const Cell*> fronts[2] = {pareto(cells, &q_p99), pareto(cells, &q_holes)};
+  auto on_front = [&](int f, const Cell& c) {
+    return std::find(fronts[f].begin(), fronts[f].end(), &c) != fronts[f].end();
+  };
   std::string d;
   for (int r : refines) {
     d += "# refine " + std::to_string(r) + "\n";
     for (const Cell& c : cells)
-      if (c.refine == r)
-        d += fmt(c.stats.ms_sample) + "," + fmt(c.cover.p99) + "," + fmt(c.holes) + ",d" + std::to_string(c.depth) + "\n";
+      if (c.refine == r) {
+        const std::string label = "\"d" + std::to_string(c.depth) + "\"";
+        d += fmt(c.stats.ms_sample) + "," + fmt(c.cover.p99) + "," + fmt(c.holes) + "," + (on_front(0, c) ? "\"\"" : label) +
+             "," + (on_front(1, c) ? "\"\"" : label) + "\n";
+      }
     d += "\n\n";
   }
-  for (auto q : {&q_p99, &q_holes}) {
+  for (int f = 0; f < 2; ++f) {
     d += "# cheapest\n";
-    for (const Cell* c : pareto(cells, q))
-      d += fmt(c->stats.ms_sample) + "," + fmt(q(*c)) + ",d" + std::to_string(c->depth) + " r" + std::to_string(c->refine) + "\n";
+    for (const Cell* c : fronts[f])
+      d += fmt(c->stats.ms_sample) + "," + fmt(f == 0 ? q_p99(*c) : q_holes(*c)) + ",\"d" + std::to_string(c->depth) + " r" +
+           std::to_string(c->refine) + "\"\n";
     d += "\n\n";
   }
   const std::string data = "$cells";
@@ -295,7 +312,11 @@ std::string make_plot(const std::vector<Cell>& cells, const std::vector<int>& re
       p += std::to_string(i);
       p += " using 1:";
       p += std::to_string(col);
-      p += ":4 with labels offset char 0,0.8 font ',8' notitle, ";
+      p += ":";
+      p += std::to_string(col + 2);  // the label column of this panel
+      p += " with labels offset char 0,0.8 font ',8' tc lt ";
+      p += std::to_string(i + 1);
+      p += " notitle, ";
     }
     p += data + " index " + std::to_string(front) + " using 1:2 with steps lw 1.5 dt 2 lc rgb 'black' title 'cheapest way to each level', " +
          data + " index " + std::to_string(front) + " using 1:2 with points pt 6 ps 2.2 lc rgb 'black' notitle, " +
@@ -308,8 +329,173 @@ std::string make_plot(const std::vector<Cell>& cells, const std::vector<int>& re
   return run_gnuplot(gnuplot, g, path, cleanup);
 }
 
+
+// One row of a profile CSV read back: its fields by column name.
+struct CsvRow {
+  std::vector<std::string> fields;
+  std::string line;
+};
+
+std::vector<std::string> split_csv(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = s.find(',', start);
+    out.push_back(s.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+// `surf4 profile --merge a.csv b.csv ... -o all.csv [--plot all.png]`: the pieces of one grid
+// (made with --cells) joined in grid order, line for line as the pieces wrote them: the whole
+// run's table, its timings measured wherever each piece ran. Every cell must come exactly once.
+void run_merge(const ProfileArgs& a, const std::string& gnuplot) {
+  std::string header;
+  long long grid = -1;
+  std::vector<std::string> rows;   // by cell index
+  std::vector<std::string> from;   // the piece each row came from
+  std::vector<Cell> cells;
+  int col_cell = -1, col_cells = -1, col_depth = -1, col_refine = -1, col_ms = -1, col_p99 = -1, col_holes = -1;
+  for (const std::string& path : a.merge) {
+    std::ifstream in(path);
+    if (!in) throw UsageError("--merge: cannot read '" + path + "'");
+    std::string first;
+    std::getline(in, first);
+    if (header.empty()) {
+      header = first;
+      const std::vector<std::string> names = split_csv(header);
+      for (int i = 0; i < static_cast<int>(names.size()); ++i) {
+        const std::string& n = names[static_cast<std::size_t>(i)];
+        if (n == "cell") col_cell = i;
+        if (n == "cells") col_cells = i;
+        if (n == "depth") col_depth = i;
+        if (n == "refine") col_refine = i;
+        if (n == "ms_sample") col_ms = i;
+        if (n == "coverage_p99") col_p99 = i;
+        if (n == "hole_fraction") col_holes = i;
+      }
+      if (col_cell < 0 || col_cells < 0 || col_depth < 0 || col_refine < 0 || col_ms < 0 || col_p99 < 0 || col_holes < 0)
+        throw UsageError("--merge: '" + path + "' is not a table of surf4 profile (its header lacks the cell, cells, depth, "
+                         "refine, ms_sample, coverage_p99 or hole_fraction column)");
+    } else if (first != header) {
+      throw UsageError("--merge: '" + path + "' has other columns than '" + a.merge.front() +
+                       "' (pieces of one grid share its header)");
+    }
+    std::string line;
+    int line_no = 1;
+    while (std::getline(in, line)) {
+      ++line_no;
+      if (line.empty()) continue;
+      const std::vector<std::string> v = split_csv(line);
+      auto whole = [&](int col) {
+        const std::string& t = v[static_cast<std::size_t>(col)];
+        char* end = nullptr;
+        const long long x = std::strtoll(t.c_str(), &end, 10);
+        if (t.empty() || *end != '\0' || x < 0)
+          throw UsageError("--merge: " + path + ":" + std::to_string(line_no) + ": '" + t + "' is not a whole number");
+        return x;
+      };
+      auto number = [&](int col) {
+        const std::string& t = v[static_cast<std::size_t>(col)];
+        char* end = nullptr;
+        const double x = std::strtod(t.c_str(), &end);
+        if (t.empty() || *end != '\0')
+          throw UsageError("--merge: " + path + ":" + std::to_string(line_no) + ": '" + t + "' is not a number");
+        return x;
+      };
+      if (v.size() != split_csv(header).size())
+        throw UsageError("--merge: " + path + ":" + std::to_string(line_no) + ": the row has " + std::to_string(v.size()) +
+                         " fields, the header " + std::to_string(split_csv(header).size()));
+      const long long index = whole(col_cell), size = whole(col_cells);
+      if (grid < 0) {
+        if (size < 1 || size > 100000) throw UsageError("--merge: " + path + ": a grid of " + std::to_string(size) + " cells");
+        grid = size;
+        rows.assign(static_cast<std::size_t>(grid), std::string());
+        from.assign(static_cast<std::size_t>(grid), std::string());
+        cells.assign(static_cast<std::size_t>(grid), Cell{});
+      }
+      if (size != grid)
+        throw UsageError("--merge: " + path + " is a piece of a grid of " + std::to_string(size) + " cells, '" + a.merge.front() +
+                         "' of one of " + std::to_string(grid) + ": not the same profile");
+      if (index >= grid)
+        throw UsageError("--merge: " + path + ":" + std::to_string(line_no) + ": cell " + std::to_string(index) +
+                         " lies outside the grid of " + std::to_string(grid) + " cells");
+      const auto k = static_cast<std::size_t>(index);
+      if (!rows[k].empty())
+        throw UsageError("--merge: cell " + std::to_string(index) + " comes twice, in " + from[k] + " and " + path +
+                         " (the pieces' --cells ranges overlap)");
+      rows[k] = line;
+      from[k] = path;
+      Cell& c = cells[k];
+      c.index = static_cast<int>(index);
+      c.depth = static_cast<int>(whole(col_depth));
+      c.refine = static_cast<int>(whole(col_refine));
+      c.stats.ms_sample = number(col_ms);
+      c.cover.p99 = number(col_p99);
+      c.holes = number(col_holes);
+    }
+  }
+  if (grid < 0) throw UsageError("--merge: the pieces hold no cells");
+  std::string missing;
+  int n_missing = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (rows[k].empty()) {
+      if (n_missing++ < 10) missing += (missing.empty() ? "" : ", ") + std::to_string(k);
+    }
+  if (n_missing)
+    throw UsageError("--merge: " + std::to_string(n_missing) + " of the grid's " + std::to_string(grid) + " cells are missing (" +
+                     missing + (n_missing > 10 ? ", ..." : "") + "): merge every piece (profile --cells I:J for each range)");
+  std::string table = header + "\n";
+  for (const std::string& r : rows) table += r + "\n";
+  SignalCleanup cleanup(1, 16);
+  AtomicFile csv(a.output);
+  csv.write(table);
+  std::vector<AtomicFile*> files = {&csv};
+  std::unique_ptr<AtomicFile> chart;
+  if (!a.plot.empty()) {
+    std::vector<int> refines;
+    for (const Cell& c : cells)
+      if (std::find(refines.begin(), refines.end(), c.refine) == refines.end()) refines.push_back(c.refine);
+    std::sort(refines.begin(), refines.end());
+    const std::string title = "surf4 profile: " + std::to_string(grid) + " cells merged from " + std::to_string(a.merge.size()) +
+                              " pieces (" + fs::path(a.merge.front()).filename().string() + ", ...)";
+    const std::string png = make_plot(cells, refines, title, gnuplot, a.plot, cleanup);
+    chart = std::make_unique<AtomicFile>(a.plot);
+    chart->write(png);
+    files.push_back(chart.get());
+  }
+  commit_all(files);
+  std::fprintf(stderr, "surf4 profile: %lld cells from %zu pieces -> %s%s\n", grid, a.merge.size(), a.output.c_str(),
+               a.plot.empty() ? "" : (" and " + a.plot).c_str());
+}
+
+// The plot's checks (a .png name, gnuplot on PATH): the path of gnuplot, or empty without --plot.
+std::string plot_program(const std::string& plot) {
+  if (plot.empty()) return {};
+  std::string ext = fs::path(plot).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".png") throw UsageError("--plot '" + plot + "': the chart is a PNG; name it *.png");
+  std::string gnuplot = find_program("gnuplot");
+  if (gnuplot.empty())
+    throw UsageError("--plot needs gnuplot, which is not on PATH: install Debian's gnuplot-nox package (apt-get install gnuplot-nox, or scripts/setup); the CSV needs nothing");
+  return gnuplot;
+}
+
 void run_profile(ProfileArgs& a, const CLI::App& cmd) {
-  (void)cmd;
+  if (!a.merge.empty()) {
+    for (const char* option : {"--f", "--preset", "--depths", "--refines", "--cells", "--reference-refine", "--repeat"})
+      if (cmd.count(option))
+        throw UsageError(std::string("--merge joins finished pieces: ") + option +
+                         " belongs to the runs that made them (give only the pieces, -o and --plot)");
+    std::vector<NamedPath> inputs;
+    for (const std::string& m : a.merge) inputs.push_back({"--merge", m});
+    const std::string gnuplot = plot_program(a.plot);
+    check_paths(inputs, {{"-o", a.output}, {"--plot", a.plot}});
+    run_merge(a, gnuplot);
+    return;
+  }
   const SamplingArgs sampling = a.sampling_cli.resolve();
   const Tape tape = sampling.tape();
   const Box box = sampling.box();
@@ -331,14 +517,25 @@ void run_profile(ProfileArgs& a, const CLI::App& cmd) {
   if (!splat) throw UsageError("--splat '" + a.splat + "': expected " + enum_choices<SplatMode>());
   const std::vector<double> ang = parse_numbers(a.angles, "--angles");
   if (ang.size() != 6) throw UsageError("--angles: expected 6 comma-separated angles, got " + std::to_string(ang.size()));
-  std::string gnuplot;
-  if (!a.plot.empty()) {
-    std::string ext = fs::path(a.plot).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (ext != ".png") throw UsageError("--plot '" + a.plot + "': the chart is a PNG; name it *.png");
-    gnuplot = find_program("gnuplot");
-    if (gnuplot.empty())
-      throw UsageError("--plot needs gnuplot, which is not on PATH: install Debian's gnuplot-nox package (apt-get install gnuplot-nox, or scripts/setup); the CSV needs nothing");
+  const std::string gnuplot = plot_program(a.plot);
+  // The grid's cells, depths outer and refinements inner; --cells I:J keeps rows I..J-1.
+  const std::size_t grid = depths.size() * refines.size();
+  std::size_t cell_lo = 0, cell_hi = grid;
+  if (!a.cells.empty()) {
+    const std::size_t colon = a.cells.find(':');
+    auto whole = [](const std::string& t, std::size_t& v) {
+      if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos) return false;
+      v = static_cast<std::size_t>(std::stoul(t));
+      return true;
+    };
+    if (colon == std::string::npos || !whole(a.cells.substr(0, colon), cell_lo) || !whole(a.cells.substr(colon + 1), cell_hi))
+      throw UsageError("--cells: expected I:J, rows I..J-1 of the grid's " + std::to_string(grid) + " cells, got '" + a.cells + "'");
+    if (cell_lo >= cell_hi)
+      throw UsageError("--cells " + a.cells + ": the range is empty (I:J holds rows I..J-1, so I must be less than J)");
+    if (cell_hi > grid)
+      throw UsageError("--cells " + a.cells + ": beyond the grid's " + std::to_string(grid) + " cells (" +
+                       std::to_string(depths.size()) + " depths x " + std::to_string(refines.size()) + " refinements, rows 0.." +
+                       std::to_string(grid - 1) + ")");
   }
   SampleOptions base = sampling.options();
   check_paths({}, {{"-o", a.output}, {"--plot", a.plot}});
@@ -371,14 +568,24 @@ void run_profile(ProfileArgs& a, const CLI::App& cmd) {
     reference = positions_of(ref);
   }
   const double ms_reference = ms_since(t0);
-  std::fprintf(stderr, "surf4 profile: %s; reference depth %d, %d refinements: %zu points in %.1f s\n", sampling.label().c_str(),
-               max_depth, ref_refine, reference.size() / 4, ms_reference / 1000.0);
+  {
+    char line[512];
+    std::snprintf(line, sizeof line, "surf4 profile: %s; reference depth %d, %d refinements: %zu points in %.1f s",
+                  printable(sampling.label(), 200).c_str(), max_depth, ref_refine, reference.size() / 4, ms_reference / 1000.0);
+    bar.note(line);
+  }
 
   std::vector<Cell> cells;
-  const std::size_t total = depths.size() * refines.size();
+  const std::size_t total = cell_hi - cell_lo;
+  std::size_t index = 0;
   for (int d : depths)
     for (int r : refines) {
+      if (index < cell_lo || index >= cell_hi) {
+        ++index;
+        continue;
+      }
       Cell c;
+      c.index = static_cast<int>(index++);
       c.depth = d, c.refine = r;
       bar.update(static_cast<double>(cells.size()) / double(total), "d" + std::to_string(d) + " r" + std::to_string(r));
       SampleOptions o = base;
@@ -414,7 +621,7 @@ void run_profile(ProfileArgs& a, const CLI::App& cmd) {
                  c.cover.max, c.holes);
   // The table and the chart land together, once both are made.
   AtomicFile csv(a.output);
-  csv.write(csv_table(cells, max_refine));
+  csv.write(csv_table(cells, max_refine, grid));
   std::vector<AtomicFile*> files = {&csv};
   std::unique_ptr<AtomicFile> chart;
   if (!a.plot.empty()) {
@@ -446,8 +653,12 @@ const CommandRegistration kProfile{{
           "refinement count, the cheapest way to each quality level marked. The default grid takes under a\n"
           "minute on two cores; deeper grids grow the reference sample 4x every 2 levels.\n"
           "  surf4 profile --preset a -o a.csv --plot a.png\n"
-          "  surf4 profile --preset f --depths 16:24:4 --refines 0:2 -o f.csv");
-      a->sampling_cli.add_to(cmd, true);
+          "  surf4 profile --preset f --depths 16:24:4 --refines 0:2 -o f.csv\n"
+          "Split across machines: each piece measures rows I..J-1 (--cells I:J) against the same reference,\n"
+          "and --merge joins the pieces into the whole table (and chart):\n"
+          "  surf4 profile --preset a --cells 0:10 -o a0.csv; surf4 profile --preset a --cells 10:20 -o a1.csv\n"
+          "  surf4 profile --merge a0.csv a1.csv -o a.csv --plot a.png");
+      a->sampling_cli.add_to(cmd, false);  // --merge needs no map; a run does (resolve() says so)
       auto* g = cmd.add_option_group("Grid", "The cells and how they are measured");
       g->add_option("--depths", a->depths, "depths FROM:TO[:STEP]")->capture_default_str();
       g->add_option("--refines", a->refines, "refinement steps FROM:TO[:STEP]")->capture_default_str();
@@ -458,6 +669,11 @@ const CommandRegistration kProfile{{
       g->add_option("--angles", a->angles, "view angles th1..th6 for the hole fraction")->capture_default_str();
       g->add_option("--repeat", a->repeat, "sample each cell this many times and keep the fastest (timings on a busy machine are noisy)")
           ->capture_default_str();
+      g->add_option("--cells", a->cells,
+                    "I:J: measure only rows I..J-1 of the grid (depths outer, refinements inner), for one piece of a "
+                    "profile split across machines; join the pieces with --merge");
+      cmd.add_option("--merge", a->merge, "piece CSVs (made with --cells) to join into -o, each cell exactly once")
+          ->expected(1, -1);
       cmd.add_option("-o,--output", a->output, "the CSV table")->required();
       cmd.add_option("--plot", a->plot, "a PNG chart (needs gnuplot)");
       CLI::App* self = &cmd;

@@ -27,10 +27,17 @@ void ProgressBar::update(double fraction, const std::string& stage) {
   std::string bar(static_cast<size_t>(filled), '#');
   bar.append(static_cast<size_t>(kWidth - filled), '.');
   double secs = std::chrono::duration<double>(now - start_).count();
-  std::fprintf(stderr, "\r%s [%s] %3d%% %-10s %6.1fs", label_.c_str(), bar.c_str(),
+  // \033[K: a shorter stage text leaves nothing of the longer one before it.
+  std::fprintf(stderr, "\r%s [%s] %3d%% %-10s %6.1fs\033[K", label_.c_str(), bar.c_str(),
                static_cast<int>(std::lround(fraction * 100)), stage.c_str(), secs);
   std::fflush(stderr);
   drawn_ = true;
+}
+
+void ProgressBar::note(const std::string& line) {
+  finish();
+  std::fprintf(stderr, "%s\n", line.c_str());
+  std::fflush(stderr);
 }
 
 void ProgressBar::finish() {

@@ -14,6 +14,9 @@ class ProgressBar {
   // fraction in [0,1]; stage is shown after the bar.
   void update(double fraction, const std::string& stage = "");
   void finish();
+  // A message of its own line on stderr (a newline is added): the bar's line is cleared first
+  // and redrawn by the next update, so that the two never share a line.
+  void note(const std::string& line);
   static bool enabled();
 
  private:

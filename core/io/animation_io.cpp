@@ -252,7 +252,7 @@ class SequenceWriter final : public AnimationWriter {
  public:
   SequenceWriter(const AnimationTarget& t, const AnimationSettings& s, SignalCleanup* cleanup)
       : pattern_(t.path), settings_(s), cleanup_(cleanup), files_(static_cast<std::size_t>(s.frames)) {
-    created_ = make_parent_folders(sequence_frame_path(pattern_, 0));
+    created_ = make_parent_folders(sequence_frame_path(pattern_, s.first_frame));
     if (cleanup_)
       for (const std::string& f : created_) cleanup_->add_folder(f);
   }
@@ -268,7 +268,7 @@ class SequenceWriter final : public AnimationWriter {
       throw AnimationFileError(e.what());
     }
     file->close();
-    files_[static_cast<std::size_t>(k)] = std::move(file);
+    files_[static_cast<std::size_t>(k - settings_.first_frame)] = std::move(file);  // slot k - first_frame
     return {};
   }
   void append(std::vector<uint8_t>, int) override {}

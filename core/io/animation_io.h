@@ -47,6 +47,9 @@ struct AnimationSettings {
   double fps = 30.0;
   ImageMetadata meta;                      // command line (GIF comment, MP4 tag) and parameters
   std::array<float, 4> background{0, 0, 0, 1};  // fills the pixel an odd-sized MP4 is padded by
+  // A sequence's frames are numbered first_frame .. first_frame + frames - 1 (a piece of a
+  // longer sequence, `animate --frame-range`); k in encode() and append() is that number.
+  int first_frame = 0;
 };
 
 // Frames go in through two steps so that the costly part runs in parallel: encode() is

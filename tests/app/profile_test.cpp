@@ -63,7 +63,7 @@ TEST(ProfileCommand, OneRowPerCellAndCoverageFallsWithDepth) {
   const std::vector<Row> rows = read_csv(dir + "/t.csv", &header);
   const std::vector<std::string> expected = {"depth", "refine", "leaves", "seeds", "points", "ms_explore", "ms_seed", "ms_refine_1",
                                              "ms_sample", "point_bytes", "peak_rss_delta_bytes", "coverage_max", "coverage_p99",
-                                             "coverage_mean", "hole_fraction"};
+                                             "coverage_mean", "hole_fraction", "cell", "cells"};
   EXPECT_EQ(header, expected);
   ASSERT_EQ(rows.size(), 6u);
   const int depths[] = {8, 8, 12, 12, 16, 16};
