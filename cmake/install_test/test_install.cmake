@@ -37,8 +37,9 @@ set(png ${WORK}/x.png)
 
 # LD_DEBUG=files,libs makes the dynamic loader name every library it opens (on stderr): the
 # module's path given to dlopen, or (sanitizer builds, which link it) the path its RUNPATH led to.
+# A TIFF needs the module (surf4 writes PNG files itself, core/io/detail/png_encoder.h).
 execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=SURF4_OIIO_MODULE LD_DEBUG=files,libs
-                        ${surf4} render --preset a --depth 16 --size 64x64 -o ${png}
+                        ${surf4} render --preset a --depth 16 --size 64x64 -o ${WORK}/x.tif
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the moved surf4 failed to render (${rc}):\n${out}\n${err}")
@@ -51,6 +52,12 @@ if(NOT n EQUAL 1 OR NOT loaded MATCHES "/moved/bin/\\.\\./lib/surf4/libsurf4_oii
 endif()
 
 # A valid 64x64 PNG: the signature, an IHDR of 64 x 64 first, an IEND chunk last.
+execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=SURF4_OIIO_MODULE
+                        ${surf4} render --preset a --depth 16 --size 64x64 -o ${png}
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the moved surf4 failed to render a PNG (${rc}):\n${out}\n${err}")
+endif()
 if(NOT EXISTS ${png})
   message(FATAL_ERROR "no ${png}")
 endif()
@@ -67,7 +74,7 @@ endif()
 
 # SURF4_OIIO_MODULE keeps priority over the installed module.
 execute_process(COMMAND ${CMAKE_COMMAND} -E env SURF4_OIIO_MODULE=${WORK}/nonexistent/libsurf4_oiio.so
-                        ${surf4} render --preset a --depth 16 --size 64x64 -o ${WORK}/y.png
+                        ${surf4} render --preset a --depth 16 --size 64x64 -o ${WORK}/y.tif
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(rc EQUAL 0 OR NOT err MATCHES "${WORK}/nonexistent/libsurf4_oiio.so")
   message(FATAL_ERROR "SURF4_OIIO_MODULE did not take priority (status ${rc}):\n${err}")
