@@ -340,7 +340,9 @@ const CommandRegistration kAnimate{{
           "ffmpeg), or an image sequence such as frames/frame_%04d.png (frames numbered from 0).\n"
           "  surf4 animate --preset a --from 0,0,0,0,0,0 --to 0,90,0,0,0,0 --frames 60 --size 480x480 -o a.gif\n"
           "  surf4 animate --preset c --path \"0,0,0,0,0,0; 40,30,60,0,0,0; 0,0,0,0,0,0\" --frames 120 -o c.mp4\n"
-          "  surf4 animate --preset d --to 90,90,0,0,0,0 --frames 30 -o frames/d_%04d.png --stats");
+          "  surf4 animate --preset d --to 90,90,0,0,0,0 --frames 30 -o frames/d_%04d.png --stats\n"
+          "A long sequence splits into pieces run anywhere (scripts/pieces N K lists even ranges):\n"
+          "  surf4 animate --preset d --to 90,90,0,0,0,0 --frames 30 --frame-range 10:20 -o frames/d_%04d.png");
       a->options.add_to(cmd);
       auto* g = cmd.add_option_group("Animation", "The path of the view and the output");
       g->add_option("--from", a->from, "angles th1..th6 of the first frame, in degrees (default: --angles)");

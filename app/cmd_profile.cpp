@@ -16,21 +16,21 @@
 #include <sstream>
 
 #include "app/command.h"
-#include "core/util/number_text.h"
 #include "app/output_paths.h"
-#include "app/scene_render.h"
 #include "app/progress.h"
 #include "app/sampling_args.h"
+#include "app/scene_render.h"
+#include "core/geom/bulk_allocator.h"
 #include "core/io/animation_io.h"
 #include "core/os/atomic_file.h"
 #include "core/os/process.h"
 #include "core/os/signal_cleanup.h"
-#include "core/geom/bulk_allocator.h"
 #include "core/sample/coverage.h"
 #include "core/sample/nearest_grid.h"
 #include "core/sample/sampler.h"
 #include "core/scene/scene.h"
 #include "core/shade/colormap.h"
+#include "core/util/number_text.h"
 #include "core/util/parse_size.h"
 #include "core/util/printable.h"
 #include "core/util/timing.h"
@@ -52,8 +52,8 @@ struct ProfileArgs {
   std::string size = "512x512", angles = "0,0,0,0,0,0";
   int point_size = 1, repeat = 1;
   std::string splat = std::string(enum_name(Scene{}.splat));  // the render default
-  std::string cells;               // "I:J": only grid rows I..J-1
-  std::vector<std::string> merge;  // piece CSVs to join into -o (and --plot)
+  std::string cells;                                          // "I:J": only grid rows I..J-1
+  std::vector<std::string> merge;                             // piece CSVs to join into -o (and --plot)
 };
 
 // "a", "a:b" or "a:b:step" -> a, a + step, ..., up to b.
@@ -329,7 +329,6 @@ std::string make_plot(const std::vector<Cell>& cells, const std::vector<int>& re
   return run_gnuplot(gnuplot, g, path, cleanup);
 }
 
-
 // One row of a profile CSV read back: its fields by column name.
 struct CsvRow {
   std::vector<std::string> fields;
@@ -354,8 +353,8 @@ std::vector<std::string> split_csv(const std::string& s) {
 void run_merge(const ProfileArgs& a, const std::string& gnuplot) {
   std::string header;
   long long grid = -1;
-  std::vector<std::string> rows;   // by cell index
-  std::vector<std::string> from;   // the piece each row came from
+  std::vector<std::string> rows;  // by cell index
+  std::vector<std::string> from;  // the piece each row came from
   std::vector<Cell> cells;
   int col_cell = -1, col_cells = -1, col_depth = -1, col_refine = -1, col_ms = -1, col_p99 = -1, col_holes = -1;
   for (const std::string& path : a.merge) {
@@ -377,7 +376,8 @@ void run_merge(const ProfileArgs& a, const std::string& gnuplot) {
         if (n == "hole_fraction") col_holes = i;
       }
       if (col_cell < 0 || col_cells < 0 || col_depth < 0 || col_refine < 0 || col_ms < 0 || col_p99 < 0 || col_holes < 0)
-        throw UsageError("--merge: '" + path + "' is not a table of surf4 profile (its header lacks the cell, cells, depth, "
+        throw UsageError("--merge: '" + path +
+                         "' is not a table of surf4 profile (its header lacks the cell, cells, depth, "
                          "refine, ms_sample, coverage_p99 or hole_fraction column)");
     } else if (first != header) {
       throw UsageError("--merge: '" + path + "' has other columns than '" + a.merge.front() +

@@ -75,7 +75,7 @@ void run_render(const RenderArgs& a) {
     // What the render pipeline spent outside its timed stages (the image's allocation, the
     // resolve to 8 bits), and the sampler outside its own clock.
     j.add("ms_other", std::max(0.0, ms_pipeline - (rt.ms_transfer + rt.ms_boundary + rt.ms_view + rt.ms_surfel +
-                                                    rt.ms_render)) +
+                                                   rt.ms_render)) +
                           std::max(0.0, ms_points - (points_sampled ? st.ms_sample : ms_points)));
     j.add("ms_load", ms_load);
     j.add("ms_write", ms_write);

@@ -8,10 +8,10 @@
 
 #include <algorithm>
 #include <atomic>
-#include <stdexcept>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
 
 namespace surf4::detail {
 namespace {

@@ -293,7 +293,8 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
     const std::size_t inner = o.refine > 0 ? static_cast<std::size_t>(leaves_per_block * grown / per_parent) : 0;
     std::vector<uint64_t> gen_keys;
     for (int g = 0; g < o.refine; ++g) gen_keys.push_back(rng.generation_key(static_cast<uint32_t>(g)));
-    generate_in_order(leaf_blocks, static_cast<int>(slots_per_block), ps, keep64, [&](size_t blk, Slots out) {
+    generate_in_order(
+        leaf_blocks, static_cast<int>(slots_per_block), ps, keep64, [&](size_t blk, Slots out) {
       Worker& w = workers.local();
       auto t_stage = Clock::now();
       auto lap = [&](int stage) {
@@ -376,10 +377,8 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
         }
         lap(g + 1);
       }
-      for (std::size_t s = 0; s < slots_per_block; ++s) out.ok[s] = s < out_n;
-    }, [&](double f) {
-      if (o.progress) o.progress((1.0 + f * (total_work - 1.0)) / total_work, o.refine ? "refine" : "seeds");
-    });
+      for (std::size_t s = 0; s < slots_per_block; ++s) out.ok[s] = s < out_n; }, [&](double f) {
+      if (o.progress) o.progress((1.0 + f * (total_work - 1.0)) / total_work, o.refine ? "refine" : "seeds"); });
     // The fused pass's wall time, shared among its stages by the thread time each took.
     const double ms_fused = ms_since(t0);
     std::vector<double> stage_ms(static_cast<std::size_t>(o.refine) + 1, 0.0);

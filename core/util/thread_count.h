@@ -39,11 +39,13 @@ inline void start_thread_runtime() {
     // that fails to come within a second is left to come later).
     std::atomic<int> joined{0};
     arena.execute([&] {
-      tbb::parallel_for(0, n, [&](int) {
-        ++joined;
-        const auto t0 = std::chrono::steady_clock::now();
-        while (joined.load() < n && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(1)) std::this_thread::yield();
-      }, tbb::static_partitioner());
+      tbb::parallel_for(
+          0, n, [&](int) {
+            ++joined;
+            const auto t0 = std::chrono::steady_clock::now();
+            while (joined.load() < n && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(1)) std::this_thread::yield();
+          },
+          tbb::static_partitioner());
     });
     return true;
   }();
