@@ -8,6 +8,7 @@
 //     point+over, surfel+mean, surfel+over, alternating A/B rounds.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -56,6 +57,14 @@ SceneSurface surface_of(const std::string& preset) {
   surface.map = [preset] { return compile_map(find_preset(preset)->map); };
   surface.domain = [] { return Box::cube(4, -2, 2); };
   return surface;
+}
+
+// CPU time of the whole process (every worker thread), in ms: on a shared, loaded machine it
+// varies far less than wall time.
+double cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
@@ -147,7 +156,7 @@ int main(int argc, char** argv) {
     const auto renderer = make_renderer(Backend::Raster, GlContextKind::OSMesa, 2);
     std::printf("Preset a (%.2f M points), %s, A/B rounds alternating, %d frames each:\n\n", ps.size() / 1e6,
                 renderer->description().c_str(), frames);
-    std::printf("| size | splat | composite | min ms | median ms |\n|---|---|---|---|---|\n");
+    std::printf("| size | splat | composite | min ms | median ms | median CPU ms |\n|---|---|---|---|---|---|\n");
     struct Variant {
       SplatMode splat;
       Composite composite;
@@ -156,7 +165,7 @@ int main(int argc, char** argv) {
                                 {SplatMode::Surfel, Composite::Over}};
     for (int size : {1024, 2048}) {
       const FrameUniforms u = prep.uniforms(scene_view(look_scene(look, size), ps));
-      std::vector<std::vector<double>> ms(3);
+      std::vector<std::vector<double>> ms(3), cpu(3);
       Image im[3];
       for (int v = 0; v < 3; ++v) {
         SplatSettings st = prep.settings;
@@ -169,14 +178,18 @@ int main(int argc, char** argv) {
           SplatSettings st = prep.settings;
           st.splat = variants[v].splat;
           st.composite = variants[v].composite;
+          const double c0 = cpu_ms();
           const auto t0 = std::chrono::steady_clock::now();
           renderer->render_into(prep.points, u, st, im[v]);
           ms[v].push_back(ms_since(t0));
+          cpu[v].push_back(cpu_ms() - c0);
         }
       for (int v = 0; v < 3; ++v) {
         std::sort(ms[v].begin(), ms[v].end());
-        std::printf("| %d | %s | %s | %.2f | %.2f |\n", size, std::string(splat_name(variants[v].splat)).c_str(),
-                    std::string(composite_name(variants[v].composite)).c_str(), ms[v].front(), ms[v][ms[v].size() / 2]);
+        std::sort(cpu[v].begin(), cpu[v].end());
+        std::printf("| %d | %s | %s | %.2f | %.2f | %.2f |\n", size, std::string(splat_name(variants[v].splat)).c_str(),
+                    std::string(composite_name(variants[v].composite)).c_str(), ms[v].front(), ms[v][ms[v].size() / 2],
+                    cpu[v][cpu[v].size() / 2]);
       }
     }
     // The one-time radius estimate.

@@ -140,11 +140,10 @@ struct Bands {
   int hi(int b) const { return std::min(height, (b + 1) << shift); }
 };
 
-Bands make_bands(int width, int height, std::size_t bytes_per_pixel) {
+Bands make_bands(int width, int height, std::size_t bytes_per_pixel, std::size_t target = 128 * 1024) {
   Bands bands;
   bands.height = height;
-  // About 128 KiB of pixels per band: replaying a band stays in L2.
-  const std::size_t target = 128 * 1024;
+  // About `target` bytes of pixels per band (128 KiB: replaying a band stays in L2).
   int shift = 4;
   while (shift < 12 && (static_cast<std::size_t>(width) * bytes_per_pixel << (shift + 1)) <= target) ++shift;
   bands.shift = shift;
@@ -347,51 +346,72 @@ std::size_t bucket_surfels(const SurfelScratch& sc, std::size_t n, const Bands& 
   return visible;
 }
 
-// Rasterises one surfel into rows [row_lo, row_hi) of the RGBA32F accumulation: the shared
-// weight at every pixel centre of its box; mean and add sum w·colour and w, over writes the
-// colour where w > 0 (the last such point wins), max takes the per-channel maximum there.
-// The largest box raster_surfel takes in one piece (rows beyond are done in further pieces).
-constexpr int kBoxPixels = 512;
+// Rasterises one surfel into a band's RGBA32F accumulation `band` (rows [row_lo, row_hi) of the
+// image, `stride` pixels per row, of which kBandPad columns past the image's right edge are
+// scratch): the shared weight at every pixel centre of its box; mean and add sum w·colour and
+// w, over writes the colour where w > 0 (the last such point wins), max takes the per-channel
+// maximum there. The box is covered by blocks of 16 pixels, 4 columns × 4 rows (boxes up to 4
+// wide) or 8 × 2: the 16 weights of a block are one vector, and each row of 4 pixels
+// (16 floats) is one vector update of the accumulation. A block's pixels beyond the box have
+// weight 0 (the box holds every pixel the weight reaches), so the arithmetic of every pixel is
+// that of a pixel-by-pixel loop, bit for bit; columns beyond the image land in the scratch
+// columns, and rows outside the band are skipped.
+constexpr int kBandPad = 8;
+
+using v16f = float __attribute__((vector_size(64)));
+using v16i = int __attribute__((vector_size(64)));
+
+inline v16f load16(const float* p) {
+  v16f v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store16(float* p, v16f v) { std::memcpy(p, &v, sizeof v); }
+
+template <Composite kMode, int kNX>
+inline void raster_block(const SurfelEntry& e, const vec4& conic, v16f colour, int bx, int by, int ya, int yb,
+                         float* __restrict band, int row_lo, std::size_t stride) {
+  constexpr int kNR = 16 / kNX;
+  alignas(64) float w[16];
+#pragma GCC ivdep
+  for (int i = 0; i < 16; ++i) {
+    const float dx = (static_cast<float>(bx + i % kNX) + 0.5f) - e.cx;
+    const float dy = (static_cast<float>(by + i / kNX) + 0.5f) - e.cy;
+    w[i] = shade::surf4_surfel_weight(vec2(dx, dy), conic);
+  }
+  const v16f wv = load16(w);
+  const int r0 = std::max(0, ya - by), r1 = std::min(kNR, yb - by);
+  for (int r = r0; r < r1; ++r) {
+    float* p = band + 4 * (static_cast<std::size_t>(by + r - row_lo) * stride + bx);
+    for (int h = 0; h < kNX / 4; ++h, p += 16) {
+      const int g = 4 * (r * (kNX / 4) + h);  // the block's lanes of these 4 pixels
+      const v16i spread = {g, g, g, g, g + 1, g + 1, g + 1, g + 1, g + 2, g + 2, g + 2, g + 2, g + 3, g + 3, g + 3, g + 3};
+      const v16f wp = __builtin_shuffle(wv, spread);
+      const v16f old = load16(p);
+      if constexpr (kMode == Composite::Mean || kMode == Composite::Add) {
+        store16(p, old + wp * colour);
+      } else if constexpr (kMode == Composite::Over) {
+        store16(p, wp > 0.0f ? colour : old);
+      } else {
+        store16(p, wp > 0.0f ? (old < colour ? colour : old) : old);
+      }
+    }
+  }
+}
 
 template <Composite kMode>
-inline void raster_surfel(const SurfelEntry& e, int W, int row_lo, int row_hi, float* __restrict dst) {
+inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* __restrict band, std::size_t stride) {
   const vec4 conic(e.a, e.b2, e.c, e.area);
+  const v16f colour = {e.r, e.g, e.b, 1.0f, e.r, e.g, e.b, 1.0f, e.r, e.g, e.b, 1.0f, e.r, e.g, e.b, 1.0f};
   const int ya = std::max<int>(e.y0, row_lo), yb = std::min<int>(e.y1 + 1, row_hi);
-  const int nx = e.x1 - e.x0 + 1;  // <= 128 (shade_surfel_chunk)
-  const int rows_per_piece = kBoxPixels / nx;
-  alignas(64) float dx[kBoxPixels + 16], dy[kBoxPixels + 16], w[kBoxPixels + 16];
-  for (int y0 = ya; y0 < yb; y0 += rows_per_piece) {
-    const int y1 = std::min(yb, y0 + rows_per_piece);
-    // The piece's pixel offsets, then all its weights in one loop whose trip count is rounded
-    // up to whole vectors (boxes are a few pixels wide: a loop per row would run its scalar
-    // remainder only); the padding's weights are computed and never used.
-    int count = 0;
-    for (int y = y0; y < y1; ++y) {
-      const float oy = (static_cast<float>(y) + 0.5f) - e.cy;
-      for (int i = 0; i < nx; ++i, ++count) {
-        dx[count] = (static_cast<float>(e.x0 + i) + 0.5f) - e.cx;
-        dy[count] = oy;
-      }
-    }
-    const int padded = (count + 15) & ~15;
-    for (int i = count; i < padded; ++i) dx[i] = 0.0f, dy[i] = 0.0f;
-    for (int i = 0; i < padded; ++i) w[i] = shade::surf4_surfel_weight(vec2(dx[i], dy[i]), conic);
-    count = 0;
-    for (int y = y0; y < y1; ++y) {
-      float* p = dst + 4 * (static_cast<std::size_t>(y) * W + e.x0);
-      for (int i = 0; i < nx; ++i, ++count, p += 4) {
-        const float wi = w[count];
-        if constexpr (kMode == Composite::Mean || kMode == Composite::Add) {
-          p[0] += wi * e.r, p[1] += wi * e.g, p[2] += wi * e.b, p[3] += wi;
-        } else if (wi > 0.0f) {
-          if constexpr (kMode == Composite::Over) {
-            p[0] = e.r, p[1] = e.g, p[2] = e.b, p[3] = 1.0f;
-          } else {
-            p[0] = std::max(p[0], e.r), p[1] = std::max(p[1], e.g), p[2] = std::max(p[2], e.b), p[3] = 1.0f;
-          }
-        }
-      }
-    }
+  // The box's rows inside the band, tiled by 4 × 4 or 8 × 2 blocks, whichever needs fewer.
+  const int nx = e.x1 - e.x0 + 1, ny = yb - ya;
+  if (((ny + 3) >> 2) * ((nx + 3) >> 2) <= ((ny + 1) >> 1) * ((nx + 7) >> 3)) {
+    for (int by = ya; by < yb; by += 4)
+      for (int bx = e.x0; bx <= e.x1; bx += 4) raster_block<kMode, 4>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
+  } else {
+    for (int by = ya; by < yb; by += 2)
+      for (int bx = e.x0; bx <= e.x1; bx += 8) raster_block<kMode, 8>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
   }
 }
 }  // namespace
@@ -430,11 +450,14 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
   const Composite mode = settings.composite;
   const std::size_t n = P.count;
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
-  const Bands bands = make_bands(W, H, 16);
-  const std::size_t stride = static_cast<std::size_t>(bands.count) + 2;
-  offsets.assign(chunks * stride, 0);
+  // Surfels span several rows, and one that straddles two bands is drawn in both: taller bands
+  // (about 512 KiB of band buffer, still inside L2) draw fewer twice.
+  const Bands bands = make_bands(W, H, 16, 512 * 1024);
+  const std::size_t stride_offsets = static_cast<std::size_t>(bands.count) + 2;
+  offsets.assign(chunks * stride_offsets, 0);
   visible.assign(chunks, 0);
   if (surfels.size() < chunks) surfels.resize(chunks);
+  if (mode == Composite::Add) accum.allocate(4 * image.pixels());
   // Radii and weights (core/render/surfel.h), once per point set.
   ms_surfel_inputs = 0;
   if (surfel_points != P.id || P.id == 0 || surfel.radius.size() != n) {
@@ -456,40 +479,54 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
           for (std::size_t c = range.begin(); c != range.end(); ++c) {
             const std::size_t begin = c * kChunk, count = std::min(kChunk, n - begin);
             shade_surfel_chunk(P, base, radii, weights, begin, count, U, scale, scratch);
-            visible[c] = bucket_surfels(scratch, count, bands, offsets.data() + c * stride, surfels[c]);
+            visible[c] = bucket_surfels(scratch, count, bands, offsets.data() + c * stride_offsets, surfels[c]);
           }
         },
         tbb::simple_partitioner());
+    // (2) Per band of rows, in parallel: its surfels chunk by chunk, in point order, into the
+    // thread's band buffer (in cache), then resolved into the image's rows; add first collects
+    // every band (its exposure is the whole image's) and resolves at the end.
     if (mode == Composite::Add) band_exposure.assign(bands.count, render::ExposureSum{});
+    const std::size_t stride = static_cast<std::size_t>(W) + kBandPad;
     tbb::parallel_for(
         tbb::blocked_range<int>(0, bands.count, 1),
         [&](const tbb::blocked_range<int>& range) {
+          thread_local BigArray<float> local;
+          local.allocate(4 * stride << bands.shift);
+          float* dst = local.data();
           for (int b = range.begin(); b != range.end(); ++b) {
             const int row_lo = bands.lo(b), row_hi = bands.hi(b);
-            const std::size_t p_lo = static_cast<std::size_t>(row_lo) * W, p_hi = static_cast<std::size_t>(row_hi) * W;
-            float* dst = accum.data();
-            std::fill(dst + 4 * p_lo, dst + 4 * p_hi, 0.0f);
+            std::fill(dst, dst + 4 * stride * static_cast<std::size_t>(row_hi - row_lo), 0.0f);
             for (std::size_t c = 0; c < chunks; ++c) {
-              const uint32_t* off = offsets.data() + c * stride;
+              const uint32_t* off = offsets.data() + c * stride_offsets;
               const SurfelEntry* e = surfels[c].data();
               for (uint32_t k = off[b]; k < off[b + 1]; ++k) {
                 switch (mode) {
-                  case Composite::Over: raster_surfel<Composite::Over>(e[k], W, row_lo, row_hi, dst); break;
-                  case Composite::Add: raster_surfel<Composite::Add>(e[k], W, row_lo, row_hi, dst); break;
-                  case Composite::Max: raster_surfel<Composite::Max>(e[k], W, row_lo, row_hi, dst); break;
-                  case Composite::Mean: raster_surfel<Composite::Mean>(e[k], W, row_lo, row_hi, dst); break;
+                  case Composite::Over: raster_surfel<Composite::Over>(e[k], row_lo, row_hi, dst, stride); break;
+                  case Composite::Add: raster_surfel<Composite::Add>(e[k], row_lo, row_hi, dst, stride); break;
+                  case Composite::Max: raster_surfel<Composite::Max>(e[k], row_lo, row_hi, dst, stride); break;
+                  case Composite::Mean: raster_surfel<Composite::Mean>(e[k], row_lo, row_hi, dst, stride); break;
                 }
               }
             }
-            if (mode == Composite::Add) band_exposure[b] = render::exposure_sum(dst, p_lo, p_hi);
+            for (int y = row_lo; y < row_hi; ++y) {
+              const float* row = dst + 4 * stride * static_cast<std::size_t>(y - row_lo);
+              if (mode == Composite::Add)
+                std::memcpy(accum.data() + 4 * static_cast<std::size_t>(y) * W, row, 16 * static_cast<std::size_t>(W));
+              else
+                render::resolve_row(row, y, mode, settings.exposure, bg, image);
+            }
+            if (mode == Composite::Add)
+              band_exposure[b] = render::exposure_sum(accum.data(), static_cast<std::size_t>(row_lo) * W,
+                                                      static_cast<std::size_t>(row_hi) * W);
           }
         },
         tbb::simple_partitioner());
-    render::ExposureSum exposure;
-    if (mode == Composite::Add)
+    if (mode == Composite::Add) {
+      render::ExposureSum exposure;
       for (int b = 0; b < bands.count; ++b) exposure += band_exposure[b];
-    const float k = mode == Composite::Add ? render::add_exposure(settings.exposure, exposure) : settings.exposure;
-    render::resolve_accumulation(accum.data(), mode, k, bg, image);
+      render::resolve_accumulation(accum.data(), mode, render::add_exposure(settings.exposure, exposure), bg, image);
+    }
   });
   *drawn = 0;
   for (std::size_t v : visible) *drawn += v;
@@ -538,7 +575,7 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
 
   if (image.width != W || image.height != H || image.format != settings.format) image = Image::make(W, H, settings.format);
   const auto bg = settings.background;
-  if (accumulate || settings.splat == SplatMode::Surfel) m.accum.allocate(4 * image.pixels());
+  if (accumulate && settings.splat == SplatMode::Point) m.accum.allocate(4 * image.pixels());
 
   // (0) The points' colours T(p) = g(t), unless this point set, colormap and range are the
   // ones of the previous frame.

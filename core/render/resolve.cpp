@@ -11,6 +11,7 @@ namespace {
 template <bool kAdd, bool k8, bool kMean = false>
 void resolve_pixels(const float* __restrict a, std::size_t begin, std::size_t end, float k2, const float* bg,
                     uint8_t* __restrict out8, float* __restrict outf) {
+  // a, out8 and outf are indexed alike: callers offset them to resolve a band's own buffer.
   const float bg0 = bg[0], bg1 = bg[1], bg2 = bg[2], bg3 = bg[3];
   for (std::size_t p = begin; p < end; ++p) {
     const bool covered = a[4 * p + 3] > 0.0f;
@@ -33,29 +34,41 @@ void resolve_pixels(const float* __restrict a, std::size_t begin, std::size_t en
   }
 }
 
+void resolve_any(const float* a, std::size_t begin, std::size_t end, Composite mode, float k2, const float* bg,
+                 uint8_t* o8, float* of) {
+  const bool add = mode == Composite::Add, out8 = o8 != nullptr;
+  const bool mean = mode == Composite::Mean;
+  if (mean && out8)
+    resolve_pixels<false, true, true>(a, begin, end, k2, bg, o8, of);
+  else if (mean)
+    resolve_pixels<false, false, true>(a, begin, end, k2, bg, o8, of);
+  else if (add && out8)
+    resolve_pixels<true, true>(a, begin, end, k2, bg, o8, of);
+  else if (add)
+    resolve_pixels<true, false>(a, begin, end, k2, bg, o8, of);
+  else if (out8)
+    resolve_pixels<false, true>(a, begin, end, k2, bg, o8, of);
+  else
+    resolve_pixels<false, false>(a, begin, end, k2, bg, o8, of);
+}
+
 }  // namespace
+
+void resolve_row(const float* a, int y, Composite mode, float k, const std::array<float, 4>& background, Image& image) {
+  const std::size_t W = static_cast<std::size_t>(image.width), p0 = static_cast<std::size_t>(y) * W;
+  const bool out8 = image.format == Image::Format::RGBA8;
+  uint8_t* o8 = out8 ? image.rgba8.data() + 4 * p0 : nullptr;
+  float* of = out8 ? nullptr : image.rgbaf.data() + 4 * p0;
+  resolve_any(a, 0, W, mode, k * 1.44269504f, background.data(), o8, of);
+}
 
 void resolve_accumulation(const float* a, Composite mode, float k, const std::array<float, 4>& background, Image& image) {
   // 1 − exp(−k·v) = 1 − 2^(−k·log2(e)·v), with the shared (vectorisable) exp2.
   const float k2 = k * 1.44269504f;
   const float* bg = background.data();
-  const bool add = mode == Composite::Add, out8 = image.format == Image::Format::RGBA8;
-  const bool mean = mode == Composite::Mean;
+  const bool out8 = image.format == Image::Format::RGBA8;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, image.pixels(), 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
-    uint8_t* o8 = out8 ? image.rgba8.data() : nullptr;
-    float* of = out8 ? nullptr : image.rgbaf.data();
-    if (mean && out8)
-      resolve_pixels<false, true, true>(a, r.begin(), r.end(), k2, bg, o8, of);
-    else if (mean)
-      resolve_pixels<false, false, true>(a, r.begin(), r.end(), k2, bg, o8, of);
-    else if (add && out8)
-      resolve_pixels<true, true>(a, r.begin(), r.end(), k2, bg, o8, of);
-    else if (add)
-      resolve_pixels<true, false>(a, r.begin(), r.end(), k2, bg, o8, of);
-    else if (out8)
-      resolve_pixels<false, true>(a, r.begin(), r.end(), k2, bg, o8, of);
-    else
-      resolve_pixels<false, false>(a, r.begin(), r.end(), k2, bg, o8, of);
+    resolve_any(a, r.begin(), r.end(), mode, k2, bg, out8 ? image.rgba8.data() : nullptr, out8 ? nullptr : image.rgbaf.data());
   });
 }
 

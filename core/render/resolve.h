@@ -52,4 +52,8 @@ inline float add_exposure(float exposure, const ExposureSum& e) {
 // background where no point landed (alpha 0). Runs in parallel, in the calling task arena.
 void resolve_accumulation(const float* a, Composite mode, float k, const std::array<float, 4>& background, Image& image);
 
+// The same for one row y of `image`, from `a` holding that row's image.width RGBA32F pixels
+// (the splatter resolves each band of rows from its own buffer while it is in cache). Serial.
+void resolve_row(const float* a, int y, Composite mode, float k, const std::array<float, 4>& background, Image& image);
+
 }  // namespace surf4::render
