@@ -284,11 +284,18 @@ SURF4_FN vec4 surf4_surfel_conic(vec4 cov, float weight) {
 // The weight at offset d (pixel centre − the point's window position) of a footprint with
 // conic (a, 2b, c, weight): q = a·dx² + 2b·dx·dy + c·dy², w = weight·(e^(−q/2) − e^(−2)) for
 // q < 4 (the Gaussian truncated at 2σ and lowered to reach 0 there, so it has no step), else 0.
-// A pixel is covered by the point exactly when w > 0 (weight > 0).
+// The bracket is evaluated as (1 − t)·P(t), t = q/4, P a cubic fitted to it (minimax on
+// [0, 1): absolute error below 2.3e-4, 0.03 % of the peak 0.865, far below one 8-bit level):
+// no exponential per pixel, which is the splatter's innermost loop. A pixel is covered by the
+// point exactly when w > 0 (q < 4 and weight > 0).
 SURF4_FN float surf4_surfel_weight(vec2 d, vec4 conic) {
   SURF4_PRECISE float q = (conic.x * d.x + conic.y * d.y) * d.x + conic.z * d.y * d.y;
-  SURF4_PRECISE float g = surf4_exp2_nonpositive(q * -0.72134752f);  // 2^(−q·log2(e)/2)
-  SURF4_PRECISE float w = (g - 0.135335283f) * conic.w;                // e^(−2); × weight
+  SURF4_PRECISE float t = q * 0.25f;
+  SURF4_PRECISE float p = -0.253784964f;
+  p = p * t + 0.777212566f;
+  p = p * t - 1.12382713f;
+  p = p * t + 0.864439162f;
+  SURF4_PRECISE float w = ((1.0f - t) * p) * conic.w;
   float inside = surf4_select(0.0f, w, q < 4.0f);
   return surf4_select(0.0f, inside, inside > 0.0f);
 }
