@@ -107,6 +107,62 @@ TEST(Surfel, EdgeOnDiscsKeepAMinimumWidth) {
   EXPECT_EQ(covered(one_surfel({1, 0, 0, 0}, {0, 1, 0, 0}, 0.0f, W)), 4u);
 }
 
+// The splatter covers a footprint's box with 16-pixel blocks in per-band buffers (docs/DESIGN.md
+// §5, "The splatter"): whatever the block tiling (4 × 4, 8 × 2, several column groups), a box cut
+// by the image's edges or by a band boundary (bands of 16 rows at this width), the pixels it
+// covers are exactly those where the shared weight is positive, and each carries the point's
+// colour.
+TEST(Surfel, BlockRasterCoversExactlyThePixelsOfPositiveWeight) {
+  const int W = 4096, H = 64;
+  struct Case {
+    float wx, wy, r;  // window position, radius
+  };
+  const Case cases[] = {{4095.3f, 15.8f, 0.002f}, {2.2f, 31.9f, 0.0005f}, {1000.5f, 48.1f, 0.0012f},
+                        {3000.7f, 0.4f, 0.0f},    {4094.9f, 63.2f, 0.0009f}, {2047.5f, 16.0f, 0.004f}};
+  for (const Case& c : cases) {
+    PointSet ps;
+    const float rec[12] = {(c.wx - 2048.0f) / 2048.0f, (c.wy - 32.0f) / 32.0f / 64.0f, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0};
+    ps.data.assign(rec, rec + 12);
+    ps.radius = {c.r};
+    const SplatPoints sp = make_splat_points(ps, std::vector<float>{1.0f}, {});
+    View v;
+    v.width = W, v.height = H;
+    FrameUniforms u = frame_uniforms(v, shade::Illumination{}, *shade::find_colormap("gray"), 0.0, 1.0);
+    u.view.ndc_scale = shade::vec2(1.0f, 64.0f);  // 2048 pixels per unit on both axes
+    SplatSettings st;
+    st.splat = SplatMode::Surfel;
+    st.composite = Composite::Mean;
+    st.surfel_scale = 1.0f;
+    st.background = {0, 0, 0, 0};
+    st.format = Image::Format::RGBAF32;
+    Splatter splatter(2);
+    const Image im = splatter.render(sp, u, st);
+    // The same shared functions the splatter runs.
+    const shade::vec2 half(0.5f * W, 0.5f * H);
+    const shade::vec4 p(sp.px[0], sp.py[0], sp.pz[0], sp.pw[0]);
+    const shade::vec2 win = shade::surf4_window(shade::surf4_ndc(p, u.view), half);
+    const shade::vec4 cov = shade::surf4_surfel_covariance(shade::vec4(sp.ax[0], sp.ay[0], sp.az[0], sp.aw[0]),
+                                                           shade::vec4(sp.bx[0], sp.by[0], sp.bz[0], sp.bw[0]), c.r, u.view, half);
+    const shade::vec4 conic = shade::surf4_surfel_conic(cov, 1.0f);
+    std::size_t want = 0, wrong = 0, colour_off = 0;
+    float r0 = -1.0f;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const shade::vec2 d((static_cast<float>(x) + 0.5f) - win.x, (static_cast<float>(y) + 0.5f) - win.y);
+        const bool in = shade::surf4_surfel_weight(d, conic) > 0.0f;
+        want += in;
+        wrong += in != (im.channel(x, y, 3) > 0.0f);
+        if (in) {
+          if (r0 < 0.0f) r0 = im.channel(x, y, 0);
+          colour_off += std::abs(im.channel(x, y, 0) - r0) > 1e-6f;
+        }
+      }
+    EXPECT_GT(want, 0u) << c.wx << "," << c.wy;
+    EXPECT_EQ(wrong, 0u) << c.wx << "," << c.wy << " r " << c.r << ": " << want << " pixels wanted";
+    EXPECT_EQ(colour_off, 0u) << c.wx << "," << c.wy;
+  }
+}
+
 // The Clifford torus at random parameters (bench/bench_points.h's generator).
 PointSet torus(std::size_t n, uint64_t seed) {
   PointSet ps;
