@@ -1,5 +1,6 @@
 # The surf4 command-line program: thin subcommands over the libraries.
 file(GLOB SURF4_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(surf4 ${SURF4_APP_SOURCES})
-surf4_layer(app DIR app DEPS pipeline scene gl raster render io boundary shade view sample geom eval expr util)
-target_link_libraries(surf4 PRIVATE surf4_core surf4_raster surf4_gl surf4_pipeline CLI11::CLI11)
+surf4_layer(app DIR app DEPS viewer pipeline scene gl raster render io boundary shade view sample geom eval expr util)
+add_subdirectory(view)
+target_link_libraries(surf4 PRIVATE surf4_viewer surf4_core surf4_raster surf4_gl surf4_pipeline CLI11::CLI11)
