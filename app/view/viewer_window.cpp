@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <exception>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -149,6 +151,63 @@ class FrameTexture {
   const WindowGl& gl_;
   GLuint tex_ = 0, pbo_ = 0, fbo_ = 0;
   int w_ = 0, h_ = 0;
+};
+
+// Where the frames' renderer runs. The GL renderer binds its own context (OSMesa or EGL) for
+// each call and releases it after, which on the window's thread would unbind the window's GLX
+// context under the driver (Mesa's contexts share one per-thread current context): so with
+// the GL backend every renderer call runs on a thread of its own, one call at a time, the
+// window's thread waiting for it. With the splatter, calls run in place.
+class RenderThread {
+ public:
+  explicit RenderThread(bool own_thread) {
+    if (own_thread) worker_ = std::thread([this] { loop(); });
+  }
+  ~RenderThread() {
+    if (!worker_.joinable()) return;
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    worker_.join();
+  }
+  RenderThread(const RenderThread&) = delete;
+  RenderThread& operator=(const RenderThread&) = delete;
+
+  // Runs `f` there and waits; its exception comes back here.
+  void run(const std::function<void()>& f) {
+    if (!worker_.joinable()) return f();
+    std::unique_lock lock(mutex_);
+    task_ = &f;
+    error_ = nullptr;
+    cv_.notify_all();
+    cv_.wait(lock, [this] { return task_ == nullptr; });
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void loop() {
+    std::unique_lock lock(mutex_);
+    while (true) {
+      cv_.wait(lock, [this] { return stop_ || task_ != nullptr; });
+      if (stop_) return;
+      try {
+        (*task_)();
+      } catch (...) {
+        error_ = std::current_exception();
+      }
+      task_ = nullptr;
+      cv_.notify_all();
+    }
+  }
+
+  std::thread worker_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  const std::function<void()>* task_ = nullptr;
+  std::exception_ptr error_;
+  bool stop_ = false;
 };
 
 // What a background job makes: the points (sampled again, or the old ones) prepared for drawing.
@@ -305,6 +364,17 @@ std::string angles_text(const Angles& a) {
   return out;
 }
 
+// A string as JSON writes it (quotes, backslashes and control characters escaped).
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\', out += c;
+    else if (c == '\n') out += "\\n";
+    else if (static_cast<unsigned char>(c) >= 0x20) out += c;
+  }
+  return out + "\"";
+}
+
 struct PickResult {
   bool found = false;
   std::size_t index = 0;
@@ -354,8 +424,9 @@ class Viewer {
   bool imgui_ = false;
   WindowGl gl_;
   std::unique_ptr<FrameTexture> texture_;
+  std::unique_ptr<RenderThread> render_thread_;
   std::unique_ptr<Renderer> renderer_;
-  std::string gl_renderer_name_;
+  std::string gl_renderer_name_, renderer_description_;
   std::unique_ptr<Prepared> prepared_;
   BackgroundJob job_;
   std::string job_error_;
@@ -367,7 +438,7 @@ class Viewer {
   bool dirty_ = true, need_full_ = false, show_panel_ = true, quit_ = false;
   Image frame_;
   int dragging_ = -1, drag_mods_ = 0;
-  double last_x_ = 0, last_y_ = 0, press_x_ = 0, press_y_ = 0;
+  double last_x_ = 0, last_y_ = 0, press_x_ = 0, press_y_ = 0, cursor_x_ = 0, cursor_y_ = 0;
   bool moved_since_press_ = false;
 
   std::string transfer_text_, transfer_error_, domain_text_;
@@ -430,7 +501,8 @@ void Viewer::open_window() {
 
 void Viewer::shutdown() {
   job_.cancel();
-  renderer_.reset();
+  if (render_thread_) render_thread_->run([this] { renderer_.reset(); });
+  render_thread_.reset();
   if (imgui_) {
     if (window_) glfwMakeContextCurrent(window_);
     ImGui_ImplOpenGL3_Shutdown();
@@ -468,7 +540,7 @@ void Viewer::load_points() {
 
 void Viewer::apply_prepared(std::unique_ptr<Prepared> p) {
   prepared_ = std::move(p);
-  renderer_->upload(prepared_->scene.points);
+  render_thread_->run([this] { renderer_->upload(prepared_->scene.points); });
   sync_prepared();
   changed();
 }
@@ -499,9 +571,8 @@ void Viewer::render_frame(bool full_quality, double* ms_render) {
     settings.composite = Composite::Over;
   }
   const auto t0 = Clock::now();
-  renderer_->draw_into(u, settings, frame_);
+  render_thread_->run([&] { renderer_->draw_into(u, settings, frame_); });
   *ms_render = ms_between(t0, Clock::now());
-  if (renderer_->name() == "gl") glfwMakeContextCurrent(window_);
 }
 
 void Viewer::set_rotation(const Mat4d& R) {
@@ -543,7 +614,9 @@ void Viewer::on_mouse_button(int button, int action, int mods) {
     if (ImGui::GetIO().WantCaptureMouse) return;
     dragging_ = button;
     drag_mods_ = mods;
-    glfwGetCursorPos(window_, &last_x_, &last_y_);
+    // The position of the last motion event, not the pointer's now: events queued while a
+    // frame was drawn are replayed in order.
+    last_x_ = cursor_x_, last_y_ = cursor_y_;
     press_x_ = last_x_, press_y_ = last_y_;
     moved_since_press_ = false;
   } else if (action == GLFW_RELEASE && button == dragging_) {
@@ -553,6 +626,7 @@ void Viewer::on_mouse_button(int button, int action, int mods) {
 }
 
 void Viewer::on_cursor(double x, double y) {
+  cursor_x_ = x, cursor_y_ = y;
   if (dragging_ < 0) return;
   const double dx = x - last_x_, dy = y - last_y_;
   last_x_ = x, last_y_ = y;
@@ -592,9 +666,10 @@ void Viewer::screenshot() {
   std::snprintf(base, sizeof base, "surf4-view-%04d", n);
   const std::string png = std::string(base) + ".png", toml = std::string(base) + ".toml";
   // Exactly render's path: the scene's own backend, all of it prepared afresh.
-  const Image image = render_scene(scene_, *prepared_->points, hooks_.surface(scene_), Image::Format::RGBA8, nullptr,
-                                   options_.gl_context);
-  if (renderer_->name() == "gl" || scene_.backend == Backend::Gl) glfwMakeContextCurrent(window_);
+  Image image;
+  render_thread_->run([&] {
+    image = render_scene(scene_, *prepared_->points, hooks_.surface(scene_), Image::Format::RGBA8, nullptr, options_.gl_context);
+  });
   hooks_.write(image, png, scene_, toml);
   saved_.push_back(png);
   if (!options_.stats) {
@@ -705,7 +780,7 @@ void Viewer::run_script_step(const std::string& action) {
     }
     throw UsageError("--script: unknown option '" + option + "'");
   } else {
-    throw UsageError("--script: unknown action '" + action + "' (set, transfer, pick, save, quit)");
+    throw UsageError("--script: unknown action '" + action + "' (set, transfer, pick, save, await, quit)");
   }
 }
 
@@ -812,7 +887,7 @@ void Viewer::build_panel() {
     }
     ImGui::Text("frame %.1f ms (render %.1f ms)", frame_ms_.empty() ? 0.0 : frame_ms_.back(),
                 render_ms_.empty() ? 0.0 : render_ms_.back());
-    ImGui::Text("%s", renderer_->description().c_str());
+    ImGui::TextWrapped("%s", renderer_description_.c_str());
   }
   if (picked_ && ImGui::CollapsingHeader("Picked point", ImGuiTreeNodeFlags_DefaultOpen)) {
     const PickResult& r = *picked_;
@@ -847,8 +922,11 @@ void Viewer::build_panel() {
 void Viewer::run() {
   // Where the viewer cannot open, it says so before any sampling is done.
   open_window();
-  renderer_ = make_renderer(scene_.backend, options_.gl_context, scene_.threads);
-  glfwMakeContextCurrent(window_);
+  render_thread_ = std::make_unique<RenderThread>(scene_.backend == Backend::Gl);
+  render_thread_->run([this] {
+    renderer_ = make_renderer(scene_.backend, options_.gl_context, scene_.threads);
+    renderer_description_ = renderer_->description();
+  });
   load_points();
   rotation_ = view_rotation(scene_.angles);
   transfer_text_ = scene_.transfer;
@@ -865,7 +943,15 @@ void Viewer::run() {
     else glfwWaitEventsTimeout(0.5);
     const auto t_frame = Clock::now();
     const double t = std::chrono::duration<double>(t_frame - start_).count();
-    while (script_next_ < script_.size() && script_[script_next_].seconds <= t) run_script_step(script_[script_next_++].action);
+    // "await" holds the script until the background job is done.
+    while (script_next_ < script_.size() && script_[script_next_].seconds <= t) {
+      if (script_[script_next_].action == "await") {
+        if (job_.running()) break;
+        ++script_next_;
+        continue;
+      }
+      run_script_step(script_[script_next_++].action);
+    }
     if (std::unique_ptr<Prepared> p = job_.take()) {
       // Keep what the user changed meanwhile; take the sampling the job was made for.
       apply_prepared(std::move(p));
@@ -917,6 +1003,7 @@ void Viewer::run() {
       if (have_last_frame_) max_gap_ms_ = std::max(max_gap_ms_, ms_between(last_frame_, t_end));
       last_frame_ = t_end;
       have_last_frame_ = true;
+      if (frames_ == 1) std::fprintf(stderr, "surf4 view: ready\n");
       if (options_.quit_after_frames > 0 && static_cast<int>(frames_) >= options_.quit_after_frames) quit_ = true;
     }
     ui_frames = (drew || ImGui::GetIO().WantCaptureMouse || dragging_ >= 0) ? 3 : ui_frames - 1;
@@ -924,17 +1011,14 @@ void Viewer::run() {
   job_.cancel();
   if (options_.stats) {
     std::string saved;
-    for (const std::string& s : saved_) saved += (saved.empty() ? "\"" : ",\"") + s + "\"";
-    std::string name;
-    for (char c : gl_renderer_name_) {
-      if (c == '"' || c == '\\') name += '\\';
-      if (static_cast<unsigned char>(c) >= 0x20) name += c;
-    }
+    for (const std::string& s : saved_) saved += (saved.empty() ? "" : ", ") + json_string(s);
     std::printf(
         "{\"frames\": %zu, \"ms_frame_median\": %.3f, \"ms_render_median\": %.3f, \"ms_frame_gap_max\": %.3f, "
-        "\"points\": %zu, \"depth\": %d, \"backend\": \"%s\", \"gl_renderer\": \"%s\", \"saved\": [%s], \"angles\": [%s]}\n",
+        "\"points\": %zu, \"depth\": %d, \"backend\": \"%s\", \"gl_renderer\": %s, \"saved\": [%s], \"angles\": [%s], "
+        "\"transfer\": %s, \"transfer_error\": %s}\n",
         frames_, median(frame_ms_), median(render_ms_), max_gap_ms_, prepared_->points->size(), scene_.depth,
-        std::string(renderer_->name()).c_str(), name.c_str(), saved.c_str(), angles_text(scene_.angles).c_str());
+        std::string(renderer_->name()).c_str(), json_string(gl_renderer_name_).c_str(), saved.c_str(),
+        angles_text(scene_.angles).c_str(), json_string(scene_.transfer).c_str(), json_string(transfer_error_).c_str());
     std::fflush(stdout);
   }
 }
