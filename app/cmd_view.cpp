@@ -64,6 +64,7 @@ const CommandRegistration kView{{
       a->options.add_to(cmd);
       cmd.add_flag("--spin", a->viewer.spin, "turn continuously along the kaleidoscope path (th2..th5 to +90 degrees and back)");
       cmd.add_option("--spin-seconds", a->viewer.spin_seconds, "seconds of one period of --spin")->check(CLI::Range(0.1, 3600.0));
+      cmd.add_flag("--hide-panel", a->viewer.hide_panel, "start with the panel hidden (Tab shows it)");
       cmd.add_flag("--stats", a->viewer.stats,
                    "print one JSON object on stdout at exit: frames, ms_frame_median, ms_render_median, backend, gl_renderer");
       cmd.add_option("--frames", a->viewer.quit_after_frames, "quit after this many drawn frames (0: run until closed)")

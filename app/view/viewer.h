@@ -26,6 +26,7 @@ struct ViewerHooks {
 struct ViewerOptions {
   bool spin = false;   // turn along the kaleidoscope path
   bool stats = false;  // one JSON object on stdout at exit
+  bool hide_panel = false;  // start with the panel hidden (Tab shows it)
   double spin_seconds = 12.0;  // one period of the spin
   int quit_after_frames = 0;   // > 0: quit after this many drawn frames (benchmarks)
   std::string script;  // a file of timed actions replayed as input (tests, demos)

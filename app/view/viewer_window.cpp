@@ -33,6 +33,7 @@
 #include "app/view/viewer.h"
 #include "core/eval/point_evaluator.h"
 #include "core/expr/compile.h"
+#include "core/io/animation_io.h"
 #include "core/render/point_rule.h"
 #include "core/shade/colormap.h"
 #include "core/shade/shading.h"
@@ -80,7 +81,9 @@ double median(std::vector<double> v) {
   X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers)       \
   X(PFNGLBINDFRAMEBUFFERPROC, BindFramebuffer)             \
   X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)   \
-  X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)
+  X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)             \
+  X(PFNGLREADBUFFERPROC, ReadBuffer)                       \
+  X(PFNGLREADPIXELSPROC, ReadPixels)
 
 struct WindowGl {
 #define SURF4_VIEW_GL_MEMBER(type, name) type name = nullptr;
@@ -208,6 +211,52 @@ class RenderThread {
   const std::function<void()>* task_ = nullptr;
   std::exception_ptr error_;
   bool stop_ = false;
+};
+
+// The full-quality frame of the splatter, drawn off the window's thread by a renderer of its
+// own while the window keeps answering input; a frame for a view that has changed meanwhile
+// is dropped.
+class FullFrame {
+ public:
+  ~FullFrame() { wait(); }
+  void start(Renderer& renderer, const FrameUniforms& u, const SplatSettings& settings, uint64_t version) {
+    wait();
+    version_ = version;
+    ready_ = false;
+    busy_ = true;
+    worker_ = std::thread([this, &renderer, u, settings] {
+      const auto t0 = Clock::now();
+      try {
+        renderer.draw_into(u, settings, image_);
+      } catch (const std::exception& e) {
+        error_ = e.what();
+      }
+      ms_ = ms_between(t0, Clock::now());
+      ready_ = true;
+    });
+  }
+  void wait() {
+    if (worker_.joinable()) worker_.join();
+    busy_ = false;
+  }
+  bool busy() const { return busy_; }
+  bool ready() const { return busy_ && ready_; }
+  // The frame (after ready()); the caller checks its version.
+  const Image& take(uint64_t* version, double* ms) {
+    wait();
+    *version = version_, *ms = ms_;
+    if (!error_.empty()) throw Error(ErrorCategory::System, "surf4 view: " + error_);
+    return image_;
+  }
+
+ private:
+  std::thread worker_;
+  std::atomic<bool> ready_{false};
+  bool busy_ = false;
+  Image image_;
+  uint64_t version_ = 0;
+  double ms_ = 0;
+  std::string error_;
 };
 
 // What a background job makes: the points (sampled again, or the old ones) prepared for drawing.
@@ -412,8 +461,11 @@ class Viewer {
   void request_resample(bool new_points);
   void set_transfer(const std::string& text);
   void run_script_step(const std::string& action);
+  Image read_window() const;
+  void finish_recording();
   void changed() {
     dirty_ = true;
+    ++version_;
     last_motion_ = Clock::now();
   }
 
@@ -436,6 +488,9 @@ class Viewer {
   Clock::time_point start_, last_motion_, spin_clock_;
   double spin_phase_ = 0;
   bool dirty_ = true, need_full_ = false, show_panel_ = true, quit_ = false;
+  uint64_t version_ = 0;       // counts the changes of what the frame shows
+  std::unique_ptr<Renderer> full_renderer_;  // the splatter's full-quality frames (FullFrame)
+  FullFrame full_;
   Image frame_;
   int dragging_ = -1, drag_mods_ = 0;
   double last_x_ = 0, last_y_ = 0, press_x_ = 0, press_y_ = 0, cursor_x_ = 0, cursor_y_ = 0;
@@ -445,6 +500,9 @@ class Viewer {
   std::vector<Angles> keyframes_;
   std::optional<PickResult> picked_;
   std::vector<std::string> saved_;
+  std::string capture_path_, record_path_;  // the window (panel included) into a PNG, or a GIF
+  int record_frames_ = 0;
+  std::vector<Image> recorded_;
   std::vector<ScriptStep> script_;
   std::size_t script_next_ = 0;
 
@@ -501,6 +559,7 @@ void Viewer::open_window() {
 
 void Viewer::shutdown() {
   job_.cancel();
+  full_.wait();
   if (render_thread_) render_thread_->run([this] { renderer_.reset(); });
   render_thread_.reset();
   if (imgui_) {
@@ -540,7 +599,9 @@ void Viewer::load_points() {
 
 void Viewer::apply_prepared(std::unique_ptr<Prepared> p) {
   prepared_ = std::move(p);
+  full_.wait();
   render_thread_->run([this] { renderer_->upload(prepared_->scene.points); });
+  if (full_renderer_) full_renderer_->upload(prepared_->scene.points);
   sync_prepared();
   changed();
 }
@@ -584,8 +645,9 @@ void Viewer::set_rotation(const Mat4d& R) {
 void Viewer::turn(int i, int j, double radians) { set_rotation(turn_screen(rotation_, i, j, radians)); }
 
 void Viewer::on_key(int key, int mods) {
-  if (ImGui::GetIO().WantCaptureKeyboard) return;
   const bool shift = mods & GLFW_MOD_SHIFT, ctrl = mods & GLFW_MOD_CONTROL;
+  // Ctrl+S saves even while a text field of the panel has the keyboard.
+  if (ImGui::GetIO().WantCaptureKeyboard && !(ctrl && key == GLFW_KEY_S)) return;
   const double step = std::numbers::pi / 12;  // 15 degrees
   const int hidden = shift ? 3 : 2;
   switch (key) {
@@ -757,6 +819,12 @@ void Viewer::run_script_step(const std::string& action) {
     int x = 0, y = 0;
     std::istringstream(rest) >> x >> y;
     pick(x, y);
+  } else if (verb == "capture") {
+    capture_path_ = rest;
+  } else if (verb == "record") {
+    std::istringstream rs(rest);
+    rs >> record_path_ >> record_frames_;
+    recorded_.clear();
   } else if (verb == "transfer") {
     set_transfer(rest);
   } else if (verb == "set") {
@@ -780,17 +848,45 @@ void Viewer::run_script_step(const std::string& action) {
     }
     throw UsageError("--script: unknown option '" + option + "'");
   } else {
-    throw UsageError("--script: unknown action '" + action + "' (set, transfer, pick, save, await, quit)");
+    throw UsageError("--script: unknown action '" + action + "' (set, transfer, pick, save, capture, record, await, quit)");
   }
+}
+
+// The window as it is on screen, panel included (the back buffer, before the swap).
+Image Viewer::read_window() const {
+  int w = 0, h = 0;
+  glfwGetFramebufferSize(window_, &w, &h);
+  Image image = Image::make(w, h, Image::Format::RGBA8);
+  gl_.ReadBuffer(GL_BACK);
+  gl_.PixelStorei(GL_PACK_ALIGNMENT, 4);
+  gl_.ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba8.data());
+  for (std::size_t k = 3; k < image.rgba8.size(); k += 4) image.rgba8[k] = 255;
+  return image;
+}
+
+void Viewer::finish_recording() {
+  AnimationSettings settings;
+  settings.width = recorded_.front().width;
+  settings.height = recorded_.front().height;
+  settings.frames = static_cast<int>(recorded_.size());
+  settings.fps = 20;
+  std::unique_ptr<AnimationWriter> out = open_animation(animation_target(record_path_), settings, nullptr);
+  for (int k = 0; k < settings.frames; ++k) out->append(out->encode(recorded_[k], k), k);
+  out->finish();
+  recorded_.clear();
+  record_path_.clear();
 }
 
 void Viewer::build_panel() {
   if (!show_panel_) return;
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(300, static_cast<float>(std::min(scene_.height - 16, 760))), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowBgAlpha(0.8f);
+  ImGui::SetNextWindowSize(ImVec2(270, static_cast<float>(std::min(scene_.height - 16, 760))), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowBgAlpha(0.75f);
   ImGui::Begin("surf4 view (Tab hides)");
+  ImGui::PushItemWidth(150);
   bool settings = false;
+  ImGui::Text("frame %.1f ms, render %.1f ms%s", frame_ms_.empty() ? 0.0 : frame_ms_.back(),
+              render_ms_.empty() ? 0.0 : render_ms_.back(), need_full_ ? " (moving)" : "");
   if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) {
     static const char* const kAngle[6] = {"th1 xy", "th2 yz", "th3 zw", "th4 xy", "th5 yz", "th6 xy"};
     bool angles = false;
@@ -835,7 +931,7 @@ void Viewer::build_panel() {
     }
     if (!job_error_.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", job_error_.c_str());
   }
-  if (ImGui::CollapsingHeader("Colour and light", ImGuiTreeNodeFlags_DefaultOpen)) {
+  if (ImGui::CollapsingHeader("Colour and light")) {
     ImGui::InputText("transfer", &transfer_text_);
     if (ImGui::IsItemDeactivatedAfterEdit()) set_transfer(transfer_text_);
     if (!transfer_error_.empty()) {
@@ -872,7 +968,7 @@ void Viewer::build_panel() {
       request_resample(false);
     }
   }
-  if (ImGui::CollapsingHeader("Image", ImGuiTreeNodeFlags_DefaultOpen)) {
+  if (ImGui::CollapsingHeader("Image")) {
     int splat = static_cast<int>(scene_.splat);
     if (ImGui::Combo("splat", &splat, "point\0surfel\0")) scene_.splat = static_cast<SplatMode>(splat), settings = true;
     int composite = static_cast<int>(scene_.composite);
@@ -885,8 +981,6 @@ void Viewer::build_panel() {
       for (int c = 0; c < 4; ++c) scene_.background[c] = bg[c];
       settings = true;
     }
-    ImGui::Text("frame %.1f ms (render %.1f ms)", frame_ms_.empty() ? 0.0 : frame_ms_.back(),
-                render_ms_.empty() ? 0.0 : render_ms_.back());
     ImGui::TextWrapped("%s", renderer_description_.c_str());
   }
   if (picked_ && ImGui::CollapsingHeader("Picked point", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -912,6 +1006,7 @@ void Viewer::build_panel() {
     }
     if (ImGui::SmallButton("clear")) keyframes_.clear();
   }
+  ImGui::PopItemWidth();
   ImGui::End();
   if (settings) {
     sync_prepared();
@@ -927,10 +1022,12 @@ void Viewer::run() {
     renderer_ = make_renderer(scene_.backend, options_.gl_context, scene_.threads);
     renderer_description_ = renderer_->description();
   });
+  if (scene_.backend == Backend::Raster) full_renderer_ = make_renderer(Backend::Raster, options_.gl_context, scene_.threads);
   load_points();
   rotation_ = view_rotation(scene_.angles);
   transfer_text_ = scene_.transfer;
   domain_text_ = scene_.domain;
+  show_panel_ = !options_.hide_panel;
   if (!options_.script.empty()) script_ = read_script(options_.script);
   start_ = Clock::now();
   spin_clock_ = start_;
@@ -938,8 +1035,11 @@ void Viewer::run() {
   frame_ = Image::make(scene_.width, scene_.height, Image::Format::RGBA8);
   int ui_frames = 3;  // ImGui settles within a few frames of an event
   while (!quit_ && !glfwWindowShouldClose(window_)) {
-    const bool busy = dirty_ || need_full_ || options_.spin || job_.running() || ui_frames > 0 || script_next_ < script_.size();
+    // Frames only when something changed; otherwise the window sleeps until input (or, while
+    // a full-quality frame or a re-sampling is on its way, looks again every 10 ms).
+    const bool busy = dirty_ || options_.spin || ui_frames > 0 || script_next_ < script_.size() || !record_path_.empty();
     if (busy) glfwPollEvents();
+    else if (need_full_ || full_.busy() || job_.running()) glfwWaitEventsTimeout(0.01);
     else glfwWaitEventsTimeout(0.5);
     const auto t_frame = Clock::now();
     const double t = std::chrono::duration<double>(t_frame - start_).count();
@@ -979,13 +1079,33 @@ void Viewer::run() {
     const bool moving = options_.spin || dragging_ >= 0 || ms_between(last_motion_, t_frame) < 150;
     bool drew = false;
     double ms_render = 0;
-    if (dirty_ || (need_full_ && !moving)) {
-      const bool full = !moving;
-      render_frame(full, &ms_render);
+    if (full_.ready()) {
+      uint64_t version = 0;
+      const Image& image = full_.take(&version, &ms_render);
+      if (version == version_) {
+        texture_->upload(image);
+        drew = true;
+      } else {
+        need_full_ = true;  // the view changed meanwhile
+      }
+    }
+    if (moving && dirty_) {
+      render_frame(false, &ms_render);
       texture_->upload(frame_);
-      need_full_ = !full;
+      need_full_ = true;
       dirty_ = false;
       drew = true;
+    } else if (!moving && (dirty_ || need_full_) && !full_.busy()) {
+      if (full_renderer_) {
+        const View view = scene_view(scene_, *prepared_->points);
+        full_.start(*full_renderer_, prepared_->scene.uniforms(view), prepared_->scene.settings, version_);
+      } else {
+        render_frame(true, &ms_render);
+        texture_->upload(frame_);
+        drew = true;
+      }
+      need_full_ = false;
+      dirty_ = false;
     }
     int fbw = 0, fbh = 0;
     glfwGetFramebufferSize(window_, &fbw, &fbh);
@@ -994,6 +1114,14 @@ void Viewer::run() {
     gl_.Clear(GL_COLOR_BUFFER_BIT);
     texture_->draw(fbw, fbh);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (!capture_path_.empty()) {
+      write_image(read_window(), capture_path_);
+      capture_path_.clear();
+    }
+    if (!record_path_.empty() && dirty_ == false) {
+      recorded_.push_back(read_window());
+      if (static_cast<int>(recorded_.size()) >= record_frames_) finish_recording();
+    }
     glfwSwapBuffers(window_);
     const auto t_end = Clock::now();
     if (drew) {

@@ -89,7 +89,7 @@ TEST(ViewWindow, ADragThenCtrlSWritesAScreenshotThatRenderOfItsSceneReproducesEx
   SKIP_WITHOUT_X();
   const std::string dir = surf4::test::fresh_folder("view_test", "drag");
   const Session s = run_view(dir, kSurface,
-                             "xdotool mousemove --window $W 100 100 key Tab sleep 0.3 mousedown 1 sleep 0.1 "
+                             "xdotool mousemove --window $W 100 100 key Tab sleep 1 mousedown 1 sleep 0.1 "
                              "mousemove --window $W 130 110 sleep 0.1 mousemove --window $W 160 125 sleep 0.1 mouseup 1 sleep 0.3\n"
                              "xdotool keydown shift mousemove --window $W 100 100 mousedown 1 sleep 0.1 "
                              "mousemove --window $W 100 140 sleep 0.1 mouseup 1 keyup shift sleep 0.3\n"
@@ -137,8 +137,8 @@ TEST(ViewWindow, APlaneViewKeyAndRSnapTheView) {
 TEST(ViewWindow, AClickPicksThePointThatWinsThePixel) {
   SKIP_WITHOUT_X();
   const std::string dir = surf4::test::fresh_folder("view_test", "pick");
-  const Session s = run_view(dir, std::string(kSurface) + " --splat point --composite over --scale 0.8 --center 0,0,0,0",
-                             "xdotool mousemove --window $W 100 100 key Tab sleep 0.3 click 1 sleep 0.3 key q");
+  const Session s = run_view(dir, std::string(kSurface) + " --splat point --composite over --scale 0.8 --center 0,0,0,0 --hide-panel",
+                             "xdotool mousemove --window $W 100 100 click 1 sleep 0.3 key q");
   ASSERT_EQ(s.status, 0) << s.err;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(s.out, m, std::regex("pick 100 99: point (\\d+) at ([-0-9.e]+),([-0-9.e]+),([-0-9.e]+),([-0-9.e]+) \\|F\\| ([-0-9.e]+)")))
@@ -223,8 +223,8 @@ TEST(ViewWindow, ATransferWithASyntaxErrorLeavesTheOldOneAndShowsTheCaret) {
 TEST(ViewWindow, TheGlBackendsScreenshotMatchesRenderWithinTheGlTolerance) {
   SKIP_WITHOUT_X();
   const std::string dir = surf4::test::fresh_folder("view_test", "gl");
-  const Session s = run_view(dir, std::string(kSurface) + " --backend gl --stats",
-                             "xdotool mousemove --window $W 100 100 key Tab sleep 0.3 mousedown 1 sleep 0.1 mousemove --window $W 140 120 "
+  const Session s = run_view(dir, std::string(kSurface) + " --backend gl --stats --hide-panel",
+                             "xdotool mousemove --window $W 100 100 mousedown 1 sleep 0.1 mousemove --window $W 140 120 "
                              "sleep 0.1 mouseup 1 sleep 0.3 key ctrl+s sleep 0.5 key q");
   ASSERT_EQ(s.status, 0) << s.err;
   EXPECT_NE(s.out.find("\"backend\": \"gl\""), std::string::npos) << s.out;
