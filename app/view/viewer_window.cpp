@@ -506,7 +506,7 @@ class Viewer {
   std::vector<ScriptStep> script_;
   std::size_t script_next_ = 0;
 
-  std::vector<double> frame_ms_, render_ms_;
+  std::vector<double> frame_ms_, render_ms_, upload_ms_;
   double max_gap_ms_ = 0;
   Clock::time_point last_frame_;
   bool have_last_frame_ = false;
@@ -1043,10 +1043,12 @@ void Viewer::run() {
     else glfwWaitEventsTimeout(0.5);
     const auto t_frame = Clock::now();
     const double t = std::chrono::duration<double>(t_frame - start_).count();
-    // "await" holds the script until the background job is done.
+    // "await" holds the script until the background job, a recording and (unless spinning) the
+    // full-quality frame are done.
     while (script_next_ < script_.size() && script_[script_next_].seconds <= t) {
       if (script_[script_next_].action == "await") {
-        if (job_.running()) break;
+        const bool frame_pending = !options_.spin && (dirty_ || need_full_ || full_.busy());
+        if (job_.running() || frame_pending || !record_path_.empty()) break;
         ++script_next_;
         continue;
       }
@@ -1059,7 +1061,8 @@ void Viewer::run() {
     if (std::string e = job_.take_error(); !e.empty()) job_error_ = e;
     if (options_.spin) {
       // The kaleidoscope path: from the start view to th2..th5 + 90 degrees and back.
-      const double dt = std::chrono::duration<double>(t_frame - spin_clock_).count();
+      // While recording, one GIF frame (1/20 s) per window frame, whatever the frame rate.
+      const double dt = record_path_.empty() ? std::chrono::duration<double>(t_frame - spin_clock_).count() : 0.05;
       spin_clock_ = t_frame;
       spin_phase_ += dt / options_.spin_seconds;
       const double s = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * spin_phase_);
@@ -1091,7 +1094,9 @@ void Viewer::run() {
     }
     if (moving && dirty_) {
       render_frame(false, &ms_render);
+      const auto t_upload = Clock::now();
       texture_->upload(frame_);
+      upload_ms_.push_back(ms_between(t_upload, Clock::now()));
       need_full_ = true;
       dirty_ = false;
       drew = true;
@@ -1141,10 +1146,10 @@ void Viewer::run() {
     std::string saved;
     for (const std::string& s : saved_) saved += (saved.empty() ? "" : ", ") + json_string(s);
     std::printf(
-        "{\"frames\": %zu, \"ms_frame_median\": %.3f, \"ms_render_median\": %.3f, \"ms_frame_gap_max\": %.3f, "
+        "{\"frames\": %zu, \"ms_frame_median\": %.3f, \"ms_render_median\": %.3f, \"ms_upload_median\": %.3f, \"ms_frame_gap_max\": %.3f, "
         "\"points\": %zu, \"depth\": %d, \"backend\": \"%s\", \"gl_renderer\": %s, \"saved\": [%s], \"angles\": [%s], "
         "\"transfer\": %s, \"transfer_error\": %s}\n",
-        frames_, median(frame_ms_), median(render_ms_), max_gap_ms_, prepared_->points->size(), scene_.depth,
+        frames_, median(frame_ms_), median(render_ms_), median(upload_ms_), max_gap_ms_, prepared_->points->size(), scene_.depth,
         std::string(renderer_->name()).c_str(), json_string(gl_renderer_name_).c_str(), saved.c_str(),
         angles_text(scene_.angles).c_str(), json_string(scene_.transfer).c_str(), json_string(transfer_error_).c_str());
     std::fflush(stdout);
