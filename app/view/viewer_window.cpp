@@ -274,13 +274,19 @@ struct JobCancelled {};
 class BackgroundJob {
  public:
   ~BackgroundJob() { cancel(); }
-  void start(const Scene& scene, std::shared_ptr<const PointSet> reuse, const ViewerHooks& hooks) {
+  void start(const Scene& request, std::shared_ptr<const PointSet> reuse, const ViewerHooks& hooks) {
     cancel();
     cancel_ = std::make_shared<std::atomic<bool>>(false);
     progress_ = 0;
     running_ = true;
     std::shared_ptr<std::atomic<bool>> flag = cancel_;
-    worker_ = std::thread([this, scene, reuse, &hooks, flag] {
+    // Half the cores (at least one), so that the frames keep the others; the sampler and the
+    // boundary distance give the same results on any number of threads.
+    Scene scene = request;
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int asked = request.threads > 0 ? request.threads : cores;
+    scene.threads = std::max(1, asked / 2);
+    worker_ = std::thread([this, scene, request, reuse, &hooks, flag] {
       try {
         std::shared_ptr<const PointSet> points = reuse;
         if (!points) {
@@ -295,7 +301,7 @@ class BackgroundJob {
         if (*flag) throw JobCancelled{};
         auto p = std::make_unique<Prepared>();
         p->points = points;
-        p->from = scene;
+        p->from = request;
         Scene auto_range = scene;
         auto_range.range.reset();
         p->scene = prepare_scene(auto_range, *points, hooks.surface(scene), Image::Format::RGBA8);
@@ -457,6 +463,7 @@ class Viewer {
   void turn(int i, int j, double radians);
   void set_rotation(const Mat4d& R);
   void screenshot();
+  void save_screenshot();
   void pick(int px, int py);
   void request_resample(bool new_points);
   void set_transfer(const std::string& text);
@@ -496,7 +503,7 @@ class Viewer {
   double last_x_ = 0, last_y_ = 0, press_x_ = 0, press_y_ = 0, cursor_x_ = 0, cursor_y_ = 0;
   bool moved_since_press_ = false;
 
-  std::string transfer_text_, transfer_error_, domain_text_;
+  std::string transfer_text_, transfer_error_, domain_text_, status_;
   std::vector<Angles> keyframes_;
   std::optional<PickResult> picked_;
   std::vector<std::string> saved_;
@@ -723,6 +730,17 @@ void Viewer::on_scroll(double dy) {
 }
 
 void Viewer::screenshot() {
+  try {
+    save_screenshot();
+    status_.clear();
+  } catch (const std::exception& e) {
+    // A failed write (a full disk, a folder not writable) leaves the session open.
+    status_ = std::string("screenshot failed: ") + e.what();
+    std::fprintf(stderr, "surf4 view: %s\n", status_.c_str());
+  }
+}
+
+void Viewer::save_screenshot() {
   const int n = next_screenshot_number();
   char base[32];
   std::snprintf(base, sizeof base, "surf4-view-%04d", n);
@@ -907,7 +925,12 @@ void Viewer::build_panel() {
     if (ImGui::Button("Reset (R)")) set_rotation(identity4());
     ImGui::SameLine();
     if (ImGui::Button("Screenshot (Ctrl+S)")) screenshot();
-    ImGui::Checkbox("spin", &options_.spin);
+    if (ImGui::Checkbox("spin", &options_.spin) && options_.spin) {
+      spin_base_ = scene_.angles;  // from the view on screen
+      spin_phase_ = 0;
+      spin_clock_ = Clock::now();
+    }
+    if (!status_.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", status_.c_str());
   }
   if (ImGui::CollapsingHeader("Surface and sampling", ImGuiTreeNodeFlags_DefaultOpen)) {
     ImGui::TextWrapped("%s", surface_name(scene_).c_str());
@@ -1058,7 +1081,17 @@ void Viewer::run() {
       // Keep what the user changed meanwhile; take the sampling the job was made for.
       apply_prepared(std::move(p));
     }
-    if (std::string e = job_.take_error(); !e.empty()) job_error_ = e;
+    if (std::string e = job_.take_error(); !e.empty()) {
+      // The request failed (a bad domain, say): the scene goes back to what the points on
+      // screen were made with, so that a screenshot's scene still renders them.
+      job_error_ = e;
+      const Scene& from = prepared_->from;
+      scene_.f = from.f, scene_.preset = from.preset, scene_.points = from.points;
+      scene_.domain = from.domain, scene_.depth = from.depth, scene_.refine = from.refine;
+      scene_.refine_keep = from.refine_keep, scene_.projector = from.projector, scene_.seed = from.seed;
+      scene_.transfer = from.transfer, scene_.boundary_distance = from.boundary_distance;
+      domain_text_ = scene_.domain;
+    }
     if (options_.spin) {
       // The kaleidoscope path: from the start view to th2..th5 + 90 degrees and back.
       // While recording, one GIF frame (1/20 s) per window frame, whatever the frame rate.
@@ -1148,10 +1181,11 @@ void Viewer::run() {
     std::printf(
         "{\"frames\": %zu, \"ms_frame_median\": %.3f, \"ms_render_median\": %.3f, \"ms_upload_median\": %.3f, \"ms_frame_gap_max\": %.3f, "
         "\"points\": %zu, \"depth\": %d, \"backend\": \"%s\", \"gl_renderer\": %s, \"saved\": [%s], \"angles\": [%s], "
-        "\"transfer\": %s, \"transfer_error\": %s}\n",
+        "\"transfer\": %s, \"transfer_error\": %s, \"sampling_error\": %s}\n",
         frames_, median(frame_ms_), median(render_ms_), median(upload_ms_), max_gap_ms_, prepared_->points->size(), scene_.depth,
         std::string(renderer_->name()).c_str(), json_string(gl_renderer_name_).c_str(), saved.c_str(),
-        angles_text(scene_.angles).c_str(), json_string(scene_.transfer).c_str(), json_string(transfer_error_).c_str());
+        angles_text(scene_.angles).c_str(), json_string(scene_.transfer).c_str(), json_string(transfer_error_).c_str(),
+        json_string(job_error_).c_str());
     std::fflush(stdout);
   }
 }

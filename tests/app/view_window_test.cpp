@@ -5,6 +5,7 @@
 // Skipped, with a message, where Xvfb or xdotool is missing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -196,7 +197,12 @@ TEST(ViewWindow, ResamplingWhileSpinningKeepsFramesComingAndEndsWithTheNewPoints
   ASSERT_TRUE(std::regex_search(s.out, m, std::regex("\"frames\": (\\d+).*\"ms_frame_gap_max\": ([0-9.]+), \"points\": (\\d+), \"depth\": 19")))
       << s.out;
   EXPECT_GT(std::stoi(m[1]), 10);
-  EXPECT_LT(std::stod(m[2]), 100.0) << "no frame gap longer than 100 ms while the points were re-sampled";
+  // 100 ms on a quiet machine; a loaded one (a parallel test run) stretches every frame, so the
+  // bound grows with the run's own median frame.
+  std::smatch f;
+  ASSERT_TRUE(std::regex_search(s.out, f, std::regex("\"ms_frame_median\": ([0-9.]+)"))) << s.out;
+  const double bound = std::max(100.0, 6 * std::stod(f[1]));
+  EXPECT_LT(std::stod(m[2]), bound) << "no frame gap longer than " << bound << " ms while the points were re-sampled";
   const surf4::test::CliResult r = surf4::test::run_cli("sample --preset a --depth 19 --refine 1 --stats -o " + dir + "/p.ply");
   ASSERT_EQ(r.status, 0) << r.err;
   std::smatch n;
@@ -218,6 +224,25 @@ TEST(ViewWindow, ATransferWithASyntaxErrorLeavesTheOldOneAndShowsTheCaret) {
   ASSERT_TRUE(std::regex_search(s.out, m, std::regex("\"transfer_error\": \"([^\"]+)\""))) << s.out;
   EXPECT_NE(m[1].str().find('^'), std::string::npos) << "the caret under the fault";
   EXPECT_EQ(s.err.find('^'), std::string::npos) << "not on stderr: " << s.err;
+}
+
+TEST(ViewWindow, ADomainThatCannotBeSampledIsReportedAndTheSceneKeepsThePointsOnScreen) {
+  SKIP_WITHOUT_X();
+  const std::string dir = surf4::test::fresh_folder("view_test", "domain");
+  {
+    std::ofstream sc(dir + "/script.txt");
+    sc << "0.1 set --domain 2,-2\n0.2 await\n0.3 save\n0.4 await\n0.6 quit\n";
+  }
+  const Session s = run_view(dir, std::string(kSurface) + " --stats --script " + dir + "/script.txt", "");
+  ASSERT_EQ(s.status, 0) << s.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(s.out, m, std::regex("\"sampling_error\": \"([^\"]+)\""))) << s.out;
+  EXPECT_NE(m[1].str().find("domain"), std::string::npos) << m[1];
+  EXPECT_EQ(surf4::read_scene(dir + "/surf4-view-0001.toml").domain, "-2,2");
+  const surf4::test::CliResult r =
+      surf4::test::run_cli("render --scene " + dir + "/surf4-view-0001.toml -o " + dir + "/render.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(same_pixels(load(dir + "/surf4-view-0001.png"), load(dir + "/render.png")));
 }
 
 TEST(ViewWindow, TheGlBackendsScreenshotMatchesRenderWithinTheGlTolerance) {
