@@ -69,11 +69,18 @@ Session run_view(const std::string& dir, const std::string& args, const std::str
   }
   const std::string cmd = "xvfb-run -a -s '-screen 0 1280x1024x24' sh '" + script + "' >/dev/null 2>&1";
   Session r;
-  (void)std::system(cmd.c_str());
-  r.out = read_file(dir + "/out.txt");
-  r.err = read_file(dir + "/err.txt");
-  const std::string st = read_file(dir + "/status.txt");
-  if (!st.empty()) r.status = std::stoi(st);
+  // Two `xvfb-run -a` started at once (a parallel test run) may pick the same display, and
+  // one X server then fails to start: a session that never ran is tried again.
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    std::error_code ec;
+    fs::remove(dir + "/status.txt", ec);
+    (void)std::system(cmd.c_str());
+    r.out = read_file(dir + "/out.txt");
+    r.err = read_file(dir + "/err.txt");
+    const std::string st = read_file(dir + "/status.txt");
+    if (!st.empty()) r.status = std::stoi(st);
+    if (!st.empty()) break;
+  }
   return r;
 }
 
