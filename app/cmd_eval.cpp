@@ -13,12 +13,13 @@
 #include "core/eval/interval_evaluator.h"
 #include "core/eval/interval_jacobian_evaluator.h"
 #include "core/expr/compile.h"
+#include "core/expr/complex.h"
 
 namespace surf4::app {
 namespace {
 
 struct EvalArgs {
-  std::string f, at, box;
+  std::string f, g, at, box;
   bool json = false;
 };
 
@@ -37,13 +38,23 @@ std::string plain_number(double v) {
 
 std::string interval_json(Interval v) { return "[" + json_number(v.lo) + ", " + json_number(v.hi) + "]"; }
 
+// The map of --f in n variables, or of --g: F = (Re G, Im G) in x y z w.
+Tape eval_map(const EvalArgs& a, int n) {
+  if (a.g.empty()) return compile_map(a.f, n);
+  if (n != 4)
+    throw UsageError("--g is an equation in u = x + i*y, v = z + i*w: give 4 coordinates x,y,z,w (or 4 lo,hi pairs), not " +
+                     std::to_string(n));
+  return compile_complex_equation(a.g);
+}
+
 void run_eval(const EvalArgs& a) {
+  if (a.f.empty() == a.g.empty()) throw UsageError("give the map exactly one way: --f \"F1, F2\" or --g \"G(u, v)\"");
   if (a.at.empty() == a.box.empty()) throw UsageError("give exactly one of --at x,y,z,w or --box x0,x1,y0,y1,...");
   if (!a.at.empty()) {
     std::vector<double> p = parse_numbers(a.at, "--at");
     const int n = static_cast<int>(p.size());
     if (n > 64) throw UsageError("--at: at most 64 coordinates");
-    Tape t = compile_map(a.f, n);
+    Tape t = eval_map(a, n);
     const int m = t.num_outputs();
     std::vector<double> value(m), jac(static_cast<size_t>(m) * n);
     GradientEvaluator<double>(t).eval(p.data(), value.data(), jac.data());
@@ -83,7 +94,7 @@ void run_eval(const EvalArgs& a) {
       throw UsageError("--box: variable " + std::to_string(i + 1) + " has lo > hi");
     box[i] = Interval(b[2 * i], b[2 * i + 1]);
   }
-  Tape t = compile_map(a.f, n);
+  Tape t = eval_map(a, n);
   const int m = t.num_outputs();
   std::vector<Interval> value(m), jac(static_cast<size_t>(m) * n), plain(m);
   IntervalJacobianEvaluator(t).eval(box.data(), value.data(), jac.data());
@@ -125,6 +136,7 @@ const CommandRegistration kEval{{
           "Evaluate a map F and its Jacobian.\n"
           "  surf4 eval --f \"y - 2*z*w, x - z^2 + w^2\" --at 1,0.5,0.3,-0.2\n"
           "  surf4 eval --f \"sin(x)*y, x + w\" --box 0,1,0,1,0,1,0,1 --json\n"
+          "  surf4 eval --g \"v^2 - u^5 + u\" --at 1,0.5,0.3,-0.2      (F = (Re G, Im G), u = x+iy, v = z+iw)\n"
           "Over a box the results are rigorous enclosures (outward-rounded interval arithmetic).\n"
           "\n"
           "Natural domains: F is defined where each operation is: sqrt needs x >= 0, log x > 0,\n"
@@ -134,7 +146,10 @@ const CommandRegistration kEval{{
           "part of the box inside the domain (a note says when part is outside), and is empty\n"
           "(printed \"empty\", in JSON [\"inf\", \"-inf\"]) when none of the box is inside: the\n"
           "sampler discards such boxes, as S has no point there.");
-      cmd.add_option("--f", a->f, "the map: comma-separated expressions")->required();
+      CLI::Option* f = cmd.add_option("--f", a->f, "the map: comma-separated expressions");
+      cmd.add_option("--g", a->g,
+                     "the map as one complex equation G(u, v) = 0 (u = x + i*y, v = z + i*w): F = (Re G, Im G)")
+          ->excludes(f);
       cmd.add_option("--at", a->at, "a point x,y,z,w (n numbers for n variables)");
       cmd.add_option("--box", a->box, "a box x0,x1,y0,y1,z0,z1,w0,w1 (lo,hi per variable)");
       cmd.add_flag("--json", a->json, "print one JSON object {\"F\": [...], \"J\": [[...], ...]}");

@@ -37,7 +37,7 @@ struct SamplingOptions {
   SceneOptions options;
   SamplingArgs args;
 
-  // Adds the options to `cmd`. With require_map, one of --f/--preset must be given.
+  // Adds the options to `cmd`. With require_map, one of --f/--g/--preset must be given.
   void add_to(CLI::App& cmd, bool require_map = true);
   // The given options into `args.scene`, checked against the schema's limits. Throws
   // SceneError.

@@ -45,7 +45,7 @@ void SceneOptions::apply(Scene& scene) const {
   auto given = [](const Added& a) { return a.option->count() > 0; };
   for (const Added& a : added_)
     if (a.field->section == "surface" && given(a)) {
-      scene.f.clear(), scene.preset.clear(), scene.points.clear();
+      scene.f.clear(), scene.preset.clear(), scene.points.clear(), scene.g.clear();
       break;
     }
   for (const Added& a : added_) {

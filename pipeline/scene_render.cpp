@@ -10,6 +10,7 @@
 
 #include "core/boundary/boundary_distance.h"
 #include "core/expr/compile.h"
+#include "core/expr/complex.h"
 #include "core/shade/point_attributes.h"
 
 namespace surf4 {
@@ -25,7 +26,7 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
                             RenderTimings* timings) {
   PreparedScene p;
   auto t0 = std::chrono::steady_clock::now();
-  const Tape transfer = compile_scalar(s.transfer, 4);
+  const Tape transfer = compile_real_expression(s.transfer);
   const std::vector<float> tv = shade::evaluate_transfer(transfer, points);
   if (s.range) {
     p.lo = (*s.range)[0], p.hi = (*s.range)[1];

@@ -11,6 +11,9 @@ struct Preset {
   std::string_view name;
   std::string_view map;          // "F1, F2" in the syntax of docs/DESIGN.md §1
   std::string_view description;  // one line for `surf4 presets`
+  // The same surface as one complex equation G(u, v) = 0 (u = x + iy, v = z + iw) for
+  // compile_complex_equation, or empty when the preset is not a complex curve.
+  std::string_view complex_form;
 };
 
 std::span<const Preset> presets();

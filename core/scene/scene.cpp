@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/expr/compile.h"
+#include "core/expr/complex.h"
 #include "core/expr/presets.h"
 #include "core/scene/field_types.h"
 #include "core/shade/colormap.h"
@@ -227,10 +228,11 @@ void validate_fields(const Scene& scene, bool (*keep)(const FieldInfo&)) {
 }
 
 void validate_scene(const Scene& s) {
-  const int sources = !s.f.empty() + !s.preset.empty() + !s.points.empty();
-  if (sources != 1) throw SceneError("give the surface exactly one way: --f, --preset or --points");
+  const int sources = !s.f.empty() + !s.preset.empty() + !s.points.empty() + !s.g.empty();
+  if (sources != 1) throw SceneError("give the surface exactly one way: --f, --g, --preset or --points");
   validate_fields(s);
   if (!s.f.empty()) check_surface_map(compile_map(s.f, 4), "--f");
+  if (!s.g.empty()) compile_complex_equation(s.g);  // always (Re G, Im G) in x y z w
 }
 
 void check_surface_map(const Tape& F, const std::string& option) {
@@ -245,7 +247,7 @@ void check_preset(const Scene& s) {
     throw SceneError("unknown preset '" + printable(s.preset, 60) + "' (see `surf4 presets`)");
 }
 
-void check_transfer(const Scene& s) { compile_scalar(s.transfer, 4); }  // ExprError names the column
+void check_transfer(const Scene& s) { compile_real_expression(s.transfer); }  // ExprError names the column
 
 void check_colormap(const Scene& s) {
   if (!shade::find_colormap(s.colormap))

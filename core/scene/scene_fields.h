@@ -19,12 +19,15 @@
 
 // clang-format off
 #define SURF4_SCENE_FIELDS(X)                                                                                    \
-  /* [surface]: exactly one of f, preset, points (giving one on the command line clears the others) */          \
+  /* [surface]: exactly one of f, preset, points, g (giving one on the command line clears the others) */          \
   X(surface, f, std::string, "",                                                                                 \
     field("the map F as comma-separated expressions in x y z w, e.g. \"y - 2*z*w, x - z^2 + w^2\""))            \
   X(surface, preset, std::string, "", field("a gallery preset by name (see `surf4 presets`)").checked(check_preset)) \
   X(surface, points, std::string, "",                                                                            \
     field("render a PLY or CSV point file with tangent frames (from `surf4 sample`) instead of sampling"))      \
+  X(surface, g, std::string, "",                                                                                 \
+    field("the map as one complex equation G(u, v) = 0, u = x + i*y, v = z + i*w, e.g. \"v^2 - u^5 + u\" "        \
+          "(F = (Re G, Im G); docs/DESIGN.md §1)"))                                                               \
   /* [sampling] (ignored with points; docs/DESIGN.md §2-§4) */                                                  \
   X(sampling, domain, std::string, "-2,2", field("the box: lo,hi for every axis or x0,x1,y0,y1,z0,z1,w0,w1"))  \
   X(sampling, depth, int, 28,                                                                                    \
