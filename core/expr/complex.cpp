@@ -232,12 +232,10 @@ class ComplexBuilder {
 
   // The principal square root (Re >= 0, cut on the negative real axis): sqrt|z| (cos, sin) of
   // arg(z)/2. Through the angle, not (|z| ± x)/2: no cancellation next to the cut, and the
-  // interval atan2 encloses both sides of the cut, so the enclosure does too.
+  // interval atan2 encloses both sides of the cut, so the enclosure does too. A real z of
+  // either sign takes the same path (arg 0 or pi): sqrt(max(±z, 0)) would have NaN partials.
   Complex sqrt(const Complex& a) {
     if (real(a) && a.nonneg) return {un(Opcode::Sqrt, a.re), zero_, true};
-    if (real(a))
-      return {un(Opcode::Sqrt, g_.binary(Opcode::Max, a.re, zero_)),
-              un(Opcode::Sqrt, g_.binary(Opcode::Max, rneg(a.re), zero_))};
     const NodeId r = un(Opcode::Sqrt, abs(a));
     const NodeId h = rmul(constant(0.5), g_.binary(Opcode::Atan2, a.im, a.re));
     return {rmul(r, un(Opcode::Cos, h)), rmul(r, un(Opcode::Sin, h))};
