@@ -2,6 +2,7 @@
 # the rest, each run briefly by CTest (label fuzz) and at length on request (label fuzz_long,
 # which the test presets leave out: `ctest --preset fuzz-long` runs those).
 #   parser_fuzz        compile_map and the evaluators it feeds
+#   complex_parser_fuzz  compile_complex_value (complex input) and the same evaluators
 #   point_reader_fuzz  read_points on PLY and CSV files
 #   scene_fuzz         read_scene and its round trip through scene_to_toml
 set(SURF4_FUZZ_SECONDS 20 CACHE STRING "How long each fuzz test (label fuzz) fuzzes, in seconds")
@@ -9,7 +10,7 @@ set(SURF4_FUZZ_LONG_SECONDS 300 CACHE STRING "How long each fuzz_long test fuzze
 option(SURF4_FUZZ_CHECK_INTERVALS
        "parser_fuzz also checks that interval enclosures contain the point values" ON)
 
-set(fuzz_targets parser_fuzz point_reader_fuzz scene_fuzz)
+set(fuzz_targets parser_fuzz point_reader_fuzz scene_fuzz complex_parser_fuzz)
 
 find_program(SURF4_CLANGXX NAMES clang++ clang++-14 clang++-15 clang++-16)
 set(fuzz_runtime "")
@@ -101,6 +102,18 @@ surf4_add_fuzzer(parser_fuzz
   FLAGS ${parser_flags}
   DICT ${CMAKE_CURRENT_SOURCE_DIR}/parser.dict
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus
+  MAX_LEN 1024)
+surf4_add_fuzzer(complex_parser_fuzz
+  SOURCES ${fuzz_expr_sources}
+          ${PROJECT_SOURCE_DIR}/core/ops/interval_ops.cpp
+          ${PROJECT_SOURCE_DIR}/core/eval/interval_evaluator.cpp
+          ${PROJECT_SOURCE_DIR}/core/eval/interval_plan.cpp
+          ${PROJECT_SOURCE_DIR}/core/eval/point_program.cpp
+          ${PROJECT_SOURCE_DIR}/core/eval/point_evaluator.cpp
+          ${PROJECT_SOURCE_DIR}/core/eval/gradient_evaluator.cpp
+  FLAGS ${parser_flags}
+  DICT ${CMAKE_CURRENT_SOURCE_DIR}/complex.dict
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_complex
   MAX_LEN 1024)
 
 # The point readers and writers with what they include, one source per line: a file split
