@@ -173,6 +173,7 @@ GLuint build_program(const GlApi& gl, ProgramUniforms* u) {
   u->boundary = at("u_shading.boundary");
   u->range_lo = at("u_shading.range_lo");
   u->range_scale = at("u_shading.range_scale");
+  u->domain_colouring = at("u_shading.domain_colouring");
   u->colormap = at("u_colormap");
   u->surfel = at("u_surfel");
   u->weighted = at("u_weighted");

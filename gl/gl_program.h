@@ -21,7 +21,7 @@ std::string fragment_shader_source();
 // Uniform locations of the linked program, by what they hold.
 struct ProgramUniforms {
   GLint view_m1, view_m2, view_center, view_ndc_scale, half_size, point_size;
-  GLint r1, r2, ambient, specular, silhouette, boundary, range_lo, range_scale, colormap;
+  GLint r1, r2, ambient, specular, silhouette, boundary, range_lo, range_scale, domain_colouring, colormap;
   GLint surfel, weighted, surfel_scale;  // surfels: docs/DESIGN.md §5
 };
 

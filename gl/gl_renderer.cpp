@@ -275,6 +275,7 @@ struct GlRenderer::Impl {
     g.Uniform1f(u.boundary, sh.boundary);
     g.Uniform1f(u.range_lo, sh.range_lo);
     g.Uniform1f(u.range_scale, sh.range_scale);
+    g.Uniform1f(u.domain_colouring, sh.domain_colouring);
     g.Uniform1i(u.colormap, 0);
     g.Uniform1i(u.surfel, surfel ? 1 : 0);
     g.Uniform1i(u.weighted, mode == Composite::Add || mode == Composite::Mean ? 1 : 0);

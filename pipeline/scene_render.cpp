@@ -11,6 +11,7 @@
 #include "core/boundary/boundary_distance.h"
 #include "core/expr/compile.h"
 #include "core/expr/complex.h"
+#include "core/shade/domain_colouring.h"
 #include "core/shade/point_attributes.h"
 
 namespace surf4 {
@@ -26,9 +27,16 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
                             RenderTimings* timings) {
   PreparedScene p;
   auto t0 = std::chrono::steady_clock::now();
-  const Tape transfer = compile_real_expression(s.transfer);
-  const std::vector<float> tv = shade::evaluate_transfer(transfer, points);
-  if (s.range) {
+  std::vector<float> tv;
+  if (!s.domain_colouring.empty()) {
+    tv = shade::evaluate_domain_values(compile_complex_value(s.domain_colouring), points);
+    p.domain_colouring = 1.0f + static_cast<float>(s.domain_steps);
+  } else {
+    tv = shade::evaluate_transfer(compile_real_expression(s.transfer), points);
+  }
+  if (p.domain_colouring > 0.0f) {
+    p.lo = 0.0, p.hi = 1.0;  // unused: the packed values carry their own colour
+  } else if (s.range) {
     p.lo = (*s.range)[0], p.hi = (*s.range)[1];
   } else {
     std::tie(p.lo, p.hi) = shade::finite_range(tv);
@@ -72,7 +80,11 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
   return p;
 }
 
-FrameUniforms PreparedScene::uniforms(const View& view) const { return frame_uniforms(view, light, *colormap, lo, hi); }
+FrameUniforms PreparedScene::uniforms(const View& view) const {
+  FrameUniforms u = frame_uniforms(view, light, *colormap, lo, hi);
+  u.shading.domain_colouring = domain_colouring;
+  return u;
+}
 
 View scene_view(const Scene& s, const PointSet& points) {
   ViewSpec spec;

@@ -44,6 +44,7 @@ struct PreparedScene {
   shade::Illumination light;
   const shade::Colormap* colormap = nullptr;
   double lo = 0, hi = 0;  // the transfer range mapped onto the colormap
+  float domain_colouring = 0;  // Surf4Shading::domain_colouring: 0, or 1 + argument steps
   SplatSettings settings;
 
   FrameUniforms uniforms(const View& view) const;

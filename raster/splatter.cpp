@@ -409,7 +409,7 @@ struct Splatter::Impl {
   struct ColourKey {
     uint64_t points = 0;
     const float* colormap = nullptr;
-    float range_lo = 0, range_scale = 0;
+    float range_lo = 0, range_scale = 0, domain_colouring = 0;
     bool operator==(const ColourKey&) const = default;
   } colour_key;
   std::vector<render::ExposureSum> band_exposure;  // add's automatic exposure, per band
@@ -542,7 +542,7 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
 
   // (0) The points' colours T(p) = g(t), unless this point set, colormap and range are the
   // ones of the previous frame.
-  const Impl::ColourKey key{P.id, U.colormap, U.shading.range_lo, U.shading.range_scale};
+  const Impl::ColourKey key{P.id, U.colormap, U.shading.range_lo, U.shading.range_scale, U.shading.domain_colouring};
   if (!(key == m.colour_key) || P.id == 0) {
     m.cr.allocate(n), m.cg.allocate(n), m.cb.allocate(n);
     m.arena.execute([&] {
@@ -555,7 +555,7 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
         const float* table = U.colormap;
 #pragma GCC ivdep
         for (std::size_t i = r.begin(); i < r.end(); ++i) {
-          const vec4 c = shade::surf4_colormap(t[i], sh, table);
+          const vec4 c = shade::surf4_point_colour(t[i], sh, table);
           cr[i] = c.x, cg[i] = c.y, cb[i] = c.z;
         }
       });

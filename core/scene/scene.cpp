@@ -261,4 +261,13 @@ void check_range(const Scene& s) {
 
 std::string colormap_choices() { return shade::colormap_names(); }
 
+void check_domain_colouring(const Scene& s) {
+  if (s.domain_colouring.empty()) return;
+  compile_complex_value(s.domain_colouring);  // ExprError names the column
+  const shade::Colormap* c = shade::find_colormap(s.colormap);
+  if (c && !c->cyclic)
+    throw SceneError(scene_field::domain_colouring.label() + " shows arg w on the colormap, which must be cyclic: '" +
+                     printable(s.colormap, 60) + "' is not (try --colormap twilight or hsv)");
+}
+
 }  // namespace surf4

@@ -90,6 +90,7 @@ void check_preset(const Scene& scene);
 void check_transfer(const Scene& scene);
 void check_colormap(const Scene& scene);
 void check_range(const Scene& scene);
+void check_domain_colouring(const Scene& scene);
 std::string colormap_choices();
 
 struct Scene {

@@ -72,5 +72,9 @@
     field("background r,g,b[,a], each").within(0, 1).items_at_least(3))                                       \
   X(image, exposure, double, 0.0, field("add's tone map 1 - exp(-k sum): k (0 = automatic)").at_least(0))        \
   X(image, backend, Backend, Backend::Raster, field("raster (the CPU splatter) or gl"))                           \
-  X(image, threads, int, 0, field("worker threads (0 = all cores)").at_least(0))
+  X(image, threads, int, 0, field("worker threads (0 = all cores)").at_least(0))                                \
+  X(image, domain_colouring, std::string, "",                                                                    \
+    field("colour by a complex value w(u, v) instead of transfer and range, e.g. \"v\": hue from arg w on the "   \
+          "(cyclic) colormap, lightness bands of log2|w| (the enhanced phase portrait)").checked(check_domain_colouring)) \
+  X(image, domain_steps, int, 0, field("domain colouring: argument steps per turn (0: none)").within(0, 64))
 // clang-format on

@@ -31,6 +31,7 @@ Surf4Shading shading_uniforms(const View& view, const Illumination& light, doubl
   s.specular = static_cast<float>(light.specular);
   s.silhouette = static_cast<float>(light.silhouette);
   s.boundary = static_cast<float>(light.boundary);
+  s.domain_colouring = 0.0f;  // the colormap; render's domain colouring sets it (pipeline/scene_render.h)
   if (range_hi > range_lo) {
     s.range_lo = static_cast<float>(range_lo);
     s.range_scale = static_cast<float>(1.0 / (range_hi - range_lo));

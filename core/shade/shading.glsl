@@ -156,6 +156,7 @@ struct Surf4Shading {
   float boundary;     // kb >= 0
   float range_lo;     // colormap coordinate u = clamp((t − range_lo)·range_scale, 0, 1)
   float range_scale;
+  float domain_colouring;  // 0: t through the colormap; k >= 1: t is a packed complex value, k − 1 argument steps
 };
 
 // cos²α for the angle α between r and the tangent plane spanned by the orthonormal frame
@@ -233,9 +234,50 @@ SURF4_FN vec4 surf4_shade_base(vec4 v1, vec4 v2, vec4 base, float D, Surf4Shadin
   return shaded;
 }
 
+// ---- Domain colouring (docs/DESIGN.md §7, "Domain colouring"): the enhanced phase portrait of
+// a complex value w. The CPU packs w into t (core/shade/domain_colouring.h): t = k + b with
+// k = floor(2048·phase), phase = arg(w)/2π mod 1, and b = the fraction of log2|w| rounded down to
+// a multiple of 1/4096, both exact in a float; t < 0 marks an undefined w. Hue: the (cyclic)
+// colormap at the phase; lightness: a sawtooth rising from 0.55 to 1 across every band
+// 2^n <= |w| < 2^(n+1), times, with `steps` > 0 argument steps, one rising from 0.75 to 1 across
+// every 1/steps of a turn. Undefined values are mid-grey.
+SURF4_FN vec4 surf4_domain_colour(float t, float steps SURF4_COLORMAP_PARAM) {
+  bool defined = t >= 0.0f;
+  float tc = surf4_select(0.0f, t, defined);
+  int k = int(tc);
+  SURF4_PRECISE float band = tc - float(k);
+  SURF4_PRECISE float phase = (float(k) + 0.5f) * 0.000488281250f;  // 1/2048
+  SURF4_PRECISE float x = phase * 255.0f;
+  int i0 = int(x);
+  int i1 = i0 < 255 ? i0 + 1 : 255;
+  SURF4_PRECISE float f = x - float(i0);
+  vec4 c0 = SURF4_COLORMAP_FETCH(i0);
+  vec4 c1 = SURF4_COLORMAP_FETCH(i1);
+  SURF4_PRECISE vec4 hue = c0 + (c1 - c0) * f;
+  SURF4_PRECISE float modulus = 0.550000012f + 0.449999988f * band;
+  SURF4_PRECISE float turns = steps * phase;
+  int whole = int(turns);
+  SURF4_PRECISE float step_fraction = turns - float(whole);
+  SURF4_PRECISE float stepped = 0.75f + 0.25f * step_fraction;
+  float argument = surf4_select(1.0f, stepped, steps > 0.5f);
+  SURF4_PRECISE float light = modulus * argument;
+  SURF4_PRECISE vec4 lit = vec4(hue.x * light, hue.y * light, hue.z * light, 1.0f);
+  return vec4(surf4_select(0.5f, lit.x, defined), surf4_select(0.5f, lit.y, defined),
+              surf4_select(0.5f, lit.z, defined), 1.0f);
+}
+
+// T(p): the colormap's g(t), or the domain colouring of the packed t when the uniforms say so.
+SURF4_FN vec4 surf4_point_colour(float t, Surf4Shading s SURF4_COLORMAP_PARAM) {
+  vec4 mapped = surf4_colormap(t, s SURF4_COLORMAP_ARG);
+  vec4 domain = surf4_domain_colour(t, s.domain_colouring - 1.0f SURF4_COLORMAP_ARG);
+  bool use_domain = s.domain_colouring > 0.5f;
+  return vec4(surf4_select(mapped.x, domain.x, use_domain), surf4_select(mapped.y, domain.y, use_domain),
+              surf4_select(mapped.z, domain.z, use_domain), 1.0f);
+}
+
 // The fragment colour: T(p)·I (docs/DESIGN.md §7), alpha 1.
 SURF4_FN vec4 surf4_shade(vec4 v1, vec4 v2, float t, float D, Surf4Shading s SURF4_COLORMAP_PARAM) {
-  return surf4_shade_base(v1, v2, surf4_colormap(t, s SURF4_COLORMAP_ARG), D, s);
+  return surf4_shade_base(v1, v2, surf4_point_colour(t, s SURF4_COLORMAP_ARG), D, s);
 }
 
 // ---- Surfels (docs/DESIGN.md §5, "Surfels"): the tangent disc a point stands for, mapped by

@@ -43,6 +43,10 @@ std::vector<BackendScene> suite() {
   add({.name = "term_boundary_only", .preset = "a", .light = light(0, 0, 1e6, 1.5)});
   // A cyclic colormap over a phase.
   add({.name = "e_hsv_phase", .preset = "e", .angles = {10, 50, -20, 35, 5, -60}, .transfer = "atan2(z, w)", .colormap = "hsv"});
+  // Domain colouring: the enhanced phase portrait of a complex value, with and without steps.
+  add({.name = "e_domain_colouring", .preset = "e", .angles = {10, 50, -20, 35, 5, -60}, .domain_colouring = "u"});
+  add({.name = "c_domain_colouring_steps", .preset = "c", .composite = Composite::Add, .point_size = 2,
+       .colormap = "hsv", .domain_colouring = "u*v - 0.3", .domain_steps = 8});
   // Float output (EXR): over and add without the 8-bit quantisation.
   add({.name = "fig1_over_float", .preset = "fig1", .format = Image::Format::RGBAF32});
   add({.name = "a_add_float_size3", .composite = Composite::Add, .point_size = 3, .format = Image::Format::RGBAF32});

@@ -37,6 +37,9 @@ struct BackendScene {
   Image::Format format = Image::Format::RGBA8;
   // Transparent by default: alpha > 0 then marks the pixels some point covered.
   std::array<double, 4> background{0.0, 0.0, 0.0, 0.0};
+  // Domain colouring of this complex value instead of transfer + colormap ("": none).
+  std::string domain_colouring = "";
+  int domain_steps = 0;
 };
 
 // One frame of a library PreparedScene (pipeline/scene_render.h): its points and settings, and
@@ -76,6 +79,8 @@ inline PreparedScene prepare(const BackendScene& s) {
   scene.composite = s.composite;
   scene.splat = s.splat;
   scene.background = s.background;
+  scene.domain_colouring = s.domain_colouring;
+  scene.domain_steps = s.domain_steps;
   const SceneSurface surface{nullptr, [] { return Box::cube(4, -2, 2); }};
   surf4::PreparedScene prepared = prepare_scene(scene, ps, surface, s.format);
   PreparedScene p;
