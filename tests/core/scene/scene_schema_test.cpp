@@ -46,6 +46,8 @@ Scene unusual_scene() {
   s.exposure = 0.7;
   s.backend = Backend::Gl;
   s.threads = 2;
+  s.domain_colouring = "u*v";
+  s.domain_steps = 6;
   return s;
 }
 
@@ -59,7 +61,7 @@ TEST(SceneSchema, EveryFieldIsListedOnceWithASectionAndAnOption) {
       EXPECT_TRUE(options.insert(f.option()).second) << f.option();
     }
   }
-  EXPECT_EQ(keys.size(), 30u);
+  EXPECT_EQ(keys.size(), 33u);
   EXPECT_EQ(scene_field::point_size.option(), "--point-size");
   EXPECT_EQ(scene_field::point_size.key(), "image.point_size");
   EXPECT_EQ(find_scene_field("image", "nope"), nullptr);
@@ -203,6 +205,8 @@ TEST(SceneSchema, ValidationEnforcesEachFieldsLimits) {
       {[](Scene& s) { s.exposure = -1; }, "--exposure (image.exposure)"},
       {[](Scene& s) { s.threads = -1; }, "--threads (image.threads)"},
       {[](Scene& s) { s.preset = "zz"; }, "unknown preset 'zz'"},
+      {[](Scene& s) { s.domain_steps = 65; }, "--domain-steps (image.domain_steps)"},
+      {[](Scene& s) { s.domain_colouring = "u", s.colormap = "viridis"; }, "must be cyclic"},
   };
   for (const Case& c : cases) {
     Scene s;
@@ -234,6 +238,12 @@ TEST(SceneSchema, TheSurfaceIsGivenExactlyOneWayAndFIsAMapOfR4ToR2) {
   }
   s.f = "x - y, z - w";
   EXPECT_NO_THROW(validate_scene(s));
+  s.g = "u - v^2";  // and a complex equation as well
+  EXPECT_THROW(validate_scene(s), SceneError);
+  s.f.clear();
+  EXPECT_NO_THROW(validate_scene(s));
+  s.g = "u - v, u + v";
+  EXPECT_THROW(validate_scene(s), Error);
   s.transfer = "x +";
   EXPECT_THROW(validate_scene(s), Error);  // the expression's error, with its column
 }
