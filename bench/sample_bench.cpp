@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/expr/compile.h"
+#include "core/expr/complex.h"
 #include "core/expr/presets.h"
 #include "core/sample/sampler.h"
 
@@ -59,7 +60,7 @@ SampleStats best_of(const Tape& F, const SampleOptions& o, int repeat, double* c
 
 int main(int argc, char** argv) {
   int repeat = 5, threads = 0, depth = 28;
-  bool sweep = false;
+  bool sweep = false, complex_forms = false;
   std::string only;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
@@ -67,8 +68,9 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--depth") && i + 1 < argc) depth = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--presets") && i + 1 < argc) only = argv[++i];
     else if (!std::strcmp(argv[i], "--sweep")) sweep = true;
+    else if (!std::strcmp(argv[i], "--complex")) complex_forms = true;
     else {
-      std::fprintf(stderr, "usage: %s [--repeat N] [--threads T] [--depth D] [--presets a,b] [--sweep]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--repeat N] [--threads T] [--depth D] [--presets a,b] [--sweep] [--complex]\n", argv[0]);
       return 2;
     }
   }
@@ -97,6 +99,25 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   std::printf("\nsum over the presets run: ms_sample %.1f ms, cpu %.1f ms\n", sum, sum_cpu);
+  if (complex_forms) {
+    // The hand-expanded real form against the complex form through --g, run alternately
+    // (best of `repeat` each) so that both see the same machine.
+    std::printf("\n| preset | G | clauses real | clauses complex | ms_sample real | ms_sample complex | complex / real |\n"
+                "|---|---|---|---|---|---|---|\n");
+    for (const Preset& p : presets()) {
+      if (p.complex_form.empty()) continue;
+      const Tape real = compile_map(p.map), cx = compile_complex_equation(p.complex_form);
+      double best_real = 1e300, best_cx = 1e300;
+      for (int r = 0; r < repeat; ++r) {
+        best_real = std::min(best_real, best_of(real, o, 1).ms_sample);
+        best_cx = std::min(best_cx, best_of(cx, o, 1).ms_sample);
+      }
+      std::printf("| %.*s | `%.*s` | %zu | %zu | %.1f | %.1f | %.3f |\n", static_cast<int>(p.name.size()), p.name.data(),
+                  static_cast<int>(p.complex_form.size()), p.complex_form.data(), real.clauses.size(), cx.clauses.size(),
+                  best_real, best_cx, best_cx / best_real);
+      std::fflush(stdout);
+    }
+  }
   if (sweep) {
     std::printf("\n| preset | depth | explore | seeds | refine 1 | refine 2 | ms_sample | points |\n|---|---|---|---|---|---|---|---|\n");
     for (const char* name : {"a", "b"}) {
