@@ -23,11 +23,15 @@ namespace py = pybind11;
 struct PyMap {
   std::string text;    // the expressions ("F1, F2")
   std::string preset;  // the preset's name, or "" for a map given as text
+  bool complex = false;  // `text` is one complex equation G(u, v) = 0 (Map.complex)
   int vars = 4;
   std::shared_ptr<const Tape> tape;
 
   static PyMap compile(const std::string& text, int vars);
   static PyMap from_preset(const std::string& name);
+  static PyMap from_complex(const std::string& g);
+  // Names this map's surface in `scene` as `surf4 render` would: preset, f or g.
+  void name_in(Scene& scene) const;
 };
 
 // Where a point set came from: the map and domain that sampled it (the embree boundary

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/expr/compile.h"
+#include "core/expr/complex.h"
 #include "core/expr/presets.h"
 #include "core/util/number_text.h"
 #include "core/util/printable.h"
@@ -272,9 +273,27 @@ PyMap PyMap::from_preset(const std::string& name) {
   return m;
 }
 
+PyMap PyMap::from_complex(const std::string& g) {
+  PyMap m;
+  m.text = g;
+  m.complex = true;
+  m.tape = std::make_shared<const Tape>(compile_complex_equation(g));
+  return m;
+}
+
+void PyMap::name_in(Scene& scene) const {
+  if (!preset.empty())
+    scene.preset = preset;
+  else if (complex)
+    scene.g = text;
+  else
+    scene.f = text;
+}
+
 PyMap scene_map(const Scene& scene) {
   if (!scene.preset.empty()) return PyMap::from_preset(scene.preset);
-  if (scene.f.empty()) throw py::value_error("give the map: f=\"F1, F2\" or preset=NAME");
+  if (!scene.g.empty()) return PyMap::from_complex(scene.g);
+  if (scene.f.empty()) throw py::value_error("give the map: f=\"F1, F2\", g=\"G(u, v)\" or preset=NAME");
   return PyMap::compile(scene.f, 4);
 }
 

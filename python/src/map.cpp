@@ -179,15 +179,9 @@ void bind_map(py::module_& m) {
 A bad expression raises ValueError with the column and a caret under it.)")
       .def(py::init([](const std::string& f, int vars) { return PyMap::compile(f, vars); }), py::arg("f"), py::arg("vars") = 4)
       .def_static("preset", &PyMap::from_preset, py::arg("name"), "The gallery preset `name` (a map of x y z w).")
-      .def_static(
-          "complex",
-          [](const std::string&) -> PyMap {
-            PyErr_SetString(PyExc_NotImplementedError, "complex input is not in this build yet");
-            throw py::error_already_set();
-          },
-          py::arg("g"),
-          "The real map (Re G, Im G) of one complex equation G(u, v) = 0, u = x + iy, v = z + iw.\n"
-          "Raises NotImplementedError: complex input is not in this build yet.")
+      .def_static("complex", &PyMap::from_complex, py::arg("g"),
+                  "The real map (Re G, Im G) of one complex equation G(u, v) = 0, u = x + iy, v = z + iw\n"
+                  "(docs/DESIGN.md §1.1), e.g. Map.complex(\"v^2 - u^5 + u\"). A bad expression raises ValueError.")
       .def_property_readonly(
           "text", [](const PyMap& p) { return p.text; }, "the expressions, comma-separated")
       .def_property_readonly(
@@ -209,8 +203,9 @@ value F takes on the box lies inside. Many boxes (B, n, 2) give (B, m, 2). With 
 returns (F, J) with J (m, n, 2) enclosing the Jacobian. A component whose box lies wholly
 outside F's natural domain is empty: [inf, -inf].)")
       .def("__repr__", [](const PyMap& p) {
-        return p.preset.empty() ? "surf4.Map(" + py::repr(py::str(p.text)).cast<std::string>() + ", vars=" + std::to_string(p.vars) + ")"
-                                : "surf4.Map.preset('" + p.preset + "')";
+        if (!p.preset.empty()) return "surf4.Map.preset('" + p.preset + "')";
+        if (p.complex) return "surf4.Map.complex(" + py::repr(py::str(p.text)).cast<std::string>() + ")";
+        return "surf4.Map(" + py::repr(py::str(p.text)).cast<std::string>() + ", vars=" + std::to_string(p.vars) + ")";
       });
 }
 

@@ -60,10 +60,7 @@ py::array render(Scene s, py::handle points, py::object progress, const std::str
                             " tangent vectors");
     // The scene names its surface as `surf4 render` would: the sampled map, or the point file.
     if (map && map->vars == 4 && map->tape->num_outputs() == 2) {
-      if (!map->preset.empty())
-        s.preset = map->preset;
-      else
-        s.f = map->text;
+      map->name_in(s);
     } else {
       map.reset();
       s.points = given->source.path.empty() ? "(arrays)" : given->source.path;
@@ -71,10 +68,7 @@ py::array render(Scene s, py::handle points, py::object progress, const std::str
   } else if (py::isinstance<PyMap>(points)) {
     only_surface("a Map");
     map = points.cast<PyMap>();
-    if (!map->preset.empty())
-      s.preset = map->preset;
-    else
-      s.f = map->text;
+    map->name_in(s);
   } else if (!points.is_none()) {
     only_surface("a point file");
     s.points = py::str(py::module_::import("os").attr("fspath")(points));

@@ -126,8 +126,20 @@ def test_presets_and_complex_input():
     assert surf4.Map.preset("cos").text == surf4.presets()["cos"]
     with pytest.raises(ValueError, match="unknown preset 'zz'"):
         surf4.Map.preset("zz")
-    with pytest.raises(NotImplementedError, match="complex input is not in this build yet"):
-        surf4.Map.complex("u^2 - v")
+
+
+def test_complex_input_is_the_real_form():
+    # Preset a's complex form (u - v^2) computes the hand-written real map (y - 2zw,
+    # x - z^2 + w^2) with its components in the order (Re G, Im G): same values and Jacobians.
+    g = surf4.Map.complex("u - v^2")
+    assert (g.n, g.m) == (4, 2) and "complex" in repr(g)
+    P = np.random.default_rng(3).uniform(-2, 2, size=(1000, 4))
+    F, J = g.eval(P)
+    Fa, Ja = surf4.Map.preset("a").eval(P)
+    np.testing.assert_allclose(F, Fa[:, ::-1], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(J, Ja[:, ::-1, :], rtol=1e-12, atol=1e-12)
+    with pytest.raises(ValueError, match="column"):
+        surf4.Map.complex("v^2 - u^3 +")
 
 
 @pytest.mark.parametrize("P, what", [
