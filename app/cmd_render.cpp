@@ -1,6 +1,7 @@
 // `surf4 render`: sample (or read) S, shade and splat it, write PNG/EXR/TIFF (docs/DESIGN.md §9).
 #include <chrono>
 #include <cstdio>
+#include <optional>
 
 #include "app/command.h"
 #include "app/json_writer.h"
@@ -8,6 +9,7 @@
 #include "app/progress.h"
 #include "app/scene_render.h"
 #include "core/util/timing.h"
+#include "pipeline/auto_view.h"
 
 namespace surf4::app {
 namespace {
@@ -20,7 +22,8 @@ struct RenderArgs {
 
 void run_render(const RenderArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
-  Scene scene = a.options.resolve();
+  bool angles_given = true;
+  Scene scene = a.options.resolve(&angles_given);
   validate_scene(scene);
   const GlContextKind gl_context = a.options.gl_context_kind();
   // Refuse colliding names and an unknown format before any work is done.
@@ -36,6 +39,16 @@ void run_render(const RenderArgs& a) {
     bar.finish();
   }
   if (points.empty()) std::fprintf(stderr, "surf4: warning: no points to render (the image is background only)\n");
+  // A surface with no look and no --angles: the view under which it covers the most of the
+  // image, which the scene (metadata, --save-scene) and --stats then carry.
+  std::optional<AutoView> auto_view;
+  if (!angles_given && !points.empty()) {
+    auto_view = choose_auto_view(points);
+    scene.angles = auto_view->angles;
+    if (!a.stats)
+      std::fprintf(stderr, "surf4: automatic view --angles %s (covers %.0f%% of its square against %.0f%% at angles 0)\n",
+                   field_text(scene, scene_field::angles).c_str(), 100 * auto_view->area, 100 * auto_view->area_at_zero);
+  }
   RenderTimings rt;
   const Image image = render_points(scene, points, format, &rt, gl_context);
   // The image and the scene file land together, and only now that the render succeeded (a
@@ -60,6 +73,8 @@ void run_render(const RenderArgs& a) {
     j.add("ms_render", rt.ms_render);
     j.add("ms_total", ms_total);
     j.add("threads", static_cast<double>(rt.threads));
+    j.add("angles", std::vector<double>(scene.angles.begin(), scene.angles.end()));
+    j.add_raw("auto_view", auto_view ? "true" : "false");
     std::printf("%s\n", j.str().c_str());
   } else {
     if (rt.ms_surfel > 0)

@@ -1,7 +1,9 @@
-// Scene resolution (defaults < --scene file < command line) and the program's calls into the
+// Scene resolution (defaults < the preset's look < --scene file < command line) and the program's calls into the
 // render pipeline (pipeline/scene_render.cpp).
 #include "app/scene_render.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 
@@ -9,6 +11,7 @@
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
 #include "core/os/atomic_file.h"
+#include "core/scene/preset_looks.h"
 #include "core/io/point_io.h"
 #include "core/shade/colormap.h"
 #include "core/util/parse_size.h"
@@ -33,9 +36,27 @@ GlContextKind RenderOptions::gl_context_kind() const {
   return *k;
 }
 
-Scene RenderOptions::resolve() const {
-  Scene s = scene_file.empty() ? Scene{} : read_scene(scene_file);
+Scene RenderOptions::resolve(bool* angles_given) const {
+  // The surface decides the look: the command line's when it gives one, else the file's.
+  Scene probe;
+  scene_options.apply(probe);
+  const bool surface_given = !probe.f.empty() || !probe.preset.empty() || !probe.points.empty();
+  const std::string preset = surface_given || scene_file.empty() ? probe.preset : read_scene(scene_file).preset;
+  Scene base;
+  constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+  if (const PresetLook* look = find_preset_look(preset)) {
+    base.angles = look->angles;
+    base.transfer = std::string(look->transfer);
+    base.colormap = std::string(look->colormap);
+  } else {
+    base.angles.fill(kUnset);  // marks angles that nothing sets
+  }
+  Scene s = scene_file.empty() ? base : read_scene(scene_file, base);
   scene_options.apply(s);
+  const bool any_set = std::any_of(s.angles.begin(), s.angles.end(), [](double a) { return !std::isnan(a); });
+  for (double& a : s.angles)
+    if (std::isnan(a)) a = 0;  // a short --angles list: the rest are 0
+  if (angles_given) *angles_given = any_set;
   return s;
 }
 

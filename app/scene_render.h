@@ -30,8 +30,12 @@ struct RenderOptions {
   std::string gl_context = "osmesa";
 
   void add_to(CLI::App& cmd);
-  // Defaults, then --scene, then every option given on the command line. Throws UsageError.
-  Scene resolve() const;
+  // Defaults, then the look of the scene's preset (its angles, transfer and colormap,
+  // core/scene/preset_looks.h), then the keys of --scene, then every option given on the
+  // command line. `angles_given` (if given) says whether any of these set the angles: when
+  // none did (a map or point file without a look), the angles are 0 and the caller may choose
+  // an automatic view (pipeline/auto_view.h). Throws UsageError.
+  Scene resolve(bool* angles_given = nullptr) const;
   // --gl-context as a kind. Throws UsageError for an unknown name.
   GlContextKind gl_context_kind() const;
 };

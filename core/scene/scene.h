@@ -154,7 +154,8 @@ void check_surface_map(const Tape& F, const std::string& option);
 std::string scene_to_toml(const Scene& scene);
 // Writes through an AtomicFile. Throws OutputFileError when the file cannot be written.
 void write_scene(const Scene& scene, const std::string& path);
-// Keys absent from the file keep their defaults. Throws SceneFileError.
-Scene read_scene(const std::string& path);
+// Keys absent from the file keep their values in `base` (the defaults unless given). Throws
+// SceneFileError.
+Scene read_scene(const std::string& path, const Scene& base = Scene{});
 
 }  // namespace surf4

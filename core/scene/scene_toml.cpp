@@ -204,7 +204,7 @@ std::string scene_to_toml(const Scene& s) {
 
 void write_scene(const Scene& scene, const std::string& path) { write_file_atomically(path, scene_to_toml(scene)); }
 
-Scene read_scene(const std::string& path) {
+Scene read_scene(const std::string& path, const Scene& base) {
   std::string text;
   {
     std::error_code ec;
@@ -226,7 +226,7 @@ Scene read_scene(const std::string& path) {
         << e.source().begin.column << ")";
     throw SceneFileError(msg.str());
   }
-  Scene s;
+  Scene s = base;
   const Reader r{path};
   for (auto&& [k, v] : root) {
     const std::string_view section = k.str();
