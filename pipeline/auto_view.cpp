@@ -30,11 +30,20 @@ double projected_area(const PointSet& points, const std::array<double, 6>& angle
   std::vector<std::array<double, 2>> xy;
   xy.reserve(n / step + 1);
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  double area_sum = 0;
   for (std::size_t i = 0; i < n; i += step) {
     const float* p = points.point(i);
     double x = 0, y = 0;
     for (int k = 0; k < 4; ++k) x += r[0][k] * p[k], y += r[1][k] * p[k];
     if (!std::isfinite(x) || !std::isfinite(y)) continue;
+    if (points.tangent_dim == 2) {
+      // |det| of the screen rows on the tangent frame: the point's area element on the screen.
+      const float* t1 = points.tangent(i, 0);
+      const float* t2 = points.tangent(i, 1);
+      double a11 = 0, a12 = 0, a21 = 0, a22 = 0;
+      for (int k = 0; k < 4; ++k) a11 += r[0][k] * t1[k], a12 += r[0][k] * t2[k], a21 += r[1][k] * t1[k], a22 += r[1][k] * t2[k];
+      if (std::isfinite(a11 * a22 - a12 * a21)) area_sum += std::abs(a11 * a22 - a12 * a21);
+    }
     xy.push_back({x, y});
     x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
   }
@@ -51,7 +60,8 @@ double projected_area(const PointSet& points, const std::array<double, 6>& angle
     covered += h == 0;
     h = 1;
   }
-  return static_cast<double>(covered) / static_cast<double>(hit.size());
+  const double coverage = static_cast<double>(covered) / static_cast<double>(hit.size());
+  return points.tangent_dim == 2 ? coverage * area_sum / static_cast<double>(xy.size()) : coverage;
 }
 
 AutoView choose_auto_view(const PointSet& points, std::size_t max_points) {
