@@ -154,7 +154,13 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   Scene recorded = scene;
   recorded.scale = fit.scale;
   recorded.center = fit.center;
-  as.meta = scene_metadata(recorded, command_line());
+  as.meta = scene_metadata(recorded, command_line(), a.output);
+  // Each frame of a sequence records its own view: its scene renders that frame again.
+  as.frame_meta = [&recorded, &angles, &a](int k) {
+    Scene frame = recorded;
+    frame.angles = angles[static_cast<std::size_t>(k)];
+    return scene_metadata(frame, command_line(), sequence_frame_path(a.output, k));
+  };
   for (int c = 0; c < 4; ++c) as.background[c] = static_cast<float>(scene.background[c]);
   std::unique_ptr<AnimationWriter> writer = open_animation(target, as, &cleanup);
 

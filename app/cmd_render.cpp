@@ -54,7 +54,7 @@ void run_render(const RenderArgs& a) {
   // The image and the scene file land together, and only now that the render succeeded (a
   // failure writes neither). No encoder (OpenImageIO's module missing, say) is an
   // ImageFileError (exit 2); a failure to write is an OutputFileError (exit 1).
-  write_outputs(image, a.output, scene, a.options.save_scene, scene_metadata(scene, command_line()));
+  write_outputs(image, a.output, scene, a.options.save_scene, scene_metadata(scene, command_line(), a.output));
   const double ms_total = ms_since(t0);
   if (a.stats) {
     JsonObject j;

@@ -30,10 +30,14 @@ const std::string& command_line() { return g_command_line; }
 
 int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): setup before the try only throws on allocation failure or a CLI11 setup bug; terminating is right
   using namespace surf4::app;
+  // Stored in image files: quoted for a POSIX shell, so that pasting it runs the same command.
   for (int i = 0; i < argc; ++i) {
-    std::string arg = argv[i];
-    bool quote = arg.find_first_of(" \t\"'*;|&$") != std::string::npos;
-    g_command_line += (i ? " " : "") + (quote ? "'" + arg + "'" : arg);
+    const std::string arg = argv[i];
+    const bool plain = !arg.empty() && arg.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"
+                                                              "%+,-./:=@_") == std::string::npos;
+    std::string quoted = "'";
+    for (const char c : arg) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    g_command_line += (i ? " " : "") + (plain ? arg : quoted + "'");
   }
   CLI::App app{
       "surf4: sample and render implicit surfaces S = F^-1(0,0) in R4, F: R4 -> R2.\n"

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 
 #include "app/command.h"
@@ -52,6 +53,9 @@ Scene RenderOptions::resolve(bool* angles_given) const {
     base.angles.fill(kUnset);  // marks angles that nothing sets
   }
   Scene s = scene_file.empty() ? base : read_scene(scene_file, base);
+  // A scene file's point file is named relative to the scene file's folder.
+  if (!scene_file.empty() && !s.points.empty() && std::filesystem::path(s.points).is_relative())
+    s.points = (std::filesystem::path(scene_file).parent_path() / s.points).lexically_normal().string();
   scene_options.apply(s);
   const bool any_set = std::any_of(s.angles.begin(), s.angles.end(), [](double a) { return !std::isnan(a); });
   for (double& a : s.angles)
@@ -103,10 +107,23 @@ Image render_points(const Scene& s, const PointSet& points, Image::Format format
   return render_scene(s, points, scene_surface(s), format, timings, gl_context);
 }
 
-ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line) {
+Scene scene_stored_in(const Scene& scene, const std::string& file) {
+  Scene s = scene;
+  if (s.points.empty()) return s;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path folder = fs::absolute(fs::path(file), ec).parent_path();
+  const fs::path points = fs::absolute(fs::path(s.points), ec);
+  if (ec) return s;
+  const fs::path rel = points.lexically_normal().lexically_relative(folder.lexically_normal());
+  if (!rel.empty()) s.points = rel.string();
+  return s;
+}
+
+ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line, const std::string& image_path) {
   ImageMetadata m;
   m.command_line = command_line;
-  m.parameters.emplace_back("scene", scene_to_toml(scene));
+  m.parameters.emplace_back("scene", scene_to_toml(image_path.empty() ? scene : scene_stored_in(scene, image_path)));
   return m;
 }
 
@@ -119,12 +136,12 @@ void write_outputs(const Image& image, const std::string& path, const Scene& sce
     return;
   }
   AtomicFile scene_file(save_scene);
-  scene_file.write(scene_to_toml(scene));
+  scene_file.write(scene_to_toml(scene_stored_in(scene, save_scene)));
   commit_all({&out, &scene_file});
 }
 
 void save_scene_if_asked(const Scene& scene, const std::string& save_scene) {
-  if (!save_scene.empty()) write_scene(scene, save_scene);
+  if (!save_scene.empty()) write_scene(scene_stored_in(scene, save_scene), save_scene);
 }
 
 }  // namespace surf4::app

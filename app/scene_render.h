@@ -58,10 +58,16 @@ PreparedScene prepare_points(const Scene& scene, const PointSet& points, Image::
 Image render_points(const Scene& scene, const PointSet& points, Image::Format format, RenderTimings* timings,
                     GlContextKind gl_context = GlContextKind::OSMesa);
 
-// The image metadata of a render: the command line and the scene as TOML.
-ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line);
+// `scene` as stored in `file` (a scene file, or an image that holds it): its point file named
+// relative to the folder of `file`, which is how RenderOptions::resolve reads it back.
+Scene scene_stored_in(const Scene& scene, const std::string& file);
 
-// Writes `image` to `path` and, when `save_scene` is not empty, the scene to it, committed
+// The image metadata of a render: the command line and the scene as TOML (its point file
+// relative to `image_path`'s folder when that is given).
+ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line, const std::string& image_path = "");
+
+// Writes `image` to `path` and, when `save_scene` is not empty, the scene to it (its point
+// file relative to it), committed
 // together (commit_all) once both are complete. Throws OutputFileError (exit status 1).
 void write_outputs(const Image& image, const std::string& path, const Scene& scene, const std::string& save_scene,
                    const ImageMetadata& meta);

@@ -263,7 +263,7 @@ class SequenceWriter final : public AnimationWriter {
   std::vector<uint8_t> encode(const Image& frame, int k) const override {
     auto file = std::make_unique<AtomicFile>(sequence_frame_path(pattern_, k));
     try {
-      write_image(frame, *file, settings_.meta);
+      write_image(frame, *file, settings_.frame_meta ? settings_.frame_meta(k) : settings_.meta);
     } catch (const ImageFileError& e) {
       throw AnimationFileError(e.what());
     }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -46,6 +47,8 @@ struct AnimationSettings {
   int width = 0, height = 0, frames = 0;
   double fps = 30.0;
   ImageMetadata meta;                      // command line (GIF comment, MP4 tag) and parameters
+  // A sequence's frame k gets frame_meta(k) when set (each frame its own scene), else `meta`.
+  std::function<ImageMetadata(int k)> frame_meta;
   std::array<float, 4> background{0, 0, 0, 1};  // fills the pixel an odd-sized MP4 is padded by
 };
 

@@ -55,7 +55,11 @@ Image::Format prepare_image_output(const std::string& path);
 
 // Writes `image` (converted to the file's pixel format) with `meta`: ImageDescription,
 // Software "surf4 <version>", and one "surf4:<name>" attribute per parameter (PNG text
-// chunks and EXR string attributes keep them; TIFF keeps ImageDescription and Software).
+// chunks and EXR string attributes keep them; TIFF, which has no named text fields, gets
+// them in ImageDescription after the command line, each after a line "--- surf4:<name> ---",
+// and read_image splits them off again). An EXR holds linear light: the image's sRGB-encoded
+// colours decoded (alpha as is), tagged lin_srgb with Rec.709/D65 chromaticities, so that a
+// viewer's display transform shows the PNG's picture; read_image encodes them back.
 // Encoded in memory, then written through an AtomicFile: on any failure the file at `path`
 // (if any) is as it was. Throws ImageFileError for a name or an image it cannot encode,
 // OutputFileError when the file cannot be written (disk full, missing folder, ...).
@@ -65,7 +69,8 @@ void write_image(const Image& image, const std::string& path, const ImageMetadat
 void write_image(const Image& image, AtomicFile& out, const ImageMetadata& meta = {});
 
 // Reads any 1-4 channel image OpenImageIO can read into an RGBA Image (RGBA8 for 8-bit files,
-// RGBAF32 otherwise; missing alpha = 1, gray replicated). Fills `meta` when given.
+// RGBAF32 otherwise; missing alpha = 1, gray replicated; an EXR's linear values sRGB-encoded).
+// Fills `meta` when given.
 Image read_image(const std::string& path, ImageMetadata* meta = nullptr);
 
 // A contact sheet: the images scaled to tile×tile pixels (aspect kept, centred) in a grid of

@@ -62,7 +62,10 @@ TEST(ImageFile, ExrKeepsFloats) {
   ImageMetadata back;
   const Image r = read_image(path, &back);
   EXPECT_EQ(r.format, Image::Format::RGBAF32);
-  EXPECT_EQ(r.rgbaf, im.rgbaf);
+  // The file holds linear light, decoded from the image's sRGB values and encoded again on
+  // reading (core/io/image_io.h): equal but for the float rounding of the two conversions.
+  ASSERT_EQ(r.rgbaf.size(), im.rgbaf.size());
+  for (std::size_t i = 0; i < im.rgbaf.size(); ++i) EXPECT_NEAR(r.rgbaf[i], im.rgbaf[i], 1e-6f * (1 + im.rgbaf[i])) << i;
   EXPECT_EQ(back.command_line, meta.command_line);
   ASSERT_EQ(back.parameters.size(), 1u);
   EXPECT_EQ(back.parameters[0].second, "x = 1");

@@ -8,6 +8,8 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 #include <cstdio>
 #include <memory>
 
@@ -17,6 +19,47 @@ namespace surf4 {
 namespace {
 
 bool can_write(const std::string& path) { return static_cast<bool>(OIIO::ImageOutput::create(path)); }
+
+// TIFF keeps no named text fields of its own, so there the parameters follow the command line
+// in ImageDescription, each after a line "--- surf4:<name> ---" (read_image splits them off).
+constexpr const char* kParameterMark = "\n--- surf4:";
+constexpr const char* kParameterMarkEnd = " ---\n";
+
+std::string description_with_parameters(const ImageMetadata& meta) {
+  std::string d = meta.command_line;
+  for (const auto& [name, value] : meta.parameters) d += kParameterMark + name + kParameterMarkEnd + value;
+  return d;
+}
+
+// The inverse: the command line, and the parameters into `meta`.
+void split_description(const std::string& d, ImageMetadata& meta) {
+  std::size_t at = d.find(kParameterMark);
+  meta.command_line = d.substr(0, at);
+  while (at != std::string::npos) {
+    const std::size_t name_at = at + std::char_traits<char>::length(kParameterMark);
+    const std::size_t end = d.find(kParameterMarkEnd, name_at);
+    if (end == std::string::npos) break;
+    const std::size_t value_at = end + std::char_traits<char>::length(kParameterMarkEnd);
+    const std::size_t next = d.find(kParameterMark, value_at);
+    meta.parameters.emplace_back(d.substr(name_at, end - name_at),
+                                 d.substr(value_at, next == std::string::npos ? std::string::npos : next - value_at));
+    at = next;
+  }
+}
+
+// EXR files hold linear light (what OpenEXR readers assume): the sRGB-encoded colours every
+// other file holds, decoded, so a viewer's display transform shows the PNG's picture. Images
+// in memory stay display-encoded; read_image encodes an EXR's values again.
+// In double, so that a round trip returns the float it started from but for the last bit.
+float srgb_to_linear(float v) {
+  const double d = v;
+  return static_cast<float>(d <= 0.04045 ? d / 12.92 : std::pow((d + 0.055) / 1.055, 2.4));
+}
+float linear_to_srgb(float v) {
+  const double d = v;
+  return static_cast<float>(d <= 0.0031308 ? d * 12.92 : 1.055 * std::pow(d, 1.0 / 2.4) - 0.055);
+}
+bool is_exr(const std::string& format_name) { return format_name == "openexr"; }
 
 // Encoded into memory through an IOProxy: OpenImageIO's PNG writer does not report a failed
 // write (a full disk gave a truncated file and success), so the bytes are written, and every
@@ -36,8 +79,25 @@ std::vector<uint8_t> encode_image(const Image& image, const std::string& path, I
   spec.attribute("Software", "surf4 0.1.0");
   // Our RGBA is straight (unassociated) alpha: without this OIIO would un-premultiply PNGs.
   spec.attribute("oiio:UnassociatedAlpha", 1);
-  if (!meta.command_line.empty()) spec.attribute("ImageDescription", meta.command_line);
-  for (const auto& [name, value] : meta.parameters) spec.attribute("surf4:" + name, value);
+  const std::string format_name = out->format_name();
+  if (format_name == "tiff") {
+    if (!meta.command_line.empty() || !meta.parameters.empty())
+      spec.attribute("ImageDescription", description_with_parameters(meta));
+  } else {
+    if (!meta.command_line.empty()) spec.attribute("ImageDescription", meta.command_line);
+    for (const auto& [name, value] : meta.parameters) spec.attribute("surf4:" + name, value);
+  }
+  std::vector<float> linear;
+  const bool exr = is_exr(format_name) && image.format == Image::Format::RGBAF32;
+  if (exr) {
+    // Linear Rec.709 primaries, D65 white (sRGB's), said in the file.
+    spec.attribute("oiio:ColorSpace", "lin_srgb");
+    const float chromaticities[8] = {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f};
+    spec.attribute("chromaticities", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8), chromaticities);
+    linear = image.rgbaf;
+    for (std::size_t i = 0; i < linear.size(); ++i)
+      if (i % 4 != 3) linear[i] = srgb_to_linear(linear[i]);
+  }
 
   std::vector<unsigned char> bytes;
   OIIO::Filesystem::IOVecOutput proxy(bytes);
@@ -45,7 +105,8 @@ std::vector<uint8_t> encode_image(const Image& image, const std::string& path, I
   const OIIO::TypeDesc src_type = is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT;
   const std::size_t pixel_bytes = is8 ? 4 : 16;
   const OIIO::stride_t row_bytes = static_cast<OIIO::stride_t>(pixel_bytes) * image.width;
-  const uint8_t* base = is8 ? image.rgba8.data() : reinterpret_cast<const uint8_t*>(image.rgbaf.data());
+  const uint8_t* base = is8 ? image.rgba8.data()
+                             : reinterpret_cast<const uint8_t*>(exr ? linear.data() : image.rgbaf.data());
   // Top file row = our last row: start there and walk rows backwards.
   const uint8_t* top = base + row_bytes * (image.height - 1);
   // The name only tells the writer the format: with a proxy it opens no file.
@@ -82,6 +143,9 @@ Image read_image(const std::string& path, ImageMetadata* meta) {
     ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, f.data());
   }
   if (!ok) throw ImageFileError("cannot read image '" + path + "': " + in->geterror());
+  if (!is8 && is_exr(in->format_name()))
+    for (std::size_t i = 0; i < f.size(); ++i)
+      if (const std::size_t c = i % static_cast<std::size_t>(nc); nc >= 3 ? c < 3 : c == 0) f[i] = linear_to_srgb(f[i]);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const std::size_t src = (static_cast<std::size_t>(h - 1 - y) * w + x) * nc;
@@ -96,8 +160,8 @@ Image read_image(const std::string& path, ImageMetadata* meta) {
       }
     }
   if (meta) {
-    meta->command_line = spec.get_string_attribute("ImageDescription");
     meta->parameters.clear();
+    split_description(spec.get_string_attribute("ImageDescription"), *meta);
     for (const OIIO::ParamValue& p : spec.extra_attribs) {
       const std::string name = p.name().string();
       if (name.rfind("surf4:", 0) == 0 && p.type() == OIIO::TypeDesc::STRING)
