@@ -1,5 +1,6 @@
 // `surf4 render`: sample (or read) S, shade and splat it, write PNG/EXR/TIFF (docs/DESIGN.md §9).
 #include <chrono>
+#include <cctype>
 #include <cstdio>
 #include <optional>
 
@@ -9,7 +10,9 @@
 #include "app/progress.h"
 #include "app/scene_render.h"
 #include "core/util/timing.h"
+#include "core/util/printable.h"
 #include "pipeline/auto_view.h"
+#include "pipeline/view_export.h"
 
 namespace surf4::app {
 namespace {
@@ -17,8 +20,16 @@ namespace {
 struct RenderArgs {
   RenderOptions options;
   std::string output;
+  std::string export_3d, export_3d_depth = "z";
   bool stats = false;
 };
+
+bool ends_with_ply(const std::string& path) {
+  if (path.size() < 4) return false;
+  std::string ext = path.substr(path.size() - 4);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".ply";
+}
 
 void run_render(const RenderArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -27,8 +38,12 @@ void run_render(const RenderArgs& a) {
   validate_scene(scene);
   const GlContextKind gl_context = a.options.gl_context_kind();
   // Refuse colliding names and an unknown format before any work is done.
+  const std::optional<ExportDepth> export_depth = parse_export_depth(a.export_3d_depth);
+  if (!export_depth) throw UsageError("--export-3d-depth '" + printable(a.export_3d_depth, 20) + "': expected z or w");
+  if (!a.export_3d.empty() && !ends_with_ply(a.export_3d))
+    throw UsageError("--export-3d '" + printable(a.export_3d, 200) + "': the 3-D view is written as PLY; name a .ply file");
   check_paths({{"--points", scene.points}, {"--scene", a.options.scene_file}},
-              {{"-o", a.output}, {"--save-scene", a.options.save_scene}});
+              {{"-o", a.output}, {"--save-scene", a.options.save_scene}, {"--export-3d", a.export_3d}});
   const Image::Format format = prepare_image_output(a.output);  // OpenImageIO loads while S is sampled
 
   SampleStats st;
@@ -50,11 +65,16 @@ void run_render(const RenderArgs& a) {
                    field_text(scene, scene_field::angles).c_str(), 100 * auto_view->area, 100 * auto_view->area_at_zero);
   }
   RenderTimings rt;
-  const Image image = render_points(scene, points, format, &rt, gl_context);
+  std::vector<std::pair<std::string, std::string>> extra;
+  std::size_t exported = 0;
+  auto inspect = [&](const PreparedScene& prepared, const View& view) {
+    if (!a.export_3d.empty()) extra.emplace_back(a.export_3d, view_cloud_ply(prepared, view, *export_depth, &exported));
+  };
+  const Image image = render_points(scene, points, format, &rt, gl_context, inspect);
   // The image and the scene file land together, and only now that the render succeeded (a
   // failure writes neither). No encoder (OpenImageIO's module missing, say) is an
   // ImageFileError (exit 2); a failure to write is an OutputFileError (exit 1).
-  write_outputs(image, a.output, scene, a.options.save_scene, scene_metadata(scene, command_line(), a.output));
+  write_outputs(image, a.output, scene, a.options.save_scene, scene_metadata(scene, command_line(), a.output), extra);
   const double ms_total = ms_since(t0);
   if (a.stats) {
     JsonObject j;
@@ -75,6 +95,7 @@ void run_render(const RenderArgs& a) {
     j.add("threads", static_cast<double>(rt.threads));
     j.add("angles", std::vector<double>(scene.angles.begin(), scene.angles.end()));
     j.add_raw("auto_view", auto_view ? "true" : "false");
+    if (!a.export_3d.empty()) j.add("exported", static_cast<double>(exported));
     std::printf("%s\n", j.str().c_str());
   } else {
     if (rt.ms_surfel > 0)
@@ -99,6 +120,12 @@ const CommandRegistration kRender{{
       a->options.add_to(cmd);
       cmd.add_option("-o,--output", a->output, "output image: .png (8-bit RGBA), .exr (float RGBA) or .tif")->required();
       cmd.add_flag("--stats", a->stats, "print one JSON object of counts and timings on stdout");
+      auto* hand_off = cmd.add_option_group("3-D export", "The view as a coloured point cloud for MeshLab, ParaView, Blender, CloudCompare");
+      hand_off->add_option("--export-3d", a->export_3d,
+                           "also write the drawn points after the view's rotation to this .ply: x, y on the screen, one hidden "
+                           "axis as z, the other and the transfer value as properties 'hidden' and 't', colours as rendered");
+      hand_off->add_option("--export-3d-depth", a->export_3d_depth, "the hidden axis that becomes z: z (r2) or w (r1)")
+          ->capture_default_str();
       cmd.callback([a] { run_render(*a); });
     }}};
 

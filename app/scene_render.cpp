@@ -102,9 +102,9 @@ PreparedScene prepare_points(const Scene& s, const PointSet& points, Image::Form
 }
 
 Image render_points(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings,
-                    GlContextKind gl_context) {
+                    GlContextKind gl_context, const std::function<void(const PreparedScene&, const View&)>& inspect) {
   note_boundary_fallback(s);
-  return render_scene(s, points, scene_surface(s), format, timings, gl_context);
+  return render_scene(s, points, scene_surface(s), format, timings, gl_context, inspect);
 }
 
 Scene scene_stored_in(const Scene& scene, const std::string& file) {
@@ -128,16 +128,25 @@ ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line
 }
 
 void write_outputs(const Image& image, const std::string& path, const Scene& scene, const std::string& save_scene,
-                   const ImageMetadata& meta) {
-  AtomicFile out(path);
-  write_image(image, out, meta);
-  if (save_scene.empty()) {
-    out.commit();
+                   const ImageMetadata& meta, const std::vector<std::pair<std::string, std::string>>& extra) {
+  std::vector<std::unique_ptr<AtomicFile>> files;
+  files.push_back(std::make_unique<AtomicFile>(path));
+  write_image(image, *files.back(), meta);
+  if (!save_scene.empty()) {
+    files.push_back(std::make_unique<AtomicFile>(save_scene));
+    files.back()->write(scene_to_toml(scene_stored_in(scene, save_scene)));
+  }
+  for (const auto& [extra_path, bytes] : extra) {
+    files.push_back(std::make_unique<AtomicFile>(extra_path));
+    files.back()->write(bytes);
+  }
+  if (files.size() == 1) {
+    files.front()->commit();
     return;
   }
-  AtomicFile scene_file(save_scene);
-  scene_file.write(scene_to_toml(scene_stored_in(scene, save_scene)));
-  commit_all({&out, &scene_file});
+  std::vector<AtomicFile*> all;
+  for (const auto& f : files) all.push_back(f.get());
+  commit_all(all);
 }
 
 void save_scene_if_asked(const Scene& scene, const std::string& save_scene) {

@@ -7,6 +7,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "app/sampling_args.h"
 #include "app/scene_options.h"
@@ -56,7 +58,8 @@ PreparedScene prepare_points(const Scene& scene, const PointSet& points, Image::
 // format `format`; `gl_context` with backend gl (GlUnavailable, e.g. EGL without a GPU,
 // becomes a UsageError).
 Image render_points(const Scene& scene, const PointSet& points, Image::Format format, RenderTimings* timings,
-                    GlContextKind gl_context = GlContextKind::OSMesa);
+                    GlContextKind gl_context = GlContextKind::OSMesa,
+                    const std::function<void(const PreparedScene&, const View&)>& inspect = {});
 
 // `scene` as stored in `file` (a scene file, or an image that holds it): its point file named
 // relative to the folder of `file`, which is how RenderOptions::resolve reads it back.
@@ -69,8 +72,9 @@ ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line
 // Writes `image` to `path` and, when `save_scene` is not empty, the scene to it (its point
 // file relative to it), committed
 // together (commit_all) once both are complete. Throws OutputFileError (exit status 1).
+// `extra` files (path, bytes: a --export-3d cloud) land with them.
 void write_outputs(const Image& image, const std::string& path, const Scene& scene, const std::string& save_scene,
-                   const ImageMetadata& meta);
+                   const ImageMetadata& meta, const std::vector<std::pair<std::string, std::string>>& extra = {});
 // The scene alone (for a command whose output is not one image), when `save_scene` is given.
 void save_scene_if_asked(const Scene& scene, const std::string& save_scene);
 

@@ -85,7 +85,8 @@ View scene_view(const Scene& s, const PointSet& points) {
 }
 
 Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& surface, Image::Format format,
-                   RenderTimings* timings, GlContextKind gl_context) {
+                   RenderTimings* timings, GlContextKind gl_context,
+                   const std::function<void(const PreparedScene&, const View&)>& inspect) {
   RenderTimings t;
   const PreparedScene prepared = prepare_scene(s, points, surface, format, &t);
 
@@ -103,6 +104,7 @@ Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& s
   t.threads = renderer->threads();
   t.drawn = st.drawn;
   if (timings) *timings = t;
+  if (inspect) inspect(prepared, view);
   return image;
 }
 

@@ -62,7 +62,10 @@ View scene_view(const Scene& scene, const PointSet& points);
 // Renders `points` as `scene` says, in the image format `format`, with the scene's backend
 // (`gl_context` for gl; GlUnavailable when that context cannot exist here). The backend's
 // context and shaders are made outside ms_render.
+// `inspect` (if given) is called with the prepared scene and the view once the image is drawn
+// (the 3-D export of pipeline/view_export.h, the picture aids).
 Image render_scene(const Scene& scene, const PointSet& points, const SceneSurface& surface, Image::Format format,
-                   RenderTimings* timings = nullptr, GlContextKind gl_context = GlContextKind::OSMesa);
+                   RenderTimings* timings = nullptr, GlContextKind gl_context = GlContextKind::OSMesa,
+                   const std::function<void(const PreparedScene&, const View&)>& inspect = {});
 
 }  // namespace surf4
