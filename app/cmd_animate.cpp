@@ -82,6 +82,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   Scene scene = a.options.resolve();
   validate_scene(scene);
   const GlContextKind gl_context = a.options.gl_context_kind();  // an unknown name: refused now
+  if (scene.colorbar || scene.axes) (void)overlay_font_path();  // a missing font: refused now
 
   // Everything a user can get wrong is refused before any work is done.
   if (a.frames < 1) throw UsageError("--frames " + std::to_string(a.frames) + ": needs at least 1 frame");
@@ -136,6 +137,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
 
   auto t0 = Clock::now();
   const PreparedScene source = prepare_points(scene, points, target.format);
+  const OverlayRequest aids = overlay_request(scene, source);  // --colorbar, --axes on every frame
   SequenceFit fit;
   if (scene.scale || scene.center) {
     // As `render`: a given scale or centre switches fitting off, the other one at its default.
@@ -205,6 +207,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
         const View view = sequence_view(angles[k], scene.width, scene.height, fit);
         SplatStats ss;
         renderer.draw_into(source.uniforms(view), source.settings, image, &ss);
+        draw_overlays(image, aids, view);
         if (k == 0) drawn_first = ss.drawn;
         writer->append(writer->encode(image, k), k);
         progress(bar);
@@ -237,6 +240,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
         SplatStats ss;
         Image image;
         sp->render_into(source.points, source.uniforms(view), source.settings, image, &ss);
+        draw_overlays(image, aids, view);
         if (k == 0) drawn_first = ss.drawn;
         job->encoded = writer->encode(image, k);
       } catch (...) {

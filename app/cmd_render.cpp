@@ -44,6 +44,7 @@ void run_render(const RenderArgs& a) {
     throw UsageError("--export-3d '" + printable(a.export_3d, 200) + "': the 3-D view is written as PLY; name a .ply file");
   check_paths({{"--points", scene.points}, {"--scene", a.options.scene_file}},
               {{"-o", a.output}, {"--save-scene", a.options.save_scene}, {"--export-3d", a.export_3d}});
+  if (scene.colorbar || scene.axes) (void)overlay_font_path();  // a missing font: refused now
   const Image::Format format = prepare_image_output(a.output);  // OpenImageIO loads while S is sampled
 
   SampleStats st;
@@ -96,6 +97,12 @@ void run_render(const RenderArgs& a) {
     j.add("angles", std::vector<double>(scene.angles.begin(), scene.angles.end()));
     j.add_raw("auto_view", auto_view ? "true" : "false");
     if (!a.export_3d.empty()) j.add("exported", static_cast<double>(exported));
+    // Each picture aid's rectangle: x, y (from the top left), width, height in pixels.
+    std::string boxes = "[";
+    for (const OverlayBox& b : rt.overlays)
+      boxes += (boxes.size() > 1 ? ", [" : "[") + std::to_string(b.x) + ", " + std::to_string(b.y) + ", " +
+               std::to_string(b.width) + ", " + std::to_string(b.height) + "]";
+    j.add_raw("overlays", boxes + "]");
     std::printf("%s\n", j.str().c_str());
   } else {
     if (rt.ms_surfel > 0)

@@ -1,3 +1,6 @@
 # surf4_pipeline: a Scene rendered as a library (prepare_scene, render_scene), above every
 # backend and the boundary distance, for the program, the tests and the benchmarks.
-surf4_module(pipeline DIR pipeline DEPS scene gl raster render boundary sample shade view io expr geom util)
+# FreeType sets the text of the picture aids (pipeline/overlay.h).
+find_package(Freetype REQUIRED)
+surf4_module(pipeline DIR pipeline DEPS scene gl raster render boundary sample shade view io expr geom util
+             PRIVATE_LIBS Freetype::Freetype)

@@ -73,6 +73,16 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
 
 FrameUniforms PreparedScene::uniforms(const View& view) const { return frame_uniforms(view, light, *colormap, lo, hi); }
 
+OverlayRequest overlay_request(const Scene& s, const PreparedScene& prepared) {
+  OverlayRequest r;
+  r.colorbar = s.colorbar;
+  r.axes = s.axes;
+  r.colormap = prepared.colormap;
+  r.lo = prepared.lo, r.hi = prepared.hi;
+  r.transfer = s.transfer;
+  return r;
+}
+
 View scene_view(const Scene& s, const PointSet& points) {
   ViewSpec spec;
   spec.angles_deg = s.angles;
@@ -103,6 +113,7 @@ Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& s
   t.ms_render = elapsed_ms(t0) - t.ms_surfel;
   t.threads = renderer->threads();
   t.drawn = st.drawn;
+  t.overlays = draw_overlays(image, overlay_request(s, prepared), view);
   if (timings) *timings = t;
   if (inspect) inspect(prepared, view);
   return image;

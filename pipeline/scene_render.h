@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <vector>
 
 #include "core/expr/tape.h"
 #include "core/geom/box.h"
@@ -19,6 +20,7 @@
 #include "core/shade/shading.h"
 #include "core/view/view.h"
 #include "gl/renderer_factory.h"
+#include "pipeline/overlay.h"
 
 namespace surf4 {
 
@@ -35,6 +37,7 @@ struct RenderTimings {
   double ms_surfel = 0;  // the surfel radii and weights, estimated inside the render (not in ms_render)
   std::size_t drawn = 0;
   int threads = 0;
+  std::vector<OverlayBox> overlays;  // where --colorbar and --axes drew (pipeline/overlay.h)
 };
 
 // The half of a render that does not depend on the view. `render_scene` draws one view of it;
@@ -55,11 +58,14 @@ struct PreparedScene {
 PreparedScene prepare_scene(const Scene& scene, const PointSet& points, const SceneSurface& surface, Image::Format format,
                             RenderTimings* timings = nullptr);
 
+// What the scene's colorbar and axes fields ask draw_overlays for.
+OverlayRequest overlay_request(const Scene& scene, const PreparedScene& prepared);
+
 // The scene's view of `points`: its angles and size, fitted to the points unless it gives a
 // scale or a centre.
 View scene_view(const Scene& scene, const PointSet& points);
 
-// Renders `points` as `scene` says, in the image format `format`, with the scene's backend
+// Renders `points` as `scene` says (with its colour bar and axes), in the image format `format`, with the scene's backend
 // (`gl_context` for gl; GlUnavailable when that context cannot exist here). The backend's
 // context and shaders are made outside ms_render.
 // `inspect` (if given) is called with the prepared scene and the view once the image is drawn

@@ -69,5 +69,7 @@
     field("background r,g,b[,a], each").within(0, 1).items_at_least(3))                                       \
   X(image, exposure, double, 0.0, field("add's tone map 1 - exp(-k sum): k (0 = automatic)").at_least(0))        \
   X(image, backend, Backend, Backend::Raster, field("raster (the CPU splatter) or gl"))                           \
-  X(image, threads, int, 0, field("worker threads (0 = all cores)").at_least(0))
+  X(image, threads, int, 0, field("worker threads (0 = all cores)").at_least(0))                              \
+  X(image, colorbar, bool, false, field("draw the colour bar: the colormap over the range, labelled with t"))   \
+  X(image, axes, bool, false, field("draw the 4-D axes gizmo: the unit axes x y z w under the view, bottom left"))
 // clang-format on
