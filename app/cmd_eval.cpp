@@ -63,13 +63,14 @@ void run_eval(const EvalArgs& a) {
       std::printf("{\"F\": %s], \"J\": %s]}\n", F.c_str(), J.c_str());
       return;
     }
+    // One partial per variable of the map, as many as it has: "d/dx, d/dy, d/dz" for three.
     std::string vars;
-    for (int j = 0; j < n; ++j) vars += (j ? " " : "") + t.var_names[j];
+    for (int j = 0; j < n; ++j) vars += (j ? ", d/d" : "d/d") + t.var_names[j];
     for (int k = 0; k < m; ++k) {
       std::printf("F%d = %s\n", k + 1, plain_number(value[k]).c_str());
       std::printf("  dF%d = [", k + 1);
       for (int j = 0; j < n; ++j) std::printf("%s%s", j ? ", " : "", plain_number(jac[k * n + j]).c_str());
-      std::printf("]  (d/d %s)\n", vars.c_str());
+      std::printf("]  (%s)\n", vars.c_str());
     }
     return;
   }

@@ -139,7 +139,8 @@ TEST(InputLimits, EvalExplainsNaturalDomains) {
   const CliResult pole = run_cli("eval --f \"1/x, y\" --box -1,1,0,1,0,1,0,1");
   EXPECT_NE(pole.err.find("division by 0"), std::string::npos) << pole.err;
   const CliResult three = run_cli("eval --f \"x, y, z\" --at 1,2,3");
-  EXPECT_NE(three.out.find("(d/d x y z)"), std::string::npos) << three.out;
+  EXPECT_NE(three.out.find("]  (d/dx, d/dy, d/dz)\n"), std::string::npos) << three.out;
+  EXPECT_EQ(three.out.find("d/dw"), std::string::npos) << three.out;
   const CliResult help = run_cli("eval --help");
   EXPECT_NE(help.out.find("Natural domains"), std::string::npos);
 }

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -50,13 +51,37 @@ inline CliResult run_cli(const std::string& args, const std::string& env = "") {
   return r;
 }
 
+// The folders fresh_folder made, removed when the test program ends (unless SURF4_KEEP_TEST_FILES
+// is set, to look at them), so that test runs leave nothing in the temporary directory.
+class ScratchFolders {
+ public:
+  static ScratchFolders& get() {
+    static ScratchFolders folders;
+    return folders;
+  }
+  void add(const std::filesystem::path& p) { paths_.push_back(p); }
+  ScratchFolders(const ScratchFolders&) = delete;
+  ScratchFolders& operator=(const ScratchFolders&) = delete;
+  ~ScratchFolders() {
+    if (std::getenv("SURF4_KEEP_TEST_FILES")) return;
+    std::error_code ec;
+    for (const auto& p : paths_) std::filesystem::remove_all(p, ec);
+  }
+
+ private:
+  ScratchFolders() = default;
+  std::vector<std::filesystem::path> paths_;
+};
+
 // An empty folder `surf4_<prefix>_<name>_<pid>` in the temporary directory (emptied if it
-// exists). The process id keeps two test runs at once (two build trees) out of each other's way.
+// exists), removed at exit. The process id keeps two test runs at once (two build trees) out of
+// each other's way.
 inline std::string fresh_folder(const std::string& prefix, const std::string& name) {
   const std::filesystem::path p = std::filesystem::temp_directory_path() /
                                   ("surf4_" + prefix + "_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
+  ScratchFolders::get().add(p);
   return p.string();
 }
 
