@@ -46,6 +46,8 @@ Scene unusual_scene() {
   s.exposure = 0.7;
   s.backend = Backend::Gl;
   s.threads = 2;
+  s.colorbar = true;
+  s.axes = true;
   return s;
 }
 
@@ -59,7 +61,7 @@ TEST(SceneSchema, EveryFieldIsListedOnceWithASectionAndAnOption) {
       EXPECT_TRUE(options.insert(f.option()).second) << f.option();
     }
   }
-  EXPECT_EQ(keys.size(), 30u);
+  EXPECT_EQ(keys.size(), 32u);
   EXPECT_EQ(scene_field::point_size.option(), "--point-size");
   EXPECT_EQ(scene_field::point_size.key(), "image.point_size");
   EXPECT_EQ(find_scene_field("image", "nope"), nullptr);
