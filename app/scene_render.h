@@ -7,6 +7,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "app/sampling_args.h"
 #include "app/scene_options.h"
@@ -30,8 +32,12 @@ struct RenderOptions {
   std::string gl_context = "osmesa";
 
   void add_to(CLI::App& cmd);
-  // Defaults, then --scene, then every option given on the command line. Throws UsageError.
-  Scene resolve() const;
+  // Defaults, then the look of the scene's preset (its angles, transfer and colormap,
+  // core/scene/preset_looks.h), then the keys of --scene, then every option given on the
+  // command line. `angles_given` (if given) says whether any of these set the angles: when
+  // none did (a map or point file without a look), the angles are 0 and the caller may choose
+  // an automatic view (pipeline/auto_view.h). Throws UsageError.
+  Scene resolve(bool* angles_given = nullptr) const;
   // --gl-context as a kind. Throws UsageError for an unknown name.
   GlContextKind gl_context_kind() const;
 };
@@ -52,15 +58,23 @@ PreparedScene prepare_points(const Scene& scene, const PointSet& points, Image::
 // format `format`; `gl_context` with backend gl (GlUnavailable, e.g. EGL without a GPU,
 // becomes a UsageError).
 Image render_points(const Scene& scene, const PointSet& points, Image::Format format, RenderTimings* timings,
-                    GlContextKind gl_context = GlContextKind::OSMesa);
+                    GlContextKind gl_context = GlContextKind::OSMesa,
+                    const std::function<void(const PreparedScene&, const View&)>& inspect = {});
 
-// The image metadata of a render: the command line and the scene as TOML.
-ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line);
+// `scene` as stored in `file` (a scene file, or an image that holds it): its point file named
+// relative to the folder of `file`, which is how RenderOptions::resolve reads it back.
+Scene scene_stored_in(const Scene& scene, const std::string& file);
 
-// Writes `image` to `path` and, when `save_scene` is not empty, the scene to it, committed
+// The image metadata of a render: the command line and the scene as TOML (its point file
+// relative to `image_path`'s folder when that is given).
+ImageMetadata scene_metadata(const Scene& scene, const std::string& command_line, const std::string& image_path = "");
+
+// Writes `image` to `path` and, when `save_scene` is not empty, the scene to it (its point
+// file relative to it), committed
 // together (commit_all) once both are complete. Throws OutputFileError (exit status 1).
+// `extra` files (path, bytes: a --export-3d cloud) land with them.
 void write_outputs(const Image& image, const std::string& path, const Scene& scene, const std::string& save_scene,
-                   const ImageMetadata& meta);
+                   const ImageMetadata& meta, const std::vector<std::pair<std::string, std::string>>& extra = {});
 // The scene alone (for a command whose output is not one image), when `save_scene` is given.
 void save_scene_if_asked(const Scene& scene, const std::string& save_scene);
 

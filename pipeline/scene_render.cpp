@@ -86,6 +86,16 @@ FrameUniforms PreparedScene::uniforms(const View& view) const {
   return u;
 }
 
+OverlayRequest overlay_request(const Scene& s, const PreparedScene& prepared) {
+  OverlayRequest r;
+  r.colorbar = s.colorbar;
+  r.axes = s.axes;
+  r.colormap = prepared.colormap;
+  r.lo = prepared.lo, r.hi = prepared.hi;
+  r.transfer = s.transfer;
+  return r;
+}
+
 View scene_view(const Scene& s, const PointSet& points) {
   ViewSpec spec;
   spec.angles_deg = s.angles;
@@ -98,7 +108,8 @@ View scene_view(const Scene& s, const PointSet& points) {
 }
 
 Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& surface, Image::Format format,
-                   RenderTimings* timings, GlContextKind gl_context) {
+                   RenderTimings* timings, GlContextKind gl_context,
+                   const std::function<void(const PreparedScene&, const View&)>& inspect) {
   RenderTimings t;
   const PreparedScene prepared = prepare_scene(s, points, surface, format, &t);
 
@@ -115,7 +126,9 @@ Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& s
   t.ms_render = elapsed_ms(t0) - t.ms_surfel;
   t.threads = renderer->threads();
   t.drawn = st.drawn;
+  t.overlays = draw_overlays(image, overlay_request(s, prepared), view);
   if (timings) *timings = t;
+  if (inspect) inspect(prepared, view);
   return image;
 }
 

@@ -76,5 +76,7 @@
   X(image, domain_colouring, std::string, "",                                                                    \
     field("colour by a complex value w(u, v) instead of transfer and range, e.g. \"v\": hue from arg w on the "   \
           "(cyclic) colormap, lightness bands of log2|w| (the enhanced phase portrait)").checked(check_domain_colouring)) \
-  X(image, domain_steps, int, 0, field("domain colouring: argument steps per turn (0: none)").within(0, 64))
+  X(image, domain_steps, int, 0, field("domain colouring: argument steps per turn (0: none)").within(0, 64))    \
+  X(image, colorbar, bool, false, field("draw the colour bar: the colormap over the range, labelled with t"))   \
+  X(image, axes, bool, false, field("draw the 4-D axes gizmo: the unit axes x y z w under the view, bottom left"))
 // clang-format on

@@ -48,6 +48,8 @@ Scene unusual_scene() {
   s.threads = 2;
   s.domain_colouring = "u*v";
   s.domain_steps = 6;
+  s.colorbar = true;
+  s.axes = true;
   return s;
 }
 
@@ -61,7 +63,7 @@ TEST(SceneSchema, EveryFieldIsListedOnceWithASectionAndAnOption) {
       EXPECT_TRUE(options.insert(f.option()).second) << f.option();
     }
   }
-  EXPECT_EQ(keys.size(), 33u);
+  EXPECT_EQ(keys.size(), 35u);
   EXPECT_EQ(scene_field::point_size.option(), "--point-size");
   EXPECT_EQ(scene_field::point_size.key(), "image.point_size");
   EXPECT_EQ(find_scene_field("image", "nope"), nullptr);
