@@ -96,7 +96,10 @@ struct Slots {
 template <class Produce>
 void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool keep64, Produce produce,
                        const std::function<void(double)>& progress) {
-  constexpr size_t kBlocksPerRound = 256;
+  // Rounds of this many blocks (each up to 2^16 slots) between progress reports: short enough that a
+  // cancelling progress callback (Ctrl-C in the Python API, a newer request in the viewer) stops a
+  // sample within a fraction of a second even on one thread.
+  constexpr size_t kBlocksPerRound = 32;
   const size_t stride = out.stride(), dim = static_cast<size_t>(out.dim);
   const size_t base = out.size();
   size_t total = base;

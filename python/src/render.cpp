@@ -5,6 +5,8 @@
 
 #include "core/io/point_io.h"
 #include "gl/renderer_factory.h"
+#include "core/scene/preset_looks.h"
+#include "pipeline/auto_view.h"
 #include "pipeline/scene_render.h"
 #include "python/src/bindings.h"
 
@@ -39,7 +41,11 @@ GlContextKind gl_context_of(const std::string& name) {
 
 // Renders scene `s`; its surface is `points` when given (a PointSet, a Map or a point file's
 // path), else its own f, preset or points.
-py::array render(Scene s, py::handle points, py::object progress, const std::string& gl_context, bool hdr) {
+// `named`: the keyword arguments the call named (nullptr: a whole Scene, every field its own).
+// As `surf4 render` resolves a scene: a preset's look (angles, transfer, colormap) under what
+// the call names, and a surface with neither look nor angles gets the automatic view.
+py::array render(Scene s, py::handle points, py::object progress, const std::string& gl_context, bool hdr,
+                 const py::dict* named = nullptr) {
   const GlContextKind context = gl_context_of(gl_context);
   std::optional<PyMap> map;
   const PyPointSet* given = nullptr;
@@ -73,6 +79,13 @@ py::array render(Scene s, py::handle points, py::object progress, const std::str
     only_surface("a point file");
     s.points = py::str(py::module_::import("os").attr("fspath")(points));
   }
+  const PresetLook* look = named ? find_preset_look(s.preset) : nullptr;
+  if (look) {
+    if (!named->contains("angles")) s.angles = look->angles;
+    if (!named->contains("transfer")) s.transfer = std::string(look->transfer);
+    if (!named->contains("colormap")) s.colormap = std::string(look->colormap);
+  }
+  const bool auto_view = named && !look && !named->contains("angles");
   validate_scene(s);
   if (!map && s.points.empty()) map = scene_map(s);
 
@@ -88,6 +101,7 @@ py::array render(Scene s, py::handle points, py::object progress, const std::str
     }
     given = &sampled;
   }
+  if (auto_view && !given->set.empty()) s.angles = choose_auto_view(given->set).angles;
   SceneSurface surface;
   if (map) {
     std::shared_ptr<const Tape> tape = map->tape;
@@ -125,7 +139,7 @@ void bind_render(py::module_& m) {
         Scene s;
         apply_fields(s, kwargs, render_field, {"hdr", "gl_context", "progress"}, true);
         const RenderExtras x(kwargs);
-        return render(s, points, x.progress, x.gl_context, x.hdr);
+        return render(s, points, x.progress, x.gl_context, x.hdr, &kwargs);
       },
       py::arg("points") = py::none());
   m.def("_render_fields", [] { return field_table(render_field, true); });

@@ -68,10 +68,11 @@ def test_hdr_is_float_and_matches_the_8_bit_image():
 def test_every_cli_render_option_is_a_keyword_with_the_cli_default(surf4_exe):
     help_text = subprocess.run([surf4_exe, "render", "--help"], capture_output=True, text=True, check=True).stdout
     params = inspect.signature(surf4.render).parameters
-    not_keywords = {"help", "output", "stats", "scene", "save_scene", "points"}
+    # The command's own options (its files and its report), not the picture's.
+    not_keywords = {"help", "output", "stats", "scene", "save_scene", "points", "export_3d", "export_3d_depth"}
     found = 0
     for line in help_text.splitlines():
-        m = re.match(r"\s+--([a-z-]+)(?: (\S+))?", line)
+        m = re.match(r"\s+--([a-z0-9-]+)(?: (\S+))?", line)
         if not m or m.group(1).replace("-", "_") in not_keywords:
             continue
         name = m.group(1).replace("-", "_")

@@ -39,7 +39,10 @@ def test_sample_options_equal_the_cli(cli, tmp_path):
 def test_stats_have_the_cli_keys(cli_json, tmp_path):
     ref = cli_json("sample", "--preset", "d", "--depth", "12", "-o", tmp_path / "d.ply", "--stats")
     ps = surf4.sample(surf4.Map.preset("d"), depth=12)
-    assert set(ps.stats) == set(ref)
+    # The sampler's keys; the process's own (its start, OpenImageIO's load, the write, the
+    # wall time) are the command's, not the sample's.
+    process_keys = {"ms_setup", "ms_load", "ms_write"}
+    assert set(ps.stats) == set(ref) - process_keys
     for key in ("leaves", "seeds", "points"):
         assert ps.stats[key] == ref[key]
     assert ps.stats["points"] == len(ps) and len(ps.stats["ms_refine"]) == 2
@@ -137,7 +140,7 @@ def test_progress_reports_fractions_and_stages():
     surf4.sample(surf4.Map.preset("a"), depth=16, progress=lambda f, stage: seen.append((f, stage)))
     fractions = [f for f, _ in seen]
     assert fractions == sorted(fractions) and fractions[-1] == pytest.approx(1.0)
-    assert {s for _, s in seen} >= {"explore", "seeds", "refine"}
+    assert {s for _, s in seen} >= {"explore", "refine"}  # seeding runs inside refine's passes
 
     def stop(fraction, stage):
         raise RuntimeError("stopped by the callback")

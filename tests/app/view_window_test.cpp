@@ -91,7 +91,8 @@ bool same_pixels(const surf4::Image& a, const surf4::Image& b) {
   return a.width == b.width && a.height == b.height && a.rgba8 == b.rgba8 && !a.rgba8.empty();
 }
 
-const char* kSurface = "--preset a --depth 18 --refine 1 --size 200x200 --threads 2";
+// At angles 0 (not the preset's look), so that the tests' rotations start from the identity.
+const char* kSurface = "--preset a --depth 18 --refine 1 --size 200x200 --threads 2 --angles 0,0,0,0,0,0";
 
 TEST(ViewWindow, ADragThenCtrlSWritesAScreenshotThatRenderOfItsSceneReproducesExactly) {
   SKIP_WITHOUT_X();
@@ -124,7 +125,8 @@ TEST(ViewWindow, SixUpArrowStepsAreRenderAtAQuarterTurnInTheYZPlane) {
   EXPECT_EQ(scene.angles, (surf4::SceneAngles{0, 0, 0, 0, 90, 0}));
   // Ryz(90) is th2 = 90 as well: the same matrix, the same image.
   const surf4::test::CliResult r = surf4::test::run_cli(
-      std::string("render ") + kSurface + " --scale 0.8 --center 0,0,0,0 --angles 0,90,0,0,0,0 -o " + dir + "/render.png");
+      "render --preset a --depth 18 --refine 1 --size 200x200 --threads 2 --scale 0.8 --center 0,0,0,0 --angles 0,90,0,0,0,0 -o " +
+      dir + "/render.png");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(same_pixels(load(dir + "/surf4-view-0001.png"), load(dir + "/render.png")));
 }
