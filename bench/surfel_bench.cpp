@@ -6,6 +6,10 @@
 //   surfel_bench speed [--frames N] [--cache DIR]
 //     preset a (1.72 M points) at 1024² and 2048², 2 threads: min and median ms per warm frame of
 //     point+over, surfel+mean, surfel+over, alternating A/B rounds.
+//   surfel_bench estimate [--runs N] [--cache DIR] [--dump FILE]
+//     the radius and weight estimate alone (surfel_inputs) on preset a: every run's wall and CPU
+//     ms, then the median; --dump writes the radii then the weights as raw floats (to compare
+//     two builds bit for bit).
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -79,7 +83,8 @@ int main(int argc, char** argv) {
   std::vector<int> sizes = {256, 1024, 2048};
   float scale = kDefaultSurfelScale;
   std::string png, cache;
-  int frames = 15;
+  int frames = 15, runs = 7;
+  std::string dump;
   for (int i = 2; i < argc; ++i) {
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
     if (!std::strcmp(argv[i], "--presets")) presets = split(next());
@@ -90,6 +95,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--png")) png = next();
     else if (!std::strcmp(argv[i], "--cache")) cache = next();
     else if (!std::strcmp(argv[i], "--frames")) frames = std::stoi(next());
+    else if (!std::strcmp(argv[i], "--runs")) runs = std::max(1, std::stoi(next()));
+    else if (!std::strcmp(argv[i], "--dump")) dump = next();
   }
   if (presets.empty())
     for (const PresetLook& l : preset_looks()) presets.emplace_back(l.preset);
@@ -200,6 +207,32 @@ int main(int argc, char** argv) {
                 ms_since(t0));
     return 0;
   }
-  std::fprintf(stderr, "usage: surfel_bench quality|speed [options]\n");
+  if (command == "estimate") {
+    const PointSet ps = preset_points("a", cache);
+    const SplatPoints points = make_splat_points(ps, {}, {});
+    std::vector<double> wall, cpu;
+    SurfelInputs in;
+    for (int r = 0; r < runs; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = cpu_ms();
+      in = surfel_inputs(points);
+      wall.push_back(ms_since(t0));
+      cpu.push_back(cpu_ms() - c0);
+      std::printf("run %d: %.1f ms wall, %.1f ms CPU\n", r, wall.back(), cpu.back());
+    }
+    std::sort(wall.begin(), wall.end());
+    std::sort(cpu.begin(), cpu.end());
+    std::printf("estimate, preset a (%zu points): median %.1f ms wall, %.1f ms CPU over %d runs\n", in.radius.size(),
+                wall[wall.size() / 2], cpu[cpu.size() / 2], runs);
+    if (!dump.empty()) {
+      std::FILE* f = std::fopen(dump.c_str(), "wb");
+      if (!f) return 1;
+      std::fwrite(in.radius.data(), sizeof(float), in.radius.size(), f);
+      std::fwrite(in.weight.data(), sizeof(float), in.weight.size(), f);
+      std::fclose(f);
+    }
+    return 0;
+  }
+  std::fprintf(stderr, "usage: surfel_bench quality|speed|estimate [options]\n");
   return 2;
 }

@@ -87,6 +87,39 @@ inline bool candidate(float x, float y, float z, float w) {
   return (h >> 40) % kSubsample == 0;
 }
 
+// An axis-aligned box in R4 (empty: lo > hi).
+struct CellBox {
+  float lo[4] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
+                 std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity()};
+  float hi[4] = {-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                 -std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()};
+};
+
+// A squared distance below every point-to-point squared distance it bounds, for certain: the
+// bound is computed with other roundings than the distances, so it is lowered by far more than
+// their rounding error before it is compared.
+constexpr float kShrink = 0.999f;
+
+// The squared distance from p to the box (0 inside it; infinite for an empty box).
+inline float point_gap2(const float p[4], const CellBox& b) {
+  float g2 = 0;
+  for (int k = 0; k < 4; ++k) {
+    const float g = std::max({0.0f, b.lo[k] - p[k], p[k] - b.hi[k]});
+    g2 += g * g;
+  }
+  return g2;
+}
+
+// The squared distance between two boxes (0 where they overlap).
+inline float box_gap2(const CellBox& a, const CellBox& b) {
+  float g2 = 0;
+  for (int k = 0; k < 4; ++k) {
+    const float g = std::max({0.0f, b.lo[k] - a.hi[k], a.lo[k] - b.hi[k]});
+    g2 += g * g;
+  }
+  return g2;
+}
+
 }  // namespace
 
 void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
@@ -181,14 +214,35 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
     for (std::size_t i = r.begin(); i != r.end(); ++i)
       for (int k = 0; k < 4; ++k) s[k][i] = pl[k][order[i].second] - b.lo[k];
   });
+  // Each cell's bounding boxes (in the sorted positions' coordinates) of its candidates and of
+  // all its points: a cell whose box lies at least the current k-th distance (or 2σ) away from a
+  // point holds nothing that point's search would take, and is skipped.
+  std::vector<CellBox> cand_box(cells), all_box(cells);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      CellBox cb, ab;
+      for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
+        CellBox& bx = i < cand_end[c] ? cb : ab;
+        for (int k = 0; k < 4; ++k) bx.lo[k] = std::min(bx.lo[k], s[k][i]), bx.hi[k] = std::max(bx.hi[k], s[k][i]);
+      }
+      for (int k = 0; k < 4; ++k) ab.lo[k] = std::min(ab.lo[k], cb.lo[k]), ab.hi[k] = std::max(ab.hi[k], cb.hi[k]);
+      cand_box[c] = cb, all_box[c] = ab;
+    }
+  });
   const int top = (1 << level) - 1;
   const float h2 = static_cast<float>(h * h);
   const float inv_sqrt_k = std::sqrt(fraction / static_cast<float>(kSurfelNeighbours));
+  const float* const s0 = s[0].data();
+  const float* const s1 = s[1].data();
+  const float* const s2 = s[2].data();
+  const float* const s3 = s[3].data();
 
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 64), [&](const tbb::blocked_range<std::size_t>& r) {
-    std::vector<float> cand[4], all[4], alld;
-    std::vector<uint32_t> cand_index;
-    std::vector<float> dist;
+    // The occupied cells among the 3^4 around a cell, in the order of the offsets (the order of
+    // the density sum), and the same cells nearest first (the order of the k-NN search).
+    std::vector<uint32_t> near, by_distance;
+    std::vector<float> cell_gap;
+    std::vector<float> cand_gap, all_gap;  // per point: squared distance to each near cell's boxes
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
       // The cell's integer coordinates, from its first point's code.
       const uint64_t code = order[cell_begin[c]].first;
@@ -198,9 +252,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
         for (int bit = 0; bit < 16; ++bit) v |= static_cast<uint32_t>((code >> (4 * bit + k)) & 1u) << bit;
         q[k] = static_cast<int>(v >> qshift);
       }
-      for (auto& v : cand) v.clear();
-      for (auto& v : all) v.clear();
-      cand_index.clear();
+      near.clear();
       for (int d = 0; d < 81; ++d) {
         int nq[4], rest = d;
         bool ok = true;
@@ -210,52 +262,56 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
           ok = ok && nq[k] >= 0 && nq[k] <= top;
         }
         if (!ok) continue;
-        const uint64_t key = morton4(nq[0], nq[1], nq[2], nq[3]);
-        const int64_t at = table.find(key);
-        if (at < 0) continue;
-        for (uint32_t i = cell_begin[at]; i < cand_end[at]; ++i) {
-          for (int k = 0; k < 4; ++k) cand[k].push_back(s[k][i]);
-          cand_index.push_back(i);
-        }
-        if (density)
-          for (uint32_t i = cell_begin[at]; i < cell_begin[at + 1]; ++i)
-            for (int k = 0; k < 4; ++k) all[k].push_back(s[k][i]);
+        const int64_t at = table.find(morton4(nq[0], nq[1], nq[2], nq[3]));
+        if (at >= 0) near.push_back(static_cast<uint32_t>(at));
       }
-      const std::size_t nc = cand_index.size();
-      if (dist.size() < nc) dist.resize(nc);
+      const std::size_t nn = near.size();
+      cell_gap.resize(nn);
+      by_distance.resize(nn);
+      for (std::size_t j = 0; j < nn; ++j) cell_gap[j] = box_gap2(all_box[c], all_box[near[j]]), by_distance[j] = static_cast<uint32_t>(j);
+      std::sort(by_distance.begin(), by_distance.end(), [&](uint32_t a, uint32_t b) {
+        return cell_gap[a] < cell_gap[b] || (cell_gap[a] == cell_gap[b] && a < b);
+      });
+      cand_gap.resize(nn);
+      all_gap.resize(nn);
       for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
+        const float x = s0[i], y = s1[i], z = s2[i], w = s3[i];
+        const float p[4] = {x, y, z, w};
+        for (std::size_t j = 0; j < nn; ++j) cand_gap[j] = point_gap2(p, cand_box[near[j]]), all_gap[j] = point_gap2(p, all_box[near[j]]);
         float best[kSurfelNeighbours];
         std::fill(best, best + kSurfelNeighbours, h2);
-        const float x = s[0][i], y = s[1][i], z = s[2][i], w = s[3][i];
-        const float *c0 = cand[0].data(), *c1 = cand[1].data(), *c2 = cand[2].data(), *c3 = cand[3].data();
-        float* __restrict d2s = dist.data();
-        for (std::size_t j = 0; j < nc; ++j) {
-          const float dx = c0[j] - x, dy = c1[j] - y, dz = c2[j] - z, dw = c3[j] - w;
-          d2s[j] = ((dx * dx + dy * dy) + dz * dz) + dw * dw;
-        }
-        for (std::size_t j = 0; j < nc; ++j) {
-          const float d2 = d2s[j];
-          if (d2 >= best[kSurfelNeighbours - 1] || cand_index[j] == i) continue;
-          int at = kSurfelNeighbours - 1;
-          while (at > 0 && best[at - 1] > d2) {
-            best[at] = best[at - 1];
-            --at;
+        for (uint32_t jn : by_distance) {
+          // Every candidate of the cell is at least this far: none would enter `best`.
+          if (cand_gap[jn] * kShrink >= best[kSurfelNeighbours - 1]) continue;
+          const uint32_t at = near[jn];
+          for (uint32_t j = cell_begin[at]; j < cand_end[at]; ++j) {
+            const float dx = s0[j] - x, dy = s1[j] - y, dz = s2[j] - z, dw = s3[j] - w;
+            const float d2 = ((dx * dx + dy * dy) + dz * dz) + dw * dw;
+            if (d2 >= best[kSurfelNeighbours - 1] || j == i) continue;
+            int k = kSurfelNeighbours - 1;
+            while (k > 0 && best[k - 1] > d2) {
+              best[k] = best[k - 1];
+              --k;
+            }
+            best[k] = d2;
           }
-          best[at] = d2;
         }
         const float radius = std::sqrt(best[kSurfelNeighbours - 1]) * inv_sqrt_k;
         out[order[i].second] = radius;
         if (density) {
           const float sigma = std::min(kDefaultSurfelScale * radius, 0.5f * static_cast<float>(h));
           const float inv2s2 = sigma > 0 ? 1.0f / (2.0f * sigma * sigma) : 0.0f;
-          const std::size_t na = all[0].size();
-          if (alld.size() < na) alld.resize(na);
-          const float *a0 = all[0].data(), *a1 = all[1].data(), *a2 = all[2].data(), *a3 = all[3].data();
+          // The sum in the offsets' order, each cell's points in the sorted order: a skipped cell
+          // or point would only have added 0.
           float sum = 0;
-          for (std::size_t j = 0; j < na; ++j) {
-            const float dx = a0[j] - x, dy = a1[j] - y, dz = a2[j] - z, dw = a3[j] - w;
-            const float q = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv2s2;
-            sum += q < 2.0f ? std::exp(-q) - 0.135335283f : 0.0f;
+          for (std::size_t jn = 0; jn < nn; ++jn) {
+            if (all_gap[jn] * kShrink * inv2s2 >= 2.0f) continue;
+            const uint32_t at = near[jn];
+            for (uint32_t j = cell_begin[at]; j < cell_begin[at + 1]; ++j) {
+              const float dx = s0[j] - x, dy = s1[j] - y, dz = s2[j] - z, dw = s3[j] - w;
+              const float qq = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv2s2;
+              sum += qq < 2.0f ? std::exp(-qq) - 0.135335283f : 0.0f;
+            }
           }
           density[order[i].second] = sum;
         }
