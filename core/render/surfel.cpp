@@ -100,6 +100,9 @@ struct CellBox {
 // their rounding error before it is compared.
 constexpr float kShrink = 0.999f;
 
+// The points of a cell are searched in runs of this many (each run with its bounding box).
+constexpr uint32_t kChunk = 8;
+
 // The squared distance from p to the box (0 inside it; infinite for an empty box).
 inline float point_gap2(const float p[4], const CellBox& b) {
   float g2 = 0;
@@ -214,21 +217,45 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
     for (std::size_t i = r.begin(); i != r.end(); ++i)
       for (int k = 0; k < 4; ++k) s[k][i] = pl[k][order[i].second] - b.lo[k];
   });
-  // Each cell's bounding boxes (in the sorted positions' coordinates) of its candidates and of
-  // all its points: a cell whose box lies at least the current k-th distance (or 2σ) away from a
-  // point holds nothing that point's search would take, and is skipped.
-  std::vector<CellBox> cand_box(cells), all_box(cells);
+  // Each cell's points in chunks of kChunk (its candidates' chunks first, then the others', in
+  // the sorted order), with bounding boxes (in the sorted positions' coordinates) of each chunk,
+  // of each cell's candidates and of all its points: a chunk or cell whose box lies at least the
+  // current k-th distance (or 2σ) away from a point holds nothing that point's search would
+  // take, and is skipped.
+  std::vector<uint32_t> chunk_first(cells + 1), cand_chunk_end(cells);
+  for (std::size_t c = 0; c < cells; ++c) {
+    const uint32_t nc = cand_end[c] - cell_begin[c], nr = cell_begin[c + 1] - cand_end[c];
+    cand_chunk_end[c] = chunk_first[c] + (nc + kChunk - 1) / kChunk;
+    chunk_first[c + 1] = cand_chunk_end[c] + (nr + kChunk - 1) / kChunk;
+  }
+  const std::size_t chunks = chunk_first[cells];
+  std::vector<uint32_t> chunk_begin(chunks + 1);
+  std::vector<CellBox> chunk_box(chunks), cand_box(cells), all_box(cells);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 256), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
       CellBox cb, ab;
-      for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
-        CellBox& bx = i < cand_end[c] ? cb : ab;
-        for (int k = 0; k < 4; ++k) bx.lo[k] = std::min(bx.lo[k], s[k][i]), bx.hi[k] = std::max(bx.hi[k], s[k][i]);
+      uint32_t at = chunk_first[c];
+      for (int part = 0; part < 2; ++part) {
+        const uint32_t from = part == 0 ? cell_begin[c] : cand_end[c], to = part == 0 ? cand_end[c] : cell_begin[c + 1];
+        for (uint32_t i0 = from; i0 < to; i0 += kChunk, ++at) {
+          CellBox bx;
+          chunk_begin[at] = i0;
+          for (uint32_t i = i0; i < std::min(to, i0 + kChunk); ++i)
+            for (int k = 0; k < 4; ++k) bx.lo[k] = std::min(bx.lo[k], s[k][i]), bx.hi[k] = std::max(bx.hi[k], s[k][i]);
+          chunk_box[at] = bx;
+          CellBox& into = part == 0 ? cb : ab;
+          for (int k = 0; k < 4; ++k) into.lo[k] = std::min(into.lo[k], bx.lo[k]), into.hi[k] = std::max(into.hi[k], bx.hi[k]);
+        }
       }
       for (int k = 0; k < 4; ++k) ab.lo[k] = std::min(ab.lo[k], cb.lo[k]), ab.hi[k] = std::max(ab.hi[k], cb.hi[k]);
       cand_box[c] = cb, all_box[c] = ab;
     }
   });
+  chunk_begin[chunks] = static_cast<uint32_t>(m);
+  // A chunk ends where the next begins, except a cell's last candidate chunk (at cand_end).
+  auto chunk_end = [&](uint32_t ch, uint32_t cell) {
+    return ch + 1 == cand_chunk_end[cell] ? cand_end[cell] : chunk_begin[ch + 1];
+  };
   const int top = (1 << level) - 1;
   const float h2 = static_cast<float>(h * h);
   const float inv_sqrt_k = std::sqrt(fraction / static_cast<float>(kSurfelNeighbours));
@@ -236,7 +263,6 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
   const float* const s1 = s[1].data();
   const float* const s2 = s[2].data();
   const float* const s3 = s[3].data();
-
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 64), [&](const tbb::blocked_range<std::size_t>& r) {
     // The occupied cells among the 3^4 around a cell, in the order of the offsets (the order of
     // the density sum), and the same cells nearest first (the order of the k-NN search).
@@ -284,16 +310,19 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
           // Every candidate of the cell is at least this far: none would enter `best`.
           if (cand_gap[jn] * kShrink >= best[kSurfelNeighbours - 1]) continue;
           const uint32_t at = near[jn];
-          for (uint32_t j = cell_begin[at]; j < cand_end[at]; ++j) {
-            const float dx = s0[j] - x, dy = s1[j] - y, dz = s2[j] - z, dw = s3[j] - w;
-            const float d2 = ((dx * dx + dy * dy) + dz * dz) + dw * dw;
-            if (d2 >= best[kSurfelNeighbours - 1] || j == i) continue;
-            int k = kSurfelNeighbours - 1;
-            while (k > 0 && best[k - 1] > d2) {
-              best[k] = best[k - 1];
-              --k;
+          for (uint32_t ch = chunk_first[at]; ch < cand_chunk_end[at]; ++ch) {
+            if (point_gap2(p, chunk_box[ch]) * kShrink >= best[kSurfelNeighbours - 1]) continue;
+            for (uint32_t j = chunk_begin[ch], end = chunk_end(ch, at); j < end; ++j) {
+              const float dx = s0[j] - x, dy = s1[j] - y, dz = s2[j] - z, dw = s3[j] - w;
+              const float d2 = ((dx * dx + dy * dy) + dz * dz) + dw * dw;
+              if (d2 >= best[kSurfelNeighbours - 1] || j == i) continue;
+              int k = kSurfelNeighbours - 1;
+              while (k > 0 && best[k - 1] > d2) {
+                best[k] = best[k - 1];
+                --k;
+              }
+              best[k] = d2;
             }
-            best[k] = d2;
           }
         }
         const float radius = std::sqrt(best[kSurfelNeighbours - 1]) * inv_sqrt_k;
@@ -307,10 +336,13 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
           for (std::size_t jn = 0; jn < nn; ++jn) {
             if (all_gap[jn] * kShrink * inv2s2 >= 2.0f) continue;
             const uint32_t at = near[jn];
-            for (uint32_t j = cell_begin[at]; j < cell_begin[at + 1]; ++j) {
-              const float dx = s0[j] - x, dy = s1[j] - y, dz = s2[j] - z, dw = s3[j] - w;
-              const float qq = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv2s2;
-              sum += qq < 2.0f ? std::exp(-qq) - 0.135335283f : 0.0f;
+            for (uint32_t ch = chunk_first[at]; ch < chunk_first[at + 1]; ++ch) {
+              if (point_gap2(p, chunk_box[ch]) * kShrink * inv2s2 >= 2.0f) continue;
+              for (uint32_t j = chunk_begin[ch], end = chunk_end(ch, at); j < end; ++j) {
+                const float dx = s0[j] - x, dy = s1[j] - y, dz = s2[j] - z, dw = s3[j] - w;
+                const float qq = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv2s2;
+                sum += qq < 2.0f ? std::exp(-qq) - 0.135335283f : 0.0f;
+              }
             }
           }
           density[order[i].second] = sum;
