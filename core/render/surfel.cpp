@@ -8,9 +8,11 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -157,24 +159,52 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
   // Quantise to 16 bits per axis of the cube [lo, lo + side] and sort by Morton code: a cell of
   // level j (side side/2^j) is then a run of equal code prefixes.
   const double to_q = 65535.0 / side;
-  std::vector<std::pair<uint64_t, uint32_t>> order;
-  order.reserve(b.finite);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!finite(i)) continue;
-    uint32_t q[4];
-    for (int k = 0; k < 4; ++k)
-      q[k] = static_cast<uint32_t>(std::clamp((double(pl[k][i]) - b.lo[k]) * to_q, 0.0, 65535.0));
-    order.emplace_back(morton4(q[0], q[1], q[2], q[3]), static_cast<uint32_t>(i));
-  }
+  // In blocks: each block's finite points, counted, then written from the block's offset, so
+  // that `order` lists them in index order as a serial loop would.
+  constexpr std::size_t kBlock = std::size_t{1} << 14;
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<std::size_t> block_at(blocks + 1, 0);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
+    std::size_t count = 0;
+    for (std::size_t i = bl * kBlock; i < std::min(n, (bl + 1) * kBlock); ++i) count += finite(i);
+    block_at[bl + 1] = count;
+  });
+  for (std::size_t bl = 0; bl < blocks; ++bl) block_at[bl + 1] += block_at[bl];
+  std::vector<std::pair<uint64_t, uint32_t>> order(b.finite);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
+    std::size_t at = block_at[bl];
+    for (std::size_t i = bl * kBlock; i < std::min(n, (bl + 1) * kBlock); ++i) {
+      if (!finite(i)) continue;
+      uint32_t q[4];
+      for (int k = 0; k < 4; ++k)
+        q[k] = static_cast<uint32_t>(std::clamp((double(pl[k][i]) - b.lo[k]) * to_q, 0.0, 65535.0));
+      order[at++] = {morton4(q[0], q[1], q[2], q[3]), static_cast<uint32_t>(i)};
+    }
+  });
   tbb::parallel_sort(order.begin(), order.end());
   const std::size_t m = order.size();
 
-  // The finest level whose occupied cells hold >= 4 candidates on average.
+  // The finest level whose occupied cells hold >= 4 candidates on average. A new cell of level j
+  // starts where a code differs from the previous one in its top j nibbles: one pass counts the
+  // codes by their first differing nibble.
+  using Nibbles = std::array<std::size_t, 16>;
+  const Nibbles first_diff = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(1, std::max<std::size_t>(m, 1), kBlock), Nibbles{},
+      [&](const tbb::blocked_range<std::size_t>& r, Nibbles acc) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          const uint64_t x = order[i].first ^ order[i - 1].first;
+          if (x) ++acc[static_cast<std::size_t>(63 - std::countl_zero(x)) / 4];
+        }
+        return acc;
+      },
+      [](Nibbles x, const Nibbles& y) {
+        for (std::size_t k = 0; k < 16; ++k) x[k] += y[k];
+        return x;
+      });
   int level = 0;
   for (int j = 16; j >= 1; --j) {
-    const int shift = 4 * (16 - j);
     std::size_t cells = 1;
-    for (std::size_t i = 1; i < m; ++i) cells += (order[i].first >> shift) != (order[i - 1].first >> shift);
+    for (int nib = 16 - j; nib < 16; ++nib) cells += first_diff[static_cast<std::size_t>(nib)];
     if (m >= 4 * kSubsample * cells) {
       level = j;
       break;
@@ -190,22 +220,25 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
   cell_begin.push_back(static_cast<uint32_t>(m));
   // Within each cell, the candidates first (stable: the order stays the Morton order).
   std::vector<uint32_t> cand_end(cells);
-  std::size_t total_candidates = 0;
-  {
-    std::vector<std::pair<uint64_t, uint32_t>> rest;
-    for (std::size_t c = 0; c < cells; ++c) {
-      rest.clear();
-      uint32_t at = cell_begin[c];
-      for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
-        const uint32_t p = order[i].second;
-        if (candidate(pl[0][p], pl[1][p], pl[2][p], pl[3][p])) order[at++] = order[i];
-        else rest.push_back(order[i]);
-      }
-      cand_end[c] = at;
-      total_candidates += at - cell_begin[c];
-      std::copy(rest.begin(), rest.end(), order.begin() + at);
-    }
-  }
+  const std::size_t total_candidates = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, cells, 256), std::size_t{0},
+      [&](const tbb::blocked_range<std::size_t>& r, std::size_t acc) {
+        std::vector<std::pair<uint64_t, uint32_t>> rest;
+        for (std::size_t c = r.begin(); c != r.end(); ++c) {
+          rest.clear();
+          uint32_t at = cell_begin[c];
+          for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
+            const uint32_t p = order[i].second;
+            if (candidate(pl[0][p], pl[1][p], pl[2][p], pl[3][p])) order[at++] = order[i];
+            else rest.push_back(order[i]);
+          }
+          cand_end[c] = at;
+          acc += at - cell_begin[c];
+          std::copy(rest.begin(), rest.end(), order.begin() + at);
+        }
+        return acc;
+      },
+      std::plus<>());
   if (total_candidates <= static_cast<std::size_t>(kSurfelNeighbours)) return;
   const float fraction = static_cast<float>(double(total_candidates) / double(m));
   CellTable table(cells);
@@ -267,8 +300,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
     // The occupied cells among the 3^4 around a cell, in the order of the offsets (the order of
     // the density sum), and the same cells nearest first (the order of the k-NN search).
     std::vector<uint32_t> near, by_distance;
-    std::vector<float> cell_gap;
-    std::vector<float> cand_gap, all_gap;  // per point: squared distance to each near cell's boxes
+    std::vector<float> cell_gap;  // squared distance from the cell's box to each near cell's box
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
       // The cell's integer coordinates, from its first point's code.
       const uint64_t code = order[cell_begin[c]].first;
@@ -298,18 +330,17 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
       std::sort(by_distance.begin(), by_distance.end(), [&](uint32_t a, uint32_t b) {
         return cell_gap[a] < cell_gap[b] || (cell_gap[a] == cell_gap[b] && a < b);
       });
-      cand_gap.resize(nn);
-      all_gap.resize(nn);
       for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
         const float x = s0[i], y = s1[i], z = s2[i], w = s3[i];
         const float p[4] = {x, y, z, w};
-        for (std::size_t j = 0; j < nn; ++j) cand_gap[j] = point_gap2(p, cand_box[near[j]]), all_gap[j] = point_gap2(p, all_box[near[j]]);
         float best[kSurfelNeighbours];
         std::fill(best, best + kSurfelNeighbours, h2);
         for (uint32_t jn : by_distance) {
           // Every candidate of the cell is at least this far: none would enter `best`.
-          if (cand_gap[jn] * kShrink >= best[kSurfelNeighbours - 1]) continue;
+          // Every candidate of this cell, and of the cells after it, is at least this far.
+          if (cell_gap[jn] * kShrink >= best[kSurfelNeighbours - 1]) break;
           const uint32_t at = near[jn];
+          if (point_gap2(p, cand_box[at]) * kShrink >= best[kSurfelNeighbours - 1]) continue;
           for (uint32_t ch = chunk_first[at]; ch < cand_chunk_end[at]; ++ch) {
             if (point_gap2(p, chunk_box[ch]) * kShrink >= best[kSurfelNeighbours - 1]) continue;
             for (uint32_t j = chunk_begin[ch], end = chunk_end(ch, at); j < end; ++j) {
@@ -334,8 +365,8 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
           // or point would only have added 0.
           float sum = 0;
           for (std::size_t jn = 0; jn < nn; ++jn) {
-            if (all_gap[jn] * kShrink * inv2s2 >= 2.0f) continue;
             const uint32_t at = near[jn];
+            if (cell_gap[jn] * kShrink * inv2s2 >= 2.0f || point_gap2(p, all_box[at]) * kShrink * inv2s2 >= 2.0f) continue;
             for (uint32_t ch = chunk_first[at]; ch < chunk_first[at + 1]; ++ch) {
               if (point_gap2(p, chunk_box[ch]) * kShrink * inv2s2 >= 2.0f) continue;
               for (uint32_t j = chunk_begin[ch], end = chunk_end(ch, at); j < end; ++j) {
