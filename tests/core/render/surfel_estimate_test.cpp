@@ -1,0 +1,176 @@
+// The surfel radius and density estimate (core/render/surfel.h, docs/DESIGN.md §5 "Surfels")
+// against a brute-force reference that follows the header's definition: the grid level and
+// cell side h from the Morton codes, the candidates by the hash of the coordinates' bits, the
+// k-th nearest candidate over all points (capped at h), the density sum over all points. The
+// radius must agree bit for bit (the k-th distance does not depend on the search order); the
+// density up to the rounding of a sum taken in another order.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "core/geom/point_set.h"
+#include "core/render/splat_points.h"
+#include "core/render/surfel.h"
+
+namespace surf4 {
+namespace {
+
+// The candidate rule of the estimate: a quarter of the points, by a hash of their bits.
+bool is_candidate(const float p[4]) {
+  uint32_t b[4];
+  std::memcpy(b, p, sizeof b);
+  uint64_t h = 0x9E3779B97F4A7C15ull;
+  for (uint32_t v : b) h = (h ^ v) * 0xBF58476D1CE4E5B9ull, h ^= h >> 29;
+  return (h >> 40) % 4 == 0;
+}
+
+uint64_t morton(const uint32_t q[4]) {
+  uint64_t code = 0;
+  for (int bit = 0; bit < 16; ++bit)
+    for (int k = 0; k < 4; ++k) code |= static_cast<uint64_t>((q[k] >> bit) & 1u) << (4 * bit + k);
+  return code;
+}
+
+struct Reference {
+  std::vector<float> radius, density;
+};
+
+Reference brute_force(const SplatPoints& P) {
+  const std::size_t n = P.count;
+  const float* pl[4] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data()};
+  Reference ref{std::vector<float>(n, 0.0f), std::vector<float>(n, 1.0f)};
+  std::vector<std::size_t> live;
+  std::array<float, 4> lo, hi;
+  lo.fill(std::numeric_limits<float>::infinity());
+  hi.fill(-std::numeric_limits<float>::infinity());
+  for (std::size_t i = 0; i < n; ++i) {
+    bool ok = true;
+    for (int k = 0; k < 4; ++k) ok = ok && std::isfinite(pl[k][i]);
+    if (!ok) continue;
+    live.push_back(i);
+    for (int k = 0; k < 4; ++k) lo[k] = std::min(lo[k], pl[k][i]), hi[k] = std::max(hi[k], pl[k][i]);
+  }
+  double side = 0;
+  for (int k = 0; k < 4; ++k) side = std::max(side, double(hi[k]) - double(lo[k]));
+  const std::size_t m = live.size();
+  std::vector<uint64_t> codes;
+  std::size_t candidates = 0;
+  for (std::size_t i : live) {
+    uint32_t q[4];
+    float p[4];
+    for (int k = 0; k < 4; ++k) {
+      q[k] = static_cast<uint32_t>(std::clamp((double(pl[k][i]) - lo[k]) * (65535.0 / side), 0.0, 65535.0));
+      p[k] = pl[k][i];
+    }
+    codes.push_back(morton(q));
+    candidates += is_candidate(p);
+  }
+  if (m < 2 || candidates <= static_cast<std::size_t>(kSurfelNeighbours)) return ref;
+  // The finest level whose occupied cells hold >= 4 candidates on average.
+  int level = 0;
+  for (int j = 16; j >= 1 && level == 0; --j) {
+    std::vector<uint64_t> prefixes;
+    for (uint64_t c : codes) prefixes.push_back(c >> (4 * (16 - j)));
+    std::sort(prefixes.begin(), prefixes.end());
+    const std::size_t cells = static_cast<std::size_t>(std::unique(prefixes.begin(), prefixes.end()) - prefixes.begin());
+    if (m >= 16 * cells) level = j;
+  }
+  const double h = side / double(1 << level);
+  const float h2 = static_cast<float>(h * h);
+  const float scale = std::sqrt(static_cast<float>(double(candidates) / double(m)) / float(kSurfelNeighbours));
+  auto rel = [&](std::size_t i, int k) { return pl[k][i] - lo[k]; };
+  auto dist2 = [&](std::size_t i, std::size_t j) {
+    const float dx = rel(j, 0) - rel(i, 0), dy = rel(j, 1) - rel(i, 1), dz = rel(j, 2) - rel(i, 2), dw = rel(j, 3) - rel(i, 3);
+    return ((dx * dx + dy * dy) + dz * dz) + dw * dw;
+  };
+  for (std::size_t i : live) {
+    std::vector<float> d;
+    for (std::size_t j : live) {
+      const float p[4] = {pl[0][j], pl[1][j], pl[2][j], pl[3][j]};
+      if (j != i && is_candidate(p)) d.push_back(dist2(i, j));
+    }
+    float dk = h2;
+    if (d.size() >= static_cast<std::size_t>(kSurfelNeighbours)) {
+      std::nth_element(d.begin(), d.begin() + (kSurfelNeighbours - 1), d.end());
+      dk = std::min(dk, d[kSurfelNeighbours - 1]);
+    }
+    const float radius = std::sqrt(dk) * scale;
+    ref.radius[i] = radius;
+    const float sigma = std::min(kDefaultSurfelScale * radius, 0.5f * static_cast<float>(h));
+    const float inv2s2 = sigma > 0 ? 1.0f / (2.0f * sigma * sigma) : 0.0f;
+    double sum = 0;
+    for (std::size_t j : live) {
+      const float q = dist2(i, j) * inv2s2;
+      if (q < 2.0f) sum += std::exp(-q) - 0.135335283f;
+    }
+    ref.density[i] = static_cast<float>(sum);
+  }
+  return ref;
+}
+
+// A torus in R4 (a 2-D sheet, the estimate's usual input), thickened a little, with a few
+// exact duplicates and non-finite points, in random order.
+PointSet noisy_torus(std::size_t n, uint64_t seed) {
+  PointSet ps;
+  ps.data.resize(n * 12);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi), noise(-0.01, 0.01);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u = angle(rng), v = angle(rng);
+    const float p[12] = {float(std::cos(u) + noise(rng)), float(std::sin(u)), float(std::cos(v)), float(std::sin(v) + noise(rng)),
+                         float(-std::sin(u)), float(std::cos(u)), 0.0f, 0.0f,
+                         0.0f, 0.0f, float(-std::sin(v)), float(std::cos(v))};
+    std::memcpy(ps.point(i), p, sizeof p);
+  }
+  for (std::size_t i = 0; i + 1 < n; i += 97) std::memcpy(ps.point(i + 1), ps.point(i), 4 * sizeof(float));
+  for (std::size_t i = 50; i < n; i += 501) ps.point(i)[i % 4] = std::numeric_limits<float>::quiet_NaN();
+  return ps;
+}
+
+TEST(SurfelEstimate, MatchesBruteForce) {
+  for (const std::size_t n : {std::size_t{1500}, std::size_t{6000}}) {
+    const SplatPoints P = make_splat_points(noisy_torus(n, 17 + n), {}, {});
+    std::vector<float> radius(P.count), density(P.count);
+    estimate_surfel_radii(P, radius.data(), density.data());
+    const Reference ref = brute_force(P);
+    std::size_t positive = 0;
+    for (std::size_t i = 0; i < P.count; ++i) {
+      ASSERT_EQ(radius[i], ref.radius[i]) << "n " << n << " point " << i;
+      ASSERT_NEAR(density[i], ref.density[i], 1e-5f * std::max(1.0f, ref.density[i])) << "n " << n << " point " << i;
+      positive += radius[i] > 0;
+    }
+    // Not a vacuous agreement: almost every point has a neighbourhood.
+    EXPECT_GT(positive, P.count * 9 / 10) << n;
+  }
+}
+
+// A cloud without a sheet (uniform in a 4-D box), small and large: the same agreement.
+TEST(SurfelEstimate, MatchesBruteForceOnAVolumeAndASmallSet) {
+  for (const std::size_t n : {std::size_t{400}, std::size_t{3000}}) {
+    PointSet ps;
+    ps.data.assign(n * 12, 0.0f);
+    std::mt19937_64 rng(n);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    for (std::size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 4; ++k) ps.point(i)[k] = u(rng);
+    const SplatPoints P = make_splat_points(ps, {}, {});
+    std::vector<float> radius(P.count), density(P.count);
+    estimate_surfel_radii(P, radius.data(), density.data());
+    const Reference ref = brute_force(P);
+    for (std::size_t i = 0; i < P.count; ++i) {
+      ASSERT_EQ(radius[i], ref.radius[i]) << "n " << n << " point " << i;
+      ASSERT_NEAR(density[i], ref.density[i], 1e-5f * std::max(1.0f, ref.density[i])) << "n " << n << " point " << i;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace surf4
