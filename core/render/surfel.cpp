@@ -47,36 +47,38 @@ struct Bounds {
   std::size_t finite = 0;
 };
 
-// Open addressing: Morton prefix of a cell -> its index among the occupied cells.
+// Open addressing: Morton prefix of a cell -> its index among the occupied cells (key and
+// value side by side, so that a lookup reads one cache line).
 class CellTable {
  public:
   explicit CellTable(std::size_t cells) {
     std::size_t size = 16;
     while (size < 2 * cells) size <<= 1;
     mask_ = size - 1;
-    keys_.assign(size, kEmpty);
-    values_.assign(size, 0);
+    slots_.assign(size, Slot{kEmpty, 0});
   }
   void insert(uint64_t key, uint32_t value) {
     std::size_t h = hash(key);
-    while (keys_[h] != kEmpty) h = (h + 1) & mask_;
-    keys_[h] = key;
-    values_[h] = value;
+    while (slots_[h].key != kEmpty) h = (h + 1) & mask_;
+    slots_[h] = Slot{key, value};
   }
   // The index of `key`, or -1.
   int64_t find(uint64_t key) const {
     for (std::size_t h = hash(key);; h = (h + 1) & mask_) {
-      if (keys_[h] == key) return values_[h];
-      if (keys_[h] == kEmpty) return -1;
+      if (slots_[h].key == key) return slots_[h].value;
+      if (slots_[h].key == kEmpty) return -1;
     }
   }
 
  private:
   static constexpr uint64_t kEmpty = ~uint64_t{0};
+  struct Slot {
+    uint64_t key;
+    uint64_t value;
+  };
   std::size_t hash(uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask_; }
   std::size_t mask_ = 0;
-  std::vector<uint64_t> keys_;
-  std::vector<uint32_t> values_;
+  std::vector<Slot> slots_;
 };
 
 // Whether a point is one of the candidates (about a quarter of the points): a hash of its
@@ -102,8 +104,17 @@ struct CellBox {
 // their rounding error before it is compared.
 constexpr float kShrink = 0.999f;
 
-// The points of a cell are searched in runs of this many (each run with its bounding box).
+// The points of a cell are searched in runs of this many, each run's distances one vector.
 constexpr uint32_t kChunk = 8;
+
+// kChunk floats, one vector (GCC's vector extension: lane by lane the scalar operations, same
+// rounding).
+using V8 = float __attribute__((vector_size(4 * kChunk)));
+inline V8 load8(const float* p) {
+  V8 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
 
 // The squared distance from p to the box (0 inside it; infinite for an empty box).
 inline float point_gap2(const float p[4], const CellBox& b) {
@@ -245,50 +256,26 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
   for (std::size_t c = 0; c < cells; ++c) table.insert(order[cell_begin[c]].first >> shift, static_cast<uint32_t>(c));
   // Positions in sorted order, relative to lo (cells' neighbours are then near in memory).
   std::vector<float> s[4];
-  for (int k = 0; k < 4; ++k) s[k].resize(m);
+  for (int k = 0; k < 4; ++k) s[k].resize(m + kChunk);  // past the end: read by the last run's vector, unused
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i)
       for (int k = 0; k < 4; ++k) s[k][i] = pl[k][order[i].second] - b.lo[k];
   });
-  // Each cell's points in chunks of kChunk (its candidates' chunks first, then the others', in
-  // the sorted order), with bounding boxes (in the sorted positions' coordinates) of each chunk,
-  // of each cell's candidates and of all its points: a chunk or cell whose box lies at least the
-  // current k-th distance (or 2σ) away from a point holds nothing that point's search would
-  // take, and is skipped.
-  std::vector<uint32_t> chunk_first(cells + 1), cand_chunk_end(cells);
-  for (std::size_t c = 0; c < cells; ++c) {
-    const uint32_t nc = cand_end[c] - cell_begin[c], nr = cell_begin[c + 1] - cand_end[c];
-    cand_chunk_end[c] = chunk_first[c] + (nc + kChunk - 1) / kChunk;
-    chunk_first[c + 1] = cand_chunk_end[c] + (nr + kChunk - 1) / kChunk;
-  }
-  const std::size_t chunks = chunk_first[cells];
-  std::vector<uint32_t> chunk_begin(chunks + 1);
-  std::vector<CellBox> chunk_box(chunks), cand_box(cells), all_box(cells);
+  // Each cell's bounding boxes (in the sorted positions' coordinates) of its candidates and of
+  // all its points: a cell whose box lies at least the current k-th distance (or 2σ) away from a
+  // point holds nothing that point's search would take, and is skipped.
+  std::vector<CellBox> cand_box(cells), all_box(cells);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 256), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
       CellBox cb, ab;
-      uint32_t at = chunk_first[c];
-      for (int part = 0; part < 2; ++part) {
-        const uint32_t from = part == 0 ? cell_begin[c] : cand_end[c], to = part == 0 ? cand_end[c] : cell_begin[c + 1];
-        for (uint32_t i0 = from; i0 < to; i0 += kChunk, ++at) {
-          CellBox bx;
-          chunk_begin[at] = i0;
-          for (uint32_t i = i0; i < std::min(to, i0 + kChunk); ++i)
-            for (int k = 0; k < 4; ++k) bx.lo[k] = std::min(bx.lo[k], s[k][i]), bx.hi[k] = std::max(bx.hi[k], s[k][i]);
-          chunk_box[at] = bx;
-          CellBox& into = part == 0 ? cb : ab;
-          for (int k = 0; k < 4; ++k) into.lo[k] = std::min(into.lo[k], bx.lo[k]), into.hi[k] = std::max(into.hi[k], bx.hi[k]);
-        }
+      for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
+        CellBox& bx = i < cand_end[c] ? cb : ab;
+        for (int k = 0; k < 4; ++k) bx.lo[k] = std::min(bx.lo[k], s[k][i]), bx.hi[k] = std::max(bx.hi[k], s[k][i]);
       }
       for (int k = 0; k < 4; ++k) ab.lo[k] = std::min(ab.lo[k], cb.lo[k]), ab.hi[k] = std::max(ab.hi[k], cb.hi[k]);
       cand_box[c] = cb, all_box[c] = ab;
     }
   });
-  chunk_begin[chunks] = static_cast<uint32_t>(m);
-  // A chunk ends where the next begins, except a cell's last candidate chunk (at cand_end).
-  auto chunk_end = [&](uint32_t ch, uint32_t cell) {
-    return ch + 1 == cand_chunk_end[cell] ? cand_end[cell] : chunk_begin[ch + 1];
-  };
   const int top = (1 << level) - 1;
   const float h2 = static_cast<float>(h * h);
   const float inv_sqrt_k = std::sqrt(fraction / static_cast<float>(kSurfelNeighbours));
@@ -336,23 +323,28 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
         float best[kSurfelNeighbours];
         std::fill(best, best + kSurfelNeighbours, h2);
         for (uint32_t jn : by_distance) {
-          // Every candidate of the cell is at least this far: none would enter `best`.
           // Every candidate of this cell, and of the cells after it, is at least this far.
           if (cell_gap[jn] * kShrink >= best[kSurfelNeighbours - 1]) break;
           const uint32_t at = near[jn];
           if (point_gap2(p, cand_box[at]) * kShrink >= best[kSurfelNeighbours - 1]) continue;
-          for (uint32_t ch = chunk_first[at]; ch < cand_chunk_end[at]; ++ch) {
-            if (point_gap2(p, chunk_box[ch]) * kShrink >= best[kSurfelNeighbours - 1]) continue;
-            for (uint32_t j = chunk_begin[ch], end = chunk_end(ch, at); j < end; ++j) {
-              const float dx = s0[j] - x, dy = s1[j] - y, dz = s2[j] - z, dw = s3[j] - w;
-              const float d2 = ((dx * dx + dy * dy) + dz * dz) + dw * dw;
-              if (d2 >= best[kSurfelNeighbours - 1] || j == i) continue;
+          for (uint32_t jb = cell_begin[at]; jb < cand_end[at]; jb += kChunk) {
+            // The squared distances of kChunk candidates as one vector (lanes past the end unused).
+            const uint32_t len = std::min(kChunk, cand_end[at] - jb);
+            const V8 dx = load8(s0 + jb) - x, dy = load8(s1 + jb) - y, dz = load8(s2 + jb) - z, dw = load8(s3 + jb) - w;
+            const V8 d2 = ((dx * dx + dy * dy) + dz * dz) + dw * dw;
+            unsigned bits = 0;
+            for (int t = 0; t < 8; ++t) bits |= (d2[t] < best[kSurfelNeighbours - 1] ? 1u : 0u) << t;
+            bits &= (1u << len) - 1u;
+            if (i >= jb && i < jb + len) bits &= ~(1u << (i - jb));
+            for (; bits; bits &= bits - 1u) {
+              const float v = d2[std::countr_zero(bits)];
+              if (v >= best[kSurfelNeighbours - 1]) continue;
               int k = kSurfelNeighbours - 1;
-              while (k > 0 && best[k - 1] > d2) {
+              while (k > 0 && best[k - 1] > v) {
                 best[k] = best[k - 1];
                 --k;
               }
-              best[k] = d2;
+              best[k] = v;
             }
           }
         }
@@ -367,13 +359,15 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
           for (std::size_t jn = 0; jn < nn; ++jn) {
             const uint32_t at = near[jn];
             if (cell_gap[jn] * kShrink * inv2s2 >= 2.0f || point_gap2(p, all_box[at]) * kShrink * inv2s2 >= 2.0f) continue;
-            for (uint32_t ch = chunk_first[at]; ch < chunk_first[at + 1]; ++ch) {
-              if (point_gap2(p, chunk_box[ch]) * kShrink * inv2s2 >= 2.0f) continue;
-              for (uint32_t j = chunk_begin[ch], end = chunk_end(ch, at); j < end; ++j) {
-                const float dx = s0[j] - x, dy = s1[j] - y, dz = s2[j] - z, dw = s3[j] - w;
-                const float qq = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv2s2;
-                sum += qq < 2.0f ? std::exp(-qq) - 0.135335283f : 0.0f;
-              }
+            for (uint32_t jb = cell_begin[at]; jb < cell_begin[at + 1]; jb += kChunk) {
+              const uint32_t len = std::min(kChunk, cell_begin[at + 1] - jb);
+              const V8 dx = load8(s0 + jb) - x, dy = load8(s1 + jb) - y, dz = load8(s2 + jb) - z, dw = load8(s3 + jb) - w;
+              const V8 qq = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv2s2;
+              unsigned bits = 0;
+              for (int t = 0; t < 8; ++t) bits |= (qq[t] < 2.0f ? 1u : 0u) << t;
+              bits &= (1u << len) - 1u;
+              // The points at 2σ or more add 0: only the others are added, in their order.
+              for (; bits; bits &= bits - 1u) sum += std::exp(-qq[std::countr_zero(bits)]) - 0.135335283f;
             }
           }
           density[order[i].second] = sum;
