@@ -1,4 +1,6 @@
-// The surfel radius estimate: k nearest neighbours in R4 on a Morton-ordered uniform grid.
+// The surfel radius estimate: k nearest neighbours in R4 on a Morton-ordered uniform grid. Each
+// point looks at the occupied cells of its 3^4 only as far as their bounding boxes allow (a cell
+// that cannot change the k-th distance or add to the density sum is skipped), 8 points at a time.
 #include "core/render/surfel.h"
 
 #include <tbb/blocked_range.h>
@@ -110,10 +112,12 @@ constexpr uint32_t kChunk = 8;
 // kChunk floats, one vector (GCC's vector extension: lane by lane the scalar operations, same
 // rounding).
 using V8 = float __attribute__((vector_size(4 * kChunk)));
-inline V8 load8(const float* p) {
-  V8 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
+
+// The offsets p[0..kChunk) − x of one coordinate (through references: a vector argument or
+// result would depend on the target's vector ABI).
+inline void offsets8(V8& out, const float* p, float x) {
+  std::memcpy(&out, p, sizeof out);
+  out -= x;
 }
 
 // The squared distance from p to the box (0 inside it; infinite for an empty box).
@@ -330,7 +334,8 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
           for (uint32_t jb = cell_begin[at]; jb < cand_end[at]; jb += kChunk) {
             // The squared distances of kChunk candidates as one vector (lanes past the end unused).
             const uint32_t len = std::min(kChunk, cand_end[at] - jb);
-            const V8 dx = load8(s0 + jb) - x, dy = load8(s1 + jb) - y, dz = load8(s2 + jb) - z, dw = load8(s3 + jb) - w;
+            V8 dx, dy, dz, dw;
+            offsets8(dx, s0 + jb, x), offsets8(dy, s1 + jb, y), offsets8(dz, s2 + jb, z), offsets8(dw, s3 + jb, w);
             const V8 d2 = ((dx * dx + dy * dy) + dz * dz) + dw * dw;
             unsigned bits = 0;
             for (int t = 0; t < 8; ++t) bits |= (d2[t] < best[kSurfelNeighbours - 1] ? 1u : 0u) << t;
@@ -361,7 +366,8 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
             if (cell_gap[jn] * kShrink * inv2s2 >= 2.0f || point_gap2(p, all_box[at]) * kShrink * inv2s2 >= 2.0f) continue;
             for (uint32_t jb = cell_begin[at]; jb < cell_begin[at + 1]; jb += kChunk) {
               const uint32_t len = std::min(kChunk, cell_begin[at + 1] - jb);
-              const V8 dx = load8(s0 + jb) - x, dy = load8(s1 + jb) - y, dz = load8(s2 + jb) - z, dw = load8(s3 + jb) - w;
+              V8 dx, dy, dz, dw;
+              offsets8(dx, s0 + jb, x), offsets8(dy, s1 + jb, y), offsets8(dz, s2 + jb, z), offsets8(dw, s3 + jb, w);
               const V8 qq = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv2s2;
               unsigned bits = 0;
               for (int t = 0; t < 8; ++t) bits |= (qq[t] < 2.0f ? 1u : 0u) << t;
