@@ -39,6 +39,7 @@
 #include "core/shade/shading.h"
 #include "core/util/number_text.h"
 #include "gl/renderer_factory.h"
+#include "pipeline/overlay.h"
 
 namespace surf4::viewer {
 
@@ -455,6 +456,8 @@ class Viewer {
   void apply_prepared(std::unique_ptr<Prepared> p);
   void sync_prepared();
   void render_frame(bool full_quality, double* ms_render);
+  // Uploads a frame, with the scene's picture aids (colour bar, axes) drawn over a copy of it.
+  void show(const Image& image);
   void build_panel();
   void on_key(int key, int mods);
   void on_mouse_button(int button, int action, int mods);
@@ -499,6 +502,7 @@ class Viewer {
   std::unique_ptr<Renderer> full_renderer_;  // the splatter's full-quality frames (FullFrame)
   FullFrame full_;
   Image frame_;
+  Image aided_;  // the frame with the picture aids, when the scene asks for them
   int dragging_ = -1, drag_mods_ = 0;
   double last_x_ = 0, last_y_ = 0, press_x_ = 0, press_y_ = 0, cursor_x_ = 0, cursor_y_ = 0;
   bool moved_since_press_ = false;
@@ -641,6 +645,21 @@ void Viewer::render_frame(bool full_quality, double* ms_render) {
   const auto t0 = Clock::now();
   render_thread_->run([&] { renderer_->draw_into(u, settings, frame_); });
   *ms_render = ms_between(t0, Clock::now());
+}
+
+void Viewer::show(const Image& image) {
+  if (!scene_.colorbar && !scene_.axes) {
+    texture_->upload(image);
+    return;
+  }
+  aided_ = image;
+  try {
+    draw_overlays(aided_, overlay_request(scene_, prepared_->scene), scene_view(scene_, *prepared_->points));
+  } catch (const Error& e) {
+    std::fprintf(stderr, "surf4: %s (the picture aids are off)\n", e.what());
+    scene_.colorbar = scene_.axes = false;
+  }
+  texture_->upload(aided_);
 }
 
 void Viewer::set_rotation(const Mat4d& R) {
@@ -1004,6 +1023,9 @@ void Viewer::build_panel() {
       for (int c = 0; c < 4; ++c) scene_.background[c] = bg[c];
       settings = true;
     }
+    if (ImGui::Checkbox("colour bar", &scene_.colorbar)) settings = true;
+    ImGui::SameLine();
+    if (ImGui::Checkbox("4-D axes", &scene_.axes)) settings = true;
     ImGui::TextWrapped("%s", renderer_description_.c_str());
   }
   if (picked_ && ImGui::CollapsingHeader("Picked point", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -1119,7 +1141,7 @@ void Viewer::run() {
       uint64_t version = 0;
       const Image& image = full_.take(&version, &ms_render);
       if (version == version_) {
-        texture_->upload(image);
+        show(image);
         drew = true;
       } else {
         need_full_ = true;  // the view changed meanwhile
@@ -1128,7 +1150,7 @@ void Viewer::run() {
     if (moving && dirty_) {
       render_frame(false, &ms_render);
       const auto t_upload = Clock::now();
-      texture_->upload(frame_);
+      show(frame_);
       upload_ms_.push_back(ms_between(t_upload, Clock::now()));
       need_full_ = true;
       dirty_ = false;
@@ -1139,7 +1161,7 @@ void Viewer::run() {
         full_.start(*full_renderer_, prepared_->scene.uniforms(view), prepared_->scene.settings, version_);
       } else {
         render_frame(true, &ms_render);
-        texture_->upload(frame_);
+        show(frame_);
         drew = true;
       }
       need_full_ = false;
