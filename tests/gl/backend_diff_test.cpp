@@ -20,39 +20,6 @@ std::string describe(const ImageComparison& c) {
   return b;
 }
 
-shade::Illumination light(double ia, double ks, double ki, double kb) { return shade::Illumination{ia, ks, ki, kb}; }
-
-std::vector<BackendScene> suite() {
-  std::vector<BackendScene> s;
-  auto add = [&](BackendScene scene) { s.push_back(std::move(scene)); };
-  add({.name = "a_over_size1"});
-  add({.name = "a_over_size3", .point_size = 3});
-  add({.name = "a_add_size1", .composite = Composite::Add});
-  add({.name = "a_max_size3", .composite = Composite::Max, .point_size = 3});
-  add({.name = "a_over_size2", .point_size = 2});
-  // Without boundary (D = none, fb = 1), presets with other shapes.
-  add({.name = "d_over_noboundary", .preset = "d", .depth = 20, .box_boundary = false});
-  add({.name = "c_add_size3_noboundary", .preset = "c", .composite = Composite::Add, .point_size = 3, .box_boundary = false});
-  add({.name = "b_max_size1", .preset = "b", .depth = 20, .composite = Composite::Max});
-  // Non-trivial angles in every plane.
-  add({.name = "f_over_wild_angles", .preset = "f", .angles = {73, -41, 12.5, 160, -95, 33.3}, .transfer = "sqrt(x^2 + y^2)", .colormap = "viridis"});
-  // Each illumination term alone: I = Ia; I = Is (fs = fb = 1); I = fs (Is = 1); I = fb.
-  add({.name = "term_ambient_only", .preset = "b", .light = light(0.8, 2, 0, 2)});
-  add({.name = "term_specular_only", .preset = "k", .light = light(0, 3, 1e6, 0), .box_boundary = false});
-  add({.name = "term_silhouette_only", .preset = "k", .light = light(0, 0, 2, 0), .box_boundary = false});
-  add({.name = "term_boundary_only", .preset = "a", .light = light(0, 0, 1e6, 1.5)});
-  // A cyclic colormap over a phase.
-  add({.name = "e_hsv_phase", .preset = "e", .angles = {10, 50, -20, 35, 5, -60}, .transfer = "atan2(z, w)", .colormap = "hsv"});
-  // Domain colouring: the enhanced phase portrait of a complex value, with and without steps.
-  add({.name = "e_domain_colouring", .preset = "e", .angles = {10, 50, -20, 35, 5, -60}, .domain_colouring = "u"});
-  add({.name = "c_domain_colouring_steps", .preset = "c", .composite = Composite::Add, .point_size = 2,
-       .colormap = "hsv", .domain_colouring = "u*v - 0.3", .domain_steps = 8});
-  // Float output (EXR): over and add without the 8-bit quantisation.
-  add({.name = "fig1_over_float", .preset = "fig1", .format = Image::Format::RGBAF32});
-  add({.name = "a_add_float_size3", .composite = Composite::Add, .point_size = 3, .format = Image::Format::RGBAF32});
-  return s;
-}
-
 class BackendDiff : public ::testing::TestWithParam<BackendScene> {};
 
 TEST_P(BackendDiff, GlMatchesSplatter) {
@@ -85,7 +52,7 @@ TEST_P(BackendDiff, FloatOutputIsBitIdenticalOnLlvmpipe) {
   EXPECT_EQ(differing, 0u) << "float values that differ, of " << raster.rgbaf.size();
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, BackendDiff, ::testing::ValuesIn(suite()),
+INSTANTIATE_TEST_SUITE_P(Scenes, BackendDiff, ::testing::ValuesIn(backend_suite()),
                          [](const ::testing::TestParamInfo<BackendScene>& info) { return info.param.name; });
 
 // The check must see real errors: GL rendered with one change, the splatter without.
