@@ -94,12 +94,16 @@ std::string suite_report(const std::vector<SuiteSceneResult>& results, const std
 
 void run_suite(const DiffArgs& a, const CLI::App& cmd) {
   const std::set<std::string> allowed{"--suite", "--gl-context", "--output", "--report", "--gain", "--gl-angle-offset", "--help"};
-  for (const CLI::Option* o : cmd.get_options()) {
+  // The command's own options and those of its option groups (the scene's sections).
+  std::vector<const CLI::Option*> options = cmd.get_options();
+  for (const CLI::App* g : cmd.get_subcommands([](const CLI::App* sub) { return sub->get_name().empty(); }))
+    for (const CLI::Option* o : g->get_options()) options.push_back(o);
+  for (const CLI::Option* o : options) {
     if (o->count() == 0) continue;
     const std::string name = o->get_lnames().empty() ? "-" + o->get_snames().front() : "--" + o->get_lnames().front();
     if (allowed.count(name)) continue;
-    throw UsageError(name + ": --suite renders the suite's own scenes; it takes only --gl-context, -o, --report "
-                     "and --gain");
+    throw UsageError(name + ": --suite renders the suite's own scenes; it takes only --gl-context, -o, --report, "
+                     "--gain and --gl-angle-offset");
   }
   if (!(a.gain > 0.0f) || !std::isfinite(a.gain)) throw UsageError("--gain: must be a positive number");
   if (!std::isfinite(a.gl_angle_offset)) throw UsageError("--gl-angle-offset: must be a finite number of degrees");

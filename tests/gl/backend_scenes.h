@@ -24,7 +24,7 @@ using PreparedScene = SuiteFrame;
 // Sampled point sets by (preset, depth), kept for the whole test run.
 inline const PointSet& sampled(const std::string& preset, int depth) {
   static SuiteSamples cache;
-  return cache.get(BackendScene{.preset = preset, .depth = depth});
+  return cache.get(BackendScene{.name = "", .preset = preset, .depth = depth});
 }
 
 inline PreparedScene prepare(const BackendScene& s) { return prepare_suite_frame(s, sampled(s.preset, s.depth)); }
