@@ -39,6 +39,7 @@
 #include "core/shade/shading.h"
 #include "core/util/number_text.h"
 #include "gl/renderer_factory.h"
+#include "pipeline/backend_suite.h"
 
 namespace surf4::viewer {
 
@@ -350,6 +351,62 @@ class BackgroundJob {
 
 // One scripted input: at `seconds` after the window opened (or after `frames` drawn frames),
 // do `action` ("set OPTION VALUE", "key NAME", "pick X Y", "save", "quit").
+// The panel's "Cross-check the GPU": the two-backend suite (pipeline/backend_suite.h, what
+// `surf4 diff --suite` runs) on a thread of its own, with a GL renderer of its own on the
+// viewer's --gl-context, against the splatter; the summary shows in the panel.
+class CrossCheck {
+ public:
+  ~CrossCheck() {
+    cancel_ = true;
+    if (worker_.joinable()) worker_.join();
+  }
+  bool running() const { return running_; }
+  void start(GlContextKind kind) {
+    if (running_) return;
+    if (worker_.joinable()) worker_.join();
+    running_ = true;
+    set("cross-check: starting");
+    worker_ = std::thread([this, kind] {
+      std::string text;
+      try {
+        const std::unique_ptr<Renderer> gl = make_renderer(Backend::Gl, kind);
+        const std::size_t total = backend_suite().size();
+        std::size_t done = 0, passed = 0;
+        std::string failed;
+        run_backend_suite(*gl, 0.0, [&](const SuiteSceneResult& r) {
+          if (cancel_) throw JobCancelled{};
+          ++done, passed += r.pass;
+          if (!r.pass) failed += " " + r.name;
+          set("cross-check: " + std::to_string(done) + " of " + std::to_string(total) + " scenes");
+        });
+        text = passed == done ? "cross-check: all " + std::to_string(done) + " scenes PASS on " + gl->description()
+                              : "cross-check: " + std::to_string(done - passed) + " of " + std::to_string(done) +
+                                    " scenes FAIL on " + gl->description() + ":" + failed;
+      } catch (const JobCancelled&) {
+        text = "cross-check: cancelled";
+      } catch (const std::exception& e) {
+        text = std::string("cross-check: ") + e.what();
+      }
+      set(text);
+      running_ = false;
+    });
+  }
+  std::string summary() {
+    std::lock_guard lock(mutex_);
+    return summary_;
+  }
+
+ private:
+  void set(const std::string& text) {
+    std::lock_guard lock(mutex_);
+    summary_ = text;
+  }
+  std::thread worker_;
+  std::atomic<bool> running_{false}, cancel_{false};
+  std::mutex mutex_;
+  std::string summary_;
+};
+
 struct ScriptStep {
   double seconds = 0;
   std::string action;
@@ -489,6 +546,7 @@ class Viewer {
   std::unique_ptr<Prepared> prepared_;
   BackgroundJob job_;
   std::string job_error_;
+  CrossCheck cross_check_;
 
   Mat4d rotation_ = identity4();
   Angles spin_base_{};
@@ -1005,6 +1063,10 @@ void Viewer::build_panel() {
       settings = true;
     }
     ImGui::TextWrapped("%s", renderer_description_.c_str());
+    if (ImGui::Button(cross_check_.running() ? "Cross-checking the GPU..." : "Cross-check the GPU") && !cross_check_.running())
+      cross_check_.start(options_.gl_context);
+    const std::string check = cross_check_.summary();
+    if (!check.empty()) ImGui::TextWrapped("%s", check.c_str());
   }
   if (picked_ && ImGui::CollapsingHeader("Picked point", ImGuiTreeNodeFlags_DefaultOpen)) {
     const PickResult& r = *picked_;
