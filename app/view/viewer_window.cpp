@@ -353,7 +353,8 @@ class BackgroundJob {
 // do `action` ("set OPTION VALUE", "key NAME", "pick X Y", "save", "quit").
 // The panel's "Cross-check the GPU": the two-backend suite (pipeline/backend_suite.h, what
 // `surf4 diff --suite` runs) on a thread of its own, with a GL renderer of its own on the
-// viewer's --gl-context, against the splatter; the summary shows in the panel.
+// viewer's --gl-context, against the splatter; the summary shows in the panel and goes to
+// stderr. The script action `cross-check` presses the button (`await` waits for the result).
 class CrossCheck {
  public:
   ~CrossCheck() {
@@ -388,6 +389,7 @@ class CrossCheck {
         text = std::string("cross-check: ") + e.what();
       }
       set(text);
+      std::fprintf(stderr, "surf4 view: %s\n", text.c_str());
       running_ = false;
     });
   }
@@ -897,6 +899,8 @@ void Viewer::run_script_step(const std::string& action) {
     pick(x, y);
   } else if (verb == "capture") {
     capture_path_ = rest;
+  } else if (verb == "cross-check") {
+    cross_check_.start(options_.gl_context);
   } else if (verb == "record") {
     std::istringstream rs(rest);
     rs >> record_path_ >> record_frames_;
@@ -924,7 +928,7 @@ void Viewer::run_script_step(const std::string& action) {
     }
     throw UsageError("--script: unknown option '" + option + "'");
   } else {
-    throw UsageError("--script: unknown action '" + action + "' (set, transfer, pick, save, capture, record, await, quit)");
+    throw UsageError("--script: unknown action '" + action + "' (set, transfer, pick, save, capture, record, cross-check, await, quit)");
   }
 }
 
@@ -1133,7 +1137,7 @@ void Viewer::run() {
     while (script_next_ < script_.size() && script_[script_next_].seconds <= t) {
       if (script_[script_next_].action == "await") {
         const bool frame_pending = !options_.spin && (dirty_ || need_full_ || full_.busy());
-        if (job_.running() || frame_pending || !record_path_.empty()) break;
+        if (job_.running() || frame_pending || !record_path_.empty() || cross_check_.running()) break;
         ++script_next_;
         continue;
       }

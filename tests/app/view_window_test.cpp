@@ -19,6 +19,7 @@
 #include "core/scene/scene.h"
 #include "core/view/view.h"
 #include "gl/image_diff.h"
+#include "pipeline/backend_suite.h"
 #include "tests/support/cli_run.h"
 
 #ifndef SURF4_VIEWER_WINDOW
@@ -215,6 +216,20 @@ TEST(ViewWindow, ResamplingWhileSpinningKeepsFramesComingAndEndsWithTheNewPoints
   std::smatch n;
   ASSERT_TRUE(std::regex_search(r.out, n, std::regex("\"points\": (\\d+)"))) << r.out;
   EXPECT_EQ(m[3].str(), n[1].str()) << "the new point count";
+}
+
+TEST(ViewWindow, TheGpuCrossCheckRunsTheTwoBackendSuite) {
+  SKIP_WITHOUT_X();
+  const std::string dir = surf4::test::fresh_folder("view_test", "cross_check");
+  {
+    std::ofstream sc(dir + "/script.txt");
+    sc << "0.1 cross-check\n0.2 await\n0.3 quit\n";
+  }
+  const Session s = run_view(dir, std::string(kSurface) + " --script " + dir + "/script.txt", "");
+  ASSERT_EQ(s.status, 0) << s.err;
+  const std::size_t n = surf4::backend_suite().size();
+  EXPECT_NE(s.err.find("surf4 view: cross-check: all " + std::to_string(n) + " scenes PASS on llvmpipe"), std::string::npos)
+      << s.err;
 }
 
 TEST(ViewWindow, ATransferWithASyntaxErrorLeavesTheOldOneAndShowsTheCaret) {
