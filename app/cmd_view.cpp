@@ -71,7 +71,8 @@ const CommandRegistration kView{{
           ->check(CLI::Range(0, 100000000));
       cmd.add_option("--script", a->viewer.script,
                      "replay input from a file: lines 'SECONDS ACTION', ACTION one of 'set --OPTION VALUE', "
-                     "'transfer EXPR', 'pick X Y', 'save', 'quit'");
+                     "'transfer EXPR', 'pick X Y', 'save', 'capture FILE.png', 'record FILE.gif N', "
+                     "'cross-check', 'await' (until background work is done), 'quit'");
       cmd.callback([a] { run_view(*a); });
     }}};
 
