@@ -292,7 +292,10 @@ SURF4_FN vec4 surf4_shade(vec4 v1, vec4 v2, float t, float D, Surf4Shading s SUR
 // about 2·√½ ≈ 1.4 px wide out to its truncation (q = 4, below), so no point vanishes. σ² is
 // capped so that σ·(pixels per unit) <= 30 px (an isolated point with a huge radius stays a
 // splat of <= 61 px half-width, inside every GL point-size limit). A zero frame (degenerate,
-// docs/DESIGN.md §6) gives J = 0: the low-pass alone.
+// docs/DESIGN.md §6) gives J = 0: the low-pass alone. The fourth component is the disc's own
+// √det(σ²·J·Jᵀ) = σ²·|det J| in px² (its projected size before the low-pass), at least
+// 1/64 px² (so an edge-on or degenerate disc keeps a positive weight): surf4_surfel_conic
+// uses it to keep each footprint's integral that of the unfiltered disc.
 SURF4_FN vec4 surf4_surfel_covariance(vec4 v1, vec4 v2, float sigma, Surf4View v, vec2 half_size) {
   SURF4_PRECISE float sx = v.ndc_scale.x * half_size.x;
   SURF4_PRECISE float sy = v.ndc_scale.y * half_size.y;
@@ -306,21 +309,30 @@ SURF4_FN vec4 surf4_surfel_covariance(vec4 v1, vec4 v2, float sigma, Surf4View v
   SURF4_PRECISE float vxx = s2 * (j11 * j11 + j12 * j12) + 0.5f;
   SURF4_PRECISE float vxy = s2 * (j11 * j21 + j12 * j22);
   SURF4_PRECISE float vyy = s2 * (j21 * j21 + j22 * j22) + 0.5f;
-  return vec4(vxx, vxy, vyy, 0.0f);
+  SURF4_PRECISE float det_j = j11 * j22 - j12 * j21;
+  SURF4_PRECISE float own = s2 * surf4_abs(det_j);
+  float own_floored = surf4_select(own, 0.015625f, own < 0.015625f);
+  return vec4(vxx, vxy, vyy, own_floored);
 }
 
-// The conic of a covariance and the point's weight: vec4(a, 2b, c, weight) with
-// [a b; b c] = V⁻¹ and `weight` the point's share of its sheet, 1/(sampling density around it)
-// normalised to a mean of 1 (core/render/surfel.h): it makes one sheet's weights sum to about
-// the same everywhere, so that `mean` blends overlapping sheets without mottling. det V >= ¼
-// (the low-pass), so the division is safe.
+// The conic of a covariance and the point's weight: vec4(a, 2b, c, A·k) with [a b; b c] = V⁻¹,
+// A = `weight`, the point's share of its sheet, 1/(sampling density around it) normalised to a
+// mean of 1 (core/render/surfel.h): it makes one sheet's weights sum to about the same
+// everywhere, so that `mean` blends overlapping sheets without mottling; and k = cov.w/√det V
+// (EWA's normalisation): the low-pass spreads the disc's weight over a wider footprint instead
+// of adding to it, so the footprint's integral is that of the disc alone and a sheet's sum per
+// pixel is the same at every image size. Without k, where the low-pass dominates (small images,
+// dense points) each weight's integral grows by √det V/cov.w, which differs between neighbours
+// in R⁴ (their σ and frames differ) and breaks the partition of unity: the overlaps of sheets
+// turn to a pixel-sized grain. det V >= ¼ (the low-pass), so the divisions are safe.
 SURF4_FN vec4 surf4_surfel_conic(vec4 cov, float weight) {
   SURF4_PRECISE float det = cov.x * cov.z - cov.y * cov.y;
   SURF4_PRECISE float inv = 1.0f / det;
   SURF4_PRECISE float a = cov.z * inv;
   SURF4_PRECISE float b2 = -2.0f * cov.y * inv;
   SURF4_PRECISE float c = cov.x * inv;
-  return vec4(a, b2, c, weight);
+  SURF4_PRECISE float k = cov.w / sqrt(det);
+  return vec4(a, b2, c, weight * k);
 }
 
 // The weight at offset d (pixel centre − the point's window position) of a footprint with

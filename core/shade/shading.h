@@ -11,6 +11,7 @@ namespace surf4::shade {
 
 using glm::floatBitsToInt;
 using glm::intBitsToFloat;
+using glm::sqrt;
 using glm::vec2;
 using glm::vec4;
 
