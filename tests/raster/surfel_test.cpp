@@ -163,6 +163,38 @@ TEST(Surfel, BlockRasterCoversExactlyThePixelsOfPositiveWeight) {
   }
 }
 
+// EWA's normalisation: the low-pass spreads a disc's weight instead of adding to it, so the
+// weight summed over the pixels is that of the unfiltered disc, σ²·|det J| up to a constant,
+// from discs far below a pixel (the low-pass alone sets the footprint) to discs of many
+// pixels, face on or tilted. Without it a sub-pixel disc's sum would be √det V/(σ²|det J|)
+// times too large: a pixel-sized grain where sheets of different σ overlap under mean.
+TEST(SurfelWeight, PixelSumIsTheUnfilteredDiscsAtEveryFootprintSize) {
+  shade::Surf4View view;
+  view.m1 = shade::vec4(1, 0, 0, 0);
+  view.m2 = shade::vec4(0, 1, 0, 0);
+  view.center = shade::vec4(0, 0, 0, 0);
+  view.ndc_scale = shade::vec2(1, 1);
+  const shade::vec2 half(64.0f, 64.0f);  // 64 pixels per unit
+  const float c = 0.5f * std::sqrt(0.5f);
+  const shade::vec4 tilted(c, c, std::sqrt(1.0f - 2.0f * c * c), 0.0f);
+  std::vector<double> ratio;
+  for (const shade::vec4& v1 : {shade::vec4(1, 0, 0, 0), tilted})
+    for (float sigma_px : {0.05f, 0.2f, 2.0f, 6.0f}) {
+      const shade::vec4 cov = shade::surf4_surfel_covariance(v1, shade::vec4(0, 1, 0, 0), sigma_px / 64.0f, view, half);
+      const shade::vec4 conic = shade::surf4_surfel_conic(cov, 1.0f);
+      double sum = 0;
+      for (int y = -40; y <= 40; ++y)
+        for (int x = -40; x <= 40; ++x)
+          sum += shade::surf4_surfel_weight(shade::vec2(x + 0.37f, y - 0.21f), conic);
+      const double own = double(sigma_px) * sigma_px * std::abs(double(v1.x));  // σ²·|det J| in px²
+      EXPECT_NEAR(cov.w, std::max(own, 1.0 / 64.0), 1e-4 * own + 1e-7) << sigma_px;
+      if (own >= 1.0 / 64.0) ratio.push_back(sum / own);
+    }
+  ASSERT_GE(ratio.size(), 4u);
+  const auto [lo, hi] = std::minmax_element(ratio.begin(), ratio.end());
+  EXPECT_LT(*hi / *lo, 1.05) << *lo << " .. " << *hi;
+}
+
 // The Clifford torus at random parameters (bench/bench_points.h's generator).
 PointSet torus(std::size_t n, uint64_t seed) {
   PointSet ps;
