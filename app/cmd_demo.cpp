@@ -65,8 +65,9 @@ void run_demo(const DemoArgs& a) {
     RenderTimings rt;
     Image im = render_points(s, points, Image::Format::RGBA8, &rt);
     const std::string path = (fs::path(a.folder) / (std::string(look.preset) + ".png")).string();
-    std::fprintf(stderr, "surf4: %-4s %8zu points, sampled in %6.0f ms, rendered in %5.1f ms\n", s.preset.c_str(),
-                 points.size(), st.ms_sample, rt.ms_render);
+    // The surfels' radius and weight estimate is its own stage (once per point set), not the splat's.
+    std::fprintf(stderr, "surf4: %-4s %8zu points, sampled in %6.0f ms, surfels estimated in %6.0f ms, rendered in %5.1f ms\n",
+                 s.preset.c_str(), points.size(), st.ms_sample, rt.ms_surfel, rt.ms_render);
     images.push_back(std::move(im));
     paths.push_back(path);
     metas.push_back(scene_metadata(s, command_line()));
