@@ -71,33 +71,10 @@ Tape SamplingArgs::tape() const {
   return compile_map(map_text(), vars);
 }
 
-Box SamplingArgs::box() const {
-  const std::vector<double> v = parse_numbers(scene.domain, "--domain");
-  Box b;
-  b.dim = vars;
-  if (v.size() == 2) {
-    b = Box::cube(vars, v[0], v[1]);
-  } else if (v.size() == 2 * static_cast<size_t>(vars)) {
-    for (int i = 0; i < vars; ++i) b.lo[i] = v[2 * static_cast<size_t>(i)], b.hi[i] = v[2 * static_cast<size_t>(i) + 1];
-  } else {
-    throw UsageError("--domain needs 2 numbers (lo,hi for every axis) or " + std::to_string(2 * vars) +
-                     " (lo,hi per axis), got " + std::to_string(v.size()));
-  }
-  for (int i = 0; i < vars; ++i)
-    if (!(b.lo[i] < b.hi[i]))
-      throw UsageError("--domain: axis " + std::to_string(i + 1) + " has lo >= hi (" + shortest_text(b.lo[i]) +
-                       " >= " + shortest_text(b.hi[i]) + ")");
-  return b;
-}
+Box SamplingArgs::box() const { return parse_domain(scene.domain, vars, "--domain"); }
 
 SampleOptions SamplingArgs::options() const {
-  SampleOptions o;
-  o.depth = scene.depth;
-  o.refine = scene.refine;
-  o.refine_keep = scene.refine_keep;
-  o.projector = scene.projector;
-  o.seed = scene.seed;
-  o.threads = scene.threads;
+  SampleOptions o = sample_options(scene);
   o.certify = certify;
   return o;
 }

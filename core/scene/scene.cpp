@@ -270,4 +270,34 @@ void check_domain_colouring(const Scene& s) {
                      printable(s.colormap, 60) + "' is not (try --colormap twilight or hsv)");
 }
 
+Box parse_domain(std::string_view text, int vars, const std::string& option) {
+  const std::vector<double> v = parse_numbers(text, option);
+  Box b;
+  b.dim = vars;
+  if (v.size() == 2) {
+    b = Box::cube(vars, v[0], v[1]);
+  } else if (v.size() == 2 * static_cast<std::size_t>(vars)) {
+    for (int i = 0; i < vars; ++i) b.lo[i] = v[2 * static_cast<std::size_t>(i)], b.hi[i] = v[2 * static_cast<std::size_t>(i) + 1];
+  } else {
+    throw UsageError(option + " needs 2 numbers (lo,hi for every axis) or " + std::to_string(2 * vars) +
+                     " (lo,hi per axis), got " + std::to_string(v.size()));
+  }
+  for (int i = 0; i < vars; ++i)
+    if (!(b.lo[i] < b.hi[i]))
+      throw UsageError(option + ": axis " + std::to_string(i + 1) + " has lo >= hi (" + shortest_text(b.lo[i]) +
+                       " >= " + shortest_text(b.hi[i]) + ")");
+  return b;
+}
+
+SampleOptions sample_options(const Scene& scene) {
+  SampleOptions o;
+  o.depth = scene.depth;
+  o.refine = scene.refine;
+  o.refine_keep = scene.refine_keep;
+  o.projector = scene.projector;
+  o.seed = scene.seed;
+  o.threads = scene.threads;
+  return o;
+}
+
 }  // namespace surf4

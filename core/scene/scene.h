@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "core/expr/tape.h"
+#include "core/geom/box.h"
 #include "core/render/frame.h"
 #include "core/render/renderer.h"
 #include "core/sample/sampler.h"
@@ -150,6 +151,12 @@ void validate_fields(const Scene& scene, bool (*keep)(const FieldInfo&) = nullpt
 void validate_scene(const Scene& scene);
 // SceneError unless F is a map R4 -> R2 (what the renderer and the boundary need).
 void check_surface_map(const Tape& F, const std::string& option);
+
+// The sampling domain's text (lo,hi for every axis, or lo,hi per axis) as a box in `vars`
+// dimensions; `option` names it in messages. Throws UsageError.
+Box parse_domain(std::string_view text, int vars, const std::string& option);
+// The sampler's options of a scene: its depth, refinement, projector, seed and threads.
+SampleOptions sample_options(const Scene& scene);
 
 // The TOML form: one table per section, every field with a value, in schema order.
 std::string scene_to_toml(const Scene& scene);

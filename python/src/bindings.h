@@ -49,10 +49,6 @@ struct PyPointSet {
   py::dict stats;
 };
 
-// A scene's domain text for `vars` variables as a box ("lo,hi" or one pair per axis). Throws
-// UsageError naming `option`.
-Box parse_domain(const std::string& text, int vars, const std::string& option);
-
 // The Python keyword arguments of the schema's fields: the field's name (with its underscores),
 // for every field that has a command-line option (the view's width and height are `size`).
 // Sets the field from a Python value: str for text and enum names, int, float, bool, a

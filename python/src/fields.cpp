@@ -233,25 +233,6 @@ py::array_t<double, py::array::c_style> real_array(py::handle a, const char* wha
   return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(arr);
 }
 
-Box parse_domain(const std::string& text, int vars, const std::string& option) {
-  const std::vector<double> v = parse_numbers(text, option);
-  Box b;
-  b.dim = vars;
-  if (v.size() == 2) {
-    b = Box::cube(vars, v[0], v[1]);
-  } else if (v.size() == 2 * static_cast<std::size_t>(vars)) {
-    for (int i = 0; i < vars; ++i) b.lo[i] = v[2 * static_cast<std::size_t>(i)], b.hi[i] = v[2 * static_cast<std::size_t>(i) + 1];
-  } else {
-    throw UsageError(option + " needs 2 numbers (lo, hi for every axis) or " + std::to_string(2 * vars) +
-                     " (lo, hi per axis), got " + std::to_string(v.size()));
-  }
-  for (int i = 0; i < vars; ++i)
-    if (!(b.lo[i] < b.hi[i]))
-      throw UsageError(option + ": axis " + std::to_string(i + 1) + " has lo >= hi (" + shortest_text(b.lo[i]) +
-                       " >= " + shortest_text(b.hi[i]) + ")");
-  return b;
-}
-
 PyMap PyMap::compile(const std::string& text, int vars) {
   if (vars < 1 || vars > kMaxDim) throw py::value_error("vars=" + std::to_string(vars) + ": must be 1.." + std::to_string(kMaxDim));
   PyMap m;

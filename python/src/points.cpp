@@ -115,13 +115,7 @@ PyPointSet sample_scene(const PyMap& map, const Scene& scene, py::object progres
     throw py::type_error("progress must be a callable (fraction, stage) or None");
   const auto t0 = std::chrono::steady_clock::now();
   const Box box = parse_domain(scene.domain, map.vars, "domain");
-  SampleOptions o;
-  o.depth = scene.depth;
-  o.refine = scene.refine;
-  o.refine_keep = scene.refine_keep;
-  o.projector = scene.projector;
-  o.seed = scene.seed;
-  o.threads = scene.threads;
+  SampleOptions o = sample_options(scene);
   o.certify = certify;
   // Called on this thread between rounds of work (at least once a KD-tree level and once per
   // 64 K leaves or candidates): the GIL is taken back only for that moment.
