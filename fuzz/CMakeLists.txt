@@ -87,30 +87,25 @@ endfunction()
 
 # What compile_map needs, plus the evaluators the target runs on accepted maps; no TBB.
 file(GLOB fuzz_expr_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/expr/*.cpp)
+set(fuzz_parser_sources ${fuzz_expr_sources}
+    ${PROJECT_SOURCE_DIR}/core/ops/interval_ops.cpp
+    ${PROJECT_SOURCE_DIR}/core/eval/interval_evaluator.cpp
+    ${PROJECT_SOURCE_DIR}/core/eval/interval_plan.cpp
+    ${PROJECT_SOURCE_DIR}/core/eval/point_program.cpp
+    ${PROJECT_SOURCE_DIR}/core/eval/point_evaluator.cpp
+    ${PROJECT_SOURCE_DIR}/core/eval/gradient_evaluator.cpp)
 set(parser_flags "")
 if(SURF4_FUZZ_CHECK_INTERVALS)
   set(parser_flags -DSURF4_FUZZ_CHECK_INTERVALS)
 endif()
 surf4_add_fuzzer(parser_fuzz
-  SOURCES ${fuzz_expr_sources}
-          ${PROJECT_SOURCE_DIR}/core/ops/interval_ops.cpp
-          ${PROJECT_SOURCE_DIR}/core/eval/interval_evaluator.cpp
-          ${PROJECT_SOURCE_DIR}/core/eval/interval_plan.cpp
-          ${PROJECT_SOURCE_DIR}/core/eval/point_program.cpp
-          ${PROJECT_SOURCE_DIR}/core/eval/point_evaluator.cpp
-          ${PROJECT_SOURCE_DIR}/core/eval/gradient_evaluator.cpp
+  SOURCES ${fuzz_parser_sources}
   FLAGS ${parser_flags}
   DICT ${CMAKE_CURRENT_SOURCE_DIR}/parser.dict
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus
   MAX_LEN 1024)
 surf4_add_fuzzer(complex_parser_fuzz
-  SOURCES ${fuzz_expr_sources}
-          ${PROJECT_SOURCE_DIR}/core/ops/interval_ops.cpp
-          ${PROJECT_SOURCE_DIR}/core/eval/interval_evaluator.cpp
-          ${PROJECT_SOURCE_DIR}/core/eval/interval_plan.cpp
-          ${PROJECT_SOURCE_DIR}/core/eval/point_program.cpp
-          ${PROJECT_SOURCE_DIR}/core/eval/point_evaluator.cpp
-          ${PROJECT_SOURCE_DIR}/core/eval/gradient_evaluator.cpp
+  SOURCES ${fuzz_parser_sources}
   FLAGS ${parser_flags}
   DICT ${CMAKE_CURRENT_SOURCE_DIR}/complex.dict
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_complex
