@@ -29,35 +29,68 @@ std::string GlApi::load(GetProc get_proc) {
 
 namespace {
 
-// ---- OSMesa
+// ---- OSMesa, through dlopen as well: libOSMesa pulls in libLLVM, whose loading and relocation
+// cost every process about 65 ms on the reference machine, so only a command that draws with GL
+// opens it (bench/RESULTS.md, "Start-up").
+
+struct OsmesaLibrary {
+  void* handle = nullptr;
+  decltype(&::OSMesaCreateContextAttribs) CreateContextAttribs = nullptr;
+  decltype(&::OSMesaDestroyContext) DestroyContext = nullptr;
+  decltype(&::OSMesaMakeCurrent) MakeCurrent = nullptr;
+  decltype(&::OSMesaGetProcAddress) GetProcAddress = nullptr;
+
+  OsmesaLibrary() {
+    handle = dlopen("libOSMesa.so.8", RTLD_NOW | RTLD_LOCAL);
+    if (!handle)
+      throw GlUnavailable("OSMesa: libOSMesa.so.8 could not be opened (Debian package libosmesa6): " +
+                          std::string(dlerror() ? dlerror() : "not found"));
+    auto get = [&](auto& fn, const char* name) {
+      fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(handle, name));
+      if (!fn) throw GlUnavailable(std::string("OSMesa: libOSMesa.so.8 has no ") + name);
+    };
+    get(CreateContextAttribs, "OSMesaCreateContextAttribs");
+    get(DestroyContext, "OSMesaDestroyContext");
+    get(MakeCurrent, "OSMesaMakeCurrent");
+    get(GetProcAddress, "OSMesaGetProcAddress");
+  }
+  // Never dlclose (as for EGL below).
+};
+
+OsmesaLibrary& osmesa_library() {
+  static OsmesaLibrary library;
+  return library;
+}
 
 class OsmesaContext final : public GlContext {
  public:
-  OsmesaContext() {
+  OsmesaContext() : lib_(osmesa_library()) {
     const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS, 0,
                            OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                            OSMESA_CONTEXT_MAJOR_VERSION, 4, OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
-    context_ = OSMesaCreateContextAttribs(attribs, nullptr);
+    context_ = lib_.CreateContextAttribs(attribs, nullptr);
     if (!context_)
       throw GlError("OSMesa: OSMesaCreateContextAttribs gave no OpenGL 4.5 core context (needs Mesa >= 20 with llvmpipe)");
     // The default framebuffer is never drawn to (the renderer draws into its own framebuffer
     // object), but OSMesa needs one to make the context current.
     make_current();
-    const std::string missing = api_.load([](const char* name) { return reinterpret_cast<void*>(OSMesaGetProcAddress(name)); });
+    const std::string missing =
+        api_.load([](const char* name) { return reinterpret_cast<void*>(osmesa_library().GetProcAddress(name)); });
     release();
     if (!missing.empty()) {
-      OSMesaDestroyContext(context_);
+      lib_.DestroyContext(context_);
       throw GlError("OSMesa: missing OpenGL entry points: " + missing);
     }
   }
-  ~OsmesaContext() override { OSMesaDestroyContext(context_); }
+  ~OsmesaContext() override { lib_.DestroyContext(context_); }
 
   void make_current() override {
-    if (!OSMesaMakeCurrent(context_, pixel_, GL_UNSIGNED_BYTE, 1, 1)) throw GlError("OSMesa: OSMesaMakeCurrent failed");
+    if (!lib_.MakeCurrent(context_, pixel_, GL_UNSIGNED_BYTE, 1, 1)) throw GlError("OSMesa: OSMesaMakeCurrent failed");
   }
-  void release() override { OSMesaMakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0); }
+  void release() override { lib_.MakeCurrent(nullptr, nullptr, GL_UNSIGNED_BYTE, 0, 0); }
 
  private:
+  OsmesaLibrary& lib_;
   OSMesaContext context_ = nullptr;
   unsigned char pixel_[4] = {};
 };
