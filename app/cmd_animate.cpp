@@ -14,6 +14,7 @@
 #include "core/util/number_text.h"
 #include "app/json_writer.h"
 #include "app/output_paths.h"
+#include "app/process_clock.h"
 #include "app/progress.h"
 #include "app/scene_render.h"
 #include "core/io/animation_io.h"
@@ -304,7 +305,10 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   }
   const double ms_frames = ms_since(t0);
   save_scene_if_asked(recorded, a.options.save_scene);  // last: only an animation that was made
-  const double ms_total = ms_since(t_start);
+  // The command's wall time, from the process's start as for render and sample; ms_setup is
+  // the part before this command began (loading, argument parsing).
+  const double ms_total = ms_since(process_start());
+  const double ms_setup = ms_total - ms_since(t_start);
 
   if (a.stats) {
     JsonObject j;
@@ -319,6 +323,7 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
     j.add("first_angles", std::vector<double>(angles[frame_lo].begin(), angles[frame_lo].end()));
     j.add("last_angles", std::vector<double>(angles[frame_hi - 1].begin(), angles[frame_hi - 1].end()));
     j.add("drawn_first", static_cast<double>(drawn_first));
+    j.add("ms_setup", ms_setup);
     j.add("ms_explore", st.ms_explore);
     j.add("ms_seed", st.ms_seed);
     j.add("ms_refine", st.ms_refine);

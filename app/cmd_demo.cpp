@@ -70,7 +70,7 @@ void run_demo(const DemoArgs& a) {
                  s.preset.c_str(), points.size(), st.ms_sample, rt.ms_surfel, rt.ms_render);
     images.push_back(std::move(im));
     paths.push_back(path);
-    metas.push_back(scene_metadata(s, command_line()));
+    metas.push_back(scene_metadata(s, command_line(), path));
     captions.push_back(s.preset + ": " + s.transfer + ", " + s.colormap);
   }
   if (images.empty()) throw UsageError("--only: no such preset in the gallery");

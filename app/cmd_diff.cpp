@@ -49,7 +49,7 @@ void restore_background_alpha(Image& im, double alpha) {
 // An image that cannot be encoded is refused (ImageFileError, exit 2); a failure to write it
 // (OutputFileError) is the machine's (exit 1).
 void write_render(const Image& im, const std::string& path, const Scene& scene) {
-  write_image(im, path, scene_metadata(scene, command_line()));
+  write_image(im, path, scene_metadata(scene, command_line(), path));
 }
 
 // A render as the contact sheet shows it: every pixel opaque, the uncovered ones black.

@@ -107,4 +107,19 @@ TEST(HonestFiles, ASceneNamesItsPointFileRelativeToItself) {
   EXPECT_EQ(surf4::read_image(dir + "/c.png").rgba8, a.rgba8);
 }
 
+// diff's images name a point file as render's do: relative to the image.
+TEST(HonestFiles, DiffImagesNameThePointFileRelativeToThemselves) {
+  const std::string dir = folder("diff_relative");
+  fs::create_directories(dir + "/out");
+  auto r = run_cli("sample --preset d --depth 16 --refine 1 -o " + dir + "/d.ply");
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = run_cli("diff --points " + dir + "/d.ply --size 48x48 -o " + dir + "/out/diff.png --raster-output " + dir +
+              "/out/raster.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* image : {"diff", "raster"}) {
+    scene_of(dir + "/out/" + image + ".png", dir + "/out/" + image + ".toml");
+    EXPECT_EQ(surf4::read_scene(dir + "/out/" + image + ".toml").points, "../d.ply") << image;
+  }
+}
+
 }  // namespace
