@@ -626,7 +626,8 @@ void run_profile(ProfileArgs& a, const CLI::App& cmd) {
   std::unique_ptr<AtomicFile> chart;
   if (!a.plot.empty()) {
     const std::string title = "surf4 profile: " + sampling.label() + " (reference: depth " + std::to_string(max_depth) + ", " +
-                              std::to_string(ref_refine) + " refinements; holes at " + a.size + ", point size " + std::to_string(a.point_size) + ")";
+                              std::to_string(ref_refine) + " refinements; holes at " + a.size + " with " +
+                              (*splat == SplatMode::Point ? "point splats of size " + std::to_string(a.point_size) : std::string("surfels")) + ")";
     const std::string png = make_plot(cells, refines, title, gnuplot, a.plot, cleanup);
     chart = std::make_unique<AtomicFile>(a.plot);
     chart->write(png);
