@@ -1,6 +1,17 @@
-"""Map.eval on 10^6 points against the batched gradient evaluator's C++ bench (bench/eval_bench.cpp,
-gradient_batch_double): ns per point, fresh result arrays and out= arrays reused, of CPU time on one thread (the machine may be shared), the two alternated round by round, median of
---repeat rounds; and Map.eval on all cores.
+"""Map.eval against the batched gradient evaluator's C++ bench (bench/eval_bench.cpp,
+gradient_batch_double: one thread, blocks of 256 points, its 1024 inputs and its outputs warm in
+L1), in ns per point of CPU time on one thread (the machine may be shared), the C++ bench and
+each Python case alternated round by round, median of --repeat rounds:
+
+    fresh   Map.eval(P) on --points points, new result arrays every call (the first call's
+            pages come from the kernel; later calls reuse the freed blocks, bench/RESULTS.md)
+    out     the same into out= arrays reused from call to call
+    cached  out= on --cached points, called until --points are done: inputs and results stay
+            in the cache, as the C++ bench's do (the binding's own cost: the call, the checks,
+            the rows to and from the evaluator's columns)
+    floor   no evaluation: NumPy reading P once and writing F and J once (the memory traffic
+            that any evaluation of --points points from and to memory pays)
+    cores   Map.eval(P) with threads=0 (all cores), wall time
 
     PYTHONPATH=build/release/python python3 python/bench/eval_bench.py \
         --cxx build/release/bench/eval_bench [--presets a,f,cos] [--repeat 7]
@@ -24,11 +35,18 @@ def cxx_ns_per_point(exe, preset):
     return json.loads(out)["benchmarks"][0]["ns_per_point"] * 1e9  # the counter is in seconds (CPU time)
 
 
-def python_ns_per_point(F, P, threads, out=None):
-    """(wall, CPU) ns per point of one call (CPU: this process's, as Google Benchmark counts)."""
-    t0, c0 = time.perf_counter(), time.process_time()
-    F.eval(P, threads=threads, out=out)
-    return (time.perf_counter() - t0) / len(P) * 1e9, (time.process_time() - c0) / len(P) * 1e9
+def cpu_ns(points, fn, calls=1):
+    """CPU ns per point of `calls` calls of fn (this process's CPU time, as Google Benchmark counts)."""
+    c0 = time.process_time()
+    for _ in range(calls):
+        fn()
+    return (time.process_time() - c0) / (points * calls) * 1e9
+
+
+def wall_ns(points, fn):
+    t0 = time.perf_counter()
+    fn()
+    return (time.perf_counter() - t0) / points * 1e9
 
 
 def main():
@@ -36,29 +54,37 @@ def main():
     ap.add_argument("--cxx", help="the eval_bench program (bench/eval_bench.cpp)")
     ap.add_argument("--presets", default="a,f,cos")
     ap.add_argument("--points", type=int, default=1_000_000)
+    ap.add_argument("--cached", type=int, default=4096)
     ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args()
-    P = np.random.default_rng(42).uniform(-2, 2, (args.points, 4))
-    print(f"# {args.points} points, median of {args.repeat}; load {os.getloadavg()[0]:.2f}")
-    print("preset, python_1_thread_wall_ns, python_1_thread_cpu_ns, python_1_thread_out_cpu_ns, cxx_cpu_ns, "
-          "ratio_cpu, ratio_out_cpu, python_all_cores_wall_ns")
+    N = args.points
+    P = np.random.default_rng(42).uniform(-2, 2, (N, 4))
+    bits = P.view(np.uint64)
+    print(f"# {N} points, median of {args.repeat}; load {os.getloadavg()[0]:.2f}")
+    cols = ["fresh", "out", "cached", "floor", "cxx"]
+    print("preset, " + ", ".join(f"{c}_cpu_ns" for c in cols) + ", fresh/cxx, out/cxx, cached/cxx, "
+          "fresh/(cxx+floor), cores_wall_ns")
     for name in args.presets.split(","):
         F = surf4.Map.preset(name)
-        py1, cxx, pyall, pyout = [], [], [], []
-        out = (np.empty((len(P), F.m)), np.empty((len(P), F.m, F.n)))
-        F.eval(P[:1], threads=1)
+        out = (np.zeros((N, F.m)), np.zeros((N, F.m, F.n)))
+        small = P[:args.cached]
+        small_out = (np.zeros((len(small), F.m)), np.zeros((len(small), F.m, F.n)))
+        F.eval(P, threads=1)
+        r = {c: [] for c in cols + ["cores"]}
         for _ in range(args.repeat):
-            py1.append(python_ns_per_point(F, P, 1))
-            pyout.append(python_ns_per_point(F, P, 1, out))
+            r["fresh"].append(cpu_ns(N, lambda: F.eval(P, threads=1)))
+            r["out"].append(cpu_ns(N, lambda: F.eval(P, threads=1, out=out)))
+            r["cached"].append(cpu_ns(len(small), lambda: F.eval(small, threads=1, out=small_out),
+                                      max(1, N // len(small))))
+            r["floor"].append(cpu_ns(N, lambda: (np.bitwise_or.reduce(bits.ravel()), out[0].fill(0), out[1].fill(0))))
             if args.cxx:
-                cxx.append(cxx_ns_per_point(args.cxx, name))
-            pyall.append(python_ns_per_point(F, P, 0))
-        wall = statistics.median(w for w, _ in py1)
-        cpu = statistics.median(c for _, c in py1)
-        cpu_out = statistics.median(c for _, c in pyout)
-        b = statistics.median(cxx) if cxx else float("nan")
-        print(f"{name}, {wall:.1f}, {cpu:.1f}, {cpu_out:.1f}, {b:.2f}, {cpu / b:.2f}, {cpu_out / b:.2f}, "
-              f"{statistics.median(w for w, _ in pyall):.1f}", flush=True)
+                r["cxx"].append(cxx_ns_per_point(args.cxx, name))
+            r["cores"].append(wall_ns(N, lambda: F.eval(P)))
+        m = {c: statistics.median(v) if v else float("nan") for c, v in r.items()}
+        b = m["cxx"]
+        print(f"{name}, " + ", ".join(f"{m[c]:.1f}" for c in cols) +
+              f", {m['fresh'] / b:.2f}, {m['out'] / b:.2f}, {m['cached'] / b:.2f}, {m['fresh'] / (b + m['floor']):.2f}, "
+              f"{m['cores']:.1f}", flush=True)
     print(f"# load after: {os.getloadavg()[0]:.2f}")
 
 

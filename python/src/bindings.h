@@ -76,8 +76,8 @@ bool render_field(const FieldInfo& f);
 // The keyword arguments of Scene(): every field with an option.
 bool scene_attribute(const FieldInfo& f);
 
-// A C-contiguous float64 copy (or view) of `a`, checked to be an array of real numbers
-// (ValueError naming `what` otherwise).
+// `a` as an aligned C-contiguous float64 array: `a` itself when it is one (no copy), else a
+// converted copy; checked to be an array of real numbers (ValueError naming `what` otherwise).
 py::array_t<double, py::array::c_style> real_array(py::handle a, const char* what);
 
 // The compiled map of a scene's f or preset in R4.

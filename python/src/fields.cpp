@@ -230,7 +230,11 @@ py::array_t<double, py::array::c_style> real_array(py::handle a, const char* wha
   if (kind != 'f' && kind != 'i' && kind != 'u')
     throw py::value_error(std::string(what) + " must be an array of real numbers, got dtype " +
                           py::str(arr.dtype()).cast<std::string>());
-  return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(arr);
+  // Aligned too: an unaligned array (a view at an odd offset of a byte buffer) is copied, as
+  // every other conversion is; an aligned C-contiguous float64 array is used as it is.
+  constexpr int kAligned = py::detail::npy_api::NPY_ARRAY_ALIGNED_;
+  auto out = py::array_t<double, py::array::c_style | py::array::forcecast | kAligned>::ensure(arr);
+  return py::reinterpret_steal<py::array_t<double, py::array::c_style>>(out.release());
 }
 
 PyMap PyMap::compile(const std::string& text, int vars) {

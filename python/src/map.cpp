@@ -1,16 +1,26 @@
 // surf4.Map: a compiled map, its values and Jacobians at many points (the batched gradient
 // evaluator, in parallel, outside the GIL) and rigorous enclosures over boxes.
+#include <Python.h>
+
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <memory>
 #include <vector>
 
 #include "core/eval/gradient_evaluator.h"
 #include "core/eval/interval_evaluator.h"
 #include "core/eval/interval_jacobian_evaluator.h"
+#include "core/geom/bulk_allocator.h"
 #include "core/util/thread_count.h"
 #include "python/src/bindings.h"
 
@@ -18,18 +28,50 @@ namespace surf4::python {
 namespace {
 
 using Evaluator = BatchGradientEvaluator<double>;
-constexpr int kBatch = Evaluator::kMaxBatch;
+constexpr int kBatch = Evaluator::kMaxBatch;  // the block of the evaluator's C++ bench
 
-// One batch's structure-of-arrays buffers around the evaluator (the points come in as rows).
+// Results of at least this many bytes live on huge-page blocks (fresh_array).
+constexpr std::size_t kLargeResult = BulkAllocator<double>::kHugePage;
+// Results of at least this many bytes (F and J together) are written with streaming stores:
+// they are larger than a core's share of the last-level cache, so that the stores would only
+// evict what the evaluator reads, and each line would be read from memory before its write.
+constexpr std::size_t kStreamedResult = std::size_t{16} << 20;
+
+// Copies `count` doubles to `dst` with non-temporal stores where the platform has them:
+// writing a result that is far larger than the caches then costs one pass over memory
+// instead of a read of each line before its write. The caller fences (stream_fence) before
+// another thread reads `dst`.
+void stream_copy(double* dst, const double* src, std::size_t count) {
+#if defined(__SSE2__)
+  std::size_t i = 0;  // dst is aligned to a double (out= arrays are checked to be aligned)
+  if (count && reinterpret_cast<std::uintptr_t>(dst) % 16 != 0) dst[i] = src[i], ++i;
+  for (; i + 2 <= count; i += 2) _mm_stream_pd(dst + i, _mm_loadu_pd(src + i));
+  if (i < count) dst[i] = src[i];
+#else
+  std::memcpy(dst, src, count * sizeof(double));
+#endif
+}
+
+void stream_fence() {
+#if defined(__SSE2__)
+  _mm_sfence();
+#endif
+}
+
+// One batch's structure-of-arrays buffers around the evaluator (the points come in as rows),
+// and the batch's results as rows, staged in the cache before they go out to the result.
 struct BatchWorker {
   Evaluator ev;
   int n, m;
-  std::vector<double> x, value, jac;
+  bool stream;  // write results with streaming stores (large results)
+  std::vector<double> x, value, jac, f_rows, j_rows;
   std::vector<const double*> xp;
   std::vector<double*> vp, jp;
 
-  BatchWorker(const Tape& t)
-      : ev(t), n(t.num_vars), m(t.num_outputs()), x(static_cast<size_t>(n) * kBatch), value(static_cast<size_t>(m) * kBatch), jac(static_cast<size_t>(m) * n * kBatch) {
+  BatchWorker(const Tape& t, bool stream_results)
+      : ev(t), n(t.num_vars), m(t.num_outputs()), stream(stream_results), x(static_cast<size_t>(n) * kBatch),
+        value(static_cast<size_t>(m) * kBatch), jac(static_cast<size_t>(m) * n * kBatch),
+        f_rows(static_cast<size_t>(m) * kBatch), j_rows(static_cast<size_t>(m) * n * kBatch) {
     for (int j = 0; j < n; ++j) xp.push_back(x.data() + static_cast<size_t>(j) * kBatch);
     for (int k = 0; k < m; ++k) vp.push_back(value.data() + static_cast<size_t>(k) * kBatch);
     for (int e = 0; e < m * n; ++e) jp.push_back(jac.data() + static_cast<size_t>(e) * kBatch);
@@ -49,32 +91,69 @@ struct BatchWorker {
     for (int i = 0; i < count; ++i)
       for (int j = 0; j < nn; ++j) x[static_cast<size_t>(j) * kBatch + i] = p[i * nn + j];
     ev.eval(count, xp.data(), vp.data(), jp.data());
-    double* f = F + begin * mm;
-    double* jr = J + begin * mm * nn;
+    double* f = stream ? f_rows.data() : F + begin * mm;
+    double* jr = stream ? j_rows.data() : J + begin * mm * nn;
     for (int i = 0; i < count; ++i) {
       for (int k = 0; k < mm; ++k) f[i * mm + k] = value[static_cast<size_t>(k) * kBatch + i];
       for (int e = 0; e < mm * nn; ++e) jr[i * mm * nn + e] = jac[static_cast<size_t>(e) * kBatch + i];
     }
+    if (stream) {
+      stream_copy(F + begin * mm, f, static_cast<size_t>(count) * mm);
+      stream_copy(J + begin * mm * nn, jr, static_cast<size_t>(count) * mm * nn);
+    }
   }
 };
 
-// out=(F, J): the caller's float64 C-contiguous arrays of the result's shapes, written in place
+// A block of BulkAllocator's (huge pages, recycled through its cache), owned by a NumPy array.
+struct ResultBlock {
+  std::size_t bytes;
+  void* data;
+  explicit ResultBlock(std::size_t b) : bytes(b), data(bulk_block_allocate(b)) {}
+  ~ResultBlock() { bulk_block_free(data, bytes); }
+  ResultBlock(const ResultBlock&) = delete;
+  ResultBlock& operator=(const ResultBlock&) = delete;
+};
+
+// A fresh float64 array of `shape`. A large one lives on a huge-page block of the process's
+// bulk cache (core/geom/bulk_allocator.h), so that its first touch (by the evaluator's
+// threads, in parallel) costs a page fault per 2 MB instead of per 4 KB, and a block freed by
+// an earlier result is reused with its pages already mapped. The array's base is the capsule
+// that frees the block.
+py::array_t<double> fresh_array(const std::vector<py::ssize_t>& shape) {
+  std::size_t count = 1;
+  for (py::ssize_t s : shape) count *= static_cast<std::size_t>(s);
+  const std::size_t bytes = count * sizeof(double);
+  if (bytes < kLargeResult) return py::array_t<double>(shape);
+  auto block = std::make_unique<ResultBlock>(bytes);
+  double* data = static_cast<double*>(block->data);
+  py::capsule owner(block.get(), [](void* p) { delete static_cast<ResultBlock*>(p); });
+  block.release();
+  return py::array_t<double>(shape, data, owner);
+}
+
+// out=(F, J): the caller's aligned C-contiguous float64 arrays of the result's shapes, written in place
 // (repeated calls then touch no fresh memory).
 py::array_t<double> output(py::handle given, const std::vector<py::ssize_t>& shape, const char* what) {
-  if (given.is_none()) return py::array_t<double>(shape);
+  if (given.is_none()) return fresh_array(shape);
   std::string want = "(";
   for (std::size_t i = 0; i < shape.size(); ++i) want += (i ? ", " : "") + std::to_string(shape[i]);
   want += shape.size() == 1 ? ",)" : ")";
   if (!py::isinstance<py::array>(given))
     throw py::value_error(std::string("out: ") + what + " must be a NumPy array of shape " + want);
   py::array a = py::reinterpret_borrow<py::array>(given);
-  const bool ok = a.dtype().is(py::dtype::of<double>()) && (a.flags() & py::array::c_style) && a.writeable() &&
+  const int flags = a.flags();
+  const bool c_style = flags & py::array::c_style, aligned = flags & py::detail::npy_api::NPY_ARRAY_ALIGNED_;
+  const bool ok = a.dtype().is(py::dtype::of<double>()) && c_style && aligned && a.writeable() &&
                   a.ndim() == static_cast<py::ssize_t>(shape.size()) &&
                   std::equal(shape.begin(), shape.end(), a.shape());
-  if (!ok)
-    throw py::value_error(std::string("out: ") + what + " must be a writable C-contiguous float64 array of shape " + want +
-                          ", got " + py::str(a.dtype()).cast<std::string>() + " " +
-                          py::str(py::getattr(a, "shape")).cast<std::string>());
+  if (!ok) {
+    std::string got = py::str(a.dtype()).cast<std::string>() + " " + py::str(py::getattr(a, "shape")).cast<std::string>();
+    if (!c_style) got += ", not C-contiguous";
+    if (!aligned) got += ", unaligned";
+    if (!a.writeable()) got += ", read-only";
+    throw py::value_error(std::string("out: ") + what + " must be a writable, aligned, C-contiguous float64 array of shape " +
+                          want + ", got " + got);
+  }
   return py::reinterpret_borrow<py::array_t<double>>(a);
 }
 
@@ -101,22 +180,25 @@ py::tuple map_eval(const PyMap& map, py::handle points, int threads, py::handle 
   const double* p = P.data();
   double* f = F.mutable_data();
   double* j = J.mutable_data();
+  const bool stream = N * static_cast<size_t>(m) * (1 + n) * sizeof(double) >= kStreamedResult;
   {
     py::gil_scoped_release release;
     const size_t batches = (N + kBatch - 1) / kBatch;
     const int requested = clamp_thread_count(threads);
+    auto run = [&](BatchWorker& w, size_t first, size_t last) {
+      for (size_t b = first; b < last; ++b)
+        w.run(p, b * kBatch, static_cast<int>(std::min<size_t>(kBatch, N - b * kBatch)), f, j);
+      if (stream) stream_fence();
+    };
     if (batches <= 1 || requested == 1) {
-      BatchWorker w(t);
-      for (size_t b = 0; b < batches; ++b) w.run(p, b * kBatch, static_cast<int>(std::min<size_t>(kBatch, N - b * kBatch)), f, j);
+      BatchWorker w(t, stream);
+      run(w, 0, batches);
     } else {
       tbb::task_arena arena(requested > 0 ? requested : tbb::task_arena::automatic);
       arena.execute([&] {
-        tbb::enumerable_thread_specific<BatchWorker> workers([&] { return BatchWorker(t); });
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, batches, 16), [&](const tbb::blocked_range<size_t>& r) {
-          BatchWorker& w = workers.local();
-          for (size_t b = r.begin(); b < r.end(); ++b)
-            w.run(p, b * kBatch, static_cast<int>(std::min<size_t>(kBatch, N - b * kBatch)), f, j);
-        });
+        tbb::enumerable_thread_specific<BatchWorker> workers([&] { return BatchWorker(t, stream); });
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, batches, 16),
+                          [&](const tbb::blocked_range<size_t>& r) { run(workers.local(), r.begin(), r.end()); });
       });
     }
   }
@@ -195,8 +277,10 @@ A bad expression raises ValueError with the column and a caret under it.)")
            R"(F and its Jacobian at the rows of P: P (N, n) -> (F (N, m), J (N, m, n)), float64,
 J[i, k, j] = dF_k/dx_j at point i; a point (n,) gives F (m,) and J (m, n). Batched and
 parallel (threads=0: all cores), outside the GIL; the values are bit for bit `surf4 eval`'s.
-Outside F's natural domain a value is nan. out=(F, J): float64 C-contiguous arrays of those
-shapes to write into (and return), so that repeated calls allocate nothing.)")
+Outside F's natural domain a value is nan. An aligned C-contiguous float64 P is read in place
+(anything else is converted first). Large results live on huge pages that a later call reuses
+once they are freed. out=(F, J): aligned C-contiguous float64 arrays of those shapes to write
+into (and return), so that repeated calls allocate nothing.)")
       .def("enclose", &map_enclose, py::arg("box"), py::arg("jacobian") = false,
            R"(Rigorous enclosures of F over a box: box (n, 2) of [lo, hi] -> (m, 2) of [lo, hi]; every
 value F takes on the box lies inside. Many boxes (B, n, 2) give (B, m, 2). With jacobian=True,

@@ -64,12 +64,93 @@ def test_eval_into_given_arrays():
     ref = F.eval(P)
     np.testing.assert_array_equal(v, ref[0])
     np.testing.assert_array_equal(j, ref[1])
-    with pytest.raises(ValueError, match=r"J must be a writable C-contiguous float64 array of shape \(300, 2, 4\)"):
+    with pytest.raises(ValueError, match=r"J must be a writable, aligned, C-contiguous float64 array of shape \(300, 2, 4\)"):
         F.eval(P, out=(out[0], np.empty((300, 2, 4), dtype=np.float32)))
     with pytest.raises(ValueError, match=r"F must be .* shape \(300, 2\)"):
         F.eval(P, out=(np.empty((2, 300)), out[1]))
     with pytest.raises(ValueError, match="tuple"):
         F.eval(P, out=out[0])
+
+
+def unaligned(a):
+    """A copy of `a` whose data starts one byte past an aligned address (NumPy's flags say so)."""
+    buf = np.zeros(a.nbytes + 1, dtype=np.uint8)
+    out = np.frombuffer(buf.data, dtype=a.dtype, count=a.size, offset=1).reshape(a.shape)
+    out[...] = a
+    assert not out.flags.aligned and out.flags.c_contiguous
+    return out
+
+
+def test_eval_reads_a_float64_array_in_place_and_converts_the_rest():
+    import tracemalloc
+    F = surf4.Map.preset("a")
+    P = np.random.default_rng(9).uniform(-2, 2, (200_000, 4))  # 6.4 MB
+    out = (np.empty((len(P), 2)), np.empty((len(P), 2, 4)))
+    ref = F.eval(P)
+
+    def peak_of(points):
+        tracemalloc.start()
+        try:
+            F.eval(points, out=out)
+            return tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+
+    # NumPy reports its arrays to tracemalloc: a converted copy of P would show as P's size.
+    assert peak_of(P) < P.nbytes / 10
+    assert peak_of(P.astype(np.float32)) >= P.nbytes
+    # An unaligned array is copied before it is read, and reads the same values.
+    odd = unaligned(P)
+    assert peak_of(odd) >= P.nbytes
+    np.testing.assert_array_equal(out[0], ref[0])
+    np.testing.assert_array_equal(out[1], ref[1])
+
+
+def test_large_results_are_blocks_owned_by_the_arrays_and_never_shared():
+    F = surf4.Map(TRANSCENDENTAL)
+    # 2^18 + 77 points: 21 MB of results, on huge-page blocks and written with streaming
+    # stores; the reference is evaluated in small pieces (ordinary arrays, ordinary stores).
+    P = np.random.default_rng(13).uniform(-2, 2, (2**18 + 77, 4))
+    pieces = [F.eval(P[i:i + 10_000], threads=1) for i in range(0, len(P), 10_000)]
+    ref_v = np.concatenate([v for v, _ in pieces])
+    ref_j = np.concatenate([j for _, j in pieces])
+    assert pieces[0][1].base is None  # a small result is NumPy's own array
+    v1, j1 = F.eval(P)
+    # The array's base is what owns its memory (not a copy of some C++ buffer).
+    assert v1.base is not None and j1.base is not None and not j1.flags.owndata
+    assert j1.flags.c_contiguous and j1.flags.aligned and j1.flags.writeable
+    np.testing.assert_array_equal(v1, ref_v)
+    np.testing.assert_array_equal(j1, ref_j)
+    # A freed result's block is reused, but never while an array still holds it.
+    v2, j2 = F.eval(P[::-1].copy(), threads=1)
+    assert not np.shares_memory(j1, j2) and not np.shares_memory(v1, v2)
+    np.testing.assert_array_equal(j1, ref_j)
+    np.testing.assert_array_equal(j2, ref_j[::-1])
+    del v2, j2
+    v3, j3 = F.eval(P)
+    np.testing.assert_array_equal(j3, ref_j)
+    np.testing.assert_array_equal(v1, ref_v)
+    # Into given arrays, aligned at 8 but not 16 bytes (the streaming stores' first element).
+    buf = np.zeros(len(P) * 8 + 1)
+    j_out = buf[1:].reshape(len(P), 2, 4)
+    assert j_out.ctypes.data % 16 == 8
+    v4, j4 = F.eval(P, out=(np.empty((len(P), 2)), j_out))
+    assert j4 is j_out and buf[0] == 0
+    np.testing.assert_array_equal(j4, ref_j)
+
+
+def test_eval_refuses_unaligned_or_read_only_out_arrays():
+    F = surf4.Map.preset("a")
+    P = np.zeros((10, 4))
+    v = np.empty((10, 2))
+    with pytest.raises(ValueError, match="unaligned"):
+        F.eval(P, out=(v, unaligned(np.empty((10, 2, 4)))))
+    j = np.empty((10, 2, 4))
+    j.flags.writeable = False
+    with pytest.raises(ValueError, match="read-only"):
+        F.eval(P, out=(v, j))
+    with pytest.raises(ValueError, match="not C-contiguous"):
+        F.eval(P, out=(np.empty((2, 10)).T, np.empty((10, 2, 4))))
 
 
 def test_eval_other_dimensions_and_nan_outside_the_domain():
