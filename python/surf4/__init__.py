@@ -118,3 +118,13 @@ def _point_set_png(self, size=(384, 384)):
 
 
 PointSet._repr_png_ = _point_set_png
+
+_scene_render = Scene.render
+
+
+def _render_scene(self, hdr=False, progress=None, gl_context="osmesa"):
+    return _scene_render(self, hdr=hdr, progress=progress, gl_context=gl_context).view(Image)
+
+
+_render_scene.__doc__ = _scene_render.__doc__
+Scene.render = _render_scene

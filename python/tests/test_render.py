@@ -128,6 +128,13 @@ def test_images_and_point_sets_show_themselves_as_png():
     ps = surf4.sample(surf4.Map.preset("a"), depth=12)
     shown = decode_png(ps._repr_png_())
     assert shown.shape == (384, 384, 4) and np.count_nonzero(shown[..., :3]) > 0
+    # A scene's image is an Image too, 8-bit or HDR.
+    scene = surf4.Scene(preset="a", depth=12, size=(40, 32))
+    eight, hdr = scene.render(), scene.render(hdr=True)
+    assert isinstance(eight, surf4.Image) and isinstance(hdr, surf4.Image)
+    assert eight.shape == hdr.shape == (32, 40, 4) and hdr.dtype == np.float32
+    np.testing.assert_array_equal(decode_png(eight._repr_png_()), eight)
+    assert decode_png(hdr._repr_png_()).shape == (32, 40, 4)
 
 
 def test_scene_round_trip_and_render(cli, read_png, tmp_path):
