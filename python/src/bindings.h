@@ -65,6 +65,12 @@ void set_size(Scene& scene, py::handle value);
 using FieldFilter = bool (*)(const FieldInfo&);
 void apply_fields(Scene& scene, const py::dict& kwargs, FieldFilter keep, std::initializer_list<const char*> extra,
                   bool size);
+// The keyword argument `name` of `kwargs` beside the schema's (hdr=, certify=, gl_context=):
+// `fallback` when absent, else it must be a bool (ValueError otherwise).
+bool keyword_bool(const py::dict& kwargs, const char* name, bool fallback);
+// ... or a str.
+std::string keyword_str(const py::dict& kwargs, const char* name, const std::string& fallback);
+
 // The keyword arguments `keep` accepts, in schema order, as (name, default, help, type, limits)
 // tuples (the package builds the functions' signatures and docstrings from them).
 py::list field_table(FieldFilter keep, bool size);

@@ -210,6 +210,21 @@ void apply_fields(Scene& scene, const py::dict& kwargs, FieldFilter keep, std::i
   }
 }
 
+bool keyword_bool(const py::dict& kwargs, const char* name, bool fallback) {
+  if (!kwargs.contains(name)) return fallback;
+  py::handle v = kwargs[name];
+  if (!PyBool_Check(v.ptr()) && !py::isinstance(v, py::module_::import("numpy").attr("bool_")))
+    throw py::value_error(std::string(name) + "=" + shown(v) + ": expected True or False");
+  return v.cast<bool>();
+}
+
+std::string keyword_str(const py::dict& kwargs, const char* name, const std::string& fallback) {
+  if (!kwargs.contains(name)) return fallback;
+  py::handle v = kwargs[name];
+  if (!PyUnicode_Check(v.ptr())) throw py::value_error(std::string(name) + "=" + shown(v) + ": expected a str");
+  return v.cast<std::string>();
+}
+
 py::list field_table(FieldFilter keep, bool size) {
   const Scene defaults;
   py::list out;

@@ -206,7 +206,7 @@ void bind_points(py::module_& m) {
         apply_fields(s, kwargs, sampling_field, {"progress", "certify"}, false);
         validate_fields(s, sampling_field);
         const py::object progress = kwargs.contains("progress") ? py::object(kwargs["progress"]) : py::object(py::none());
-        const bool certify = kwargs.contains("certify") && py::cast<bool>(kwargs["certify"]);
+        const bool certify = keyword_bool(kwargs, "certify", false);
         if (!py::isinstance<py::str>(map) && !py::isinstance<PyMap>(map))
           throw py::type_error("sample: map must be a surf4.Map or a str of expressions, got " + py::repr(map).cast<std::string>());
         PyMap mp = py::isinstance<py::str>(map) ? PyMap::compile(map.cast<std::string>(), 4) : map.cast<PyMap>();

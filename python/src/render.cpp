@@ -6,6 +6,7 @@
 #include "core/io/point_io.h"
 #include "gl/renderer_factory.h"
 #include "core/scene/preset_looks.h"
+#include "core/util/printable.h"
 #include "pipeline/auto_view.h"
 #include "pipeline/scene_render.h"
 #include "python/src/bindings.h"
@@ -76,6 +77,10 @@ py::array render(Scene s, py::handle points, py::object progress, const std::str
     map = points.cast<PyMap>();
     map->name_in(s);
   } else if (!points.is_none()) {
+    if (!PyUnicode_Check(points.ptr()) && !py::hasattr(points, "__fspath__"))
+      throw py::type_error("render: points must be a surf4.PointSet, a surf4.Map, a point file's path or None, got " +
+                           printable(py::repr(points).cast<std::string>(), 60) +
+                           " (arrays: surf4.PointSet(points, frames))");
     only_surface("a point file");
     s.points = py::str(py::module_::import("os").attr("fspath")(points));
   }
@@ -123,8 +128,8 @@ struct RenderExtras {
 
   explicit RenderExtras(const py::dict& kw) {
     if (kw.contains("progress")) progress = kw["progress"];
-    if (kw.contains("gl_context")) gl_context = py::cast<std::string>(kw["gl_context"]);
-    if (kw.contains("hdr")) hdr = py::cast<bool>(kw["hdr"]);
+    gl_context = keyword_str(kw, "gl_context", gl_context);
+    hdr = keyword_bool(kw, "hdr", hdr);
   }
 };
 

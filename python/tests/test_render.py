@@ -119,6 +119,13 @@ def test_unknown_and_bad_options():
         surf4.render(surf4.PointSet(np.zeros((3, 3))))
     with pytest.raises(FileNotFoundError):
         surf4.render("no-such-file.ply")
+    # The keywords beside the schema's: clear errors of their own, never a failed cast.
+    with pytest.raises(ValueError, match=r"hdr='no': expected True or False"):
+        surf4.render(preset="a", depth=8, size=(8, 8), hdr="no")
+    with pytest.raises(ValueError, match=r"gl_context=3: expected a str"):
+        surf4.render(preset="a", depth=8, size=(8, 8), gl_context=3)
+    with pytest.raises(TypeError, match=r"points must be a surf4.PointSet, a surf4.Map, a point file's path or None"):
+        surf4.render(np.zeros((3, 4)))
 
 
 def test_images_and_point_sets_show_themselves_as_png():

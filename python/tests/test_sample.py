@@ -133,6 +133,8 @@ def test_bad_options():
         surf4.sample(3)
     with pytest.raises(TypeError, match="callable"):
         surf4.sample(a, depth=4, progress=3)
+    with pytest.raises(ValueError, match=r"certify='yes': expected True or False"):
+        surf4.sample(a, depth=4, certify="yes")
 
 
 def test_progress_reports_fractions_and_stages():
