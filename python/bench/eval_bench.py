@@ -3,8 +3,10 @@ gradient_batch_double: one thread, blocks of 256 points, its 1024 inputs and its
 L1), in ns per point of CPU time on one thread (the machine may be shared), the C++ bench and
 each Python case alternated round by round, median of --repeat rounds:
 
-    fresh   Map.eval(P) on --points points, new result arrays every call (the first call's
-            pages come from the kernel; later calls reuse the freed blocks, bench/RESULTS.md)
+    first   the first Map.eval(P) of a fresh process on --points points: its results' pages
+            come from the kernel (huge pages)
+    fresh   Map.eval(P) on --points points, new result arrays every call (they reuse the
+            blocks that the previous call's results freed, bench/RESULTS.md)
     out     the same into out= arrays reused from call to call
     cached  out= on --cached points, called until --points are done: inputs and results stay
             in the cache, as the C++ bench's do (the binding's own cost: the call, the checks,
@@ -22,6 +24,7 @@ import json
 import os
 import statistics
 import subprocess
+import sys
 import time
 
 import numpy as np
@@ -43,6 +46,14 @@ def cpu_ns(points, fn, calls=1):
     return (time.process_time() - c0) / (points * calls) * 1e9
 
 
+def first_call_ns(preset, points):
+    """CPU ns per point of the first Map.eval of a new Python process (P made before the clock starts)."""
+    code = ("import sys, time, numpy as np, surf4\n"
+            f"F = surf4.Map.preset({preset!r}); P = np.random.default_rng(42).uniform(-2, 2, ({points}, 4))\n"
+            "c = time.process_time(); F.eval(P, threads=1); print((time.process_time() - c) / len(P) * 1e9)")
+    return float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
+
+
 def wall_ns(points, fn):
     t0 = time.perf_counter()
     fn()
@@ -61,7 +72,7 @@ def main():
     P = np.random.default_rng(42).uniform(-2, 2, (N, 4))
     bits = P.view(np.uint64)
     print(f"# {N} points, median of {args.repeat}; load {os.getloadavg()[0]:.2f}")
-    cols = ["fresh", "out", "cached", "floor", "cxx"]
+    cols = ["first", "fresh", "out", "cached", "floor", "cxx"]
     print("preset, " + ", ".join(f"{c}_cpu_ns" for c in cols) + ", fresh/cxx, out/cxx, cached/cxx, "
           "fresh/(cxx+floor), cores_wall_ns")
     for name in args.presets.split(","):
@@ -69,9 +80,12 @@ def main():
         out = (np.zeros((N, F.m)), np.zeros((N, F.m, F.n)))
         small = P[:args.cached]
         small_out = (np.zeros((len(small), F.m)), np.zeros((len(small), F.m, F.n)))
+        for a in out + small_out:
+            a.fill(0)  # NumPy's zeros are the kernel's zero pages until written: touch them first
         F.eval(P, threads=1)
         r = {c: [] for c in cols + ["cores"]}
         for _ in range(args.repeat):
+            r["first"].append(first_call_ns(name, N))
             r["fresh"].append(cpu_ns(N, lambda: F.eval(P, threads=1)))
             r["out"].append(cpu_ns(N, lambda: F.eval(P, threads=1, out=out)))
             r["cached"].append(cpu_ns(len(small), lambda: F.eval(small, threads=1, out=small_out),
