@@ -233,8 +233,14 @@ py::list field_table(FieldFilter keep, bool size) {
       out.append(py::make_tuple("size", py::make_tuple(defaults.width, defaults.height), "image size (width, height) in pixels",
                                 "(INT, INT)", field_limits(f)));
     if (!keep(f)) continue;
-    out.append(py::make_tuple(std::string(f.name), get_field(defaults, f), std::string(f.help), field_type_name(f),
-                              field_limits(f)));
+    py::object fallback = get_field(defaults, f);
+    if (f.name == "domain") {
+      // Shown as the sequence of numbers the keyword takes ("-2,2" -> (-2.0, 2.0)).
+      py::list numbers;
+      for (py::handle part : fallback.attr("split")(",")) numbers.append(py::float_(py::reinterpret_borrow<py::object>(part)));
+      fallback = py::tuple(numbers);
+    }
+    out.append(py::make_tuple(std::string(f.name), fallback, std::string(f.help), field_type_name(f), field_limits(f)));
   }
   return out;
 }

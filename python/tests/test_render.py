@@ -65,6 +65,16 @@ def test_hdr_is_float_and_matches_the_8_bit_image():
     assert np.abs(np.round(np.clip(hdr, 0, 1) * 255) - img8).max() <= 1
 
 
+def test_render_signature_has_the_documented_defaults():
+    params = inspect.signature(surf4.render).parameters
+    assert list(params)[0] == "points" and params["points"].default is None
+    expected = dict(angles=(0,) * 6, size=(1024, 1024), scale=None, center=None, transfer="atan2(y, x)",
+                    colormap="twilight", range=None, ambient=0.15, specular=2, silhouette=2, boundary=2,
+                    boundary_distance="embree", point_size=1, backend="raster", hdr=False, domain=(-2, 2))
+    assert {name: params[name].default for name in expected} == expected
+    assert all(p.kind == inspect.Parameter.KEYWORD_ONLY for name, p in params.items() if name != "points")
+
+
 def test_every_cli_render_option_is_a_keyword_with_the_cli_default(surf4_exe):
     help_text = subprocess.run([surf4_exe, "render", "--help"], capture_output=True, text=True, check=True).stdout
     params = inspect.signature(surf4.render).parameters

@@ -112,6 +112,16 @@ def test_point_set_errors(tmp_path):
         surf4.PointSet(np.zeros((2, 4)), np.zeros((2, 2, 4)), radius=[1, -1])
 
 
+def test_sample_signature_is_the_documented_one():
+    import inspect
+    params = inspect.signature(surf4.sample).parameters
+    assert list(params)[0] == "map"
+    expected = dict(depth=28, refine=2, domain=(-2, 2), seed=1, threads=0, projector="newton",
+                    refine_keep=False, progress=None)
+    assert {name: params[name].default for name in expected} == expected
+    assert all(params[name].kind == inspect.Parameter.KEYWORD_ONLY for name in expected)
+
+
 def test_bad_options():
     a = surf4.Map.preset("a")
     with pytest.raises(TypeError) as e:
@@ -158,9 +168,12 @@ LONG = dict(depth=28, refine=2, projector="paper", threads=1)
 
 def test_ctrl_c_stops_a_long_sample_within_a_second():
     sent = []
+    main = threading.get_ident()
 
     def interrupt():
-        sent.append(time.monotonic())
+        # The sampling thread's CPU time too: on a machine with more runnable threads than
+        # cores, a second of wall time may hold only a fraction of a second of its work.
+        sent.append((time.monotonic(), time.clock_gettime(time.pthread_getcpuclockid(main))))
         os.kill(os.getpid(), signal.SIGINT)
 
     # Python's own Ctrl-C handler, also where the test runner was started with SIGINT ignored
@@ -171,12 +184,15 @@ def test_ctrl_c_stops_a_long_sample_within_a_second():
         timer.start()
         with pytest.raises(KeyboardInterrupt):
             surf4.sample(surf4.Map.preset("f"), **LONG)
-        stopped = time.monotonic()
+        stopped, stopped_cpu = time.monotonic(), time.thread_time()
     finally:
         timer.join()
         signal.signal(signal.SIGINT, previous)
     assert sent, "the sample ended before the interrupt: make LONG longer"
-    assert stopped - sent[0] < 1.0
+    # With threads=1 the sample runs on this thread: the work it did after the signal.
+    assert stopped_cpu - sent[0][1] < 1.0
+    if os.getloadavg()[0] < (os.cpu_count() or 1):
+        assert stopped - sent[0][0] < 1.0
     # The library is usable after the interrupt.
     assert len(surf4.sample(surf4.Map.preset("a"), depth=12)) > 0
 
