@@ -26,6 +26,13 @@ endforeach()
 add_custom_target(surf4_python_package ALL DEPENDS ${surf4_python_copies})
 add_dependencies(surf4_python surf4_python_package)
 
+# The C++ side of python/bench/eval_bench.py: the batched evaluator on as many distinct points
+# as Map.eval is given (bench/eval_bench.cpp cycles through 1024).
+if(SURF4_BUILD_BENCH)
+  add_executable(eval_reference bench/eval_reference.cpp)
+  target_link_libraries(eval_reference PRIVATE surf4_core)
+endif()
+
 # site-packages relative to the install prefix: the interpreter's own (lib/python3.11/dist-packages
 # under Debian's /usr/local), else its posix_prefix scheme's (lib/python3.X/site-packages).
 if(NOT DEFINED SURF4_PYTHON_INSTALL_DIR)
@@ -52,6 +59,11 @@ if(SURF4_BUILD_TESTS AND BUILD_TESTING)
                      -DPYTHON=${Python3_EXECUTABLE} -DSITE=${SURF4_PYTHON_INSTALL_DIR}
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_test.cmake)
     set_tests_properties(Python.InstalledPackageWorks PROPERTIES LABELS "python;install" TIMEOUT 120)
+    if(TARGET eval_reference)
+      add_test(NAME Python.EvalReferencePrintsNsPerPoint COMMAND eval_reference f 1024 1)
+      set_tests_properties(Python.EvalReferencePrintsNsPerPoint PROPERTIES LABELS python TIMEOUT 60
+        PASS_REGULAR_EXPRESSION "^[0-9]+\\.[0-9]+\n$")
+    endif()
   else()
     message(STATUS "surf4: pytest (python3-pytest) not found for ${Python3_EXECUTABLE}: the Python tests are not registered")
   endif()
