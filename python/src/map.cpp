@@ -91,6 +91,12 @@ struct BatchWorker {
     for (int i = 0; i < count; ++i)
       for (int j = 0; j < nn; ++j) x[static_cast<size_t>(j) * kBatch + i] = p[i * nn + j];
     ev.eval(count, xp.data(), vp.data(), jp.data());
+#if defined(__AVX512F__)
+    if constexpr (N == 4 && M == 2) {
+      if (stream && reinterpret_cast<std::uintptr_t>(F) % 64 == 0 && reinterpret_cast<std::uintptr_t>(J) % 64 == 0)
+        return stream_rows_4x2(begin, count, F, J);
+    }
+#endif
     double* f = stream ? f_rows.data() : F + begin * mm;
     double* jr = stream ? j_rows.data() : J + begin * mm * nn;
     for (int i = 0; i < count; ++i) {
@@ -102,6 +108,54 @@ struct BatchWorker {
       stream_copy(J + begin * mm * nn, jr, static_cast<size_t>(count) * mm * nn);
     }
   }
+
+#if defined(__AVX512F__)
+  // A map R4 -> R2 into 64-byte aligned results: eight points at a time, the evaluator's
+  // columns transposed in registers and streamed straight into the results' rows (J's row of a
+  // point is one cache line), with no staging pass (about 2 ns a point less, bench/RESULTS.md;
+  // for results that stay in the cache the compiler's own loop is as fast). The last count % 8
+  // points are copied one by one.
+  void stream_rows_4x2(size_t begin, int count, double* F, double* J) {
+    auto store = [](double* to, __m512d v) { _mm512_stream_pd(to, v); };
+    double* f = F + begin * 2;
+    double* jr = J + begin * 8;
+    // Every step a two-source permutation (vpermt2pd): lane l of (a, b) is a[l] for l < 8, b[l - 8].
+    auto idx = [](long long l0, long long l1, long long l2, long long l3, long long l4, long long l5, long long l6,
+                  long long l7) { return _mm512_setr_epi64(l0, l1, l2, l3, l4, l5, l6, l7); };
+    const __m512i lo_pairs = idx(0, 8, 1, 9, 2, 10, 3, 11), hi_pairs = idx(4, 12, 5, 13, 6, 14, 7, 15);
+    const __m512i unpack_lo = idx(0, 8, 2, 10, 4, 12, 6, 14), unpack_hi = idx(1, 9, 3, 11, 5, 13, 7, 15);
+    const __m512i even = idx(0, 1, 8, 9, 4, 5, 12, 13), odd = idx(2, 3, 10, 11, 6, 7, 14, 15);
+    const __m512i low_halves = idx(0, 1, 2, 3, 8, 9, 10, 11), high_halves = idx(4, 5, 6, 7, 12, 13, 14, 15);
+    int i = 0;
+    for (; i + 8 <= count; i += 8) {
+      const __m512d f0 = _mm512_loadu_pd(value.data() + i), f1 = _mm512_loadu_pd(value.data() + kBatch + i);
+      store(f + 2 * i, _mm512_permutex2var_pd(f0, lo_pairs, f1));
+      store(f + 2 * i + 8, _mm512_permutex2var_pd(f0, hi_pairs, f1));
+      __m512d r[8];
+      for (int e = 0; e < 8; ++e) r[e] = _mm512_loadu_pd(jac.data() + static_cast<size_t>(e) * kBatch + i);
+      // r[e][p] = J entry e of point i + p; the row of point i + p is (r[0][p], ..., r[7][p]).
+      __m512d v[4], w[4];  // entries 0-3 (v) and 4-7 (w) of points q and q + 4 in their halves
+      for (int h = 0; h < 2; ++h) {
+        const __m512d* rh = r + 4 * h;
+        const __m512d t0 = _mm512_permutex2var_pd(rh[0], unpack_lo, rh[1]), t1 = _mm512_permutex2var_pd(rh[0], unpack_hi, rh[1]);
+        const __m512d t2 = _mm512_permutex2var_pd(rh[2], unpack_lo, rh[3]), t3 = _mm512_permutex2var_pd(rh[2], unpack_hi, rh[3]);
+        __m512d* out = h ? w : v;
+        out[0] = _mm512_permutex2var_pd(t0, even, t2);  // points 0 and 4
+        out[1] = _mm512_permutex2var_pd(t1, even, t3);  // points 1 and 5
+        out[2] = _mm512_permutex2var_pd(t0, odd, t2);   // points 2 and 6
+        out[3] = _mm512_permutex2var_pd(t1, odd, t3);   // points 3 and 7
+      }
+      for (int q = 0; q < 4; ++q) {
+        store(jr + 8 * (i + q), _mm512_permutex2var_pd(v[q], low_halves, w[q]));
+        store(jr + 8 * (i + q + 4), _mm512_permutex2var_pd(v[q], high_halves, w[q]));
+      }
+    }
+    for (; i < count; ++i) {
+      for (int k = 0; k < 2; ++k) f[i * 2 + k] = value[static_cast<size_t>(k) * kBatch + i];
+      for (int e = 0; e < 8; ++e) jr[i * 8 + e] = jac[static_cast<size_t>(e) * kBatch + i];
+    }
+  }
+#endif
 };
 
 // A block of BulkAllocator's (huge pages, recycled through its cache), owned by a NumPy array.
