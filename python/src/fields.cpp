@@ -210,6 +210,21 @@ void apply_fields(Scene& scene, const py::dict& kwargs, FieldFilter keep, std::i
   }
 }
 
+bool keyword_bool(const py::dict& kwargs, const char* name, bool fallback) {
+  if (!kwargs.contains(name)) return fallback;
+  py::handle v = kwargs[name];
+  if (!PyBool_Check(v.ptr()) && !py::isinstance(v, py::module_::import("numpy").attr("bool_")))
+    throw py::value_error(std::string(name) + "=" + shown(v) + ": expected True or False");
+  return v.cast<bool>();
+}
+
+std::string keyword_str(const py::dict& kwargs, const char* name, const std::string& fallback) {
+  if (!kwargs.contains(name)) return fallback;
+  py::handle v = kwargs[name];
+  if (!PyUnicode_Check(v.ptr())) throw py::value_error(std::string(name) + "=" + shown(v) + ": expected a str");
+  return v.cast<std::string>();
+}
+
 py::list field_table(FieldFilter keep, bool size) {
   const Scene defaults;
   py::list out;
@@ -218,8 +233,14 @@ py::list field_table(FieldFilter keep, bool size) {
       out.append(py::make_tuple("size", py::make_tuple(defaults.width, defaults.height), "image size (width, height) in pixels",
                                 "(INT, INT)", field_limits(f)));
     if (!keep(f)) continue;
-    out.append(py::make_tuple(std::string(f.name), get_field(defaults, f), std::string(f.help), field_type_name(f),
-                              field_limits(f)));
+    py::object fallback = get_field(defaults, f);
+    if (f.name == "domain") {
+      // Shown as the sequence of numbers the keyword takes ("-2,2" -> (-2.0, 2.0)).
+      py::list numbers;
+      for (py::handle part : fallback.attr("split")(",")) numbers.append(py::float_(py::reinterpret_borrow<py::object>(part)));
+      fallback = py::tuple(numbers);
+    }
+    out.append(py::make_tuple(std::string(f.name), fallback, std::string(f.help), field_type_name(f), field_limits(f)));
   }
   return out;
 }
@@ -230,7 +251,11 @@ py::array_t<double, py::array::c_style> real_array(py::handle a, const char* wha
   if (kind != 'f' && kind != 'i' && kind != 'u')
     throw py::value_error(std::string(what) + " must be an array of real numbers, got dtype " +
                           py::str(arr.dtype()).cast<std::string>());
-  return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(arr);
+  // Aligned too: an unaligned array (a view at an odd offset of a byte buffer) is copied, as
+  // every other conversion is; an aligned C-contiguous float64 array is used as it is.
+  constexpr int kAligned = py::detail::npy_api::NPY_ARRAY_ALIGNED_;
+  auto out = py::array_t<double, py::array::c_style | py::array::forcecast | kAligned>::ensure(arr);
+  return py::reinterpret_steal<py::array_t<double, py::array::c_style>>(out.release());
 }
 
 PyMap PyMap::compile(const std::string& text, int vars) {

@@ -65,6 +65,16 @@ def test_hdr_is_float_and_matches_the_8_bit_image():
     assert np.abs(np.round(np.clip(hdr, 0, 1) * 255) - img8).max() <= 1
 
 
+def test_render_signature_has_the_documented_defaults():
+    params = inspect.signature(surf4.render).parameters
+    assert list(params)[0] == "points" and params["points"].default is None
+    expected = dict(angles=(0,) * 6, size=(1024, 1024), scale=None, center=None, transfer="atan2(y, x)",
+                    colormap="twilight", range=None, ambient=0.15, specular=2, silhouette=2, boundary=2,
+                    boundary_distance="embree", point_size=1, backend="raster", hdr=False, domain=(-2, 2))
+    assert {name: params[name].default for name in expected} == expected
+    assert all(p.kind == inspect.Parameter.KEYWORD_ONLY for name, p in params.items() if name != "points")
+
+
 def test_every_cli_render_option_is_a_keyword_with_the_cli_default(surf4_exe):
     help_text = subprocess.run([surf4_exe, "render", "--help"], capture_output=True, text=True, check=True).stdout
     params = inspect.signature(surf4.render).parameters
@@ -119,6 +129,13 @@ def test_unknown_and_bad_options():
         surf4.render(surf4.PointSet(np.zeros((3, 3))))
     with pytest.raises(FileNotFoundError):
         surf4.render("no-such-file.ply")
+    # The keywords beside the schema's: clear errors of their own, never a failed cast.
+    with pytest.raises(ValueError, match=r"hdr='no': expected True or False"):
+        surf4.render(preset="a", depth=8, size=(8, 8), hdr="no")
+    with pytest.raises(ValueError, match=r"gl_context=3: expected a str"):
+        surf4.render(preset="a", depth=8, size=(8, 8), gl_context=3)
+    with pytest.raises(TypeError, match=r"points must be a surf4.PointSet, a surf4.Map, a point file's path or None"):
+        surf4.render(np.zeros((3, 4)))
 
 
 def test_images_and_point_sets_show_themselves_as_png():
@@ -128,6 +145,13 @@ def test_images_and_point_sets_show_themselves_as_png():
     ps = surf4.sample(surf4.Map.preset("a"), depth=12)
     shown = decode_png(ps._repr_png_())
     assert shown.shape == (384, 384, 4) and np.count_nonzero(shown[..., :3]) > 0
+    # A scene's image is an Image too, 8-bit or HDR.
+    scene = surf4.Scene(preset="a", depth=12, size=(40, 32))
+    eight, hdr = scene.render(), scene.render(hdr=True)
+    assert isinstance(eight, surf4.Image) and isinstance(hdr, surf4.Image)
+    assert eight.shape == hdr.shape == (32, 40, 4) and hdr.dtype == np.float32
+    np.testing.assert_array_equal(decode_png(eight._repr_png_()), eight)
+    assert decode_png(hdr._repr_png_()).shape == (32, 40, 4)
 
 
 def test_scene_round_trip_and_render(cli, read_png, tmp_path):
