@@ -1,7 +1,9 @@
 // `surf4 view`: the interactive viewer (app/view/): render's every option, in a window that
 // turns S in 4-D under the mouse, with a panel of the scene's options.
 #include <cstdio>
+#include <map>
 #include <memory>
+#include <string>
 
 #include "app/command.h"
 #include "app/output_paths.h"
@@ -67,6 +69,13 @@ const CommandRegistration kView{{
       cmd.add_flag("--hide-panel", a->viewer.hide_panel, "start with the panel hidden (Tab shows it)");
       cmd.add_flag("--stats", a->viewer.stats,
                    "print one JSON object on stdout at exit: frames, ms_frame_median, ms_render_median, backend, gl_renderer");
+      cmd.add_option("--upload", a->viewer.upload,
+                     "how --backend raster's frames reach the window: persistent (a persistent mapping, OpenGL 4.4; "
+                     "the pixel buffer where the driver lacks it) or pbo (a pixel buffer orphaned each frame)")
+          ->transform(CLI::CheckedTransformer(
+              std::map<std::string, viewer::FrameUpload>{{"persistent", viewer::FrameUpload::Persistent},
+                                                         {"pbo", viewer::FrameUpload::PixelBuffer}},
+              CLI::ignore_case));
       cmd.add_option("--frames", a->viewer.quit_after_frames, "quit after this many drawn frames (0: run until closed)")
           ->check(CLI::Range(0, 100000000));
       cmd.add_option("--script", a->viewer.script,

@@ -228,7 +228,27 @@ class EglContext final : public GlContext {
   EGLContext context_ = EGL_NO_CONTEXT;
 };
 
+// ---- The caller's context: nothing to create, bind or destroy.
+
+class CurrentContext final : public GlContext {
+ public:
+  explicit CurrentContext(GlApi::GetProc get_proc) {
+    const std::string missing = api_.load(get_proc);
+    if (!missing.empty()) throw GlError("GL: the current context lacks OpenGL entry points: " + missing);
+    if (!api_.GetString(GL_VERSION)) throw GlError("GL: no OpenGL context is current on this thread");
+  }
+  // The window's own drawing may leave an error flag set; it is not the renderer's, so it is
+  // cleared before the renderer's checks (a bounded loop: a lost context repeats its error).
+  void make_current() override {
+    for (int k = 0; k < 16 && api_.GetError() != GL_NO_ERROR; ++k) {
+    }
+  }
+  void release() override {}
+};
+
 }  // namespace
+
+std::unique_ptr<GlContext> wrap_current_context(GlApi::GetProc get_proc) { return std::make_unique<CurrentContext>(get_proc); }
 
 std::unique_ptr<GlContext> make_osmesa_context() { return std::make_unique<OsmesaContext>(); }
 

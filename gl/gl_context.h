@@ -1,5 +1,6 @@
 // OpenGL 4.5 core contexts without a window: OSMesa (llvmpipe) and an EGL device context,
-// each with the entry-point table loaded from its own GetProcAddress. Private to gl/.
+// each with the entry-point table loaded from its own GetProcAddress; and the context already
+// current on the calling thread (a window's). Private to gl/.
 #pragma once
 
 #include <memory>
@@ -30,5 +31,11 @@ std::unique_ptr<GlContext> make_osmesa_context();
 std::unique_ptr<GlContext> make_egl_context(bool allow_software = false);
 
 std::unique_ptr<GlContext> make_context(GlContextKind kind);
+
+// The context current on the calling thread (a window's), entry points from `get_proc` (the
+// window library's GetProcAddress): make_current and release do nothing, since the caller keeps
+// it current around every call. Throws GlError when no context is current or an entry point
+// is missing.
+std::unique_ptr<GlContext> wrap_current_context(GlApi::GetProc get_proc);
 
 }  // namespace surf4::gl

@@ -220,7 +220,8 @@ struct GlRenderer::Impl {
     radius_ready = true;
   }
 
-  void draw(const FrameUniforms& U, const SplatSettings& settings, Image& image, SplatStats* stats) {
+  // direct: the frame stays in the framebuffer object, the background cleared in (over8 only).
+  void draw(const FrameUniforms& U, const SplatSettings& settings, Image& image, SplatStats* stats, bool direct = false) {
     const int W = U.width, H = U.height, s = settings.point_size;
     if (W <= 0 || H <= 0 || W > 16384 || H > 16384)
       throw std::invalid_argument("image size must be 1..16384 on each side");
@@ -245,7 +246,8 @@ struct GlRenderer::Impl {
     // Cleared to 0 everywhere, alpha included: every fragment writes alpha 1 (and add sums a
     // count), so alpha 0 afterwards means "no point", and the background goes in on the CPU
     // exactly as the splatter puts it in.
-    g.ClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+    if (direct) g.ClearColor(settings.background[0], settings.background[1], settings.background[2], settings.background[3]);
+    else g.ClearColor(0.0f, 0.0f, 0.0f, 0.0f);
     g.Clear(GL_COLOR_BUFFER_BIT);
     g.Disable(GL_DEPTH_TEST);
     g.Disable(GL_DITHER);  // on by default; it may perturb the RGBA8 quantisation
@@ -301,6 +303,7 @@ struct GlRenderer::Impl {
       g.BindVertexArray(0);
       check(g, "drawing the points");
     }
+    if (direct) return;
 
     if (image.width != W || image.height != H || image.format != settings.format)
       image = Image::make(W, H, settings.format);
@@ -423,6 +426,20 @@ void GlRenderer::upload(const SplatPoints& points) {
 void GlRenderer::draw_into(const FrameUniforms& uniforms, const SplatSettings& settings, Image& image, SplatStats* stats) {
   Bound bound(*impl_->context);
   impl_->draw(uniforms, settings, image, stats);
+}
+
+std::unique_ptr<GlRenderer> GlRenderer::on_current_context(void* (*get_proc)(const char*), GlContextKind kind) {
+  return std::make_unique<GlRenderer>(gl::wrap_current_context(get_proc), kind);
+}
+
+unsigned GlRenderer::draw_to_framebuffer(const FrameUniforms& uniforms, const SplatSettings& settings) {
+  const bool over8 =
+      settings.composite == Composite::Over && settings.format == Image::Format::RGBA8 && settings.splat != SplatMode::Surfel;
+  if (!over8) return 0;
+  Bound bound(*impl_->context);
+  Image unused;
+  impl_->draw(uniforms, settings, unused, nullptr, true);
+  return impl_->fbo;
 }
 
 std::string GlRenderer::description() const { return impl_->description; }

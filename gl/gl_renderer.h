@@ -45,6 +45,18 @@ class GlRenderer final : public Renderer {
   GlRenderer(std::unique_ptr<gl::GlContext> context, GlContextKind kind);
   ~GlRenderer() override;
 
+  // On the OpenGL 4.5 context current on the calling thread (a window's), its entry points
+  // from `get_proc` (glfwGetProcAddress, say). The caller keeps that context current around
+  // every call, this object included; `kind` is only what kind() answers.
+  static std::unique_ptr<GlRenderer> on_current_context(void* (*get_proc)(const char*), GlContextKind kind);
+
+  // A frame drawn into the renderer's framebuffer object and left there, for the caller to
+  // blit from in the same context (no read-back): for the frames GL completes by itself, point
+  // splats composited `over` into RGBA8 (the background cleared in, as the read-back path
+  // fills it in). Returns the framebuffer's name (its size is the uniforms'), or 0 for any
+  // other settings, which need the read-back and the CPU's resolve (draw_into).
+  unsigned draw_to_framebuffer(const FrameUniforms& uniforms, const SplatSettings& settings);
+
   using Renderer::render;
   // Renderer's contract: one frame of `points`, with the splatter's results up to float
   // rounding inside the driver (see gl/README.md for what remains). Uploads the points first,

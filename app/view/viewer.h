@@ -23,6 +23,11 @@ struct ViewerHooks {
   std::function<void(const Image&, const std::string& image_path, const Scene&, const std::string& scene_path)> write;
 };
 
+// How the splatter's frame reaches the window's texture: a pixel buffer orphaned and mapped
+// each frame, or a persistent mapping (OpenGL 4.4 or ARB_buffer_storage; without it, the pixel
+// buffer). bench/RESULTS.md ("surf4 view: the upload") has the measurement behind the default.
+enum class FrameUpload { PixelBuffer, Persistent };
+
 struct ViewerOptions {
   bool spin = false;   // turn along the kaleidoscope path
   bool stats = false;  // one JSON object on stdout at exit
@@ -31,6 +36,7 @@ struct ViewerOptions {
   int quit_after_frames = 0;   // > 0: quit after this many drawn frames (benchmarks)
   std::string script;  // a file of timed actions replayed as input (tests, demos)
   GlContextKind gl_context = GlContextKind::OSMesa;
+  FrameUpload upload = FrameUpload::Persistent;
 };
 
 // Whether this surf4 was built with the window libraries (GLFW and Dear ImGui).

@@ -1,7 +1,7 @@
 // `surf4 view`'s window: GLFW for the window and input, Dear ImGui (Debian's library, with the
-// GLFW and OpenGL 3 backends it ships) for the panel, an OpenGL 3.3 core context that shows
-// each frame as a texture. Frames are drawn by a Renderer (the CPU splatter, or the GL mirror
-// on its own context) from the Scene that is the window's state.
+// GLFW and OpenGL 3 backends it ships) for the panel, an OpenGL 4.5 (or 3.3) core context.
+// Frames are drawn from the Scene that is the window's state by the CPU splatter, shown as a
+// texture, or by the GL mirror in the window's own context, blitted from its framebuffer.
 #define GLFW_INCLUDE_NONE
 #include <GL/glcorearb.h>
 #include <GLFW/glfw3.h>
@@ -52,6 +52,8 @@ using Clock = std::chrono::steady_clock;
 
 double ms_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
+double max_of(const std::vector<double>& v) { return v.empty() ? 0 : *std::max_element(v.begin(), v.end()); }
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -85,36 +87,65 @@ double median(std::vector<double> v) {
   X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)   \
   X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)             \
   X(PFNGLREADBUFFERPROC, ReadBuffer)                       \
-  X(PFNGLREADPIXELSPROC, ReadPixels)
+  X(PFNGLREADPIXELSPROC, ReadPixels)                       \
+  X(PFNGLFINISHPROC, Finish)                               \
+  X(PFNGLGETINTEGERVPROC, GetIntegerv)                     \
+  X(PFNGLFENCESYNCPROC, FenceSync)                         \
+  X(PFNGLCLIENTWAITSYNCPROC, ClientWaitSync)               \
+  X(PFNGLDELETESYNCPROC, DeleteSync)
+
+// GL 4.4 (or ARB_buffer_storage): loaded where the context has it, else left null.
+#define SURF4_VIEW_GL_44(X) X(PFNGLBUFFERSTORAGEPROC, BufferStorage)
 
 struct WindowGl {
 #define SURF4_VIEW_GL_MEMBER(type, name) type name = nullptr;
   SURF4_VIEW_GL(SURF4_VIEW_GL_MEMBER)
+  SURF4_VIEW_GL_44(SURF4_VIEW_GL_MEMBER)
 #undef SURF4_VIEW_GL_MEMBER
+  int version = 0;  // major * 10 + minor
   void load() {
 #define SURF4_VIEW_GL_LOAD(type, name)                                                  \
   name = reinterpret_cast<type>(glfwGetProcAddress("gl" #name));                        \
   if (!name) throw Error(ErrorCategory::System, "surf4 view: OpenGL function gl" #name " is missing");
     SURF4_VIEW_GL(SURF4_VIEW_GL_LOAD)
 #undef SURF4_VIEW_GL_LOAD
+    GLint major = 0, minor = 0;
+    GetIntegerv(GL_MAJOR_VERSION, &major);
+    GetIntegerv(GL_MINOR_VERSION, &minor);
+    version = major * 10 + minor;
+    // A GetProcAddress answer means nothing by itself (GLX returns stubs for any name): the
+    // version or the extension decides.
+    if (version >= 44 || glfwExtensionSupported("GL_ARB_buffer_storage")) {
+#define SURF4_VIEW_GL_LOAD_44(type, name) name = reinterpret_cast<type>(glfwGetProcAddress("gl" #name));
+      SURF4_VIEW_GL_44(SURF4_VIEW_GL_LOAD_44)
+#undef SURF4_VIEW_GL_LOAD_44
+    }
   }
+  bool has_buffer_storage() const { return BufferStorage != nullptr; }
 };
 
-// The frame on screen: a texture filled from a pixel buffer, blitted to the window.
+// The frame on screen: a texture filled from a pixel buffer, blitted to the window. The pixels
+// reach the buffer in one of two ways (FrameUpload, bench/RESULTS.md "surf4 view: the upload"):
+// a buffer orphaned and mapped each frame, or one persistent, coherent mapping of a ring of
+// three frames, each guarded by a fence until GL has copied it into the texture.
 class FrameTexture {
  public:
-  explicit FrameTexture(const WindowGl& gl) : gl_(gl) {
+  FrameTexture(const WindowGl& gl, FrameUpload upload) : gl_(gl), upload_(upload) {
+    if (upload_ == FrameUpload::Persistent && !gl_.has_buffer_storage()) upload_ = FrameUpload::PixelBuffer;
     gl_.GenTextures(1, &tex_);
     gl_.GenBuffers(1, &pbo_);
     gl_.GenFramebuffers(1, &fbo_);
   }
   ~FrameTexture() {
+    release_ring();
     gl_.DeleteFramebuffers(1, &fbo_);
     gl_.DeleteBuffers(1, &pbo_);
     gl_.DeleteTextures(1, &tex_);
   }
   FrameTexture(const FrameTexture&) = delete;
   FrameTexture& operator=(const FrameTexture&) = delete;
+
+  FrameUpload upload_kind() const { return upload_; }
 
   void upload(const Image& image) {
     const std::size_t bytes = 4 * image.pixels();
@@ -128,17 +159,21 @@ class FrameTexture {
       gl_.FramebufferTexture2D(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex_, 0);
       gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, 0);
     }
-    // Through a pixel buffer, orphaned each frame: the copy into it returns at once, and the
-    // driver moves it into the texture without stalling on the previous frame.
-    gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, pbo_);
-    gl_.BufferData(GL_PIXEL_UNPACK_BUFFER, static_cast<GLsizeiptr>(bytes), nullptr, GL_STREAM_DRAW);
-    void* dst = gl_.MapBufferRange(GL_PIXEL_UNPACK_BUFFER, 0, static_cast<GLsizeiptr>(bytes),
-                                   GL_MAP_WRITE_BIT | GL_MAP_INVALIDATE_BUFFER_BIT);
-    if (dst) {
-      std::memcpy(dst, image.rgba8.data(), bytes);
-      gl_.UnmapBuffer(GL_PIXEL_UNPACK_BUFFER);
-      gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
-      gl_.TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w_, h_, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    if (upload_ == FrameUpload::Persistent) {
+      upload_persistent(image, bytes);
+    } else {
+      // Orphaned each frame: the copy into it returns at once, and the driver moves it into the
+      // texture without stalling on the previous frame.
+      gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, pbo_);
+      gl_.BufferData(GL_PIXEL_UNPACK_BUFFER, static_cast<GLsizeiptr>(bytes), nullptr, GL_STREAM_DRAW);
+      void* dst = gl_.MapBufferRange(GL_PIXEL_UNPACK_BUFFER, 0, static_cast<GLsizeiptr>(bytes),
+                                     GL_MAP_WRITE_BIT | GL_MAP_INVALIDATE_BUFFER_BIT);
+      if (dst) {
+        std::memcpy(dst, image.rgba8.data(), bytes);
+        gl_.UnmapBuffer(GL_PIXEL_UNPACK_BUFFER);
+        gl_.TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w_, h_, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+      }
     }
     gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
   }
@@ -153,16 +188,73 @@ class FrameTexture {
   }
 
  private:
+  static constexpr int kRing = 3;
+
+  void upload_persistent(const Image& image, std::size_t bytes) {
+    if (bytes != slot_bytes_) {
+      release_ring();
+      // Storage is immutable: a new size is a new buffer.
+      gl_.DeleteBuffers(1, &pbo_);
+      gl_.GenBuffers(1, &pbo_);
+      gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, pbo_);
+      const GLbitfield flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
+      const auto total = static_cast<GLsizeiptr>(kRing * bytes);
+      gl_.BufferStorage(GL_PIXEL_UNPACK_BUFFER, total, nullptr, flags);
+      ring_ = static_cast<unsigned char*>(gl_.MapBufferRange(GL_PIXEL_UNPACK_BUFFER, 0, total, flags));
+      if (!ring_) {
+        // The driver refused the mapping: the orphaned buffer from now on.
+        upload_ = FrameUpload::PixelBuffer;
+        gl_.DeleteBuffers(1, &pbo_);
+        gl_.GenBuffers(1, &pbo_);
+        std::fprintf(stderr, "surf4 view: the persistent mapping failed; uploading through a pixel buffer\n");
+        return upload(image);
+      }
+      slot_bytes_ = bytes;
+    }
+    gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, pbo_);
+    slot_ = (slot_ + 1) % kRing;
+    if (fence_[slot_]) {
+      // Three frames back: long since copied, unless the driver queues that far.
+      gl_.ClientWaitSync(fence_[slot_], GL_SYNC_FLUSH_COMMANDS_BIT, 1000000000);
+      gl_.DeleteSync(fence_[slot_]);
+      fence_[slot_] = nullptr;
+    }
+    const std::size_t offset = slot_ * bytes;
+    std::memcpy(ring_ + offset, image.rgba8.data(), bytes);
+    gl_.TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w_, h_, GL_RGBA, GL_UNSIGNED_BYTE,
+                      reinterpret_cast<const void*>(offset));  // NOLINT(performance-no-int-to-ptr): GL passes a buffer offset as a pointer
+    fence_[slot_] = gl_.FenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+  }
+
+  void release_ring() {
+    for (GLsync& f : fence_) {
+      if (f) gl_.DeleteSync(f);
+      f = nullptr;
+    }
+    if (ring_) {
+      gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, pbo_);
+      gl_.UnmapBuffer(GL_PIXEL_UNPACK_BUFFER);
+      gl_.BindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+      ring_ = nullptr;
+    }
+    slot_bytes_ = 0;
+  }
+
   const WindowGl& gl_;
+  FrameUpload upload_;
   GLuint tex_ = 0, pbo_ = 0, fbo_ = 0;
   int w_ = 0, h_ = 0;
+  unsigned char* ring_ = nullptr;  // the persistent mapping, kRing frames
+  std::size_t slot_bytes_ = 0;
+  int slot_ = 0;
+  GLsync fence_[kRing] = {};
 };
 
-// Where the frames' renderer runs. The GL renderer binds its own context (OSMesa or EGL) for
-// each call and releases it after, which on the window's thread would unbind the window's GLX
-// context under the driver (Mesa's contexts share one per-thread current context): so with
-// the GL backend every renderer call runs on a thread of its own, one call at a time, the
-// window's thread waiting for it. With the splatter, calls run in place.
+// Where render's own GL renderer runs for a screenshot. It binds its own context (OSMesa or
+// EGL) for each call and releases it after, which on the window's thread would unbind the
+// window's GLX context under the driver (Mesa's contexts share one per-thread current
+// context): so with the GL backend a screenshot renders on a thread of its own, the window's
+// thread waiting for it. With the splatter, calls run in place.
 class RenderThread {
  public:
   explicit RenderThread(bool own_thread) {
@@ -514,7 +606,8 @@ class Viewer {
   void load_points();
   void apply_prepared(std::unique_ptr<Prepared> p);
   void sync_prepared();
-  void render_frame(bool full_quality, double* ms_render);
+  // Draws the frame: into frame_, or (true) straight into the GL renderer's framebuffer.
+  bool render_frame(bool full_quality, double* ms_render);
   // Uploads a frame, with the scene's picture aids (colour bar, axes) drawn over a copy of it.
   void show(const Image& image);
   void build_panel();
@@ -537,6 +630,41 @@ class Viewer {
     ++version_;
     last_motion_ = Clock::now();
   }
+  // One input event as GLFW delivers it: handled by `handle`, and timed when it changes the view.
+  template <class Handle>
+  void input(Handle&& handle) {
+    const auto delivered = Clock::now();
+    const uint64_t before = version_;
+    if (!poll_saw_event_) {
+      // An event handled at once by a wait that had slept arrived as it was delivered; one found
+      // queued may have waited there since the previous poll returned.
+      poll_saw_event_ = true;
+      arrival_floor_ = delivered - poll_entered_ > std::chrono::milliseconds(1) ? delivered : prev_poll_left_;
+    }
+    handle();
+    if (version_ != before) pending_inputs_.push_back({delivered, arrival_floor_, version_});
+  }
+  // Before and after each poll of the window system's events.
+  void poll(double timeout_seconds) {
+    poll_entered_ = Clock::now();
+    poll_saw_event_ = false;
+    if (timeout_seconds > 0) glfwWaitEventsTimeout(timeout_seconds);
+    else glfwPollEvents();
+    prev_poll_left_ = Clock::now();
+  }
+  // The frame drawn from version `drawn` is on screen: the inputs it reflects are timed.
+  void presented(uint64_t drawn, Clock::time_point at) {
+    std::size_t kept = 0;
+    for (const PendingInput& p : pending_inputs_) {
+      if (p.version <= drawn) {
+        latency_ms_.push_back(ms_between(p.delivered, at));
+        latency_bound_ms_.push_back(ms_between(p.earliest, at));
+      } else {
+        pending_inputs_[kept++] = p;
+      }
+    }
+    pending_inputs_.resize(kept);
+  }
 
   Scene scene_;
   ViewerOptions options_;
@@ -547,6 +675,8 @@ class Viewer {
   std::unique_ptr<FrameTexture> texture_;
   std::unique_ptr<RenderThread> render_thread_;
   std::unique_ptr<Renderer> renderer_;
+  GlRenderer* window_gl_ = nullptr;  // renderer_, when it is the GL renderer in the window's context
+  unsigned direct_fbo_ = 0;  // the GL renderer's framebuffer holds the frame on screen (0: the texture does)
   std::string gl_renderer_name_, renderer_description_;
   std::unique_ptr<Prepared> prepared_;
   BackgroundJob job_;
@@ -578,6 +708,17 @@ class Viewer {
   std::size_t script_next_ = 0;
 
   std::vector<double> frame_ms_, render_ms_, upload_ms_;
+  // Interaction latency (docs/DESIGN.md, "The viewer's latency"): per input event that changed
+  // the view, from its delivery (and from the earliest it can have arrived unseen) to the first
+  // frame on screen that reflects it.
+  struct PendingInput {
+    Clock::time_point delivered, earliest;
+    uint64_t version;  // the view's version once the event was handled
+  };
+  std::vector<PendingInput> pending_inputs_;
+  std::vector<double> latency_ms_, latency_bound_ms_;
+  Clock::time_point poll_entered_, prev_poll_left_, arrival_floor_;
+  bool poll_saw_event_ = false;
   double max_gap_ms_ = 0;
   Clock::time_point last_frame_;
   bool have_last_frame_ = false;
@@ -589,33 +730,49 @@ void Viewer::open_window() {
   const char* wayland = std::getenv("WAYLAND_DISPLAY");
   if ((!display || !*display) && (!wayland || !*wayland)) throw UsageError("surf4 view: no display (set DISPLAY or use surf4 render)");
   if (!glfwInit()) throw UsageError("surf4 view: no display (set DISPLAY or use surf4 render): the window system did not open");
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
-  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
-  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-  glfwWindowHint(GLFW_RESIZABLE, GLFW_FALSE);
   const std::string title = "surf4 \xe2\x80\x94 " + surface_name(scene_);
-  window_ = glfwCreateWindow(scene_.width, scene_.height, title.c_str(), nullptr, nullptr);
+  // OpenGL 4.5 core first (the GL renderer draws in this context; the splatter's frames use its
+  // persistent mapping), then 3.3 core, where the splatter's frames need no more.
+  auto open = [&](int major, int minor) {
+    glfwDefaultWindowHints();
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, major);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, minor);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    glfwWindowHint(GLFW_RESIZABLE, GLFW_FALSE);
+    window_ = glfwCreateWindow(scene_.width, scene_.height, title.c_str(), nullptr, nullptr);
+  };
+  glfwSetErrorCallback(nullptr);  // a refused version is answered below, not printed
+  open(4, 5);
+  if (!window_ && scene_.backend == Backend::Gl)
+    throw UsageError(
+        "surf4 view --backend gl: this display's OpenGL driver gives no OpenGL 4.5 core context, which the GL "
+        "renderer needs in the window (use --backend raster, or surf4 render --backend gl)");
+  if (!window_) open(3, 3);
   if (!window_) throw UsageError("surf4 view: cannot open an OpenGL 3.3 core window on this display (set DISPLAY or use surf4 render)");
   glfwMakeContextCurrent(window_);
   glfwSwapInterval(0);
   gl_.load();
   const auto* name = reinterpret_cast<const char*>(gl_.GetString(GL_RENDERER));
   gl_renderer_name_ = name ? name : "";
-  texture_ = std::make_unique<FrameTexture>(gl_);
+  texture_ = std::make_unique<FrameTexture>(gl_, options_.upload);
 
   glfwSetWindowUserPointer(window_, this);
   glfwSetKeyCallback(window_, [](GLFWwindow* w, int key, int, int action, int mods) {
-    if (action == GLFW_PRESS || action == GLFW_REPEAT) static_cast<Viewer*>(glfwGetWindowUserPointer(w))->on_key(key, mods);
+    Viewer* v = static_cast<Viewer*>(glfwGetWindowUserPointer(w));
+    if (action == GLFW_PRESS || action == GLFW_REPEAT) v->input([&] { v->on_key(key, mods); });
   });
   glfwSetMouseButtonCallback(window_, [](GLFWwindow* w, int button, int action, int mods) {
-    static_cast<Viewer*>(glfwGetWindowUserPointer(w))->on_mouse_button(button, action, mods);
+    Viewer* v = static_cast<Viewer*>(glfwGetWindowUserPointer(w));
+    v->input([&] { v->on_mouse_button(button, action, mods); });
   });
   glfwSetCursorPosCallback(window_, [](GLFWwindow* w, double x, double y) {
-    static_cast<Viewer*>(glfwGetWindowUserPointer(w))->on_cursor(x, y);
+    Viewer* v = static_cast<Viewer*>(glfwGetWindowUserPointer(w));
+    v->input([&] { v->on_cursor(x, y); });
   });
   glfwSetScrollCallback(window_, [](GLFWwindow* w, double, double dy) {
-    static_cast<Viewer*>(glfwGetWindowUserPointer(w))->on_scroll(dy);
+    Viewer* v = static_cast<Viewer*>(glfwGetWindowUserPointer(w));
+    v->input([&] { v->on_scroll(dy); });
   });
 
   IMGUI_CHECKVERSION();
@@ -631,10 +788,11 @@ void Viewer::open_window() {
 void Viewer::shutdown() {
   job_.cancel();
   full_.wait();
-  if (render_thread_) render_thread_->run([this] { renderer_.reset(); });
   render_thread_.reset();
+  if (window_) glfwMakeContextCurrent(window_);
+  window_gl_ = nullptr;
+  renderer_.reset();  // in the window's context, for the GL renderer's objects
   if (imgui_) {
-    if (window_) glfwMakeContextCurrent(window_);
     ImGui_ImplOpenGL3_Shutdown();
     ImGui_ImplGlfw_Shutdown();
     ImGui::DestroyContext();
@@ -671,7 +829,7 @@ void Viewer::load_points() {
 void Viewer::apply_prepared(std::unique_ptr<Prepared> p) {
   prepared_ = std::move(p);
   full_.wait();
-  render_thread_->run([this] { renderer_->upload(prepared_->scene.points); });
+  renderer_->upload(prepared_->scene.points);
   if (full_renderer_) full_renderer_->upload(prepared_->scene.points);
   sync_prepared();
   changed();
@@ -693,7 +851,7 @@ void Viewer::sync_prepared() {
   ps.settings.exposure = static_cast<float>(s.exposure);
 }
 
-void Viewer::render_frame(bool full_quality, double* ms_render) {
+bool Viewer::render_frame(bool full_quality, double* ms_render) {
   const View view = scene_view(scene_, *prepared_->points);
   const FrameUniforms u = prepared_->scene.uniforms(view);
   SplatSettings settings = prepared_->scene.settings;
@@ -703,11 +861,18 @@ void Viewer::render_frame(bool full_quality, double* ms_render) {
     settings.composite = Composite::Over;
   }
   const auto t0 = Clock::now();
-  render_thread_->run([&] { renderer_->draw_into(u, settings, frame_); });
+  // The GL renderer's own framebuffer is the frame when GL completes it by itself (point
+  // splats, over) and no picture aid is drawn over it on the CPU.
+  unsigned fbo = 0;
+  if (window_gl_ && !scene_.colorbar && !scene_.axes) fbo = window_gl_->draw_to_framebuffer(u, settings);
+  if (!fbo) renderer_->draw_into(u, settings, frame_);
   *ms_render = ms_between(t0, Clock::now());
+  if (fbo) direct_fbo_ = fbo;
+  return fbo != 0;
 }
 
 void Viewer::show(const Image& image) {
+  direct_fbo_ = 0;
   if (!scene_.colorbar && !scene_.axes) {
     texture_->upload(image);
     return;
@@ -1129,10 +1294,16 @@ void Viewer::run() {
   // Where the viewer cannot open, it says so before any sampling is done.
   open_window();
   render_thread_ = std::make_unique<RenderThread>(scene_.backend == Backend::Gl);
-  render_thread_->run([this] {
+  if (scene_.backend == Backend::Gl) {
+    // In the window's context: its frames are blitted from the renderer's framebuffer.
+    std::unique_ptr<GlRenderer> gl = GlRenderer::on_current_context(
+        [](const char* name) { return reinterpret_cast<void*>(glfwGetProcAddress(name)); }, options_.gl_context);
+    window_gl_ = gl.get();
+    renderer_ = std::move(gl);
+  } else {
     renderer_ = make_renderer(scene_.backend, options_.gl_context, scene_.threads);
-    renderer_description_ = renderer_->description();
-  });
+  }
+  renderer_description_ = renderer_->description();
   if (scene_.backend == Backend::Raster) full_renderer_ = make_renderer(Backend::Raster, options_.gl_context, scene_.threads);
   load_points();
   rotation_ = view_rotation(scene_.angles);
@@ -1149,9 +1320,7 @@ void Viewer::run() {
     // Frames only when something changed; otherwise the window sleeps until input (or, while
     // a full-quality frame or a re-sampling is on its way, looks again every 10 ms).
     const bool busy = dirty_ || options_.spin || ui_frames > 0 || script_next_ < script_.size() || !record_path_.empty();
-    if (busy) glfwPollEvents();
-    else if (need_full_ || full_.busy() || job_.running()) glfwWaitEventsTimeout(0.01);
-    else glfwWaitEventsTimeout(0.5);
+    poll(busy ? 0.0 : need_full_ || full_.busy() || job_.running() ? 0.01 : 0.5);
     const auto t_frame = Clock::now();
     const double t = std::chrono::duration<double>(t_frame - start_).count();
     // "await" holds the script until the background job, a recording and (unless spinning) the
@@ -1202,6 +1371,7 @@ void Viewer::run() {
 
     const bool moving = options_.spin || dragging_ >= 0 || ms_between(last_motion_, t_frame) < 150;
     bool drew = false;
+    uint64_t drawn_version = 0;  // the version of the view that the drawn frame shows
     double ms_render = 0;
     if (full_.ready()) {
       uint64_t version = 0;
@@ -1209,36 +1379,47 @@ void Viewer::run() {
       if (version == version_) {
         show(image);
         drew = true;
+        drawn_version = version;
       } else {
         need_full_ = true;  // the view changed meanwhile
       }
     }
     if (moving && dirty_) {
-      render_frame(false, &ms_render);
-      const auto t_upload = Clock::now();
-      show(frame_);
-      upload_ms_.push_back(ms_between(t_upload, Clock::now()));
+      if (!render_frame(false, &ms_render)) {
+        const auto t_upload = Clock::now();
+        show(frame_);
+        upload_ms_.push_back(ms_between(t_upload, Clock::now()));
+      }
       need_full_ = true;
       dirty_ = false;
       drew = true;
+      drawn_version = version_;
     } else if (!moving && (dirty_ || need_full_) && !full_.busy()) {
       if (full_renderer_) {
         const View view = scene_view(scene_, *prepared_->points);
         full_.start(*full_renderer_, prepared_->scene.uniforms(view), prepared_->scene.settings, version_);
       } else {
-        render_frame(true, &ms_render);
-        show(frame_);
+        if (!render_frame(true, &ms_render)) show(frame_);
         drew = true;
+        drawn_version = version_;
       }
       need_full_ = false;
       dirty_ = false;
     }
     int fbw = 0, fbh = 0;
     glfwGetFramebufferSize(window_, &fbw, &fbh);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);  // the GL renderer leaves its own bound
     gl_.Viewport(0, 0, fbw, fbh);
     gl_.ClearColor(0, 0, 0, 1);
     gl_.Clear(GL_COLOR_BUFFER_BIT);
-    texture_->draw(fbw, fbh);
+    if (direct_fbo_) {
+      // Image row 0 is the bottom row, as in GL: the blit needs no flip.
+      gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, direct_fbo_);
+      gl_.BlitFramebuffer(0, 0, scene_.width, scene_.height, 0, 0, fbw, fbh, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+      gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    } else {
+      texture_->draw(fbw, fbh);
+    }
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     if (!capture_path_.empty()) {
       write_image(read_window(), capture_path_);
@@ -1249,8 +1430,12 @@ void Viewer::run() {
       if (static_cast<int>(recorded_.size()) >= record_frames_) finish_recording();
     }
     glfwSwapBuffers(window_);
+    // On screen once GL has finished the swap: the time of presentation, and no frame queued
+    // behind it in the driver (a queue would add its length to the latency).
+    if (drew) gl_.Finish();
     const auto t_end = Clock::now();
     if (drew) {
+      presented(drawn_version, t_end);
       ++frames_;
       frame_ms_.push_back(ms_between(t_frame, t_end));
       render_ms_.push_back(ms_render);
@@ -1269,11 +1454,15 @@ void Viewer::run() {
     std::printf(
         "{\"frames\": %zu, \"ms_frame_median\": %.3f, \"ms_render_median\": %.3f, \"ms_upload_median\": %.3f, \"ms_frame_gap_max\": %.3f, "
         "\"points\": %zu, \"depth\": %d, \"backend\": \"%s\", \"gl_renderer\": %s, \"saved\": [%s], \"angles\": [%s], "
-        "\"transfer\": %s, \"transfer_error\": %s, \"sampling_error\": %s}\n",
+        "\"transfer\": %s, \"transfer_error\": %s, \"sampling_error\": %s, \"ms_latency_median\": %.3f, \"ms_latency_max\": %.3f, "
+        "\"ms_latency_bound_median\": %.3f, \"ms_latency_bound_max\": %.3f, \"latency_events\": %zu, \"upload\": \"%s\", "
+        "\"window_gl\": \"%d.%d\"}\n",
         frames_, median(frame_ms_), median(render_ms_), median(upload_ms_), max_gap_ms_, prepared_->points->size(), scene_.depth,
         std::string(renderer_->name()).c_str(), json_string(gl_renderer_name_).c_str(), saved.c_str(),
         angles_text(scene_.angles).c_str(), json_string(scene_.transfer).c_str(), json_string(transfer_error_).c_str(),
-        json_string(job_error_).c_str());
+        json_string(job_error_).c_str(), median(latency_ms_), max_of(latency_ms_), median(latency_bound_ms_),
+        max_of(latency_bound_ms_), latency_ms_.size(),
+        texture_->upload_kind() == FrameUpload::Persistent ? "persistent" : "pbo", gl_.version / 10, gl_.version % 10);
     std::fflush(stdout);
   }
 }
