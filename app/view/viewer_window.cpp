@@ -722,7 +722,7 @@ class Viewer {
   double max_gap_ms_ = 0;
   Clock::time_point last_frame_;
   bool have_last_frame_ = false;
-  std::size_t frames_ = 0;
+  std::size_t frames_ = 0, frames_direct_ = 0;  // drawn; of those, blitted from the GL renderer's framebuffer
 };
 
 void Viewer::open_window() {
@@ -1437,6 +1437,7 @@ void Viewer::run() {
     if (drew) {
       presented(drawn_version, t_end);
       ++frames_;
+      frames_direct_ += direct_fbo_ != 0;
       frame_ms_.push_back(ms_between(t_frame, t_end));
       render_ms_.push_back(ms_render);
       if (have_last_frame_) max_gap_ms_ = std::max(max_gap_ms_, ms_between(last_frame_, t_end));
@@ -1456,13 +1457,13 @@ void Viewer::run() {
         "\"points\": %zu, \"depth\": %d, \"backend\": \"%s\", \"gl_renderer\": %s, \"saved\": [%s], \"angles\": [%s], "
         "\"transfer\": %s, \"transfer_error\": %s, \"sampling_error\": %s, \"ms_latency_median\": %.3f, \"ms_latency_max\": %.3f, "
         "\"ms_latency_bound_median\": %.3f, \"ms_latency_bound_max\": %.3f, \"latency_events\": %zu, \"upload\": \"%s\", "
-        "\"window_gl\": \"%d.%d\"}\n",
+        "\"window_gl\": \"%d.%d\", \"frames_direct\": %zu}\n",
         frames_, median(frame_ms_), median(render_ms_), median(upload_ms_), max_gap_ms_, prepared_->points->size(), scene_.depth,
         std::string(renderer_->name()).c_str(), json_string(gl_renderer_name_).c_str(), saved.c_str(),
         angles_text(scene_.angles).c_str(), json_string(scene_.transfer).c_str(), json_string(transfer_error_).c_str(),
         json_string(job_error_).c_str(), median(latency_ms_), max_of(latency_ms_), median(latency_bound_ms_),
         max_of(latency_bound_ms_), latency_ms_.size(),
-        texture_->upload_kind() == FrameUpload::Persistent ? "persistent" : "pbo", gl_.version / 10, gl_.version % 10);
+        texture_->upload_kind() == FrameUpload::Persistent ? "persistent" : "pbo", gl_.version / 10, gl_.version % 10, frames_direct_);
     std::fflush(stdout);
   }
 }

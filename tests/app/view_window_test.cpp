@@ -1,7 +1,9 @@
 // `surf4 view` headless: the viewer under Xvfb, driven by real X input from xdotool (drags, keys,
 // clicks) and by its --script replay. A screenshot is `surf4 render --scene` of the scene it
 // writes; a keyboard quarter turn is render at the matching angles; a click picks the `over`
-// winner; re-sampling in the background keeps frames coming; a bad transfer stays out of use.
+// winner; re-sampling in the background keeps frames coming; a bad transfer stays out of use;
+// both uploads and the GL renderer in the window's context show render's frame; a drag's
+// events are timed to the frame that shows them.
 // Skipped, with a message, where Xvfb or xdotool is missing.
 #include <gtest/gtest.h>
 
@@ -282,6 +284,72 @@ TEST(ViewWindow, TheGlBackendsScreenshotMatchesRenderWithinTheGlTolerance) {
   ASSERT_EQ(r.status, 0) << r.err;
   const surf4::ImageComparison c = surf4::compare_images(load(dir + "/surf4-view-0001.png"), load(dir + "/render.png"));
   EXPECT_TRUE(surf4::within(c));
+}
+
+// The window's pixels (the back buffer, panel hidden) against the screenshot, RGB only: the
+// window has no alpha of its own.
+bool same_rgb(const surf4::Image& a, const surf4::Image& b) {
+  if (a.width != b.width || a.height != b.height || a.rgba8.empty() || a.rgba8.size() != b.rgba8.size()) return false;
+  for (std::size_t k = 0; k < a.rgba8.size(); ++k)
+    if (k % 4 != 3 && a.rgba8[k] != b.rgba8[k]) return false;
+  return true;
+}
+
+const char* kStill = "0.3 await\n0.4 capture window.png\n0.5 save\n0.6 await\n0.8 quit\n";
+
+TEST(ViewWindow, BothUploadsPutTheSplattersFrameOnScreenUnchanged) {
+  SKIP_WITHOUT_X();
+  for (const std::string upload : {"pbo", "persistent"}) {
+    const std::string dir = surf4::test::fresh_folder("view_test", "upload_" + upload);
+    std::ofstream(dir + "/script.txt") << kStill;
+    const Session s = run_view(dir, std::string(kSurface) + " --splat point --composite over --hide-panel --stats --upload " + upload +
+                                        " --script " + dir + "/script.txt", "");
+    ASSERT_EQ(s.status, 0) << s.err;
+    EXPECT_NE(s.out.find("\"upload\": \"" + upload + "\""), std::string::npos) << s.out;
+    EXPECT_TRUE(same_rgb(load(dir + "/window.png"), load(dir + "/surf4-view-0001.png"))) << upload;
+  }
+}
+
+TEST(ViewWindow, TheGlBackendDrawsInTheWindowsContextWhatRenderDraws) {
+  SKIP_WITHOUT_X();
+  const std::string dir = surf4::test::fresh_folder("view_test", "gl_direct");
+  std::ofstream(dir + "/script.txt") << kStill;
+  const Session s = run_view(dir, std::string(kSurface) + " --backend gl --splat point --composite over --hide-panel --stats --script " +
+                                      dir + "/script.txt", "");
+  ASSERT_EQ(s.status, 0) << s.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(s.out, m, std::regex("\"frames\": (\\d+).*\"frames_direct\": (\\d+)"))) << s.out;
+  EXPECT_GT(std::stoi(m[2]), 0) << "frames blitted from the GL renderer's framebuffer, with no read-back";
+  EXPECT_EQ(m[1].str(), m[2].str()) << "every frame of point splats under over";
+  // The window's frame against render's screenshot of the same scene (OSMesa), GL tolerance.
+  surf4::Image window = load(dir + "/window.png");
+  const surf4::Image saved = load(dir + "/surf4-view-0001.png");
+  ASSERT_EQ(window.rgba8.size(), saved.rgba8.size());
+  for (std::size_t k = 3; k < window.rgba8.size(); k += 4) window.rgba8[k] = saved.rgba8[k];
+  EXPECT_TRUE(surf4::within(surf4::compare_images(window, saved)));
+}
+
+TEST(ViewWindow, ADragReportsItsLatencyFromEachEventToTheFrameOnScreen) {
+  SKIP_WITHOUT_X();
+  const std::string dir = surf4::test::fresh_folder("view_test", "latency");
+  const Session s = run_view(dir, std::string(kSurface) + " --stats --hide-panel",
+                             "xdotool mousemove --window $W 100 100 mousedown 1 sleep 0.1 mousemove --window $W 120 100 sleep 0.1 "
+                             "mousemove --window $W 140 110 sleep 0.1 mousemove --window $W 160 120 sleep 0.1 mouseup 1 sleep 0.3 key q");
+  ASSERT_EQ(s.status, 0) << s.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(s.out, m, std::regex("\"ms_latency_median\": ([0-9.]+), \"ms_latency_max\": ([0-9.]+), "
+                                                     "\"ms_latency_bound_median\": ([0-9.]+), \"ms_latency_bound_max\": ([0-9.]+), "
+                                                     "\"latency_events\": (\\d+)")))
+      << s.out;
+  // Three motion events that turned the view (the first, at the press, moves less than the
+  // drag threshold), each timed once.
+  EXPECT_GE(std::stoi(m[5]), 3);
+  const double median = std::stod(m[1]), max = std::stod(m[2]), bound_median = std::stod(m[3]), bound_max = std::stod(m[4]);
+  EXPECT_GT(median, 0);
+  EXPECT_LE(median, max);
+  EXPECT_GE(bound_median, median) << "the bound starts no later than the delivery";
+  EXPECT_GE(bound_max, max);
+  EXPECT_LT(max, 2000) << "a frame reflects each event soon";
 }
 
 TEST(ViewWindow, WithoutADisplayViewExitsTwoAndSaysSo) {
