@@ -445,25 +445,43 @@ class BackgroundJob {
 // One scripted input: at `seconds` after the window opened (or after `frames` drawn frames),
 // do `action` ("set OPTION VALUE", "key NAME", "pick X Y", "save", "quit").
 // The panel's "Cross-check the GPU": the two-backend suite (pipeline/backend_suite.h, what
-// `surf4 diff --suite` runs) on a thread of its own, with a GL renderer of its own on the
-// viewer's --gl-context, against the splatter; the summary shows in the panel and goes to
-// stderr. The script action `cross-check` presses the button (`await` waits for the result).
+// `surf4 diff --suite` runs) on a thread of its own, with a GL renderer of its own, against the
+// splatter; the summary shows in the panel and goes to stderr. The GL is the one in use: with
+// --backend gl the window's driver (a context of a hidden window of the same display, current
+// on the check's thread), otherwise the viewer's --gl-context. The script action
+// `cross-check` presses the button (`await` waits for the result).
 class CrossCheck {
  public:
-  ~CrossCheck() {
-    cancel_ = true;
-    if (worker_.joinable()) worker_.join();
-  }
+  ~CrossCheck() { stop(); }
   bool running() const { return running_; }
-  void start(GlContextKind kind) {
+  // On the window's thread (GLFW makes windows there only).
+  void start(GlContextKind kind, bool window_driver) {
     if (running_) return;
-    if (worker_.joinable()) worker_.join();
+    reap();
+    if (window_driver) {
+      glfwDefaultWindowHints();
+      glfwWindowHint(GLFW_VISIBLE, GLFW_FALSE);
+      glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
+      glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
+      glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+      glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+      hidden_ = glfwCreateWindow(16, 16, "surf4 cross-check", nullptr, nullptr);
+      if (!hidden_) {
+        set("cross-check: the window's driver gives no second OpenGL 4.5 context");
+        return;
+      }
+    }
     running_ = true;
     set("cross-check: starting");
-    worker_ = std::thread([this, kind] {
+    GLFWwindow* hidden = hidden_;
+    worker_ = std::thread([this, kind, hidden] {
       std::string text;
+      if (hidden) glfwMakeContextCurrent(hidden);
       try {
-        const std::unique_ptr<Renderer> gl = make_renderer(Backend::Gl, kind);
+        const std::unique_ptr<Renderer> gl =
+            hidden ? GlRenderer::on_current_context(
+                         [](const char* name) { return reinterpret_cast<void*>(glfwGetProcAddress(name)); }, kind)
+                   : make_renderer(Backend::Gl, kind);
         const std::size_t total = backend_suite().size();
         std::size_t done = 0, passed = 0;
         std::string failed;
@@ -473,14 +491,16 @@ class CrossCheck {
           if (!r.pass) failed += " " + r.name;
           set("cross-check: " + std::to_string(done) + " of " + std::to_string(total) + " scenes");
         });
-        text = passed == done ? "cross-check: all " + std::to_string(done) + " scenes PASS on " + gl->description()
+        const std::string on = gl->description() + (hidden ? " (the window's driver)" : kind == GlContextKind::Egl ? " (EGL)" : " (OSMesa)");
+        text = passed == done ? "cross-check: all " + std::to_string(done) + " scenes PASS on " + on
                               : "cross-check: " + std::to_string(done - passed) + " of " + std::to_string(done) +
-                                    " scenes FAIL on " + gl->description() + ":" + failed;
+                                    " scenes FAIL on " + on + ":" + failed;
       } catch (const JobCancelled&) {
         text = "cross-check: cancelled";
       } catch (const std::exception& e) {
         text = std::string("cross-check: ") + e.what();
       }
+      if (hidden) glfwMakeContextCurrent(nullptr);
       set(text);
       std::fprintf(stderr, "surf4 view: %s\n", text.c_str());
       running_ = false;
@@ -489,6 +509,21 @@ class CrossCheck {
   std::string summary() {
     std::lock_guard lock(mutex_);
     return summary_;
+  }
+  // On the window's thread, once a check has ended: its thread joined, its window destroyed.
+  void reap() {
+    if (running_) return;
+    if (worker_.joinable()) worker_.join();
+    if (hidden_) glfwDestroyWindow(hidden_);
+    hidden_ = nullptr;
+  }
+  // Before the window system closes.
+  void stop() {
+    cancel_ = true;
+    if (worker_.joinable()) worker_.join();
+    running_ = false;
+    reap();
+    cancel_ = false;
   }
 
  private:
@@ -500,6 +535,7 @@ class CrossCheck {
   std::atomic<bool> running_{false}, cancel_{false};
   std::mutex mutex_;
   std::string summary_;
+  GLFWwindow* hidden_ = nullptr;  // the check's context, with the window's driver
 };
 
 struct ScriptStep {
@@ -708,7 +744,7 @@ class Viewer {
   std::size_t script_next_ = 0;
 
   std::vector<double> frame_ms_, render_ms_, upload_ms_;
-  // Interaction latency (docs/DESIGN.md, "The viewer's latency"): per input event that changed
+  // Interaction latency (docs/DESIGN.md §13): per input event that changed
   // the view, from its delivery (and from the earliest it can have arrived unseen) to the first
   // frame on screen that reflects it.
   struct PendingInput {
@@ -789,6 +825,7 @@ void Viewer::shutdown() {
   job_.cancel();
   full_.wait();
   render_thread_.reset();
+  cross_check_.stop();
   if (window_) glfwMakeContextCurrent(window_);
   window_gl_ = nullptr;
   renderer_.reset();  // in the window's context, for the GL renderer's objects
@@ -1084,7 +1121,7 @@ void Viewer::run_script_step(const std::string& action) {
   } else if (verb == "capture") {
     capture_path_ = rest;
   } else if (verb == "cross-check") {
-    cross_check_.start(options_.gl_context);
+    cross_check_.start(options_.gl_context, window_gl_ != nullptr);
   } else if (verb == "record") {
     std::istringstream rs(rest);
     rs >> record_path_ >> record_frames_;
@@ -1255,7 +1292,7 @@ void Viewer::build_panel() {
     if (ImGui::Checkbox("4-D axes", &scene_.axes)) settings = true;
     ImGui::TextWrapped("%s", renderer_description_.c_str());
     if (ImGui::Button(cross_check_.running() ? "Cross-checking the GPU..." : "Cross-check the GPU") && !cross_check_.running())
-      cross_check_.start(options_.gl_context);
+      cross_check_.start(options_.gl_context, window_gl_ != nullptr);
     const std::string check = cross_check_.summary();
     if (!check.empty()) ImGui::TextWrapped("%s", check.c_str());
   }
@@ -1334,6 +1371,7 @@ void Viewer::run() {
       }
       run_script_step(script_[script_next_++].action);
     }
+    cross_check_.reap();
     if (std::unique_ptr<Prepared> p = job_.take()) {
       // Keep what the user changed meanwhile; take the sampling the job was made for.
       apply_prepared(std::move(p));

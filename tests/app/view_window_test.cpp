@@ -234,6 +234,22 @@ TEST(ViewWindow, TheGpuCrossCheckRunsTheTwoBackendSuite) {
   const std::size_t n = surf4::backend_suite().size();
   EXPECT_NE(s.err.find("surf4 view: cross-check: all " + std::to_string(n) + " scenes PASS on llvmpipe"), std::string::npos)
       << s.err;
+  EXPECT_NE(s.err.find("(OSMesa)"), std::string::npos) << "the viewer's --gl-context: " << s.err;
+}
+
+TEST(ViewWindow, WithTheGlBackendTheCrossCheckRunsOnTheWindowsDriver) {
+  SKIP_WITHOUT_X();
+  const std::string dir = surf4::test::fresh_folder("view_test", "cross_check_gl");
+  std::ofstream(dir + "/script.txt") << "0.1 cross-check\n0.2 await\n0.3 quit\n";
+  const Session s = run_view(dir, std::string(kSurface) + " --backend gl --stats --script " + dir + "/script.txt", "");
+  ASSERT_EQ(s.status, 0) << s.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(s.out, m, std::regex("\"gl_renderer\": \"([^\"]+)\""))) << s.out;
+  const std::size_t n = surf4::backend_suite().size();
+  // The window's GL_RENDERER names the driver the suite ran on (GLX's llvmpipe here).
+  const std::string pass = "surf4 view: cross-check: all " + std::to_string(n) + " scenes PASS on " + m[1].str();
+  EXPECT_NE(s.err.find(pass), std::string::npos) << s.err;
+  EXPECT_NE(s.err.find("(the window's driver)"), std::string::npos) << s.err;
 }
 
 TEST(ViewWindow, ATransferWithASyntaxErrorLeavesTheOldOneAndShowsTheCaret) {
