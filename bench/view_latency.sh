@@ -5,7 +5,9 @@
 # delivery of each motion event to the first frame on screen that shows it, after the swap
 # with GL finished), ms_latency_bound_median/max (the same from the earliest the event can
 # have reached the window unseen), latency_events, ms_frame_median.
-# Usage: bench/view_latency.sh [surf4] [preset] [backend] [upload] [events] [interval]
+# With PAUSE > 0 the drag stops for PAUSE seconds after every 30 events (stop and go: the
+# full-quality frame starts drawing in each stop, and the next motion meets it).
+# Usage: bench/view_latency.sh [surf4] [preset] [backend] [upload] [events] [interval] [pause]
 set -eu
 SURF4=${1:-build/release/app/surf4}
 PRESET=${2:-a}
@@ -13,6 +15,7 @@ BACKEND=${3:-raster}
 UPLOAD=${4:-persistent}
 EVENTS=${5:-120}
 INTERVAL=${6:-0.01}
+PAUSE=${7:-0}
 case $SURF4 in /*) ;; *) SURF4=$(pwd)/$SURF4 ;; esac
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
@@ -22,6 +25,7 @@ i=0
 while [ "$i" -lt "$EVENTS" ]; do
   x=$((560 + (i % 10) * 40)); [ $(((i / 10) % 2)) -eq 1 ] && x=$((920 - (i % 10) * 40))
   moves="$moves mousemove --window \$W $x 500 sleep $INTERVAL"
+  [ "$PAUSE" != 0 ] && [ $((i % 30)) -eq 29 ] && moves="$moves sleep $PAUSE"
   i=$((i + 1))
 done
 cat >"$dir/session.sh" <<SESSION

@@ -744,6 +744,7 @@ class Viewer {
   std::size_t script_next_ = 0;
 
   std::vector<double> frame_ms_, render_ms_, upload_ms_;
+  std::vector<double> full_ms_;  // the splatter's full-quality frames, drawn off the window's thread
   // Interaction latency (docs/DESIGN.md §13): per input event that changed
   // the view, from its delivery (and from the earliest it can have arrived unseen) to the first
   // frame on screen that reflects it.
@@ -1341,7 +1342,15 @@ void Viewer::run() {
     renderer_ = make_renderer(scene_.backend, options_.gl_context, scene_.threads);
   }
   renderer_description_ = renderer_->description();
-  if (scene_.backend == Backend::Raster) full_renderer_ = make_renderer(Backend::Raster, options_.gl_context, scene_.threads);
+  if (scene_.backend == Backend::Raster) {
+    // One core fewer than the moving frames (at least one): a motion that starts while a
+    // full-quality frame is drawn finds a core free for its own frames (bench/RESULTS.md,
+    // "surf4 view: latency"; a lower priority for this thread instead starved it on a loaded
+    // machine).
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int threads = scene_.threads > 0 ? scene_.threads : cores;
+    full_renderer_ = make_renderer(Backend::Raster, options_.gl_context, std::max(1, threads - 1));
+  }
   load_points();
   rotation_ = view_rotation(scene_.angles);
   transfer_text_ = scene_.transfer;
@@ -1414,6 +1423,7 @@ void Viewer::run() {
     if (full_.ready()) {
       uint64_t version = 0;
       const Image& image = full_.take(&version, &ms_render);
+      full_ms_.push_back(ms_render);
       if (version == version_) {
         show(image);
         drew = true;
@@ -1495,13 +1505,14 @@ void Viewer::run() {
         "\"points\": %zu, \"depth\": %d, \"backend\": \"%s\", \"gl_renderer\": %s, \"saved\": [%s], \"angles\": [%s], "
         "\"transfer\": %s, \"transfer_error\": %s, \"sampling_error\": %s, \"ms_latency_median\": %.3f, \"ms_latency_max\": %.3f, "
         "\"ms_latency_bound_median\": %.3f, \"ms_latency_bound_max\": %.3f, \"latency_events\": %zu, \"upload\": \"%s\", "
-        "\"window_gl\": \"%d.%d\", \"frames_direct\": %zu}\n",
+        "\"window_gl\": \"%d.%d\", \"frames_direct\": %zu, \"ms_full_median\": %.3f, \"full_frames\": %zu}\n",
         frames_, median(frame_ms_), median(render_ms_), median(upload_ms_), max_gap_ms_, prepared_->points->size(), scene_.depth,
         std::string(renderer_->name()).c_str(), json_string(gl_renderer_name_).c_str(), saved.c_str(),
         angles_text(scene_.angles).c_str(), json_string(scene_.transfer).c_str(), json_string(transfer_error_).c_str(),
         json_string(job_error_).c_str(), median(latency_ms_), max_of(latency_ms_), median(latency_bound_ms_),
         max_of(latency_bound_ms_), latency_ms_.size(),
-        texture_->upload_kind() == FrameUpload::Persistent ? "persistent" : "pbo", gl_.version / 10, gl_.version % 10, frames_direct_);
+        texture_->upload_kind() == FrameUpload::Persistent ? "persistent" : "pbo", gl_.version / 10, gl_.version % 10, frames_direct_, median(full_ms_),
+        full_ms_.size());
     std::fflush(stdout);
   }
 }
