@@ -55,12 +55,13 @@ struct Session {
 
 // Runs `surf4 view ARGS` in `dir` under a fresh Xvfb, waits for its first frame, then runs the
 // shell lines `input` (xdotool commands; $W is the viewer's window) and waits for it to exit.
-Session run_view(const std::string& dir, const std::string& args, const std::string& input) {
+// `env`: assignments put before the command (VAR=value ...).
+Session run_view(const std::string& dir, const std::string& args, const std::string& input, const std::string& env = "") {
   const std::string script = dir + "/session.sh";
   {
     std::ofstream s(script);
     s << "cd '" << dir << "'\n"
-      << SURF4_BINARY << " view " << args << " >out.txt 2>err.txt &\n"
+      << env << (env.empty() ? "" : " ") << SURF4_BINARY << " view " << args << " >out.txt 2>err.txt &\n"
       << "pid=$!\n"
       << "for i in $(seq 1 600); do grep -q 'surf4 view: ready' err.txt 2>/dev/null && break; kill -0 $pid 2>/dev/null || break; sleep 0.05; done\n"
       << "W=$(xdotool search --onlyvisible --name 'surf4 ' 2>/dev/null | head -n 1)\n"
@@ -366,6 +367,22 @@ TEST(ViewWindow, ADragReportsItsLatencyFromEachEventToTheFrameOnScreen) {
   EXPECT_GE(bound_median, median) << "the bound starts no later than the delivery";
   EXPECT_GE(bound_max, max);
   EXPECT_LT(max, 2000) << "a frame reflects each event soon";
+}
+
+// Mesa's overrides stand for a driver that has no 4.5 context, or no buffer storage either
+// (Xvfb's GLX is Mesa's).
+TEST(ViewWindow, WithoutOpenGL45TheGlBackendIsRefusedAndTheSplatterFallsBackToThePixelBuffer) {
+  SKIP_WITHOUT_X();
+  const std::string dir = surf4::test::fresh_folder("view_test", "gl33");
+  std::ofstream(dir + "/script.txt") << "0.2 quit\n";
+  const std::string args = std::string(kSurface) + " --stats --script " + dir + "/script.txt";
+  const Session gl = run_view(dir, args + " --backend gl", "", "MESA_GL_VERSION_OVERRIDE=3.3");
+  EXPECT_EQ(gl.status, 2) << gl.err;
+  EXPECT_NE(gl.err.find("gives no OpenGL 4.5 core context"), std::string::npos) << gl.err;
+  EXPECT_NE(gl.err.find("use --backend raster"), std::string::npos) << gl.err;
+  const Session raster = run_view(dir, args, "", "MESA_GL_VERSION_OVERRIDE=3.3 MESA_EXTENSION_OVERRIDE=-GL_ARB_buffer_storage");
+  ASSERT_EQ(raster.status, 0) << raster.err;
+  EXPECT_NE(raster.out.find("\"upload\": \"pbo\", \"window_gl\": \"3.3\""), std::string::npos) << raster.out;
 }
 
 TEST(ViewWindow, WithoutADisplayViewExitsTwoAndSaysSo) {
