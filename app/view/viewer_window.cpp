@@ -1494,7 +1494,8 @@ void Viewer::run() {
       if (frames_ == 1) std::fprintf(stderr, "surf4 view: ready\n");
       if (options_.quit_after_frames > 0 && static_cast<int>(frames_) >= options_.quit_after_frames) quit_ = true;
     }
-    ui_frames = (drew || ImGui::GetIO().WantCaptureMouse || dragging_ >= 0) ? 3 : ui_frames - 1;
+    // A drag held still waits for its next motion (delivered at once) rather than redrawing.
+    ui_frames = (drew || ImGui::GetIO().WantCaptureMouse) ? 3 : ui_frames - 1;
   }
   job_.cancel();
   if (options_.stats) {
