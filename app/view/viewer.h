@@ -25,7 +25,8 @@ struct ViewerHooks {
 
 // How the splatter's frame reaches the window's texture: a pixel buffer orphaned and mapped
 // each frame, or a persistent mapping (OpenGL 4.4 or ARB_buffer_storage; without it, the pixel
-// buffer). bench/RESULTS.md ("surf4 view: the upload") has the measurement behind the default.
+// buffer). bench/RESULTS.md ("surf4 view: interaction latency, the upload") has the
+// measurement behind the default.
 enum class FrameUpload { PixelBuffer, Persistent };
 
 struct ViewerOptions {

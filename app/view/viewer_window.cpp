@@ -125,9 +125,10 @@ struct WindowGl {
 };
 
 // The frame on screen: a texture filled from a pixel buffer, blitted to the window. The pixels
-// reach the buffer in one of two ways (FrameUpload, bench/RESULTS.md "surf4 view: the upload"):
-// a buffer orphaned and mapped each frame, or one persistent, coherent mapping of a ring of
-// three frames, each guarded by a fence until GL has copied it into the texture.
+// reach the buffer in one of two ways (FrameUpload): a buffer orphaned and mapped each frame,
+// or one persistent, coherent mapping of a ring of three frames, each guarded by a fence until
+// GL has copied it into the texture (bench/RESULTS.md, "surf4 view: interaction latency, the
+// upload").
 class FrameTexture {
  public:
   FrameTexture(const WindowGl& gl, FrameUpload upload) : gl_(gl), upload_(upload) {
@@ -1345,8 +1346,8 @@ void Viewer::run() {
   if (scene_.backend == Backend::Raster) {
     // One core fewer than the moving frames (at least one): a motion that starts while a
     // full-quality frame is drawn finds a core free for its own frames (bench/RESULTS.md,
-    // "surf4 view: latency"; a lower priority for this thread instead starved it on a loaded
-    // machine).
+    // "surf4 view: interaction latency"; a lower priority for this thread instead starved it
+    // on a loaded machine).
     const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     const int threads = scene_.threads > 0 ? scene_.threads : cores;
     full_renderer_ = make_renderer(Backend::Raster, options_.gl_context, std::max(1, threads - 1));
