@@ -28,7 +28,7 @@ while [ "$i" -lt "$EVENTS" ]; do
   [ "$PAUSE" != 0 ] && [ $((i % 30)) -eq 29 ] && moves="$moves sleep $PAUSE"
   i=$((i + 1))
 done
-cat >"$dir/session.sh" <<SESSION
+cat >"$dir/drag.sh" <<DRAG
 cd "$dir"
 "$SURF4" view --preset "$PRESET" --size 1024x1024 --backend "$BACKEND" --upload "$UPLOAD" --stats >out.txt 2>err.txt &
 pid=\$!
@@ -37,6 +37,6 @@ W=\$(xdotool search --onlyvisible --name 'surf4 ' | head -n 1)
 sleep 1
 xdotool mousemove --window \$W 560 500 mousedown 1 sleep 0.05 $moves mouseup 1 sleep 1 key q
 wait \$pid
-SESSION
-xvfb-run -a -s "-screen 0 1280x1024x24" sh "$dir/session.sh"
+DRAG
+xvfb-run -a -s "-screen 0 1280x1024x24" sh "$dir/drag.sh"
 cat "$dir/out.txt"
