@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cstdio>
 #include <optional>
+#include <utility>
 
 #include "app/command.h"
 #include "app/json_writer.h"
@@ -81,7 +82,9 @@ void run_render(const RenderArgs& a) {
     if (!a.export_3d.empty()) extra.emplace_back(a.export_3d, view_cloud_ply(prepared, view, *export_depth, &exported));
   };
   const auto t_render = std::chrono::steady_clock::now();
-  const Image image = render_points(scene, points, format, &rt, gl_context, inspect);
+  // The points are given up to the render, which frees them once its planes are made.
+  const std::size_t point_count = points.size();
+  const Image image = render_points(scene, std::move(points), format, &rt, gl_context, inspect);
   const double ms_pipeline = ms_since(t_render);
   // The image and the scene file land together, and only now that the render succeeded (a
   // failure writes neither). No encoder (OpenImageIO's module missing, say) is an
@@ -96,7 +99,7 @@ void run_render(const RenderArgs& a) {
     JsonObject j;
     j.add("leaves", static_cast<double>(st.leaves));
     j.add("seeds", static_cast<double>(st.seeds));
-    j.add("points", static_cast<double>(points.size()));
+    j.add("points", static_cast<double>(point_count));
     j.add("drawn", static_cast<double>(rt.drawn));
     j.add("ms_explore", st.ms_explore);
     j.add("ms_seed", st.ms_seed);
@@ -130,10 +133,10 @@ void run_render(const RenderArgs& a) {
     std::printf("%s\n", j.str().c_str());
   } else {
     if (rt.ms_surfel > 0)
-      std::fprintf(stderr, "surf4: %zu points, %zu drawn, surfel radii in %.0f ms, rendered in %.1f ms -> %s\n", points.size(),
+      std::fprintf(stderr, "surf4: %zu points, %zu drawn, surfel radii in %.0f ms, rendered in %.1f ms -> %s\n", point_count,
                    rt.drawn, rt.ms_surfel, rt.ms_render, a.output.c_str());
     else
-      std::fprintf(stderr, "surf4: %zu points, %zu drawn, rendered in %.1f ms -> %s\n", points.size(), rt.drawn, rt.ms_render,
+      std::fprintf(stderr, "surf4: %zu points, %zu drawn, rendered in %.1f ms -> %s\n", point_count, rt.drawn, rt.ms_render,
                    a.output.c_str());
   }
 }

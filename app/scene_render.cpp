@@ -107,6 +107,12 @@ Image render_points(const Scene& s, const PointSet& points, Image::Format format
   return render_scene(s, points, scene_surface(s), format, timings, gl_context, inspect);
 }
 
+Image render_points(const Scene& s, PointSet&& points, Image::Format format, RenderTimings* timings,
+                    GlContextKind gl_context, const std::function<void(const PreparedScene&, const View&)>& inspect) {
+  note_boundary_fallback(s);
+  return render_scene(s, std::move(points), scene_surface(s), format, timings, gl_context, inspect);
+}
+
 Scene scene_stored_in(const Scene& scene, const std::string& file) {
   Scene s = scene;
   if (s.points.empty()) return s;

@@ -60,6 +60,10 @@ PreparedScene prepare_points(const Scene& scene, const PointSet& points, Image::
 Image render_points(const Scene& scene, const PointSet& points, Image::Format format, RenderTimings* timings,
                     GlContextKind gl_context = GlContextKind::OSMesa,
                     const std::function<void(const PreparedScene&, const View&)>& inspect = {});
+// The same for points the caller gives up (released before the render; render_scene's overload).
+Image render_points(const Scene& scene, PointSet&& points, Image::Format format, RenderTimings* timings,
+                    GlContextKind gl_context = GlContextKind::OSMesa,
+                    const std::function<void(const PreparedScene&, const View&)>& inspect = {});
 
 // `scene` as stored in `file` (a scene file, or an image that holds it): its point file named
 // relative to the folder of `file`, which is how RenderOptions::resolve reads it back.

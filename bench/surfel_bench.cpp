@@ -1,7 +1,7 @@
 // Surfel splatting (docs/DESIGN.md §5, "Surfels"): image quality and frame time.
 //   surfel_bench quality [--presets a,b,..] [--sizes 256,1024,2048] [--scale S] [--png DIR] [--cache DIR]
 //     every preset at its `surf4 demo` view and default sampling (depth 28, 2 refinements),
-//     point+over (today's default) against surfel+mean: hole fraction and speckle
+//     point+over (the paper's splat) against surfel+mean: hole fraction and speckle
 //     (tests/support/image_metrics.h) per image size, as a Markdown table.
 //   surfel_bench speed [--frames N] [--cache DIR]
 //     preset a (1.72 M points) at 1024² and 2048², 2 threads: min and median ms per warm frame of
@@ -115,7 +115,10 @@ int main(int argc, char** argv) {
       for (int size : sizes) {
         const Scene s = look_scene(*look, size);
         const FrameUniforms u = prep.uniforms(scene_view(s, ps));
+        // The scene's settings are the defaults (surfel + mean): each column sets its own.
         SplatSettings point = prep.settings;
+        point.splat = SplatMode::Point;
+        point.composite = Composite::Over;
         SplatSettings surfel = prep.settings;
         surfel.splat = SplatMode::Surfel;
         surfel.composite = Composite::Mean;

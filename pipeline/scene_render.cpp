@@ -11,6 +11,7 @@
 #include "core/boundary/boundary_distance.h"
 #include "core/expr/compile.h"
 #include "core/expr/complex.h"
+#include "core/geom/bulk_allocator.h"
 #include "core/shade/domain_colouring.h"
 #include "core/shade/point_attributes.h"
 
@@ -107,9 +108,12 @@ View scene_view(const Scene& s, const PointSet& points) {
   return resolve_view(spec, &points);
 }
 
-Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& surface, Image::Format format,
-                   RenderTimings* timings, GlContextKind gl_context,
-                   const std::function<void(const PreparedScene&, const View&)>& inspect) {
+namespace {
+
+// render_scene with the points released (when `owned`) as soon as the planes and the view exist.
+Image render_prepared(const Scene& s, const PointSet& points, PointSet* owned, const SceneSurface& surface,
+                      Image::Format format, RenderTimings* timings, GlContextKind gl_context,
+                      const std::function<void(const PreparedScene&, const View&)>& inspect) {
   RenderTimings t;
   const PreparedScene prepared = prepare_scene(s, points, surface, format, &t);
 
@@ -117,6 +121,10 @@ Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& s
   const View view = scene_view(s, points);
   const FrameUniforms u = prepared.uniforms(view);
   t.ms_view += elapsed_ms(t0);
+  if (owned) {
+    *owned = PointSet{};
+    bulk_block_release_cache();  // the freed blocks back to the system, not kept for reuse
+  }
 
   const std::unique_ptr<Renderer> renderer = make_renderer(s.backend, gl_context, s.threads);
   SplatStats st;
@@ -130,6 +138,20 @@ Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& s
   if (timings) *timings = t;
   if (inspect) inspect(prepared, view);
   return image;
+}
+
+}  // namespace
+
+Image render_scene(const Scene& s, const PointSet& points, const SceneSurface& surface, Image::Format format,
+                   RenderTimings* timings, GlContextKind gl_context,
+                   const std::function<void(const PreparedScene&, const View&)>& inspect) {
+  return render_prepared(s, points, nullptr, surface, format, timings, gl_context, inspect);
+}
+
+Image render_scene(const Scene& s, PointSet&& points, const SceneSurface& surface, Image::Format format,
+                   RenderTimings* timings, GlContextKind gl_context,
+                   const std::function<void(const PreparedScene&, const View&)>& inspect) {
+  return render_prepared(s, points, &points, surface, format, timings, gl_context, inspect);
 }
 
 }  // namespace surf4

@@ -74,5 +74,11 @@ View scene_view(const Scene& scene, const PointSet& points);
 Image render_scene(const Scene& scene, const PointSet& points, const SceneSurface& surface, Image::Format format,
                    RenderTimings* timings = nullptr, GlContextKind gl_context = GlContextKind::OSMesa,
                    const std::function<void(const PreparedScene&, const View&)>& inspect = {});
+// The same for a point set the caller gives up: it is released once the splat planes and the
+// view are made, before the render, so that the points are in memory once, not twice (the
+// planes and the point set are each about 50 bytes a point).
+Image render_scene(const Scene& scene, PointSet&& points, const SceneSurface& surface, Image::Format format,
+                   RenderTimings* timings = nullptr, GlContextKind gl_context = GlContextKind::OSMesa,
+                   const std::function<void(const PreparedScene&, const View&)>& inspect = {});
 
 }  // namespace surf4

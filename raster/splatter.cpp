@@ -15,8 +15,10 @@
 #include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/render/resolve.h"
@@ -241,6 +243,29 @@ struct SurfelEntry {
 };
 static_assert(sizeof(SurfelEntry) == 44);
 
+// A std::vector allocator whose resize leaves new elements uninitialised: every bucket entry is
+// written before it is read, and zero-filling the buckets (about 90 MB for 1.7 M surfels) cost
+// more than a frame.
+template <typename T>
+struct UninitialisedAllocator : std::allocator<T> {
+  template <typename U>
+  struct rebind {
+    using other = UninitialisedAllocator<U>;
+  };
+  UninitialisedAllocator() = default;
+  template <typename U>
+  UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}  // NOLINT: rebinding
+  template <typename U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+using SurfelBucket = std::vector<SurfelEntry, UninitialisedAllocator<SurfelEntry>>;
+
 struct SurfelScratch {
   std::vector<float> cx, cy, a, b2, c, area, r, g, b;
   std::vector<int> x0, x1, y0, y1;
@@ -322,7 +347,7 @@ struct SurfelScratch {
 // Files one chunk's visible surfels into per-band buckets (a surfel goes to every band its box
 // touches), in point order. offsets[b]..offsets[b+1] delimit band b. Returns the visible count.
 std::size_t bucket_surfels(const SurfelScratch& sc, std::size_t n, const Bands& bands, uint32_t* offsets,
-                           std::vector<SurfelEntry>& out) {
+                           SurfelBucket& out) {
   const int nb = bands.count;
   std::fill(offsets, offsets + nb + 2, 0u);
   uint32_t* count = offsets + 1;
@@ -435,7 +460,7 @@ struct Splatter::Impl {
   std::vector<render::ExposureSum> band_exposure;  // add's automatic exposure, per band
   const SplatPoints* uploaded = nullptr;           // Renderer::upload's points (the caller's)
   // Surfels: per-chunk buckets, and the estimated radii of the last point set without its own.
-  std::vector<std::vector<SurfelEntry>> surfels;
+  std::vector<SurfelBucket> surfels;
   SurfelInputs surfel;          // radii and weights of the point set surfel_points
   uint64_t surfel_points = 0;   // its SplatPoints::id (0: none)
 

@@ -19,18 +19,25 @@ inline constexpr int kSurfelNeighbours = 8;
 
 // Fills out[0..points.count) with the estimated radius of every point. The search runs on a
 // uniform grid of 4-D cells (a power-of-two subdivision of the points' bounding box chosen so
-// that occupied cells hold >= 4 points on average) over each point's 3⁴ cells, so a point whose
-// k-th neighbour lies beyond one cell side h gets d_k = h (isolated points keep a bounded
-// splat). Points with non-finite coordinates get 0; with fewer than two finite points, or all
-// of them at one place, every radius is 0 (the footprint is then the low-pass alone). The
-// result does not depend on the point order or the thread count. Runs in parallel (oneTBB).
-// `weight` (if given) receives each point's surfel weight, normalised to a mean of 1: the
-// reciprocal of the sampling density around it, D_i = Σ_j (e^(−|p_i − p_j|²/2σ²) − e^(−2))
-// over the points within 2σ in R4 (itself included), σ = kDefaultSurfelScale·radius_i (capped
-// at half a cell): weighting each footprint by 1/D_i makes the weights of one sheet sum to
-// about 1 everywhere (a partition of unity in the manner of Shepard), which removes the
+// that occupied cells hold >= 16 points on average) over each point's 3⁴ cells. The k-NN runs at
+// the *sites* only, a sixteenth of the points chosen by a hash of their coordinates' bits (a
+// subset of the candidates): d_k among the candidates, capped at one cell side h (isolated
+// points keep a bounded splat). A cell's radius is the mean of its sites' radii (of its 3⁴
+// cells' sites where it has none; each point's own k-NN where they have none either), and every
+// point of the cell takes it: the k-NN of one point is noisy (about ±20 % in σ²), the mean is
+// not, and a sixteenth of the searches cost a sixteenth. Points with non-finite coordinates get
+// 0; with fewer than two finite points, or all of them at one place, every radius is 0 (the
+// footprint is then the low-pass alone). The result does not depend on the point order or the
+// thread count. Runs in parallel (oneTBB).
+// `weight` (if given) receives each point's density D_i = Σ_j P(|p_i − p_j|²/σ²) over the points
+// within 2σ in R4 (itself included), P the footprint's own profile (surf4_surfel_profile, the
+// truncated Gaussian e^(−q/2) − e^(−2) of the splat weight), σ = kDefaultSurfelScale·radius_i
+// (capped at half a cell): weighting each footprint by 1/D_i makes the weights of one sheet sum
+// to about 1 everywhere (a partition of unity in the manner of Shepard), which removes the
 // leaf-scale mottling that the random density otherwise leaves where sheets overlap under mean.
-// Up to float rounding (its sums run in the Morton order, ties by index) it is order independent.
+// It is computed at every point (a shared value, a site's, would leave its noise in a patch of
+// points: the grain of a 256² image doubled). Up to float rounding (its sums run in the Morton
+// order, ties by index) it is order independent.
 void estimate_surfel_radii(const SplatPoints& points, float* out, float* weight = nullptr);
 
 // Both backends' surfel inputs, per point: the radius (the points' own when they have one,

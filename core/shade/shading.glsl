@@ -341,15 +341,30 @@ SURF4_FN vec4 surf4_surfel_conic(vec4 cov, float weight) {
 // The bracket is evaluated as (1 − t)·P(t), t = q/4, P a cubic fitted to it (minimax on
 // [0, 1): absolute error below 2.3e-4, 0.03 % of the peak 0.865, far below one 8-bit level):
 // no exponential per pixel, which is the splatter's innermost loop. A pixel is covered by the
-// point exactly when w > 0 (q < 4 and weight > 0).
-SURF4_FN float surf4_surfel_weight(vec2 d, vec4 conic) {
-  SURF4_PRECISE float q = (conic.x * d.x + conic.y * d.y) * d.x + conic.z * d.y * d.y;
-  SURF4_PRECISE float t = q * 0.25f;
-  SURF4_PRECISE float p = -0.253784964f;
-  p = p * t + 0.777212566f;
+// point exactly when w > 0 (q < 4 and weight > 0). surf4_surfel_profile(q) is that bracket alone
+// (meaningful for 0 <= q < 4); the density of the surfel estimate (core/render/surfel.cpp) uses
+// it too, so the weights it normalises are the footprints' own profile.
+// In C++ it is a template, so that the estimate can run it on 8 lanes at once (GCC's vector
+// types), with the same operations in the same order.
+#ifdef __cplusplus
+#define SURF4_PROFILE_SCALAR Scalar
+template <typename Scalar>
+#else
+#define SURF4_PROFILE_SCALAR float
+#endif
+SURF4_FN SURF4_PROFILE_SCALAR surf4_surfel_profile(SURF4_PROFILE_SCALAR q) {
+  SURF4_PRECISE SURF4_PROFILE_SCALAR t = q * 0.25f;
+  SURF4_PRECISE SURF4_PROFILE_SCALAR p = -0.253784964f * t + 0.777212566f;
   p = p * t - 1.12382713f;
   p = p * t + 0.864439162f;
-  SURF4_PRECISE float w = ((1.0f - t) * p) * conic.w;
+  SURF4_PRECISE SURF4_PROFILE_SCALAR bracket = (1.0f - t) * p;
+  return bracket;
+}
+#undef SURF4_PROFILE_SCALAR
+
+SURF4_FN float surf4_surfel_weight(vec2 d, vec4 conic) {
+  SURF4_PRECISE float q = (conic.x * d.x + conic.y * d.y) * d.x + conic.z * d.y * d.y;
+  SURF4_PRECISE float w = surf4_surfel_profile(q) * conic.w;
   float inside = surf4_select(0.0f, w, q < 4.0f);
   return surf4_select(0.0f, inside, inside > 0.0f);
 }

@@ -1,9 +1,11 @@
 // The surfel radius and density estimate (core/render/surfel.h, docs/DESIGN.md §5 "Surfels")
 // against a brute-force reference that follows the header's definition: the grid level and
-// cell side h from the Morton codes, the candidates by the hash of the coordinates' bits, the
-// k-th nearest candidate over all points (capped at h), the density sum over all points. The
-// radius must agree bit for bit (the k-th distance does not depend on the search order); the
-// density up to the rounding of a sum taken in another order.
+// cell side h from the Morton codes, the candidates and sites by the hash of the coordinates'
+// bits, at each site the k-th nearest candidate over all points (capped at h), each cell's radius
+// the mean over its sites (or over the sites of its 3^4 cells, or else each point's own), and
+// the density sum over all points at every point for its radius. The radius must agree bit for
+// bit (neither the k-th distance nor a cell's sites depend on the search order); the density up
+// to the rounding of a sum taken in another order.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +14,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -19,18 +22,22 @@
 #include "core/geom/point_set.h"
 #include "core/render/splat_points.h"
 #include "core/render/surfel.h"
+#include "core/shade/shading.h"
 
 namespace surf4 {
 namespace {
 
-// The candidate rule of the estimate: a quarter of the points, by a hash of their bits.
-bool is_candidate(const float p[4]) {
+// The selection rule of the estimate, by a hash of the coordinates' bits: a quarter of the
+// points are candidates, a sixteenth (a subset of those) sites.
+uint64_t selection_hash(const float p[4]) {
   uint32_t b[4];
   std::memcpy(b, p, sizeof b);
   uint64_t h = 0x9E3779B97F4A7C15ull;
   for (uint32_t v : b) h = (h ^ v) * 0xBF58476D1CE4E5B9ull, h ^= h >> 29;
-  return (h >> 40) % 4 == 0;
+  return h >> 40;
 }
+bool is_candidate(const float p[4]) { return selection_hash(p) % 4 == 0; }
+bool is_site(const float p[4]) { return selection_hash(p) % 16 == 0; }
 
 uint64_t morton(const uint32_t q[4]) {
   uint64_t code = 0;
@@ -74,7 +81,7 @@ Reference brute_force(const SplatPoints& P) {
     candidates += is_candidate(p);
   }
   if (m < 2 || candidates <= static_cast<std::size_t>(kSurfelNeighbours)) return ref;
-  // The finest level whose occupied cells hold >= 4 candidates on average.
+  // The finest level whose occupied cells hold >= 16 points on average.
   int level = 0;
   for (int j = 16; j >= 1 && level == 0; --j) {
     std::vector<uint64_t> prefixes;
@@ -91,10 +98,25 @@ Reference brute_force(const SplatPoints& P) {
     const float dx = rel(j, 0) - rel(i, 0), dy = rel(j, 1) - rel(i, 1), dz = rel(j, 2) - rel(i, 2), dw = rel(j, 3) - rel(i, 3);
     return ((dx * dx + dy * dy) + dz * dz) + dw * dw;
   };
-  for (std::size_t i : live) {
+  auto point_of = [&](std::size_t j, float p[4]) {
+    for (int k = 0; k < 4; ++k) p[k] = pl[k][j];
+  };
+  // Each point's cell, as integer coordinates and as the key that orders the cells.
+  std::vector<std::array<int, 4>> cell(n);
+  std::vector<uint64_t> code_of(n, 0);
+  for (std::size_t a = 0; a < m; ++a) {
+    code_of[live[a]] = codes[a];
+    for (int k = 0; k < 4; ++k) {
+      uint32_t v = 0;
+      for (int bit = 0; bit < 16; ++bit) v |= static_cast<uint32_t>((codes[a] >> (4 * bit + k)) & 1u) << bit;
+      cell[live[a]][k] = static_cast<int>(v >> (16 - level));
+    }
+  }
+  auto knn = [&](std::size_t i) {
     std::vector<float> d;
     for (std::size_t j : live) {
-      const float p[4] = {pl[0][j], pl[1][j], pl[2][j], pl[3][j]};
+      float p[4];
+      point_of(j, p);
       if (j != i && is_candidate(p)) d.push_back(dist2(i, j));
     }
     float dk = h2;
@@ -102,16 +124,46 @@ Reference brute_force(const SplatPoints& P) {
       std::nth_element(d.begin(), d.begin() + (kSurfelNeighbours - 1), d.end());
       dk = std::min(dk, d[kSurfelNeighbours - 1]);
     }
-    const float radius = std::sqrt(dk) * scale;
+    return std::sqrt(dk) * scale;
+  };
+  // The sites in the Morton order (ties by index): each cell's sum of their radii, and count.
+  std::vector<std::size_t> sites;
+  for (std::size_t i : live) {
+    float p[4];
+    point_of(i, p);
+    if (is_site(p)) sites.push_back(i);
+  }
+  std::sort(sites.begin(), sites.end(), [&](std::size_t a, std::size_t b) {
+    return code_of[a] < code_of[b] || (code_of[a] == code_of[b] && a < b);
+  });
+  std::map<std::array<int, 4>, std::pair<float, int>> cell_sites;
+  for (std::size_t j : sites) {
+    auto& e = cell_sites[cell[j]];
+    e.first += knn(j), e.second += 1;
+  }
+  for (std::size_t i : live) {
+    // The mean over the cell's sites, else over those of its 3^4 cells, else its own k-NN.
+    double sum = 0;
+    int count = 0;
+    if (auto it = cell_sites.find(cell[i]); it != cell_sites.end()) {
+      sum = it->second.first, count = it->second.second;
+    } else {
+      for (const auto& [c, e] : cell_sites) {
+        bool near = true;
+        for (int k = 0; k < 4; ++k) near = near && std::abs(c[k] - cell[i][k]) <= 1;
+        if (near) sum += e.first, count += e.second;
+      }
+    }
+    const float radius = count ? static_cast<float>(sum / double(count)) : knn(i);
     ref.radius[i] = radius;
     const float sigma = std::min(kDefaultSurfelScale * radius, 0.5f * static_cast<float>(h));
-    const float inv2s2 = sigma > 0 ? 1.0f / (2.0f * sigma * sigma) : 0.0f;
-    double sum = 0;
+    const float inv_s2 = sigma > 0 ? 1.0f / (sigma * sigma) : 0.0f;
+    double density = 0;
     for (std::size_t j : live) {
-      const float q = dist2(i, j) * inv2s2;
-      if (q < 2.0f) sum += std::exp(-q) - 0.135335283f;
+      const float q = dist2(i, j) * inv_s2;
+      if (q < 4.0f) density += shade::surf4_surfel_profile(q);
     }
-    ref.density[i] = static_cast<float>(sum);
+    ref.density[i] = static_cast<float>(density);
   }
   return ref;
 }
