@@ -45,7 +45,10 @@ surf4_module(io DIR core/io DEPS geom os util PRIVATE_LIBS ${CMAKE_DL_LIBS} ZLIB
 surf4_module(render DIR core/render DEPS shade view geom io util)
 # Above what its enums and checks name (render's backends and composites, sample's projectors,
 # shade's colormaps, expr's presets and transfer expressions).
-surf4_module(scene DIR core/scene DEPS render sample shade expr geom os util PRIVATE_LIBS tomlplusplus::tomlplusplus)
+# toml++ compiled in (header-only) rather than Debian's libtomlplusplus.so: core/scene/detail/toml.h
+# replaces one of its functions, which reaches undefined behaviour on some scene files.
+surf4_module(scene DIR core/scene DEPS render sample shade expr geom os util)
+target_compile_definitions(surf4_scene PRIVATE TOML_HEADER_ONLY=1)
 
 # surf4_oiio: every use of OpenImageIO, as a module that core/io/oiio_module.cpp loads on first
 # use, so that commands without image files do not load OpenImageIO's ~260 libraries (~0.5 s).

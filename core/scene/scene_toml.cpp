@@ -14,7 +14,7 @@
 #include <sstream>
 #include <string_view>
 #include <utility>
-#include <toml++/toml.h>
+#include "core/scene/detail/toml.h"
 
 #include "core/os/atomic_file.h"
 #include "core/util/printable.h"

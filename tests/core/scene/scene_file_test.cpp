@@ -63,6 +63,20 @@ TEST_F(SceneFileTest, ABackslashBeforeNonAsciiInAMultiLineBasicStringIsRefused) 
   EXPECT_NE(message.find("line 4, column 2"), std::string::npos) << message;
 }
 
+TEST_F(SceneFileTest, NonAsciiThatTomlScansAsCodeAfterABracketIsAnErrorNotUndefinedBehaviour) {
+  // scene_fuzz's input: `-in["éα"` passes the check above (a string may start after '['), and
+  // toml++ 3.3 scanned é as code and reached __builtin_unreachable() in its whitespace table.
+  // core/scene/detail/toml.h replaces that table's function: now a parse error (the UBSan
+  // build of this test is the one that would show the undefined behaviour).
+  const std::string fuzz_input =
+      "# MDDDDDDDDDDaf\xC3\xB9 \xCE\xB1 \xE3\x80\x81\n[surface]\nf = -in[\"\xC3\xA9\xCE\xB1\"  # \xEF\xBB\xB6\n"
+      "points = \"\"\"\xCE\xB1splat = \n\xE3\x80\x81\"\"\" ";
+  EXPECT_NE(rejection(write(fuzz_input)), "");
+  // Every code point of the two ranges that reached it, in the same place.
+  for (const std::string c : {"\xC2\xA1", "\xC3\xA9", "\xD2\x99", "\xE2\xB3\x8E", "\xE3\x80\x81", "\xE3\x83\x87"})
+    EXPECT_NE(rejection(write("[sampling]\nseed = -in[\"" + c + "\"\n")), "") << c;
+}
+
 TEST_F(SceneFileTest, NonAsciiOutsideStringsIsRefusedWithItsPlace) {
   // é after a value, α and U+3001 there, and one in a bare key: each once undefined behaviour
   // inside toml++ 3.3 or an error anyway.
