@@ -181,6 +181,7 @@ int main(int argc, char** argv) {
         SplatSettings st = prep.settings;
         st.splat = variants[v].splat;
         st.composite = variants[v].composite;
+        st.surfel_scale = scale;
         renderer->render_into(prep.points, u, st, im[v]);  // warm-up (radii estimated once)
       }
       for (int f = 0; f < frames; ++f)
@@ -188,6 +189,7 @@ int main(int argc, char** argv) {
           SplatSettings st = prep.settings;
           st.splat = variants[v].splat;
           st.composite = variants[v].composite;
+          st.surfel_scale = scale;
           const double c0 = cpu_ms();
           const auto t0 = std::chrono::steady_clock::now();
           renderer->render_into(prep.points, u, st, im[v]);
