@@ -4,6 +4,8 @@
 // texture, or by the GL mirror in the window's own context, blitted from its framebuffer.
 #define GLFW_INCLUDE_NONE
 #include <GL/glcorearb.h>
+#include <dlfcn.h>
+#include <link.h>
 #include <GLFW/glfw3.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
@@ -41,6 +43,25 @@
 #include "gl/renderer_factory.h"
 #include "pipeline/backend_suite.h"
 #include "pipeline/overlay.h"
+
+namespace {
+
+// Keeps the display's GL driver (Mesa's *_dri.so) loaded until the process ends: glfwTerminate
+// unloads it, and the few allocations the driver keeps past its own teardown then point into
+// an unmapped library, which LeakSanitizer reports as leaks of an unknown module (the asan
+// preset's viewer tests; tests/lsan.supp names the driver once it stays mapped). A process
+// exits right after glfwTerminate anyway, so nothing is held longer than it would be.
+void keep_gl_driver_loaded() {
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void*) {
+        const char* name = info->dlpi_name;
+        if (name && std::strstr(name, "_dri.so")) dlopen(name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+        return 0;
+      },
+      nullptr);
+}
+
+}  // namespace
 
 namespace surf4::viewer {
 
@@ -789,6 +810,7 @@ void Viewer::open_window() {
   if (!window_) open(3, 3);
   if (!window_) throw UsageError("surf4 view: cannot open an OpenGL 3.3 core window on this display (set DISPLAY or use surf4 render)");
   glfwMakeContextCurrent(window_);
+  keep_gl_driver_loaded();
   glfwSwapInterval(0);
   gl_.load();
   const auto* name = reinterpret_cast<const char*>(gl_.GetString(GL_RENDERER));
