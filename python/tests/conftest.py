@@ -5,6 +5,8 @@ import json
 import os
 import struct
 import subprocess
+import threading
+import time
 import zlib
 
 import numpy as np
@@ -103,3 +105,23 @@ def read_png():
             return decode_png(f.read())
 
     return read
+
+
+@pytest.fixture
+def run_beside_python():
+    """Runs `work()` on another thread while this one keeps running Python; returns (its
+    result, elapsed seconds, the longest gap between two turns of this thread's loop, the
+    number of turns). With the GIL held by `work`, the gap would be the whole call."""
+
+    def run(work):
+        result = {}
+        worker = threading.Thread(target=lambda: result.setdefault("value", work()))
+        last = time.monotonic()
+        worker.start()
+        start, gap, ticks = last, 0.0, 0
+        while worker.is_alive():
+            now = time.monotonic()
+            gap, last, ticks = max(gap, now - last), now, ticks + 1
+        return result["value"], time.monotonic() - start, gap, ticks
+
+    return run

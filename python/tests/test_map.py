@@ -153,24 +153,14 @@ def test_eval_refuses_unaligned_or_read_only_out_arrays():
         F.eval(P, out=(np.empty((2, 10)).T, np.empty((10, 2, 4))))
 
 
-def test_eval_runs_outside_the_gil():
+def test_eval_runs_outside_the_gil(run_beside_python):
     # While one long eval runs in another thread, this thread keeps running Python: with the
     # GIL held, it would stall for the whole call.
-    import threading
-    import time
     terms = " + ".join(f"sin({k}*x + y)*cosh(z/{k}) - atan2(w, {k} + x^2)" for k in range(1, 9))
     F = surf4.Map(terms + ", " + terms.replace("sin", "cos"))
     P = np.random.default_rng(2).uniform(-2, 2, (250_000, 4))
-    result = {}
-    worker = threading.Thread(target=lambda: result.setdefault("F", F.eval(P, threads=1)))
-    last = time.monotonic()
-    worker.start()
-    start, gap, ticks = last, 0.0, 0
-    while worker.is_alive():
-        now = time.monotonic()
-        gap, last, ticks = max(gap, now - last), now, ticks + 1
-    elapsed = time.monotonic() - start
-    assert result["F"][0].shape == (len(P), 2)
+    (values, _), elapsed, gap, ticks = run_beside_python(lambda: F.eval(P, threads=1))
+    assert values.shape == (len(P), 2)
     assert elapsed > 0.1, "the eval was too short to tell"
     assert gap < max(0.05, elapsed / 4), (gap, elapsed)
     assert ticks > 1000

@@ -197,19 +197,11 @@ def test_ctrl_c_stops_a_long_sample_within_a_second():
     assert len(surf4.sample(surf4.Map.preset("a"), depth=12)) > 0
 
 
-def test_sample_runs_outside_the_gil():
+def test_sample_runs_outside_the_gil(run_beside_python):
     # While a sample runs in another thread, this thread keeps running Python: with the GIL
     # held, it would stall for the whole sample.
-    result = {}
-    worker = threading.Thread(target=lambda: result.setdefault("ps", surf4.sample(surf4.Map.preset("f"), threads=1)))
-    last = time.monotonic()
-    worker.start()
-    start, gap, ticks = last, 0.0, 0
-    while worker.is_alive():
-        now = time.monotonic()
-        gap, last, ticks = max(gap, now - last), now, ticks + 1
-    elapsed = time.monotonic() - start
-    assert len(result["ps"]) > 0
+    ps, elapsed, gap, ticks = run_beside_python(lambda: surf4.sample(surf4.Map.preset("f"), threads=1))
+    assert len(ps) > 0
     assert elapsed > 0.2, "the sample was too short to tell"
     assert gap < max(0.05, elapsed / 4), (gap, elapsed)
     assert ticks > 1000
