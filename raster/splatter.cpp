@@ -18,9 +18,9 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
+#include "core/geom/bulk_allocator.h"
 #include "core/render/resolve.h"
 #include "core/render/surfel.h"
 #include "core/util/thread_count.h"
@@ -243,28 +243,10 @@ struct SurfelEntry {
 };
 static_assert(sizeof(SurfelEntry) == 44);
 
-// A std::vector allocator whose resize leaves new elements uninitialised: every bucket entry is
+// Buckets whose resize leaves new entries uninitialised (BulkAllocator): every bucket entry is
 // written before it is read, and zero-filling the buckets (about 90 MB for 1.7 M surfels) cost
 // more than a frame.
-template <typename T>
-struct UninitialisedAllocator : std::allocator<T> {
-  template <typename U>
-  struct rebind {
-    using other = UninitialisedAllocator<U>;
-  };
-  UninitialisedAllocator() = default;
-  template <typename U>
-  UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}  // NOLINT: rebinding
-  template <typename U>
-  void construct(U* p) noexcept {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <typename U, typename... Args>
-  void construct(U* p, Args&&... args) {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
-};
-using SurfelBucket = std::vector<SurfelEntry, UninitialisedAllocator<SurfelEntry>>;
+using SurfelBucket = std::vector<SurfelEntry, BulkAllocator<SurfelEntry>>;
 
 struct SurfelScratch {
   std::vector<float> cx, cy, a, b2, c, area, r, g, b;
