@@ -65,7 +65,12 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
   if (timings) timings->ms_boundary = elapsed_ms(t0);
 
   t0 = std::chrono::steady_clock::now();
-  p.points = make_splat_points(points, tv, d);
+  // Surfels show the sampled piece S ∩ Ω: the points refinement moved beyond the domain are left
+  // out (core/render/splat_points.h). A point file's domain is unknown: its points all stay;
+  // and point splats keep the paper's rendering, every point.
+  const bool clip = s.splat == SplatMode::Surfel && s.points.empty() && surface.domain;
+  const Box domain = clip ? surface.domain() : Box{};
+  p.points = make_splat_points(points, tv, d, clip ? &domain : nullptr);
   if (timings) timings->ms_view = elapsed_ms(t0);  // render_scene adds the view's own time
 
   p.light = shade::Illumination{s.ambient, s.specular, s.silhouette, s.boundary};

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 namespace surf4 {
 namespace {
@@ -43,7 +44,7 @@ inline void orthonormal_frame(const float* a, const float* b, double* v1, double
 }  // namespace
 
 SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer,
-                              std::span<const float> distance) {
+                              std::span<const float> distance, const Box* keep_inside) {
   if (points.dim != 4 || points.tangent_dim != 2)
     throw std::invalid_argument("the renderer needs points in R4 with two tangent vectors each");
   const std::size_t n = points.size();
@@ -53,41 +54,83 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
     throw std::invalid_argument("boundary distances: one per point expected");
   if (!points.radius.empty() && points.radius.size() != n)
     throw std::invalid_argument("surfel radii: one per point expected");
+  if (keep_inside && keep_inside->dim != 4) throw std::invalid_argument("the clip box must be 4-dimensional");
+  const float* __restrict src0 = points.data.data();
+  // The kept points: all of them, or those inside keep_inside, counted per block of points so
+  // that each block writes its own range of the planes in the points' order.
+  constexpr std::size_t kBlock = std::size_t{1} << 14;
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<std::size_t> block_at(blocks + 1, 0);
+  float lo[4] = {}, hi[4] = {};
+  if (keep_inside)
+    for (int k = 0; k < 4; ++k) lo[k] = static_cast<float>(keep_inside->lo[k]), hi[k] = static_cast<float>(keep_inside->hi[k]);
+  auto kept = [&](std::size_t i) {
+    if (!keep_inside) return true;
+    const float* p = src0 + 12 * i;
+    bool in = true;
+    // Rounded to float as the points are: a point on the boundary stays in.
+    for (int k = 0; k < 4; ++k) in = in && p[k] >= lo[k] && p[k] <= hi[k];
+    return in;
+  };
+  if (keep_inside) {
+    tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+      std::size_t c = 0;
+      for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) c += kept(i);
+      block_at[b + 1] = c;
+    });
+  } else {
+    for (std::size_t b = 0; b < blocks; ++b) block_at[b + 1] = std::min(n, (b + 1) * kBlock) - b * kBlock;
+  }
+  for (std::size_t b = 0; b < blocks; ++b) block_at[b + 1] += block_at[b];
+  const std::size_t m = block_at[blocks];
+
   static std::atomic<uint64_t> next_id{1};
   SplatPoints s;
-  s.count = n;
+  s.count = m;
   s.id = next_id++;
   BigArray<float>* planes[12] = {&s.px, &s.py, &s.pz, &s.pw, &s.ax, &s.ay, &s.az, &s.aw, &s.bx, &s.by, &s.bz, &s.bw};
-  for (auto* p : planes) p->allocate(n);
-  s.t.allocate(n);
-  s.d.allocate(n);
+  for (auto* p : planes) p->allocate(m);
+  s.t.allocate(m);
+  s.d.allocate(m);
+  if (!points.radius.empty()) s.radius.allocate(m);
   const float none = std::numeric_limits<float>::infinity();
   float* __restrict pl[12];
   for (int k = 0; k < 12; ++k) pl[k] = planes[k]->data();
   float* __restrict tp = s.t.data();
   float* __restrict dp = s.d.data();
-  const float* __restrict src0 = points.data.data();
+  float* __restrict rp = points.radius.empty() ? nullptr : s.radius.data();
   const float* tr = transfer.empty() ? nullptr : transfer.data();
   const float* dr = distance.empty() ? nullptr : distance.data();
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const float* src = src0 + 12 * i;
-      double v1[4], v2[4];
-      orthonormal_frame(src + 4, src + 8, v1, v2);
-      for (int k = 0; k < 4; ++k) {
-        pl[k][i] = src[k];
-        pl[4 + k][i] = static_cast<float>(v1[k]);
-        pl[8 + k][i] = static_cast<float>(v2[k]);
-      }
-      const float t = tr ? tr[i] : 0.0f;
-      tp[i] = std::isnan(t) ? -std::numeric_limits<float>::infinity() : t;
-      dp[i] = dr ? dr[i] : none;
+  const float* rr = points.radius.empty() ? nullptr : points.radius.data();
+  // Point i into plane slot j.
+  auto put = [&](std::size_t i, std::size_t j) {
+    const float* src = src0 + 12 * i;
+    double v1[4], v2[4];
+    orthonormal_frame(src + 4, src + 8, v1, v2);
+    for (int k = 0; k < 4; ++k) {
+      pl[k][j] = src[k];
+      pl[4 + k][j] = static_cast<float>(v1[k]);
+      pl[8 + k][j] = static_cast<float>(v2[k]);
+    }
+    const float t = tr ? tr[i] : 0.0f;
+    tp[j] = std::isnan(t) ? -std::numeric_limits<float>::infinity() : t;
+    dp[j] = dr ? dr[i] : none;
+  };
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    const std::size_t end = std::min(n, (b + 1) * kBlock);
+    if (!keep_inside) {
+      for (std::size_t i = b * kBlock; i < end; ++i) put(i, i);  // no branch: vectorises
+      if (rp) std::copy(rr + b * kBlock, rr + end, rp + b * kBlock);
+      return;
+    }
+    std::size_t j = block_at[b];
+    for (std::size_t i = b * kBlock; i < end; ++i) {
+      if (!kept(i)) continue;
+      put(i, j);
+      if (rp) rp[j] = rr[i];
+      ++j;
     }
   });
-  if (!points.radius.empty()) {
-    s.radius.allocate(n);
-    std::copy(points.radius.begin(), points.radius.end(), s.radius.data());
-  }
   return s;
 }
 

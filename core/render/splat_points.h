@@ -7,6 +7,7 @@
 #include <span>
 #include <vector>
 
+#include "core/geom/box.h"
 #include "core/geom/point_set.h"
 #include "core/render/big_array.h"
 
@@ -32,7 +33,11 @@ struct SplatPoints {
 // sampler's QR frames change only by rounding); a degenerate or non-finite frame becomes zero,
 // which shades the point with the ambient term alone. A GL backend uploads these planes.
 // PointSet::radius, when present (one per point), is copied into `radius`.
+// With `keep_inside`, only the points inside that box (bounds included) are kept, in their
+// order; a point with a NaN coordinate is not inside. Refinement moves some points of a sample
+// beyond its domain Ω (by up to two leaf diagonals); surfels, which close every gap, would show
+// them as a ragged fringe of blobs past the cut S ∩ ∂Ω (docs/DESIGN.md §5, "Surfels").
 SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer,
-                              std::span<const float> distance);
+                              std::span<const float> distance, const Box* keep_inside = nullptr);
 
 }  // namespace surf4

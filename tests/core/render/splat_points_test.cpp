@@ -1,0 +1,83 @@
+// The splat planes (core/render/splat_points.h): a point set's planes keep every point in its
+// order, or, with a clip box, exactly the points inside it, each with its own transfer value,
+// boundary distance and radius.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "core/render/splat_points.h"
+
+namespace {
+
+using surf4::Box;
+using surf4::PointSet;
+
+// Points along the x axis at the given x, tangents along x and y.
+PointSet line(const std::vector<float>& xs) {
+  PointSet ps;
+  for (float x : xs) {
+    const float p[12] = {x, 0.5f, -0.25f, 0, 1, 0, 0, 0, 0, 1, 0, 0};
+    ps.data.insert(ps.data.end(), p, p + 12);
+  }
+  return ps;
+}
+
+TEST(SplatPoints, KeepsEveryPointInOrderWithoutAClipBox) {
+  const PointSet ps = line({-3, -2, 0, 2, 3});
+  const std::vector<float> t = {10, 11, 12, 13, 14};
+  const surf4::SplatPoints s = surf4::make_splat_points(ps, t, {});
+  ASSERT_EQ(s.count, 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(s.px[i], ps.point(i)[0]);
+    EXPECT_EQ(s.t[i], t[i]);
+    EXPECT_EQ(s.d[i], std::numeric_limits<float>::infinity());
+  }
+}
+
+TEST(SplatPoints, AClipBoxKeepsExactlyThePointsInsideInOrder) {
+  // Many points, so the parallel blocks (16384 points each) each keep their own share.
+  std::vector<float> xs;
+  for (int i = 0; i < 70000; ++i) xs.push_back(-2.5f + 5.0f * static_cast<float>(i % 997) / 996.0f);
+  xs.push_back(std::numeric_limits<float>::quiet_NaN());
+  xs.push_back(2.0f);   // on the boundary: kept
+  xs.push_back(-2.0f);  // on the boundary: kept
+  PointSet ps = line(xs);
+  std::vector<float> t(xs.size()), d(xs.size());
+  ps.radius.resize(xs.size());
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    t[i] = static_cast<float>(i), d[i] = static_cast<float>(2 * i), ps.radius[i] = static_cast<float>(3 * i);
+  const Box omega = Box::cube(4, -2, 2);
+  const surf4::SplatPoints s = surf4::make_splat_points(ps, t, d, &omega);
+  std::vector<std::size_t> inside;
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    if (xs[i] >= -2.0f && xs[i] <= 2.0f) inside.push_back(i);
+  ASSERT_EQ(s.count, inside.size());
+  ASSERT_LT(inside.size(), xs.size() - 10000);  // the clip removed points
+  for (std::size_t j = 0; j < inside.size(); ++j) {
+    const std::size_t i = inside[j];
+    ASSERT_EQ(s.px[j], xs[i]) << j;
+    ASSERT_EQ(s.t[j], t[i]) << j;
+    ASSERT_EQ(s.d[j], d[i]) << j;
+    ASSERT_EQ(s.radius[j], ps.radius[i]) << j;
+    ASSERT_EQ(s.ax[j], 1.0f);
+    ASSERT_EQ(s.by[j], 1.0f);
+  }
+}
+
+TEST(SplatPoints, AClipBoxChecksEveryAxis) {
+  PointSet ps;
+  const float p[3][12] = {{0, 0, 0, 2.5f, 1, 0, 0, 0, 0, 1, 0, 0},
+                          {0, 0, -2.5f, 0, 1, 0, 0, 0, 0, 1, 0, 0},
+                          {1, 1, 1, 1, 1, 0, 0, 0, 0, 1, 0, 0}};
+  for (const auto& q : p) ps.data.insert(ps.data.end(), q, q + 12);
+  const Box omega = Box::cube(4, -2, 2);
+  const surf4::SplatPoints s = surf4::make_splat_points(ps, {}, {}, &omega);
+  ASSERT_EQ(s.count, 1u);
+  EXPECT_EQ(s.pw[0], 1.0f);
+  const Box three = Box::cube(3, -2, 2);
+  EXPECT_THROW(surf4::make_splat_points(ps, {}, {}, &three), std::invalid_argument);
+}
+
+}  // namespace
