@@ -2,7 +2,8 @@
 //   surfel_bench quality [--presets a,b,..] [--sizes 256,1024,2048] [--scale S] [--png DIR] [--cache DIR]
 //     every preset at its `surf4 demo` view and default sampling (depth 28, 2 refinements),
 //     point+over (the paper's splat) against surfel+mean: hole fraction and speckle
-//     (tests/support/image_metrics.h) per image size, as a Markdown table.
+//     (tests/support/image_metrics.h) per image size, as a Markdown table; the last column counts
+//     only the surfel+mean holes where a render at 4× the size covers the pixel (up to 512²).
 //   surfel_bench speed [--frames N] [--cache DIR]
 //     preset a (1.72 M points) at 1024² and 2048², 2 threads: min and median ms per warm frame of
 //     point+over, surfel+mean, surfel+over, alternating A/B rounds.
@@ -102,8 +103,8 @@ int main(int argc, char** argv) {
     for (const PresetLook& l : preset_looks()) presets.emplace_back(l.preset);
 
   if (command == "quality") {
-    std::printf("| preset | points | size | point+over holes %% | speckle | surfel+mean holes %% | speckle | ms/frame | surfel+over holes %% | speckle |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("| preset | points | size | point+over holes %% | speckle | surfel+mean holes %% | speckle | ms/frame | surfel+over holes %% | speckle | surfel+mean holes %% under S |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const std::string& name : presets) {
       const PresetLook* look = find_preset_look(name);
       if (!look) continue;
@@ -132,9 +133,20 @@ int main(int argc, char** argv) {
         surfel_over.composite = Composite::Over;
         const Image c = renderer->render(prep.points, u, surfel_over);
         const metrics::Quality qa = metrics::quality(a), qb = metrics::quality(b), qc = metrics::quality(c);
-        std::printf("| %s | %zu | %d | %.2f | %.2f | %.4f | %.3f | %.1f | %.4f | %.3f |\n", name.c_str(), ps.size(), size,
+        // The surfel + mean holes where a render at 4× the size shows S (metrics::holes_under_surface:
+        // the others are true gaps of the picture that the metric's closing fills); up to 512².
+        char under[32] = "—";
+        if (qb.holes && size <= 512) {
+          const Scene s4 = look_scene(*look, 4 * size);
+          const Image fine = renderer->render(prep.points, prep.uniforms(scene_view(s4, ps)), surfel);
+          std::snprintf(under, sizeof under, "%.4f",
+                        100.0 * double(metrics::holes_under_surface(b, fine, 4)) / double(qb.interior));
+        } else if (!qb.holes) {
+          std::snprintf(under, sizeof under, "0");
+        }
+        std::printf("| %s | %zu | %d | %.2f | %.2f | %.4f | %.3f | %.1f | %.4f | %.3f | %s |\n", name.c_str(), ps.size(), size,
                     100 * qa.hole_fraction, qa.speckle, 100 * qb.hole_fraction, qb.speckle, ms, 100 * qc.hole_fraction,
-                    qc.speckle);
+                    qc.speckle, under);
         std::fflush(stdout);
         if (!png.empty()) {
           std::filesystem::create_directories(png);

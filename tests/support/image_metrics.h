@@ -90,4 +90,29 @@ inline Quality quality(const Image& im) {
   return q;
 }
 
+// The holes of `im` (as quality() counts them) where S really is: where `fine`, a render of the
+// same view at `factor` times the size, covers at least half of the pixel's factor × factor
+// block. The 7×7 closing also fills true gaps of the picture narrower than 7 px (a wedge of
+// background between two sheets, a notch between a wing and the body), and at small sizes those
+// count as holes; a finer render shows whether the surface is there. Returns the count.
+inline std::size_t holes_under_surface(const Image& im, const Image& fine, int factor) {
+  const int w = im.width, h = im.height;
+  if (fine.width != w * factor || fine.height != h * factor) return 0;
+  const auto cov = covered_mask(im);
+  const auto interior = interior_mask(cov, w, h);
+  const auto fine_cov = covered_mask(fine);
+  std::size_t count = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y) * w + x;
+      if (!interior[p] || cov[p]) continue;
+      int under = 0;
+      for (int dy = 0; dy < factor; ++dy)
+        for (int dx = 0; dx < factor; ++dx)
+          under += fine_cov[static_cast<std::size_t>(y * factor + dy) * fine.width + x * factor + dx];
+      count += 2 * under >= factor * factor;
+    }
+  return count;
+}
+
 }  // namespace surf4::metrics
