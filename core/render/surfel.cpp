@@ -7,7 +7,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
@@ -64,8 +63,20 @@ struct Bounds {
   std::size_t finite = 0;
 };
 
+// The 16 bits of x at every fourth bit moved back together (the inverse of spread4).
+inline uint32_t compact4(uint64_t x) {
+  x &= 0x1111111111111111ull;
+  x = (x | (x >> 3)) & 0x0303030303030303ull;
+  x = (x | (x >> 6)) & 0x000F000F000F000Full;
+  x = (x | (x >> 12)) & 0x000000FF000000FFull;
+  x = (x | (x >> 24)) & 0xFFFFu;
+  return static_cast<uint32_t>(x);
+}
+
 // Open addressing: Morton prefix of a cell -> its index among the occupied cells (key and
-// value side by side, so that a lookup reads one cache line).
+// value side by side, so that a lookup reads one cache line). Key is uint32_t where the
+// prefixes fit (8-byte slots: half the table, which then stays in a core's cache).
+template <typename Key>
 class CellTable {
  public:
   explicit CellTable(std::size_t cells) {
@@ -77,7 +88,7 @@ class CellTable {
   void insert(uint64_t key, uint32_t value) {
     std::size_t h = hash(key);
     while (slots_[h].key != kEmpty) h = (h + 1) & mask_;
-    slots_[h] = Slot{key, value};
+    slots_[h] = Slot{static_cast<Key>(key), value};
   }
   // The index of `key`, or -1.
   int64_t find(uint64_t key) const {
@@ -88,10 +99,10 @@ class CellTable {
   }
 
  private:
-  static constexpr uint64_t kEmpty = ~uint64_t{0};
+  static constexpr Key kEmpty = ~Key{0};
   struct Slot {
-    uint64_t key;
-    uint64_t value;
+    Key key;
+    uint32_t value;
   };
   std::size_t hash(uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask_; }
   std::size_t mask_ = 0;
@@ -117,6 +128,79 @@ struct Keyed {
   bool operator<(const Keyed& o) const { return first < o.first || (first == o.first && second < o.second); }
 };
 
+// Sorts order[0..m) by (code, index), given in index order: a stable LSD radix sort of the
+// codes' high 32 bits (four passes of 8 bits, in parallel over fixed blocks, so that ties stay
+// in index order), then each run of equal high bits (a few points: a cell of level 8) sorted
+// by the whole code. The result is that of a comparison sort by (code, index).
+void sort_by_code(Keyed* order, std::size_t m) {
+  if (m < 2) return;
+  // The high bits and the position, packed: one 8-byte key per point.
+  BigArray<uint64_t> key_store(m), spare_store(m);
+  uint64_t* key = key_store.data();
+  uint64_t* spare = spare_store.data();
+  constexpr std::size_t kRadixBlock = std::size_t{1} << 16;
+  const std::size_t blocks = (m + kRadixBlock - 1) / kRadixBlock;
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
+    for (std::size_t i = bl * kRadixBlock; i < std::min(m, (bl + 1) * kRadixBlock); ++i)
+      key[i] = (order[i].first >> 32 << 32) | static_cast<uint64_t>(i);
+  });
+  std::vector<std::array<std::size_t, 256>> count(blocks);
+  for (int pass = 0; pass < 4; ++pass) {
+    const int at = 32 + 8 * pass;
+    tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
+      std::array<std::size_t, 256>& c = count[bl];
+      c.fill(0);
+      for (std::size_t i = bl * kRadixBlock; i < std::min(m, (bl + 1) * kRadixBlock); ++i) ++c[(key[i] >> at) & 0xFF];
+    });
+    // Each block's start per digit, digits in order, blocks in order within a digit; a pass
+    // whose digit is the same everywhere moves nothing.
+    std::size_t sum = 0;
+    bool moves = true;
+    for (std::size_t d = 0; d < 256; ++d) {
+      std::size_t digit_total = 0;
+      for (std::size_t bl = 0; bl < blocks; ++bl) {
+        const std::size_t c = count[bl][d];
+        count[bl][d] = sum, sum += c, digit_total += c;
+      }
+      if (digit_total == m) moves = false;
+    }
+    if (!moves) continue;
+    tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
+      std::array<std::size_t, 256>& c = count[bl];
+      for (std::size_t i = bl * kRadixBlock; i < std::min(m, (bl + 1) * kRadixBlock); ++i) spare[c[(key[i] >> at) & 0xFF]++] = key[i];
+    });
+    std::swap(key, spare);
+  }
+  // The sorted records (into the spare planes' place: a second array of records).
+  BigArray<Keyed> sorted_store(m);
+  Keyed* const sorted = sorted_store.data();
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
+    for (std::size_t i = bl * kRadixBlock; i < std::min(m, (bl + 1) * kRadixBlock); ++i) sorted[i] = order[key[i] & 0xFFFFFFFFu];
+  });
+  // Each run of equal high bits by the whole code (ties by index), a block's runs being those
+  // that start in it.
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
+    const auto high = [&](std::size_t i) { return sorted[i].first >> 32; };
+    std::size_t i = bl * kRadixBlock;
+    const std::size_t end = std::min(m, (bl + 1) * kRadixBlock);
+    while (i > 0 && i < end && high(i) == high(i - 1)) ++i;
+    while (i < end) {
+      std::size_t j = i + 1;
+      while (j < m && high(j) == high(i)) ++j;
+      if (j - i > 32) std::sort(sorted + i, sorted + j);
+      else
+        for (std::size_t a = i + 1; a < j; ++a) {
+          const Keyed v = sorted[a];
+          std::size_t b = a;
+          for (; b > i && v < sorted[b - 1]; --b) sorted[b] = sorted[b - 1];
+          sorted[b] = v;
+        }
+      std::copy(sorted + i, sorted + j, order + i);
+      i = j;
+    }
+  });
+}
+
 // An axis-aligned box in R4 (empty: lo > hi).
 struct CellBox {
   float lo[4] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
@@ -136,7 +220,6 @@ constexpr uint32_t kChunk = 8;
 // kChunk floats, one vector (GCC's vector extension: lane by lane the scalar operations, same
 // rounding).
 using V8 = float __attribute__((vector_size(4 * kChunk)));
-constexpr V8 kLanes = {0, 1, 2, 3, 4, 5, 6, 7};
 constexpr V8 kFour = {4, 4, 4, 4, 4, 4, 4, 4};
 
 // The offsets p[0..kChunk) − x of one coordinate (through references: a vector argument or
@@ -225,7 +308,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
     }
   });
   const std::size_t m = b.finite;
-  tbb::parallel_sort(order, order + m);
+  sort_by_code(order, m);
 
   // The finest level whose occupied cells hold >= kCellPoints points on average. A new cell of
   // level j starts where a code differs from the previous one in its top j nibbles: one pass
@@ -292,8 +375,6 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
       std::plus<>());
   if (total_candidates <= static_cast<std::size_t>(kSurfelNeighbours)) return;
   const float fraction = static_cast<float>(double(total_candidates) / double(m));
-  CellTable table(cells);
-  for (std::size_t c = 0; c < cells; ++c) table.insert(cell_of(order[cell_begin[c]].first), static_cast<uint32_t>(c));
   // Positions in sorted order, relative to lo (cells' neighbours are then near in memory).
   // kChunk floats past the end of each plane: read by the last run's vector, unused.
   const std::size_t plane = m + kChunk;
@@ -331,42 +412,68 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
   const float* const s2 = s[2];
   const float* const s3 = s[3];
 
-  // The occupied cells among the 3^4 around cell c, in the order of the offsets (the order of the
-  // density sum), and the same cells nearest first (the order of the searches).
-  struct Near {
-    std::vector<uint32_t> cell, by_distance;
-    std::vector<float> gap;  // squared distance from c's box to each near cell's box
+  // Each cell's occupied cells among its 3^4, in the order of the offsets (the order of the
+  // density sums), with the squared gap between the two cells' boxes: one list per run of
+  // kRun cells, each cell's part at near_at[c] in its run's list, near_count[c] long.
+  constexpr std::size_t kRun = 128;
+  const std::size_t runs = (cells + kRun - 1) / kRun;
+  struct NearList {
+    std::vector<uint32_t> cell;
+    std::vector<float> gap;
   };
-  auto gather = [&](std::size_t c, Near& nb) {
-    // The cell's integer coordinates, from its first point's code.
+  std::vector<NearList> lists(runs);
+  std::vector<uint32_t> near_at(cells);
+  std::vector<uint8_t> near_count(cells);
+  auto gather = [&](std::size_t c, NearList& list, const auto& table) {
+    // The cell's integer coordinates, from its first point's code, and the Morton bits of each
+    // coordinate's three neighbours (below, at, above; kNone outside the grid).
     const uint64_t code = order[cell_begin[c]].first;
-    int q[4];
+    uint64_t bits[4][3];
     for (int k = 0; k < 4; ++k) {
-      uint32_t v = 0;
-      for (int bit = 0; bit < 16; ++bit) v |= static_cast<uint32_t>((code >> (4 * bit + k)) & 1u) << bit;
-      q[k] = static_cast<int>(v >> qshift);
+      const int q = static_cast<int>(compact4(code >> k) >> qshift);
+      for (int o = 0; o < 3; ++o)
+        bits[k][o] = q + o - 1 >= 0 && q + o - 1 <= top ? spread4(static_cast<uint32_t>(q + o - 1)) << k : ~uint64_t{0};
     }
-    nb.cell.clear();
-    for (int d = 0; d < 81; ++d) {
-      int nq[4], rest = d;
-      bool ok = true;
-      for (int k = 0; k < 4; ++k) {
-        nq[k] = q[k] + rest % 3 - 1;
-        rest /= 3;
-        ok = ok && nq[k] >= 0 && nq[k] <= top;
+    near_at[c] = static_cast<uint32_t>(list.cell.size());
+    // The offsets in the order d = o0 + 3·o1 + 9·o2 + 27·o3.
+    for (int o3 = 0; o3 < 3; ++o3) {
+      if (bits[3][o3] == ~uint64_t{0}) continue;
+      for (int o2 = 0; o2 < 3; ++o2) {
+        if (bits[2][o2] == ~uint64_t{0}) continue;
+        for (int o1 = 0; o1 < 3; ++o1) {
+          if (bits[1][o1] == ~uint64_t{0}) continue;
+          const uint64_t high = bits[3][o3] | bits[2][o2] | bits[1][o1];
+          for (int o0 = 0; o0 < 3; ++o0) {
+            if (bits[0][o0] == ~uint64_t{0}) continue;
+            const int64_t at = table.find(high | bits[0][o0]);
+            if (at < 0) continue;
+            list.cell.push_back(static_cast<uint32_t>(at));
+            list.gap.push_back(box_gap2(all_box[c], all_box[static_cast<std::size_t>(at)]));
+          }
+        }
       }
-      if (!ok) continue;
-      const int64_t at = table.find(morton4(nq[0], nq[1], nq[2], nq[3]));
-      if (at >= 0) nb.cell.push_back(static_cast<uint32_t>(at));
     }
-    const std::size_t nn = nb.cell.size();
-    nb.gap.resize(nn);
-    nb.by_distance.resize(nn);
-    for (std::size_t j = 0; j < nn; ++j)
-      nb.gap[j] = box_gap2(all_box[c], all_box[nb.cell[j]]), nb.by_distance[j] = static_cast<uint32_t>(j);
-    std::sort(nb.by_distance.begin(), nb.by_distance.end(), [&](uint32_t a, uint32_t b) {
+    near_count[c] = static_cast<uint8_t>(list.cell.size() - near_at[c]);
+  };
+  // One cell's near cells (`count` of them, cells and gaps), and the same nearest first (the
+  // order of the searches).
+  struct Near {
+    const uint32_t* cell;
+    const float* gap;
+    int count;
+    uint8_t by_distance[81];
+  };
+  auto near_of = [&](std::size_t c) {
+    const NearList& list = lists[c / kRun];
+    Near nb;
+    nb.cell = list.cell.data() + near_at[c];
+    nb.gap = list.gap.data() + near_at[c];
+    nb.count = near_count[c];
+    for (int j = 0; j < nb.count; ++j) nb.by_distance[j] = static_cast<uint8_t>(j);
+    std::sort(nb.by_distance, nb.by_distance + nb.count, [&](uint8_t a, uint8_t b) {
       return nb.gap[a] < nb.gap[b] || (nb.gap[a] == nb.gap[b] && a < b);
     });
+    return nb;
   };
 
   // The k-NN radius at sorted point i of a cell with neighbourhood nb.
@@ -375,7 +482,8 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
     const float p[4] = {x, y, z, w};
     float best[kSurfelNeighbours];
     std::fill(best, best + kSurfelNeighbours, h2);
-    for (uint32_t jn : nb.by_distance) {
+    for (int o = 0; o < nb.count; ++o) {
+      const int jn = nb.by_distance[o];
       // Every candidate of this cell, and of the cells after it, is at least this far.
       if (nb.gap[jn] * kShrink >= best[kSurfelNeighbours - 1]) break;
       const uint32_t at = nb.cell[jn];
@@ -405,61 +513,126 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
     return std::sqrt(best[kSurfelNeighbours - 1]) * inv_sqrt_k;
   };
 
-  // The density at sorted point i (of a cell with neighbourhood nb) for the radius r.
-  auto density_at = [&](uint32_t i, const Near& nb, float radius) {
-    const float x = s0[i], y = s1[i], z = s2[i], w = s3[i];
-    const float p[4] = {x, y, z, w};
-    const float sigma = std::min(kDefaultSurfelScale * radius, 0.5f * static_cast<float>(h));
-    const float inv_s2 = sigma > 0 ? 1.0f / (sigma * sigma) : 0.0f;
-    // Lane by lane over the runs of each cell, cells in the offsets' order, then the lanes in
-    // order: a skipped cell or point would only have added 0.
-    V8 acc = {};
-    for (std::size_t jn = 0; jn < nb.cell.size(); ++jn) {
-      const uint32_t at = nb.cell[jn];
-      if (nb.gap[jn] * kShrink * inv_s2 >= 4.0f || point_gap2(p, all_box[at]) * kShrink * inv_s2 >= 4.0f) continue;
-      for (uint32_t jb = cell_begin[at]; jb < cell_begin[at + 1]; jb += kChunk) {
-        const uint32_t len = std::min(kChunk, cell_begin[at + 1] - jb);
-        V8 dx, dy, dz, dw;
-        offsets8(dx, s0 + jb, x), offsets8(dy, s1 + jb, y), offsets8(dz, s2 + jb, z), offsets8(dw, s3 + jb, w);
-        const V8 qq = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv_s2;
-        // The footprint's own profile (core/shade/shading.glsl), all lanes at once; the points
-        // at 2σ or more, and the lanes past the cell's end, add 0.
-        // Clamped to 4, where the profile is exactly 0.
-        const V8 kv = shade::surf4_surfel_profile(qq < kFour ? qq : kFour);
-        acc += len == kChunk ? kv : (kLanes < static_cast<float>(len) ? kv : V8{});
-      }
-    }
-    float sum = 0;
-    for (uint32_t t = 0; t < kChunk; ++t) sum += acc[t];
-    return sum;
-  };
-
   // (1) Every cell's neighbourhood, and the radius at its sites.
-  std::vector<Near> near(cells);
   std::vector<float> site_sum(cells, 0.0f);  // the sum of each cell's site radii
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 64), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t c = r.begin(); c != r.end(); ++c) {
-      gather(c, near[c]);
+  auto neighbourhoods = [&](auto&& table) {
+    for (std::size_t c = 0; c < cells; ++c) table.insert(cell_of(order[cell_begin[c]].first), static_cast<uint32_t>(c));
+    tbb::parallel_for(std::size_t{0}, runs, [&](std::size_t run) {
+      NearList& list = lists[run];
+      const std::size_t end = std::min(cells, (run + 1) * kRun);
+      list.cell.reserve(24 * kRun), list.gap.reserve(24 * kRun);
+      for (std::size_t c = run * kRun; c < end; ++c) gather(c, list, table);
+    });
+  };
+  // A level-j prefix has 4j bits: 32-bit keys (all ones is the empty slot) up to level 7.
+  if (level <= 7) neighbourhoods(CellTable<uint32_t>(cells));
+  else neighbourhoods(CellTable<uint64_t>(cells));
+  tbb::parallel_for(std::size_t{0}, runs, [&](std::size_t run) {
+    const std::size_t end = std::min(cells, (run + 1) * kRun);
+    for (std::size_t c = run * kRun; c < end; ++c) {
+      if (site_end[c] == cell_begin[c]) continue;
+      const Near nb = near_of(c);
       float sum = 0;
-      for (uint32_t i = cell_begin[c]; i < site_end[c]; ++i) sum += knn_radius(i, near[c]);
+      for (uint32_t i = cell_begin[c]; i < site_end[c]; ++i) sum += knn_radius(i, nb);
       site_sum[c] = sum;
     }
   });
+
   // (2) Each cell's radius: the mean over its sites, or over the sites of its 3^4 cells where it
   // has none (each point its own k-NN radius where they have none either); then every point's
-  // density for that radius.
+  // density for that radius. Per cell, the points of its near cells within 2σ of its box are
+  // listed once (the candidates), and its points run kChunk at a time against them, one point
+  // per lane: each lane's sum runs over the list in order (cells in the offsets' order, each
+  // cell's points in their sorted order), a candidate beyond 2σ of that lane's point adds 0.
+  struct Scratch {
+    std::vector<float> radius, inv;
+    std::vector<float> cx, cy, cz, cw;
+  };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 64), [&](const tbb::blocked_range<std::size_t>& r) {
+    Scratch sc;
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
-      const Near& nb = near[c];
+      const NearList& list = lists[c / kRun];
+      const uint32_t* const ncell = list.cell.data() + near_at[c];
+      const float* const ngap = list.gap.data() + near_at[c];
+      const int ncount = near_count[c];
       double sum = site_sum[c];
       std::size_t count = site_end[c] - cell_begin[c];
       if (count == 0)
-        for (uint32_t at : nb.cell) sum += site_sum[at], count += site_end[at] - cell_begin[at];
+        for (int j = 0; j < ncount; ++j) sum += site_sum[ncell[j]], count += site_end[ncell[j]] - cell_begin[ncell[j]];
       const float cell_radius = count ? static_cast<float>(sum / double(count)) : 0.0f;
-      for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
-        const float radius = count ? cell_radius : knn_radius(i, nb);
-        out[order[i].second] = radius;
-        if (density) density[order[i].second] = density_at(i, nb, radius);
+      const uint32_t b0 = cell_begin[c], b1 = cell_begin[c + 1], len = b1 - b0;
+      sc.radius.assign(len, cell_radius);
+      if (!count) {
+        const Near nb = near_of(c);
+        for (uint32_t i = b0; i < b1; ++i) sc.radius[i - b0] = knn_radius(i, nb);
+      }
+      for (uint32_t i = b0; i < b1; ++i) out[order[i].second] = sc.radius[i - b0];
+      if (!density) continue;
+      // Each point's 1/σ², padded to whole vectors; the cell's least (its widest kernel)
+      // bounds the list.
+      sc.inv.assign((len + kChunk - 1) / kChunk * kChunk, 0.0f);
+      float inv_min = std::numeric_limits<float>::infinity();
+      for (uint32_t t = 0; t < len; ++t) {
+        const float sigma = std::min(kDefaultSurfelScale * sc.radius[t], 0.5f * static_cast<float>(h));
+        sc.inv[t] = sigma > 0 ? 1.0f / (sigma * sigma) : 0.0f;
+        inv_min = std::min(inv_min, sc.inv[t]);
+      }
+      const CellBox& box = all_box[c];
+      // The list: the points of the near cells within 2σ of the cell's box, kChunk tested at a
+      // time and appended branch-free (each run writes kChunk slots, keeps those that pass).
+      const float limit = 4.0f / kShrink;
+      std::size_t room = kChunk;
+      for (int jn = 0; jn < ncount; ++jn)
+        if (!(ngap[jn] * inv_min >= limit)) room += cell_begin[ncell[jn] + 1] - cell_begin[ncell[jn]];
+      if (sc.cx.size() < room) sc.cx.resize(room), sc.cy.resize(room), sc.cz.resize(room), sc.cw.resize(room);
+      float* const lx = sc.cx.data();
+      float* const ly = sc.cy.data();
+      float* const lz = sc.cz.data();
+      float* const lw = sc.cw.data();
+      const V8 zero = {};
+      const V8 lo0 = zero + box.lo[0], lo1 = zero + box.lo[1], lo2 = zero + box.lo[2], lo3 = zero + box.lo[3];
+      const V8 hi0 = zero + box.hi[0], hi1 = zero + box.hi[1], hi2 = zero + box.hi[2], hi3 = zero + box.hi[3];
+      std::size_t nc = 0;
+      for (int jn = 0; jn < ncount; ++jn) {
+        if (ngap[jn] * inv_min >= limit) continue;
+        const uint32_t at = ncell[jn], end = cell_begin[at + 1];
+        for (uint32_t jb = cell_begin[at]; jb < end; jb += kChunk) {
+          V8 x, y, z, w;
+          std::memcpy(&x, s0 + jb, sizeof x), std::memcpy(&y, s1 + jb, sizeof y);
+          std::memcpy(&z, s2 + jb, sizeof z), std::memcpy(&w, s3 + jb, sizeof w);
+          V8 g0 = lo0 - x > x - hi0 ? lo0 - x : x - hi0, g1 = lo1 - y > y - hi1 ? lo1 - y : y - hi1;
+          V8 g2 = lo2 - z > z - hi2 ? lo2 - z : z - hi2, g3 = lo3 - w > w - hi3 ? lo3 - w : w - hi3;
+          g0 = g0 > zero ? g0 : zero, g1 = g1 > zero ? g1 : zero, g2 = g2 > zero ? g2 : zero, g3 = g3 > zero ? g3 : zero;
+          const V8 gap = (((g0 * g0 + g1 * g1) + g2 * g2) + g3 * g3) * inv_min;
+          unsigned bits = 0;
+          for (uint32_t t = 0; t < kChunk; ++t) bits |= (gap[t] >= limit ? 0u : 1u) << t;
+          const uint32_t len = std::min(kChunk, end - jb);
+          bits &= (1u << len) - 1u;
+          for (uint32_t t = 0; t < kChunk; ++t) {
+            lx[nc] = x[t], ly[nc] = y[t], lz[nc] = z[t], lw[nc] = w[t];
+            nc += (bits >> t) & 1u;
+          }
+        }
+      }
+      const float* const cx = lx;
+      const float* const cy = ly;
+      const float* const cz = lz;
+      const float* const cw = lw;
+      for (uint32_t g = 0; g < len; g += kChunk) {
+        // The cell's points g.. as lanes (lanes past its end read the next points, unused).
+        V8 qx, qy, qz, qw, inv;
+        std::memcpy(&qx, s0 + b0 + g, sizeof qx), std::memcpy(&qy, s1 + b0 + g, sizeof qy);
+        std::memcpy(&qz, s2 + b0 + g, sizeof qz), std::memcpy(&qw, s3 + b0 + g, sizeof qw);
+        std::memcpy(&inv, sc.inv.data() + g, sizeof inv);
+        V8 acc = {};
+        for (std::size_t j = 0; j < nc; ++j) {
+          const V8 dx = cx[j] - qx, dy = cy[j] - qy, dz = cz[j] - qz, dw = cw[j] - qw;
+          const V8 qq = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv;
+          // The footprint's own profile (core/shade/shading.glsl); clamped to 4, where it is
+          // exactly 0.
+          acc += shade::surf4_surfel_profile(qq < kFour ? qq : kFour);
+        }
+        for (uint32_t t = 0; t < std::min(kChunk, len - g); ++t) density[order[b0 + g + t].second] = acc[t];
       }
     }
   });
