@@ -84,14 +84,19 @@ class CellTable {
     while (size < 2 * cells) size <<= 1;
     mask_ = size - 1;
     slots_.assign(size, Slot{kEmpty, 0});
+    occupied_.assign(size / 8, 0);  // 4 bits per slot
   }
   void insert(uint64_t key, uint32_t value) {
+    const std::size_t bit = mark(key);
+    occupied_[bit / 64] |= uint64_t{1} << (bit % 64);
     std::size_t h = hash(key);
     while (slots_[h].key != kEmpty) h = (h + 1) & mask_;
     slots_[h] = Slot{static_cast<Key>(key), value};
   }
   // The index of `key`, or -1.
   int64_t find(uint64_t key) const {
+    const std::size_t bit = mark(key);
+    if (!((occupied_[bit / 64] >> (bit % 64)) & 1u)) return -1;
     for (std::size_t h = hash(key);; h = (h + 1) & mask_) {
       if (slots_[h].key == key) return slots_[h].value;
       if (slots_[h].key == kEmpty) return -1;
@@ -105,8 +110,13 @@ class CellTable {
     uint32_t value;
   };
   std::size_t hash(uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask_; }
+  // Most lookups are for empty cells (a sheet meets about a fifth of a cell's 3^4): a bit per
+  // key hash, 4 per slot (a table of 2^17 slots has 64 KiB of them, which stay in L1/L2), answers
+  // most of them without reading the table.
+  std::size_t mark(uint64_t key) const { return static_cast<std::size_t>((key * 0xD6E8FEB86659FD93ull) >> 32) & (4 * mask_ + 3); }
   std::size_t mask_ = 0;
   std::vector<Slot> slots_;
+  std::vector<uint64_t> occupied_;
 };
 
 // Whether a point is a site (2), another candidate (1) or neither (0): a hash of its
