@@ -19,6 +19,10 @@
 #include <utility>
 #include <vector>
 
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
+
 #include "core/render/big_array.h"
 #include "core/shade/shading.h"
 
@@ -237,6 +241,53 @@ constexpr V8 kFour = {4, 4, 4, 4, 4, 4, 4, 4};
 inline void offsets8(V8& out, const float* p, float x) {
   std::memcpy(&out, p, sizeof out);
   out -= x;
+}
+
+// The lanes of v below `limit` (false for NaN), as bits.
+inline unsigned below(const V8& v, float limit) {
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+  return _mm256_cmp_ps_mask(reinterpret_cast<__m256>(v), _mm256_set1_ps(limit), _CMP_LT_OQ);
+#elif defined(__AVX__)
+  return static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(reinterpret_cast<__m256>(v), _mm256_set1_ps(limit), _CMP_LT_OQ)));
+#else
+  unsigned bits = 0;
+  for (uint32_t t = 0; t < kChunk; ++t) bits |= (v[t] < limit ? 1u : 0u) << t;
+  return bits;
+#endif
+}
+
+// Appends to dst (from n on) the points of src[0..count) (four planes) whose squared distance
+// to `box`, times `inv`, is below `limit`: kChunk at a time, branch-free. src is read, and dst
+// written, up to kChunk past the end (padding). Returns the new n.
+inline std::size_t keep_near(const float* const src[4], std::size_t count, const CellBox& box, float inv, float limit,
+                             float* const dst[4], std::size_t n) {
+  const V8 zero = {};
+  V8 lo[4], hi[4];
+  for (int k = 0; k < 4; ++k) lo[k] = zero + box.lo[k], hi[k] = zero + box.hi[k];
+  for (std::size_t jb = 0; jb < count; jb += kChunk) {
+    V8 v[4], g2 = zero;
+    for (int k = 0; k < 4; ++k) {
+      std::memcpy(&v[k], src[k] + jb, sizeof v[k]);
+      V8 g = lo[k] - v[k] > v[k] - hi[k] ? lo[k] - v[k] : v[k] - hi[k];
+      g = g > zero ? g : zero;
+      g2 += g * g;
+    }
+    g2 *= inv;
+    // (A NaN, from an infinite inv at a gap of 0, drops a point whose every term is 0.)
+    unsigned bits = below(g2, limit);
+    if (count - jb < kChunk) bits &= (1u << (count - jb)) - 1u;
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+    for (int k = 0; k < 4; ++k)
+      _mm256_storeu_ps(dst[k] + n, _mm256_maskz_compress_ps(static_cast<__mmask8>(bits), reinterpret_cast<__m256>(v[k])));
+    n += static_cast<std::size_t>(std::popcount(bits));
+#else
+    for (uint32_t t = 0; t < kChunk; ++t) {
+      for (int k = 0; k < 4; ++k) dst[k][n] = v[k][t];
+      n += (bits >> t) & 1u;
+    }
+#endif
+  }
+  return n;
 }
 
 // The squared distance from p to the box (0 inside it; infinite for an empty box).
@@ -504,8 +555,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
         V8 dx, dy, dz, dw;
         offsets8(dx, s0 + jb, x), offsets8(dy, s1 + jb, y), offsets8(dz, s2 + jb, z), offsets8(dw, s3 + jb, w);
         const V8 d2 = ((dx * dx + dy * dy) + dz * dz) + dw * dw;
-        unsigned bits = 0;
-        for (int t = 0; t < 8; ++t) bits |= (d2[t] < best[kSurfelNeighbours - 1] ? 1u : 0u) << t;
+        unsigned bits = below(d2, best[kSurfelNeighbours - 1]);
         bits &= (1u << len) - 1u;
         if (i >= jb && i < jb + len) bits &= ~(1u << (i - jb));
         for (; bits; bits &= bits - 1u) {
@@ -556,7 +606,8 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
   // cell's points in their sorted order), a candidate beyond 2σ of that lane's point adds 0.
   struct Scratch {
     std::vector<float> radius, inv;
-    std::vector<float> cx, cy, cz, cw;
+    std::vector<float> cx, gx;  // the cell's list and a run's, four planes of `room` each
+    std::vector<uint32_t> lanes;
   };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 64), [&](const tbb::blocked_range<std::size_t>& r) {
     Scratch sc;
@@ -594,55 +645,50 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
       std::size_t room = kChunk;
       for (int jn = 0; jn < ncount; ++jn)
         if (!(ngap[jn] * inv_min >= limit)) room += cell_begin[ncell[jn] + 1] - cell_begin[ncell[jn]];
-      if (sc.cx.size() < room) sc.cx.resize(room), sc.cy.resize(room), sc.cz.resize(room), sc.cw.resize(room);
-      float* const lx = sc.cx.data();
-      float* const ly = sc.cy.data();
-      float* const lz = sc.cz.data();
-      float* const lw = sc.cw.data();
-      const V8 zero = {};
-      const V8 lo0 = zero + box.lo[0], lo1 = zero + box.lo[1], lo2 = zero + box.lo[2], lo3 = zero + box.lo[3];
-      const V8 hi0 = zero + box.hi[0], hi1 = zero + box.hi[1], hi2 = zero + box.hi[2], hi3 = zero + box.hi[3];
+      if (sc.cx.size() < 4 * room) sc.cx.resize(4 * room), sc.gx.resize(4 * room);
+      float* const list_at[4] = {sc.cx.data(), sc.cx.data() + room, sc.cx.data() + 2 * room, sc.cx.data() + 3 * room};
       std::size_t nc = 0;
       for (int jn = 0; jn < ncount; ++jn) {
         if (ngap[jn] * inv_min >= limit) continue;
-        const uint32_t at = ncell[jn], end = cell_begin[at + 1];
-        for (uint32_t jb = cell_begin[at]; jb < end; jb += kChunk) {
-          V8 x, y, z, w;
-          std::memcpy(&x, s0 + jb, sizeof x), std::memcpy(&y, s1 + jb, sizeof y);
-          std::memcpy(&z, s2 + jb, sizeof z), std::memcpy(&w, s3 + jb, sizeof w);
-          V8 g0 = lo0 - x > x - hi0 ? lo0 - x : x - hi0, g1 = lo1 - y > y - hi1 ? lo1 - y : y - hi1;
-          V8 g2 = lo2 - z > z - hi2 ? lo2 - z : z - hi2, g3 = lo3 - w > w - hi3 ? lo3 - w : w - hi3;
-          g0 = g0 > zero ? g0 : zero, g1 = g1 > zero ? g1 : zero, g2 = g2 > zero ? g2 : zero, g3 = g3 > zero ? g3 : zero;
-          const V8 gap = (((g0 * g0 + g1 * g1) + g2 * g2) + g3 * g3) * inv_min;
-          unsigned bits = 0;
-          for (uint32_t t = 0; t < kChunk; ++t) bits |= (gap[t] >= limit ? 0u : 1u) << t;
-          const uint32_t len = std::min(kChunk, end - jb);
-          bits &= (1u << len) - 1u;
-          for (uint32_t t = 0; t < kChunk; ++t) {
-            lx[nc] = x[t], ly[nc] = y[t], lz[nc] = z[t], lw[nc] = w[t];
-            nc += (bits >> t) & 1u;
-          }
-        }
+        const uint32_t at = ncell[jn];
+        const float* const src[4] = {s0 + cell_begin[at], s1 + cell_begin[at], s2 + cell_begin[at], s3 + cell_begin[at]};
+        nc = keep_near(src, cell_begin[at + 1] - cell_begin[at], box, inv_min, limit, list_at, nc);
       }
-      const float* const cx = lx;
-      const float* const cy = ly;
-      const float* const cz = lz;
-      const float* const cw = lw;
+      // The cell's points in the Morton order (its sites, candidates and the rest merged), so that
+      // each run of kChunk lanes is a small patch with a small box: the list filtered to that box
+      // is about half as long.
+      sc.lanes.resize(len);
+      for (uint32_t t = 0; t < len; ++t) sc.lanes[t] = b0 + t;
+      std::sort(sc.lanes.begin(), sc.lanes.end(), [&](uint32_t a, uint32_t b) { return order[a] < order[b]; });
+      float* const group_at[4] = {sc.gx.data(), sc.gx.data() + room, sc.gx.data() + 2 * room, sc.gx.data() + 3 * room};
+      const float* const list_src[4] = {list_at[0], list_at[1], list_at[2], list_at[3]};
       for (uint32_t g = 0; g < len; g += kChunk) {
-        // The cell's points g.. as lanes (lanes past its end read the next points, unused).
-        V8 qx, qy, qz, qw, inv;
-        std::memcpy(&qx, s0 + b0 + g, sizeof qx), std::memcpy(&qy, s1 + b0 + g, sizeof qy);
-        std::memcpy(&qz, s2 + b0 + g, sizeof qz), std::memcpy(&qw, s3 + b0 + g, sizeof qw);
-        std::memcpy(&inv, sc.inv.data() + g, sizeof inv);
+        const uint32_t glen = std::min(kChunk, len - g);
+        V8 qx = {}, qy = {}, qz = {}, qw = {}, inv = {};
+        CellBox gbox;
+        float ginv = std::numeric_limits<float>::infinity();
+        for (uint32_t t = 0; t < glen; ++t) {
+          const uint32_t i = sc.lanes[g + t];
+          const float p[4] = {s0[i], s1[i], s2[i], s3[i]};
+          qx[t] = p[0], qy[t] = p[1], qz[t] = p[2], qw[t] = p[3];
+          inv[t] = sc.inv[i - b0];
+          ginv = std::min(ginv, inv[t]);
+          for (int k = 0; k < 4; ++k) gbox.lo[k] = std::min(gbox.lo[k], p[k]), gbox.hi[k] = std::max(gbox.hi[k], p[k]);
+        }
+        const std::size_t ng = keep_near(list_src, nc, gbox, ginv, limit, group_at, 0);
+        const float* const cx = group_at[0];
+        const float* const cy = group_at[1];
+        const float* const cz = group_at[2];
+        const float* const cw = group_at[3];
         V8 acc = {};
-        for (std::size_t j = 0; j < nc; ++j) {
+        for (std::size_t j = 0; j < ng; ++j) {
           const V8 dx = cx[j] - qx, dy = cy[j] - qy, dz = cz[j] - qz, dw = cw[j] - qw;
           const V8 qq = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv;
           // The footprint's own profile (core/shade/shading.glsl); clamped to 4, where it is
           // exactly 0.
           acc += shade::surf4_surfel_profile(qq < kFour ? qq : kFour);
         }
-        for (uint32_t t = 0; t < std::min(kChunk, len - g); ++t) density[order[b0 + g + t].second] = acc[t];
+        for (uint32_t t = 0; t < glen; ++t) density[order[sc.lanes[g + t]].second] = acc[t];
       }
     }
   });
