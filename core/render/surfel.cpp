@@ -139,25 +139,16 @@ inline unsigned selection(float x, float y, float z, float w) {
 struct Keyed {
   uint64_t first;
   uint32_t second;
+  uint32_t kind;  // selection(): in the record's padding
   bool operator<(const Keyed& o) const { return first < o.first || (first == o.first && second < o.second); }
 };
 
-// Sorts order[0..m) by (code, index), given in index order: a stable LSD radix sort of the
-// codes' high 32 bits (four passes of 8 bits, in parallel over fixed blocks, so that ties stay
-// in index order), then each run of equal high bits (a few points: a cell of level 8) sorted
-// by the whole code. The result is that of a comparison sort by (code, index).
-void sort_by_code(Keyed* order, std::size_t m) {
-  if (m < 2) return;
-  // The high bits and the position, packed: one 8-byte key per point.
-  BigArray<uint64_t> key_store(m), spare_store(m);
-  uint64_t* key = key_store.data();
-  uint64_t* spare = spare_store.data();
+// Sorts key[0..m) (a code's high 32 bits over a 32-bit position) by its high half, ties in
+// position order: a stable LSD radix sort, four passes of 8 bits, in parallel over fixed blocks
+// (the same result for every thread count). Returns where the sorted keys are (key or spare).
+uint64_t* radix_sort_high(uint64_t* key, uint64_t* spare, std::size_t m) {
   constexpr std::size_t kRadixBlock = std::size_t{1} << 16;
   const std::size_t blocks = (m + kRadixBlock - 1) / kRadixBlock;
-  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
-    for (std::size_t i = bl * kRadixBlock; i < std::min(m, (bl + 1) * kRadixBlock); ++i)
-      key[i] = (order[i].first >> 32 << 32) | static_cast<uint64_t>(i);
-  });
   std::vector<std::array<std::size_t, 256>> count(blocks);
   for (int pass = 0; pass < 4; ++pass) {
     const int at = 32 + 8 * pass;
@@ -185,31 +176,32 @@ void sort_by_code(Keyed* order, std::size_t m) {
     });
     std::swap(key, spare);
   }
-  // The sorted records (into the spare planes' place: a second array of records).
-  BigArray<Keyed> sorted_store(m);
-  Keyed* const sorted = sorted_store.data();
+  return key;
+}
+
+// Sorts each run of records with equal high 32 bits of their codes (a few points: a cell of
+// level 8) by (code, index), in place; after radix_sort_high, order[0..m) is then sorted as a
+// comparison sort by (code, index) would sort it.
+void sort_runs(Keyed* order, std::size_t m) {
+  constexpr std::size_t kRunBlock = std::size_t{1} << 16;
+  const std::size_t blocks = (m + kRunBlock - 1) / kRunBlock;
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
-    for (std::size_t i = bl * kRadixBlock; i < std::min(m, (bl + 1) * kRadixBlock); ++i) sorted[i] = order[key[i] & 0xFFFFFFFFu];
-  });
-  // Each run of equal high bits by the whole code (ties by index), a block's runs being those
-  // that start in it.
-  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
-    const auto high = [&](std::size_t i) { return sorted[i].first >> 32; };
-    std::size_t i = bl * kRadixBlock;
-    const std::size_t end = std::min(m, (bl + 1) * kRadixBlock);
+    // A block sorts the runs that start in it.
+    const auto high = [&](std::size_t i) { return order[i].first >> 32; };
+    std::size_t i = bl * kRunBlock;
+    const std::size_t end = std::min(m, (bl + 1) * kRunBlock);
     while (i > 0 && i < end && high(i) == high(i - 1)) ++i;
     while (i < end) {
       std::size_t j = i + 1;
       while (j < m && high(j) == high(i)) ++j;
-      if (j - i > 32) std::sort(sorted + i, sorted + j);
+      if (j - i > 32) std::sort(order + i, order + j);
       else
         for (std::size_t a = i + 1; a < j; ++a) {
-          const Keyed v = sorted[a];
-          std::size_t b = a;
-          for (; b > i && v < sorted[b - 1]; --b) sorted[b] = sorted[b - 1];
-          sorted[b] = v;
+          const Keyed v = order[a];
+          std::size_t c = a;
+          for (; c > i && v < order[c - 1]; --c) order[c] = order[c - 1];
+          order[c] = v;
         }
-      std::copy(sorted + i, sorted + j, order + i);
       i = j;
     }
   });
@@ -355,9 +347,21 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
     block_at[bl + 1] = count;
   });
   for (std::size_t bl = 0; bl < blocks; ++bl) block_at[bl + 1] += block_at[bl];
+  const std::size_t m = b.finite;
+  // The sorted positions' planes (below), relative to lo, with kChunk floats past the end of
+  // each (read by the last run's vector, unused). Before them the same memory holds the sort's
+  // two arrays of 64-bit keys (16 bytes a point either way): one fresh allocation fewer (each
+  // first touch of a page costs).
+  const std::size_t plane = m + kChunk;
+  BigArray<float> s_store(4 * plane);
+  static_assert(sizeof(float) * 4 >= 2 * sizeof(uint64_t));
+  uint64_t* const key = reinterpret_cast<uint64_t*>(s_store.data());
   // Uninitialised (every element is written below): these arrays are tens of megabytes.
-  BigArray<Keyed> order_store(b.finite);
-  Keyed* const order = order_store.data();
+  BigArray<uint32_t> low_store(m), index_store(m);
+  BigArray<uint8_t> kind_store(m);
+  uint32_t* const low = low_store.data();
+  uint32_t* const index = index_store.data();
+  uint8_t* const kind = kind_store.data();
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
     std::size_t at = block_at[bl];
     for (std::size_t i = bl * kBlock; i < std::min(n, (bl + 1) * kBlock); ++i) {
@@ -365,11 +369,27 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
       uint32_t q[4];
       for (int k = 0; k < 4; ++k)
         q[k] = static_cast<uint32_t>(std::clamp((double(pl[k][i]) - b.lo[k]) * to_q, 0.0, 65535.0));
-      order[at++] = {morton4(q[0], q[1], q[2], q[3]), static_cast<uint32_t>(i)};
+      const uint64_t code = morton4(q[0], q[1], q[2], q[3]);
+      key[at] = (code >> 32 << 32) | static_cast<uint64_t>(at);
+      low[at] = static_cast<uint32_t>(code);
+      index[at] = static_cast<uint32_t>(i);
+      kind[at] = static_cast<uint8_t>(selection(pl[0][i], pl[1][i], pl[2][i], pl[3][i]));
+      ++at;
     }
   });
-  const std::size_t m = b.finite;
-  sort_by_code(order, m);
+  // Sorted by (code, index): the positions are in index order.
+  BigArray<Keyed> order_store(m);
+  Keyed* const order = order_store.data();
+  {
+    const uint64_t* const sorted = radix_sort_high(key, key + m, m);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const std::size_t pos = sorted[i] & 0xFFFFFFFFu;
+        order[i] = {(sorted[i] >> 32 << 32) | low[pos], index[pos], kind[pos]};
+      }
+    });
+    sort_runs(order, m);
+  }
 
   // The finest level whose occupied cells hold >= kCellPoints points on average. A new cell of
   // level j starts where a code differs from the previous one in its top j nibbles: one pass
@@ -418,10 +438,8 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
           cand.clear(), rest.clear();
           uint32_t at = cell_begin[c];
           for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
-            const uint32_t p = order[i].second;
-            const unsigned kind = selection(pl[0][p], pl[1][p], pl[2][p], pl[3][p]);
-            if (kind == 2) order[at++] = order[i];
-            else if (kind == 1) cand.push_back(order[i]);
+            if (order[i].kind == 2) order[at++] = order[i];
+            else if (order[i].kind == 1) cand.push_back(order[i]);
             else rest.push_back(order[i]);
           }
           site_end[c] = at;
@@ -437,15 +455,12 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
   if (total_candidates <= static_cast<std::size_t>(kSurfelNeighbours)) return;
   const float fraction = static_cast<float>(double(total_candidates) / double(m));
   // Positions in sorted order, relative to lo (cells' neighbours are then near in memory).
-  // kChunk floats past the end of each plane: read by the last run's vector, unused.
-  const std::size_t plane = m + kChunk;
-  BigArray<float> s_store(4 * plane);
-  std::fill(s_store.data(), s_store.data() + 4 * plane, 0.0f);
   float* const s[4] = {s_store.data(), s_store.data() + plane, s_store.data() + 2 * plane, s_store.data() + 3 * plane};
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i)
       for (int k = 0; k < 4; ++k) s[k][i] = pl[k][order[i].second] - b.lo[k];
   });
+  for (int k = 0; k < 4; ++k) std::fill(s[k] + m, s[k] + plane, 0.0f);
   // Each cell's bounding boxes (in the sorted positions' coordinates) of its sites, its
   // candidates and all its points: a cell whose box lies at least the current k-th distance (or
   // 2σ, or the nearest site so far) away from a point holds nothing that point's search would
