@@ -19,7 +19,7 @@
 #include <utility>
 #include <vector>
 
-#if defined(__AVX__)
+#if defined(__AVX__) || defined(__BMI2__)
 #include <immintrin.h>
 #endif
 
@@ -47,6 +47,9 @@ constexpr uint32_t kNone = ~uint32_t{0};
 
 // The 16 low bits of x moved to every fourth bit.
 inline uint64_t spread4(uint64_t x) {
+#if defined(__BMI2__)
+  return _pdep_u64(x, 0x1111111111111111ull);
+#endif
   x &= 0xFFFFu;
   x = (x | (x << 24)) & 0x000000FF000000FFull;
   x = (x | (x << 12)) & 0x000F000F000F000Full;
@@ -69,6 +72,9 @@ struct Bounds {
 
 // The 16 bits of x at every fourth bit moved back together (the inverse of spread4).
 inline uint32_t compact4(uint64_t x) {
+#if defined(__BMI2__)
+  return static_cast<uint32_t>(_pext_u64(x, 0x1111111111111111ull));
+#endif
   x &= 0x1111111111111111ull;
   x = (x | (x >> 3)) & 0x0303030303030303ull;
   x = (x | (x >> 6)) & 0x000F000F000F000Full;
@@ -144,35 +150,38 @@ struct Keyed {
 };
 
 // Sorts key[0..m) (a code's high 32 bits over a 32-bit position) by its high half, ties in
-// position order: a stable LSD radix sort, four passes of 8 bits, in parallel over fixed blocks
-// (the same result for every thread count). Returns where the sorted keys are (key or spare).
+// position order: a stable LSD radix sort, three passes of 11 bits, in parallel over fixed
+// blocks (the same result for every thread count). Returns where the sorted keys are (key or
+// spare).
 uint64_t* radix_sort_high(uint64_t* key, uint64_t* spare, std::size_t m) {
   constexpr std::size_t kRadixBlock = std::size_t{1} << 16;
+  constexpr std::size_t kDigits = 2048;
   const std::size_t blocks = (m + kRadixBlock - 1) / kRadixBlock;
-  std::vector<std::array<std::size_t, 256>> count(blocks);
-  for (int pass = 0; pass < 4; ++pass) {
-    const int at = 32 + 8 * pass;
+  std::vector<std::array<uint32_t, kDigits>> count(blocks);
+  for (int pass = 0; pass < 3; ++pass) {
+    const int at = 32 + 11 * pass;
     tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
-      std::array<std::size_t, 256>& c = count[bl];
+      std::array<uint32_t, kDigits>& c = count[bl];
       c.fill(0);
-      for (std::size_t i = bl * kRadixBlock; i < std::min(m, (bl + 1) * kRadixBlock); ++i) ++c[(key[i] >> at) & 0xFF];
+      for (std::size_t i = bl * kRadixBlock; i < std::min(m, (bl + 1) * kRadixBlock); ++i) ++c[(key[i] >> at) & (kDigits - 1)];
     });
     // Each block's start per digit, digits in order, blocks in order within a digit; a pass
     // whose digit is the same everywhere moves nothing.
-    std::size_t sum = 0;
+    uint32_t sum = 0;
     bool moves = true;
-    for (std::size_t d = 0; d < 256; ++d) {
+    for (std::size_t d = 0; d < kDigits; ++d) {
       std::size_t digit_total = 0;
       for (std::size_t bl = 0; bl < blocks; ++bl) {
-        const std::size_t c = count[bl][d];
+        const uint32_t c = count[bl][d];
         count[bl][d] = sum, sum += c, digit_total += c;
       }
       if (digit_total == m) moves = false;
     }
     if (!moves) continue;
     tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
-      std::array<std::size_t, 256>& c = count[bl];
-      for (std::size_t i = bl * kRadixBlock; i < std::min(m, (bl + 1) * kRadixBlock); ++i) spare[c[(key[i] >> at) & 0xFF]++] = key[i];
+      std::array<uint32_t, kDigits>& c = count[bl];
+      for (std::size_t i = bl * kRadixBlock; i < std::min(m, (bl + 1) * kRadixBlock); ++i)
+        spare[c[(key[i] >> at) & (kDigits - 1)]++] = key[i];
     });
     std::swap(key, spare);
   }
