@@ -7,6 +7,7 @@
 // bit (neither the k-th distance nor a cell's sites depend on the search order); the density up
 // to the rounding of a sum taken in another order.
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <array>
@@ -16,6 +17,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <vector>
 
@@ -222,6 +224,68 @@ TEST(SurfelEstimate, MatchesBruteForceOnAVolumeAndASmallSet) {
       ASSERT_NEAR(density[i], ref.density[i], 1e-5f * std::max(1.0f, ref.density[i])) << "n " << n << " point " << i;
     }
   }
+}
+
+// A cluster far smaller than the bounding box (two outliers stretch it): the grid's level is
+// then beyond 7, where the cell keys need 64 bits, and the radix sort's high digits all differ.
+TEST(SurfelEstimate, MatchesBruteForceAtAFineLevel) {
+  PointSet ps = noisy_torus(3000, 5);
+  for (std::size_t i = 0; i < 3000; ++i)
+    for (int k = 0; k < 4; ++k) ps.point(i)[k] = 1.0f + 1e-3f * ps.point(i)[k];
+  ps.point(0)[0] = -10.0f, ps.point(1)[1] = 10.0f;
+  const SplatPoints P = make_splat_points(ps, {}, {});
+  std::vector<float> radius(P.count), density(P.count);
+  estimate_surfel_radii(P, radius.data(), density.data());
+  const Reference ref = brute_force(P);
+  std::size_t positive = 0;
+  for (std::size_t i = 0; i < P.count; ++i) {
+    ASSERT_EQ(radius[i], ref.radius[i]) << "point " << i;
+    ASSERT_NEAR(density[i], ref.density[i], 1e-5f * std::max(1.0f, ref.density[i])) << "point " << i;
+    positive += radius[i] > 0;
+  }
+  EXPECT_GT(positive, P.count * 9 / 10);
+  // The cluster's radii are on its own scale, not the box's: about its spacing.
+  EXPECT_LT(radius[1000], 1e-3f);
+}
+
+// Many points (several blocks of the radix sort and of every parallel pass): the same radii and
+// densities for another point order and for one thread. The radius of a point does not depend
+// on the order at all unless two distinct points share a Morton code (then a cell's sum of site
+// radii may run in another order: rounding), the density up to the rounding of its sum (its
+// terms in another order).
+TEST(SurfelEstimate, IndependentOfPointOrderAndThreadCount) {
+  const std::size_t n = 200000;
+  const PointSet ps = noisy_torus(n, 3);
+  const SplatPoints P = make_splat_points(ps, {}, {});
+  std::vector<float> radius(n), density(n);
+  estimate_surfel_radii(P, radius.data(), density.data());
+
+  std::vector<float> radius1(n), density1(n);
+  tbb::task_arena one(1);
+  one.execute([&] { estimate_surfel_radii(P, radius1.data(), density1.data()); });
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_EQ(radius1[i], radius[i]) << i;
+    ASSERT_EQ(density1[i], density[i]) << i;
+  }
+
+  std::vector<std::size_t> perm(n);
+  std::iota(perm.begin(), perm.end(), std::size_t{0});
+  std::shuffle(perm.begin(), perm.end(), std::mt19937_64(11));
+  PointSet shuffled = ps;
+  for (std::size_t i = 0; i < n; ++i) std::memcpy(shuffled.point(i), ps.point(perm[i]), 12 * sizeof(float));
+  const SplatPoints Q = make_splat_points(shuffled, {}, {});
+  std::vector<float> radius2(n), density2(n);
+  estimate_surfel_radii(Q, radius2.data(), density2.data());
+  std::size_t same = 0, positive = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = perm[i];
+    ASSERT_NEAR(radius2[i], radius[j], 1e-6f * radius[j]) << i;
+    ASSERT_NEAR(density2[i], density[j], 1e-5f * density[j]) << i;
+    same += radius2[i] == radius[j];
+    positive += radius[j] > 0;
+  }
+  EXPECT_GT(same, n * 99 / 100);
+  EXPECT_GT(positive, n * 9 / 10);
 }
 
 }  // namespace
