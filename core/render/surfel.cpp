@@ -1,7 +1,8 @@
-// The surfel radius estimate: k nearest neighbours in R4 on a Morton-ordered uniform grid, at a
-// sixteenth of the points (the sites), which every other point then takes from its nearest site.
-// Each search looks at the occupied cells of its 3^4 only as far as their bounding boxes allow
-// (a cell that cannot change the result is skipped), 8 points at a time.
+// The surfel radius and density estimate: k nearest neighbours in R4 on a Morton-ordered uniform
+// grid at a sixteenth of the points (the sites), whose mean every point of a cell takes, then the
+// density sum at every point. Each k-NN search looks at the occupied cells of its 3^4 only as far
+// as their bounding boxes allow, 8 candidates at a time; each density runs 8 query points at a
+// time against a list of the near points filtered to their box.
 #include "core/render/surfel.h"
 
 #include <tbb/blocked_range.h>

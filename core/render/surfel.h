@@ -36,8 +36,10 @@ inline constexpr int kSurfelNeighbours = 8;
 // to about 1 everywhere (a partition of unity in the manner of Shepard), which removes the
 // leaf-scale mottling that the random density otherwise leaves where sheets overlap under mean.
 // It is computed at every point (a shared value, a site's, would leave its noise in a patch of
-// points: the grain of a 256² image doubled). Up to float rounding (its sums run in the Morton
-// order, ties by index) it is order independent.
+// points: the grain of a 256² image doubled). Each point's sum runs over its cell's near cells in
+// the order of the 3⁴ offsets, each cell's points in their sorted order (the Morton order, ties by
+// index); the terms that are exactly 0 (beyond 2σ) are skipped, which changes nothing. So it is
+// independent of the thread count bit for bit, and of the point order up to float rounding.
 void estimate_surfel_radii(const SplatPoints& points, float* out, float* weight = nullptr);
 
 // Both backends' surfel inputs, per point: the radius (the points' own when they have one,
