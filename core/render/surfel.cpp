@@ -400,6 +400,9 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
     });
     sort_runs(order, m);
   }
+  // Freed before the search's own arrays are made (the peak memory of a render).
+  low_store = BigArray<uint32_t>(), index_store = BigArray<uint32_t>();
+  kind_store = BigArray<uint8_t>();
 
   // The finest level whose occupied cells hold >= kCellPoints points on average. A new cell of
   // level j starts where a code differs from the previous one in its top j nibbles: one pass
