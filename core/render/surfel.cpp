@@ -98,6 +98,10 @@ class CellTable {
     occupied_.assign(size / 8, 0);  // 4 bits per slot
   }
   void insert(uint64_t key, uint32_t value) {
+    if (key == kEmpty) {  // the top corner's cell at level 16 (a 64-bit key of all ones)
+      top_ = value;
+      return;
+    }
     const std::size_t bit = mark(key);
     occupied_[bit / 64] |= uint64_t{1} << (bit % 64);
     std::size_t h = hash(key);
@@ -106,6 +110,7 @@ class CellTable {
   }
   // The index of `key`, or -1.
   int64_t find(uint64_t key) const {
+    if (key == kEmpty) return top_;
     const std::size_t bit = mark(key);
     if (!((occupied_[bit / 64] >> (bit % 64)) & 1u)) return -1;
     for (std::size_t h = hash(key);; h = (h + 1) & mask_) {
@@ -128,6 +133,7 @@ class CellTable {
   std::size_t mask_ = 0;
   std::vector<Slot> slots_;
   std::vector<uint64_t> occupied_;
+  int64_t top_ = -1;  // the value of the key kEmpty, which the slots cannot hold
 };
 
 // Whether a point is a site (2), another candidate (1) or neither (0): a hash of its
@@ -635,7 +641,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
   struct Scratch {
     std::vector<float> radius, inv;
     std::vector<float> cx, gx;  // the cell's list and a run's, four planes of `room` each
-    std::vector<uint32_t> lanes;
+    std::vector<uint32_t> parts, merged, lanes;
   };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 64), [&](const tbb::blocked_range<std::size_t>& r) {
     Scratch sc;
@@ -685,9 +691,14 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
       // The cell's points in the Morton order (its sites, candidates and the rest merged), so that
       // each run of kChunk lanes is a small patch with a small box: the list filtered to that box
       // is about half as long.
-      sc.lanes.resize(len);
-      for (uint32_t t = 0; t < len; ++t) sc.lanes[t] = b0 + t;
-      std::sort(sc.lanes.begin(), sc.lanes.end(), [&](uint32_t a, uint32_t b) { return order[a] < order[b]; });
+      // (Each of its three parts is in the Morton order already: two merges.)
+      const auto by_code = [&](uint32_t a, uint32_t b) { return order[a] < order[b]; };
+      const uint32_t sites = site_end[c] - b0, cands = cand_end[c] - b0;
+      sc.parts.resize(len), sc.merged.resize(cands), sc.lanes.resize(len);
+      for (uint32_t t = 0; t < len; ++t) sc.parts[t] = b0 + t;
+      std::merge(sc.parts.begin(), sc.parts.begin() + sites, sc.parts.begin() + sites, sc.parts.begin() + cands,
+                 sc.merged.begin(), by_code);
+      std::merge(sc.merged.begin(), sc.merged.end(), sc.parts.begin() + cands, sc.parts.end(), sc.lanes.begin(), by_code);
       float* const group_at[4] = {sc.gx.data(), sc.gx.data() + room, sc.gx.data() + 2 * room, sc.gx.data() + 3 * room};
       const float* const list_src[4] = {list_at[0], list_at[1], list_at[2], list_at[3]};
       for (uint32_t g = 0; g < len; g += kChunk) {

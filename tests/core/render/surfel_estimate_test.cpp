@@ -288,5 +288,32 @@ TEST(SurfelEstimate, IndependentOfPointOrderAndThreadCount) {
   EXPECT_GT(positive, n * 9 / 10);
 }
 
+// Two tight clusters at opposite corners of the box, one of them exact duplicates at its top
+// corner: the finest level (16), where that corner's cell key is all ones (the hash table's
+// empty mark; its cell was lost, and its points had no neighbours). The corner's points are no
+// candidates (the hash of its coordinates' bits says so), so their radius is the cap and their
+// density the sum over the duplicates.
+TEST(SurfelEstimate, MatchesBruteForceWithAPointAtTheTopCorner) {
+  const float top[4] = {1.5f, 1.5f, 1.5f, 1.5f};
+  ASSERT_FALSE(is_candidate(top));
+  PointSet ps;
+  const std::size_t n = 200;
+  ps.data.assign(n * 12, 0.0f);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<float> jitter(0.0f, 1e-6f);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 4; ++k) ps.point(i)[k] = i < n / 2 ? jitter(rng) : top[k];
+  for (int k = 0; k < 4; ++k) ps.point(0)[k] = 0.0f;
+  const SplatPoints P = make_splat_points(ps, {}, {});
+  std::vector<float> radius(P.count), density(P.count);
+  estimate_surfel_radii(P, radius.data(), density.data());
+  const Reference ref = brute_force(P);
+  for (std::size_t i = 0; i < P.count; ++i) {
+    ASSERT_EQ(radius[i], ref.radius[i]) << "point " << i;
+    ASSERT_NEAR(density[i], ref.density[i], 1e-5f * std::max(1.0f, ref.density[i])) << "point " << i;
+  }
+  EXPECT_GT(density[n - 1], 50.0f);
+}
+
 }  // namespace
 }  // namespace surf4
