@@ -44,19 +44,19 @@ static_assert(kSiteEvery % kSubsample == 0, "the sites are candidates");
 // neighbourhood (its 3^4 cells) is found once for all of its points, and a cell side is still
 // beyond every search radius at the sites (the k-th candidate, 2σ).
 constexpr std::size_t kCellPoints = 16;
-constexpr uint32_t kNone = ~uint32_t{0};
 
 // The 16 low bits of x moved to every fourth bit.
 inline uint64_t spread4(uint64_t x) {
 #if defined(__BMI2__)
   return _pdep_u64(x, 0x1111111111111111ull);
-#endif
+#else
   x &= 0xFFFFu;
   x = (x | (x << 24)) & 0x000000FF000000FFull;
   x = (x | (x << 12)) & 0x000F000F000F000Full;
   x = (x | (x << 6)) & 0x0303030303030303ull;
   x = (x | (x << 3)) & 0x1111111111111111ull;
   return x;
+#endif
 }
 
 inline uint64_t morton4(uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
@@ -75,13 +75,14 @@ struct Bounds {
 inline uint32_t compact4(uint64_t x) {
 #if defined(__BMI2__)
   return static_cast<uint32_t>(_pext_u64(x, 0x1111111111111111ull));
-#endif
+#else
   x &= 0x1111111111111111ull;
   x = (x | (x >> 3)) & 0x0303030303030303ull;
   x = (x | (x >> 6)) & 0x000F000F000F000Full;
   x = (x | (x >> 12)) & 0x000000FF000000FFull;
   x = (x | (x >> 24)) & 0xFFFFu;
   return static_cast<uint32_t>(x);
+#endif
 }
 
 // Open addressing: Morton prefix of a cell -> its index among the occupied cells (key and
@@ -521,7 +522,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
   std::vector<uint8_t> near_count(cells);
   auto gather = [&](std::size_t c, NearList& list, const auto& table) {
     // The cell's integer coordinates, from its first point's code, and the Morton bits of each
-    // coordinate's three neighbours (below, at, above; kNone outside the grid).
+    // coordinate's three neighbours (below, at, above; all ones outside the grid).
     const uint64_t code = order[cell_begin[c]].first;
     uint64_t bits[4][3];
     for (int k = 0; k < 4; ++k) {
