@@ -1,13 +1,13 @@
-// The surfel radius estimate: k nearest neighbours in R4 on a Morton-ordered uniform grid, at a
-// sixteenth of the points (the sites), which every other point then takes from its nearest site.
-// Each search looks at the occupied cells of its 3^4 only as far as their bounding boxes allow
-// (a cell that cannot change the result is skipped), 8 points at a time.
+// The surfel radius and density estimate: k nearest neighbours in R4 on a Morton-ordered uniform
+// grid at a sixteenth of the points (the sites), whose mean every point of a cell takes, then the
+// density sum at every point. Each k-NN search looks at the occupied cells of its 3^4 only as far
+// as their bounding boxes allow, 8 candidates at a time; each density runs 8 query points at a
+// time against a list of the near points filtered to their box.
 #include "core/render/surfel.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
-#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
@@ -19,6 +19,10 @@
 #include <limits>
 #include <utility>
 #include <vector>
+
+#if defined(__AVX__) || defined(__BMI2__)
+#include <immintrin.h>
+#endif
 
 #include "core/render/big_array.h"
 #include "core/shade/shading.h"
@@ -40,16 +44,19 @@ static_assert(kSiteEvery % kSubsample == 0, "the sites are candidates");
 // neighbourhood (its 3^4 cells) is found once for all of its points, and a cell side is still
 // beyond every search radius at the sites (the k-th candidate, 2σ).
 constexpr std::size_t kCellPoints = 16;
-constexpr uint32_t kNone = ~uint32_t{0};
 
 // The 16 low bits of x moved to every fourth bit.
 inline uint64_t spread4(uint64_t x) {
+#if defined(__BMI2__)
+  return _pdep_u64(x, 0x1111111111111111ull);
+#else
   x &= 0xFFFFu;
   x = (x | (x << 24)) & 0x000000FF000000FFull;
   x = (x | (x << 12)) & 0x000F000F000F000Full;
   x = (x | (x << 6)) & 0x0303030303030303ull;
   x = (x | (x << 3)) & 0x1111111111111111ull;
   return x;
+#endif
 }
 
 inline uint64_t morton4(uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
@@ -64,8 +71,24 @@ struct Bounds {
   std::size_t finite = 0;
 };
 
+// The 16 bits of x at every fourth bit moved back together (the inverse of spread4).
+inline uint32_t compact4(uint64_t x) {
+#if defined(__BMI2__)
+  return static_cast<uint32_t>(_pext_u64(x, 0x1111111111111111ull));
+#else
+  x &= 0x1111111111111111ull;
+  x = (x | (x >> 3)) & 0x0303030303030303ull;
+  x = (x | (x >> 6)) & 0x000F000F000F000Full;
+  x = (x | (x >> 12)) & 0x000000FF000000FFull;
+  x = (x | (x >> 24)) & 0xFFFFu;
+  return static_cast<uint32_t>(x);
+#endif
+}
+
 // Open addressing: Morton prefix of a cell -> its index among the occupied cells (key and
-// value side by side, so that a lookup reads one cache line).
+// value side by side, so that a lookup reads one cache line). Key is uint32_t where the
+// prefixes fit (8-byte slots: half the table, which then stays in a core's cache).
+template <typename Key>
 class CellTable {
  public:
   explicit CellTable(std::size_t cells) {
@@ -73,14 +96,24 @@ class CellTable {
     while (size < 2 * cells) size <<= 1;
     mask_ = size - 1;
     slots_.assign(size, Slot{kEmpty, 0});
+    occupied_.assign(size / 8, 0);  // 4 bits per slot
   }
   void insert(uint64_t key, uint32_t value) {
+    if (key == kEmpty) {  // the top corner's cell at level 16 (a 64-bit key of all ones)
+      top_ = value;
+      return;
+    }
+    const std::size_t bit = mark(key);
+    occupied_[bit / 64] |= uint64_t{1} << (bit % 64);
     std::size_t h = hash(key);
     while (slots_[h].key != kEmpty) h = (h + 1) & mask_;
-    slots_[h] = Slot{key, value};
+    slots_[h] = Slot{static_cast<Key>(key), value};
   }
   // The index of `key`, or -1.
   int64_t find(uint64_t key) const {
+    if (key == kEmpty) return top_;
+    const std::size_t bit = mark(key);
+    if (!((occupied_[bit / 64] >> (bit % 64)) & 1u)) return -1;
     for (std::size_t h = hash(key);; h = (h + 1) & mask_) {
       if (slots_[h].key == key) return slots_[h].value;
       if (slots_[h].key == kEmpty) return -1;
@@ -88,14 +121,20 @@ class CellTable {
   }
 
  private:
-  static constexpr uint64_t kEmpty = ~uint64_t{0};
+  static constexpr Key kEmpty = ~Key{0};
   struct Slot {
-    uint64_t key;
-    uint64_t value;
+    Key key;
+    uint32_t value;
   };
   std::size_t hash(uint64_t key) const { return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask_; }
+  // Most lookups are for empty cells (a sheet meets about a fifth of a cell's 3^4): a bit per
+  // key hash, 4 per slot (a table of 2^17 slots has 64 KiB of them, which stay in L1/L2), answers
+  // most of them without reading the table.
+  std::size_t mark(uint64_t key) const { return static_cast<std::size_t>((key * 0xD6E8FEB86659FD93ull) >> 32) & (4 * mask_ + 3); }
   std::size_t mask_ = 0;
   std::vector<Slot> slots_;
+  std::vector<uint64_t> occupied_;
+  int64_t top_ = -1;  // the value of the key kEmpty, which the slots cannot hold
 };
 
 // Whether a point is a site (2), another candidate (1) or neither (0): a hash of its
@@ -114,8 +153,76 @@ inline unsigned selection(float x, float y, float z, float w) {
 struct Keyed {
   uint64_t first;
   uint32_t second;
+  uint32_t kind;  // selection(): in the record's padding
   bool operator<(const Keyed& o) const { return first < o.first || (first == o.first && second < o.second); }
 };
+
+// Sorts key[0..m) (a code's high 32 bits over a 32-bit position) by its high half, ties in
+// position order: a stable LSD radix sort, three passes of 11 bits, in parallel over fixed
+// blocks (the same result for every thread count). Returns where the sorted keys are (key or
+// spare).
+uint64_t* radix_sort_high(uint64_t* key, uint64_t* spare, std::size_t m) {
+  constexpr std::size_t kRadixBlock = std::size_t{1} << 16;
+  constexpr std::size_t kDigits = 2048;
+  const std::size_t blocks = (m + kRadixBlock - 1) / kRadixBlock;
+  std::vector<std::array<uint32_t, kDigits>> count(blocks);
+  for (int pass = 0; pass < 3; ++pass) {
+    const int at = 32 + 11 * pass;
+    tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
+      std::array<uint32_t, kDigits>& c = count[bl];
+      c.fill(0);
+      for (std::size_t i = bl * kRadixBlock; i < std::min(m, (bl + 1) * kRadixBlock); ++i) ++c[(key[i] >> at) & (kDigits - 1)];
+    });
+    // Each block's start per digit, digits in order, blocks in order within a digit; a pass
+    // whose digit is the same everywhere moves nothing.
+    uint32_t sum = 0;
+    bool moves = true;
+    for (std::size_t d = 0; d < kDigits; ++d) {
+      std::size_t digit_total = 0;
+      for (std::size_t bl = 0; bl < blocks; ++bl) {
+        const uint32_t c = count[bl][d];
+        count[bl][d] = sum, sum += c, digit_total += c;
+      }
+      if (digit_total == m) moves = false;
+    }
+    if (!moves) continue;
+    tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
+      std::array<uint32_t, kDigits>& c = count[bl];
+      for (std::size_t i = bl * kRadixBlock; i < std::min(m, (bl + 1) * kRadixBlock); ++i)
+        spare[c[(key[i] >> at) & (kDigits - 1)]++] = key[i];
+    });
+    std::swap(key, spare);
+  }
+  return key;
+}
+
+// Sorts each run of records with equal high 32 bits of their codes (a few points: a cell of
+// level 8) by (code, index), in place; after radix_sort_high, order[0..m) is then sorted as a
+// comparison sort by (code, index) would sort it.
+void sort_runs(Keyed* order, std::size_t m) {
+  constexpr std::size_t kRunBlock = std::size_t{1} << 16;
+  const std::size_t blocks = (m + kRunBlock - 1) / kRunBlock;
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
+    // A block sorts the runs that start in it.
+    const auto high = [&](std::size_t i) { return order[i].first >> 32; };
+    std::size_t i = bl * kRunBlock;
+    const std::size_t end = std::min(m, (bl + 1) * kRunBlock);
+    while (i > 0 && i < end && high(i) == high(i - 1)) ++i;
+    while (i < end) {
+      std::size_t j = i + 1;
+      while (j < m && high(j) == high(i)) ++j;
+      if (j - i > 32) std::sort(order + i, order + j);
+      else
+        for (std::size_t a = i + 1; a < j; ++a) {
+          const Keyed v = order[a];
+          std::size_t c = a;
+          for (; c > i && v < order[c - 1]; --c) order[c] = order[c - 1];
+          order[c] = v;
+        }
+      i = j;
+    }
+  });
+}
 
 // An axis-aligned box in R4 (empty: lo > hi).
 struct CellBox {
@@ -136,7 +243,6 @@ constexpr uint32_t kChunk = 8;
 // kChunk floats, one vector (GCC's vector extension: lane by lane the scalar operations, same
 // rounding).
 using V8 = float __attribute__((vector_size(4 * kChunk)));
-constexpr V8 kLanes = {0, 1, 2, 3, 4, 5, 6, 7};
 constexpr V8 kFour = {4, 4, 4, 4, 4, 4, 4, 4};
 
 // The offsets p[0..kChunk) − x of one coordinate (through references: a vector argument or
@@ -144,6 +250,53 @@ constexpr V8 kFour = {4, 4, 4, 4, 4, 4, 4, 4};
 inline void offsets8(V8& out, const float* p, float x) {
   std::memcpy(&out, p, sizeof out);
   out -= x;
+}
+
+// The lanes of v below `limit` (false for NaN), as bits.
+inline unsigned below(const V8& v, float limit) {
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+  return _mm256_cmp_ps_mask(reinterpret_cast<__m256>(v), _mm256_set1_ps(limit), _CMP_LT_OQ);
+#elif defined(__AVX__)
+  return static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(reinterpret_cast<__m256>(v), _mm256_set1_ps(limit), _CMP_LT_OQ)));
+#else
+  unsigned bits = 0;
+  for (uint32_t t = 0; t < kChunk; ++t) bits |= (v[t] < limit ? 1u : 0u) << t;
+  return bits;
+#endif
+}
+
+// Appends to dst (from n on) the points of src[0..count) (four planes) whose squared distance
+// to `box`, times `inv`, is below `limit`: kChunk at a time, branch-free. src is read, and dst
+// written, up to kChunk past the end (padding). Returns the new n.
+inline std::size_t keep_near(const float* const src[4], std::size_t count, const CellBox& box, float inv, float limit,
+                             float* const dst[4], std::size_t n) {
+  const V8 zero = {};
+  V8 lo[4], hi[4];
+  for (int k = 0; k < 4; ++k) lo[k] = zero + box.lo[k], hi[k] = zero + box.hi[k];
+  for (std::size_t jb = 0; jb < count; jb += kChunk) {
+    V8 v[4], g2 = zero;
+    for (int k = 0; k < 4; ++k) {
+      std::memcpy(&v[k], src[k] + jb, sizeof v[k]);
+      V8 g = lo[k] - v[k] > v[k] - hi[k] ? lo[k] - v[k] : v[k] - hi[k];
+      g = g > zero ? g : zero;
+      g2 += g * g;
+    }
+    g2 *= inv;
+    // (A NaN, from an infinite inv at a gap of 0, drops a point whose every term is 0.)
+    unsigned bits = below(g2, limit);
+    if (count - jb < kChunk) bits &= (1u << (count - jb)) - 1u;
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+    for (int k = 0; k < 4; ++k)
+      _mm256_storeu_ps(dst[k] + n, _mm256_maskz_compress_ps(static_cast<__mmask8>(bits), reinterpret_cast<__m256>(v[k])));
+    n += static_cast<std::size_t>(std::popcount(bits));
+#else
+    for (uint32_t t = 0; t < kChunk; ++t) {
+      for (int k = 0; k < 4; ++k) dst[k][n] = v[k][t];
+      n += (bits >> t) & 1u;
+    }
+#endif
+  }
+  return n;
 }
 
 // The squared distance from p to the box (0 inside it; infinite for an empty box).
@@ -211,9 +364,21 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
     block_at[bl + 1] = count;
   });
   for (std::size_t bl = 0; bl < blocks; ++bl) block_at[bl + 1] += block_at[bl];
+  const std::size_t m = b.finite;
+  // The sorted positions' planes (below), relative to lo, with kChunk floats past the end of
+  // each (read by the last run's vector, unused). Before them the same memory holds the sort's
+  // two arrays of 64-bit keys (16 bytes a point either way): one fresh allocation fewer (each
+  // first touch of a page costs).
+  const std::size_t plane = m + kChunk;
+  BigArray<float> s_store(4 * plane);
+  static_assert(sizeof(float) * 4 >= 2 * sizeof(uint64_t));
+  uint64_t* const key = reinterpret_cast<uint64_t*>(s_store.data());
   // Uninitialised (every element is written below): these arrays are tens of megabytes.
-  BigArray<Keyed> order_store(b.finite);
-  Keyed* const order = order_store.data();
+  BigArray<uint32_t> low_store(m), index_store(m);
+  BigArray<uint8_t> kind_store(m);
+  uint32_t* const low = low_store.data();
+  uint32_t* const index = index_store.data();
+  uint8_t* const kind = kind_store.data();
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
     std::size_t at = block_at[bl];
     for (std::size_t i = bl * kBlock; i < std::min(n, (bl + 1) * kBlock); ++i) {
@@ -221,11 +386,30 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
       uint32_t q[4];
       for (int k = 0; k < 4; ++k)
         q[k] = static_cast<uint32_t>(std::clamp((double(pl[k][i]) - b.lo[k]) * to_q, 0.0, 65535.0));
-      order[at++] = {morton4(q[0], q[1], q[2], q[3]), static_cast<uint32_t>(i)};
+      const uint64_t code = morton4(q[0], q[1], q[2], q[3]);
+      key[at] = (code >> 32 << 32) | static_cast<uint64_t>(at);
+      low[at] = static_cast<uint32_t>(code);
+      index[at] = static_cast<uint32_t>(i);
+      kind[at] = static_cast<uint8_t>(selection(pl[0][i], pl[1][i], pl[2][i], pl[3][i]));
+      ++at;
     }
   });
-  const std::size_t m = b.finite;
-  tbb::parallel_sort(order, order + m);
+  // Sorted by (code, index): the positions are in index order.
+  BigArray<Keyed> order_store(m);
+  Keyed* const order = order_store.data();
+  {
+    const uint64_t* const sorted = radix_sort_high(key, key + m, m);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const std::size_t pos = sorted[i] & 0xFFFFFFFFu;
+        order[i] = {(sorted[i] >> 32 << 32) | low[pos], index[pos], kind[pos]};
+      }
+    });
+    sort_runs(order, m);
+  }
+  // Freed before the search's own arrays are made (the peak memory of a render).
+  low_store = BigArray<uint32_t>(), index_store = BigArray<uint32_t>();
+  kind_store = BigArray<uint8_t>();
 
   // The finest level whose occupied cells hold >= kCellPoints points on average. A new cell of
   // level j starts where a code differs from the previous one in its top j nibbles: one pass
@@ -274,10 +458,8 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
           cand.clear(), rest.clear();
           uint32_t at = cell_begin[c];
           for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
-            const uint32_t p = order[i].second;
-            const unsigned kind = selection(pl[0][p], pl[1][p], pl[2][p], pl[3][p]);
-            if (kind == 2) order[at++] = order[i];
-            else if (kind == 1) cand.push_back(order[i]);
+            if (order[i].kind == 2) order[at++] = order[i];
+            else if (order[i].kind == 1) cand.push_back(order[i]);
             else rest.push_back(order[i]);
           }
           site_end[c] = at;
@@ -292,18 +474,13 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
       std::plus<>());
   if (total_candidates <= static_cast<std::size_t>(kSurfelNeighbours)) return;
   const float fraction = static_cast<float>(double(total_candidates) / double(m));
-  CellTable table(cells);
-  for (std::size_t c = 0; c < cells; ++c) table.insert(cell_of(order[cell_begin[c]].first), static_cast<uint32_t>(c));
   // Positions in sorted order, relative to lo (cells' neighbours are then near in memory).
-  // kChunk floats past the end of each plane: read by the last run's vector, unused.
-  const std::size_t plane = m + kChunk;
-  BigArray<float> s_store(4 * plane);
-  std::fill(s_store.data(), s_store.data() + 4 * plane, 0.0f);
   float* const s[4] = {s_store.data(), s_store.data() + plane, s_store.data() + 2 * plane, s_store.data() + 3 * plane};
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i)
       for (int k = 0; k < 4; ++k) s[k][i] = pl[k][order[i].second] - b.lo[k];
   });
+  for (int k = 0; k < 4; ++k) std::fill(s[k] + m, s[k] + plane, 0.0f);
   // Each cell's bounding boxes (in the sorted positions' coordinates) of its sites, its
   // candidates and all its points: a cell whose box lies at least the current k-th distance (or
   // 2σ, or the nearest site so far) away from a point holds nothing that point's search would
@@ -331,42 +508,68 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
   const float* const s2 = s[2];
   const float* const s3 = s[3];
 
-  // The occupied cells among the 3^4 around cell c, in the order of the offsets (the order of the
-  // density sum), and the same cells nearest first (the order of the searches).
-  struct Near {
-    std::vector<uint32_t> cell, by_distance;
-    std::vector<float> gap;  // squared distance from c's box to each near cell's box
+  // Each cell's occupied cells among its 3^4, in the order of the offsets (the order of the
+  // density sums), with the squared gap between the two cells' boxes: one list per run of
+  // kRun cells, each cell's part at near_at[c] in its run's list, near_count[c] long.
+  constexpr std::size_t kRun = 128;
+  const std::size_t runs = (cells + kRun - 1) / kRun;
+  struct NearList {
+    std::vector<uint32_t> cell;
+    std::vector<float> gap;
   };
-  auto gather = [&](std::size_t c, Near& nb) {
-    // The cell's integer coordinates, from its first point's code.
+  std::vector<NearList> lists(runs);
+  std::vector<uint32_t> near_at(cells);
+  std::vector<uint8_t> near_count(cells);
+  auto gather = [&](std::size_t c, NearList& list, const auto& table) {
+    // The cell's integer coordinates, from its first point's code, and the Morton bits of each
+    // coordinate's three neighbours (below, at, above; all ones outside the grid).
     const uint64_t code = order[cell_begin[c]].first;
-    int q[4];
+    uint64_t bits[4][3];
     for (int k = 0; k < 4; ++k) {
-      uint32_t v = 0;
-      for (int bit = 0; bit < 16; ++bit) v |= static_cast<uint32_t>((code >> (4 * bit + k)) & 1u) << bit;
-      q[k] = static_cast<int>(v >> qshift);
+      const int q = static_cast<int>(compact4(code >> k) >> qshift);
+      for (int o = 0; o < 3; ++o)
+        bits[k][o] = q + o - 1 >= 0 && q + o - 1 <= top ? spread4(static_cast<uint32_t>(q + o - 1)) << k : ~uint64_t{0};
     }
-    nb.cell.clear();
-    for (int d = 0; d < 81; ++d) {
-      int nq[4], rest = d;
-      bool ok = true;
-      for (int k = 0; k < 4; ++k) {
-        nq[k] = q[k] + rest % 3 - 1;
-        rest /= 3;
-        ok = ok && nq[k] >= 0 && nq[k] <= top;
+    near_at[c] = static_cast<uint32_t>(list.cell.size());
+    // The offsets in the order d = o0 + 3·o1 + 9·o2 + 27·o3.
+    for (int o3 = 0; o3 < 3; ++o3) {
+      if (bits[3][o3] == ~uint64_t{0}) continue;
+      for (int o2 = 0; o2 < 3; ++o2) {
+        if (bits[2][o2] == ~uint64_t{0}) continue;
+        for (int o1 = 0; o1 < 3; ++o1) {
+          if (bits[1][o1] == ~uint64_t{0}) continue;
+          const uint64_t high = bits[3][o3] | bits[2][o2] | bits[1][o1];
+          for (int o0 = 0; o0 < 3; ++o0) {
+            if (bits[0][o0] == ~uint64_t{0}) continue;
+            const int64_t at = table.find(high | bits[0][o0]);
+            if (at < 0) continue;
+            list.cell.push_back(static_cast<uint32_t>(at));
+            list.gap.push_back(box_gap2(all_box[c], all_box[static_cast<std::size_t>(at)]));
+          }
+        }
       }
-      if (!ok) continue;
-      const int64_t at = table.find(morton4(nq[0], nq[1], nq[2], nq[3]));
-      if (at >= 0) nb.cell.push_back(static_cast<uint32_t>(at));
     }
-    const std::size_t nn = nb.cell.size();
-    nb.gap.resize(nn);
-    nb.by_distance.resize(nn);
-    for (std::size_t j = 0; j < nn; ++j)
-      nb.gap[j] = box_gap2(all_box[c], all_box[nb.cell[j]]), nb.by_distance[j] = static_cast<uint32_t>(j);
-    std::sort(nb.by_distance.begin(), nb.by_distance.end(), [&](uint32_t a, uint32_t b) {
+    near_count[c] = static_cast<uint8_t>(list.cell.size() - near_at[c]);
+  };
+  // One cell's near cells (`count` of them, cells and gaps), and the same nearest first (the
+  // order of the searches).
+  struct Near {
+    const uint32_t* cell;
+    const float* gap;
+    int count;
+    uint8_t by_distance[81];
+  };
+  auto near_of = [&](std::size_t c) {
+    const NearList& list = lists[c / kRun];
+    Near nb;
+    nb.cell = list.cell.data() + near_at[c];
+    nb.gap = list.gap.data() + near_at[c];
+    nb.count = near_count[c];
+    for (int j = 0; j < nb.count; ++j) nb.by_distance[j] = static_cast<uint8_t>(j);
+    std::sort(nb.by_distance, nb.by_distance + nb.count, [&](uint8_t a, uint8_t b) {
       return nb.gap[a] < nb.gap[b] || (nb.gap[a] == nb.gap[b] && a < b);
     });
+    return nb;
   };
 
   // The k-NN radius at sorted point i of a cell with neighbourhood nb.
@@ -375,7 +578,8 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
     const float p[4] = {x, y, z, w};
     float best[kSurfelNeighbours];
     std::fill(best, best + kSurfelNeighbours, h2);
-    for (uint32_t jn : nb.by_distance) {
+    for (int o = 0; o < nb.count; ++o) {
+      const int jn = nb.by_distance[o];
       // Every candidate of this cell, and of the cells after it, is at least this far.
       if (nb.gap[jn] * kShrink >= best[kSurfelNeighbours - 1]) break;
       const uint32_t at = nb.cell[jn];
@@ -386,8 +590,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
         V8 dx, dy, dz, dw;
         offsets8(dx, s0 + jb, x), offsets8(dy, s1 + jb, y), offsets8(dz, s2 + jb, z), offsets8(dw, s3 + jb, w);
         const V8 d2 = ((dx * dx + dy * dy) + dz * dz) + dw * dw;
-        unsigned bits = 0;
-        for (int t = 0; t < 8; ++t) bits |= (d2[t] < best[kSurfelNeighbours - 1] ? 1u : 0u) << t;
+        unsigned bits = below(d2, best[kSurfelNeighbours - 1]);
         bits &= (1u << len) - 1u;
         if (i >= jb && i < jb + len) bits &= ~(1u << (i - jb));
         for (; bits; bits &= bits - 1u) {
@@ -405,61 +608,127 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
     return std::sqrt(best[kSurfelNeighbours - 1]) * inv_sqrt_k;
   };
 
-  // The density at sorted point i (of a cell with neighbourhood nb) for the radius r.
-  auto density_at = [&](uint32_t i, const Near& nb, float radius) {
-    const float x = s0[i], y = s1[i], z = s2[i], w = s3[i];
-    const float p[4] = {x, y, z, w};
-    const float sigma = std::min(kDefaultSurfelScale * radius, 0.5f * static_cast<float>(h));
-    const float inv_s2 = sigma > 0 ? 1.0f / (sigma * sigma) : 0.0f;
-    // Lane by lane over the runs of each cell, cells in the offsets' order, then the lanes in
-    // order: a skipped cell or point would only have added 0.
-    V8 acc = {};
-    for (std::size_t jn = 0; jn < nb.cell.size(); ++jn) {
-      const uint32_t at = nb.cell[jn];
-      if (nb.gap[jn] * kShrink * inv_s2 >= 4.0f || point_gap2(p, all_box[at]) * kShrink * inv_s2 >= 4.0f) continue;
-      for (uint32_t jb = cell_begin[at]; jb < cell_begin[at + 1]; jb += kChunk) {
-        const uint32_t len = std::min(kChunk, cell_begin[at + 1] - jb);
-        V8 dx, dy, dz, dw;
-        offsets8(dx, s0 + jb, x), offsets8(dy, s1 + jb, y), offsets8(dz, s2 + jb, z), offsets8(dw, s3 + jb, w);
-        const V8 qq = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv_s2;
-        // The footprint's own profile (core/shade/shading.glsl), all lanes at once; the points
-        // at 2σ or more, and the lanes past the cell's end, add 0.
-        // Clamped to 4, where the profile is exactly 0.
-        const V8 kv = shade::surf4_surfel_profile(qq < kFour ? qq : kFour);
-        acc += len == kChunk ? kv : (kLanes < static_cast<float>(len) ? kv : V8{});
-      }
-    }
-    float sum = 0;
-    for (uint32_t t = 0; t < kChunk; ++t) sum += acc[t];
-    return sum;
-  };
-
   // (1) Every cell's neighbourhood, and the radius at its sites.
-  std::vector<Near> near(cells);
   std::vector<float> site_sum(cells, 0.0f);  // the sum of each cell's site radii
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 64), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t c = r.begin(); c != r.end(); ++c) {
-      gather(c, near[c]);
+  auto neighbourhoods = [&](auto&& table) {
+    for (std::size_t c = 0; c < cells; ++c) table.insert(cell_of(order[cell_begin[c]].first), static_cast<uint32_t>(c));
+    tbb::parallel_for(std::size_t{0}, runs, [&](std::size_t run) {
+      NearList& list = lists[run];
+      const std::size_t end = std::min(cells, (run + 1) * kRun);
+      list.cell.reserve(24 * kRun), list.gap.reserve(24 * kRun);
+      for (std::size_t c = run * kRun; c < end; ++c) gather(c, list, table);
+    });
+  };
+  // A level-j prefix has 4j bits: 32-bit keys (all ones is the empty slot) up to level 7.
+  if (level <= 7) neighbourhoods(CellTable<uint32_t>(cells));
+  else neighbourhoods(CellTable<uint64_t>(cells));
+  tbb::parallel_for(std::size_t{0}, runs, [&](std::size_t run) {
+    const std::size_t end = std::min(cells, (run + 1) * kRun);
+    for (std::size_t c = run * kRun; c < end; ++c) {
+      if (site_end[c] == cell_begin[c]) continue;
+      const Near nb = near_of(c);
       float sum = 0;
-      for (uint32_t i = cell_begin[c]; i < site_end[c]; ++i) sum += knn_radius(i, near[c]);
+      for (uint32_t i = cell_begin[c]; i < site_end[c]; ++i) sum += knn_radius(i, nb);
       site_sum[c] = sum;
     }
   });
+
   // (2) Each cell's radius: the mean over its sites, or over the sites of its 3^4 cells where it
   // has none (each point its own k-NN radius where they have none either); then every point's
-  // density for that radius.
+  // density for that radius. Per cell, the points of its near cells within 2σ of its box are
+  // listed once (the candidates), and its points run kChunk at a time against them, one point
+  // per lane: each lane's sum runs over the list in order (cells in the offsets' order, each
+  // cell's points in their sorted order), a candidate beyond 2σ of that lane's point adds 0.
+  struct Scratch {
+    std::vector<float> radius, inv;
+    std::vector<float> cx, gx;  // the cell's list and a run's, four planes of `room` each
+    std::vector<uint32_t> parts, merged, lanes;
+  };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 64), [&](const tbb::blocked_range<std::size_t>& r) {
+    Scratch sc;
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
-      const Near& nb = near[c];
+      const NearList& list = lists[c / kRun];
+      const uint32_t* const ncell = list.cell.data() + near_at[c];
+      const float* const ngap = list.gap.data() + near_at[c];
+      const int ncount = near_count[c];
       double sum = site_sum[c];
       std::size_t count = site_end[c] - cell_begin[c];
       if (count == 0)
-        for (uint32_t at : nb.cell) sum += site_sum[at], count += site_end[at] - cell_begin[at];
+        for (int j = 0; j < ncount; ++j) sum += site_sum[ncell[j]], count += site_end[ncell[j]] - cell_begin[ncell[j]];
       const float cell_radius = count ? static_cast<float>(sum / double(count)) : 0.0f;
-      for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
-        const float radius = count ? cell_radius : knn_radius(i, nb);
-        out[order[i].second] = radius;
-        if (density) density[order[i].second] = density_at(i, nb, radius);
+      const uint32_t b0 = cell_begin[c], b1 = cell_begin[c + 1], len = b1 - b0;
+      sc.radius.assign(len, cell_radius);
+      if (!count) {
+        const Near nb = near_of(c);
+        for (uint32_t i = b0; i < b1; ++i) sc.radius[i - b0] = knn_radius(i, nb);
+      }
+      for (uint32_t i = b0; i < b1; ++i) out[order[i].second] = sc.radius[i - b0];
+      if (!density) continue;
+      // Each point's 1/σ², padded to whole vectors; the cell's least (its widest kernel)
+      // bounds the list.
+      sc.inv.assign((len + kChunk - 1) / kChunk * kChunk, 0.0f);
+      float inv_min = std::numeric_limits<float>::infinity();
+      for (uint32_t t = 0; t < len; ++t) {
+        const float sigma = std::min(kDefaultSurfelScale * sc.radius[t], 0.5f * static_cast<float>(h));
+        sc.inv[t] = sigma > 0 ? 1.0f / (sigma * sigma) : 0.0f;
+        inv_min = std::min(inv_min, sc.inv[t]);
+      }
+      const CellBox& box = all_box[c];
+      // The list: the points of the near cells within 2σ of the cell's box, kChunk tested at a
+      // time and appended branch-free (each run writes kChunk slots, keeps those that pass).
+      const float limit = 4.0f / kShrink;
+      std::size_t room = kChunk;
+      for (int jn = 0; jn < ncount; ++jn)
+        if (!(ngap[jn] * inv_min >= limit)) room += cell_begin[ncell[jn] + 1] - cell_begin[ncell[jn]];
+      if (sc.cx.size() < 4 * room) sc.cx.resize(4 * room), sc.gx.resize(4 * room);
+      float* const list_at[4] = {sc.cx.data(), sc.cx.data() + room, sc.cx.data() + 2 * room, sc.cx.data() + 3 * room};
+      std::size_t nc = 0;
+      for (int jn = 0; jn < ncount; ++jn) {
+        if (ngap[jn] * inv_min >= limit) continue;
+        const uint32_t at = ncell[jn];
+        const float* const src[4] = {s0 + cell_begin[at], s1 + cell_begin[at], s2 + cell_begin[at], s3 + cell_begin[at]};
+        nc = keep_near(src, cell_begin[at + 1] - cell_begin[at], box, inv_min, limit, list_at, nc);
+      }
+      // The cell's points in the Morton order (its sites, candidates and the rest merged), so that
+      // each run of kChunk lanes is a small patch with a small box: the list filtered to that box
+      // is about half as long.
+      // (Each of its three parts is in the Morton order already: two merges.)
+      const auto by_code = [&](uint32_t a, uint32_t b) { return order[a] < order[b]; };
+      const uint32_t sites = site_end[c] - b0, cands = cand_end[c] - b0;
+      sc.parts.resize(len), sc.merged.resize(cands), sc.lanes.resize(len);
+      for (uint32_t t = 0; t < len; ++t) sc.parts[t] = b0 + t;
+      std::merge(sc.parts.begin(), sc.parts.begin() + sites, sc.parts.begin() + sites, sc.parts.begin() + cands,
+                 sc.merged.begin(), by_code);
+      std::merge(sc.merged.begin(), sc.merged.end(), sc.parts.begin() + cands, sc.parts.end(), sc.lanes.begin(), by_code);
+      float* const group_at[4] = {sc.gx.data(), sc.gx.data() + room, sc.gx.data() + 2 * room, sc.gx.data() + 3 * room};
+      const float* const list_src[4] = {list_at[0], list_at[1], list_at[2], list_at[3]};
+      for (uint32_t g = 0; g < len; g += kChunk) {
+        const uint32_t glen = std::min(kChunk, len - g);
+        V8 qx = {}, qy = {}, qz = {}, qw = {}, inv = {};
+        CellBox gbox;
+        float ginv = std::numeric_limits<float>::infinity();
+        for (uint32_t t = 0; t < glen; ++t) {
+          const uint32_t i = sc.lanes[g + t];
+          const float p[4] = {s0[i], s1[i], s2[i], s3[i]};
+          qx[t] = p[0], qy[t] = p[1], qz[t] = p[2], qw[t] = p[3];
+          inv[t] = sc.inv[i - b0];
+          ginv = std::min(ginv, inv[t]);
+          for (int k = 0; k < 4; ++k) gbox.lo[k] = std::min(gbox.lo[k], p[k]), gbox.hi[k] = std::max(gbox.hi[k], p[k]);
+        }
+        const std::size_t ng = keep_near(list_src, nc, gbox, ginv, limit, group_at, 0);
+        const float* const cx = group_at[0];
+        const float* const cy = group_at[1];
+        const float* const cz = group_at[2];
+        const float* const cw = group_at[3];
+        V8 acc = {};
+        for (std::size_t j = 0; j < ng; ++j) {
+          const V8 dx = cx[j] - qx, dy = cy[j] - qy, dz = cz[j] - qz, dw = cw[j] - qw;
+          const V8 qq = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv;
+          // The footprint's own profile (core/shade/shading.glsl); clamped to 4, where it is
+          // exactly 0.
+          acc += shade::surf4_surfel_profile(qq < kFour ? qq : kFour);
+        }
+        for (uint32_t t = 0; t < glen; ++t) density[order[sc.lanes[g + t]].second] = acc[t];
       }
     }
   });
