@@ -235,25 +235,34 @@ inline void for_block(uint32_t key, int s, int W, int row_lo, int row_hi, Write 
 
 // ---- Surfels (docs/DESIGN.md §5, "Surfels").
 
-// One visible surfel as the band replay reads it: window centre, conic (a, 2b, c), colour and
-// its pixel box (inclusive, clipped to the image).
+// One surfel as the band replay reads it: window centre, conic (a, 2b, c), colour and its pixel
+// box (inclusive, clipped to the image).
 struct SurfelEntry {
   float cx, cy, a, b2, c, area, r, g, b;
-  int16_t x0, x1, y0, y1;
+  int x0, x1, y0, y1;
 };
-static_assert(sizeof(SurfelEntry) == 44);
 
-// Buckets whose resize leaves new entries uninitialised (BulkAllocator): every bucket entry is
-// written before it is read, and zero-filling the buckets (about 90 MB for 1.7 M surfels) cost
-// more than a frame.
-using SurfelBucket = std::vector<SurfelEntry, BulkAllocator<SurfelEntry>>;
+// Arrays whose resize leaves new elements uninitialised (BulkAllocator): every element is
+// written before it is read, and zero-filling them (about 80 MB for 1.7 M surfels) cost more
+// than a frame.
+template <typename T>
+using BulkVector = std::vector<T, BulkAllocator<T>>;
 
-struct SurfelScratch {
-  std::vector<float> cx, cy, a, b2, c, area, r, g, b;
-  std::vector<int> x0, x1, y0, y1;
+// One chunk's surfels (SurfelEntry's fields, one array each, in point order; a hidden point has
+// an empty box, x0 > x1) and its per-band buckets of 2-byte indices into them. They live for the
+// frame: the buckets file each surfel once per band it touches as an index, not as a copy.
+struct SurfelChunk {
+  BulkVector<float> cx, cy, a, b2, c, area, r, g, b;
+  BulkVector<int16_t> x0, x1, y0, y1;
+  BulkVector<uint16_t> index;
+  static_assert(kChunk <= 65536, "bucket indices are 16 bits");
   void reserve() {
+    if (cx.size() == kChunk) return;
     for (auto* v : {&cx, &cy, &a, &b2, &c, &area, &r, &g, &b}) v->resize(kChunk);
     for (auto* v : {&x0, &x1, &y0, &y1}) v->resize(kChunk);
+  }
+  SurfelEntry entry(uint32_t k) const {
+    return {cx[k], cy[k], a[k], b2[k], c[k], area[k], r[k], g[k], b[k], x0[k], x1[k], y0[k], y1[k]};
   }
 };
 
@@ -263,7 +272,7 @@ struct SurfelScratch {
 // coverage itself is decided per pixel by surf4_surfel_weight, as in GL).
 [[gnu::noinline]] void shade_surfel_chunk(const SplatPoints& P, const BaseColours& base, const float* radius,
                                           const float* weight, std::size_t begin, std::size_t n,
-                                          const FrameUniforms& U, float scale, SurfelScratch& out) {
+                                          const FrameUniforms& U, float scale, SurfelChunk& out) {
   const shade::Surf4View view = U.view;
   const shade::Surf4Shading sh = U.shading;
   const vec2 half(0.5f * static_cast<float>(U.width), 0.5f * static_cast<float>(U.height));
@@ -295,10 +304,10 @@ struct SurfelScratch {
   float* __restrict orr = out.r.data();
   float* __restrict og = out.g.data();
   float* __restrict ob = out.b.data();
-  int* __restrict ox0 = out.x0.data();
-  int* __restrict ox1 = out.x1.data();
-  int* __restrict oy0 = out.y0.data();
-  int* __restrict oy1 = out.y1.data();
+  int16_t* __restrict ox0 = out.x0.data();
+  int16_t* __restrict ox1 = out.x1.data();
+  int16_t* __restrict oy0 = out.y0.data();
+  int16_t* __restrict oy1 = out.y1.data();
 #pragma GCC ivdep
   for (std::size_t k = 0; k < n; ++k) {
     const vec2 ndc = shade::surf4_ndc(vec4(px[k], py[k], pz[k], pw[k]), view);
@@ -319,17 +328,18 @@ struct SurfelScratch {
     const bool visible = inside & (x0 <= x1) & (y0 <= y1);
     ocx[k] = win.x, ocy[k] = win.y;
     oa[k] = conic.x, ob2[k] = conic.y, oc[k] = conic.z, oarea[k] = conic.w;
-    ox0[k] = visible ? x0 : 1, ox1[k] = visible ? x1 : 0;  // hidden: an empty box
-    oy0[k] = y0, oy1[k] = y1;
+    // Boxes lie in [0, 16383]² (the image's pixels); hidden points get an empty box.
+    ox0[k] = static_cast<int16_t>(visible ? x0 : 1), ox1[k] = static_cast<int16_t>(visible ? x1 : 0);
+    oy0[k] = static_cast<int16_t>(y0), oy1[k] = static_cast<int16_t>(y1);
     const vec4 col = shade::surf4_shade_base(v1, v2, vec4(cr[k], cg[k], cb[k], 1.0f), dv[k], sh);
     orr[k] = col.x, og[k] = col.y, ob[k] = col.z;
   }
 }
 
-// Files one chunk's visible surfels into per-band buckets (a surfel goes to every band its box
-// touches), in point order. offsets[b]..offsets[b+1] delimit band b. Returns the visible count.
-std::size_t bucket_surfels(const SurfelScratch& sc, std::size_t n, const Bands& bands, uint32_t* offsets,
-                           SurfelBucket& out) {
+// Files one chunk's visible surfels into per-band buckets of indices (a surfel goes to every band
+// its box touches), in point order. offsets[b]..offsets[b+1] delimit band b in sc.index.
+// Returns the visible count.
+std::size_t bucket_surfels(SurfelChunk& sc, std::size_t n, const Bands& bands, uint32_t* offsets) {
   const int nb = bands.count;
   std::fill(offsets, offsets + nb + 2, 0u);
   uint32_t* count = offsets + 1;
@@ -340,15 +350,14 @@ std::size_t bucket_surfels(const SurfelScratch& sc, std::size_t n, const Bands& 
     for (int b = sc.y0[k] >> bands.shift, b1 = sc.y1[k] >> bands.shift; b <= b1; ++b) ++count[b];
   }
   for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
-  out.resize(offsets[nb]);
+  sc.index.resize(offsets[nb]);
+  uint16_t* __restrict out = sc.index.data();
   uint32_t cursor[1026];
   std::copy(offsets, offsets + nb + 1, cursor);
   for (std::size_t k = 0; k < n; ++k) {
     if (sc.x0[k] > sc.x1[k]) continue;
-    const SurfelEntry e{sc.cx[k], sc.cy[k], sc.a[k], sc.b2[k], sc.c[k], sc.area[k], sc.r[k], sc.g[k], sc.b[k],
-                        static_cast<int16_t>(sc.x0[k]), static_cast<int16_t>(sc.x1[k]),
-                        static_cast<int16_t>(sc.y0[k]), static_cast<int16_t>(sc.y1[k])};
-    for (int b = sc.y0[k] >> bands.shift, b1 = sc.y1[k] >> bands.shift; b <= b1; ++b) out[cursor[b]++] = e;
+    for (int b = sc.y0[k] >> bands.shift, b1 = sc.y1[k] >> bands.shift; b <= b1; ++b)
+      out[cursor[b]++] = static_cast<uint16_t>(k);
   }
   return visible;
 }
@@ -412,13 +421,14 @@ inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* _
   const v16f colour = {e.r, e.g, e.b, 1.0f, e.r, e.g, e.b, 1.0f, e.r, e.g, e.b, 1.0f, e.r, e.g, e.b, 1.0f};
   const int ya = std::max<int>(e.y0, row_lo), yb = std::min<int>(e.y1 + 1, row_hi);
   // The box's rows inside the band, tiled by 4 × 4 or 8 × 2 blocks, whichever needs fewer.
-  const int nx = e.x1 - e.x0 + 1, ny = yb - ya;
+  const int xs = e.x0 & ~3;
+  const int nx = e.x1 - xs + 1, ny = yb - ya;
   if (((ny + 3) >> 2) * ((nx + 3) >> 2) <= ((ny + 1) >> 1) * ((nx + 7) >> 3)) {
     for (int by = ya; by < yb; by += 4)
-      for (int bx = e.x0; bx <= e.x1; bx += 4) raster_block<kMode, 4>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
+      for (int bx = xs; bx <= e.x1; bx += 4) raster_block<kMode, 4>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
   } else {
     for (int by = ya; by < yb; by += 2)
-      for (int bx = e.x0; bx <= e.x1; bx += 8) raster_block<kMode, 8>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
+      for (int bx = xs; bx <= e.x1; bx += 8) raster_block<kMode, 8>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
   }
 }
 }  // namespace
@@ -442,7 +452,7 @@ struct Splatter::Impl {
   std::vector<render::ExposureSum> band_exposure;  // add's automatic exposure, per band
   const SplatPoints* uploaded = nullptr;           // Renderer::upload's points (the caller's)
   // Surfels: per-chunk buckets, and the estimated radii of the last point set without its own.
-  std::vector<SurfelBucket> surfels;
+  std::vector<SurfelChunk> surfels;
   SurfelInputs surfel;          // radii and weights of the point set surfel_points
   uint64_t surfel_points = 0;   // its SplatPoints::id (0: none)
 
@@ -481,12 +491,11 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, chunks, 1),
         [&](const tbb::blocked_range<std::size_t>& range) {
-          thread_local SurfelScratch scratch;
-          scratch.reserve();
           for (std::size_t c = range.begin(); c != range.end(); ++c) {
             const std::size_t begin = c * kChunk, count = std::min(kChunk, n - begin);
-            shade_surfel_chunk(P, base, radii, weights, begin, count, U, scale, scratch);
-            visible[c] = bucket_surfels(scratch, count, bands, offsets.data() + c * stride_offsets, surfels[c]);
+            surfels[c].reserve();
+            shade_surfel_chunk(P, base, radii, weights, begin, count, U, scale, surfels[c]);
+            visible[c] = bucket_surfels(surfels[c], count, bands, offsets.data() + c * stride_offsets);
           }
         },
         tbb::simple_partitioner());
@@ -494,7 +503,7 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
     // thread's band buffer (in cache), then resolved into the image's rows; add first collects
     // every band (its exposure is the whole image's) and resolves at the end.
     if (mode == Composite::Add) band_exposure.assign(bands.count, render::ExposureSum{});
-    const std::size_t stride = static_cast<std::size_t>(W) + kBandPad;
+    const std::size_t stride = (static_cast<std::size_t>(W) + kBandPad + 3) & ~std::size_t{3};
     tbb::parallel_for(
         tbb::blocked_range<int>(0, bands.count, 1),
         [&](const tbb::blocked_range<int>& range) {
@@ -506,13 +515,15 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
             std::fill(dst, dst + 4 * stride * static_cast<std::size_t>(row_hi - row_lo), 0.0f);
             for (std::size_t c = 0; c < chunks; ++c) {
               const uint32_t* off = offsets.data() + c * stride_offsets;
-              const SurfelEntry* e = surfels[c].data();
+              const SurfelChunk& ch = surfels[c];
+              const uint16_t* index = ch.index.data();
               for (uint32_t k = off[b]; k < off[b + 1]; ++k) {
+                const SurfelEntry e = ch.entry(index[k]);
                 switch (mode) {
-                  case Composite::Over: raster_surfel<Composite::Over>(e[k], row_lo, row_hi, dst, stride); break;
-                  case Composite::Add: raster_surfel<Composite::Add>(e[k], row_lo, row_hi, dst, stride); break;
-                  case Composite::Max: raster_surfel<Composite::Max>(e[k], row_lo, row_hi, dst, stride); break;
-                  case Composite::Mean: raster_surfel<Composite::Mean>(e[k], row_lo, row_hi, dst, stride); break;
+                  case Composite::Over: raster_surfel<Composite::Over>(e, row_lo, row_hi, dst, stride); break;
+                  case Composite::Add: raster_surfel<Composite::Add>(e, row_lo, row_hi, dst, stride); break;
+                  case Composite::Max: raster_surfel<Composite::Max>(e, row_lo, row_hi, dst, stride); break;
+                  case Composite::Mean: raster_surfel<Composite::Mean>(e, row_lo, row_hi, dst, stride); break;
                 }
               }
             }
