@@ -18,6 +18,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/geom/bulk_allocator.h"
@@ -384,33 +385,56 @@ inline v16f load16(const float* p) {
 }
 inline void store16(float* p, v16f v) { std::memcpy(p, &v, sizeof v); }
 
+// Lane i of a block of kNX columns: its pixel's offset from the block's corner, plus ½ (the
+// pixel centre).
+template <int kNX, std::size_t... kI>
+constexpr v16f centres_x(std::index_sequence<kI...>) {
+  return v16f{(static_cast<float>(static_cast<int>(kI) % kNX) + 0.5f)...};
+}
+template <int kNX, std::size_t... kI>
+constexpr v16f centres_y(std::index_sequence<kI...>) {
+  return v16f{(static_cast<float>(static_cast<int>(kI) / kNX) + 0.5f)...};
+}
+template <int kNX>
+constexpr v16f kCentreX = centres_x<kNX>(std::make_index_sequence<16>{});
+template <int kNX>
+constexpr v16f kCentreY = centres_y<kNX>(std::make_index_sequence<16>{});
+
+template <Composite kMode>
+inline void update_pixels(float* __restrict p, v16f wp, v16f colour) {
+  const v16f old = load16(p);
+  if constexpr (kMode == Composite::Mean || kMode == Composite::Add) {
+    store16(p, old + wp * colour);
+  } else if constexpr (kMode == Composite::Over) {
+    store16(p, wp > 0.0f ? colour : old);
+  } else {
+    store16(p, wp > 0.0f ? (old < colour ? colour : old) : old);
+  }
+}
+
 template <Composite kMode, int kNX>
 inline void raster_block(const SurfelEntry& e, const vec4& conic, v16f colour, int bx, int by, int ya, int yb,
                          float* __restrict band, int row_lo, std::size_t stride) {
   constexpr int kNR = 16 / kNX;
+  // Pixel centres as float(bx) + (i mod kNX + ½): integers and halves below 2²² are exact in
+  // float, so these are the very values float(bx + i mod kNX) + ½ of a pixel-by-pixel loop.
+  const v16f dxv = (static_cast<float>(bx) + kCentreX<kNX>) - e.cx;
+  const v16f dyv = (static_cast<float>(by) + kCentreY<kNX>) - e.cy;
   alignas(64) float w[16];
 #pragma GCC ivdep
-  for (int i = 0; i < 16; ++i) {
-    const float dx = (static_cast<float>(bx + i % kNX) + 0.5f) - e.cx;
-    const float dy = (static_cast<float>(by + i / kNX) + 0.5f) - e.cy;
-    w[i] = shade::surf4_surfel_weight(vec2(dx, dy), conic);
-  }
+  for (int i = 0; i < 16; ++i) w[i] = shade::surf4_surfel_weight(vec2(dxv[i], dyv[i]), conic);
   const v16f wv = load16(w);
   const int r0 = std::max(0, ya - by), r1 = std::min(kNR, yb - by);
-  for (int r = r0; r < r1; ++r) {
-    float* p = band + 4 * (static_cast<std::size_t>(by + r - row_lo) * stride + bx);
-    for (int h = 0; h < kNX / 4; ++h, p += 16) {
+  float* p = band + 4 * (static_cast<std::size_t>(by - row_lo) * stride + bx);
+  // Rows and column groups unrolled, so that every lane spread is a constant permutation.
+#pragma GCC unroll 8
+  for (int r = 0; r < kNR; ++r) {
+    if (r < r0 || r >= r1) continue;
+#pragma GCC unroll 2
+    for (int h = 0; h < kNX / 4; ++h) {
       const int g = 4 * (r * (kNX / 4) + h);  // the block's lanes of these 4 pixels
       const v16i spread = {g, g, g, g, g + 1, g + 1, g + 1, g + 1, g + 2, g + 2, g + 2, g + 2, g + 3, g + 3, g + 3, g + 3};
-      const v16f wp = __builtin_shuffle(wv, spread);
-      const v16f old = load16(p);
-      if constexpr (kMode == Composite::Mean || kMode == Composite::Add) {
-        store16(p, old + wp * colour);
-      } else if constexpr (kMode == Composite::Over) {
-        store16(p, wp > 0.0f ? colour : old);
-      } else {
-        store16(p, wp > 0.0f ? (old < colour ? colour : old) : old);
-      }
+      update_pixels<kMode>(p + 4 * static_cast<std::size_t>(r) * stride + 16 * h, __builtin_shuffle(wv, spread), colour);
     }
   }
 }
