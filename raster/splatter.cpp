@@ -439,14 +439,52 @@ inline void raster_block(const SurfelEntry& e, const vec4& conic, v16f colour, i
   }
 }
 
+// The common footprint (at 1024², most of them): a box within 8 columns from a multiple of 4
+// and 6 rows of the band, drawn as three 8 × 2 blocks with no branch: the rows past the box
+// (yb and below) get weight 0 and are loaded and stored unchanged, which is why the band buffer
+// has kBandTail scratch rows past its last.
+constexpr int kBandTail = 6;
+
+template <Composite kMode>
+inline void raster_small(const SurfelEntry& e, const vec4& conic, v16f colour, int xs, int ya, int yb,
+                         float* __restrict band, int row_lo, std::size_t stride) {
+  const v16f dxv = (static_cast<float>(xs) + kCentreX<8>) - e.cx;
+  constexpr v16i row_of_lane = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1};
+  float* p = band + 4 * (static_cast<std::size_t>(ya - row_lo) * stride + xs);
+#pragma GCC unroll 3
+  for (int pair = 0; pair < 3; ++pair) {
+    const int by = ya + 2 * pair;
+    const v16f dyv = (static_cast<float>(by) + kCentreY<8>) - e.cy;
+    alignas(64) float w[16];
+#pragma GCC ivdep
+    for (int i = 0; i < 16; ++i) w[i] = shade::surf4_surfel_weight(vec2(dxv[i], dyv[i]), conic);
+    const v16f wv = by + row_of_lane < yb ? load16(w) : v16f{};
+#pragma GCC unroll 2
+    for (int r = 0; r < 2; ++r) {
+#pragma GCC unroll 2
+      for (int h = 0; h < 2; ++h) {
+        const int g = 4 * (2 * r + h);
+        const v16i spread = {g, g, g, g, g + 1, g + 1, g + 1, g + 1, g + 2, g + 2, g + 2, g + 2, g + 3, g + 3, g + 3, g + 3};
+        update_pixels<kMode>(p + 4 * static_cast<std::size_t>(2 * pair + r) * stride + 16 * h, __builtin_shuffle(wv, spread),
+                             colour);
+      }
+    }
+  }
+}
+
 template <Composite kMode>
 inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* __restrict band, std::size_t stride) {
   const vec4 conic(e.a, e.b2, e.c, e.area);
   const v16f colour = {e.r, e.g, e.b, 1.0f, e.r, e.g, e.b, 1.0f, e.r, e.g, e.b, 1.0f, e.r, e.g, e.b, 1.0f};
   const int ya = std::max<int>(e.y0, row_lo), yb = std::min<int>(e.y1 + 1, row_hi);
-  // The box's rows inside the band, tiled by 4 × 4 or 8 × 2 blocks, whichever needs fewer.
   const int xs = e.x0 & ~3;
   const int nx = e.x1 - xs + 1, ny = yb - ya;
+  if (nx <= 8 && ny <= 6) {
+    if (ny > 0) raster_small<kMode>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    return;
+  }
+  // Larger boxes: the box's rows inside the band, tiled by 4 × 4 or 8 × 2 blocks, whichever
+  // needs fewer.
   if (((ny + 3) >> 2) * ((nx + 3) >> 2) <= ((ny + 1) >> 1) * ((nx + 7) >> 3)) {
     for (int by = ya; by < yb; by += 4)
       for (int bx = xs; bx <= e.x1; bx += 4) raster_block<kMode, 4>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
@@ -492,8 +530,8 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
   const std::size_t n = P.count;
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   // Surfels span several rows, and one that straddles two bands is drawn in both: taller bands
-  // (about 512 KiB of band buffer, still inside L2) draw fewer twice.
-  const Bands bands = make_bands(W, H, 16, 512 * 1024);
+  // (about 1 MiB of band buffer, L2's size; measured faster than 256 or 512 KiB) draw fewer twice.
+  const Bands bands = make_bands(W, H, 16, 1024 * 1024);
   const std::size_t stride_offsets = static_cast<std::size_t>(bands.count) + 2;
   offsets.assign(chunks * stride_offsets, 0);
   visible.assign(chunks, 0);
@@ -532,7 +570,7 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
         tbb::blocked_range<int>(0, bands.count, 1),
         [&](const tbb::blocked_range<int>& range) {
           thread_local BigArray<float> local;
-          local.allocate(4 * stride << bands.shift);
+          local.allocate(4 * stride * ((std::size_t{1} << bands.shift) + kBandTail));
           float* dst = local.data();
           for (int b = range.begin(); b != range.end(); ++b) {
             const int row_lo = bands.lo(b), row_hi = bands.hi(b);
