@@ -345,10 +345,15 @@ std::size_t bucket_surfels(SurfelChunk& sc, std::size_t n, const Bands& bands, u
   std::fill(offsets, offsets + nb + 2, 0u);
   uint32_t* count = offsets + 1;
   std::size_t visible = 0;
+  const int16_t *__restrict x0 = sc.x0.data(), *__restrict x1 = sc.x1.data();
+  const int16_t *__restrict y0 = sc.y0.data(), *__restrict y1 = sc.y1.data();
+  // Most surfels lie in one band: that band first, the loop over the others only when there are.
   for (std::size_t k = 0; k < n; ++k) {
-    if (sc.x0[k] > sc.x1[k]) continue;
+    if (x0[k] > x1[k]) continue;
     ++visible;
-    for (int b = sc.y0[k] >> bands.shift, b1 = sc.y1[k] >> bands.shift; b <= b1; ++b) ++count[b];
+    const int b0 = y0[k] >> bands.shift, b1 = y1[k] >> bands.shift;
+    ++count[b0];
+    for (int b = b0 + 1; b <= b1; ++b) ++count[b];
   }
   for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
   sc.index.resize(offsets[nb]);
@@ -356,9 +361,10 @@ std::size_t bucket_surfels(SurfelChunk& sc, std::size_t n, const Bands& bands, u
   uint32_t cursor[1026];
   std::copy(offsets, offsets + nb + 1, cursor);
   for (std::size_t k = 0; k < n; ++k) {
-    if (sc.x0[k] > sc.x1[k]) continue;
-    for (int b = sc.y0[k] >> bands.shift, b1 = sc.y1[k] >> bands.shift; b <= b1; ++b)
-      out[cursor[b]++] = static_cast<uint16_t>(k);
+    if (x0[k] > x1[k]) continue;
+    const int b0 = y0[k] >> bands.shift, b1 = y1[k] >> bands.shift;
+    out[cursor[b0]++] = static_cast<uint16_t>(k);
+    for (int b = b0 + 1; b <= b1; ++b) out[cursor[b]++] = static_cast<uint16_t>(k);
   }
   return visible;
 }
@@ -493,6 +499,24 @@ inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* _
       for (int bx = xs; bx <= e.x1; bx += 8) raster_block<kMode, 8>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
   }
 }
+// One chunk's bucket entries [k0, k1) for a band, in order. The arrays' pointers are read once:
+// the band's stores could otherwise alias them, and the compiler would reload all thirteen per
+// surfel.
+template <Composite kMode>
+[[gnu::noinline]] void replay_bucket(const SurfelChunk& ch, uint32_t k0, uint32_t k1, int row_lo, int row_hi,
+                                     float* __restrict band, std::size_t stride) {
+  const uint16_t* __restrict index = ch.index.data();
+  const float *__restrict cx = ch.cx.data(), *__restrict cy = ch.cy.data(), *__restrict a = ch.a.data();
+  const float *__restrict b2 = ch.b2.data(), *__restrict c = ch.c.data(), *__restrict area = ch.area.data();
+  const float *__restrict r = ch.r.data(), *__restrict g = ch.g.data(), *__restrict b = ch.b.data();
+  const int16_t *__restrict x0 = ch.x0.data(), *__restrict x1 = ch.x1.data();
+  const int16_t *__restrict y0 = ch.y0.data(), *__restrict y1 = ch.y1.data();
+  for (uint32_t k = k0; k < k1; ++k) {
+    const uint32_t i = index[k];
+    const SurfelEntry e{cx[i], cy[i], a[i], b2[i], c[i], area[i], r[i], g[i], b[i], x0[i], x1[i], y0[i], y1[i]};
+    raster_surfel<kMode>(e, row_lo, row_hi, band, stride);
+  }
+}
 }  // namespace
 
 struct Splatter::Impl {
@@ -578,15 +602,11 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
             for (std::size_t c = 0; c < chunks; ++c) {
               const uint32_t* off = offsets.data() + c * stride_offsets;
               const SurfelChunk& ch = surfels[c];
-              const uint16_t* index = ch.index.data();
-              for (uint32_t k = off[b]; k < off[b + 1]; ++k) {
-                const SurfelEntry e = ch.entry(index[k]);
-                switch (mode) {
-                  case Composite::Over: raster_surfel<Composite::Over>(e, row_lo, row_hi, dst, stride); break;
-                  case Composite::Add: raster_surfel<Composite::Add>(e, row_lo, row_hi, dst, stride); break;
-                  case Composite::Max: raster_surfel<Composite::Max>(e, row_lo, row_hi, dst, stride); break;
-                  case Composite::Mean: raster_surfel<Composite::Mean>(e, row_lo, row_hi, dst, stride); break;
-                }
+              switch (mode) {
+                case Composite::Over: replay_bucket<Composite::Over>(ch, off[b], off[b + 1], row_lo, row_hi, dst, stride); break;
+                case Composite::Add: replay_bucket<Composite::Add>(ch, off[b], off[b + 1], row_lo, row_hi, dst, stride); break;
+                case Composite::Max: replay_bucket<Composite::Max>(ch, off[b], off[b + 1], row_lo, row_hi, dst, stride); break;
+                case Composite::Mean: replay_bucket<Composite::Mean>(ch, off[b], off[b + 1], row_lo, row_hi, dst, stride); break;
               }
             }
             for (int y = row_lo; y < row_hi; ++y) {
