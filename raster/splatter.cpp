@@ -373,12 +373,14 @@ std::size_t bucket_surfels(SurfelChunk& sc, std::size_t n, const Bands& bands, u
 // image, `stride` pixels per row, of which kBandPad columns past the image's right edge are
 // scratch): the shared weight at every pixel centre of its box; mean and add sum w·colour and
 // w, over writes the colour where w > 0 (the last such point wins), max takes the per-channel
-// maximum there. The box is covered by blocks of 16 pixels, 4 columns × 4 rows (boxes up to 4
-// wide) or 8 × 2: the 16 weights of a block are one vector, and each row of 4 pixels
-// (16 floats) is one vector update of the accumulation. A block's pixels beyond the box have
+// maximum there. The box is covered by blocks of 16 pixels, 4 columns × 4 rows or 8 × 2, whose
+// columns start at a multiple of 4: the 16 weights of a block are one vector, and each row of
+// 4 pixels (16 floats, one 64-byte line: `stride` is a multiple of 4) is one aligned vector
+// update of the accumulation, which the next surfel's load of the same pixels finds whole in
+// the store buffer (an unaligned one did not forward). A block's pixels beyond the box have
 // weight 0 (the box holds every pixel the weight reaches), so the arithmetic of every pixel is
-// that of a pixel-by-pixel loop, bit for bit; columns beyond the image land in the scratch
-// columns, and rows outside the band are skipped.
+// that of a pixel-by-pixel loop, bit for bit (tests/raster/surfel_replay_test.cpp); columns
+// beyond the image land in the scratch columns, and rows outside the band are skipped.
 constexpr int kBandPad = 8;
 
 using v16f = float __attribute__((vector_size(64)));
