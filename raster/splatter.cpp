@@ -448,19 +448,19 @@ inline void raster_block(const SurfelEntry& e, const vec4& conic, v16f colour, i
 }
 
 // The common footprint (at 1024², most of them): a box within 8 columns from a multiple of 4
-// and 6 rows of the band, drawn as three 8 × 2 blocks with no branch: the rows past the box
-// (yb and below) get weight 0 and are loaded and stored unchanged, which is why the band buffer
-// has kBandTail scratch rows past its last.
+// and 2, 4 or 6 rows of the band, drawn as kPairs 8 × 2 blocks with no branch: the rows past
+// the box (yb and below) get weight 0 and are loaded and stored unchanged, which is why the band
+// buffer has kBandTail scratch rows past its last. (A box within 4 × 4 is one 4 × 4 block.)
 constexpr int kBandTail = 6;
 
-template <Composite kMode>
+template <Composite kMode, int kPairs>
 inline void raster_small(const SurfelEntry& e, const vec4& conic, v16f colour, int xs, int ya, int yb,
                          float* __restrict band, int row_lo, std::size_t stride) {
   const v16f dxv = (static_cast<float>(xs) + kCentreX<8>) - e.cx;
   constexpr v16i row_of_lane = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1};
   float* p = band + 4 * (static_cast<std::size_t>(ya - row_lo) * stride + xs);
 #pragma GCC unroll 3
-  for (int pair = 0; pair < 3; ++pair) {
+  for (int pair = 0; pair < kPairs; ++pair) {
     const int by = ya + 2 * pair;
     const v16f dyv = (static_cast<float>(by) + kCentreY<8>) - e.cy;
     alignas(64) float w[16];
@@ -487,9 +487,12 @@ inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* _
   const int ya = std::max<int>(e.y0, row_lo), yb = std::min<int>(e.y1 + 1, row_hi);
   const int xs = e.x0 & ~3;
   const int nx = e.x1 - xs + 1, ny = yb - ya;
+  if (ny <= 0) return;
+  if (nx <= 4 && ny <= 4) return raster_block<kMode, 4>(e, conic, colour, xs, ya, ya, yb, band, row_lo, stride);
   if (nx <= 8 && ny <= 6) {
-    if (ny > 0) raster_small<kMode>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
-    return;
+    if (ny <= 2) return raster_small<kMode, 1>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    if (ny <= 4) return raster_small<kMode, 2>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    return raster_small<kMode, 3>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
   }
   // Larger boxes: the box's rows inside the band, tiled by 4 × 4 or 8 × 2 blocks, whichever
   // needs fewer.
@@ -557,7 +560,11 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   // Surfels span several rows, and one that straddles two bands is drawn in both: taller bands
   // (about 1 MiB of band buffer, L2's size; measured faster than 256 or 512 KiB) draw fewer twice.
-  const Bands bands = make_bands(W, H, 16, 1024 * 1024);
+  Bands bands = make_bands(W, H, 16, 1024 * 1024);
+  // At least 8 bands where the image has 8 × 16 rows, so that small images still keep every
+  // thread busy (a 256² image would otherwise be one band).
+  while (bands.shift > 4 && (H >> bands.shift) < 8) --bands.shift;
+  bands.count = (H + (1 << bands.shift) - 1) >> bands.shift;
   const std::size_t stride_offsets = static_cast<std::size_t>(bands.count) + 2;
   offsets.assign(chunks * stride_offsets, 0);
   visible.assign(chunks, 0);
