@@ -262,9 +262,6 @@ struct SurfelChunk {
     for (auto* v : {&cx, &cy, &a, &b2, &c, &area, &r, &g, &b}) v->resize(kChunk);
     for (auto* v : {&x0, &x1, &y0, &y1}) v->resize(kChunk);
   }
-  SurfelEntry entry(uint32_t k) const {
-    return {cx[k], cy[k], a[k], b2[k], c[k], area[k], r[k], g[k], b[k], x0[k], x1[k], y0[k], y1[k]};
-  }
 };
 
 // The surfel version of shade_chunk: the shared footprint (surf4_surfel_covariance, _conic) and
