@@ -18,6 +18,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/geom/bulk_allocator.h"
@@ -235,23 +236,29 @@ inline void for_block(uint32_t key, int s, int W, int row_lo, int row_hi, Write 
 
 // ---- Surfels (docs/DESIGN.md §5, "Surfels").
 
-// One visible surfel as the band replay reads it: window centre, conic (a, 2b, c), colour and
-// its pixel box (inclusive, clipped to the image).
+// One surfel as the band replay reads it: window centre, conic (a, 2b, c), colour and its pixel
+// box (inclusive, clipped to the image).
 struct SurfelEntry {
   float cx, cy, a, b2, c, area, r, g, b;
-  int16_t x0, x1, y0, y1;
+  int x0, x1, y0, y1;
 };
-static_assert(sizeof(SurfelEntry) == 44);
 
-// Buckets whose resize leaves new entries uninitialised (BulkAllocator): every bucket entry is
-// written before it is read, and zero-filling the buckets (about 90 MB for 1.7 M surfels) cost
-// more than a frame.
-using SurfelBucket = std::vector<SurfelEntry, BulkAllocator<SurfelEntry>>;
+// Arrays whose resize leaves new elements uninitialised (BulkAllocator): every element is
+// written before it is read, and zero-filling them (about 80 MB for 1.7 M surfels) cost more
+// than a frame.
+template <typename T>
+using BulkVector = std::vector<T, BulkAllocator<T>>;
 
-struct SurfelScratch {
-  std::vector<float> cx, cy, a, b2, c, area, r, g, b;
-  std::vector<int> x0, x1, y0, y1;
+// One chunk's surfels (SurfelEntry's fields, one array each, in point order; a hidden point has
+// an empty box, x0 > x1) and its per-band buckets of 2-byte indices into them. They live for the
+// frame: the buckets file each surfel once per band it touches as an index, not as a copy.
+struct SurfelChunk {
+  BulkVector<float> cx, cy, a, b2, c, area, r, g, b;
+  BulkVector<int16_t> x0, x1, y0, y1;
+  BulkVector<uint16_t> index;
+  static_assert(kChunk <= 65536, "bucket indices are 16 bits");
   void reserve() {
+    if (cx.size() == kChunk) return;
     for (auto* v : {&cx, &cy, &a, &b2, &c, &area, &r, &g, &b}) v->resize(kChunk);
     for (auto* v : {&x0, &x1, &y0, &y1}) v->resize(kChunk);
   }
@@ -263,7 +270,7 @@ struct SurfelScratch {
 // coverage itself is decided per pixel by surf4_surfel_weight, as in GL).
 [[gnu::noinline]] void shade_surfel_chunk(const SplatPoints& P, const BaseColours& base, const float* radius,
                                           const float* weight, std::size_t begin, std::size_t n,
-                                          const FrameUniforms& U, float scale, SurfelScratch& out) {
+                                          const FrameUniforms& U, float scale, SurfelChunk& out) {
   const shade::Surf4View view = U.view;
   const shade::Surf4Shading sh = U.shading;
   const vec2 half(0.5f * static_cast<float>(U.width), 0.5f * static_cast<float>(U.height));
@@ -295,10 +302,10 @@ struct SurfelScratch {
   float* __restrict orr = out.r.data();
   float* __restrict og = out.g.data();
   float* __restrict ob = out.b.data();
-  int* __restrict ox0 = out.x0.data();
-  int* __restrict ox1 = out.x1.data();
-  int* __restrict oy0 = out.y0.data();
-  int* __restrict oy1 = out.y1.data();
+  int16_t* __restrict ox0 = out.x0.data();
+  int16_t* __restrict ox1 = out.x1.data();
+  int16_t* __restrict oy0 = out.y0.data();
+  int16_t* __restrict oy1 = out.y1.data();
 #pragma GCC ivdep
   for (std::size_t k = 0; k < n; ++k) {
     const vec2 ndc = shade::surf4_ndc(vec4(px[k], py[k], pz[k], pw[k]), view);
@@ -319,36 +326,42 @@ struct SurfelScratch {
     const bool visible = inside & (x0 <= x1) & (y0 <= y1);
     ocx[k] = win.x, ocy[k] = win.y;
     oa[k] = conic.x, ob2[k] = conic.y, oc[k] = conic.z, oarea[k] = conic.w;
-    ox0[k] = visible ? x0 : 1, ox1[k] = visible ? x1 : 0;  // hidden: an empty box
-    oy0[k] = y0, oy1[k] = y1;
+    // Boxes lie in [0, 16383]² (the image's pixels); hidden points get an empty box.
+    ox0[k] = static_cast<int16_t>(visible ? x0 : 1), ox1[k] = static_cast<int16_t>(visible ? x1 : 0);
+    oy0[k] = static_cast<int16_t>(y0), oy1[k] = static_cast<int16_t>(y1);
     const vec4 col = shade::surf4_shade_base(v1, v2, vec4(cr[k], cg[k], cb[k], 1.0f), dv[k], sh);
     orr[k] = col.x, og[k] = col.y, ob[k] = col.z;
   }
 }
 
-// Files one chunk's visible surfels into per-band buckets (a surfel goes to every band its box
-// touches), in point order. offsets[b]..offsets[b+1] delimit band b. Returns the visible count.
-std::size_t bucket_surfels(const SurfelScratch& sc, std::size_t n, const Bands& bands, uint32_t* offsets,
-                           SurfelBucket& out) {
+// Files one chunk's visible surfels into per-band buckets of indices (a surfel goes to every band
+// its box touches), in point order. offsets[b]..offsets[b+1] delimit band b in sc.index.
+// Returns the visible count.
+std::size_t bucket_surfels(SurfelChunk& sc, std::size_t n, const Bands& bands, uint32_t* offsets) {
   const int nb = bands.count;
   std::fill(offsets, offsets + nb + 2, 0u);
   uint32_t* count = offsets + 1;
   std::size_t visible = 0;
+  const int16_t *__restrict x0 = sc.x0.data(), *__restrict x1 = sc.x1.data();
+  const int16_t *__restrict y0 = sc.y0.data(), *__restrict y1 = sc.y1.data();
+  // Most surfels lie in one band: that band first, the loop over the others only when there are.
   for (std::size_t k = 0; k < n; ++k) {
-    if (sc.x0[k] > sc.x1[k]) continue;
+    if (x0[k] > x1[k]) continue;
     ++visible;
-    for (int b = sc.y0[k] >> bands.shift, b1 = sc.y1[k] >> bands.shift; b <= b1; ++b) ++count[b];
+    const int b0 = y0[k] >> bands.shift, b1 = y1[k] >> bands.shift;
+    ++count[b0];
+    for (int b = b0 + 1; b <= b1; ++b) ++count[b];
   }
   for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
-  out.resize(offsets[nb]);
+  sc.index.resize(offsets[nb]);
+  uint16_t* __restrict out = sc.index.data();
   uint32_t cursor[1026];
   std::copy(offsets, offsets + nb + 1, cursor);
   for (std::size_t k = 0; k < n; ++k) {
-    if (sc.x0[k] > sc.x1[k]) continue;
-    const SurfelEntry e{sc.cx[k], sc.cy[k], sc.a[k], sc.b2[k], sc.c[k], sc.area[k], sc.r[k], sc.g[k], sc.b[k],
-                        static_cast<int16_t>(sc.x0[k]), static_cast<int16_t>(sc.x1[k]),
-                        static_cast<int16_t>(sc.y0[k]), static_cast<int16_t>(sc.y1[k])};
-    for (int b = sc.y0[k] >> bands.shift, b1 = sc.y1[k] >> bands.shift; b <= b1; ++b) out[cursor[b]++] = e;
+    if (x0[k] > x1[k]) continue;
+    const int b0 = y0[k] >> bands.shift, b1 = y1[k] >> bands.shift;
+    out[cursor[b0]++] = static_cast<uint16_t>(k);
+    for (int b = b0 + 1; b <= b1; ++b) out[cursor[b]++] = static_cast<uint16_t>(k);
   }
   return visible;
 }
@@ -357,12 +370,14 @@ std::size_t bucket_surfels(const SurfelScratch& sc, std::size_t n, const Bands& 
 // image, `stride` pixels per row, of which kBandPad columns past the image's right edge are
 // scratch): the shared weight at every pixel centre of its box; mean and add sum w·colour and
 // w, over writes the colour where w > 0 (the last such point wins), max takes the per-channel
-// maximum there. The box is covered by blocks of 16 pixels, 4 columns × 4 rows (boxes up to 4
-// wide) or 8 × 2: the 16 weights of a block are one vector, and each row of 4 pixels
-// (16 floats) is one vector update of the accumulation. A block's pixels beyond the box have
+// maximum there. The box is covered by blocks of 16 pixels, 4 columns × 4 rows or 8 × 2, whose
+// columns start at a multiple of 4: the 16 weights of a block are one vector, and each row of
+// 4 pixels (16 floats, one 64-byte line: `stride` is a multiple of 4) is one aligned vector
+// update of the accumulation, which the next surfel's load of the same pixels finds whole in
+// the store buffer (an unaligned one did not forward). A block's pixels beyond the box have
 // weight 0 (the box holds every pixel the weight reaches), so the arithmetic of every pixel is
-// that of a pixel-by-pixel loop, bit for bit; columns beyond the image land in the scratch
-// columns, and rows outside the band are skipped.
+// that of a pixel-by-pixel loop, bit for bit (tests/raster/surfel_replay_test.cpp); columns
+// beyond the image land in the scratch columns, and rows outside the band are skipped.
 constexpr int kBandPad = 8;
 
 using v16f = float __attribute__((vector_size(64)));
@@ -375,32 +390,88 @@ inline v16f load16(const float* p) {
 }
 inline void store16(float* p, v16f v) { std::memcpy(p, &v, sizeof v); }
 
+// Lane i of a block of kNX columns: its pixel's offset from the block's corner, plus ½ (the
+// pixel centre).
+template <int kNX, std::size_t... kI>
+constexpr v16f centres_x(std::index_sequence<kI...>) {
+  return v16f{(static_cast<float>(static_cast<int>(kI) % kNX) + 0.5f)...};
+}
+template <int kNX, std::size_t... kI>
+constexpr v16f centres_y(std::index_sequence<kI...>) {
+  return v16f{(static_cast<float>(static_cast<int>(kI) / kNX) + 0.5f)...};
+}
+template <int kNX>
+constexpr v16f kCentreX = centres_x<kNX>(std::make_index_sequence<16>{});
+template <int kNX>
+constexpr v16f kCentreY = centres_y<kNX>(std::make_index_sequence<16>{});
+
+template <Composite kMode>
+inline void update_pixels(float* __restrict p, v16f wp, v16f colour) {
+  const v16f old = load16(p);
+  if constexpr (kMode == Composite::Mean || kMode == Composite::Add) {
+    store16(p, old + wp * colour);
+  } else if constexpr (kMode == Composite::Over) {
+    store16(p, wp > 0.0f ? colour : old);
+  } else {
+    store16(p, wp > 0.0f ? (old < colour ? colour : old) : old);
+  }
+}
+
 template <Composite kMode, int kNX>
 inline void raster_block(const SurfelEntry& e, const vec4& conic, v16f colour, int bx, int by, int ya, int yb,
                          float* __restrict band, int row_lo, std::size_t stride) {
   constexpr int kNR = 16 / kNX;
+  // Pixel centres as float(bx) + (i mod kNX + ½): integers and halves below 2²² are exact in
+  // float, so these are the very values float(bx + i mod kNX) + ½ of a pixel-by-pixel loop.
+  const v16f dxv = (static_cast<float>(bx) + kCentreX<kNX>) - e.cx;
+  const v16f dyv = (static_cast<float>(by) + kCentreY<kNX>) - e.cy;
   alignas(64) float w[16];
 #pragma GCC ivdep
-  for (int i = 0; i < 16; ++i) {
-    const float dx = (static_cast<float>(bx + i % kNX) + 0.5f) - e.cx;
-    const float dy = (static_cast<float>(by + i / kNX) + 0.5f) - e.cy;
-    w[i] = shade::surf4_surfel_weight(vec2(dx, dy), conic);
-  }
+  for (int i = 0; i < 16; ++i) w[i] = shade::surf4_surfel_weight(vec2(dxv[i], dyv[i]), conic);
   const v16f wv = load16(w);
   const int r0 = std::max(0, ya - by), r1 = std::min(kNR, yb - by);
-  for (int r = r0; r < r1; ++r) {
-    float* p = band + 4 * (static_cast<std::size_t>(by + r - row_lo) * stride + bx);
-    for (int h = 0; h < kNX / 4; ++h, p += 16) {
+  float* p = band + 4 * (static_cast<std::size_t>(by - row_lo) * stride + bx);
+  // Rows and column groups unrolled, so that every lane spread is a constant permutation.
+#pragma GCC unroll 8
+  for (int r = 0; r < kNR; ++r) {
+    if (r < r0 || r >= r1) continue;
+#pragma GCC unroll 2
+    for (int h = 0; h < kNX / 4; ++h) {
       const int g = 4 * (r * (kNX / 4) + h);  // the block's lanes of these 4 pixels
       const v16i spread = {g, g, g, g, g + 1, g + 1, g + 1, g + 1, g + 2, g + 2, g + 2, g + 2, g + 3, g + 3, g + 3, g + 3};
-      const v16f wp = __builtin_shuffle(wv, spread);
-      const v16f old = load16(p);
-      if constexpr (kMode == Composite::Mean || kMode == Composite::Add) {
-        store16(p, old + wp * colour);
-      } else if constexpr (kMode == Composite::Over) {
-        store16(p, wp > 0.0f ? colour : old);
-      } else {
-        store16(p, wp > 0.0f ? (old < colour ? colour : old) : old);
+      update_pixels<kMode>(p + 4 * static_cast<std::size_t>(r) * stride + 16 * h, __builtin_shuffle(wv, spread), colour);
+    }
+  }
+}
+
+// The common footprint (at 1024², most of them): a box within 8 columns from a multiple of 4
+// and 2, 4 or 6 rows of the band, drawn as kPairs 8 × 2 blocks with no branch: the rows past
+// the box (yb and below) get weight 0 and are loaded and stored unchanged, which is why the band
+// buffer has kBandTail scratch rows past its last. (A box within 4 × 4 is one 4 × 4 block.)
+constexpr int kBandTail = 6;
+
+template <Composite kMode, int kPairs>
+inline void raster_small(const SurfelEntry& e, const vec4& conic, v16f colour, int xs, int ya, int yb,
+                         float* __restrict band, int row_lo, std::size_t stride) {
+  const v16f dxv = (static_cast<float>(xs) + kCentreX<8>) - e.cx;
+  constexpr v16i row_of_lane = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1};
+  float* p = band + 4 * (static_cast<std::size_t>(ya - row_lo) * stride + xs);
+#pragma GCC unroll 3
+  for (int pair = 0; pair < kPairs; ++pair) {
+    const int by = ya + 2 * pair;
+    const v16f dyv = (static_cast<float>(by) + kCentreY<8>) - e.cy;
+    alignas(64) float w[16];
+#pragma GCC ivdep
+    for (int i = 0; i < 16; ++i) w[i] = shade::surf4_surfel_weight(vec2(dxv[i], dyv[i]), conic);
+    const v16f wv = by + row_of_lane < yb ? load16(w) : v16f{};
+#pragma GCC unroll 2
+    for (int r = 0; r < 2; ++r) {
+#pragma GCC unroll 2
+      for (int h = 0; h < 2; ++h) {
+        const int g = 4 * (2 * r + h);
+        const v16i spread = {g, g, g, g, g + 1, g + 1, g + 1, g + 1, g + 2, g + 2, g + 2, g + 2, g + 3, g + 3, g + 3, g + 3};
+        update_pixels<kMode>(p + 4 * static_cast<std::size_t>(2 * pair + r) * stride + 16 * h, __builtin_shuffle(wv, spread),
+                             colour);
       }
     }
   }
@@ -411,14 +482,41 @@ inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* _
   const vec4 conic(e.a, e.b2, e.c, e.area);
   const v16f colour = {e.r, e.g, e.b, 1.0f, e.r, e.g, e.b, 1.0f, e.r, e.g, e.b, 1.0f, e.r, e.g, e.b, 1.0f};
   const int ya = std::max<int>(e.y0, row_lo), yb = std::min<int>(e.y1 + 1, row_hi);
-  // The box's rows inside the band, tiled by 4 × 4 or 8 × 2 blocks, whichever needs fewer.
-  const int nx = e.x1 - e.x0 + 1, ny = yb - ya;
+  const int xs = e.x0 & ~3;
+  const int nx = e.x1 - xs + 1, ny = yb - ya;
+  if (ny <= 0) return;
+  if (nx <= 4 && ny <= 4) return raster_block<kMode, 4>(e, conic, colour, xs, ya, ya, yb, band, row_lo, stride);
+  if (nx <= 8 && ny <= 6) {
+    if (ny <= 2) return raster_small<kMode, 1>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    if (ny <= 4) return raster_small<kMode, 2>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    return raster_small<kMode, 3>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+  }
+  // Larger boxes: the box's rows inside the band, tiled by 4 × 4 or 8 × 2 blocks, whichever
+  // needs fewer.
   if (((ny + 3) >> 2) * ((nx + 3) >> 2) <= ((ny + 1) >> 1) * ((nx + 7) >> 3)) {
     for (int by = ya; by < yb; by += 4)
-      for (int bx = e.x0; bx <= e.x1; bx += 4) raster_block<kMode, 4>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
+      for (int bx = xs; bx <= e.x1; bx += 4) raster_block<kMode, 4>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
   } else {
     for (int by = ya; by < yb; by += 2)
-      for (int bx = e.x0; bx <= e.x1; bx += 8) raster_block<kMode, 8>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
+      for (int bx = xs; bx <= e.x1; bx += 8) raster_block<kMode, 8>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
+  }
+}
+// One chunk's bucket entries [k0, k1) for a band, in order. The arrays' pointers are read once:
+// the band's stores could otherwise alias them, and the compiler would reload all thirteen per
+// surfel.
+template <Composite kMode>
+[[gnu::noinline]] void replay_bucket(const SurfelChunk& ch, uint32_t k0, uint32_t k1, int row_lo, int row_hi,
+                                     float* __restrict band, std::size_t stride) {
+  const uint16_t* __restrict index = ch.index.data();
+  const float *__restrict cx = ch.cx.data(), *__restrict cy = ch.cy.data(), *__restrict a = ch.a.data();
+  const float *__restrict b2 = ch.b2.data(), *__restrict c = ch.c.data(), *__restrict area = ch.area.data();
+  const float *__restrict r = ch.r.data(), *__restrict g = ch.g.data(), *__restrict b = ch.b.data();
+  const int16_t *__restrict x0 = ch.x0.data(), *__restrict x1 = ch.x1.data();
+  const int16_t *__restrict y0 = ch.y0.data(), *__restrict y1 = ch.y1.data();
+  for (uint32_t k = k0; k < k1; ++k) {
+    const uint32_t i = index[k];
+    const SurfelEntry e{cx[i], cy[i], a[i], b2[i], c[i], area[i], r[i], g[i], b[i], x0[i], x1[i], y0[i], y1[i]};
+    raster_surfel<kMode>(e, row_lo, row_hi, band, stride);
   }
 }
 }  // namespace
@@ -442,7 +540,7 @@ struct Splatter::Impl {
   std::vector<render::ExposureSum> band_exposure;  // add's automatic exposure, per band
   const SplatPoints* uploaded = nullptr;           // Renderer::upload's points (the caller's)
   // Surfels: per-chunk buckets, and the estimated radii of the last point set without its own.
-  std::vector<SurfelBucket> surfels;
+  std::vector<SurfelChunk> surfels;
   SurfelInputs surfel;          // radii and weights of the point set surfel_points
   uint64_t surfel_points = 0;   // its SplatPoints::id (0: none)
 
@@ -458,8 +556,12 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
   const std::size_t n = P.count;
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
   // Surfels span several rows, and one that straddles two bands is drawn in both: taller bands
-  // (about 512 KiB of band buffer, still inside L2) draw fewer twice.
-  const Bands bands = make_bands(W, H, 16, 512 * 1024);
+  // (about 1 MiB of band buffer, L2's size; measured faster than 256 or 512 KiB) draw fewer twice.
+  Bands bands = make_bands(W, H, 16, 1024 * 1024);
+  // At least 8 bands where the image has 8 × 16 rows, so that small images still keep every
+  // thread busy (a 256² image would otherwise be one band).
+  while (bands.shift > 4 && (H >> bands.shift) < 8) --bands.shift;
+  bands.count = (H + (1 << bands.shift) - 1) >> bands.shift;
   const std::size_t stride_offsets = static_cast<std::size_t>(bands.count) + 2;
   offsets.assign(chunks * stride_offsets, 0);
   visible.assign(chunks, 0);
@@ -481,12 +583,11 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, chunks, 1),
         [&](const tbb::blocked_range<std::size_t>& range) {
-          thread_local SurfelScratch scratch;
-          scratch.reserve();
           for (std::size_t c = range.begin(); c != range.end(); ++c) {
             const std::size_t begin = c * kChunk, count = std::min(kChunk, n - begin);
-            shade_surfel_chunk(P, base, radii, weights, begin, count, U, scale, scratch);
-            visible[c] = bucket_surfels(scratch, count, bands, offsets.data() + c * stride_offsets, surfels[c]);
+            surfels[c].reserve();
+            shade_surfel_chunk(P, base, radii, weights, begin, count, U, scale, surfels[c]);
+            visible[c] = bucket_surfels(surfels[c], count, bands, offsets.data() + c * stride_offsets);
           }
         },
         tbb::simple_partitioner());
@@ -494,26 +595,24 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
     // thread's band buffer (in cache), then resolved into the image's rows; add first collects
     // every band (its exposure is the whole image's) and resolves at the end.
     if (mode == Composite::Add) band_exposure.assign(bands.count, render::ExposureSum{});
-    const std::size_t stride = static_cast<std::size_t>(W) + kBandPad;
+    const std::size_t stride = (static_cast<std::size_t>(W) + kBandPad + 3) & ~std::size_t{3};
     tbb::parallel_for(
         tbb::blocked_range<int>(0, bands.count, 1),
         [&](const tbb::blocked_range<int>& range) {
           thread_local BigArray<float> local;
-          local.allocate(4 * stride << bands.shift);
+          local.allocate(4 * stride * ((std::size_t{1} << bands.shift) + kBandTail));
           float* dst = local.data();
           for (int b = range.begin(); b != range.end(); ++b) {
             const int row_lo = bands.lo(b), row_hi = bands.hi(b);
             std::fill(dst, dst + 4 * stride * static_cast<std::size_t>(row_hi - row_lo), 0.0f);
             for (std::size_t c = 0; c < chunks; ++c) {
               const uint32_t* off = offsets.data() + c * stride_offsets;
-              const SurfelEntry* e = surfels[c].data();
-              for (uint32_t k = off[b]; k < off[b + 1]; ++k) {
-                switch (mode) {
-                  case Composite::Over: raster_surfel<Composite::Over>(e[k], row_lo, row_hi, dst, stride); break;
-                  case Composite::Add: raster_surfel<Composite::Add>(e[k], row_lo, row_hi, dst, stride); break;
-                  case Composite::Max: raster_surfel<Composite::Max>(e[k], row_lo, row_hi, dst, stride); break;
-                  case Composite::Mean: raster_surfel<Composite::Mean>(e[k], row_lo, row_hi, dst, stride); break;
-                }
+              const SurfelChunk& ch = surfels[c];
+              switch (mode) {
+                case Composite::Over: replay_bucket<Composite::Over>(ch, off[b], off[b + 1], row_lo, row_hi, dst, stride); break;
+                case Composite::Add: replay_bucket<Composite::Add>(ch, off[b], off[b + 1], row_lo, row_hi, dst, stride); break;
+                case Composite::Max: replay_bucket<Composite::Max>(ch, off[b], off[b + 1], row_lo, row_hi, dst, stride); break;
+                case Composite::Mean: replay_bucket<Composite::Mean>(ch, off[b], off[b + 1], row_lo, row_hi, dst, stride); break;
               }
             }
             for (int y = row_lo; y < row_hi; ++y) {
