@@ -249,18 +249,30 @@ struct SurfelEntry {
 template <typename T>
 using BulkVector = std::vector<T, BulkAllocator<T>>;
 
+// A chunk's slice of one array of the frame's surfel store.
+template <typename T>
+struct Slice {
+  T* p = nullptr;
+  T* data() { return p; }
+  const T* data() const { return p; }
+};
+
 // One chunk's surfels (SurfelEntry's fields, one array each, in point order; a hidden point has
 // an empty box, x0 > x1) and its per-band buckets of 2-byte indices into them. They live for the
-// frame: the buckets file each surfel once per band it touches as an index, not as a copy.
+// frame: the buckets file each surfel once per band it touches as an index, not as a copy. The
+// arrays are slices of one store for every chunk (Impl::surfel_store, bind()): one huge-page
+// block instead of thirteen small heaps per chunk, whose 4 KiB pages (about 19 000 for 1.7 M
+// surfels) a one-shot render's first frame faulted in one by one.
 struct SurfelChunk {
-  BulkVector<float> cx, cy, a, b2, c, area, r, g, b;
-  BulkVector<int16_t> x0, x1, y0, y1;
+  Slice<float> cx, cy, a, b2, c, area, r, g, b;
+  Slice<int16_t> x0, x1, y0, y1;
   BulkVector<uint16_t> index;
   static_assert(kChunk <= 65536, "bucket indices are 16 bits");
-  void reserve() {
-    if (cx.size() == kChunk) return;
-    for (auto* v : {&cx, &cy, &a, &b2, &c, &area, &r, &g, &b}) v->resize(kChunk);
-    for (auto* v : {&x0, &x1, &y0, &y1}) v->resize(kChunk);
+  static constexpr std::size_t kBytes = kChunk * (9 * sizeof(float) + 4 * sizeof(int16_t));
+  // Points the arrays at `store`, kBytes of it (64-byte aligned: kChunk is a multiple of 32).
+  void bind(char* store) {
+    for (auto* v : {&cx, &cy, &a, &b2, &c, &area, &r, &g, &b}) v->p = reinterpret_cast<float*>(store), store += kChunk * sizeof(float);
+    for (auto* v : {&x0, &x1, &y0, &y1}) v->p = reinterpret_cast<int16_t*>(store), store += kChunk * sizeof(int16_t);
   }
 };
 
@@ -541,6 +553,7 @@ struct Splatter::Impl {
   const SplatPoints* uploaded = nullptr;           // Renderer::upload's points (the caller's)
   // Surfels: per-chunk buckets, and the estimated radii of the last point set without its own.
   std::vector<SurfelChunk> surfels;
+  BigArray<char> surfel_store;  // every chunk's surfel arrays (SurfelChunk::bind)
   SurfelInputs surfel;          // radii and weights of the point set surfel_points
   uint64_t surfel_points = 0;   // its SplatPoints::id (0: none)
 
@@ -566,6 +579,8 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
   offsets.assign(chunks * stride_offsets, 0);
   visible.assign(chunks, 0);
   if (surfels.size() < chunks) surfels.resize(chunks);
+  surfel_store.allocate(chunks * SurfelChunk::kBytes);
+  for (std::size_t c = 0; c < chunks; ++c) surfels[c].bind(surfel_store.data() + c * SurfelChunk::kBytes);
   if (mode == Composite::Add) accum.allocate(4 * image.pixels());
   // Radii and weights (core/render/surfel.h), once per point set.
   ms_surfel_inputs = 0;
@@ -585,7 +600,6 @@ void Splatter::Impl::render_surfels(const SplatPoints& P, const FrameUniforms& U
         [&](const tbb::blocked_range<std::size_t>& range) {
           for (std::size_t c = range.begin(); c != range.end(); ++c) {
             const std::size_t begin = c * kChunk, count = std::min(kChunk, n - begin);
-            surfels[c].reserve();
             shade_surfel_chunk(P, base, radii, weights, begin, count, U, scale, surfels[c]);
             visible[c] = bucket_surfels(surfels[c], count, bands, offsets.data() + c * stride_offsets);
           }
