@@ -60,6 +60,8 @@ def main():
         "sample a": [s, "sample", "--preset", "a", "-o", f"{work}/s.ply", "--stats"],
         "render --points a.ply --splat point": [s, "render", "--points", ply, "--size", "1024x1024", "--splat", "point",
                                                 "--composite", "over", "-o", f"{work}/q.png", "--stats"],
+        "render --points a.ply (defaults)": [s, "render", "--points", ply, "--size", "1024x1024", "-o", f"{work}/r.png",
+                                             "--stats"],
     }
     if a.only:
         keep = a.only.split(",")
