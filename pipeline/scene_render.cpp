@@ -25,7 +25,7 @@ double elapsed_ms(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneSurface& surface, Image::Format format,
-                            RenderTimings* timings) {
+                            RenderTimings* timings, PointSet* consume) {
   PreparedScene p;
   auto t0 = std::chrono::steady_clock::now();
   std::vector<float> tv;
@@ -70,7 +70,7 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
   // and point splats keep the paper's rendering, every point.
   const bool clip = s.splat == SplatMode::Surfel && s.points.empty() && surface.domain;
   const Box domain = clip ? surface.domain() : Box{};
-  p.points = make_splat_points(points, tv, d, clip ? &domain : nullptr);
+  p.points = make_splat_points(points, tv, d, clip ? &domain : nullptr, consume);
   if (timings) timings->ms_view = elapsed_ms(t0);  // render_scene adds the view's own time
 
   p.light = shade::Illumination{s.ambient, s.specular, s.silhouette, s.boundary};
@@ -120,12 +120,14 @@ Image render_prepared(const Scene& s, const PointSet& points, PointSet* owned, c
                       Image::Format format, RenderTimings* timings, GlContextKind gl_context,
                       const std::function<void(const PreparedScene&, const View&)>& inspect) {
   RenderTimings t;
-  const PreparedScene prepared = prepare_scene(s, points, surface, format, &t);
-
+  // The view first: an owned point set is consumed by the splat planes (prepare_scene).
   auto t0 = std::chrono::steady_clock::now();
   const View view = scene_view(s, points);
+  const double ms_view = elapsed_ms(t0);
+  const PreparedScene prepared = prepare_scene(s, points, surface, format, &t, owned);
+  t0 = std::chrono::steady_clock::now();
   const FrameUniforms u = prepared.uniforms(view);
-  t.ms_view += elapsed_ms(t0);
+  t.ms_view += ms_view + elapsed_ms(t0);
   if (owned) {
     *owned = PointSet{};
     bulk_block_release_cache();  // the freed blocks back to the system, not kept for reuse

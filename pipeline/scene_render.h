@@ -56,8 +56,10 @@ struct PreparedScene {
 // `scene` must be valid (names, ranges and the transfer expression checked). A scene whose
 // points come from a file has no map: its embree boundary distance falls back to box.
 // `timings` (if given) receives ms_transfer, ms_boundary and, in ms_view, the splat planes.
+// `consume` (== &points, if given): the points are released as the planes take them and left
+// empty (make_splat_points), for a caller that needs them no more.
 PreparedScene prepare_scene(const Scene& scene, const PointSet& points, const SceneSurface& surface, Image::Format format,
-                            RenderTimings* timings = nullptr);
+                            RenderTimings* timings = nullptr, PointSet* consume = nullptr);
 
 // What the scene's colorbar and axes fields ask draw_overlays for.
 OverlayRequest overlay_request(const Scene& scene, const PreparedScene& prepared);

@@ -72,9 +72,38 @@ struct Scratch {
 
 // The vectorised loop: window position, GL's point rule, visibility, shading. kFloat selects
 // float colours (add, max, float output) over packed RGBA8.
-// T(p) = g(t) of every point: view-independent, so computed once per colormap and range.
+// T(p) = g(t) of points i in [begin, end), into r, g, b at i - begin.
+inline void compute_colours(const float* __restrict t, const shade::Surf4Shading& sh, const float* table,
+                            std::size_t begin, std::size_t end, float* __restrict r, float* __restrict g,
+                            float* __restrict b) {
+#pragma GCC ivdep
+  for (std::size_t i = begin; i < end; ++i) {
+    const vec4 c = shade::surf4_point_colour(t[i], sh, table);
+    r[i - begin] = c.x, g[i - begin] = c.y, b[i - begin] = c.z;
+  }
+}
+
+// T(p) = g(t) of every point: view-independent, so kept per colormap and range once a point set
+// is drawn a second time (r, g, b: planes of one value per point). A point set's first frame
+// computes them chunk by chunk instead (r == nullptr): a one-shot render then needs no planes
+// (20 MB for 1.7 M points) beside the splat planes.
 struct BaseColours {
-  const float *r, *g, *b;
+  const float *r = nullptr, *g = nullptr, *b = nullptr;
+  const float* t = nullptr;  // for the chunks: the transfer values, shading and colormap
+  shade::Surf4Shading sh{};
+  const float* table = nullptr;
+
+  // The colours of points [begin, begin + n) (n <= kChunk), as arrays indexed from 0.
+  void chunk(std::size_t begin, std::size_t n, const float*& cr, const float*& cg, const float*& cb) const {
+    if (r) {
+      cr = r + begin, cg = g + begin, cb = b + begin;
+      return;
+    }
+    thread_local std::vector<float> sr, sg, sb;
+    sr.resize(kChunk), sg.resize(kChunk), sb.resize(kChunk);
+    compute_colours(t, sh, table, begin, begin + n, sr.data(), sg.data(), sb.data());
+    cr = sr.data(), cg = sg.data(), cb = sb.data();
+  }
 };
 
 template <bool kFloat>
@@ -96,9 +125,11 @@ template <bool kFloat>
   const float* __restrict by = P.by.data() + begin;
   const float* __restrict bz = P.bz.data() + begin;
   const float* __restrict bw = P.bw.data() + begin;
-  const float* __restrict cr = base.r + begin;
-  const float* __restrict cg = base.g + begin;
-  const float* __restrict cb = base.b + begin;
+  const float *cr0, *cg0, *cb0;
+  base.chunk(begin, n, cr0, cg0, cb0);
+  const float* __restrict cr = cr0;
+  const float* __restrict cg = cg0;
+  const float* __restrict cb = cb0;
   const float* __restrict dv = P.d.data() + begin;
   uint32_t* __restrict key = out.key.data();
   uint64_t* __restrict packed = kFloat ? nullptr : out.packed.data();
@@ -299,9 +330,11 @@ struct SurfelChunk {
   const float* __restrict by = P.by.data() + begin;
   const float* __restrict bz = P.bz.data() + begin;
   const float* __restrict bw = P.bw.data() + begin;
-  const float* __restrict cr = base.r + begin;
-  const float* __restrict cg = base.g + begin;
-  const float* __restrict cb = base.b + begin;
+  const float *cr0, *cg0, *cb0;
+  base.chunk(begin, n, cr0, cg0, cb0);
+  const float* __restrict cr = cr0;
+  const float* __restrict cg = cg0;
+  const float* __restrict cb = cb0;
   const float* __restrict dv = P.d.data() + begin;
   const float* __restrict rad = radius + begin;
   const float* __restrict wt = weight + begin;
@@ -542,13 +575,13 @@ struct Splatter::Impl {
   std::vector<uint32_t> offsets;  // per chunk: bands.count + 1
   std::vector<std::size_t> visible;
   BigArray<float> accum;          // RGBA32F accumulation for add and max
-  BigArray<float> cr, cg, cb;     // T(p) per point for colour_key
+  BigArray<float> cr, cg, cb;     // T(p) per point for colour_key (from a second frame on)
   struct ColourKey {
     uint64_t points = 0;
     const float* colormap = nullptr;
     float range_lo = 0, range_scale = 0, domain_colouring = 0;
     bool operator==(const ColourKey&) const = default;
-  } colour_key;
+  } colour_key, colour_seen;  // the planes' key; the previous frame's
   std::vector<render::ExposureSum> band_exposure;  // add's automatic exposure, per band
   const SplatPoints* uploaded = nullptr;           // Renderer::upload's points (the caller's)
   // Surfels: per-chunk buckets, and the estimated radii of the last point set without its own.
@@ -697,29 +730,24 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
   const auto bg = settings.background;
   if (accumulate && settings.splat == SplatMode::Point) m.accum.allocate(4 * image.pixels());
 
-  // (0) The points' colours T(p) = g(t), unless this point set, colormap and range are the
-  // ones of the previous frame.
+  // (0) The points' colours T(p) = g(t): kept as planes from a point set's second frame with
+  // one colormap and range on (BaseColours), so a one-shot render computes them per chunk.
   const Impl::ColourKey key{P.id, U.colormap, U.shading.range_lo, U.shading.range_scale, U.shading.domain_colouring};
-  if (!(key == m.colour_key) || P.id == 0) {
+  BaseColours base;
+  base.t = P.t.data(), base.sh = U.shading, base.table = U.colormap;
+  const bool kept = P.id != 0 && key == m.colour_key;
+  if (!kept && P.id != 0 && key == m.colour_seen) {
     m.cr.allocate(n), m.cg.allocate(n), m.cb.allocate(n);
     m.arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunk), [&](const tbb::blocked_range<std::size_t>& r) {
-        const shade::Surf4Shading sh = U.shading;
-        const float* __restrict t = P.t.data();
-        float* __restrict cr = m.cr.data();
-        float* __restrict cg = m.cg.data();
-        float* __restrict cb = m.cb.data();
-        const float* table = U.colormap;
-#pragma GCC ivdep
-        for (std::size_t i = r.begin(); i < r.end(); ++i) {
-          const vec4 c = shade::surf4_point_colour(t[i], sh, table);
-          cr[i] = c.x, cg[i] = c.y, cb[i] = c.z;
-        }
+        compute_colours(P.t.data(), U.shading, U.colormap, r.begin(), r.end(), m.cr.data() + r.begin(),
+                        m.cg.data() + r.begin(), m.cb.data() + r.begin());
       });
     });
     m.colour_key = key;
   }
-  const BaseColours base{m.cr.data(), m.cg.data(), m.cb.data()};
+  if (P.id != 0 && key == m.colour_key) base.r = m.cr.data(), base.g = m.cg.data(), base.b = m.cb.data();
+  m.colour_seen = key;
 
   if (settings.splat == SplatMode::Surfel) {
     std::size_t drawn = 0;

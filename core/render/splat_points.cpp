@@ -2,11 +2,13 @@
 #include "core/render/splat_points.h"
 
 #include <tbb/blocked_range.h>
+#include <sys/mman.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <vector>
@@ -44,7 +46,7 @@ inline void orthonormal_frame(const float* a, const float* b, double* v1, double
 }  // namespace
 
 SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer,
-                              std::span<const float> distance, const Box* keep_inside) {
+                              std::span<const float> distance, const Box* keep_inside, PointSet* consume) {
   if (points.dim != 4 || points.tangent_dim != 2)
     throw std::invalid_argument("the renderer needs points in R4 with two tangent vectors each");
   const std::size_t n = points.size();
@@ -55,6 +57,7 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
   if (!points.radius.empty() && points.radius.size() != n)
     throw std::invalid_argument("surfel radii: one per point expected");
   if (keep_inside && keep_inside->dim != 4) throw std::invalid_argument("the clip box must be 4-dimensional");
+  if (consume && consume != &points) throw std::invalid_argument("make_splat_points consumes only the points it reads");
   const float* __restrict src0 = points.data.data();
   // The kept points: all of them, or those inside keep_inside, counted per block of points so
   // that each block writes its own range of the planes in the points' order.
@@ -116,7 +119,7 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
     tp[j] = std::isnan(t) ? -std::numeric_limits<float>::infinity() : t;
     dp[j] = dr ? dr[i] : none;
   };
-  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+  auto fill = [&](std::size_t b) {
     const std::size_t end = std::min(n, (b + 1) * kBlock);
     if (!keep_inside) {
       for (std::size_t i = b * kBlock; i < end; ++i) put(i, i);  // no branch: vectorises
@@ -130,7 +133,28 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
       if (rp) rp[j] = rr[i];
       ++j;
     }
-  });
+  };
+  if (!consume) {
+    tbb::parallel_for(std::size_t{0}, blocks, fill);
+    return s;
+  }
+  // Slab by slab (the blocks of one slab in parallel), each slab's whole huge pages of the point
+  // records released once it is read: the records are read in order, so what lies before the
+  // slab's end is done with.
+  constexpr std::size_t kSlab = 8;  // blocks per slab: 6 MB of records
+  constexpr std::uintptr_t kPage = std::uintptr_t{2} << 20;
+  const auto base = reinterpret_cast<std::uintptr_t>(src0);
+  std::uintptr_t released = (base + kPage - 1) / kPage * kPage;  // the first whole page
+  for (std::size_t b0 = 0; b0 < blocks; b0 += kSlab) {
+    const std::size_t b1 = std::min(blocks, b0 + kSlab);
+    tbb::parallel_for(b0, b1, fill);
+    const std::uintptr_t done = (base + 12 * sizeof(float) * std::min(n, b1 * kBlock)) / kPage * kPage;
+    if (done > released) {
+      madvise(reinterpret_cast<void*>(released), done - released, MADV_DONTNEED);
+      released = done;
+    }
+  }
+  *consume = PointSet{};
   return s;
 }
 

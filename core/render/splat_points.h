@@ -37,7 +37,11 @@ struct SplatPoints {
 // order; a point with a NaN coordinate is not inside. Refinement moves some points of a sample
 // beyond its domain Ω (by up to two leaf diagonals); surfels, which close every gap, would show
 // them as a ragged fringe of blobs past the cut S ∩ ∂Ω (docs/DESIGN.md §5, "Surfels").
+// With `consume` (== &points, whose owner needs it no more), the point set's memory is given
+// back to the system as the planes take its points, and the set is left empty: the planes and
+// the whole point set are then never resident together (for 1.7 M points, 96 and 82 MB).
 SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer,
-                              std::span<const float> distance, const Box* keep_inside = nullptr);
+                              std::span<const float> distance, const Box* keep_inside = nullptr,
+                              PointSet* consume = nullptr);
 
 }  // namespace surf4

@@ -80,4 +80,29 @@ TEST(SplatPoints, AClipBoxChecksEveryAxis) {
   EXPECT_THROW(surf4::make_splat_points(ps, {}, {}, &three), std::invalid_argument);
 }
 
+TEST(SplatPoints, ConsumingThePointsGivesTheSamePlanesAndLeavesThemEmpty) {
+  // Several slabs of blocks (8 blocks of 16384 points each), so that pages are released while
+  // later slabs are still to be read; clipped and not.
+  std::vector<float> xs;
+  for (std::size_t i = 0; i < 300000; ++i) xs.push_back(-2.5f + 5.0f * static_cast<float>((i * 7919) % 10007) / 10006.0f);
+  const Box omega = Box::cube(4, -2, 2);
+  for (const Box* clip : {static_cast<const Box*>(nullptr), &omega}) {
+    const PointSet ps = line(xs);
+    std::vector<float> t(xs.size());
+    for (std::size_t i = 0; i < xs.size(); ++i) t[i] = static_cast<float>(i);
+    const surf4::SplatPoints kept = surf4::make_splat_points(ps, t, {}, clip);
+    PointSet owned = line(xs);
+    const surf4::SplatPoints consumed = surf4::make_splat_points(owned, t, {}, clip, &owned);
+    EXPECT_TRUE(owned.empty());
+    ASSERT_EQ(consumed.count, kept.count);
+    for (std::size_t j = 0; j < kept.count; ++j) {
+      ASSERT_EQ(consumed.px[j], kept.px[j]) << j;
+      ASSERT_EQ(consumed.t[j], kept.t[j]) << j;
+      ASSERT_EQ(consumed.ax[j], kept.ax[j]) << j;
+    }
+  }
+  PointSet a = line({0}), b = line({0});
+  EXPECT_THROW(surf4::make_splat_points(a, {}, {}, nullptr, &b), std::invalid_argument);
+}
+
 }  // namespace
