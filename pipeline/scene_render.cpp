@@ -66,8 +66,8 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
 
   t0 = std::chrono::steady_clock::now();
   // Surfels show the sampled piece S ∩ Ω: the points refinement moved beyond the domain are left
-  // out (core/render/splat_points.h). A point file's domain is unknown: its points all stay;
-  // and point splats keep the paper's rendering, every point.
+  // out (core/render/splat_points.h). A point file's domain is unknown, so its points all stay;
+  // point splats keep the paper's rendering of every point.
   const bool clip = s.splat == SplatMode::Surfel && s.points.empty() && surface.domain;
   const Box domain = clip ? surface.domain() : Box{};
   p.points = make_splat_points(points, tv, d, clip ? &domain : nullptr, consume);

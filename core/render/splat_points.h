@@ -35,7 +35,7 @@ struct SplatPoints {
 // PointSet::radius, when present (one per point), is copied into `radius`.
 // With `keep_inside`, only the points inside that box (bounds included) are kept, in their
 // order; a point with a NaN coordinate is not inside. Refinement moves some points of a sample
-// beyond its domain Ω (by up to two leaf diagonals); surfels, which close every gap, would show
+// beyond its domain Ω (by up to a few leaf diagonals); surfels, which close every gap, would show
 // them as a ragged fringe of blobs past the cut S ∩ ∂Ω (docs/DESIGN.md §5, "Surfels").
 // With `consume` (== &points, whose owner needs it no more), the point set's memory is given
 // back to the system as the planes take its points, and the set is left empty: the planes and
