@@ -712,7 +712,9 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
   const Bands bands = make_bands(W, H, accumulate ? 16 : (over8 ? 4 : 16));
   const std::size_t n = P.count;
   const std::size_t chunks = (n + kChunk - 1) / kChunk;
-  const std::size_t cap = 2 * kChunk;  // a point lands in at most two bands
+  // A point lands in at most two bands; a 1-pixel point in one (its hidden points included),
+  // and a smaller bucket array is less fresh memory for a one-shot render's frame.
+  const std::size_t cap = s == 1 ? kChunk : 2 * kChunk;
   const std::size_t stride = static_cast<std::size_t>(bands.count) + 2;
   m.offsets.assign(chunks * stride, 0);
   m.visible.assign(chunks, 0);
