@@ -60,8 +60,8 @@
     field("lo,hi of t mapped onto the colormap; default: min,max over the points").finite().checked(check_range)) \
   /* [image]: compositing and output */                                                                          \
   X(image, splat, SplatMode, SplatMode::Surfel,                                                                 \
-    field("surfel (each point's tangent disc, an ellipse on the screen: no holes at any size) or point "       \
-          "(a square of point_size pixels, the paper's)"))                                                       \
+    field("surfel (each point's tangent disc, an ellipse on the screen: no holes at any size; a sample's "     \
+          "points beyond its domain are left out) or point (a square of point_size pixels, the paper's)"))       \
   X(image, surfel_scale, double, kDefaultSurfelScale,                                                            \
     field("surfel footprint: the Gaussian's sigma in units of the point's radius").within(0, kMaxSurfelScale).positive()) \
   X(image, point_size, int, 1, field("point size in pixels (point splats)").within(1, 16))                      \
