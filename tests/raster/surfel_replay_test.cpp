@@ -8,10 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <numbers>
-#include <random>
 #include <vector>
 
+#include "bench/bench_points.h"
 #include "core/render/resolve.h"
 #include "core/render/surfel.h"
 #include "core/shade/colormap.h"
@@ -24,20 +23,14 @@ namespace {
 using shade::vec2;
 using shade::vec4;
 
-// A Clifford torus at random parameters, with transfer values and boundary distances.
+// A Clifford torus at random parameters (bench/bench_points.h), with transfer values and
+// boundary distances.
 SplatPoints torus_points(std::size_t n, uint64_t seed, PointSet* out) {
   PointSet& ps = *out;
-  ps.data.resize(n * 12);
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi);
+  ps = bench::clifford_torus(n, seed);
   std::vector<float> t(n), d(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const double u = angle(rng), v = angle(rng);
-    const float p[12] = {float(std::cos(u)), float(std::sin(u)), float(std::cos(v)), float(std::sin(v)),
-                         float(-std::sin(u)), float(std::cos(u)), 0.0f, 0.0f,
-                         0.0f, 0.0f, float(-std::sin(v)), float(std::cos(v))};
-    std::memcpy(ps.point(i), p, sizeof p);
-    t[i] = p[0] + p[3];
+    t[i] = ps.point(i)[0] + ps.point(i)[3];
     d[i] = 0.05f + 0.5f * static_cast<float>(i % 97) / 97.0f;
   }
   return make_splat_points(ps, t, d);

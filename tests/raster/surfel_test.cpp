@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_points.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
 #include "core/io/point_io.h"
@@ -196,20 +197,7 @@ TEST(SurfelWeight, PixelSumIsTheUnfilteredDiscsAtEveryFootprintSize) {
 }
 
 // The Clifford torus at random parameters (bench/bench_points.h's generator).
-PointSet torus(std::size_t n, uint64_t seed) {
-  PointSet ps;
-  ps.data.resize(n * 12);
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> angle(0.0, 2.0 * std::numbers::pi);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double u = angle(rng), v = angle(rng);
-    const float p[12] = {float(std::cos(u)), float(std::sin(u)), float(std::cos(v)), float(std::sin(v)),
-                         float(-std::sin(u)), float(std::cos(u)), 0.0f, 0.0f,
-                         0.0f, 0.0f, float(-std::sin(v)), float(std::cos(v))};
-    std::memcpy(ps.point(i), p, sizeof p);
-  }
-  return ps;
-}
+PointSet torus(std::size_t n, uint64_t seed) { return bench::clifford_torus(n, seed); }
 
 struct TorusFrame {
   SplatPoints points;
