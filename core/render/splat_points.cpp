@@ -67,8 +67,7 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
   float lo[4] = {}, hi[4] = {};
   if (keep_inside)
     for (int k = 0; k < 4; ++k) lo[k] = static_cast<float>(keep_inside->lo[k]), hi[k] = static_cast<float>(keep_inside->hi[k]);
-  auto kept = [&](std::size_t i) {
-    if (!keep_inside) return true;
+  auto kept = [&](std::size_t i) {  // with keep_inside only
     const float* p = src0 + 12 * i;
     bool in = true;
     // Rounded to float as the points are: a point on the boundary stays in.
