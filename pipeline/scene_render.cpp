@@ -28,7 +28,7 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
                             RenderTimings* timings, PointSet* consume) {
   PreparedScene p;
   auto t0 = std::chrono::steady_clock::now();
-  std::vector<float> tv;
+  BulkVector<float> tv;
   if (!s.domain_colouring.empty()) {
     tv = shade::evaluate_domain_values(compile_complex_value(s.domain_colouring), points);
     p.domain_colouring = 1.0f + static_cast<float>(s.domain_steps);
@@ -45,7 +45,7 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
   if (timings) timings->ms_transfer = elapsed_ms(t0);
 
   t0 = std::chrono::steady_clock::now();
-  std::vector<float> d;
+  BulkVector<float> d;
   BoundaryMode mode = s.boundary_distance;
   // A point file carries no map, and Embree's boundary needs F on the facets of Ω.
   if (mode == BoundaryMode::Embree && !s.points.empty()) mode = BoundaryMode::Box;

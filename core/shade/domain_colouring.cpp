@@ -24,13 +24,13 @@ float pack_domain_value(double re, double im) {
   return static_cast<float>(k) + static_cast<float>(j) / 4096.0f;  // exact: 11 + 12 bits
 }
 
-std::vector<float> evaluate_domain_values(const Tape& value, const PointSet& points) {
+BulkVector<float> evaluate_domain_values(const Tape& value, const PointSet& points) {
   if (value.num_outputs() != 2 || value.num_vars != points.dim)
     throw std::invalid_argument("evaluate_domain_values: needs the tape of (Re w, Im w) in the points' variables");
   constexpr int kBatch = BatchPointEvaluator<double>::kMaxBatch;
   BatchPointEvaluator<double> eval(value);
   const std::size_t n = points.size();
-  std::vector<float> out(n);
+  BulkVector<float> out(n);  // every value written below
   std::vector<double> x(static_cast<std::size_t>(points.dim) * kBatch), re(kBatch), im(kBatch);
   std::vector<const double*> xs(static_cast<std::size_t>(points.dim));
   for (int v = 0; v < points.dim; ++v) xs[static_cast<std::size_t>(v)] = x.data() + static_cast<std::size_t>(v) * kBatch;

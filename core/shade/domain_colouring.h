@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/expr/tape.h"
+#include "core/geom/bulk_vector.h"
 #include "core/geom/point_set.h"
 
 namespace surf4::shade {
@@ -17,6 +18,6 @@ float pack_domain_value(double re, double im);
 
 // The packed w(p) of every point. `value` is the tape of (Re w, Im w) in x y z w
 // (compile_complex_value); evaluated in double.
-std::vector<float> evaluate_domain_values(const Tape& value, const PointSet& points);
+BulkVector<float> evaluate_domain_values(const Tape& value, const PointSet& points);
 
 }  // namespace surf4::shade

@@ -4,6 +4,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cmath>
@@ -14,14 +15,14 @@
 
 namespace surf4::shade {
 
-std::vector<float> evaluate_transfer(const Tape& transfer, const PointSet& points) {
+BulkVector<float> evaluate_transfer(const Tape& transfer, const PointSet& points) {
   if (transfer.num_outputs() != 1) throw std::invalid_argument("a transfer function has one component");
   if (transfer.num_vars > points.dim)
     throw std::invalid_argument("the transfer function has more variables than the points");
   constexpr int kBatch = BatchPointEvaluator<float>::kMaxBatch;
   const std::size_t n = points.size();
   const int nv = transfer.num_vars;
-  std::vector<float> t(n);
+  BulkVector<float> t(n);  // every value written below, in parallel
   // glibc's vector maths (<= 4 ulp in float, bench/RESULTS.md): a colour does not need libm's
   // last ulp, and libm's scalar atan2f, sinf, expf... lane by lane made the default transfer
   // atan2(y, x) cost ~30 ns a point. Both backends and `animate` read these same values.
@@ -49,20 +50,31 @@ std::vector<float> evaluate_transfer(const Tape& transfer, const PointSet& point
 }
 
 std::pair<double, double> finite_range(std::span<const float> values) {
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (float v : values)
-    if (std::isfinite(v)) lo = std::min<double>(lo, v), hi = std::max<double>(hi, v);
-  if (!(lo <= hi)) return {0.0, 0.0};
-  return {lo, hi};
+  using Range = std::pair<float, float>;
+  const float inf = std::numeric_limits<float>::infinity();
+  const Range r = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, values.size(), 1 << 16), Range{inf, -inf},
+      [&](const tbb::blocked_range<std::size_t>& b, Range acc) {
+        for (std::size_t i = b.begin(); i != b.end(); ++i) {
+          const float v = values[i];
+          // Branch-free: the infinities and NaN leave the range as it is.
+          const bool ok = std::isfinite(v);
+          acc.first = std::min(acc.first, ok ? v : inf), acc.second = std::max(acc.second, ok ? v : -inf);
+        }
+        return acc;
+      },
+      [](Range x, const Range& y) { return Range{std::min(x.first, y.first), std::max(x.second, y.second)}; });
+  if (!(r.first <= r.second)) return {0.0, 0.0};
+  return {r.first, r.second};
 }
 
-std::vector<float> box_boundary_distance(const PointSet& points, const Box& domain) {
+BulkVector<float> box_boundary_distance(const PointSet& points, const Box& domain) {
   const std::size_t n = points.size();
   const int dim = std::min(points.dim, domain.dim);
   double shortest = std::numeric_limits<double>::infinity();
   for (int k = 0; k < dim; ++k) shortest = std::min(shortest, domain.hi[k] - domain.lo[k]);
   const double margin = 0.1 * shortest / 4.0;
-  std::vector<float> d(n);
+  BulkVector<float> d(n);  // every value written below, in parallel
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const float* p = points.point(i);

@@ -101,7 +101,7 @@ TEST(DomainColouring, EvaluatesTheComplexValueAtThePoints) {
   ps.data.assign(12 * 2, 0.0f);
   ps.data[0] = 0.0f, ps.data[1] = 2.0f;   // u = 2i
   ps.data[12] = -1.0f, ps.data[13] = 0.0f;  // u = -1
-  const std::vector<float> t = evaluate_domain_values(compile_complex_value("u"), ps);
+  const auto t = evaluate_domain_values(compile_complex_value("u"), ps);
   ASSERT_EQ(t.size(), 2u);
   EXPECT_EQ(t[0], 512.0f);
   EXPECT_EQ(t[1], 1024.0f);

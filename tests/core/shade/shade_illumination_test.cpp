@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "core/shade/colormap.h"
 #include "core/shade/point_attributes.h"
@@ -200,8 +202,24 @@ TEST(ShadeAttributes, BoxDistanceIsThePapersOnTheDefaultDomain) {
   PointSet ps;
   const float p[12] = {0.5f, -1.2f, 1.9f, 0.0f};
   ps.data.assign(p, p + 12);
-  const std::vector<float> d = box_boundary_distance(ps, Box::cube(4, -2, 2));
+  const auto d = box_boundary_distance(ps, Box::cube(4, -2, 2));
   EXPECT_NEAR(d[0], 2.1f - 1.9f, 1e-6f);
+}
+
+TEST(ShadeAttributes, FiniteRangeSkipsInfinitiesAndNaNAcrossBlocks) {
+  // More values than one parallel block, the extremes far apart, non-finite values between.
+  std::vector<float> v(300000, 0.25f);
+  v[7] = -3.5f;
+  v[299990] = 8.0f;
+  v[100] = std::numeric_limits<float>::infinity();
+  v[200000] = -std::numeric_limits<float>::infinity();
+  v[150000] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(finite_range(v), (std::pair<double, double>{-3.5, 8.0}));
+  // Nothing finite: {0, 0}; a single value: [v, v].
+  const std::vector<float> none = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()};
+  EXPECT_EQ(finite_range(none), (std::pair<double, double>{0.0, 0.0}));
+  EXPECT_EQ(finite_range(std::vector<float>{}), (std::pair<double, double>{0.0, 0.0}));
+  EXPECT_EQ(finite_range(std::vector<float>{-1.5f}), (std::pair<double, double>{-1.5, -1.5}));
 }
 
 }  // namespace
