@@ -6,10 +6,12 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/eval/interval_evaluator.h"
 #include "core/eval/interval_jacobian_evaluator.h"
@@ -22,6 +24,17 @@ namespace {
 int splits_before(int level, int axis, int n) { return level > axis ? (level - axis + n - 1) / n : 0; }
 
 constexpr int kParentsPerChunk = BatchIntervalEvaluator::kMaxBatch / 2;
+
+// Room for `need` cells in a level buffer whose old contents are dead. Past a few pages the
+// buffer jumps to a huge-page block (BulkAllocator) of twice the need: as malloc's 4 KiB pages,
+// the growing levels of preset a took ~1,400 fresh-page faults, ~14 ms of a one-shot sample.
+void reserve_level(std::vector<Cell, BulkAllocator<Cell>>& v, size_t need) {
+  if (v.capacity() >= need) return;
+  constexpr size_t kSmall = (size_t{64} << 10) / sizeof(Cell);
+  constexpr size_t kHuge = (BulkAllocator<Cell>::kHugePage + sizeof(Cell) - 1) / sizeof(Cell);
+  v.clear();
+  v.reserve(need <= kSmall ? need : std::max(2 * need, kHuge));
+}
 
 }  // namespace
 
@@ -147,6 +160,7 @@ ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& p
     const int axis = level % n;
     const size_t parents = level_cells.size();
     const size_t chunks = (parents + kParentsPerChunk - 1) / kParentsPerChunk;
+    reserve_level(next, 2 * parents);
     next.resize(2 * parents);
     std::vector<size_t> kept(chunks);
     tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {
