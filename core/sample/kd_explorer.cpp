@@ -59,6 +59,23 @@ Box KdExplorer::cell_box(const Cell& c) const {
   return b;
 }
 
+void KdExplorer::cell_centres(const Cell* cells, int count, double* const* centre) const {
+  for (int i = 0; i < domain_.dim; ++i) {
+    // cell_coordinate, unrolled as in LevelTester::test: the same lo + k*h for both faces.
+    const int s = splits_before(depth_, i, domain_.dim);
+    const uint64_t cells_on_axis = uint64_t{1} << s;
+    const double lo = domain_.lo[i], hi = domain_.hi[i];
+    const double h = std::ldexp(hi - lo, -s);
+    double* out = centre[i];
+    for (int b = 0; b < count; ++b) {
+      const uint64_t k = cells[b].index[i];
+      const double face_lo = lo + static_cast<double>(k) * h;
+      const double face_hi = k + 1 >= cells_on_axis ? hi : lo + static_cast<double>(k + 1) * h;
+      out[b] = 0.5 * (face_lo + face_hi);
+    }
+  }
+}
+
 double KdExplorer::leaf_diagonal() const {
   double s = 0;
   for (int i = 0; i < domain_.dim; ++i) {

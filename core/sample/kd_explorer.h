@@ -52,6 +52,9 @@ class KdExplorer {
 
   // Geometry of cells at this explorer's depth.
   Box cell_box(const Cell& c) const;
+  // centre[axis][i] = 0.5 (lo + hi) of cell_box(cells[i]) on that axis, bit for bit, for
+  // count cells: the seeds' starting points without a Box (and its ldexp calls) per leaf.
+  void cell_centres(const Cell* cells, int count, double* const* centre) const;
   double leaf_diagonal() const;
   int depth() const { return depth_; }
 

@@ -307,10 +307,7 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
       };
       const size_t begin = blk * leaves_per_block;
       const int count = static_cast<int>(std::min<size_t>(leaves_per_block, ex.leaves.size() - begin));
-      for (int i = 0; i < count; ++i) {
-        Box b = explorer.cell_box(ex.leaves[begin + i]);
-        for (int j = 0; j < n; ++j) w.batch.x[j][i] = 0.5 * (b.lo[j] + b.hi[j]);
-      }
+      explorer.cell_centres(ex.leaves.data() + begin, count, w.batch.xp);
       w.projector->project(count, w.batch.xp, w.batch.tp, w.batch.ok, w.seed_stats);
       // Where generation g's points go: the output's slots for the last, a buffer before it.
       std::size_t out_n = 0;
