@@ -83,14 +83,15 @@ std::string knobs(const SampleOptions& o) {
 }
 
 // Appends, block by block in order, the points each block produces: produce(block, slots)
-// fills up to slots_per_block records (stride floats, plus dim doubles when the set keeps
-// double positions) with ok flags. Blocks write straight into the output at their slots;
-// after each round of blocks the round's points (still in cache) slide down over the
-// failed slots, so when every point converges nothing is copied at all.
+// writes up to slots_per_block records (stride floats, plus dim doubles when the set keeps
+// double positions) contiguously from the block's first slot and returns how many. Blocks
+// write straight into the output at their slots; after each round of blocks the round's
+// blocks slide down, one move each, over the slots earlier blocks left empty, so when every
+// point converges nothing is copied at all, and the calling thread's serial part is a few
+// moves per round, not a pass over every slot.
 struct Slots {
   float* rec;
   double* pos64;  // nullptr unless double positions are kept
-  uint8_t* ok;
 };
 
 template <class Produce>
@@ -105,7 +106,7 @@ void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool k
   size_t total = base;
   out.data.resize((base + blocks * slots_per_block) * stride);  // uninitialised, untouched: free
   if (keep64) out.positions64.resize((base + blocks * slots_per_block) * dim);
-  std::vector<uint8_t> ok(kBlocksPerRound * slots_per_block);
+  std::size_t made[kBlocksPerRound];
   float* rec = out.data.data();
   double* pos = keep64 ? out.positions64.data() : nullptr;
   for (size_t first = 0; first < blocks; first += kBlocksPerRound) {
@@ -113,16 +114,15 @@ void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool k
     const size_t round_slot = base + first * slots_per_block;
     tbb::parallel_for(size_t{0}, count, [&](size_t b) {
       const size_t s0 = round_slot + b * slots_per_block;
-      produce(first + b, Slots{rec + s0 * stride, pos ? pos + s0 * dim : nullptr, ok.data() + b * slots_per_block});
+      made[b] = produce(first + b, Slots{rec + s0 * stride, pos ? pos + s0 * dim : nullptr});
     });
-    for (size_t s = 0; s < count * slots_per_block; ++s) {
-      if (!ok[s]) continue;
-      const size_t src = round_slot + s;
-      if (src != total) {
-        std::memmove(rec + total * stride, rec + src * stride, stride * sizeof(float));
-        if (pos) std::memmove(pos + total * dim, pos + src * dim, dim * sizeof(double));
+    for (size_t b = 0; b < count; ++b) {
+      const size_t src = round_slot + b * slots_per_block;
+      if (src != total && made[b]) {
+        std::memmove(rec + total * stride, rec + src * stride, made[b] * stride * sizeof(float));
+        if (pos) std::memmove(pos + total * dim, pos + src * dim, made[b] * dim * sizeof(double));
       }
-      ++total;
+      total += made[b];
     }
     if (progress) progress(static_cast<double>(first + count) / blocks);
   }
@@ -377,7 +377,7 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
         }
         lap(g + 1);
       }
-      for (std::size_t s = 0; s < slots_per_block; ++s) out.ok[s] = s < out_n; }, [&](double f) {
+      return out_n; }, [&](double f) {
       if (o.progress) o.progress((1.0 + f * (total_work - 1.0)) / total_work, o.refine ? "refine" : "seeds"); });
     // The fused pass's wall time, shared among its stages by the thread time each took.
     const double ms_fused = ms_since(t0);
