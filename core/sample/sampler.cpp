@@ -134,6 +134,7 @@ struct Batch {
   double x[kMaxDim][Projector::kMaxBatch];
   double t[kMaxDim * kMaxDim][Projector::kMaxBatch];
   uint8_t ok[Projector::kMaxBatch];
+  double step[kMaxDim][Projector::kMaxBatch];  // candidate scratch: each lane's signed steps
   double* xp[kMaxDim];
   double* tp[kMaxDim * kMaxDim];
   Batch() {
@@ -151,30 +152,41 @@ struct Batch {
   // The candidates p ± l μ u ± l μ v of `count` parents (records `rec`, `stride` floats
   // apart; double positions `pos64` when kept; lineage ids `ids`), one per orthant, into lanes
   // p * 2^k + q. N, K > 0 fix the dimensions at compile time (unrolled loops); 0 reads n, k.
+  // The random words and signed steps in one pass over all lanes, then the coordinates parent
+  // by parent, both of which the compiler vectorises; each lane's arithmetic is the
+  // per-candidate c = p, c += s_t u_t in tangent order, so the bits are those of a loop over
+  // candidates.
   template <int N, int K>
   void candidates(const float* rec0, const double* pos64, const uint64_t* ids, int count, int n_, int k_, double diag,
                   uint64_t gen_key) {
     const int n = N > 0 ? N : n_, k = K > 0 ? K : k_, orthants = 1 << k;
     const std::size_t stride = static_cast<std::size_t>(n) * (1 + k);
+    const int lanes = count * orthants;
+    for (int t = 0; t < k; t += 2) {
+      const uint32_t word = static_cast<uint32_t>(t / 2);
+      for (int lane = 0; lane < lanes; ++lane) {
+        const uint32_t q = static_cast<uint32_t>(lane & (orthants - 1));
+        const uint64_t bits = CounterRng::bits(gen_key, ids[lane >> k], q, word);
+        for (int h = 0; h < 2 && t + h < k; ++h) {
+          const int gray = static_cast<int>(q ^ (q >> 1));  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
+          const double d = diag * CounterRng::uniform32(bits, h);
+          step[t + h][lane] = ((gray >> (t + h)) & 1) ? -d : d;
+        }
+      }
+    }
+    // A parent's orthants side by side (short loops over q, vectorised across them).
     for (int p = 0; p < count; ++p) {
       const float* rec = rec0 + static_cast<std::size_t>(p) * stride;
-      double base[kMaxDim];
-      for (int j = 0; j < n; ++j) base[j] = pos64 ? pos64[static_cast<std::size_t>(p) * n + j] : rec[j];
-      for (int q = 0; q < orthants; ++q) {
-        const int lane = p * orthants + q;
-        const int gray = q ^ (q >> 1);  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
-        // Built in registers, stored once: the SoA rows are 2 KB apart.
-        double c[kMaxDim];
-        for (int j = 0; j < n; ++j) c[j] = base[j];
-        uint64_t bits = 0;
+      const int first = p * orthants;
+      for (int j = 0; j < n; ++j) {
+        const double b = pos64 ? pos64[static_cast<std::size_t>(p) * n + j] : rec[j];
+        double c[1 << (kMaxDim - 1)];
+        for (int q = 0; q < orthants; ++q) c[q] = b;
         for (int t = 0; t < k; ++t) {
-          if (t % 2 == 0) bits = CounterRng::bits(gen_key, ids[p], static_cast<uint32_t>(q), static_cast<uint32_t>(t / 2));
-          const double mu = CounterRng::uniform32(bits, t % 2);
-          const double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
-          const float* u = rec + n * (1 + t);
-          for (int j = 0; j < n; ++j) c[j] += s * u[j];
+          const double u = rec[n * (1 + t) + j];
+          for (int q = 0; q < orthants; ++q) c[q] += step[t][first + q] * u;
         }
-        for (int j = 0; j < n; ++j) x[j][lane] = c[j];
+        for (int q = 0; q < orthants; ++q) x[j][first + q] = c[q];
       }
     }
   }
