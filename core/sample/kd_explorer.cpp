@@ -103,8 +103,12 @@ class LevelTester {
       const uint64_t cells_on_axis = uint64_t{1} << s;
       const double lo = domain_.lo[i], hi = domain_.hi[i];
       const double h = std::ldexp(hi - lo, -s);
+      // The axis's indices gathered first (cells are 24 bytes apart), so that the faces are
+      // computed in a loop the compiler vectorises.
+      uint32_t index[B];
+      for (int b = 0; b < count; ++b) index[b] = cells[b].index[i];
       for (int b = 0; b < count; ++b) {
-        const uint64_t k = cells[b].index[i];
+        const uint64_t k = index[b];
         lo_[i][b] = lo + static_cast<double>(k) * h;
         hi_[i][b] = k + 1 >= cells_on_axis ? hi : lo + static_cast<double>(k + 1) * h;
       }
@@ -116,8 +120,8 @@ class LevelTester {
     for (int k = 0; k < m_; ++k) olo[k] = out_lo_[k], ohi[k] = out_hi_[k];
     eval_.eval(count, lo_ptr, hi_ptr, olo, ohi);
     for (int b = 0; b < count; ++b) survive[b] = 1;
-    for (int k = 0; k < m_; ++k)
-      for (int b = 0; b < count; ++b) survive[b] &= static_cast<uint8_t>(out_lo_[k][b] <= 0.0 && 0.0 <= out_hi_[k][b]);
+    for (int k = 0; k < m_; ++k)  // & rather than &&: no branch, so the loop vectorises
+      for (int b = 0; b < count; ++b) survive[b] &= static_cast<uint8_t>((out_lo_[k][b] <= 0.0) & (0.0 <= out_hi_[k][b]));
   }
 
   static constexpr int kMaxOutputs = kMaxDim;
