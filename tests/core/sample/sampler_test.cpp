@@ -396,5 +396,37 @@ TEST(Sampler, ClampsAbsurdThreadCounts) {
   EXPECT_EQ(a.data, sample(F, Box::cube(4, -2, 2), opts(12, 1, 1)).data);
 }
 
+// FNV-1a over the bytes of a point set's arrays.
+template <class V>
+uint64_t digest(const V& v) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  const auto* p = reinterpret_cast<const unsigned char*>(v.data());
+  for (size_t i = 0; i < v.size() * sizeof(v[0]); ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h;
+}
+
+// The sample's bits, pinned: the images and the tests downstream depend on them, so a change
+// of arithmetic or order anywhere in exploration, seeding or refinement (a faster kernel, a
+// different batch layout) must show here, and be made on purpose. Polynomial presets only:
+// their arithmetic is IEEE operations throughout, the same on every x86-64 vector width.
+TEST(Sampler, PointsArePinnedBitForBit) {
+  const Tape a = compile_map(find_preset("a")->map), b = compile_map(find_preset("b")->map);
+  // What `surf4 sample --preset a --depth 16` writes (float positions feed the refinement).
+  SampleOptions o = opts(16, 2, 2);
+  o.double_positions = false;
+  const PointSet pa = sample(a, Box::cube(4, -2, 2), o);
+  EXPECT_EQ(pa.size(), 16u * 2096u);
+  EXPECT_EQ(digest(pa.data), 4122081011492082421ull);
+  // Double positions (what `surf4 profile` asks for) refine from the unrounded points.
+  const PointSet pd = sample(a, Box::cube(4, -2, 2), opts(16, 2, 1));
+  EXPECT_EQ(digest(pd.data), 12327157954603562968ull);
+  EXPECT_EQ(digest(pd.positions64), 3476731463532286183ull);
+  // --refine-keep: parents before their candidates.
+  SampleOptions keep = opts(14, 2, 1);
+  keep.refine_keep = true;
+  keep.double_positions = false;
+  EXPECT_EQ(digest(sample(b, Box::cube(4, -2, 2), keep).data), 1569547778141855420ull);
+}
+
 }  // namespace
 }  // namespace surf4
