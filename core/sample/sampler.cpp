@@ -365,6 +365,21 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
           if (n == 4 && k == 2) w.batch.candidates<4, 2>(prec, ppos, pid, m, n, k, diag, gen_keys[g]);
           else w.batch.candidates<0, 0>(prec, ppos, pid, m, n, k, diag, gen_keys[g]);
           w.projector->project(m * orthants, w.batch.xp, w.batch.tp, w.batch.ok, w.refine_stats);
+          if (g + 1 == o.refine && !o.refine_keep) {
+            // The last generation, the common case: converged lanes in lane order (parent
+            // order, then orthant order) straight to the output's next slots.
+            float* dst = out.rec + out_n * stride;
+            double* dpos = out.pos64 ? out.pos64 + out_n * n : nullptr;
+            std::size_t stored = 0;
+            for (int lane = 0; lane < m * orthants; ++lane) {
+              if (!w.batch.ok[lane]) continue;
+              w.batch.store(lane, n, k, dst + stored * stride, dpos ? dpos + stored * n : nullptr);
+              ++stored;
+            }
+            out_n += stored;
+            w.made[g + 1] += stored;
+            continue;
+          }
           for (int p = 0; p < m; ++p) {
             const uint64_t child0 = pid[p] * static_cast<uint64_t>(per_parent);
             float* rec;
