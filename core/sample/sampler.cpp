@@ -380,6 +380,24 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
             w.made[g + 1] += stored;
             continue;
           }
+          if (!o.refine_keep) {
+            // A generation before the last: into the worker's buffer, with lineage ids.
+            Generation& G = w.gen[(g + 1) % 2];
+            if (G.rec.size() < inner * stride) {
+              G.rec.resize(inner * stride);
+              G.ids.resize(inner);
+              if (keep64) G.pos64.resize(inner * n);
+            }
+            const std::size_t before = G.size;
+            for (int lane = 0; lane < m * orthants; ++lane) {
+              if (!w.batch.ok[lane]) continue;
+              w.batch.store(lane, n, k, G.rec.data() + G.size * stride, keep64 ? G.pos64.data() + G.size * n : nullptr);
+              G.ids[G.size] = pid[lane >> k] * static_cast<uint64_t>(per_parent) + static_cast<uint64_t>(lane & (orthants - 1));
+              ++G.size;
+            }
+            w.made[g + 1] += G.size - before;
+            continue;
+          }
           for (int p = 0; p < m; ++p) {
             const uint64_t child0 = pid[p] * static_cast<uint64_t>(per_parent);
             float* rec;
