@@ -6,10 +6,12 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/eval/interval_evaluator.h"
 #include "core/eval/interval_jacobian_evaluator.h"
@@ -22,6 +24,17 @@ namespace {
 int splits_before(int level, int axis, int n) { return level > axis ? (level - axis + n - 1) / n : 0; }
 
 constexpr int kParentsPerChunk = BatchIntervalEvaluator::kMaxBatch / 2;
+
+// Room for `need` cells in a level buffer whose old contents are dead. Past a few pages the
+// buffer jumps to a huge-page block (BulkAllocator) of twice the need: as malloc's 4 KiB pages,
+// the growing levels of preset a took ~1,400 fresh-page faults, ~14 ms of a one-shot sample.
+void reserve_level(std::vector<Cell, BulkAllocator<Cell>>& v, size_t need) {
+  if (v.capacity() >= need) return;
+  constexpr size_t kSmall = (size_t{64} << 10) / sizeof(Cell);
+  constexpr size_t kHuge = (BulkAllocator<Cell>::kHugePage + sizeof(Cell) - 1) / sizeof(Cell);
+  v.clear();
+  v.reserve(need <= kSmall ? need : std::max(2 * need, kHuge));
+}
 
 }  // namespace
 
@@ -44,6 +57,23 @@ Box KdExplorer::cell_box(const Cell& c) const {
     b.hi[i] = cell_coordinate(domain_, i, c.index[i] + 1, s);
   }
   return b;
+}
+
+void KdExplorer::cell_centres(const Cell* cells, int count, double* const* centre) const {
+  for (int i = 0; i < domain_.dim; ++i) {
+    // cell_coordinate, unrolled as in LevelTester::test: the same lo + k*h for both faces.
+    const int s = splits_before(depth_, i, domain_.dim);
+    const uint64_t cells_on_axis = uint64_t{1} << s;
+    const double lo = domain_.lo[i], hi = domain_.hi[i];
+    const double h = std::ldexp(hi - lo, -s);
+    double* out = centre[i];
+    for (int b = 0; b < count; ++b) {
+      const uint64_t k = cells[b].index[i];
+      const double face_lo = lo + static_cast<double>(k) * h;
+      const double face_hi = k + 1 >= cells_on_axis ? hi : lo + static_cast<double>(k + 1) * h;
+      out[b] = 0.5 * (face_lo + face_hi);
+    }
+  }
 }
 
 double KdExplorer::leaf_diagonal() const {
@@ -73,8 +103,12 @@ class LevelTester {
       const uint64_t cells_on_axis = uint64_t{1} << s;
       const double lo = domain_.lo[i], hi = domain_.hi[i];
       const double h = std::ldexp(hi - lo, -s);
+      // The axis's indices gathered first (cells are 24 bytes apart), so that the faces are
+      // computed in a loop the compiler vectorises.
+      uint32_t index[B];
+      for (int b = 0; b < count; ++b) index[b] = cells[b].index[i];
       for (int b = 0; b < count; ++b) {
-        const uint64_t k = cells[b].index[i];
+        const uint64_t k = index[b];
         lo_[i][b] = lo + static_cast<double>(k) * h;
         hi_[i][b] = k + 1 >= cells_on_axis ? hi : lo + static_cast<double>(k + 1) * h;
       }
@@ -86,8 +120,8 @@ class LevelTester {
     for (int k = 0; k < m_; ++k) olo[k] = out_lo_[k], ohi[k] = out_hi_[k];
     eval_.eval(count, lo_ptr, hi_ptr, olo, ohi);
     for (int b = 0; b < count; ++b) survive[b] = 1;
-    for (int k = 0; k < m_; ++k)
-      for (int b = 0; b < count; ++b) survive[b] &= static_cast<uint8_t>(out_lo_[k][b] <= 0.0 && 0.0 <= out_hi_[k][b]);
+    for (int k = 0; k < m_; ++k)  // & rather than &&: no branch, so the loop vectorises
+      for (int b = 0; b < count; ++b) survive[b] &= static_cast<uint8_t>((out_lo_[k][b] <= 0.0) & (0.0 <= out_hi_[k][b]));
   }
 
   static constexpr int kMaxOutputs = kMaxDim;
@@ -147,6 +181,7 @@ ExploreResult KdExplorer::run(bool certify, const std::function<void(double)>& p
     const int axis = level % n;
     const size_t parents = level_cells.size();
     const size_t chunks = (parents + kParentsPerChunk - 1) / kParentsPerChunk;
+    reserve_level(next, 2 * parents);
     next.resize(2 * parents);
     std::vector<size_t> kept(chunks);
     tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {

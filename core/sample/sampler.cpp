@@ -83,14 +83,15 @@ std::string knobs(const SampleOptions& o) {
 }
 
 // Appends, block by block in order, the points each block produces: produce(block, slots)
-// fills up to slots_per_block records (stride floats, plus dim doubles when the set keeps
-// double positions) with ok flags. Blocks write straight into the output at their slots;
-// after each round of blocks the round's points (still in cache) slide down over the
-// failed slots, so when every point converges nothing is copied at all.
+// writes up to slots_per_block records (stride floats, plus dim doubles when the set keeps
+// double positions) contiguously from the block's first slot and returns how many. Blocks
+// write straight into the output at their slots; after each round of blocks the round's
+// blocks slide down, one move each, over the slots earlier blocks left empty, so when every
+// point converges nothing is copied at all, and the calling thread's serial part is a few
+// moves per round, not a pass over every slot.
 struct Slots {
   float* rec;
   double* pos64;  // nullptr unless double positions are kept
-  uint8_t* ok;
 };
 
 template <class Produce>
@@ -105,7 +106,7 @@ void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool k
   size_t total = base;
   out.data.resize((base + blocks * slots_per_block) * stride);  // uninitialised, untouched: free
   if (keep64) out.positions64.resize((base + blocks * slots_per_block) * dim);
-  std::vector<uint8_t> ok(kBlocksPerRound * slots_per_block);
+  std::size_t made[kBlocksPerRound];
   float* rec = out.data.data();
   double* pos = keep64 ? out.positions64.data() : nullptr;
   for (size_t first = 0; first < blocks; first += kBlocksPerRound) {
@@ -113,16 +114,15 @@ void generate_in_order(size_t blocks, int slots_per_block, PointSet& out, bool k
     const size_t round_slot = base + first * slots_per_block;
     tbb::parallel_for(size_t{0}, count, [&](size_t b) {
       const size_t s0 = round_slot + b * slots_per_block;
-      produce(first + b, Slots{rec + s0 * stride, pos ? pos + s0 * dim : nullptr, ok.data() + b * slots_per_block});
+      made[b] = produce(first + b, Slots{rec + s0 * stride, pos ? pos + s0 * dim : nullptr});
     });
-    for (size_t s = 0; s < count * slots_per_block; ++s) {
-      if (!ok[s]) continue;
-      const size_t src = round_slot + s;
-      if (src != total) {
-        std::memmove(rec + total * stride, rec + src * stride, stride * sizeof(float));
-        if (pos) std::memmove(pos + total * dim, pos + src * dim, dim * sizeof(double));
+    for (size_t b = 0; b < count; ++b) {
+      const size_t src = round_slot + b * slots_per_block;
+      if (src != total && made[b]) {
+        std::memmove(rec + total * stride, rec + src * stride, made[b] * stride * sizeof(float));
+        if (pos) std::memmove(pos + total * dim, pos + src * dim, made[b] * dim * sizeof(double));
       }
-      ++total;
+      total += made[b];
     }
     if (progress) progress(static_cast<double>(first + count) / blocks);
   }
@@ -134,6 +134,7 @@ struct Batch {
   double x[kMaxDim][Projector::kMaxBatch];
   double t[kMaxDim * kMaxDim][Projector::kMaxBatch];
   uint8_t ok[Projector::kMaxBatch];
+  double step[kMaxDim][Projector::kMaxBatch];  // candidate scratch: each lane's signed steps
   double* xp[kMaxDim];
   double* tp[kMaxDim * kMaxDim];
   Batch() {
@@ -151,30 +152,41 @@ struct Batch {
   // The candidates p ± l μ u ± l μ v of `count` parents (records `rec`, `stride` floats
   // apart; double positions `pos64` when kept; lineage ids `ids`), one per orthant, into lanes
   // p * 2^k + q. N, K > 0 fix the dimensions at compile time (unrolled loops); 0 reads n, k.
+  // The random words and signed steps in one pass over all lanes, then the coordinates parent
+  // by parent, both of which the compiler vectorises; each lane's arithmetic is the
+  // per-candidate c = p, c += s_t u_t in tangent order, so the bits are those of a loop over
+  // candidates.
   template <int N, int K>
   void candidates(const float* rec0, const double* pos64, const uint64_t* ids, int count, int n_, int k_, double diag,
                   uint64_t gen_key) {
     const int n = N > 0 ? N : n_, k = K > 0 ? K : k_, orthants = 1 << k;
     const std::size_t stride = static_cast<std::size_t>(n) * (1 + k);
+    const int lanes = count * orthants;
+    for (int t = 0; t < k; t += 2) {
+      const uint32_t word = static_cast<uint32_t>(t / 2);
+      for (int lane = 0; lane < lanes; ++lane) {
+        const uint32_t q = static_cast<uint32_t>(lane & (orthants - 1));
+        const uint64_t bits = CounterRng::bits(gen_key, ids[lane >> k], q, word);
+        for (int h = 0; h < 2 && t + h < k; ++h) {
+          const int gray = static_cast<int>(q ^ (q >> 1));  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
+          const double d = diag * CounterRng::uniform32(bits, h);
+          step[t + h][lane] = ((gray >> (t + h)) & 1) ? -d : d;
+        }
+      }
+    }
+    // A parent's orthants side by side (short loops over q, vectorised across them).
     for (int p = 0; p < count; ++p) {
       const float* rec = rec0 + static_cast<std::size_t>(p) * stride;
-      double base[kMaxDim];
-      for (int j = 0; j < n; ++j) base[j] = pos64 ? pos64[static_cast<std::size_t>(p) * n + j] : rec[j];
-      for (int q = 0; q < orthants; ++q) {
-        const int lane = p * orthants + q;
-        const int gray = q ^ (q >> 1);  // orthant order (+,+) (-,+) (-,-) (+,-) as the paper
-        // Built in registers, stored once: the SoA rows are 2 KB apart.
-        double c[kMaxDim];
-        for (int j = 0; j < n; ++j) c[j] = base[j];
-        uint64_t bits = 0;
+      const int first = p * orthants;
+      for (int j = 0; j < n; ++j) {
+        const double b = pos64 ? pos64[static_cast<std::size_t>(p) * n + j] : rec[j];
+        double c[1 << (kMaxDim - 1)];
+        for (int q = 0; q < orthants; ++q) c[q] = b;
         for (int t = 0; t < k; ++t) {
-          if (t % 2 == 0) bits = CounterRng::bits(gen_key, ids[p], static_cast<uint32_t>(q), static_cast<uint32_t>(t / 2));
-          const double mu = CounterRng::uniform32(bits, t % 2);
-          const double s = ((gray >> t) & 1) ? -diag * mu : diag * mu;
-          const float* u = rec + n * (1 + t);
-          for (int j = 0; j < n; ++j) c[j] += s * u[j];
+          const double u = rec[n * (1 + t) + j];
+          for (int q = 0; q < orthants; ++q) c[q] += step[t][first + q] * u;
         }
-        for (int j = 0; j < n; ++j) x[j][lane] = c[j];
+        for (int q = 0; q < orthants; ++q) x[j][first + q] = c[q];
       }
     }
   }
@@ -307,10 +319,7 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
       };
       const size_t begin = blk * leaves_per_block;
       const int count = static_cast<int>(std::min<size_t>(leaves_per_block, ex.leaves.size() - begin));
-      for (int i = 0; i < count; ++i) {
-        Box b = explorer.cell_box(ex.leaves[begin + i]);
-        for (int j = 0; j < n; ++j) w.batch.x[j][i] = 0.5 * (b.lo[j] + b.hi[j]);
-      }
+      explorer.cell_centres(ex.leaves.data() + begin, count, w.batch.xp);
       w.projector->project(count, w.batch.xp, w.batch.tp, w.batch.ok, w.seed_stats);
       // Where generation g's points go: the output's slots for the last, a buffer before it.
       std::size_t out_n = 0;
@@ -356,6 +365,39 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
           if (n == 4 && k == 2) w.batch.candidates<4, 2>(prec, ppos, pid, m, n, k, diag, gen_keys[g]);
           else w.batch.candidates<0, 0>(prec, ppos, pid, m, n, k, diag, gen_keys[g]);
           w.projector->project(m * orthants, w.batch.xp, w.batch.tp, w.batch.ok, w.refine_stats);
+          if (g + 1 == o.refine && !o.refine_keep) {
+            // The last generation, the common case: converged lanes in lane order (parent
+            // order, then orthant order) straight to the output's next slots.
+            float* dst = out.rec + out_n * stride;
+            double* dpos = out.pos64 ? out.pos64 + out_n * n : nullptr;
+            std::size_t stored = 0;
+            for (int lane = 0; lane < m * orthants; ++lane) {
+              if (!w.batch.ok[lane]) continue;
+              w.batch.store(lane, n, k, dst + stored * stride, dpos ? dpos + stored * n : nullptr);
+              ++stored;
+            }
+            out_n += stored;
+            w.made[g + 1] += stored;
+            continue;
+          }
+          if (!o.refine_keep) {
+            // A generation before the last: into the worker's buffer, with lineage ids.
+            Generation& G = w.gen[(g + 1) % 2];
+            if (G.rec.size() < inner * stride) {
+              G.rec.resize(inner * stride);
+              G.ids.resize(inner);
+              if (keep64) G.pos64.resize(inner * n);
+            }
+            const std::size_t before = G.size;
+            for (int lane = 0; lane < m * orthants; ++lane) {
+              if (!w.batch.ok[lane]) continue;
+              w.batch.store(lane, n, k, G.rec.data() + G.size * stride, keep64 ? G.pos64.data() + G.size * n : nullptr);
+              G.ids[G.size] = pid[lane >> k] * static_cast<uint64_t>(per_parent) + static_cast<uint64_t>(lane & (orthants - 1));
+              ++G.size;
+            }
+            w.made[g + 1] += G.size - before;
+            continue;
+          }
           for (int p = 0; p < m; ++p) {
             const uint64_t child0 = pid[p] * static_cast<uint64_t>(per_parent);
             float* rec;
@@ -380,7 +422,7 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
         }
         lap(g + 1);
       }
-      for (std::size_t s = 0; s < slots_per_block; ++s) out.ok[s] = s < out_n; }, [&](double f) {
+      return out_n; }, [&](double f) {
       if (o.progress) o.progress((1.0 + f * (total_work - 1.0)) / total_work, o.refine ? "refine" : "seeds"); });
     // The fused pass's wall time, shared among its stages by the thread time each took.
     const double ms_fused = ms_since(t0);
