@@ -101,6 +101,7 @@ void run_render(const RenderArgs& a) {
     j.add("seeds", static_cast<double>(st.seeds));
     j.add("points", static_cast<double>(point_count));
     j.add("drawn", static_cast<double>(rt.drawn));
+    if (rt.lod_points) j.add("lod_points", static_cast<double>(rt.lod_points));
     j.add("ms_explore", st.ms_explore);
     j.add("ms_seed", st.ms_seed);
     j.add("ms_refine", st.ms_refine);
@@ -108,13 +109,14 @@ void run_render(const RenderArgs& a) {
     j.add("ms_transfer", rt.ms_transfer);
     j.add("ms_boundary", rt.ms_boundary);
     j.add("ms_view", rt.ms_view);
+    j.add("ms_lod", rt.ms_lod);
     j.add("ms_surfel", rt.ms_surfel);
     j.add("ms_render", rt.ms_render);
     j.add("ms_setup", ms_setup);
     j.add("ms_auto_view", ms_auto_view);
     // What the render pipeline spent outside its timed stages (the image's allocation, the
     // resolve to 8 bits), and the sampler outside its own clock.
-    j.add("ms_other", std::max(0.0, ms_pipeline - (rt.ms_transfer + rt.ms_boundary + rt.ms_view + rt.ms_surfel +
+    j.add("ms_other", std::max(0.0, ms_pipeline - (rt.ms_transfer + rt.ms_boundary + rt.ms_view + rt.ms_lod + rt.ms_surfel +
                                                    rt.ms_render)) +
                           std::max(0.0, ms_points - (points_sampled ? st.ms_sample : ms_points)));
     j.add("ms_load", ms_load);

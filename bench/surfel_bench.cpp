@@ -1,12 +1,21 @@
 // Surfel splatting (docs/DESIGN.md §5, "Surfels"): image quality and frame time.
 //   surfel_bench quality [--presets a,b,..] [--sizes 256,1024,2048] [--scale S] [--png DIR] [--cache DIR]
+//                        [--cell PX] [--footprint F]
 //     every preset at its `surf4 demo` view and default sampling (depth 28, 2 refinements),
-//     point+over (the paper's splat) against surfel+mean: hole fraction and speckle
-//     (tests/support/image_metrics.h) per image size, as a Markdown table; the last column counts
-//     only the surfel+mean holes where a render at 4× the size covers the pixel (up to 512²).
-//   surfel_bench speed [--frames N] [--cache DIR]
+//     point+over (the paper's splat) against surfel+mean with every point ("full") and with the
+//     level of detail (the render default, core/render/surfel_lod.h; --cell and --footprint
+//     override its constants): hole fraction and speckle (tests/support/image_metrics.h) per
+//     image size, the points the level of detail keeps, how far its image is from the full one
+//     (mean |Δ| in grey levels over the interior) and its sharpness relative to the full one
+//     (mean gradient magnitude over the interior, ratio: below 1 is blurrier), as a Markdown
+//     table; the last column counts only the level of detail's holes where a render at 4× the
+//     size covers the pixel (up to 512²).
+//   surfel_bench speed [--frames N] [--cache DIR] [--cell PX] [--footprint F]
 //     preset a (1.72 M points) at 1024² and 2048², 2 threads: min and median ms per warm frame of
-//     point+over, surfel+mean, surfel+over, alternating A/B rounds.
+//     point+over, surfel+mean of every point, and surfel+mean of the level of detail's points
+//     (as `surf4 render` draws it: thinned once per image size, outside the timed frames;
+//     thinning's own cost and the kept set's radius estimate are printed once), alternating
+//     A/B rounds.
 //   surfel_bench estimate [--runs N] [--cache DIR] [--dump FILE]
 //     the radius and weight estimate alone (surfel_inputs) on preset a: every run's wall and CPU
 //     ms, then the median; --dump writes the radii then the weights as raw floats (to compare
@@ -27,6 +36,7 @@
 #include "core/sample/sampler.h"
 #include "gl/renderer_factory.h"
 #include "core/render/surfel.h"
+#include "core/render/surfel_lod.h"
 #include "pipeline/scene_render.h"
 #include "core/scene/preset_looks.h"
 #include "tests/support/image_metrics.h"
@@ -76,6 +86,33 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Grey level (0.299 R + 0.587 G + 0.114 B) of an RGBA8 pixel.
+double grey(const Image& im, std::size_t p) {
+  return 0.299 * im.rgba8[4 * p] + 0.587 * im.rgba8[4 * p + 1] + 0.114 * im.rgba8[4 * p + 2];
+}
+
+// Mean |a − b| in grey levels and the ratio of their mean gradient magnitudes (central
+// differences), over the interior of b (metrics' mask).
+std::pair<double, double> compare_to(const Image& a, const Image& b) {
+  const int w = b.width, h = b.height;
+  const std::vector<uint8_t> in = metrics::interior_mask(metrics::covered_mask(b), w, h);
+  double diff = 0, ga = 0, gb = 0;
+  std::size_t count = 0;
+  for (int y = 1; y + 1 < h; ++y)
+    for (int x = 1; x + 1 < w; ++x) {
+      const std::size_t p = std::size_t(y) * w + x;
+      if (!in[p]) continue;
+      ++count;
+      diff += std::abs(grey(a, p) - grey(b, p));
+      auto grad = [&](const Image& im) {
+        const double gx = grey(im, p + 1) - grey(im, p - 1), gy = grey(im, p + w) - grey(im, p - w);
+        return std::sqrt(gx * gx + gy * gy);
+      };
+      ga += grad(a), gb += grad(b);
+    }
+  return {count ? diff / double(count) : 0.0, gb > 0 ? ga / gb : 1.0};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -85,6 +122,7 @@ int main(int argc, char** argv) {
   float scale = kDefaultSurfelScale;
   std::string png, cache;
   int frames = 15, runs = 7;
+  double cell = 0, footprint = kLodFootprint, per_cell = kLodPointsPerCell;
   std::string dump;
   for (int i = 2; i < argc; ++i) {
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -98,13 +136,27 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--frames")) frames = std::stoi(next());
     else if (!std::strcmp(argv[i], "--runs")) runs = std::max(1, std::stoi(next()));
     else if (!std::strcmp(argv[i], "--dump")) dump = next();
+    else if (!std::strcmp(argv[i], "--cell")) cell = std::stod(next());
+    else if (!std::strcmp(argv[i], "--footprint")) footprint = std::stod(next());
+    else if (!std::strcmp(argv[i], "--per-cell")) per_cell = std::stod(next());
   }
   if (presets.empty())
     for (const PresetLook& l : preset_looks()) presets.emplace_back(l.preset);
 
+  // The level of detail's cell side: --cell pixels, or lod_cell_side's (with --per-cell).
+  auto cell_side = [&](const SplatPoints& points, const View& view) {
+    return cell > 0 ? cell * world_per_pixel(view) : lod_cell_side(points, world_per_pixel(view), per_cell);
+  };
+  auto lod_text = [&] {
+    char t[96];
+    if (cell > 0) std::snprintf(t, sizeof t, "cells of %.3g px, footprint %.3g", cell, footprint);
+    else std::snprintf(t, sizeof t, "cells of %.3g points on average, footprint %.3g", per_cell, footprint);
+    return std::string(t);
+  };
   if (command == "quality") {
-    std::printf("| preset | points | size | point+over holes %% | speckle | surfel+mean holes %% | speckle | ms/frame | surfel+over holes %% | speckle | surfel+mean holes %% under S |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("level of detail: %s\n\n", lod_text().c_str());
+    std::printf("| preset | points | size | point+over holes %% | speckle | full surfel+mean holes %% | speckle | ms/frame | LOD cell px | LOD points | LOD holes %% | speckle | ms/frame | mean abs diff | sharpness | LOD holes %% under S |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const std::string& name : presets) {
       const PresetLook* look = find_preset_look(name);
       if (!look) continue;
@@ -115,7 +167,8 @@ int main(int argc, char** argv) {
       const auto renderer = make_renderer(Backend::Raster, GlContextKind::OSMesa, 0);
       for (int size : sizes) {
         const Scene s = look_scene(*look, size);
-        const FrameUniforms u = prep.uniforms(scene_view(s, ps));
+        const View view = scene_view(s, ps);
+        const FrameUniforms u = prep.uniforms(view);
         // The scene's settings are the defaults (surfel + mean): each column sets its own.
         SplatSettings point = prep.settings;
         point.splat = SplatMode::Point;
@@ -126,32 +179,39 @@ int main(int argc, char** argv) {
         surfel.surfel_scale = scale;
         const Image a = renderer->render(prep.points, u, point);
         Image b = renderer->render(prep.points, u, surfel);  // first: estimates the radii
-        const auto t0 = std::chrono::steady_clock::now();
+        auto t0 = std::chrono::steady_clock::now();
         renderer->render_into(prep.points, u, surfel, b);
         const double ms = ms_since(t0);
-        SplatSettings surfel_over = surfel;
-        surfel_over.composite = Composite::Over;
-        const Image c = renderer->render(prep.points, u, surfel_over);
+        const double side = cell_side(prep.points, view);
+        const SplatPoints lod = thin_surfels(prep.points, side, footprint);
+        Image c = renderer->render(lod, u, surfel);
+        t0 = std::chrono::steady_clock::now();
+        renderer->render_into(lod, u, surfel, c);
+        const double ms_lod = ms_since(t0);
         const metrics::Quality qa = metrics::quality(a), qb = metrics::quality(b), qc = metrics::quality(c);
-        // The surfel + mean holes where a render at 4× the size shows S (metrics::holes_under_surface:
-        // the others are true gaps of the picture that the metric's closing fills); up to 512².
+        const auto [diff, sharp] = compare_to(c, b);
+        // The level of detail's holes where a render at 4× the size shows S
+        // (metrics::holes_under_surface: the others are true gaps of the picture that the
+        // metric's closing fills); up to 512².
         char under[32] = "—";
-        if (qb.holes && size <= 512) {
+        if (qc.holes && size <= 512) {
           const Scene s4 = look_scene(*look, 4 * size);
-          const Image fine = renderer->render(prep.points, prep.uniforms(scene_view(s4, ps)), surfel);
+          const View v4 = scene_view(s4, ps);
+          const SplatPoints lod4 = thin_surfels(prep.points, cell_side(prep.points, v4), footprint);
+          const Image fine = renderer->render(lod4, prep.uniforms(v4), surfel);
           std::snprintf(under, sizeof under, "%.4f",
-                        100.0 * double(metrics::holes_under_surface(b, fine, 4)) / double(qb.interior));
-        } else if (!qb.holes) {
+                        100.0 * double(metrics::holes_under_surface(c, fine, 4)) / double(qc.interior));
+        } else if (!qc.holes) {
           std::snprintf(under, sizeof under, "0");
         }
-        std::printf("| %s | %zu | %d | %.2f | %.2f | %.4f | %.3f | %.1f | %.4f | %.3f | %s |\n", name.c_str(), ps.size(), size,
-                    100 * qa.hole_fraction, qa.speckle, 100 * qb.hole_fraction, qb.speckle, ms, 100 * qc.hole_fraction,
-                    qc.speckle, under);
+        std::printf("| %s | %zu | %d | %.2f | %.2f | %.4f | %.3f | %.1f | %.2f | %zu | %.4f | %.3f | %.1f | %.3f | %.3f | %s |\n",
+                    name.c_str(), ps.size(), size, 100 * qa.hole_fraction, qa.speckle, 100 * qb.hole_fraction, qb.speckle,
+                    ms, side / world_per_pixel(view), lod.count, 100 * qc.hole_fraction, qc.speckle, ms_lod, diff, sharp, under);
         std::fflush(stdout);
         if (!png.empty()) {
           std::filesystem::create_directories(png);
           // Opaque copies for viewing (the metrics read alpha).
-          for (auto [im, tag] : {std::pair<const Image*, const char*>{&a, "point"}, {&b, "surfel"}, {&c, "surfel-over"}}) {
+          for (auto [im, tag] : {std::pair<const Image*, const char*>{&a, "point"}, {&b, "surfel"}, {&c, "lod"}}) {
             Image v = *im;
             for (std::size_t p = 0; p < v.pixels(); ++p) v.rgba8[4 * p + 3] = 255;
             write_image(v, png + "/" + name + "-" + std::to_string(size) + "-" + tag + ".png");
@@ -175,52 +235,68 @@ int main(int argc, char** argv) {
     const PointSet ps = preset_points("a", cache);
     const PresetLook& look = *find_preset_look("a");
     PreparedScene prep = prepare_scene(look_scene(look, 1024), ps, surface_of("a"), Image::Format::RGBA8);
-    const auto renderer = make_renderer(Backend::Raster, GlContextKind::OSMesa, 2);
-    std::printf("Preset a (%.2f M points), %s, A/B rounds alternating, %d frames each:\n\n", ps.size() / 1e6,
-                renderer->description().c_str(), frames);
-    std::printf("| size | splat | composite | min ms | median ms | median CPU ms |\n|---|---|---|---|---|---|\n");
+    // One renderer per variant: a renderer keeps the radii and weights of one point set only.
+    std::unique_ptr<Renderer> renderers[3];
+    for (auto& r : renderers) r = make_renderer(Backend::Raster, GlContextKind::OSMesa, 2);
+    std::printf("Preset a (%.2f M points), %s, A/B rounds alternating, %d frames each; level of detail: %s:\n\n",
+                ps.size() / 1e6, renderers[0]->description().c_str(), frames, lod_text().c_str());
+    std::printf("| size | points drawn | splat | composite | min ms | median ms | median CPU ms |\n|---|---|---|---|---|---|---|\n");
     struct Variant {
       SplatMode splat;
       Composite composite;
+      bool lod;
     };
-    const Variant variants[] = {{SplatMode::Point, Composite::Over}, {SplatMode::Surfel, Composite::Mean},
-                                {SplatMode::Surfel, Composite::Over}};
+    const Variant variants[] = {{SplatMode::Point, Composite::Over, false},
+                                {SplatMode::Surfel, Composite::Mean, false},
+                                {SplatMode::Surfel, Composite::Mean, true}};
     for (int size : {1024, 2048}) {
-      const FrameUniforms u = prep.uniforms(scene_view(look_scene(look, size), ps));
+      const View view = scene_view(look_scene(look, size), ps);
+      const FrameUniforms u = prep.uniforms(view);
+      // What `surf4 render` draws at this size: the thinned set, made once per image size.
+      auto t0 = std::chrono::steady_clock::now();
+      const double side = cell_side(prep.points, view);
+      const SplatPoints lod = thin_surfels(prep.points, side, footprint);
+      const double ms_thin = ms_since(t0);
       std::vector<std::vector<double>> ms(3), cpu(3);
       Image im[3];
-      for (int v = 0; v < 3; ++v) {
+      double ms_inputs = 0;
+      auto settings = [&](int v) {
         SplatSettings st = prep.settings;
         st.splat = variants[v].splat;
         st.composite = variants[v].composite;
         st.surfel_scale = scale;
-        renderer->render_into(prep.points, u, st, im[v]);  // warm-up (radii estimated once)
+        return st;
+      };
+      for (int v = 0; v < 3; ++v) {
+        SplatStats stats;
+        renderers[v]->render_into(variants[v].lod ? lod : prep.points, u, settings(v), im[v], &stats);  // warm-up
+        if (variants[v].lod) ms_inputs = stats.ms_surfel_inputs;
       }
       for (int f = 0; f < frames; ++f)
         for (int v = 0; v < 3; ++v) {
-          SplatSettings st = prep.settings;
-          st.splat = variants[v].splat;
-          st.composite = variants[v].composite;
-          st.surfel_scale = scale;
           const double c0 = cpu_ms();
-          const auto t0 = std::chrono::steady_clock::now();
-          renderer->render_into(prep.points, u, st, im[v]);
+          t0 = std::chrono::steady_clock::now();
+          renderers[v]->render_into(variants[v].lod ? lod : prep.points, u, settings(v), im[v]);
           ms[v].push_back(ms_since(t0));
           cpu[v].push_back(cpu_ms() - c0);
         }
       for (int v = 0; v < 3; ++v) {
         std::sort(ms[v].begin(), ms[v].end());
         std::sort(cpu[v].begin(), cpu[v].end());
-        std::printf("| %d | %s | %s | %.2f | %.2f | %.2f |\n", size, std::string(splat_name(variants[v].splat)).c_str(),
-                    std::string(composite_name(variants[v].composite)).c_str(), ms[v].front(), ms[v][ms[v].size() / 2],
-                    cpu[v][cpu[v].size() / 2]);
+        std::printf("| %d | %zu | %s | %s%s | %.2f | %.2f | %.2f |\n", size, variants[v].lod ? lod.count : prep.points.count,
+                    std::string(splat_name(variants[v].splat)).c_str(),
+                    std::string(composite_name(variants[v].composite)).c_str(), variants[v].lod ? " (LOD)" : "",
+                    ms[v].front(), ms[v][ms[v].size() / 2], cpu[v][cpu[v].size() / 2]);
       }
+      std::printf("\n%d²: cells of %.2f px; thinning %.1f ms (cell side and selection), the kept set's radii and weights "
+                  "%.1f ms (once per image size)\n\n",
+                  size, side / world_per_pixel(view), ms_thin, ms_inputs);
     }
-    // The one-time radius estimate.
+    // The one-time radius estimate of every point.
     SplatPoints fresh = make_splat_points(ps, {}, {});
     const auto t0 = std::chrono::steady_clock::now();
     const SurfelInputs in = surfel_inputs(fresh);
-    std::printf("\nRadius and weight estimate (surfel_inputs, once per point set, %zu points): %.0f ms\n", in.radius.size(),
+    std::printf("Radius and weight estimate of every point (surfel_inputs, %zu points): %.0f ms\n", in.radius.size(),
                 ms_since(t0));
     return 0;
   }

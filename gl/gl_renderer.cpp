@@ -65,6 +65,7 @@ struct GlRenderer::Impl {
   GLuint program = 0, vao = 0, vbo = 0, colormap = 0, fbo = 0, rbo = 0, radius_vbo = 0;
   bool radius_ready = false;  // radius_vbo holds the uploaded points' radii and weights
   std::vector<float> file_radius;  // the uploaded points' own radii (empty: estimated)
+  std::vector<float> radius_scale;  // their SplatPoints::radius_scale (empty: 1)
   int fbo_width = 0, fbo_height = 0;
   GLenum fbo_format = 0;
   std::size_t uploaded = 0;
@@ -171,6 +172,7 @@ struct GlRenderer::Impl {
     // radii are kept for it.
     radius_ready = false;
     file_radius.assign(P.radius.data(), P.radius.data() + P.radius.size());
+    radius_scale.assign(P.radius_scale.data(), P.radius_scale.data() + P.radius_scale.size());
     const float* planes[gl::kFloatsPerPoint] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data(),
                                                 P.ax.data(), P.ay.data(), P.az.data(), P.aw.data(),
                                                 P.bx.data(), P.by.data(), P.bz.data(), P.bw.data(),
@@ -209,6 +211,10 @@ struct GlRenderer::Impl {
     if (file_radius.size() == uploaded) {
       P.radius.allocate(uploaded);
       std::copy(file_radius.begin(), file_radius.end(), P.radius.data());
+    }
+    if (radius_scale.size() == uploaded) {
+      P.radius_scale.allocate(uploaded);
+      std::copy(radius_scale.begin(), radius_scale.end(), P.radius_scale.data());
     }
     const SurfelInputs in = surfel_inputs(P);
     std::vector<float> pairs(2 * uploaded);

@@ -12,6 +12,7 @@
 #include "core/expr/compile.h"
 #include "core/expr/complex.h"
 #include "core/geom/bulk_allocator.h"
+#include "core/render/surfel_lod.h"
 #include "core/shade/domain_colouring.h"
 #include "core/shade/point_attributes.h"
 
@@ -92,6 +93,14 @@ FrameUniforms PreparedScene::uniforms(const View& view) const {
   return u;
 }
 
+bool apply_surfel_lod(const Scene& s, PreparedScene& prepared, const View& view, RenderTimings* timings) {
+  if (s.splat != SplatMode::Surfel || !s.surfel_lod) return false;
+  const auto t0 = std::chrono::steady_clock::now();
+  prepared.points = thin_surfels(prepared.points, lod_cell_side(prepared.points, world_per_pixel(view)));
+  if (timings) timings->ms_lod = elapsed_ms(t0), timings->lod_points = prepared.points.count;
+  return true;
+}
+
 OverlayRequest overlay_request(const Scene& s, const PreparedScene& prepared) {
   OverlayRequest r;
   r.colorbar = s.colorbar;
@@ -124,7 +133,7 @@ Image render_prepared(const Scene& s, const PointSet& points, PointSet* owned, c
   auto t0 = std::chrono::steady_clock::now();
   const View view = scene_view(s, points);
   const double ms_view = elapsed_ms(t0);
-  const PreparedScene prepared = prepare_scene(s, points, surface, format, &t, owned);
+  PreparedScene prepared = prepare_scene(s, points, surface, format, &t, owned);
   t0 = std::chrono::steady_clock::now();
   const FrameUniforms u = prepared.uniforms(view);
   t.ms_view += ms_view + elapsed_ms(t0);
@@ -132,6 +141,7 @@ Image render_prepared(const Scene& s, const PointSet& points, PointSet* owned, c
     *owned = PointSet{};
     bulk_block_release_cache();  // the freed blocks back to the system, not kept for reuse
   }
+  apply_surfel_lod(s, prepared, view, &t);
 
   const std::unique_ptr<Renderer> renderer = make_renderer(s.backend, gl_context, s.threads);
   SplatStats st;

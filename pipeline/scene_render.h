@@ -35,6 +35,8 @@ struct SceneSurface {
 struct RenderTimings {
   double ms_transfer = 0, ms_boundary = 0, ms_view = 0, ms_render = 0;
   double ms_surfel = 0;  // the surfel radii and weights, estimated inside the render (not in ms_render)
+  double ms_lod = 0;     // thinning the surfels to the image's level of detail (apply_surfel_lod)
+  std::size_t lod_points = 0;  // the points the surfels were thinned to (0: not thinned)
   std::size_t drawn = 0;
   int threads = 0;
   std::vector<OverlayBox> overlays;  // where --colorbar and --axes drew (pipeline/overlay.h)
@@ -60,6 +62,13 @@ struct PreparedScene {
 // empty (make_splat_points), for a caller that needs them no more.
 PreparedScene prepare_scene(const Scene& scene, const PointSet& points, const SceneSurface& surface, Image::Format format,
                             RenderTimings* timings = nullptr, PointSet* consume = nullptr);
+
+// The surfels' level of detail (core/render/surfel_lod.h) for images of `view`'s pixel size: when
+// the scene draws surfels and its surfel_lod is on, the prepared points are replaced by the
+// thinned set (a new SplatPoints, so both backends draw the same). The grid is axis-aligned in
+// R4, so the thinned set serves every rotation at that scale and image size (an animation's
+// frames). Returns whether it thinned. `timings` (if given) receives ms_lod and lod_points.
+bool apply_surfel_lod(const Scene& scene, PreparedScene& prepared, const View& view, RenderTimings* timings = nullptr);
 
 // What the scene's colorbar and axes fields ask draw_overlays for.
 OverlayRequest overlay_request(const Scene& scene, const PreparedScene& prepared);

@@ -43,7 +43,11 @@ inline void orthonormal_frame(const float* a, const float* b, double* v1, double
   }
 }
 
+std::atomic<uint64_t> next_id{1};
+
 }  // namespace
+
+uint64_t next_splat_points_id() { return next_id++; }
 
 SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer,
                               std::span<const float> distance, const Box* keep_inside, PointSet* consume) {
@@ -86,10 +90,9 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
   for (std::size_t b = 0; b < blocks; ++b) block_at[b + 1] += block_at[b];
   const std::size_t m = block_at[blocks];
 
-  static std::atomic<uint64_t> next_id{1};
   SplatPoints s;
   s.count = m;
-  s.id = next_id++;
+  s.id = next_splat_points_id();
   BigArray<float>* planes[12] = {&s.px, &s.py, &s.pz, &s.pw, &s.ax, &s.ay, &s.az, &s.aw, &s.bx, &s.by, &s.bz, &s.bw};
   for (auto* p : planes) p->allocate(m);
   s.t.allocate(m);

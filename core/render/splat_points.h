@@ -24,8 +24,14 @@ struct SplatPoints {
   BigArray<float> d;               // boundary distance D(p); >= 3e38 means none
   BigArray<float> radius;          // the surfel radius (PointSet::radius); empty: unknown, the
                                    // renderers estimate it (core/render/surfel.h)
+  BigArray<float> radius_scale;    // with `radius` empty: each estimated radius is multiplied by
+                                   // this (the level of detail's footprint,
+                                   // core/render/surfel_lod.h); empty: 1
   uint64_t id = 0;                 // unique per make_splat_points: caches derived from it key on it
 };
+
+// A new SplatPoints::id (for a point set made otherwise than by make_splat_points).
+uint64_t next_splat_points_id();
 
 // `points` must be a surface in R4 (dim 4, tangent_dim 2). `transfer` and `distance` hold
 // one value per point or are empty (t = 0, D = none). Throws std::invalid_argument otherwise.

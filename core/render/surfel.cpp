@@ -321,7 +321,8 @@ inline float box_gap2(const CellBox& a, const CellBox& b) {
 
 }  // namespace
 
-void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
+void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, const float* footprint_radius,
+                           const float* footprint_scale) {
   float* density = weight;
   const std::size_t n = P.count;
   const float* pl[4] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data()};
@@ -669,7 +670,9 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight) {
       sc.inv.assign((len + kChunk - 1) / kChunk * kChunk, 0.0f);
       float inv_min = std::numeric_limits<float>::infinity();
       for (uint32_t t = 0; t < len; ++t) {
-        const float sigma = std::min(kDefaultSurfelScale * sc.radius[t], 0.5f * static_cast<float>(h));
+        const uint32_t idx = order[b0 + t].second;
+        const float r = footprint_radius ? footprint_radius[idx] : footprint_scale ? footprint_scale[idx] * sc.radius[t] : sc.radius[t];
+        const float sigma = std::min(kDefaultSurfelScale * r, 0.5f * static_cast<float>(h));
         sc.inv[t] = sigma > 0 ? 1.0f / (sigma * sigma) : 0.0f;
         inv_min = std::min(inv_min, sc.inv[t]);
       }
@@ -739,7 +742,9 @@ SurfelInputs surfel_inputs(const SplatPoints& P) {
   SurfelInputs in;
   in.radius.resize(n);
   in.weight.resize(n);
-  estimate_surfel_radii(P, in.radius.data(), in.weight.data());
+  const bool scaled = P.radius.empty() && P.radius_scale.size() == n;
+  estimate_surfel_radii(P, in.radius.data(), in.weight.data(), P.radius.empty() ? nullptr : P.radius.data(),
+                        scaled ? P.radius_scale.data() : nullptr);
   // Weights 1/D normalised to a mean of 1. The point itself counts, so D >= the profile's peak
   // (about 1 - e^-2); a D
   // below that (the neighbour search found no cell for a sparse, lattice-like sample, such as
@@ -755,6 +760,8 @@ SurfelInputs surfel_inputs(const SplatPoints& P) {
   const double to_mean = sum > 0 ? double(n) / sum : 1.0;
   for (std::size_t i = 0; i < n; ++i) in.weight[i] = static_cast<float>(in.weight[i] * to_mean);
   if (!P.radius.empty()) std::copy(P.radius.data(), P.radius.data() + n, in.radius.begin());
+  else if (scaled)
+    for (std::size_t i = 0; i < n; ++i) in.radius[i] *= P.radius_scale[i];
   return in;
 }
 

@@ -40,10 +40,16 @@ inline constexpr int kSurfelNeighbours = 8;
 // the order of the 3⁴ offsets, each cell's points in their sorted order (the Morton order, ties by
 // index); the terms that are exactly 0 (beyond 2σ) are skipped, which changes nothing. So it is
 // independent of the thread count bit for bit, and of the point order up to float rounding.
-void estimate_surfel_radii(const SplatPoints& points, float* out, float* weight = nullptr);
+// `footprint_radius` (if given, one per point) replaces the estimate as the radius_i of σ, and
+// otherwise the estimate is multiplied by `footprint_scale[i]` (if given) there: the radii the
+// footprints are drawn with (a point file's, or the level of detail's, core/render/surfel_lod.h),
+// so that the weights normalise the footprints drawn.
+void estimate_surfel_radii(const SplatPoints& points, float* out, float* weight = nullptr,
+                           const float* footprint_radius = nullptr, const float* footprint_scale = nullptr);
 
 // Both backends' surfel inputs, per point: the radius (the points' own when they have one,
-// else estimated) and the weight (always estimated), from estimate_surfel_radii.
+// else estimated, times SplatPoints::radius_scale) and the weight (always estimated, for that
+// radius), from estimate_surfel_radii.
 struct SurfelInputs {
   std::vector<float> radius, weight;
 };

@@ -78,5 +78,8 @@
           "(cyclic) colormap, lightness bands of log2|w| (the enhanced phase portrait)").checked(check_domain_colouring)) \
   X(image, domain_steps, int, 0, field("domain colouring: argument steps per turn (0: none)").within(0, 64))    \
   X(image, colorbar, bool, false, field("draw the colour bar: the colormap over the range, labelled with t"))   \
-  X(image, axes, bool, false, field("draw the 4-D axes gizmo: the unit axes x y z w under the view, bottom left"))
+  X(image, axes, bool, false, field("draw the 4-D axes gizmo: the unit axes x y z w under the view, bottom left")) \
+  X(image, surfel_lod, bool, true,                                                                               \
+    field("surfels: thin the points to one per 4-D cell of a pixel's side before drawing (fewer, more regular "  \
+          "footprints, the same picture; docs/DESIGN.md §5); false draws every point"))
 // clang-format on

@@ -16,6 +16,7 @@
 #include "gl/gl_renderer.h"
 #include "gl/image_diff.h"
 #include "gl/renderer_factory.h"
+#include "core/render/surfel_lod.h"
 #include "pipeline/scene_render.h"
 
 namespace surf4 {
@@ -32,6 +33,7 @@ struct SurfelScene {
   int size = 256;
   Image::Format format = Image::Format::RGBA8;
   bool file_radius = false;  // give the points their own radii (a constant), as a point file may
+  bool lod = false;          // thinned to the image's level of detail (core/render/surfel_lod.h)
 };
 
 const PointSet& sampled(const std::string& preset, int depth) {
@@ -64,7 +66,9 @@ Frame prepare(const SurfelScene& s) {
   const SceneSurface surface{nullptr, [] { return Box::cube(4, -2, 2); }};
   PreparedScene p = prepare_scene(scene, ps, surface, s.format);
   Frame f;
-  f.uniforms = p.uniforms(scene_view(scene, ps));
+  const View view = scene_view(scene, ps);
+  if (s.lod) p.points = thin_surfels(p.points, lod_cell_side(p.points, world_per_pixel(view)));
+  f.uniforms = p.uniforms(view);
   f.points = std::move(p.points);
   f.settings = p.settings;
   f.settings.splat = SplatMode::Surfel;
@@ -96,6 +100,8 @@ std::vector<SurfelScene> suite() {
       {.name = "c_surfel_mean_512", .preset = "c", .size = 512},
       {.name = "b_surfel_mean_file_radius", .preset = "b", .file_radius = true},
       {.name = "a_surfel_mean_float", .format = Image::Format::RGBAF32},
+      {.name = "a_surfel_mean_lod", .depth = 22, .lod = true},
+      {.name = "b_surfel_mean_file_radius_lod", .preset = "b", .depth = 22, .file_radius = true, .lod = true},
   };
 }
 

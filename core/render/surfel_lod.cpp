@@ -1,0 +1,427 @@
+// The surfel level of detail: per point its 4-D cell; the points bucketed by a hash of their
+// cell's block (a counting sort), each bucket's cells in a small table that keeps each cell's
+// point nearest its centre; then the kept points gathered in their order.
+#include "core/render/surfel_lod.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+#include "core/render/big_array.h"
+#include "core/render/surfel.h"
+
+namespace surf4 {
+namespace {
+
+constexpr uint64_t kEmpty = ~uint64_t{0};
+// Cell offsets per axis fit 16 bits of the key, and all ones (kEmpty) is never a key.
+constexpr double kMaxCells = 65534.0;
+
+inline uint64_t mix(uint64_t h) {
+  h ^= h >> 33;
+  h *= 0xFF51AFD7ED558CCDull;
+  h ^= h >> 33;
+  h *= 0xC4CEB9FE1A85EC53ull;
+  h ^= h >> 33;
+  return h;
+}
+
+struct Extent {
+  std::array<double, 4> lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  std::array<double, 4> hi{-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+};
+
+// A point's cell under a grid of side `side` whose lowest cell is `base`: its key (16 bits per
+// axis), its squared distance to the cell's centre (in cells², as the float's bits: non-negative
+// floats order as their bits) and a hash of the point's 12 coordinates (which breaks ties by the
+// point itself, not by where it sits in the set).
+class Grid {
+ public:
+  Grid(const SplatPoints& P, double side, const std::array<double, 4>& base) : inv_(1.0 / side), base_(base) {
+    const float* const pl[12] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data(), P.ax.data(), P.ay.data(),
+                                 P.az.data(), P.aw.data(), P.bx.data(), P.by.data(), P.bz.data(), P.bw.data()};
+    std::copy(pl, pl + 12, pl_);
+  }
+  bool finite(std::size_t i) const {
+    return std::isfinite(pl_[0][i]) && std::isfinite(pl_[1][i]) && std::isfinite(pl_[2][i]) && std::isfinite(pl_[3][i]);
+  }
+  uint64_t key(std::size_t i) const {
+    uint64_t key = 0;
+    for (int k = 0; k < 4; ++k) key |= static_cast<uint64_t>(std::floor(double(pl_[k][i]) * inv_) - base_[k]) << (16 * k);
+    return key;
+  }
+  uint32_t distance(std::size_t i) const {
+    double d2 = 0;
+    for (int k = 0; k < 4; ++k) {
+      const double u = double(pl_[k][i]) * inv_;
+      const double d = u - std::floor(u) - 0.5;
+      d2 += d * d;
+    }
+    const float f = static_cast<float>(d2);
+    uint32_t bits;
+    std::memcpy(&bits, &f, 4);
+    return bits;
+  }
+  uint64_t hash(std::size_t i) const {
+    uint64_t h = 0x9E3779B97F4A7C15ull;
+    for (int k = 0; k < 12; ++k) {
+      uint32_t b;
+      std::memcpy(&b, pl_[k] + i, 4);
+      h = mix(h ^ b);
+    }
+    return h;
+  }
+
+ private:
+  double inv_;
+  std::array<double, 4> base_;
+  const float* pl_[12];
+};
+
+constexpr std::size_t kBlock = std::size_t{1} << 14;
+
+}  // namespace
+
+double world_per_pixel(const View& view) {
+  const double s = std::min(view.width, view.height);
+  return 2.0 * kScreenHalfExtent / (view.scale * s);
+}
+
+namespace {
+
+// A point in its bucket: its cell, its distance to the cell's centre, itself.
+struct Entry {
+  uint64_t key;
+  uint32_t distance, index;
+};
+
+// A cell's best point so far in a bucket's table.
+struct Best {
+  uint64_t key;       // the cell (kEmpty: a free slot)
+  uint64_t r2;        // Σ r² over the cell's points so far, fixed point
+  uint32_t distance;  // the point's (Grid::distance)
+  uint32_t index;     // the point
+  uint32_t count;     // the cell's points so far
+};
+
+// A cell of side 2·side: its points and occupied cells.
+struct Parent {
+  uint64_t key;
+  uint32_t points, cells;
+};
+
+// The finite points of a set under a grid of side `side` (grown, by doubling, until every axis
+// spans at most kMaxCells cells), bucketed by a hash of their cell's block of 8^4 cells (a
+// stable counting sort, block by block of points): each bucket is a few thousand points whose
+// cells a small table holds, in cache. The grid's cells and blocks are anchored at the origin.
+struct Bucketed {
+  double side = 0;
+  std::optional<Grid> grid;
+  BigArray<Entry> order;               // the points, bucket by bucket
+  std::vector<std::size_t> bucket_at;  // bucket k: order[bucket_at[k], bucket_at[k + 1])
+};
+
+Bucketed bucket_points(const SplatPoints& P, double side) {
+  Bucketed out;
+  const std::size_t n = P.count;
+  if (!(side > 0) || !std::isfinite(side)) throw std::invalid_argument("the level of detail's cell side must be positive");
+  const float* const pl[4] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data()};
+  auto finite = [&](std::size_t i) {
+    return std::isfinite(pl[0][i]) && std::isfinite(pl[1][i]) && std::isfinite(pl[2][i]) && std::isfinite(pl[3][i]);
+  };
+  const Extent e = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, n, kBlock), Extent{},
+      [&](const tbb::blocked_range<std::size_t>& r, Extent acc) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          if (!finite(i)) continue;
+          for (int k = 0; k < 4; ++k) acc.lo[k] = std::min(acc.lo[k], double(pl[k][i])), acc.hi[k] = std::max(acc.hi[k], double(pl[k][i]));
+        }
+        return acc;
+      },
+      [](Extent a, const Extent& b) {
+        for (int k = 0; k < 4; ++k) a.lo[k] = std::min(a.lo[k], b.lo[k]), a.hi[k] = std::max(a.hi[k], b.hi[k]);
+        return a;
+      });
+  if (!(e.lo[0] <= e.hi[0])) return out;  // no finite point
+  // The lowest cell rounded down to a multiple of 8 (so that blocks, and the coarser levels of
+  // a count, are the origin's too).
+  auto low = [](double x, double h) { return 8.0 * std::floor(std::floor(x / h) / 8.0); };
+  auto span = [&](double h) {
+    double most = 0;
+    for (int k = 0; k < 4; ++k) most = std::max(most, std::floor(e.hi[k] / h) - low(e.lo[k], h));
+    return most;
+  };
+  while (span(side) > kMaxCells) side *= 2;
+  std::array<double, 4> base;
+  for (int k = 0; k < 4; ++k) base[k] = low(e.lo[k], side);
+  out.side = side;
+  out.grid.emplace(P, side, base);
+  const Grid& grid = *out.grid;
+
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  std::size_t buckets = 1;
+  while (buckets * 2048 < n) buckets <<= 1;
+  BigArray<uint64_t> key(n);
+  BigArray<uint32_t> distance(n);
+  std::vector<uint32_t> count(blocks * buckets, 0);
+  auto bucket_of = [&](uint64_t k) {
+    const uint64_t block_key = (k >> 3) & 0x1FFF1FFF1FFF1FFFull;
+    return static_cast<std::size_t>(mix(block_key) & (buckets - 1));
+  };
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    uint32_t* c = count.data() + b * buckets;
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      const bool f = grid.finite(i);
+      key[i] = f ? grid.key(i) : kEmpty;
+      distance[i] = f ? grid.distance(i) : 0;
+      if (f) ++c[bucket_of(key[i])];
+    }
+  });
+  out.bucket_at.assign(buckets + 1, 0);
+  std::size_t sum = 0;
+  for (std::size_t k = 0; k < buckets; ++k) {
+    out.bucket_at[k] = sum;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const uint32_t c = count[b * buckets + k];
+      count[b * buckets + k] = static_cast<uint32_t>(sum);
+      sum += c;
+    }
+  }
+  out.bucket_at[buckets] = sum;
+  out.order.allocate(sum);
+  Entry* const order = out.order.data();
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    uint32_t* c = count.data() + b * buckets;
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i)
+      if (key[i] != kEmpty) order[c[bucket_of(key[i])]++] = Entry{key[i], distance[i], static_cast<uint32_t>(i)};
+  });
+  return out;
+}
+
+// The key of a cell's ancestor `levels` up (side × 2^levels).
+inline uint64_t ancestor(uint64_t key, int levels) {
+  const uint64_t field = (uint64_t{0xFFFF} >> levels) * 0x0001000100010001ull;
+  return (key >> levels) & field;
+}
+
+// lod_select, with the mean points per occupied cell of each kept point's parent cell into
+// `counts` (if given) and, with `radius` (one per point), its √(Σ r²) over its cell into
+// `merged`.
+std::vector<uint32_t> select_cells(const SplatPoints& P, double side, const float* radius, std::vector<float>* merged,
+                                   std::vector<float>* counts) {
+  const std::size_t n = P.count;
+  if (n == 0) return {};
+  Bucketed bu = bucket_points(P, side);
+  if (!bu.grid) return {};
+  side = bu.side;
+  const Grid& grid = *bu.grid;
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  const std::size_t buckets = bu.bucket_at.size() - 1;
+  const std::vector<std::size_t>& bucket_at = bu.bucket_at;
+  const Entry* const order = bu.order.data();
+  // Squared radii in fixed point, units of side²/2^24 (each capped so that 2^24 of them sum
+  // without overflow).
+  const double to_fixed = 16777216.0 / (side * side);
+  auto fixed_r2 = [&](std::size_t i) {
+    const double r = radius[i];
+    return r > 0 ? static_cast<uint64_t>(std::min<long long>(std::llround(r * r * to_fixed), 1LL << 39)) : uint64_t{0};
+  };
+
+  // (2) Per bucket, each cell's best point: least squared distance to the centre, ties by the
+  // hash of the point's bits (then, for points identical in both, the first in the bucket).
+  std::vector<uint8_t> keep(n, 0);
+  std::vector<float> merged_of;
+  if (radius) merged_of.assign(n, 0.0f);
+  std::vector<float> count_of;
+  if (counts) count_of.assign(n, 0.0f);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, buckets, 4), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<Best> table;
+    std::vector<Parent> parents;
+    for (std::size_t k = r.begin(); k != r.end(); ++k) {
+      const std::size_t b0 = bucket_at[k], b1 = bucket_at[k + 1];
+      std::size_t size = 16;
+      while (size < 2 * (b1 - b0)) size <<= 1;
+      table.assign(size, Best{kEmpty, 0, 0, 0, 0});
+      for (std::size_t j = b0; j < b1; ++j) {
+        const uint32_t i = order[j].index;
+        const uint64_t kk = order[j].key;
+        std::size_t s = static_cast<std::size_t>(mix(kk)) & (size - 1);
+        while (table[s].key != kEmpty && table[s].key != kk) s = (s + 1) & (size - 1);
+        Best& best = table[s];
+        const uint64_t r2 = radius ? fixed_r2(i) : 0;
+        const uint32_t d = order[j].distance;
+        if (best.key == kEmpty) {
+          best = Best{kk, r2, d, i, 1};
+          continue;
+        }
+        best.r2 += r2;
+        ++best.count;
+        if (d < best.distance || (d == best.distance && grid.hash(i) < grid.hash(best.index))) best.distance = d, best.index = i;
+      }
+      // Each cell's parent (the cell of side 2·side holding it, within the bucket's block): its
+      // points and occupied cells.
+      parents.assign(size, Parent{kEmpty, 0, 0});
+      auto parent_of = [&](uint64_t kk) -> Parent& {
+        const uint64_t pk = ancestor(kk, 1);
+        std::size_t s = static_cast<std::size_t>(mix(pk)) & (size - 1);
+        while (parents[s].key != kEmpty && parents[s].key != pk) s = (s + 1) & (size - 1);
+        parents[s].key = pk;
+        return parents[s];
+      };
+      for (const Best& best : table)
+        if (best.key != kEmpty) {
+          Parent& p = parent_of(best.key);
+          p.points += best.count, ++p.cells;
+        }
+      for (const Best& best : table) {
+        if (best.key == kEmpty) continue;
+        keep[best.index] = 1;
+        if (counts) {
+          const Parent& p = parent_of(best.key);
+          count_of[best.index] = static_cast<float>(double(p.points) / double(p.cells));
+        }
+        if (radius) merged_of[best.index] = static_cast<float>(std::sqrt(double(best.r2) / to_fixed));
+      }
+    }
+  });
+  bu.order = BigArray<Entry>();
+
+  // (3) The kept points in their order.
+  std::vector<std::size_t> block_at(blocks + 1, 0);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    std::size_t c = 0;
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) c += keep[i];
+    block_at[b + 1] = c;
+  });
+  for (std::size_t b = 0; b < blocks; ++b) block_at[b + 1] += block_at[b];
+  std::vector<uint32_t> kept(block_at[blocks]);
+  if (radius) merged->resize(kept.size());
+  if (counts) counts->resize(kept.size());
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    std::size_t at = block_at[b];
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      if (!keep[i]) continue;
+      if (radius) (*merged)[at] = merged_of[i];
+      if (counts) (*counts)[at] = count_of[i];
+      kept[at++] = static_cast<uint32_t>(i);
+    }
+  });
+  return kept;
+}
+
+
+// Mean points per occupied cell at sides bu.side·2^l, l = 0..3 (the levels nest within a block).
+std::array<double, 4> occupancy(const Bucketed& bu) {
+  using Counts = std::array<std::size_t, 4>;
+  const std::size_t buckets = bu.bucket_at.size() - 1;
+  const Entry* const order = bu.order.data();
+  const Counts cells = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, buckets, 4), Counts{},
+      [&](const tbb::blocked_range<std::size_t>& r, Counts acc) {
+        std::vector<uint64_t> set;
+        for (std::size_t k = r.begin(); k != r.end(); ++k) {
+          const std::size_t b0 = bu.bucket_at[k], b1 = bu.bucket_at[k + 1];
+          std::size_t size = 16;
+          while (size < 2 * (b1 - b0)) size <<= 1;
+          for (int l = 0; l < 4; ++l) {
+            set.assign(size, kEmpty);
+            for (std::size_t j = b0; j < b1; ++j) {
+              const uint64_t key = ancestor(order[j].key, l);
+              std::size_t s = static_cast<std::size_t>(mix(key)) & (size - 1);
+              while (set[s] != kEmpty && set[s] != key) s = (s + 1) & (size - 1);
+              if (set[s] == kEmpty) set[s] = key, ++acc[static_cast<std::size_t>(l)];
+            }
+          }
+        }
+        return acc;
+      },
+      [](Counts x, const Counts& y) {
+        for (std::size_t l = 0; l < 4; ++l) x[l] += y[l];
+        return x;
+      });
+  std::array<double, 4> mean{};
+  const double points = static_cast<double>(bu.bucket_at.back());
+  for (std::size_t l = 0; l < 4; ++l) mean[l] = cells[l] ? points / double(cells[l]) : 0.0;
+  return mean;
+}
+
+}  // namespace
+
+double lod_cell_side(const SplatPoints& P, double pixel, double per_cell) {
+  if (!(pixel > 0) || !std::isfinite(pixel)) throw std::invalid_argument("the pixel size must be positive");
+  if (!(per_cell >= 1) || !std::isfinite(per_cell)) throw std::invalid_argument("the points per cell must be at least 1");
+  const Bucketed bu = bucket_points(P, kLodMinCellPixels * pixel);
+  if (!bu.grid) return kLodMinCellPixels * pixel;
+  const std::array<double, 4> mean = occupancy(bu);
+  // The side where the mean reaches kLodPointsPerCell, between the two levels that bracket it
+  // (log-log interpolation: the mean grows about as the side squared where the sample is dense).
+  if (mean[0] >= per_cell) return bu.side;
+  for (int l = 0; l < 3; ++l) {
+    const double a = mean[static_cast<std::size_t>(l)], b = mean[static_cast<std::size_t>(l) + 1];
+    if (b < per_cell) continue;
+    const double t = b > a ? std::log(per_cell / a) / std::log(b / a) : 0.0;
+    return bu.side * std::exp2(l + std::clamp(t, 0.0, 1.0));
+  }
+  return bu.side * 8.0;
+}
+
+std::vector<uint32_t> lod_select(const SplatPoints& P, double side) { return select_cells(P, side, nullptr, nullptr, nullptr); }
+
+SplatPoints thin_surfels(const SplatPoints& P, double side, double footprint) {
+  if (!(footprint > 0) || !std::isfinite(footprint)) throw std::invalid_argument("the level of detail's footprint must be positive");
+  if (!P.radius.empty() && P.radius.size() != P.count) throw std::invalid_argument("surfel radii: one per point expected");
+  std::vector<float> merged;
+  std::vector<float> counts;
+  const std::vector<uint32_t> kept = select_cells(P, side, P.radius.empty() ? nullptr : P.radius.data(), &merged, &counts);
+  const std::size_t m = kept.size();
+  SplatPoints s;
+  s.count = m;
+  const BigArray<float>* from[14] = {&P.px, &P.py, &P.pz, &P.pw, &P.ax, &P.ay, &P.az,
+                                     &P.aw, &P.bx, &P.by, &P.bz, &P.bw, &P.t,  &P.d};
+  BigArray<float>* to[14] = {&s.px, &s.py, &s.pz, &s.pw, &s.ax, &s.ay, &s.az, &s.aw, &s.bx, &s.by, &s.bz, &s.bw, &s.t, &s.d};
+  // (t and d may be absent from a point set made by hand: they stay absent.)
+  bool present[14];
+  for (int k = 0; k < 14; ++k) {
+    present[k] = k < 12 || from[k]->size() == P.count;
+    if (present[k]) to[k]->allocate(m);
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, kBlock), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (int k = 0; k < 14; ++k) {
+      if (!present[k]) continue;
+      const float* src = from[k]->data();
+      float* dst = to[k]->data();
+      for (std::size_t j = r.begin(); j != r.end(); ++j) dst[j] = src[kept[j]];
+    }
+  });
+  // A fresh id: the backends' caches of radii and weights belong to the point set they were made for.
+  s.id = next_splat_points_id();
+  // Each kept point's footprint factor: where the cells around it (its parent cell's) hold n
+  // points on average, 1/√n of the kept set's radius, so that its σ is the sample's own (3 r of
+  // the points it stands for: no blur), but at least `footprint` (what the more regular kept set
+  // needs to close its gaps and blend without grain).
+  std::vector<float> factor(m);
+  for (std::size_t j = 0; j < m; ++j)
+    factor[j] = static_cast<float>(std::max(footprint, 1.0 / std::sqrt(double(counts[j]))));
+  if (P.radius.empty()) {
+    // The kept set's own area-share radius is estimated by the backends (surfel_inputs), times this.
+    s.radius_scale.allocate(m);
+    std::copy(factor.begin(), factor.end(), s.radius_scale.data());
+  } else {
+    // A point file's radii: the kept point stands for its cell's points, √(Σ r²).
+    s.radius.allocate(m);
+    for (std::size_t j = 0; j < m; ++j) s.radius[j] = factor[j] * merged[j];
+  }
+  return s;
+}
+
+}  // namespace surf4
