@@ -76,7 +76,7 @@ def main():
         load_after = " ".join(f.read().split()[:3])
     print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, nproc {os.cpu_count()}, {cpu_model()}, "
           f"load average {load_before} before, {load_after} after; {a.runs} alternated runs; {s}")
-    keys = ["ms_setup", "ms_sample", "ms_transfer", "ms_boundary", "ms_view", "ms_surfel", "ms_render", "ms_other",
+    keys = ["ms_setup", "ms_sample", "ms_transfer", "ms_boundary", "ms_view", "ms_lod", "ms_surfel", "ms_render", "ms_other",
             "ms_load", "ms_write", "ms_total"]
     print()
     print("| command | wall s min | wall s median | peak RSS MB median | " + " | ".join(keys) + " |")

@@ -124,6 +124,8 @@ struct Parent {
 // spans at most kMaxCells cells), bucketed by a hash of their cell's block of 8^4 cells (a
 // stable counting sort, block by block of points): each bucket is a few thousand points whose
 // cells a small table holds, in cache. The grid's cells and blocks are anchored at the origin.
+// With `stride` > 1 only every stride-th bucket is filled (where there are 64 × stride buckets
+// or more), a sample of the blocks of space; `with_distance` fills Entry::distance.
 struct Bucketed {
   double side = 0;
   std::optional<Grid> grid;
@@ -131,7 +133,7 @@ struct Bucketed {
   std::vector<std::size_t> bucket_at;  // bucket k: order[bucket_at[k], bucket_at[k + 1])
 };
 
-Bucketed bucket_points(const SplatPoints& P, double side) {
+Bucketed bucket_points(const SplatPoints& P, double side, bool with_distance, std::size_t stride = 1) {
   Bucketed out;
   const std::size_t n = P.count;
   if (!(side > 0) || !std::isfinite(side)) throw std::invalid_argument("the level of detail's cell side must be positive");
@@ -171,20 +173,21 @@ Bucketed bucket_points(const SplatPoints& P, double side) {
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   std::size_t buckets = 1;
   while (buckets * 2048 < n) buckets <<= 1;
-  BigArray<uint64_t> key(n);
-  BigArray<uint32_t> distance(n);
+  // Only every stride-th bucket is filled (a sample of the blocks of space, for a count).
+  stride = buckets >= 64 * stride ? stride : 1;
   std::vector<uint32_t> count(blocks * buckets, 0);
   auto bucket_of = [&](uint64_t k) {
     const uint64_t block_key = (k >> 3) & 0x1FFF1FFF1FFF1FFFull;
     return static_cast<std::size_t>(mix(block_key) & (buckets - 1));
   };
+  // Keys are computed twice (counted, then placed) rather than kept: an array of them costs
+  // more in fresh memory than the arithmetic.
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
     uint32_t* c = count.data() + b * buckets;
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
-      const bool f = grid.finite(i);
-      key[i] = f ? grid.key(i) : kEmpty;
-      distance[i] = f ? grid.distance(i) : 0;
-      if (f) ++c[bucket_of(key[i])];
+      if (!grid.finite(i)) continue;
+      const std::size_t k = bucket_of(grid.key(i));
+      if (k % stride == 0) ++c[k];
     }
   });
   out.bucket_at.assign(buckets + 1, 0);
@@ -202,8 +205,12 @@ Bucketed bucket_points(const SplatPoints& P, double side) {
   Entry* const order = out.order.data();
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
     uint32_t* c = count.data() + b * buckets;
-    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i)
-      if (key[i] != kEmpty) order[c[bucket_of(key[i])]++] = Entry{key[i], distance[i], static_cast<uint32_t>(i)};
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      if (!grid.finite(i)) continue;
+      const uint64_t key = grid.key(i);
+      const std::size_t k = bucket_of(key);
+      if (k % stride == 0) order[c[k]++] = Entry{key, with_distance ? grid.distance(i) : 0u, static_cast<uint32_t>(i)};
+    }
   });
   return out;
 }
@@ -221,7 +228,7 @@ std::vector<uint32_t> select_cells(const SplatPoints& P, double side, const floa
                                    std::vector<float>* counts) {
   const std::size_t n = P.count;
   if (n == 0) return {};
-  Bucketed bu = bucket_points(P, side);
+  Bucketed bu = bucket_points(P, side, true);
   if (!bu.grid) return {};
   side = bu.side;
   const Grid& grid = *bu.grid;
@@ -328,19 +335,26 @@ std::array<double, 4> occupancy(const Bucketed& bu) {
   const Counts cells = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, buckets, 4), Counts{},
       [&](const tbb::blocked_range<std::size_t>& r, Counts acc) {
-        std::vector<uint64_t> set;
+        std::vector<uint64_t> set, distinct, next;
         for (std::size_t k = r.begin(); k != r.end(); ++k) {
           const std::size_t b0 = bu.bucket_at[k], b1 = bu.bucket_at[k + 1];
-          std::size_t size = 16;
-          while (size < 2 * (b1 - b0)) size <<= 1;
+          if (b0 == b1) continue;
+          // The bucket's distinct cells, then those of each coarser level from the finer ones.
+          distinct.clear();
+          for (std::size_t j = b0; j < b1; ++j) distinct.push_back(order[j].key);
           for (int l = 0; l < 4; ++l) {
+            std::size_t size = 16;
+            while (size < 2 * distinct.size()) size <<= 1;
             set.assign(size, kEmpty);
-            for (std::size_t j = b0; j < b1; ++j) {
-              const uint64_t key = ancestor(order[j].key, l);
+            next.clear();
+            for (const uint64_t fine : distinct) {
+              const uint64_t key = l == 0 ? fine : ancestor(fine, 1);
               std::size_t s = static_cast<std::size_t>(mix(key)) & (size - 1);
               while (set[s] != kEmpty && set[s] != key) s = (s + 1) & (size - 1);
-              if (set[s] == kEmpty) set[s] = key, ++acc[static_cast<std::size_t>(l)];
+              if (set[s] == kEmpty) set[s] = key, next.push_back(key);
             }
+            acc[static_cast<std::size_t>(l)] += next.size();
+            distinct.swap(next);
           }
         }
         return acc;
@@ -360,7 +374,8 @@ std::array<double, 4> occupancy(const Bucketed& bu) {
 double lod_cell_side(const SplatPoints& P, double pixel, double per_cell) {
   if (!(pixel > 0) || !std::isfinite(pixel)) throw std::invalid_argument("the pixel size must be positive");
   if (!(per_cell >= 1) || !std::isfinite(per_cell)) throw std::invalid_argument("the points per cell must be at least 1");
-  const Bucketed bu = bucket_points(P, kLodMinCellPixels * pixel);
+  // The count runs on a quarter of the blocks of space (a hash of the block picks them).
+  const Bucketed bu = bucket_points(P, kLodMinCellPixels * pixel, false, 4);
   if (!bu.grid) return kLodMinCellPixels * pixel;
   const std::array<double, 4> mean = occupancy(bu);
   // The side where the mean reaches kLodPointsPerCell, between the two levels that bracket it

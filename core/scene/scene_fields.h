@@ -80,6 +80,7 @@
   X(image, colorbar, bool, false, field("draw the colour bar: the colormap over the range, labelled with t"))   \
   X(image, axes, bool, false, field("draw the 4-D axes gizmo: the unit axes x y z w under the view, bottom left")) \
   X(image, surfel_lod, bool, true,                                                                               \
-    field("surfels: thin the points to one per 4-D cell of a pixel's side before drawing (fewer, more regular "  \
-          "footprints, the same picture; docs/DESIGN.md §5); false draws every point"))
+    field("surfels: thin the points to what the image shows before drawing, one per occupied 4-D cell (cells "  \
+          "of about 2.4 points, at least half a pixel wide): fewer footprints, the same picture (docs/DESIGN.md §5); " \
+          "false draws every point"))
 // clang-format on

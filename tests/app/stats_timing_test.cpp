@@ -24,7 +24,7 @@ std::map<std::string, double> numbers(const std::string& json) {
 
 // The stages of `render`, in the order they run.
 const char* const kRenderStages[] = {"ms_setup", "ms_sample", "ms_auto_view", "ms_transfer", "ms_boundary", "ms_view",
-                                     "ms_surfel", "ms_render", "ms_other", "ms_load", "ms_write"};
+                                     "ms_lod", "ms_surfel", "ms_render", "ms_other", "ms_load", "ms_write"};
 
 void expect_stages_add_up(const std::string& args, const char* const* stages, std::size_t count) {
   const surf4::test::CliResult r = surf4::test::run_cli(args + " --stats");

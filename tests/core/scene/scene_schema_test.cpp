@@ -50,6 +50,7 @@ Scene unusual_scene() {
   s.domain_steps = 6;
   s.colorbar = true;
   s.axes = true;
+  s.surfel_lod = false;
   return s;
 }
 
@@ -63,7 +64,7 @@ TEST(SceneSchema, EveryFieldIsListedOnceWithASectionAndAnOption) {
       EXPECT_TRUE(options.insert(f.option()).second) << f.option();
     }
   }
-  EXPECT_EQ(keys.size(), 35u);
+  EXPECT_EQ(keys.size(), 36u);
   EXPECT_EQ(scene_field::point_size.option(), "--point-size");
   EXPECT_EQ(scene_field::point_size.key(), "image.point_size");
   EXPECT_EQ(find_scene_field("image", "nope"), nullptr);
