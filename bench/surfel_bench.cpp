@@ -16,6 +16,9 @@
 //     (as `surf4 render` draws it: thinned once per image size, outside the timed frames;
 //     thinning's own cost and the kept set's radius estimate are printed once), alternating
 //     A/B rounds.
+//   surfel_bench lod [--runs N] [--cache DIR]
+//     the level of detail's stages alone on preset a at 1024²: the cell side, the selection, the
+//     whole thinning (medians).
 //   surfel_bench estimate [--runs N] [--cache DIR] [--dump FILE]
 //     the radius and weight estimate alone (surfel_inputs) on preset a: every run's wall and CPU
 //     ms, then the median; --dump writes the radii then the weights as raw floats (to compare
@@ -300,6 +303,34 @@ int main(int argc, char** argv) {
                 ms_since(t0));
     return 0;
   }
+  if (command == "lod") {
+    // The level of detail's stages alone on preset a at 1024²: the cell side, the selection and
+    // the whole thinning (side given), median of --runs.
+    const PointSet ps = preset_points("a", cache);
+    const PresetLook& look = *find_preset_look("a");
+    PreparedScene prep = prepare_scene(look_scene(look, 1024), ps, surface_of("a"), Image::Format::RGBA8);
+    const double pixel = world_per_pixel(scene_view(look_scene(look, 1024), ps));
+    std::vector<double> t_side, t_select, t_thin;
+    double side = 0;
+    std::size_t kept = 0;
+    for (int r = 0; r < runs; ++r) {
+      auto t0 = std::chrono::steady_clock::now();
+      side = lod_cell_side(prep.points, pixel, per_cell);
+      t_side.push_back(ms_since(t0));
+      t0 = std::chrono::steady_clock::now();
+      kept = lod_select(prep.points, side).size();
+      t_select.push_back(ms_since(t0));
+      t0 = std::chrono::steady_clock::now();
+      const SplatPoints thin = thin_surfels(prep.points, side, footprint);
+      t_thin.push_back(ms_since(t0));
+    }
+    for (auto* v : {&t_side, &t_select, &t_thin}) std::sort(v->begin(), v->end());
+    std::printf("preset a, 1024², %zu points -> %zu (cells of %.2f px): cell side %.1f ms, selection %.1f ms, "
+                "thinning %.1f ms (medians of %d)\n",
+                prep.points.count, kept, side / pixel, t_side[t_side.size() / 2], t_select[t_select.size() / 2],
+                t_thin[t_thin.size() / 2], runs);
+    return 0;
+  }
   if (command == "estimate") {
     const PointSet ps = preset_points("a", cache);
     const SplatPoints points = make_splat_points(ps, {}, {});
@@ -326,6 +357,6 @@ int main(int argc, char** argv) {
     }
     return 0;
   }
-  std::fprintf(stderr, "usage: surfel_bench quality|speed|estimate [options]\n");
+  std::fprintf(stderr, "usage: surfel_bench quality|speed|lod|estimate [options]\n");
   return 2;
 }

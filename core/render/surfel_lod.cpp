@@ -180,14 +180,16 @@ Bucketed bucket_points(const SplatPoints& P, double side, bool with_distance, st
     const uint64_t block_key = (k >> 3) & 0x1FFF1FFF1FFF1FFFull;
     return static_cast<std::size_t>(mix(block_key) & (buckets - 1));
   };
-  // Keys are computed twice (counted, then placed) rather than kept: an array of them costs
-  // more in fresh memory than the arithmetic.
+  // Each point's key and bucket, computed once (kEmpty: not finite, or not in a sampled bucket).
+  BigArray<uint64_t> keys(n);
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
     uint32_t* c = count.data() + b * buckets;
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      keys[i] = kEmpty;
       if (!grid.finite(i)) continue;
-      const std::size_t k = bucket_of(grid.key(i));
-      if (k % stride == 0) ++c[k];
+      const uint64_t key = grid.key(i);
+      const std::size_t k = bucket_of(key);
+      if (k % stride == 0) ++c[k], keys[i] = key;
     }
   });
   out.bucket_at.assign(buckets + 1, 0);
@@ -206,10 +208,8 @@ Bucketed bucket_points(const SplatPoints& P, double side, bool with_distance, st
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
     uint32_t* c = count.data() + b * buckets;
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
-      if (!grid.finite(i)) continue;
-      const uint64_t key = grid.key(i);
-      const std::size_t k = bucket_of(key);
-      if (k % stride == 0) order[c[k]++] = Entry{key, with_distance ? grid.distance(i) : 0u, static_cast<uint32_t>(i)};
+      const uint64_t key = keys[i];
+      if (key != kEmpty) order[c[bucket_of(key)]++] = Entry{key, with_distance ? grid.distance(i) : 0u, static_cast<uint32_t>(i)};
     }
   });
   return out;
