@@ -12,7 +12,7 @@
 namespace surf4 {
 
 // The grid's cell side (lod_cell_side): where the sample's occupied cells hold this many points
-// on average, but at least kLodMinCellPixels pixels of the image and at most 16 times that
+// on average, but at least kLodMinCellPixels pixels of the image and at most 8 times that
 // (measured, bench/RESULTS.md, "Surfel level of detail").
 inline constexpr double kLodPointsPerCell = 2.4;
 inline constexpr double kLodMinCellPixels = 0.5;
@@ -28,7 +28,8 @@ inline constexpr double kLodFootprint = 0.65;
 double world_per_pixel(const View& view);
 
 // The cell side for images whose pixels are `pixel` world units: the points' occupancy is
-// counted at kLodMinCellPixels·pixel and 2, 4 and 8 times that (one pass, the grids nest), and
+// counted at kLodMinCellPixels·pixel and 2, 4 and 8 times that (one pass over a quarter of the
+// blocks of 8^4 cells, chosen by a hash of the block; the grids nest), and
 // the side where the mean points per occupied cell reaches kLodPointsPerCell is interpolated
 // (log-log) between them; kLodMinCellPixels·pixel where the points are denser than that already,
 // 8 times it where they are sparser still. It depends on the point set only as a whole (not on
@@ -41,8 +42,8 @@ double lod_cell_side(const SplatPoints& points, double pixel, double per_cell = 
 // hash of its coordinates' and frame's bits; points with a non-finite coordinate are dropped.
 // Returns their indices in increasing order. The kept set does not depend on the order of the
 // points nor on the thread count (two points identical in position and frame are
-// interchangeable: either may be the one kept). When the points span more than 2^20 cells on an
-// axis the side grows to fit (a point file far from the origin). Parallel (oneTBB).
+// interchangeable: either may be the one kept). When the points span more than 65 534 cells on
+// an axis the side doubles until they fit (a point file far from the origin). Parallel (oneTBB).
 std::vector<uint32_t> lod_select(const SplatPoints& points, double side);
 
 // The kept points of lod_select as a new point set (a new id, so every backend's caches are

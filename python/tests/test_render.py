@@ -95,6 +95,8 @@ def test_every_cli_render_option_is_a_keyword_with_the_cli_default(surf4_exe):
             shown = "x".join(map(str, value))
         elif isinstance(value, tuple):
             shown = ",".join(f"{v:g}" for v in value)
+        elif isinstance(value, bool):
+            shown = "true" if value else "false"
         elif isinstance(value, float):
             shown = f"{value:g}"
         else:
