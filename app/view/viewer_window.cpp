@@ -1163,7 +1163,9 @@ void Viewer::run_script_step(const std::string& action) {
       set_field_text(next, f, value);
       validate_fields(next);
       const bool sampling = f.section == "sampling" || f.section == "surface";
-      const bool prepare = f.name == "boundary_distance" || f.name == "transfer" || f.name == "threads";
+      // The splat mode decides which points are prepared (surfels leave out those beyond the domain).
+      const bool prepare = f.name == "boundary_distance" || f.name == "transfer" || f.name == "threads" ||
+                           (f.name == "splat" && next.splat != prepared_->from.splat);
       scene_ = next;
       if (sampling) request_resample(true);
       else if (prepare) request_resample(false);
@@ -1300,7 +1302,12 @@ void Viewer::build_panel() {
   }
   if (ImGui::CollapsingHeader("Image")) {
     int splat = static_cast<int>(scene_.splat);
-    if (ImGui::Combo("splat", &splat, "point\0surfel\0")) scene_.splat = static_cast<SplatMode>(splat), settings = true;
+    if (ImGui::Combo("splat", &splat, "point\0surfel\0")) {
+      scene_.splat = static_cast<SplatMode>(splat), settings = true;
+      // Surfels draw only the sampled piece inside the domain (prepare_scene), point splats every
+      // point: the points are prepared again for the other mode (the old ones stay on screen).
+      if (scene_.splat != prepared_->from.splat) request_resample(false);
+    }
     int composite = static_cast<int>(scene_.composite);
     if (ImGui::Combo("composite", &composite, "over\0add\0max\0mean\0"))
       scene_.composite = static_cast<Composite>(composite), settings = true;

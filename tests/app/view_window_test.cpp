@@ -327,6 +327,27 @@ TEST(ViewWindow, BothUploadsPutTheSplattersFrameOnScreenUnchanged) {
   }
 }
 
+TEST(ViewWindow, SwitchingSurfelsToPointSplatsDrawsEveryPointAsRenderDoes) {
+  SKIP_WITHOUT_X();
+  // Surfels (the default) leave out the points that refinement moved beyond the domain; point
+  // splats draw them all. After the switch the viewer's screenshot is render's image of its scene.
+  const std::string dir = surf4::test::fresh_folder("view_test", "splat_switch");
+  {
+    std::ofstream sc(dir + "/script.txt");
+    sc << "0.1 await\n0.2 set --splat point\n0.3 set --composite over\n0.4 await\n0.5 capture window.png\n0.6 save\n"
+          "0.7 await\n0.9 quit\n";
+  }
+  const Session s = run_view(dir, std::string(kSurface) + " --hide-panel --script " + dir + "/script.txt", "");
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_EQ(surf4::read_scene(dir + "/surf4-view-0001.toml").splat, surf4::SplatMode::Point);
+  const surf4::test::CliResult r =
+      surf4::test::run_cli("render --scene " + dir + "/surf4-view-0001.toml -o " + dir + "/render.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(same_pixels(load(dir + "/surf4-view-0001.png"), load(dir + "/render.png")));
+  // What the window shows: the points the viewer holds (8 % of this sample lie beyond the domain).
+  EXPECT_TRUE(same_rgb(load(dir + "/window.png"), load(dir + "/render.png")));
+}
+
 TEST(ViewWindow, TheGlBackendDrawsInTheWindowsContextWhatRenderDraws) {
   SKIP_WITHOUT_X();
   const std::string dir = surf4::test::fresh_folder("view_test", "gl_direct");
