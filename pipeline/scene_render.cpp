@@ -26,7 +26,7 @@ double elapsed_ms(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneSurface& surface, Image::Format format,
-                            RenderTimings* timings, PointSet* consume) {
+                            RenderTimings* timings, PointSet* consume, const View* lod_view) {
   PreparedScene p;
   auto t0 = std::chrono::steady_clock::now();
   BulkVector<float> tv;
@@ -71,8 +71,28 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
   // point splats keep the paper's rendering of every point.
   const bool clip = s.splat == SplatMode::Surfel && s.points.empty() && surface.domain;
   const Box domain = clip ? surface.domain() : Box{};
-  p.points = make_splat_points(points, tv, d, clip ? &domain : nullptr, consume);
-  if (timings) timings->ms_view = elapsed_ms(t0);  // render_scene adds the view's own time
+  if (lod_view && s.splat == SplatMode::Surfel && s.surfel_lod) {
+    // The level of detail chooses its points by their positions: the other planes are made for
+    // the kept points only (the same points, planes and footprints as apply_surfel_lod's).
+    std::vector<uint32_t> source;
+    const SplatPoints positions = make_position_planes(points, clip ? &domain : nullptr, clip ? &source : nullptr);
+    double ms_planes = elapsed_ms(t0);
+    const auto t1 = std::chrono::steady_clock::now();
+    LodSelection sel = lod_selection(positions, lod_cell_side(positions, world_per_pixel(*lod_view)));
+    if (timings) timings->ms_lod = elapsed_ms(t1), timings->lod_points = sel.kept.size();
+    const auto t2 = std::chrono::steady_clock::now();
+    std::vector<uint32_t> only = std::move(sel.kept);
+    if (clip)
+      for (uint32_t& i : only) i = source[i];
+    p.points = make_splat_points(points, tv, d, only, consume);
+    sel.kept = std::move(only);  // (set_lod_footprints reads its count only)
+    set_lod_footprints(p.points, sel, !points.radius.empty());
+    ms_planes += elapsed_ms(t2);
+    if (timings) timings->ms_view = ms_planes;
+  } else {
+    p.points = make_splat_points(points, tv, d, clip ? &domain : nullptr, consume);
+    if (timings) timings->ms_view = elapsed_ms(t0);  // render_scene adds the view's own time
+  }
 
   p.light = shade::Illumination{s.ambient, s.specular, s.silhouette, s.boundary};
   p.colormap = shade::find_colormap(s.colormap);
@@ -133,7 +153,8 @@ Image render_prepared(const Scene& s, const PointSet& points, PointSet* owned, c
   auto t0 = std::chrono::steady_clock::now();
   const View view = scene_view(s, points);
   const double ms_view = elapsed_ms(t0);
-  PreparedScene prepared = prepare_scene(s, points, surface, format, &t, owned);
+  // With surfels, thinned to the view's level of detail as the planes are made.
+  PreparedScene prepared = prepare_scene(s, points, surface, format, &t, owned, &view);
   t0 = std::chrono::steady_clock::now();
   const FrameUniforms u = prepared.uniforms(view);
   t.ms_view += ms_view + elapsed_ms(t0);
@@ -141,7 +162,6 @@ Image render_prepared(const Scene& s, const PointSet& points, PointSet* owned, c
     *owned = PointSet{};
     bulk_block_release_cache();  // the freed blocks back to the system, not kept for reuse
   }
-  apply_surfel_lod(s, prepared, view, &t);
 
   const std::unique_ptr<Renderer> renderer = make_renderer(s.backend, gl_context, s.threads);
   SplatStats st;

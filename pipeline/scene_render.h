@@ -60,8 +60,13 @@ struct PreparedScene {
 // `timings` (if given) receives ms_transfer, ms_boundary and, in ms_view, the splat planes.
 // `consume` (== &points, if given): the points are released as the planes take them and left
 // empty (make_splat_points), for a caller that needs them no more.
+// `lod_view` (if given): a scene that draws surfels with surfel_lod on is thinned for images of
+// that view's pixel size as its planes are made (apply_surfel_lod's points, planes and footprints,
+// without the planes of the points it leaves out); `timings` then also receives ms_lod and
+// lod_points.
 PreparedScene prepare_scene(const Scene& scene, const PointSet& points, const SceneSurface& surface, Image::Format format,
-                            RenderTimings* timings = nullptr, PointSet* consume = nullptr);
+                            RenderTimings* timings = nullptr, PointSet* consume = nullptr,
+                            const View* lod_view = nullptr);
 
 // The surfels' level of detail (core/render/surfel_lod.h) for images of `view`'s pixel size: when
 // the scene draws surfels and its surfel_lod is on, the prepared points are replaced by the

@@ -45,12 +45,40 @@ inline void orthonormal_frame(const float* a, const float* b, double* v1, double
 
 std::atomic<uint64_t> next_id{1};
 
-}  // namespace
+constexpr std::size_t kBlock = std::size_t{1} << 14;
 
-uint64_t next_splat_points_id() { return next_id++; }
+// Whether record i lies inside [lo, hi] (rounded to float as the points are: a point on the
+// boundary stays in; NaN is not inside).
+inline bool inside_box(const float* rec0, std::size_t i, const float lo[4], const float hi[4]) {
+  const float* p = rec0 + 12 * i;
+  bool in = true;
+  for (int k = 0; k < 4; ++k) in = in && p[k] >= lo[k] && p[k] <= hi[k];
+  return in;
+}
 
-SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer,
-                              std::span<const float> distance, const Box* keep_inside, PointSet* consume) {
+// Where each block of kBlock points starts among the kept ones: all of them, or those inside
+// `keep_inside` (lo, hi filled from it), counted per block in parallel.
+std::vector<std::size_t> kept_offsets(const PointSet& points, const Box* keep_inside, float lo[4], float hi[4]) {
+  const std::size_t n = points.size();
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<std::size_t> block_at(blocks + 1, 0);
+  if (keep_inside) {
+    for (int k = 0; k < 4; ++k) lo[k] = static_cast<float>(keep_inside->lo[k]), hi[k] = static_cast<float>(keep_inside->hi[k]);
+    const float* rec0 = points.data.data();
+    tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+      std::size_t c = 0;
+      for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) c += inside_box(rec0, i, lo, hi);
+      block_at[b + 1] = c;
+    });
+  } else {
+    for (std::size_t b = 0; b < blocks; ++b) block_at[b + 1] = std::min(n, (b + 1) * kBlock) - b * kBlock;
+  }
+  for (std::size_t b = 0; b < blocks; ++b) block_at[b + 1] += block_at[b];
+  return block_at;
+}
+
+void check_inputs(const PointSet& points, std::span<const float> transfer, std::span<const float> distance,
+                  const Box* keep_inside, PointSet* consume) {
   if (points.dim != 4 || points.tangent_dim != 2)
     throw std::invalid_argument("the renderer needs points in R4 with two tangent vectors each");
   const std::size_t n = points.size();
@@ -62,53 +90,17 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
     throw std::invalid_argument("surfel radii: one per point expected");
   if (keep_inside && keep_inside->dim != 4) throw std::invalid_argument("the clip box must be 4-dimensional");
   if (consume && consume != &points) throw std::invalid_argument("make_splat_points consumes only the points it reads");
-  const float* __restrict src0 = points.data.data();
-  // The kept points: all of them, or those inside keep_inside, counted per block of points so
-  // that each block writes its own range of the planes in the points' order.
-  constexpr std::size_t kBlock = std::size_t{1} << 14;
-  const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  std::vector<std::size_t> block_at(blocks + 1, 0);
-  float lo[4] = {}, hi[4] = {};
-  if (keep_inside)
-    for (int k = 0; k < 4; ++k) lo[k] = static_cast<float>(keep_inside->lo[k]), hi[k] = static_cast<float>(keep_inside->hi[k]);
-  auto kept = [&](std::size_t i) {  // with keep_inside only
-    const float* p = src0 + 12 * i;
-    bool in = true;
-    // Rounded to float as the points are: a point on the boundary stays in.
-    for (int k = 0; k < 4; ++k) in = in && p[k] >= lo[k] && p[k] <= hi[k];
-    return in;
-  };
-  if (keep_inside) {
-    tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
-      std::size_t c = 0;
-      for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) c += kept(i);
-      block_at[b + 1] = c;
-    });
-  } else {
-    for (std::size_t b = 0; b < blocks; ++b) block_at[b + 1] = std::min(n, (b + 1) * kBlock) - b * kBlock;
-  }
-  for (std::size_t b = 0; b < blocks; ++b) block_at[b + 1] += block_at[b];
-  const std::size_t m = block_at[blocks];
+}
 
-  SplatPoints s;
-  s.count = m;
-  s.id = next_splat_points_id();
-  BigArray<float>* planes[12] = {&s.px, &s.py, &s.pz, &s.pw, &s.ax, &s.ay, &s.az, &s.aw, &s.bx, &s.by, &s.bz, &s.bw};
-  for (auto* p : planes) p->allocate(m);
-  s.t.allocate(m);
-  s.d.allocate(m);
-  if (!points.radius.empty()) s.radius.allocate(m);
-  const float none = std::numeric_limits<float>::infinity();
-  float* __restrict pl[12];
-  for (int k = 0; k < 12; ++k) pl[k] = planes[k]->data();
-  float* __restrict tp = s.t.data();
-  float* __restrict dp = s.d.data();
-  float* __restrict rp = points.radius.empty() ? nullptr : s.radius.data();
-  const float* tr = transfer.empty() ? nullptr : transfer.data();
-  const float* dr = distance.empty() ? nullptr : distance.data();
-  const float* rr = points.radius.empty() ? nullptr : points.radius.data();
-  // Point i into plane slot j.
-  auto put = [&](std::size_t i, std::size_t j) {
+// Writes point i of the records into plane slot j: the position, the orthonormalised frame, t
+// (NaN as -inf) and D (none: infinite), with no branch (so a loop of it vectorises); radius()
+// the radius where the points have radii.
+struct PlaneWriter {
+  const float* src0;
+  float* pl[12];
+  float *tp, *dp, *rp;
+  const float *tr, *dr, *rr;
+  void operator()(std::size_t i, std::size_t j) const {
     const float* src = src0 + 12 * i;
     double v1[4], v2[4];
     orthonormal_frame(src + 4, src + 8, v1, v2);
@@ -119,30 +111,42 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
     }
     const float t = tr ? tr[i] : 0.0f;
     tp[j] = std::isnan(t) ? -std::numeric_limits<float>::infinity() : t;
-    dp[j] = dr ? dr[i] : none;
-  };
-  auto fill = [&](std::size_t b) {
-    const std::size_t end = std::min(n, (b + 1) * kBlock);
-    if (!keep_inside) {
-      for (std::size_t i = b * kBlock; i < end; ++i) put(i, i);  // no branch: vectorises
-      if (rp) std::copy(rr + b * kBlock, rr + end, rp + b * kBlock);
-      return;
-    }
-    std::size_t j = block_at[b];
-    for (std::size_t i = b * kBlock; i < end; ++i) {
-      if (!kept(i)) continue;
-      put(i, j);
-      if (rp) rp[j] = rr[i];
-      ++j;
-    }
-  };
+    dp[j] = dr ? dr[i] : std::numeric_limits<float>::infinity();
+  }
+  void radius(std::size_t i, std::size_t j) const {
+    if (rp) rp[j] = rr[i];
+  }
+};
+
+// `s`'s planes for m points, and the writer that fills them.
+PlaneWriter planes_for(SplatPoints& s, std::size_t m, const PointSet& points, std::span<const float> transfer,
+                       std::span<const float> distance) {
+  s.count = m;
+  s.id = next_id++;
+  BigArray<float>* planes[12] = {&s.px, &s.py, &s.pz, &s.pw, &s.ax, &s.ay, &s.az, &s.aw, &s.bx, &s.by, &s.bz, &s.bw};
+  PlaneWriter w{};
+  for (int k = 0; k < 12; ++k) planes[k]->allocate(m), w.pl[k] = planes[k]->data();
+  s.t.allocate(m);
+  s.d.allocate(m);
+  if (!points.radius.empty()) s.radius.allocate(m);
+  w.src0 = points.data.data();
+  w.tp = s.t.data(), w.dp = s.d.data(), w.rp = points.radius.empty() ? nullptr : s.radius.data();
+  w.tr = transfer.empty() ? nullptr : transfer.data();
+  w.dr = distance.empty() ? nullptr : distance.data();
+  w.rr = points.radius.empty() ? nullptr : points.radius.data();
+  return w;
+}
+
+// fill(b) for every block b in [0, blocks), in parallel; with `consume`, slab by slab (the
+// blocks of one slab in parallel), each slab's whole huge pages of the point records released
+// once it is read (records_read(b1): the records blocks [0, b1) have read, all of them before
+// that index): the records are read in order, so what lies before is done with.
+template <typename Fill, typename RecordsRead>
+void fill_blocks(std::size_t blocks, const Fill& fill, const float* src0, PointSet* consume, const RecordsRead& records_read) {
   if (!consume) {
     tbb::parallel_for(std::size_t{0}, blocks, fill);
-    return s;
+    return;
   }
-  // Slab by slab (the blocks of one slab in parallel), each slab's whole huge pages of the point
-  // records released once it is read: the records are read in order, so what lies before the
-  // slab's end is done with.
   constexpr std::size_t kSlab = 8;  // blocks per slab: 6 MB of records
   constexpr std::uintptr_t kPage = std::uintptr_t{2} << 20;
   const auto base = reinterpret_cast<std::uintptr_t>(src0);
@@ -150,13 +154,91 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
   for (std::size_t b0 = 0; b0 < blocks; b0 += kSlab) {
     const std::size_t b1 = std::min(blocks, b0 + kSlab);
     tbb::parallel_for(b0, b1, fill);
-    const std::uintptr_t done = (base + 12 * sizeof(float) * std::min(n, b1 * kBlock)) / kPage * kPage;
+    const std::uintptr_t done = (base + 12 * sizeof(float) * records_read(b1)) / kPage * kPage;
     if (done > released) {
       madvise(reinterpret_cast<void*>(released), done - released, MADV_DONTNEED);
       released = done;
     }
   }
   *consume = PointSet{};
+}
+
+}  // namespace
+
+uint64_t next_splat_points_id() { return next_id++; }
+
+SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer,
+                              std::span<const float> distance, const Box* keep_inside, PointSet* consume) {
+  check_inputs(points, transfer, distance, keep_inside, consume);
+  const std::size_t n = points.size();
+  const float* __restrict src0 = points.data.data();
+  // The kept points: all of them, or those inside keep_inside, counted per block of points so
+  // that each block writes its own range of the planes in the points' order.
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  float lo[4] = {}, hi[4] = {};
+  const std::vector<std::size_t> block_at = kept_offsets(points, keep_inside, lo, hi);
+  SplatPoints s;
+  const PlaneWriter put = planes_for(s, block_at[blocks], points, transfer, distance);
+  auto fill = [&](std::size_t b) {
+    const std::size_t end = std::min(n, (b + 1) * kBlock);
+    if (!keep_inside) {
+      for (std::size_t i = b * kBlock; i < end; ++i) put(i, i);  // no branch: vectorises
+      if (put.rp) std::copy(put.rr + b * kBlock, put.rr + end, put.rp + b * kBlock);
+      return;
+    }
+    std::size_t j = block_at[b];
+    for (std::size_t i = b * kBlock; i < end; ++i)
+      if (inside_box(src0, i, lo, hi)) put(i, j), put.radius(i, j), ++j;
+  };
+  fill_blocks(blocks, fill, src0, consume, [&](std::size_t b1) { return std::min(n, b1 * kBlock); });
+  return s;
+}
+
+SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer, std::span<const float> distance,
+                              std::span<const uint32_t> only, PointSet* consume) {
+  check_inputs(points, transfer, distance, nullptr, consume);
+  const std::size_t n = points.size(), m = only.size();
+  for (std::size_t j = 0; j < m; ++j)
+    if (only[j] >= n || (j > 0 && only[j] <= only[j - 1]))
+      throw std::invalid_argument("make_splat_points: the points to take must be increasing indices of the points");
+  SplatPoints s;
+  const PlaneWriter put = planes_for(s, m, points, transfer, distance);
+  const std::size_t blocks = (m + kBlock - 1) / kBlock;
+  auto fill = [&](std::size_t b) {
+    for (std::size_t j = b * kBlock; j < std::min(m, (b + 1) * kBlock); ++j) put(only[j], j), put.radius(only[j], j);
+  };
+  fill_blocks(blocks, fill, points.data.data(), consume, [&](std::size_t b1) {
+    const std::size_t j = std::min(m, b1 * kBlock);
+    return j == 0 ? std::size_t{0} : std::size_t{only[j - 1]} + 1;
+  });
+  return s;
+}
+
+SplatPoints make_position_planes(const PointSet& points, const Box* keep_inside, std::vector<uint32_t>* source) {
+  check_inputs(points, {}, {}, keep_inside, nullptr);
+  const std::size_t n = points.size();
+  const float* src0 = points.data.data();
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  float lo[4] = {}, hi[4] = {};
+  const std::vector<std::size_t> block_at = kept_offsets(points, keep_inside, lo, hi);
+  const std::size_t m = block_at[blocks];
+  SplatPoints s;
+  s.count = m;
+  s.id = next_id++;
+  BigArray<float>* planes[4] = {&s.px, &s.py, &s.pz, &s.pw};
+  for (auto* p : planes) p->allocate(m);
+  if (!points.radius.empty()) s.radius.allocate(m);
+  if (source) source->resize(m);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    std::size_t j = block_at[b];
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      if (keep_inside && !inside_box(src0, i, lo, hi)) continue;
+      for (int k = 0; k < 4; ++k) (*planes[k])[j] = src0[12 * i + k];
+      if (!points.radius.empty()) s.radius[j] = points.radius[i];
+      if (source) (*source)[j] = static_cast<uint32_t>(i);
+      ++j;
+    }
+  });
   return s;
 }
 

@@ -50,4 +50,17 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
                               std::span<const float> distance, const Box* keep_inside = nullptr,
                               PointSet* consume = nullptr);
 
+// The planes of the points `only` (increasing indices into `points`; the others are left out),
+// in that order, otherwise as above: the surfels' level of detail makes the planes of the points
+// it keeps only (pipeline/scene_render.h). `transfer` and `distance` are indexed as `points`.
+SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer, std::span<const float> distance,
+                              std::span<const uint32_t> only, PointSet* consume = nullptr);
+
+// The positions alone (px..pw, and the radii where the points have them; no frames, t or D) of
+// the points inside `keep_inside` (all of them without it), in their order, for a selection that
+// reads nothing else (core/render/surfel_lod.h); `source` (if given) receives each one's index in
+// `points`.
+SplatPoints make_position_planes(const PointSet& points, const Box* keep_inside = nullptr,
+                                 std::vector<uint32_t>* source = nullptr);
+
 }  // namespace surf4

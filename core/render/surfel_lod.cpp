@@ -43,14 +43,14 @@ struct Extent {
 
 // A point's cell under a grid of side `side` whose lowest cell is `base`: its key (16 bits per
 // axis), its squared distance to the cell's centre (in cells², as the float's bits: non-negative
-// floats order as their bits) and a hash of the point's 12 coordinates (which breaks ties by the
-// point itself, not by where it sits in the set).
+// floats order as their bits) and a hash of the point's 4 coordinates (which breaks ties by the
+// point itself, not by where it sits in the set; positions alone, so that a set of positions
+// selects as its whole point set does).
 class Grid {
  public:
   Grid(const SplatPoints& P, double side, const std::array<double, 4>& base) : inv_(1.0 / side), base_(base) {
-    const float* const pl[12] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data(), P.ax.data(), P.ay.data(),
-                                 P.az.data(), P.aw.data(), P.bx.data(), P.by.data(), P.bz.data(), P.bw.data()};
-    std::copy(pl, pl + 12, pl_);
+    const float* const pl[4] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data()};
+    std::copy(pl, pl + 4, pl_);
   }
   bool finite(std::size_t i) const {
     return std::isfinite(pl_[0][i]) && std::isfinite(pl_[1][i]) && std::isfinite(pl_[2][i]) && std::isfinite(pl_[3][i]);
@@ -74,7 +74,7 @@ class Grid {
   }
   uint64_t hash(std::size_t i) const {
     uint64_t h = 0x9E3779B97F4A7C15ull;
-    for (int k = 0; k < 12; ++k) {
+    for (int k = 0; k < 4; ++k) {
       uint32_t b;
       std::memcpy(&b, pl_[k] + i, 4);
       h = mix(h ^ b);
@@ -85,7 +85,7 @@ class Grid {
  private:
   double inv_;
   std::array<double, 4> base_;
-  const float* pl_[12];
+  const float* pl_[4];
 };
 
 constexpr std::size_t kBlock = std::size_t{1} << 14;
@@ -392,12 +392,40 @@ double lod_cell_side(const SplatPoints& P, double pixel, double per_cell) {
 
 std::vector<uint32_t> lod_select(const SplatPoints& P, double side) { return select_cells(P, side, nullptr, nullptr, nullptr); }
 
+LodSelection lod_selection(const SplatPoints& P, double side) {
+  if (!P.radius.empty() && P.radius.size() != P.count) throw std::invalid_argument("surfel radii: one per point expected");
+  LodSelection sel;
+  sel.kept = select_cells(P, side, P.radius.empty() ? nullptr : P.radius.data(), &sel.merged, &sel.counts);
+  return sel;
+}
+
+void set_lod_footprints(SplatPoints& s, const LodSelection& sel, bool own_radii, double footprint) {
+  if (!(footprint > 0) || !std::isfinite(footprint)) throw std::invalid_argument("the level of detail's footprint must be positive");
+  const std::size_t m = sel.kept.size();
+  if (s.count != m) throw std::invalid_argument("the kept set must hold the selection's points");
+  // Each kept point's footprint factor: where the cells around it (its parent cell's) hold n
+  // points on average, 1/√n of the kept set's radius, so that its σ is the sample's own (3 r of
+  // the points it stands for: no blur), but at least `footprint` (what the more regular kept set
+  // needs to close its gaps and blend without grain).
+  std::vector<float> factor(m);
+  for (std::size_t j = 0; j < m; ++j)
+    factor[j] = static_cast<float>(std::max(footprint, 1.0 / std::sqrt(double(sel.counts[j]))));
+  if (!own_radii) {
+    // The kept set's own area-share radius is estimated by the backends (surfel_inputs), times this.
+    s.radius = BigArray<float>();
+    s.radius_scale.allocate(m);
+    std::copy(factor.begin(), factor.end(), s.radius_scale.data());
+  } else {
+    // A point file's radii: the kept point stands for its cell's points, √(Σ r²).
+    s.radius.allocate(m);
+    for (std::size_t j = 0; j < m; ++j) s.radius[j] = factor[j] * sel.merged[j];
+  }
+}
+
 SplatPoints thin_surfels(const SplatPoints& P, double side, double footprint) {
   if (!(footprint > 0) || !std::isfinite(footprint)) throw std::invalid_argument("the level of detail's footprint must be positive");
-  if (!P.radius.empty() && P.radius.size() != P.count) throw std::invalid_argument("surfel radii: one per point expected");
-  std::vector<float> merged;
-  std::vector<float> counts;
-  const std::vector<uint32_t> kept = select_cells(P, side, P.radius.empty() ? nullptr : P.radius.data(), &merged, &counts);
+  const LodSelection sel = lod_selection(P, side);
+  const std::vector<uint32_t>& kept = sel.kept;
   const std::size_t m = kept.size();
   SplatPoints s;
   s.count = m;
@@ -420,22 +448,7 @@ SplatPoints thin_surfels(const SplatPoints& P, double side, double footprint) {
   });
   // A fresh id: the backends' caches of radii and weights belong to the point set they were made for.
   s.id = next_splat_points_id();
-  // Each kept point's footprint factor: where the cells around it (its parent cell's) hold n
-  // points on average, 1/√n of the kept set's radius, so that its σ is the sample's own (3 r of
-  // the points it stands for: no blur), but at least `footprint` (what the more regular kept set
-  // needs to close its gaps and blend without grain).
-  std::vector<float> factor(m);
-  for (std::size_t j = 0; j < m; ++j)
-    factor[j] = static_cast<float>(std::max(footprint, 1.0 / std::sqrt(double(counts[j]))));
-  if (P.radius.empty()) {
-    // The kept set's own area-share radius is estimated by the backends (surfel_inputs), times this.
-    s.radius_scale.allocate(m);
-    std::copy(factor.begin(), factor.end(), s.radius_scale.data());
-  } else {
-    // A point file's radii: the kept point stands for its cell's points, √(Σ r²).
-    s.radius.allocate(m);
-    for (std::size_t j = 0; j < m; ++j) s.radius[j] = factor[j] * merged[j];
-  }
+  set_lod_footprints(s, sel, !P.radius.empty(), footprint);
   return s;
 }
 

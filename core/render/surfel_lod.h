@@ -39,10 +39,11 @@ double lod_cell_side(const SplatPoints& points, double pixel, double per_cell = 
 
 // The points kept by a grid of cells of side `side` in R4 (cells [k·side, (k+1)·side) on each
 // axis, anchored at the origin): per occupied cell the point nearest the cell's centre, ties by a
-// hash of its coordinates' and frame's bits; points with a non-finite coordinate are dropped.
+// hash of its coordinates' bits; points with a non-finite coordinate are dropped. Only the
+// positions (and radii, where the set has them) are read, so a set of positions alone will do.
 // Returns their indices in increasing order. The kept set does not depend on the order of the
-// points nor on the thread count (two points identical in position and frame are
-// interchangeable: either may be the one kept). When the points span more than 65 534 cells on
+// points nor on the thread count (two points at one position are interchangeable: either may be
+// the one kept). When the points span more than 65 534 cells on
 // an axis the side doubles until they fit (a point file far from the origin). Parallel (oneTBB).
 std::vector<uint32_t> lod_select(const SplatPoints& points, double side);
 
@@ -52,5 +53,19 @@ std::vector<uint32_t> lod_select(const SplatPoints& points, double side);
 // set's radii times it) or, for points with radii, as the radii √(Σ r²) of each cell times it.
 // Both backends draw the result like any point set.
 SplatPoints thin_surfels(const SplatPoints& points, double side, double footprint = kLodFootprint);
+
+// thin_surfels in two halves, for a caller that makes the kept set's planes itself (from the point
+// records, so that the frames, t and D planes are made for the kept points only,
+// pipeline/scene_render.h): lod_selection reads `positions`' positions (and radii) only and
+// returns the kept indices with what their footprints need; set_lod_footprints gives the kept
+// set (`kept_set`, made of those points in that order) the footprint factors thin_surfels gives.
+struct LodSelection {
+  std::vector<uint32_t> kept;   // lod_select's indices
+  std::vector<float> counts;    // per kept point: the mean points per occupied cell around it
+  std::vector<float> merged;    // with radii: √(Σ r²) over its cell
+};
+LodSelection lod_selection(const SplatPoints& positions, double side);
+void set_lod_footprints(SplatPoints& kept_set, const LodSelection& selection, bool own_radii,
+                        double footprint = kLodFootprint);
 
 }  // namespace surf4

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
@@ -71,6 +72,48 @@ TEST(SceneLod, SurfelsAreThinnedWithoutHolesAndLookTheSame) {
   }
   ASSERT_GT(covered, full.pixels() / 10);
   EXPECT_LT(diff / double(covered), 2.0);
+}
+
+// The planes of every point, then thinned (apply_surfel_lod), against the thinning as the planes
+// are made (prepare_scene with the view): the same points, planes and footprints, bit for bit.
+void expect_same_thinned_set(const Fixture& f, bool consume) {
+  const View view = scene_view(f.scene, f.ps);
+  PreparedScene two_step = prepare_scene(f.scene, f.ps, f.surface, Image::Format::RGBA8);
+  ASSERT_TRUE(apply_surfel_lod(f.scene, two_step, view));
+  RenderTimings t;
+  PointSet copy = f.ps;
+  const PreparedScene fused =
+      prepare_scene(f.scene, consume ? copy : f.ps, f.surface, Image::Format::RGBA8, &t, consume ? &copy : nullptr, &view);
+  const SplatPoints &a = two_step.points, &b = fused.points;
+  ASSERT_EQ(a.count, b.count);
+  EXPECT_EQ(t.lod_points, b.count);
+  EXPECT_LT(b.count, f.ps.size());
+  const BigArray<float>* pa[16] = {&a.px, &a.py, &a.pz, &a.pw, &a.ax, &a.ay, &a.az, &a.aw, &a.bx,
+                                   &a.by, &a.bz, &a.bw, &a.t,  &a.d,  &a.radius, &a.radius_scale};
+  const BigArray<float>* pb[16] = {&b.px, &b.py, &b.pz, &b.pw, &b.ax, &b.ay, &b.az, &b.aw, &b.bx,
+                                   &b.by, &b.bz, &b.bw, &b.t,  &b.d,  &b.radius, &b.radius_scale};
+  for (int k = 0; k < 16; ++k) {
+    ASSERT_EQ(pa[k]->size(), pb[k]->size()) << "plane " << k;
+    for (std::size_t i = 0; i < pa[k]->size(); ++i) {
+      ASSERT_EQ(std::memcmp(pa[k]->data() + i, pb[k]->data() + i, sizeof(float)), 0) << "plane " << k << ", point " << i;
+    }
+  }
+  if (consume) {
+    EXPECT_TRUE(copy.empty()) << "the consumed point set is left empty";
+  }
+}
+
+TEST(SceneLod, ThinningAsThePlanesAreMadeEqualsThinningThePlanes) {
+  // A sample, clipped to its domain (surfels) and with the Embree-free boundary distance, and
+  // its points consumed or not; then a point file with radii (no clip, the radii merged per cell).
+  Fixture f = preset_a(22, 512);
+  expect_same_thinned_set(f, false);
+  expect_same_thinned_set(f, true);
+  Fixture file = preset_a(20, 256);
+  file.scene.points = "points.ply";  // a point file's scene: no clip, the box distance
+  file.ps.radius.assign(file.ps.size(), 0.0f);
+  for (std::size_t i = 0; i < file.ps.size(); ++i) file.ps.radius[i] = 0.001f * float(1 + i % 7);
+  expect_same_thinned_set(file, false);
 }
 
 }  // namespace

@@ -105,4 +105,46 @@ TEST(SplatPoints, ConsumingThePointsGivesTheSamePlanesAndLeavesThemEmpty) {
   EXPECT_THROW(surf4::make_splat_points(a, {}, {}, nullptr, &b), std::invalid_argument);
 }
 
+TEST(SplatPoints, ChosenPointsAndPositionsAloneAreThoseOfTheWholePlanes) {
+  // Points chosen by index (every third, over several slabs), consumed or not, against the planes
+  // of every point; the positions alone of the clipped points, with where each came from.
+  std::vector<float> xs;
+  for (std::size_t i = 0; i < 300000; ++i) xs.push_back(-2.5f + 5.0f * static_cast<float>((i * 7919) % 10007) / 10006.0f);
+  const PointSet ps = line(xs);
+  std::vector<float> t(xs.size());
+  for (std::size_t i = 0; i < xs.size(); ++i) t[i] = static_cast<float>(i);
+  const surf4::SplatPoints all = surf4::make_splat_points(ps, t, {});
+  std::vector<uint32_t> only;
+  for (uint32_t i = 1; i < xs.size(); i += 3) only.push_back(i);
+  for (const bool consume : {false, true}) {
+    PointSet owned = line(xs);
+    const surf4::SplatPoints some = surf4::make_splat_points(owned, t, {}, only, consume ? &owned : nullptr);
+    EXPECT_EQ(owned.empty(), consume);
+    ASSERT_EQ(some.count, only.size());
+    for (std::size_t j = 0; j < only.size(); ++j) {
+      ASSERT_EQ(some.px[j], all.px[only[j]]) << j;
+      ASSERT_EQ(some.ax[j], all.ax[only[j]]) << j;
+      ASSERT_EQ(some.t[j], all.t[only[j]]) << j;
+      ASSERT_EQ(some.d[j], all.d[only[j]]) << j;
+    }
+  }
+  const std::vector<uint32_t> unordered = {5, 3}, beyond = {static_cast<uint32_t>(xs.size())};
+  EXPECT_THROW(surf4::make_splat_points(ps, t, {}, unordered), std::invalid_argument);
+  EXPECT_THROW(surf4::make_splat_points(ps, t, {}, beyond), std::invalid_argument);
+
+  const Box omega = Box::cube(4, -2, 2);
+  const surf4::SplatPoints clipped = surf4::make_splat_points(ps, t, {}, &omega);
+  std::vector<uint32_t> source;
+  const surf4::SplatPoints pos = surf4::make_position_planes(ps, &omega, &source);
+  ASSERT_EQ(pos.count, clipped.count);
+  ASSERT_EQ(source.size(), pos.count);
+  EXPECT_LT(pos.count, xs.size()) << "some points lie beyond the domain";
+  EXPECT_TRUE(pos.ax.empty() && pos.t.empty()) << "positions alone";
+  for (std::size_t j = 0; j < pos.count; ++j) {
+    ASSERT_EQ(pos.px[j], clipped.px[j]) << j;
+    ASSERT_EQ(pos.px[j], ps.point(source[j])[0]) << j;
+    ASSERT_EQ(clipped.t[j], t[source[j]]) << j;
+  }
+}
+
 }  // namespace
