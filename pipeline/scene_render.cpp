@@ -84,9 +84,10 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
     std::vector<uint32_t> only = std::move(sel.kept);
     if (clip)
       for (uint32_t& i : only) i = source[i];
+    const bool own_radii = !points.radius.empty();  // (before `consume` empties the points)
     p.points = make_splat_points(points, tv, d, only, consume);
     sel.kept = std::move(only);  // (set_lod_footprints reads its count only)
-    set_lod_footprints(p.points, sel, !points.radius.empty());
+    set_lod_footprints(p.points, sel, own_radii);
     ms_planes += elapsed_ms(t2);
     if (timings) timings->ms_view = ms_planes;
   } else {

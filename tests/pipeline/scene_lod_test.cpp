@@ -114,6 +114,7 @@ TEST(SceneLod, ThinningAsThePlanesAreMadeEqualsThinningThePlanes) {
   file.ps.radius.assign(file.ps.size(), 0.0f);
   for (std::size_t i = 0; i < file.ps.size(); ++i) file.ps.radius[i] = 0.001f * float(1 + i % 7);
   expect_same_thinned_set(file, false);
+  expect_same_thinned_set(file, true);  // the radii read before the points are consumed
 }
 
 }  // namespace
