@@ -166,8 +166,6 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   if (points.empty()) std::fprintf(stderr, "surf4: warning: no points to render (the frames are background only)\n");
 
   auto t0 = Clock::now();
-  PreparedScene source = prepare_points(scene, points, target.format);
-  const OverlayRequest aids = overlay_request(scene, source);  // --colorbar, --axes on every frame
   SequenceFit fit;
   if (scene.scale || scene.center) {
     // As `render`: a given scale or centre switches fitting off, the other one at its default.
@@ -178,7 +176,9 @@ void run_animate(const AnimateArgs& a, const CLI::App& cmd) {
   }
   // The surfels' level of detail, once for every frame: one zoom and image size hold for the
   // whole animation, and the grid does not turn with the view.
-  apply_surfel_lod(scene, source, sequence_view(angles[0], scene.width, scene.height, fit));
+  const View lod_view = sequence_view(angles[0], scene.width, scene.height, fit);
+  const PreparedScene source = prepare_points(scene, points, target.format, nullptr, &lod_view);
+  const OverlayRequest aids = overlay_request(scene, source);  // --colorbar, --axes on every frame
   const double ms_prepare = ms_since(t0);
 
   AnimationSettings as;

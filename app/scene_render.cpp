@@ -96,9 +96,10 @@ void note_boundary_fallback(const Scene& s) {
 
 }  // namespace
 
-PreparedScene prepare_points(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings) {
+PreparedScene prepare_points(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings,
+                             const View* lod_view) {
   note_boundary_fallback(s);
-  return prepare_scene(s, points, scene_surface(s), format, timings);
+  return prepare_scene(s, points, scene_surface(s), format, timings, nullptr, lod_view);
 }
 
 Image render_points(const Scene& s, const PointSet& points, Image::Format format, RenderTimings* timings,

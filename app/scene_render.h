@@ -50,9 +50,9 @@ PointSet scene_points(const Scene& scene, SampleStats* stats, const std::functio
 SceneSurface scene_surface(const Scene& scene);
 
 // The program's side of pipeline/scene_render.h's prepare_scene: the note when a point file's
-// embree boundary distance falls back to box.
+// embree boundary distance falls back to box. `lod_view` as prepare_scene's.
 PreparedScene prepare_points(const Scene& scene, const PointSet& points, Image::Format format,
-                             RenderTimings* timings = nullptr);
+                             RenderTimings* timings = nullptr, const View* lod_view = nullptr);
 
 // Renders `points` as `scene` says (pipeline/scene_render.h's render_scene), in the image
 // format `format`; `gl_context` with backend gl (GlUnavailable, e.g. EGL without a GPU,

@@ -73,7 +73,7 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
   const Box domain = clip ? surface.domain() : Box{};
   if (lod_view && s.splat == SplatMode::Surfel && s.surfel_lod) {
     // The level of detail chooses its points by their positions: the other planes are made for
-    // the kept points only (the same points, planes and footprints as apply_surfel_lod's).
+    // the kept points only (the same points, planes and footprints as thin_surfels').
     std::vector<uint32_t> source;
     const SplatPoints positions = make_position_planes(points, clip ? &domain : nullptr, clip ? &source : nullptr);
     double ms_planes = elapsed_ms(t0);
@@ -81,12 +81,11 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
     LodSelection sel = lod_selection(positions, lod_cell_side(positions, world_per_pixel(*lod_view)));
     if (timings) timings->ms_lod = elapsed_ms(t1), timings->lod_points = sel.kept.size();
     const auto t2 = std::chrono::steady_clock::now();
-    std::vector<uint32_t> only = std::move(sel.kept);
+    // The kept points' indices among the clipped ones, as indices of the records.
     if (clip)
-      for (uint32_t& i : only) i = source[i];
+      for (uint32_t& i : sel.kept) i = source[i];
     const bool own_radii = !points.radius.empty();  // (before `consume` empties the points)
-    p.points = make_splat_points(points, tv, d, only, consume);
-    sel.kept = std::move(only);  // (set_lod_footprints reads its count only)
+    p.points = make_splat_points(points, tv, d, sel.kept, consume);
     set_lod_footprints(p.points, sel, own_radii);
     ms_planes += elapsed_ms(t2);
     if (timings) timings->ms_view = ms_planes;
@@ -112,14 +111,6 @@ FrameUniforms PreparedScene::uniforms(const View& view) const {
   FrameUniforms u = frame_uniforms(view, light, *colormap, lo, hi);
   u.shading.domain_colouring = domain_colouring;
   return u;
-}
-
-bool apply_surfel_lod(const Scene& s, PreparedScene& prepared, const View& view, RenderTimings* timings) {
-  if (s.splat != SplatMode::Surfel || !s.surfel_lod) return false;
-  const auto t0 = std::chrono::steady_clock::now();
-  prepared.points = thin_surfels(prepared.points, lod_cell_side(prepared.points, world_per_pixel(view)));
-  if (timings) timings->ms_lod = elapsed_ms(t0), timings->lod_points = prepared.points.count;
-  return true;
 }
 
 OverlayRequest overlay_request(const Scene& s, const PreparedScene& prepared) {

@@ -35,7 +35,7 @@ struct SceneSurface {
 struct RenderTimings {
   double ms_transfer = 0, ms_boundary = 0, ms_view = 0, ms_render = 0;
   double ms_surfel = 0;  // the surfel radii and weights, estimated inside the render (not in ms_render)
-  double ms_lod = 0;     // thinning the surfels to the image's level of detail (apply_surfel_lod)
+  double ms_lod = 0;     // thinning the surfels to the image's level of detail (prepare_scene's lod_view)
   std::size_t lod_points = 0;  // the points the surfels were thinned to (0: not thinned)
   std::size_t drawn = 0;
   int threads = 0;
@@ -60,20 +60,14 @@ struct PreparedScene {
 // `timings` (if given) receives ms_transfer, ms_boundary and, in ms_view, the splat planes.
 // `consume` (== &points, if given): the points are released as the planes take them and left
 // empty (make_splat_points), for a caller that needs them no more.
-// `lod_view` (if given): a scene that draws surfels with surfel_lod on is thinned for images of
-// that view's pixel size as its planes are made (apply_surfel_lod's points, planes and footprints,
-// without the planes of the points it leaves out); `timings` then also receives ms_lod and
-// lod_points.
+// `lod_view` (if given): a scene that draws surfels with surfel_lod on is thinned to the level of
+// detail of images of that view's pixel size (core/render/surfel_lod.h) as its planes are made:
+// thin_surfels' points, planes and footprints, without the planes of the points it leaves out.
+// The grid is axis-aligned in R4, so the thinned set serves every rotation at that scale and
+// image size (an animation's frames). `timings` then also receives ms_lod and lod_points.
 PreparedScene prepare_scene(const Scene& scene, const PointSet& points, const SceneSurface& surface, Image::Format format,
                             RenderTimings* timings = nullptr, PointSet* consume = nullptr,
                             const View* lod_view = nullptr);
-
-// The surfels' level of detail (core/render/surfel_lod.h) for images of `view`'s pixel size: when
-// the scene draws surfels and its surfel_lod is on, the prepared points are replaced by the
-// thinned set (a new SplatPoints, so both backends draw the same). The grid is axis-aligned in
-// R4, so the thinned set serves every rotation at that scale and image size (an animation's
-// frames). Returns whether it thinned. `timings` (if given) receives ms_lod and lod_points.
-bool apply_surfel_lod(const Scene& scene, PreparedScene& prepared, const View& view, RenderTimings* timings = nullptr);
 
 // What the scene's colorbar and axes fields ask draw_overlays for.
 OverlayRequest overlay_request(const Scene& scene, const PreparedScene& prepared);

@@ -9,6 +9,7 @@
 
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
+#include "core/render/surfel_lod.h"
 #include "core/sample/sampler.h"
 #include "pipeline/scene_render.h"
 #include "tests/support/image_metrics.h"
@@ -74,12 +75,14 @@ TEST(SceneLod, SurfelsAreThinnedWithoutHolesAndLookTheSame) {
   EXPECT_LT(diff / double(covered), 2.0);
 }
 
-// The planes of every point, then thinned (apply_surfel_lod), against the thinning as the planes
-// are made (prepare_scene with the view): the same points, planes and footprints, bit for bit.
+// The planes of every point, then thinned (thin_surfels), against the thinning as the planes are
+// made (prepare_scene with the view): the same points, planes and footprints, bit for bit.
 void expect_same_thinned_set(const Fixture& f, bool consume) {
   const View view = scene_view(f.scene, f.ps);
   PreparedScene two_step = prepare_scene(f.scene, f.ps, f.surface, Image::Format::RGBA8);
-  ASSERT_TRUE(apply_surfel_lod(f.scene, two_step, view));
+  ASSERT_EQ(f.scene.splat, SplatMode::Surfel);
+  ASSERT_TRUE(f.scene.surfel_lod);
+  two_step.points = thin_surfels(two_step.points, lod_cell_side(two_step.points, world_per_pixel(view)));
   RenderTimings t;
   PointSet copy = f.ps;
   const PreparedScene fused =
