@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -45,25 +46,30 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
   }
   if (timings) timings->ms_transfer = elapsed_ms(t0);
 
-  t0 = std::chrono::steady_clock::now();
+  // Boundary distances: of every point, or with the level of detail of the kept points only
+  // (below, once they are chosen).
   BulkVector<float> d;
   BoundaryMode mode = s.boundary_distance;
   // A point file carries no map, and Embree's boundary needs F on the facets of Ω.
   if (mode == BoundaryMode::Embree && !s.points.empty()) mode = BoundaryMode::Box;
-  if (mode == BoundaryMode::Box) {
-    d = shade::box_boundary_distance(points, surface.domain());
-  } else if (mode == BoundaryMode::Embree) {
-    BoundaryOptions opt;
-    opt.threads = s.threads;
-    opt.seed = s.seed;
-    const BoundaryDistance bd = BoundaryDistance::build(surface.map(), surface.domain(), opt);
-    d.resize(points.size());
-    // Beyond 1/kb, fb = 1 whatever D is: the search stops there (a hair beyond, so that
-    // kb·D rounds to >= 1 rather than just under it).
-    const double radius = s.boundary > 0 ? 1.0001 / s.boundary : std::numeric_limits<double>::infinity();
-    bd.distances(points, radius, d.data());
-  }
-  if (timings) timings->ms_boundary = elapsed_ms(t0);
+  auto boundary = [&](std::span<const uint32_t> only, bool all) {
+    const auto tb = std::chrono::steady_clock::now();
+    if (mode == BoundaryMode::Box) {
+      d = shade::box_boundary_distance(points, surface.domain());
+    } else if (mode == BoundaryMode::Embree) {
+      BoundaryOptions opt;
+      opt.threads = s.threads;
+      opt.seed = s.seed;
+      const BoundaryDistance bd = BoundaryDistance::build(surface.map(), surface.domain(), opt);
+      d.resize(points.size());
+      // Beyond 1/kb, fb = 1 whatever D is: the search stops there (a hair beyond, so that
+      // kb·D rounds to >= 1 rather than just under it).
+      const double radius = s.boundary > 0 ? 1.0001 / s.boundary : std::numeric_limits<double>::infinity();
+      if (all) bd.distances(points, radius, d.data());
+      else bd.distances(points, only, radius, d.data());
+    }
+    if (timings) timings->ms_boundary = elapsed_ms(tb);
+  };
 
   t0 = std::chrono::steady_clock::now();
   // Surfels show the sampled piece S ∩ Ω: the points refinement moved beyond the domain are left
@@ -72,24 +78,28 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
   const bool clip = s.splat == SplatMode::Surfel && s.points.empty() && surface.domain;
   const Box domain = clip ? surface.domain() : Box{};
   if (lod_view && s.splat == SplatMode::Surfel && s.surfel_lod) {
-    // The level of detail chooses its points by their positions: the other planes are made for
-    // the kept points only (the same points, planes and footprints as thin_surfels').
+    // The level of detail chooses its points by their positions: the boundary distances and the
+    // other planes are made for the kept points only (the same points, planes and footprints as
+    // thin_surfels').
     std::vector<uint32_t> source;
     const SplatPoints positions = make_position_planes(points, clip ? &domain : nullptr, clip ? &source : nullptr);
     double ms_planes = elapsed_ms(t0);
     const auto t1 = std::chrono::steady_clock::now();
     LodSelection sel = lod_selection(positions, lod_cell_side(positions, world_per_pixel(*lod_view)));
     if (timings) timings->ms_lod = elapsed_ms(t1), timings->lod_points = sel.kept.size();
-    const auto t2 = std::chrono::steady_clock::now();
     // The kept points' indices among the clipped ones, as indices of the records.
     if (clip)
       for (uint32_t& i : sel.kept) i = source[i];
+    boundary(sel.kept, false);
+    const auto t2 = std::chrono::steady_clock::now();
     const bool own_radii = !points.radius.empty();  // (before `consume` empties the points)
     p.points = make_splat_points(points, tv, d, sel.kept, consume);
     set_lod_footprints(p.points, sel, own_radii);
     ms_planes += elapsed_ms(t2);
     if (timings) timings->ms_view = ms_planes;
   } else {
+    boundary({}, true);
+    t0 = std::chrono::steady_clock::now();
     p.points = make_splat_points(points, tv, d, clip ? &domain : nullptr, consume);
     if (timings) timings->ms_view = elapsed_ms(t0);  // render_scene adds the view's own time
   }

@@ -464,6 +464,20 @@ std::vector<uint32_t> BoundaryDistance::morton_order(const PointSet& points, flo
 }
 
 void BoundaryDistance::distances(const PointSet& points, double max_radius, float* out) const {
+  run_distances(points, nullptr, max_radius, out);
+}
+
+void BoundaryDistance::distances(const PointSet& points, std::span<const uint32_t> only, double max_radius,
+                                 float* out) const {
+  const std::size_t count = points.size();
+  for (std::size_t j = 0; j < only.size(); ++j)
+    if (only[j] >= count || (j > 0 && only[j] <= only[j - 1]))
+      throw std::invalid_argument("BoundaryDistance: the points to take must be increasing indices of the points");
+  run_distances(points, &only, max_radius, out);
+}
+
+void BoundaryDistance::run_distances(const PointSet& points, const std::span<const uint32_t>* only, double max_radius,
+                                     float* out) const {
   if (points.dim != dim_ && !facets_.empty())
     throw std::invalid_argument("BoundaryDistance: points of dimension " + std::to_string(points.dim) +
                                 ", boundary of dimension " + std::to_string(dim_));
@@ -471,20 +485,33 @@ void BoundaryDistance::distances(const PointSet& points, double max_radius, floa
   const std::size_t count = points.size();
   const float r = static_cast<float>(max_radius);
   if (facets_.empty()) {
-    for (std::size_t i = 0; i < count; ++i) {
+    auto one = [&](std::size_t i) {
       bool finite = true;
       for (int j = 0; j < points.dim; ++j) finite = finite && std::isfinite(points.point(i)[j]);
       out[i] = finite ? r : std::numeric_limits<float>::quiet_NaN();
-    }
+    };
+    if (only)
+      for (const uint32_t i : *only) one(i);
+    else
+      for (std::size_t i = 0; i < count; ++i) one(i);
     return;
   }
   auto run = [&] {
     // An incoherent order would make nearly every point a coarse reference (~3 µs each):
     // visit the points along a Morton curve instead. The answers do not depend on it.
     std::vector<uint32_t> order;
-    if (!coherent(points)) order = morton_order(points, r * r);
-    const uint32_t* ord = order.empty() ? nullptr : order.data();
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
+    const uint32_t* ord = only ? only->data() : nullptr;
+    std::size_t queries = only ? only->size() : count;
+    if (!coherent(points)) {
+      order = morton_order(points, r * r);
+      if (only && !order.empty()) {  // the Morton order of the points asked for
+        std::vector<uint8_t> wanted(count, 0);
+        for (const uint32_t i : *only) wanted[i] = 1;
+        order.erase(std::remove_if(order.begin(), order.end(), [&](uint32_t i) { return !wanted[i]; }), order.end());
+      }
+      if (!order.empty()) ord = order.data(), queries = order.size();
+    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries, 4096), [&](const tbb::blocked_range<std::size_t>& range) {
       Workspace ws;
       run_block(points, ord, range.begin(), range.end(), r, out, ws);
     });

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "core/boundary/nearest_point_index.h"
@@ -92,6 +93,9 @@ class BoundaryDistance {
   // (std::invalid_argument otherwise). A point with a NaN or infinite coordinate gets NaN.
   // Thread-safe.
   void distances(const PointSet& points, double max_radius, float* out) const;
+  // The same for the points `only` lists (indices into `points`, increasing): out[i] for each i
+  // of them, bit for bit what distances() gives there; the other entries of out are not written.
+  void distances(const PointSet& points, std::span<const uint32_t> only, double max_radius, float* out) const;
 
   // D for one point p[0..n), same rules.
   double distance(const float* p, double max_radius) const;
@@ -113,6 +117,7 @@ class BoundaryDistance {
   struct Workspace;
   float nearest_squared(const float* p, float d2) const;
   void gather(const float* p, float rho2, Workspace& ws) const;
+  void run_distances(const PointSet& points, const std::span<const uint32_t>* only, double max_radius, float* out) const;
   void run_block(const PointSet& points, const uint32_t* order, std::size_t begin, std::size_t end, float r,
                  float* out, Workspace& ws) const;
   bool coherent(const PointSet& points) const;

@@ -41,24 +41,16 @@ struct Extent {
                            -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
 };
 
-// A point's cell under a grid of side `side` whose lowest cell is `base`: its key (16 bits per
-// axis), its squared distance to the cell's centre (in cells², as the float's bits: non-negative
-// floats order as their bits) and a hash of the point's 4 coordinates (which breaks ties by the
+// A point under a grid of side `side` (its cell's key bucket_points computes): its squared
+// distance to the cell's centre (in cells², as the float's bits: non-negative floats order as
+// their bits) and a hash of the point's 4 coordinates (which breaks ties by the
 // point itself, not by where it sits in the set; positions alone, so that a set of positions
 // selects as its whole point set does).
 class Grid {
  public:
-  Grid(const SplatPoints& P, double side, const std::array<double, 4>& base) : inv_(1.0 / side), base_(base) {
+  Grid(const SplatPoints& P, double side) : inv_(1.0 / side) {
     const float* const pl[4] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data()};
     std::copy(pl, pl + 4, pl_);
-  }
-  bool finite(std::size_t i) const {
-    return std::isfinite(pl_[0][i]) && std::isfinite(pl_[1][i]) && std::isfinite(pl_[2][i]) && std::isfinite(pl_[3][i]);
-  }
-  uint64_t key(std::size_t i) const {
-    uint64_t key = 0;
-    for (int k = 0; k < 4; ++k) key |= static_cast<uint64_t>(std::floor(double(pl_[k][i]) * inv_) - base_[k]) << (16 * k);
-    return key;
   }
   uint32_t distance(std::size_t i) const {
     double d2 = 0;
@@ -84,7 +76,6 @@ class Grid {
 
  private:
   double inv_;
-  std::array<double, 4> base_;
   const float* pl_[4];
 };
 
@@ -108,10 +99,8 @@ struct Entry {
 // A cell's best point so far in a bucket's table.
 struct Best {
   uint64_t key;       // the cell (kEmpty: a free slot)
-  uint64_t r2;        // Σ r² over the cell's points so far, fixed point
   uint32_t distance;  // the point's (Grid::distance)
   uint32_t index;     // the point
-  uint32_t count;     // the cell's points so far
 };
 
 // A cell of side 2·side: its points and occupied cells.
@@ -133,27 +122,59 @@ struct Bucketed {
   std::vector<std::size_t> bucket_at;  // bucket k: order[bucket_at[k], bucket_at[k + 1])
 };
 
-Bucketed bucket_points(const SplatPoints& P, double side, bool with_distance, std::size_t stride = 1) {
+// The finite points' extent, in float (exact: min and max round nothing), 8 points at a time.
+Extent finite_extent(const SplatPoints& P) {
+  const std::size_t n = P.count;
+  const float* const pl[4] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data()};
+  using V8 = float __attribute__((vector_size(32)));
+  struct Box8 {
+    V8 lo[4], hi[4];
+  };
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  Box8 none;
+  for (int k = 0; k < 4; ++k) none.lo[k] = V8{} + kInf, none.hi[k] = V8{} - kInf;
+  const Box8 b = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, (n + 7) / 8, kBlock / 8), none,
+      [&](const tbb::blocked_range<std::size_t>& r, Box8 acc) {
+        for (std::size_t c = r.begin(); c != r.end(); ++c) {
+          const std::size_t i = 8 * c;
+          V8 v[4];
+          if (i + 8 <= n) {
+            for (int k = 0; k < 4; ++k) std::memcpy(&v[k], pl[k] + i, sizeof v[k]);
+          } else {
+            for (int k = 0; k < 4; ++k) {
+              v[k] = V8{} + std::numeric_limits<float>::quiet_NaN();
+              for (std::size_t t = 0; i + t < n; ++t) v[k][t] = pl[k][i + t];
+            }
+          }
+          // A lane is finite when x − x is 0 on every axis (NaN for a NaN or an infinity).
+          auto fin = (v[0] - v[0]) == 0;
+          for (int k = 1; k < 4; ++k) fin &= (v[k] - v[k]) == 0;
+          for (int k = 0; k < 4; ++k) {
+            acc.lo[k] = fin && v[k] < acc.lo[k] ? v[k] : acc.lo[k];
+            acc.hi[k] = fin && v[k] > acc.hi[k] ? v[k] : acc.hi[k];
+          }
+        }
+        return acc;
+      },
+      [](Box8 a, const Box8& o) {
+        for (int k = 0; k < 4; ++k) {
+          a.lo[k] = o.lo[k] < a.lo[k] ? o.lo[k] : a.lo[k];
+          a.hi[k] = o.hi[k] > a.hi[k] ? o.hi[k] : a.hi[k];
+        }
+        return a;
+      });
+  Extent e;
+  for (int k = 0; k < 4; ++k)
+    for (int t = 0; t < 8; ++t) e.lo[k] = std::min(e.lo[k], double(b.lo[k][t])), e.hi[k] = std::max(e.hi[k], double(b.hi[k][t]));
+  return e;
+}
+
+Bucketed bucket_points(const SplatPoints& P, const Extent& e, double side, bool with_distance, std::size_t stride = 1) {
   Bucketed out;
   const std::size_t n = P.count;
   if (!(side > 0) || !std::isfinite(side)) throw std::invalid_argument("the level of detail's cell side must be positive");
   const float* const pl[4] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data()};
-  auto finite = [&](std::size_t i) {
-    return std::isfinite(pl[0][i]) && std::isfinite(pl[1][i]) && std::isfinite(pl[2][i]) && std::isfinite(pl[3][i]);
-  };
-  const Extent e = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, n, kBlock), Extent{},
-      [&](const tbb::blocked_range<std::size_t>& r, Extent acc) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i) {
-          if (!finite(i)) continue;
-          for (int k = 0; k < 4; ++k) acc.lo[k] = std::min(acc.lo[k], double(pl[k][i])), acc.hi[k] = std::max(acc.hi[k], double(pl[k][i]));
-        }
-        return acc;
-      },
-      [](Extent a, const Extent& b) {
-        for (int k = 0; k < 4; ++k) a.lo[k] = std::min(a.lo[k], b.lo[k]), a.hi[k] = std::max(a.hi[k], b.hi[k]);
-        return a;
-      });
   if (!(e.lo[0] <= e.hi[0])) return out;  // no finite point
   // The lowest cell rounded down to a multiple of 8 (so that blocks, and the coarser levels of
   // a count, are the origin's too).
@@ -167,7 +188,7 @@ Bucketed bucket_points(const SplatPoints& P, double side, bool with_distance, st
   std::array<double, 4> base;
   for (int k = 0; k < 4; ++k) base[k] = low(e.lo[k], side);
   out.side = side;
-  out.grid.emplace(P, side, base);
+  out.grid.emplace(P, side);
   const Grid& grid = *out.grid;
 
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
@@ -175,21 +196,34 @@ Bucketed bucket_points(const SplatPoints& P, double side, bool with_distance, st
   while (buckets * 2048 < n) buckets <<= 1;
   // Only every stride-th bucket is filled (a sample of the blocks of space, for a count).
   stride = buckets >= 64 * stride ? stride : 1;
+  if (stride & (stride - 1)) throw std::invalid_argument("the bucket stride must be a power of two");
   std::vector<uint32_t> count(blocks * buckets, 0);
   auto bucket_of = [&](uint64_t k) {
     const uint64_t block_key = (k >> 3) & 0x1FFF1FFF1FFF1FFFull;
     return static_cast<std::size_t>(mix(block_key) & (buckets - 1));
   };
-  // Each point's key and bucket, computed once (kEmpty: not finite, or not in a sampled bucket).
+  // Each point's key and bucket, computed once (kEmpty: not finite, or not in a sampled bucket):
+  // the keys first, in a loop without branches (a non-finite coordinate is read as 0 and its
+  // key then replaced), then the buckets.
   BigArray<uint64_t> keys(n);
+  const double inv = 1.0 / side;
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    const std::size_t i0 = b * kBlock, i1 = std::min(n, (b + 1) * kBlock);
+    uint64_t* const key = keys.data();
+    for (std::size_t i = i0; i < i1; ++i) {
+      const float x = pl[0][i], y = pl[1][i], z = pl[2][i], w = pl[3][i];
+      const bool fin = (x - x == 0.0f) & (y - y == 0.0f) & (z - z == 0.0f) & (w - w == 0.0f);
+      const float c[4] = {fin ? x : 0.0f, fin ? y : 0.0f, fin ? z : 0.0f, fin ? w : 0.0f};
+      uint64_t k = 0;
+      for (int a = 0; a < 4; ++a) k |= static_cast<uint64_t>(static_cast<int64_t>(std::floor(double(c[a]) * inv) - base[a])) << (16 * a);
+      key[i] = fin ? k : kEmpty;
+    }
     uint32_t* c = count.data() + b * buckets;
-    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
-      keys[i] = kEmpty;
-      if (!grid.finite(i)) continue;
-      const uint64_t key = grid.key(i);
-      const std::size_t k = bucket_of(key);
-      if (k % stride == 0) ++c[k], keys[i] = key;
+    for (std::size_t i = i0; i < i1; ++i) {
+      if (key[i] == kEmpty) continue;
+      const std::size_t k = bucket_of(key[i]);
+      if ((k & (stride - 1)) == 0) ++c[k];
+      else key[i] = kEmpty;
     }
   });
   out.bucket_at.assign(buckets + 1, 0);
@@ -228,7 +262,7 @@ std::vector<uint32_t> select_cells(const SplatPoints& P, double side, const floa
                                    std::vector<float>* counts) {
   const std::size_t n = P.count;
   if (n == 0) return {};
-  Bucketed bu = bucket_points(P, side, true);
+  Bucketed bu = bucket_points(P, finite_extent(P), side, true);
   if (!bu.grid) return {};
   side = bu.side;
   const Grid& grid = *bu.grid;
@@ -245,59 +279,73 @@ std::vector<uint32_t> select_cells(const SplatPoints& P, double side, const floa
   };
 
   // (2) Per bucket, each cell's best point: least squared distance to the centre, ties by the
-  // hash of the point's bits (then, for points identical in both, the first in the bucket).
-  std::vector<uint8_t> keep(n, 0);
-  std::vector<float> merged_of;
-  if (radius) merged_of.assign(n, 0.0f);
-  std::vector<float> count_of;
-  if (counts) count_of.assign(n, 0.0f);
+  // hash of the point's bits (then, for points identical in both, the first in the bucket). The
+  // table's slots are 16 bytes (a bucket's table stays in a core's cache); a cell's point count
+  // and Σ r² sit in arrays beside it, written when the cell is first met.
+  BigArray<uint8_t> keep(n);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    std::fill(keep.data() + b * kBlock, keep.data() + std::min(n, (b + 1) * kBlock), uint8_t{0});
+  });
+  BigArray<float> merged_of, count_of;  // written for the kept points only
+  if (radius) merged_of.allocate(n);
+  if (counts) count_of.allocate(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, buckets, 4), [&](const tbb::blocked_range<std::size_t>& r) {
     std::vector<Best> table;
+    std::vector<uint32_t> cell_count;
+    std::vector<uint64_t> cell_r2;
     std::vector<Parent> parents;
     for (std::size_t k = r.begin(); k != r.end(); ++k) {
       const std::size_t b0 = bucket_at[k], b1 = bucket_at[k + 1];
+      if (b0 == b1) continue;
       std::size_t size = 16;
       while (size < 2 * (b1 - b0)) size <<= 1;
-      table.assign(size, Best{kEmpty, 0, 0, 0, 0});
+      table.assign(size, Best{kEmpty, 0, 0});
+      cell_count.resize(size);
+      if (radius) cell_r2.resize(size);
       for (std::size_t j = b0; j < b1; ++j) {
         const uint32_t i = order[j].index;
         const uint64_t kk = order[j].key;
         std::size_t s = static_cast<std::size_t>(mix(kk)) & (size - 1);
         while (table[s].key != kEmpty && table[s].key != kk) s = (s + 1) & (size - 1);
         Best& best = table[s];
-        const uint64_t r2 = radius ? fixed_r2(i) : 0;
         const uint32_t d = order[j].distance;
         if (best.key == kEmpty) {
-          best = Best{kk, r2, d, i, 1};
+          best = Best{kk, d, i};
+          cell_count[s] = 1;
+          if (radius) cell_r2[s] = fixed_r2(i);
           continue;
         }
-        best.r2 += r2;
-        ++best.count;
+        ++cell_count[s];
+        if (radius) cell_r2[s] += fixed_r2(i);
         if (d < best.distance || (d == best.distance && grid.hash(i) < grid.hash(best.index))) best.distance = d, best.index = i;
       }
       // Each cell's parent (the cell of side 2·side holding it, within the bucket's block): its
       // points and occupied cells.
-      parents.assign(size, Parent{kEmpty, 0, 0});
-      auto parent_of = [&](uint64_t kk) -> Parent& {
-        const uint64_t pk = ancestor(kk, 1);
-        std::size_t s = static_cast<std::size_t>(mix(pk)) & (size - 1);
-        while (parents[s].key != kEmpty && parents[s].key != pk) s = (s + 1) & (size - 1);
-        parents[s].key = pk;
-        return parents[s];
-      };
-      for (const Best& best : table)
-        if (best.key != kEmpty) {
-          Parent& p = parent_of(best.key);
-          p.points += best.count, ++p.cells;
-        }
-      for (const Best& best : table) {
+      if (counts) {
+        parents.assign(size, Parent{kEmpty, 0, 0});
+        auto parent_of = [&](uint64_t kk) -> Parent& {
+          const uint64_t pk = ancestor(kk, 1);
+          std::size_t s = static_cast<std::size_t>(mix(pk)) & (size - 1);
+          while (parents[s].key != kEmpty && parents[s].key != pk) s = (s + 1) & (size - 1);
+          parents[s].key = pk;
+          return parents[s];
+        };
+        for (std::size_t s = 0; s < size; ++s)
+          if (table[s].key != kEmpty) {
+            Parent& p = parent_of(table[s].key);
+            p.points += cell_count[s], ++p.cells;
+          }
+        for (const Best& best : table)
+          if (best.key != kEmpty) {
+            const Parent& p = parent_of(best.key);
+            count_of[best.index] = static_cast<float>(double(p.points) / double(p.cells));
+          }
+      }
+      for (std::size_t s = 0; s < size; ++s) {
+        const Best& best = table[s];
         if (best.key == kEmpty) continue;
         keep[best.index] = 1;
-        if (counts) {
-          const Parent& p = parent_of(best.key);
-          count_of[best.index] = static_cast<float>(double(p.points) / double(p.cells));
-        }
-        if (radius) merged_of[best.index] = static_cast<float>(std::sqrt(double(best.r2) / to_fixed));
+        if (radius) merged_of[best.index] = static_cast<float>(std::sqrt(double(cell_r2[s]) / to_fixed));
       }
     }
   });
@@ -375,7 +423,7 @@ double lod_cell_side(const SplatPoints& P, double pixel, double per_cell) {
   if (!(pixel > 0) || !std::isfinite(pixel)) throw std::invalid_argument("the pixel size must be positive");
   if (!(per_cell >= 1) || !std::isfinite(per_cell)) throw std::invalid_argument("the points per cell must be at least 1");
   // The count runs on a quarter of the blocks of space (a hash of the block picks them).
-  const Bucketed bu = bucket_points(P, kLodMinCellPixels * pixel, false, 4);
+  const Bucketed bu = bucket_points(P, finite_extent(P), kLodMinCellPixels * pixel, false, 4);
   if (!bu.grid) return kLodMinCellPixels * pixel;
   const std::array<double, 4> mean = occupancy(bu);
   // The side where the mean reaches kLodPointsPerCell, between the two levels that bracket it
