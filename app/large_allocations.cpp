@@ -7,30 +7,28 @@
 // distances, images, PNG strips, the explorer's leaves), and those faults cost it more than
 // their computing. The point set and the splat planes have their own huge-page allocators
 // (core/geom/bulk_allocator.h, core/render/big_array.h); this covers everything else that
-// the program's C++ code allocates. Memory stays malloc's (free() releases it), so any
-// operator delete and the C library agree. Not built with the sanitizers, whose own operator
-// new checks every allocation.
-#include <sys/mman.h>
-
+// the program's C++ code allocates. Those blocks come from the same block store, which reuses
+// freed ranges (a freshly mapped page costs its fault; a reused one does not); operator delete
+// returns a block there and anything else to free(). Not built with the sanitizers, whose own
+// operator new checks every allocation.
 #include <cstddef>
 #include <cstdlib>
 #include <new>
+
+#include "core/geom/bulk_allocator.h"
 
 namespace {
 
 constexpr std::size_t kHugePage = std::size_t{2} << 20;
 
 void* allocate(std::size_t n) {
-  if (n >= kHugePage) {
-    const std::size_t bytes = (n + kHugePage - 1) / kHugePage * kHugePage;
-    if (void* p = std::aligned_alloc(kHugePage, bytes)) {
-      madvise(p, bytes, MADV_HUGEPAGE);  // advice only: a kernel without THP ignores it
-      return p;
-    }
-  } else if (void* p = std::malloc(n ? n : 1)) {
-    return p;
-  }
+  if (n >= kHugePage) return surf4::bulk_new(n);  // (throws std::bad_alloc)
+  if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
+}
+
+void release(void* p) noexcept {
+  if (!surf4::bulk_delete(p)) std::free(p);
 }
 
 }  // namespace
@@ -51,9 +49,9 @@ void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
     return nullptr;
   }
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p) noexcept { release(p); }
+void operator delete[](void* p) noexcept { release(p); }
+void operator delete(void* p, std::size_t) noexcept { release(p); }
+void operator delete[](void* p, std::size_t) noexcept { release(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { release(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { release(p); }

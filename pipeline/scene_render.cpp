@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <limits>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -52,23 +53,31 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
   BoundaryMode mode = s.boundary_distance;
   // A point file carries no map, and Embree's boundary needs F on the facets of Ω.
   if (mode == BoundaryMode::Embree && !s.points.empty()) mode = BoundaryMode::Box;
+  // (The boundary's index is built first: the work of its build's threads is then long done
+  // when the frame runs.)
+  std::optional<BoundaryDistance> bd;
+  double ms_build = 0;
+  if (mode == BoundaryMode::Embree) {
+    const auto tb = std::chrono::steady_clock::now();
+    BoundaryOptions opt;
+    opt.threads = s.threads;
+    opt.seed = s.seed;
+    bd.emplace(BoundaryDistance::build(surface.map(), surface.domain(), opt));
+    ms_build = elapsed_ms(tb);
+  }
   auto boundary = [&](std::span<const uint32_t> only, bool all) {
     const auto tb = std::chrono::steady_clock::now();
     if (mode == BoundaryMode::Box) {
       d = shade::box_boundary_distance(points, surface.domain());
-    } else if (mode == BoundaryMode::Embree) {
-      BoundaryOptions opt;
-      opt.threads = s.threads;
-      opt.seed = s.seed;
-      const BoundaryDistance bd = BoundaryDistance::build(surface.map(), surface.domain(), opt);
+    } else if (bd) {
       d.resize(points.size());
       // Beyond 1/kb, fb = 1 whatever D is: the search stops there (a hair beyond, so that
       // kb·D rounds to >= 1 rather than just under it).
       const double radius = s.boundary > 0 ? 1.0001 / s.boundary : std::numeric_limits<double>::infinity();
-      if (all) bd.distances(points, radius, d.data());
-      else bd.distances(points, only, radius, d.data());
+      if (all) bd->distances(points, radius, d.data());
+      else bd->distances(points, only, radius, d.data());
     }
-    if (timings) timings->ms_boundary = elapsed_ms(tb);
+    if (timings) timings->ms_boundary = ms_build + elapsed_ms(tb);
   };
 
   t0 = std::chrono::steady_clock::now();
@@ -162,7 +171,9 @@ Image render_prepared(const Scene& s, const PointSet& points, PointSet* owned, c
   t.ms_view += ms_view + elapsed_ms(t0);
   if (owned) {
     *owned = PointSet{};
-    bulk_block_release_cache();  // the freed blocks back to the system, not kept for reuse
+    // The freed blocks back to the system: the frame's own arrays are then fresh, which measured
+    // a little faster than reusing them (bench/RESULTS.md), and the resident set shrinks.
+    bulk_block_release_cache();
   }
 
   const std::unique_ptr<Renderer> renderer = make_renderer(s.backend, gl_context, s.threads);

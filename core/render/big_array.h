@@ -1,14 +1,13 @@
-// Large uninitialised arrays on transparent huge pages: the splatter's per-point planes and
+// Large uninitialised arrays on transparent huge pages, from the block store of
+// core/geom/bulk_allocator.h (freed ones are reused): the splatter's per-point planes and
 // buckets are tens of megabytes, and on 4 KiB pages the first touch of each page (and the
 // zero-filling a std::vector does) costs more than a whole frame's work.
 #pragma once
 
-#include <sys/mman.h>
-
 #include <cstddef>
-#include <cstdlib>
-#include <new>
 #include <utility>
+
+#include "core/geom/bulk_allocator.h"
 
 namespace surf4 {
 
@@ -26,19 +25,20 @@ class BigArray {
   }
   BigArray(const BigArray&) = delete;
   BigArray& operator=(const BigArray&) = delete;
-  ~BigArray() { std::free(data_); }
+  ~BigArray() { release(); }
 
   // Makes room for n elements; the contents are unspecified (kept when n fits the capacity).
   void allocate(std::size_t n) {
-    size_ = n;
-    if (n <= capacity_) return;
-    std::free(data_);
+    if (n <= capacity_) {
+      size_ = n;
+      return;
+    }
+    release();
     constexpr std::size_t kHuge = std::size_t(2) << 20;
     const std::size_t bytes = (n * sizeof(T) + kHuge - 1) / kHuge * kHuge;
-    data_ = static_cast<T*>(std::aligned_alloc(kHuge, bytes));
-    if (!data_) throw std::bad_alloc();
-    madvise(data_, bytes, MADV_HUGEPAGE);  // advice only: a kernel without THP ignores it
+    data_ = static_cast<T*>(bulk_block_allocate(bytes));  // (throws std::bad_alloc)
     capacity_ = bytes / sizeof(T);
+    size_ = n;
   }
   T* data() { return data_; }
   const T* data() const { return data_; }
@@ -48,6 +48,10 @@ class BigArray {
   const T& operator[](std::size_t i) const { return data_[i]; }
 
  private:
+  void release() {
+    bulk_block_free(data_, capacity_ * sizeof(T));
+    data_ = nullptr, size_ = 0, capacity_ = 0;
+  }
   T* data_ = nullptr;
   std::size_t size_ = 0, capacity_ = 0;
 };

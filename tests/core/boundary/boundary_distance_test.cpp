@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "tests/core/boundary/boundary_test_support.h"
@@ -245,6 +246,42 @@ TEST(BoundaryDistance, SameResultForAnyThreadCountAndOrder) {
     const auto c = all_distances(bd2, shuffled, r);
     for (std::size_t i = 0; i < ps.size(); ++i) ASSERT_EQ(c[i], a[perm[i]]) << i;
   }
+}
+
+// The distances of a list of the points are the full set's there, bit for bit, in leaf order and
+// in a shuffled (Morton-visited) order; the other entries are left alone; a bad list is refused.
+TEST(BoundaryDistance, AListOfThePointsGetsTheFullSetsDistancesThere) {
+  const auto bd = BoundaryDistance::from_samples(kDomain, graph_a_boundary(0.02), 2);
+  PointSet ps = graph_a_points(30000, 10);
+  PointSet shuffled = ps;
+  std::vector<std::size_t> perm(ps.size());
+  for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
+  std::shuffle(perm.begin(), perm.end(), std::mt19937(5));
+  for (std::size_t i = 0; i < ps.size(); ++i) std::copy(ps.point(perm[i]), ps.point(perm[i]) + 12, shuffled.point(i));
+  for (const PointSet* set : {&ps, &shuffled}) {
+    std::vector<uint32_t> only;
+    for (uint32_t i = 0; i < set->size(); ++i)
+      if (i % 7 == 0 || i % 5 == 1) only.push_back(i);
+    for (double r : {0.25, kInf}) {
+      const auto all = all_distances(bd, *set, r);
+      std::vector<float> some(set->size(), -1.0f);
+      bd.distances(*set, only, r, some.data());
+      std::size_t at = 0;
+      for (std::size_t i = 0; i < set->size(); ++i) {
+        if (at < only.size() && only[at] == i) {
+          ASSERT_EQ(some[i], all[i]) << i;
+          ++at;
+        } else {
+          ASSERT_EQ(some[i], -1.0f) << "point " << i << " is not in the list but was written";
+        }
+      }
+    }
+  }
+  std::vector<float> out(ps.size());
+  const std::vector<uint32_t> unordered = {3, 2}, beyond = {1, static_cast<uint32_t>(ps.size())};
+  EXPECT_THROW(bd.distances(ps, unordered, 1.0, out.data()), std::invalid_argument);
+  EXPECT_THROW(bd.distances(ps, beyond, 1.0, out.data()), std::invalid_argument);
+  bd.distances(ps, std::span<const uint32_t>{}, 1.0, out.data());  // an empty list: nothing to do
 }
 
 TEST(BoundaryDistance, RejectsBadInput) {
