@@ -15,6 +15,10 @@
 #include <optional>
 #include <stdexcept>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include "core/render/big_array.h"
 #include "core/render/surfel.h"
 
@@ -202,28 +206,55 @@ Bucketed bucket_points(const SplatPoints& P, const Extent& e, double side, bool 
     const uint64_t block_key = (k >> 3) & 0x1FFF1FFF1FFF1FFFull;
     return static_cast<std::size_t>(mix(block_key) & (buckets - 1));
   };
-  // Each point's key and bucket, computed once (kEmpty: not finite, or not in a sampled bucket):
-  // the keys first, in a loop without branches (a non-finite coordinate is read as 0 and its
-  // key then replaced), then the buckets.
-  BigArray<uint64_t> keys(n);
+  // The keys of a block of points (kEmpty: not finite), in a loop without branches (a
+  // non-finite coordinate is read as 0 and its key then replaced). They are computed twice, for
+  // the count and for the placement, rather than kept: 8 bytes a point of fresh memory cost more.
   const double inv = 1.0 / side;
-  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
-    const std::size_t i0 = b * kBlock, i1 = std::min(n, (b + 1) * kBlock);
-    uint64_t* const key = keys.data();
-    for (std::size_t i = i0; i < i1; ++i) {
+  auto block_keys = [&](std::size_t b, uint64_t* __restrict key) {
+    const std::size_t i0 = b * kBlock, i1 = std::min(n, (b + 1) * kBlock), len = i1 - i0;
+    std::size_t t = 0;
+#if defined(__AVX512F__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
+    // 8 points at a time: the same double arithmetic lane by lane (so the same keys).
+    const __m512d vinv = _mm512_set1_pd(inv);
+    const __m512d vlo[4] = {_mm512_set1_pd(base[0]), _mm512_set1_pd(base[1]), _mm512_set1_pd(base[2]), _mm512_set1_pd(base[3])};
+    const __m512i vshift[4] = {_mm512_set1_epi64(0), _mm512_set1_epi64(16), _mm512_set1_epi64(32), _mm512_set1_epi64(48)};
+    for (; t + 8 <= len; t += 8) {
+      __m256 v[4];
+      __mmask8 fin = 0xFF;
+      for (int a = 0; a < 4; ++a) {
+        v[a] = _mm256_loadu_ps(pl[a] + i0 + t);
+        fin &= _mm256_cmp_ps_mask(_mm256_sub_ps(v[a], v[a]), _mm256_setzero_ps(), _CMP_EQ_OQ);
+      }
+      __m512i k = _mm512_setzero_si512();
+      for (int a = 0; a < 4; ++a) {
+        const __m256 c = _mm256_maskz_mov_ps(fin, v[a]);  // a non-finite point's coordinates read as 0
+        __m512d d = _mm512_mul_pd(_mm512_cvtps_pd(c), vinv);
+        d = _mm512_sub_pd(_mm512_roundscale_pd(d, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC), vlo[a]);
+        k = _mm512_or_si512(k, _mm512_sllv_epi64(_mm512_cvttpd_epi64(d), vshift[a]));
+      }
+      _mm512_storeu_si512(key + t, _mm512_mask_mov_epi64(_mm512_set1_epi64(-1), fin, k));
+    }
+#endif
+    for (; t < len; ++t) {
+      const std::size_t i = i0 + t;
       const float x = pl[0][i], y = pl[1][i], z = pl[2][i], w = pl[3][i];
       const bool fin = (x - x == 0.0f) & (y - y == 0.0f) & (z - z == 0.0f) & (w - w == 0.0f);
       const float c[4] = {fin ? x : 0.0f, fin ? y : 0.0f, fin ? z : 0.0f, fin ? w : 0.0f};
       uint64_t k = 0;
       for (int a = 0; a < 4; ++a) k |= static_cast<uint64_t>(static_cast<int64_t>(std::floor(double(c[a]) * inv) - base[a])) << (16 * a);
-      key[i] = fin ? k : kEmpty;
+      key[t] = fin ? k : kEmpty;
     }
-    uint32_t* c = count.data() + b * buckets;
-    for (std::size_t i = i0; i < i1; ++i) {
-      if (key[i] == kEmpty) continue;
-      const std::size_t k = bucket_of(key[i]);
-      if ((k & (stride - 1)) == 0) ++c[k];
-      else key[i] = kEmpty;
+    return len;
+  };
+  // Only the points of the sampled buckets are counted and placed.
+  auto sampled = [&](uint64_t key) { return key != kEmpty && (bucket_of(key) & (stride - 1)) == 0; };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<uint64_t> key(kBlock);
+    for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      const std::size_t len = block_keys(b, key.data());
+      uint32_t* c = count.data() + b * buckets;
+      for (std::size_t t = 0; t < len; ++t)
+        if (sampled(key[t])) ++c[bucket_of(key[t])];
     }
   });
   out.bucket_at.assign(buckets + 1, 0);
@@ -239,11 +270,16 @@ Bucketed bucket_points(const SplatPoints& P, const Extent& e, double side, bool 
   out.bucket_at[buckets] = sum;
   out.order.allocate(sum);
   Entry* const order = out.order.data();
-  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
-    uint32_t* c = count.data() + b * buckets;
-    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
-      const uint64_t key = keys[i];
-      if (key != kEmpty) order[c[bucket_of(key)]++] = Entry{key, with_distance ? grid.distance(i) : 0u, static_cast<uint32_t>(i)};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<uint64_t> key(kBlock);
+    for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      const std::size_t len = block_keys(b, key.data());
+      uint32_t* c = count.data() + b * buckets;
+      for (std::size_t t = 0; t < len; ++t) {
+        if (!sampled(key[t])) continue;
+        const std::size_t i = b * kBlock + t;
+        order[c[bucket_of(key[t])]++] = Entry{key[t], with_distance ? grid.distance(i) : 0u, static_cast<uint32_t>(i)};
+      }
     }
   });
   return out;
