@@ -228,9 +228,10 @@ Bucketed bucket_points(const SplatPoints& P, const Extent& e, double side, bool 
       __m512i k = _mm512_setzero_si512();
       for (int a = 0; a < 4; ++a) {
         const __m256 c = _mm256_maskz_mov_ps(fin, v[a]);  // a non-finite point's coordinates read as 0
-        __m512d d = _mm512_mul_pd(_mm512_cvtps_pd(c), vinv);
-        d = _mm512_sub_pd(_mm512_roundscale_pd(d, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC), vlo[a]);
-        k = _mm512_or_si512(k, _mm512_sllv_epi64(_mm512_cvttpd_epi64(d), vshift[a]));
+        // (The maskz forms: the plain ones start from an undefined register GCC 12 warns about.)
+        __m512d d = _mm512_mul_pd(_mm512_maskz_cvtps_pd(0xFF, c), vinv);
+        d = _mm512_sub_pd(_mm512_maskz_roundscale_pd(0xFF, d, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC), vlo[a]);
+        k = _mm512_or_si512(k, _mm512_maskz_sllv_epi64(0xFF, _mm512_maskz_cvttpd_epi64(0xFF, d), vshift[a]));
       }
       _mm512_storeu_si512(key + t, _mm512_mask_mov_epi64(_mm512_set1_epi64(-1), fin, k));
     }
