@@ -119,20 +119,26 @@ std::vector<uint8_t> deflate_strip(const Image& image, std::size_t r0, std::size
     const uint8_t* cur = row8(image, h - 1 - r, cur_buf);
     filter_row(cur, prev, row_bytes, trial, raw);
   }
+  // Run-length matches only (Z_RLE): on the renders, whose filtered rows are long runs of the
+  // background's zeros and of smooth shading, the files are 12–21 % smaller than with level 1's
+  // general matches, and as fast (bench/RESULTS.md).
   z_stream z{};
-  if (deflateInit2(&z, level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) throw std::bad_alloc();
-  std::vector<uint8_t> packed(deflateBound(&z, static_cast<uLong>(raw.size())) + 64);
+  if (deflateInit2(&z, level, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK) throw std::bad_alloc();
+  // The output buffer uninitialised (a std::vector would zero its quarter megabyte first).
+  const std::size_t bound = deflateBound(&z, static_cast<uLong>(raw.size())) + 64;
+  const std::unique_ptr<uint8_t[]> out(new uint8_t[bound]);
   z.next_in = raw.data();
   z.avail_in = static_cast<uInt>(raw.size());
-  z.next_out = packed.data();
-  z.avail_out = static_cast<uInt>(packed.size());
+  z.next_out = out.get();
+  z.avail_out = static_cast<uInt>(bound);
   const int rc = deflate(&z, last ? Z_FINISH : Z_SYNC_FLUSH);
-  const std::size_t used = packed.size() - z.avail_out;
+  const std::size_t used = bound - z.avail_out;
   deflateEnd(&z);
   if (rc != (last ? Z_STREAM_END : Z_OK) || z.avail_in != 0) throw std::runtime_error("zlib could not deflate a strip");
-  packed.resize(used);
+  std::vector<uint8_t> packed;
+  packed.reserve(used + 8);
+  packed.insert(packed.end(), out.get(), out.get() + used);
   // The strip's Adler-32 is of its unfiltered-by-zlib input: the filtered rows.
-  packed.reserve(used + 4);
   const uLong adler = adler32(1L, raw.data(), static_cast<uInt>(raw.size()));
   put32(packed, static_cast<uint32_t>(adler));
   put32(packed, static_cast<uint32_t>(raw.size()));
@@ -145,8 +151,9 @@ std::vector<uint8_t> encode_png(const Image& image, const std::string& path, con
   if (image.width <= 0 || image.height <= 0) throw ImageFileError("cannot write image '" + path + "': it is empty");
   const auto w = static_cast<std::size_t>(image.width), h = static_cast<std::size_t>(image.height);
 
-  // Strips of rows, filtered and deflated in parallel. Level 1: on preset a at 1024² the file is
-  // 18 % larger than at zlib's default level 6 and takes about a third of the time (bench/RESULTS.md).
+  // Strips of rows, filtered and deflated in parallel, run-length matches only (deflate_strip;
+  // level 1 with general matches was 18 % larger than zlib's default level 6 on preset a at
+  // 1024² and took about a third of its time; run-length matches are 3 % larger than level 6).
   constexpr int kLevel = 1;
   constexpr std::size_t kStripRows = 64;
   const std::size_t strips = (h + kStripRows - 1) / kStripRows;
