@@ -90,15 +90,22 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
     // The level of detail chooses its points by their positions: the boundary distances and the
     // other planes are made for the kept points only (the same points, planes and footprints as
     // thin_surfels').
-    std::vector<uint32_t> source;
-    const SplatPoints positions = make_position_planes(points, clip ? &domain : nullptr, clip ? &source : nullptr);
-    double ms_planes = elapsed_ms(t0);
-    const auto t1 = std::chrono::steady_clock::now();
-    LodSelection sel = lod_selection(positions, lod_cell_side(positions, world_per_pixel(*lod_view)));
-    if (timings) timings->ms_lod = elapsed_ms(t1), timings->lod_points = sel.kept.size();
-    // The kept points' indices among the clipped ones, as indices of the records.
-    if (clip)
-      for (uint32_t& i : sel.kept) i = source[i];
+    // The position planes (and the clipped points' record indices) live only until the
+    // selection is made: their memory then holds the boundary distances and the kept set's
+    // planes, which is where a render's memory peaks.
+    double ms_planes = 0;
+    LodSelection sel;
+    {
+      std::vector<uint32_t> source;
+      const SplatPoints positions = make_position_planes(points, clip ? &domain : nullptr, clip ? &source : nullptr);
+      ms_planes = elapsed_ms(t0);
+      const auto t1 = std::chrono::steady_clock::now();
+      sel = lod_selection(positions, lod_cell_side(positions, world_per_pixel(*lod_view)));
+      if (timings) timings->ms_lod = elapsed_ms(t1), timings->lod_points = sel.kept.size();
+      // The kept points' indices among the clipped ones, as indices of the records.
+      if (clip)
+        for (uint32_t& i : sel.kept) i = source[i];
+    }
     boundary(sel.kept, false);
     const auto t2 = std::chrono::steady_clock::now();
     const bool own_radii = !points.radius.empty();  // (before `consume` empties the points)
