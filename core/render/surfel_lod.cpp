@@ -174,8 +174,7 @@ Extent finite_extent(const SplatPoints& P) {
   return e;
 }
 
-Bucketed bucket_points(const SplatPoints& P, const Extent& e, double side, bool with_distance, std::size_t stride = 1,
-                       std::size_t part = 0, std::size_t parts = 1) {
+Bucketed bucket_points(const SplatPoints& P, const Extent& e, double side, bool with_distance, std::size_t stride = 1) {
   Bucketed out;
   const std::size_t n = P.count;
   if (!(side > 0) || !std::isfinite(side)) throw std::invalid_argument("the level of detail's cell side must be positive");
@@ -249,12 +248,7 @@ Bucketed bucket_points(const SplatPoints& P, const Extent& e, double side, bool 
     return len;
   };
   // Only the points of the sampled buckets are counted and placed.
-  // With `parts` > 1 only the part-th of `parts` ranges of buckets is placed (the others stay empty).
-  auto sampled = [&](uint64_t key) {
-    if (key == kEmpty) return false;
-    const std::size_t k = bucket_of(key);
-    return (k & (stride - 1)) == 0 && k * parts / buckets == part;
-  };
+  auto sampled = [&](uint64_t key) { return key != kEmpty && (bucket_of(key) & (stride - 1)) == 0; };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
     std::vector<uint64_t> key(kBlock);
     for (std::size_t b = r.begin(); b != r.end(); ++b) {
@@ -305,12 +299,7 @@ std::vector<uint32_t> select_cells(const SplatPoints& P, double side, const floa
                                    std::vector<float>* counts) {
   const std::size_t n = P.count;
   if (n == 0) return {};
-  // The buckets in two halves, one after the other: the points' entries (16 bytes each, the
-  // largest array here) for half of them at a time.
-  constexpr std::size_t kParts = 2;
-  const Extent extent = finite_extent(P);
-  const double side_asked = side;
-  Bucketed bu = bucket_points(P, extent, side_asked, true, 1, 0, kParts);
+  Bucketed bu = bucket_points(P, finite_extent(P), side, true);
   if (!bu.grid) return {};
   side = bu.side;
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
@@ -333,76 +322,70 @@ std::vector<uint32_t> select_cells(const SplatPoints& P, double side, const floa
   BigArray<float> merged_of, count_of;  // written for the kept points only
   if (radius) merged_of.allocate(n);
   if (counts) count_of.allocate(n);
-  for (std::size_t part = 0; part < kParts; ++part) {
-    if (part > 0) {
-      bu = Bucketed{};  // (freed first: the next half's entries take its memory)
-      bu = bucket_points(P, extent, side_asked, true, 1, part, kParts);
-    }
-    const Grid& grid = *bu.grid;
-    const std::size_t buckets = bu.bucket_at.size() - 1;
-    const std::vector<std::size_t>& bucket_at = bu.bucket_at;
-    const Entry* const order = bu.order.data();
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, buckets, 4), [&](const tbb::blocked_range<std::size_t>& r) {
-      std::vector<Best> table;
-      std::vector<uint32_t> cell_count;
-      std::vector<uint64_t> cell_r2;
-      std::vector<Parent> parents;
-      for (std::size_t k = r.begin(); k != r.end(); ++k) {
-        const std::size_t b0 = bucket_at[k], b1 = bucket_at[k + 1];
-        if (b0 == b1) continue;
-        std::size_t size = 16;
-        while (size < 2 * (b1 - b0)) size <<= 1;
-        table.assign(size, Best{kEmpty, 0, 0});
-        cell_count.resize(size);
-        if (radius) cell_r2.resize(size);
-        for (std::size_t j = b0; j < b1; ++j) {
-          const uint32_t i = order[j].index;
-          const uint64_t kk = order[j].key;
-          std::size_t s = static_cast<std::size_t>(mix(kk)) & (size - 1);
-          while (table[s].key != kEmpty && table[s].key != kk) s = (s + 1) & (size - 1);
-          Best& best = table[s];
-          const uint32_t d = order[j].distance;
-          if (best.key == kEmpty) {
-            best = Best{kk, d, i};
-            cell_count[s] = 1;
-            if (radius) cell_r2[s] = fixed_r2(i);
-            continue;
-          }
-          ++cell_count[s];
-          if (radius) cell_r2[s] += fixed_r2(i);
-          if (d < best.distance || (d == best.distance && grid.hash(i) < grid.hash(best.index))) best.distance = d, best.index = i;
+  const Grid& grid = *bu.grid;
+  const std::size_t buckets = bu.bucket_at.size() - 1;
+  const std::vector<std::size_t>& bucket_at = bu.bucket_at;
+  const Entry* const order = bu.order.data();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, buckets, 4), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<Best> table;
+    std::vector<uint32_t> cell_count;
+    std::vector<uint64_t> cell_r2;
+    std::vector<Parent> parents;
+    for (std::size_t k = r.begin(); k != r.end(); ++k) {
+      const std::size_t b0 = bucket_at[k], b1 = bucket_at[k + 1];
+      if (b0 == b1) continue;
+      std::size_t size = 16;
+      while (size < 2 * (b1 - b0)) size <<= 1;
+      table.assign(size, Best{kEmpty, 0, 0});
+      cell_count.resize(size);
+      if (radius) cell_r2.resize(size);
+      for (std::size_t j = b0; j < b1; ++j) {
+        const uint32_t i = order[j].index;
+        const uint64_t kk = order[j].key;
+        std::size_t s = static_cast<std::size_t>(mix(kk)) & (size - 1);
+        while (table[s].key != kEmpty && table[s].key != kk) s = (s + 1) & (size - 1);
+        Best& best = table[s];
+        const uint32_t d = order[j].distance;
+        if (best.key == kEmpty) {
+          best = Best{kk, d, i};
+          cell_count[s] = 1;
+          if (radius) cell_r2[s] = fixed_r2(i);
+          continue;
         }
-        // Each cell's parent (the cell of side 2·side holding it, within the bucket's block): its
-        // points and occupied cells.
-        if (counts) {
-          parents.assign(size, Parent{kEmpty, 0, 0});
-          auto parent_of = [&](uint64_t kk) -> Parent& {
-            const uint64_t pk = ancestor(kk, 1);
-            std::size_t s = static_cast<std::size_t>(mix(pk)) & (size - 1);
-            while (parents[s].key != kEmpty && parents[s].key != pk) s = (s + 1) & (size - 1);
-            parents[s].key = pk;
-            return parents[s];
-          };
-          for (std::size_t s = 0; s < size; ++s)
-            if (table[s].key != kEmpty) {
-              Parent& p = parent_of(table[s].key);
-              p.points += cell_count[s], ++p.cells;
-            }
-          for (const Best& best : table)
-            if (best.key != kEmpty) {
-              const Parent& p = parent_of(best.key);
-              count_of[best.index] = static_cast<float>(double(p.points) / double(p.cells));
-            }
-        }
-        for (std::size_t s = 0; s < size; ++s) {
-          const Best& best = table[s];
-          if (best.key == kEmpty) continue;
-          keep[best.index] = 1;
-          if (radius) merged_of[best.index] = static_cast<float>(std::sqrt(double(cell_r2[s]) / to_fixed));
-        }
+        ++cell_count[s];
+        if (radius) cell_r2[s] += fixed_r2(i);
+        if (d < best.distance || (d == best.distance && grid.hash(i) < grid.hash(best.index))) best.distance = d, best.index = i;
       }
-    });
-  }
+      // Each cell's parent (the cell of side 2·side holding it, within the bucket's block): its
+      // points and occupied cells.
+      if (counts) {
+        parents.assign(size, Parent{kEmpty, 0, 0});
+        auto parent_of = [&](uint64_t kk) -> Parent& {
+          const uint64_t pk = ancestor(kk, 1);
+          std::size_t s = static_cast<std::size_t>(mix(pk)) & (size - 1);
+          while (parents[s].key != kEmpty && parents[s].key != pk) s = (s + 1) & (size - 1);
+          parents[s].key = pk;
+          return parents[s];
+        };
+        for (std::size_t s = 0; s < size; ++s)
+          if (table[s].key != kEmpty) {
+            Parent& p = parent_of(table[s].key);
+            p.points += cell_count[s], ++p.cells;
+          }
+        for (const Best& best : table)
+          if (best.key != kEmpty) {
+            const Parent& p = parent_of(best.key);
+            count_of[best.index] = static_cast<float>(double(p.points) / double(p.cells));
+          }
+      }
+      for (std::size_t s = 0; s < size; ++s) {
+        const Best& best = table[s];
+        if (best.key == kEmpty) continue;
+        keep[best.index] = 1;
+        if (radius) merged_of[best.index] = static_cast<float>(std::sqrt(double(cell_r2[s]) / to_fixed));
+      }
+    }
+  });
   bu.order = BigArray<Entry>();
 
   // (3) The kept points in their order.
