@@ -9,6 +9,10 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <atomic>
+#include <random>
+#include <thread>
+#include <utility>
 #include <vector>
 
 namespace surf4 {
@@ -79,6 +83,43 @@ TEST(BulkBlockStore, ARequestNoFreeRangeHoldsIsGatheredFromSeveral) {
   for (int k = 0; k < 3; ++k) EXPECT_TRUE(holds(live[k], 2 * kMB, 40u + static_cast<unsigned>(k))) << "a live block was disturbed";
   bulk_block_free(p, 10 * kMB);
   for (void* q : live) bulk_block_free(q, 2 * kMB);
+  bulk_block_release_cache();
+}
+
+// Threads allocating, filling, checking and freeing blocks of mixed sizes at once: every block
+// keeps its own bytes (no two live blocks share memory), whether cut, gathered or fresh.
+TEST(BulkBlockStore, ConcurrentBlocksNeverOverlap) {
+  constexpr int kThreads = 4, kRounds = 60;
+  std::vector<std::thread> threads;
+  std::atomic<int> bad{0};
+  for (int t = 0; t < kThreads; ++t)
+    threads.emplace_back([t, &bad] {
+      std::mt19937 rng(static_cast<unsigned>(t) + 1);
+      std::vector<std::pair<void*, std::size_t>> live;
+      for (int r = 0; r < kRounds; ++r) {
+        if (live.size() < 6 && (live.empty() || rng() % 3 != 0)) {
+          const std::size_t bytes = (1 + rng() % 7) * kMB + rng() % 4096;
+          void* p = bulk_block_allocate(bytes);
+          fill(p, bytes, static_cast<unsigned>(t * 1000 + r));
+          live.emplace_back(p, bytes);
+          // Remember the seed in the block's own last page, checked when it is freed.
+          std::memcpy(static_cast<char*>(p) + bytes - 8, &r, sizeof r);
+        } else {
+          const std::size_t k = rng() % live.size();
+          auto [p, bytes] = live[k];
+          int r0 = 0;
+          std::memcpy(&r0, static_cast<char*>(p) + bytes - 8, sizeof r0);
+          const auto* b = static_cast<const unsigned char*>(p);
+          for (std::size_t i = 0; i + 8 < bytes; i += 4096)
+            if (b[i] != static_cast<unsigned char>(static_cast<unsigned>(t * 1000 + r0) + i / 4096)) ++bad;
+          bulk_block_free(p, bytes);
+          live.erase(live.begin() + static_cast<std::ptrdiff_t>(k));
+        }
+      }
+      for (auto [p, bytes] : live) bulk_block_free(p, bytes);
+    });
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(bad.load(), 0) << "a live block's bytes were overwritten";
   bulk_block_release_cache();
 }
 
