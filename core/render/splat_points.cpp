@@ -116,6 +116,50 @@ struct PlaneWriter {
   void radius(std::size_t i, std::size_t j) const {
     if (rp) rp[j] = rr[i];
   }
+  // Points idx[0..n) (n <= kLanes) into slots j, j + 1, ...: the records gathered into lanes,
+  // then orthonormal_frame's arithmetic lane by lane in loops over the lanes (which vectorise:
+  // the same operations in the same order as the scalar writer, so the same bits), then the
+  // planes written.
+  static constexpr int kLanes = 8;
+  void lanes(const uint32_t* idx, std::size_t j, int n) const {
+    double a[4][kLanes] = {}, b[4][kLanes] = {};
+    float pos[4][kLanes] = {}, t[kLanes] = {}, d[kLanes] = {};
+    for (int l = 0; l < n; ++l) {
+      const float* src = src0 + 12 * std::size_t{idx[l]};
+      for (int k = 0; k < 4; ++k) pos[k][l] = src[k], a[k][l] = src[4 + k], b[k][l] = src[8 + k];
+      t[l] = tr ? tr[idx[l]] : 0.0f;
+      d[l] = dr ? dr[idx[l]] : std::numeric_limits<float>::infinity();
+    }
+    double na2[kLanes] = {}, nb2_in[kLanes] = {}, ab[kLanes] = {}, nb2[kLanes] = {};
+    double v1[4][kLanes], v2[4][kLanes], inv_a[kLanes], inv_b[kLanes], keep_a[kLanes];
+    for (int k = 0; k < 4; ++k)
+      for (int l = 0; l < kLanes; ++l) na2[l] += a[k][l] * a[k][l], nb2_in[l] += b[k][l] * b[k][l];
+    for (int l = 0; l < kLanes; ++l) {
+      const double na = std::sqrt(na2[l]);
+      inv_a[l] = na > 1e-30 ? 1.0 / na : 0.0;
+      na2[l] = na;
+    }
+    for (int k = 0; k < 4; ++k)
+      for (int l = 0; l < kLanes; ++l) v1[k][l] = a[k][l] * inv_a[l], ab[l] += v1[k][l] * b[k][l];
+    for (int k = 0; k < 4; ++k)
+      for (int l = 0; l < kLanes; ++l) v2[k][l] = b[k][l] - ab[l] * v1[k][l], nb2[l] += v2[k][l] * v2[k][l];
+    for (int l = 0; l < kLanes; ++l) {
+      const double na = na2[l], nb = std::sqrt(nb2[l]);
+      const bool ok = std::isfinite(na) && std::isfinite(nb) && na > 1e-30 && nb > 1e-6 * std::sqrt(nb2_in[l]);
+      inv_b[l] = ok ? 1.0 / nb : 0.0, keep_a[l] = ok ? 1.0 : 0.0;
+    }
+    for (int k = 0; k < 4; ++k)
+      for (int l = 0; l < n; ++l) {
+        pl[k][j + l] = pos[k][l];
+        pl[4 + k][j + l] = static_cast<float>(v1[k][l] * keep_a[l]);
+        pl[8 + k][j + l] = static_cast<float>(v2[k][l] * inv_b[l]);
+      }
+    for (int l = 0; l < n; ++l) {
+      tp[j + l] = std::isnan(t[l]) ? -std::numeric_limits<float>::infinity() : t[l];
+      dp[j + l] = d[l];
+      if (rp) rp[j + l] = rr[idx[l]];
+    }
+  }
 };
 
 // `s`'s planes for m points, and the writer that fills them.
@@ -205,7 +249,9 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
   const PlaneWriter put = planes_for(s, m, points, transfer, distance);
   const std::size_t blocks = (m + kBlock - 1) / kBlock;
   auto fill = [&](std::size_t b) {
-    for (std::size_t j = b * kBlock; j < std::min(m, (b + 1) * kBlock); ++j) put(only[j], j), put.radius(only[j], j);
+    const std::size_t end = std::min(m, (b + 1) * kBlock);
+    for (std::size_t j = b * kBlock; j < end; j += PlaneWriter::kLanes)
+      put.lanes(only.data() + j, j, static_cast<int>(std::min<std::size_t>(PlaneWriter::kLanes, end - j)));
   };
   fill_blocks(blocks, fill, points.data.data(), consume, [&](std::size_t b1) {
     const std::size_t j = std::min(m, b1 * kBlock);
