@@ -331,14 +331,18 @@ std::vector<uint32_t> select_cells(const SplatPoints& P, double side, const floa
     std::vector<uint32_t> cell_count;
     std::vector<uint64_t> cell_r2;
     std::vector<Parent> parents;
+    std::vector<uint32_t> occupied;
     for (std::size_t k = r.begin(); k != r.end(); ++k) {
       const std::size_t b0 = bucket_at[k], b1 = bucket_at[k + 1];
       if (b0 == b1) continue;
+      // A table for at most b1 − b0 cells at a load of at most 0.8 (a sample's cells hold 2.4
+      // points on average, so about a third), the occupied slots listed as they are taken.
       std::size_t size = 16;
-      while (size < 2 * (b1 - b0)) size <<= 1;
+      while (size < (b1 - b0) + (b1 - b0) / 4 + 1) size <<= 1;
       table.assign(size, Best{kEmpty, 0, 0});
       cell_count.resize(size);
       if (radius) cell_r2.resize(size);
+      occupied.clear();
       for (std::size_t j = b0; j < b1; ++j) {
         const uint32_t i = order[j].index;
         const uint64_t kk = order[j].key;
@@ -350,6 +354,7 @@ std::vector<uint32_t> select_cells(const SplatPoints& P, double side, const floa
           best = Best{kk, d, i};
           cell_count[s] = 1;
           if (radius) cell_r2[s] = fixed_r2(i);
+          occupied.push_back(static_cast<uint32_t>(s));
           continue;
         }
         ++cell_count[s];
@@ -358,30 +363,30 @@ std::vector<uint32_t> select_cells(const SplatPoints& P, double side, const floa
       }
       // Each cell's parent (the cell of side 2·side holding it, within the bucket's block): its
       // points and occupied cells.
+      std::size_t psize = 16;
       if (counts) {
-        parents.assign(size, Parent{kEmpty, 0, 0});
-        auto parent_of = [&](uint64_t kk) -> Parent& {
-          const uint64_t pk = ancestor(kk, 1);
-          std::size_t s = static_cast<std::size_t>(mix(pk)) & (size - 1);
-          while (parents[s].key != kEmpty && parents[s].key != pk) s = (s + 1) & (size - 1);
-          parents[s].key = pk;
-          return parents[s];
-        };
-        for (std::size_t s = 0; s < size; ++s)
-          if (table[s].key != kEmpty) {
-            Parent& p = parent_of(table[s].key);
-            p.points += cell_count[s], ++p.cells;
-          }
-        for (const Best& best : table)
-          if (best.key != kEmpty) {
-            const Parent& p = parent_of(best.key);
-            count_of[best.index] = static_cast<float>(double(p.points) / double(p.cells));
-          }
+        while (psize < 2 * occupied.size()) psize <<= 1;
+        parents.assign(psize, Parent{kEmpty, 0, 0});
       }
-      for (std::size_t s = 0; s < size; ++s) {
+      auto parent_of = [&](uint64_t kk) -> Parent& {
+        const uint64_t pk = ancestor(kk, 1);
+        std::size_t s = static_cast<std::size_t>(mix(pk)) & (psize - 1);
+        while (parents[s].key != kEmpty && parents[s].key != pk) s = (s + 1) & (psize - 1);
+        parents[s].key = pk;
+        return parents[s];
+      };
+      if (counts)
+        for (const uint32_t s : occupied) {
+          Parent& p = parent_of(table[s].key);
+          p.points += cell_count[s], ++p.cells;
+        }
+      for (const uint32_t s : occupied) {
         const Best& best = table[s];
-        if (best.key == kEmpty) continue;
         keep[best.index] = 1;
+        if (counts) {
+          const Parent& p = parent_of(best.key);
+          count_of[best.index] = static_cast<float>(double(p.points) / double(p.cells));
+        }
         if (radius) merged_of[best.index] = static_cast<float>(std::sqrt(double(cell_r2[s]) / to_fixed));
       }
     }
