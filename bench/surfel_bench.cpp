@@ -19,10 +19,13 @@
 //   surfel_bench lod [--runs N] [--cache DIR]
 //     the level of detail's stages alone on preset a at 1024²: the cell side, the selection, the
 //     whole thinning (medians).
-//   surfel_bench estimate [--runs N] [--cache DIR] [--dump FILE]
-//     the radius and weight estimate alone (surfel_inputs) on preset a: every run's wall and CPU
-//     ms, then the median; --dump writes the radii then the weights as raw floats (to compare
-//     two builds bit for bit).
+//   surfel_bench estimate [--runs N] [--cache DIR] [--set lod|full] [--dump FILE]
+//     the radius and weight estimate alone (surfel_inputs) on preset a, on the points a render
+//     estimates (the level of detail's kept set at 1024², as `surf4 render` thins it) and on
+//     every point (the full set), alternating run by run (--set: one of them): every run's wall
+//     and CPU ms, then the first run's (fresh pages, as in a one-shot render) and the median of
+//     the N runs after it; --dump writes each set's radii then its weights as raw floats (to
+//     compare two builds bit for bit).
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -126,7 +129,7 @@ int main(int argc, char** argv) {
   std::string png, cache;
   int frames = 15, runs = 7;
   double cell = 0, footprint = kLodFootprint, per_cell = kLodPointsPerCell;
-  std::string dump;
+  std::string dump, only;
   for (int i = 2; i < argc; ++i) {
     auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
     if (!std::strcmp(argv[i], "--presets")) presets = split(next());
@@ -139,6 +142,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--frames")) frames = std::stoi(next());
     else if (!std::strcmp(argv[i], "--runs")) runs = std::max(1, std::stoi(next()));
     else if (!std::strcmp(argv[i], "--dump")) dump = next();
+    else if (!std::strcmp(argv[i], "--set")) only = next();
     else if (!std::strcmp(argv[i], "--cell")) cell = std::stod(next());
     else if (!std::strcmp(argv[i], "--footprint")) footprint = std::stod(next());
     else if (!std::strcmp(argv[i], "--per-cell")) per_cell = std::stod(next());
@@ -332,27 +336,50 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (command == "estimate") {
+    // What a render estimates: the level of detail's kept set of preset a at 1024² (as
+    // `surf4 render --preset a` thins it), and every point of the sample (the full set).
     const PointSet ps = preset_points("a", cache);
-    const SplatPoints points = make_splat_points(ps, {}, {});
-    std::vector<double> wall, cpu;
-    SurfelInputs in;
-    for (int r = 0; r < runs; ++r) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const double c0 = cpu_ms();
-      in = surfel_inputs(points);
-      wall.push_back(ms_since(t0));
-      cpu.push_back(cpu_ms() - c0);
-      std::printf("run %d: %.1f ms wall, %.1f ms CPU\n", r, wall.back(), cpu.back());
+    const PresetLook& look = *find_preset_look("a");
+    PreparedScene prep = prepare_scene(look_scene(look, 1024), ps, surface_of("a"), Image::Format::RGBA8);
+    const View view = scene_view(look_scene(look, 1024), ps);
+    const double side = cell_side(prep.points, view);
+    const SplatPoints kept = thin_surfels(prep.points, side, footprint);
+    const SplatPoints full = make_splat_points(ps, {}, {});
+    struct Set {
+      const char* name;
+      const SplatPoints* points;
+      std::vector<double> wall, cpu;
+      SurfelInputs in;
+    };
+    std::vector<Set> sets;
+    if (only != "full") sets.push_back({"kept set (LOD, 1024²)", &kept, {}, {}, {}});
+    if (only != "lod") sets.push_back({"full set", &full, {}, {}, {}});
+    // The sets alternate run by run; the first run of each is the one a one-shot render pays
+    // (its arrays' pages are fresh), the median is over the runs after it.
+    for (int r = 0; r <= runs; ++r)
+      for (Set& set : sets) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = cpu_ms();
+        set.in = surfel_inputs(*set.points);
+        set.wall.push_back(ms_since(t0));
+        set.cpu.push_back(cpu_ms() - c0);
+        std::printf("run %d, %s: %.1f ms wall, %.1f ms CPU\n", r, set.name, set.wall.back(), set.cpu.back());
+      }
+    for (Set& set : sets) {
+      std::vector<double> wall(set.wall.begin() + 1, set.wall.end()), cpu(set.cpu.begin() + 1, set.cpu.end());
+      std::sort(wall.begin(), wall.end());
+      std::sort(cpu.begin(), cpu.end());
+      std::printf("estimate, preset a, %s (%zu points): first run %.1f ms wall; then median %.1f ms wall, %.1f ms CPU "
+                  "over %d runs\n",
+                  set.name, set.in.radius.size(), set.wall.front(), wall[wall.size() / 2], cpu[cpu.size() / 2], runs);
     }
-    std::sort(wall.begin(), wall.end());
-    std::sort(cpu.begin(), cpu.end());
-    std::printf("estimate, preset a (%zu points): median %.1f ms wall, %.1f ms CPU over %d runs\n", in.radius.size(),
-                wall[wall.size() / 2], cpu[cpu.size() / 2], runs);
     if (!dump.empty()) {
       std::FILE* f = std::fopen(dump.c_str(), "wb");
       if (!f) return 1;
-      std::fwrite(in.radius.data(), sizeof(float), in.radius.size(), f);
-      std::fwrite(in.weight.data(), sizeof(float), in.weight.size(), f);
+      for (const Set& set : sets) {
+        std::fwrite(set.in.radius.data(), sizeof(float), set.in.radius.size(), f);
+        std::fwrite(set.in.weight.data(), sizeof(float), set.in.weight.size(), f);
+      }
       std::fclose(f);
     }
     return 0;
