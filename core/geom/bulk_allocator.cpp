@@ -9,6 +9,7 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <array>
 
 #include <cstdint>
 #include <cstdlib>
@@ -16,7 +17,6 @@
 #include <map>
 #include <mutex>
 #include <new>
-#include <unordered_map>
 
 namespace surf4 {
 namespace {
@@ -32,8 +32,25 @@ struct Store {
   std::mutex mutex;
   std::map<std::uintptr_t, std::size_t> free;  // address -> bytes; no two adjacent
   std::size_t free_bytes = 0;
-  std::unordered_map<std::uintptr_t, std::size_t> sized;  // bulk_new's blocks -> their bytes
 };
+
+// bulk_new's blocks and their sizes: a fixed table under its own mutex, which allocates nothing
+// (operator delete consults it, and may be called from inside the store, which holds its own
+// mutex: a node of the store's map freed while it works may lie on a 2 MB boundary too).
+struct Sized {
+  struct Entry {
+    std::uintptr_t at;
+    std::size_t bytes;
+  };
+  std::mutex mutex;
+  std::array<Entry, 1024> entries{};
+  std::size_t count = 0;
+};
+
+Sized& sized() {
+  static Sized* s = new Sized;
+  return *s;
+}
 
 // Never destroyed: a PointSet in static storage (a test's or a program's cache of samples) is
 // freed by its destructor at exit, which may run after this store's would have (the store is
@@ -167,33 +184,31 @@ void bulk_block_release_cache() noexcept {
 
 void* bulk_new(std::size_t bytes) {
   void* p = bulk_block_allocate(bytes);
-  bool noted = false;
   {
-    Store& s = store();
-    std::lock_guard lock(s.mutex);
-    try {
-      s.sized.emplace(reinterpret_cast<std::uintptr_t>(p), bytes);
-      noted = true;
-    } catch (...) {
+    Sized& t = sized();
+    std::lock_guard lock(t.mutex);
+    if (t.count < t.entries.size()) {
+      t.entries[t.count++] = {reinterpret_cast<std::uintptr_t>(p), bytes};
+      return p;
     }
   }
-  if (!noted) {
-    bulk_block_free(p, bytes);
-    throw std::bad_alloc();
-  }
-  return p;
+  // (More live blocks than the table holds: this one is malloc's, which free() releases.)
+  bulk_block_free(p, bytes);
+  if (void* q = std::aligned_alloc(kHugePage, rounded(bytes))) return q;
+  throw std::bad_alloc();
 }
 
 bool bulk_delete(void* p) noexcept {
   if (!p || reinterpret_cast<std::uintptr_t>(p) % kHugePage != 0) return false;
   std::size_t bytes = 0;
   {
-    Store& s = store();
-    std::lock_guard lock(s.mutex);
-    const auto it = s.sized.find(reinterpret_cast<std::uintptr_t>(p));
-    if (it == s.sized.end()) return false;
-    bytes = it->second;
-    s.sized.erase(it);
+    Sized& t = sized();
+    std::lock_guard lock(t.mutex);
+    std::size_t k = 0;
+    while (k < t.count && t.entries[k].at != reinterpret_cast<std::uintptr_t>(p)) ++k;
+    if (k == t.count) return false;
+    bytes = t.entries[k].bytes;
+    t.entries[k] = t.entries[--t.count];
   }
   bulk_block_free(p, bytes);
   return true;

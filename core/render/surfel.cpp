@@ -153,7 +153,7 @@ inline unsigned selection(float x, float y, float z, float w) {
 struct Keyed {
   uint64_t first;
   uint32_t second;
-  uint32_t kind;  // selection(): in the record's padding
+  uint32_t kind;  // selection() (in the record's padding), then the rank in its cell's Morton order
   bool operator<(const Keyed& o) const { return first < o.first || (first == o.first && second < o.second); }
 };
 
@@ -358,14 +358,18 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   // that `order` lists them in index order as a serial loop would.
   constexpr std::size_t kBlock = std::size_t{1} << 14;
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  std::vector<std::size_t> block_at(blocks + 1, 0);
-  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
-    std::size_t count = 0;
-    for (std::size_t i = bl * kBlock; i < std::min(n, (bl + 1) * kBlock); ++i) count += finite(i);
-    block_at[bl + 1] = count;
-  });
-  for (std::size_t bl = 0; bl < blocks; ++bl) block_at[bl + 1] += block_at[bl];
   const std::size_t m = b.finite;
+  std::vector<std::size_t> block_at(blocks + 1, 0);
+  if (m == n)
+    for (std::size_t bl = 0; bl <= blocks; ++bl) block_at[bl] = std::min(n, bl * kBlock);
+  else {
+    tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
+      std::size_t count = 0;
+      for (std::size_t i = bl * kBlock; i < std::min(n, (bl + 1) * kBlock); ++i) count += finite(i);
+      block_at[bl + 1] = count;
+    });
+    for (std::size_t bl = 0; bl < blocks; ++bl) block_at[bl + 1] += block_at[bl];
+  }
   // The sorted positions' planes (below), relative to lo, with kChunk floats past the end of
   // each (read by the last run's vector, unused). Before them the same memory holds the sort's
   // two arrays of 64-bit keys (16 bytes a point either way): one fresh allocation fewer (each
@@ -374,24 +378,25 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   BigArray<float> s_store(4 * plane);
   static_assert(sizeof(float) * 4 >= 2 * sizeof(uint64_t));
   uint64_t* const key = reinterpret_cast<uint64_t*>(s_store.data());
-  // Uninitialised (every element is written below): these arrays are tens of megabytes.
-  BigArray<uint32_t> low_store(m), index_store(m);
-  BigArray<uint8_t> kind_store(m);
-  uint32_t* const low = low_store.data();
+  // A key is a code's high 32 bits over the point's index; the low bits and the selection are
+  // computed again from the coordinates once the keys are sorted (cheaper than the pages of
+  // three more arrays). The index of the at-th finite point is `at` when every point is finite.
+  const bool all_finite = m == n;
+  BigArray<uint32_t> index_store(all_finite ? 0 : m);
   uint32_t* const index = index_store.data();
-  uint8_t* const kind = kind_store.data();
+  auto code_of = [&](std::size_t i) {
+    uint32_t q[4];
+    for (int k = 0; k < 4; ++k) q[k] = static_cast<uint32_t>(std::clamp((double(pl[k][i]) - b.lo[k]) * to_q, 0.0, 65535.0));
+    return morton4(q[0], q[1], q[2], q[3]);
+  };
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t bl) {
     std::size_t at = block_at[bl];
     for (std::size_t i = bl * kBlock; i < std::min(n, (bl + 1) * kBlock); ++i) {
-      if (!finite(i)) continue;
-      uint32_t q[4];
-      for (int k = 0; k < 4; ++k)
-        q[k] = static_cast<uint32_t>(std::clamp((double(pl[k][i]) - b.lo[k]) * to_q, 0.0, 65535.0));
-      const uint64_t code = morton4(q[0], q[1], q[2], q[3]);
-      key[at] = (code >> 32 << 32) | static_cast<uint64_t>(at);
-      low[at] = static_cast<uint32_t>(code);
-      index[at] = static_cast<uint32_t>(i);
-      kind[at] = static_cast<uint8_t>(selection(pl[0][i], pl[1][i], pl[2][i], pl[3][i]));
+      if (!all_finite) {
+        if (!finite(i)) continue;
+        index[at] = static_cast<uint32_t>(i);
+      }
+      key[at] = (code_of(i) >> 32 << 32) | static_cast<uint64_t>(at);
       ++at;
     }
   });
@@ -403,14 +408,14 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
         const std::size_t pos = sorted[i] & 0xFFFFFFFFu;
-        order[i] = {(sorted[i] >> 32 << 32) | low[pos], index[pos], kind[pos]};
+        const uint32_t at = all_finite ? static_cast<uint32_t>(pos) : index[pos];
+        order[i] = {code_of(at), at, selection(pl[0][at], pl[1][at], pl[2][at], pl[3][at])};
       }
     });
     sort_runs(order, m);
   }
   // Freed before the search's own arrays are made (the peak memory of a render).
-  low_store = BigArray<uint32_t>(), index_store = BigArray<uint32_t>();
-  kind_store = BigArray<uint8_t>();
+  index_store = BigArray<uint32_t>();
 
   // The finest level whose occupied cells hold >= kCellPoints points on average. A new cell of
   // level j starts where a code differs from the previous one in its top j nibbles: one pass
@@ -443,11 +448,25 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   auto cell_of = [shift](uint64_t code) { return shift >= 64 ? uint64_t{0} : code >> shift; };
   const double h = side / double(1 << level);  // the cell side
 
-  std::vector<uint32_t> cell_begin;  // runs of equal prefix in `order`
-  for (std::size_t i = 0; i < m; ++i)
-    if (i == 0 || cell_of(order[i].first) != cell_of(order[i - 1].first)) cell_begin.push_back(static_cast<uint32_t>(i));
-  const std::size_t cells = cell_begin.size();
-  cell_begin.push_back(static_cast<uint32_t>(m));
+  // The runs of equal prefix in `order`: each block's starts counted, then written from the
+  // block's offset.
+  const std::size_t sorted_blocks = (m + kBlock - 1) / kBlock;
+  auto starts = [&](std::size_t i) { return i == 0 || cell_of(order[i].first) != cell_of(order[i - 1].first); };
+  std::vector<std::size_t> starts_at(sorted_blocks + 1, 0);
+  tbb::parallel_for(std::size_t{0}, sorted_blocks, [&](std::size_t bl) {
+    std::size_t count = 0;
+    for (std::size_t i = bl * kBlock; i < std::min(m, (bl + 1) * kBlock); ++i) count += starts(i);
+    starts_at[bl + 1] = count;
+  });
+  for (std::size_t bl = 0; bl < sorted_blocks; ++bl) starts_at[bl + 1] += starts_at[bl];
+  const std::size_t cells = starts_at[sorted_blocks];
+  std::vector<uint32_t> cell_begin(cells + 1);
+  tbb::parallel_for(std::size_t{0}, sorted_blocks, [&](std::size_t bl) {
+    std::size_t at = starts_at[bl];
+    for (std::size_t i = bl * kBlock; i < std::min(m, (bl + 1) * kBlock); ++i)
+      if (starts(i)) cell_begin[at++] = static_cast<uint32_t>(i);
+  });
+  cell_begin[cells] = static_cast<uint32_t>(m);
   // Within each cell, the sites first, then the other candidates, then the rest (each part in
   // the Morton order).
   std::vector<uint32_t> site_end(cells), cand_end(cells);
@@ -459,9 +478,13 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
           cand.clear(), rest.clear();
           uint32_t at = cell_begin[c];
           for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
-            if (order[i].kind == 2) order[at++] = order[i];
-            else if (order[i].kind == 1) cand.push_back(order[i]);
-            else rest.push_back(order[i]);
+            // From here on `kind` holds the point's rank in the cell's Morton order.
+            Keyed e = order[i];
+            const uint32_t kind = e.kind;
+            e.kind = i - cell_begin[c];
+            if (kind == 2) order[at++] = e;
+            else if (kind == 1) cand.push_back(e);
+            else rest.push_back(e);
           }
           site_end[c] = at;
           std::copy(cand.begin(), cand.end(), order + at);
@@ -552,8 +575,10 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
     }
     near_count[c] = static_cast<uint8_t>(list.cell.size() - near_at[c]);
   };
-  // One cell's near cells (`count` of them, cells and gaps), and the same nearest first (the
-  // order of the searches).
+  // One cell's near cells (`count` of them, cells and gaps), and the order of the searches: the
+  // cell itself first (its candidates bring the k-th distance down at once), then the others in
+  // the list's order (each one skipped when its gap is beyond the k-th distance so far; the k-th
+  // distance does not depend on the order its candidates are seen in).
   struct Near {
     const uint32_t* cell;
     const float* gap;
@@ -566,10 +591,11 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
     nb.cell = list.cell.data() + near_at[c];
     nb.gap = list.gap.data() + near_at[c];
     nb.count = near_count[c];
-    for (int j = 0; j < nb.count; ++j) nb.by_distance[j] = static_cast<uint8_t>(j);
-    std::sort(nb.by_distance, nb.by_distance + nb.count, [&](uint8_t a, uint8_t b) {
-      return nb.gap[a] < nb.gap[b] || (nb.gap[a] == nb.gap[b] && a < b);
-    });
+    int at = 1;
+    nb.by_distance[0] = 0;
+    for (int j = 0; j < nb.count; ++j)
+      if (nb.cell[j] == c) nb.by_distance[0] = static_cast<uint8_t>(j);
+      else nb.by_distance[at++] = static_cast<uint8_t>(j);
     return nb;
   };
 
@@ -577,36 +603,40 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   auto knn_radius = [&](uint32_t i, const Near& nb) {
     const float x = s0[i], y = s1[i], z = s2[i], w = s3[i];
     const float p[4] = {x, y, z, w};
-    float best[kSurfelNeighbours];
-    std::fill(best, best + kSurfelNeighbours, h2);
+    // The k least squared distances so far, ascending, as one vector: a new one goes in by a
+    // shift and a min/max per lane, without a branch.
+    static_assert(kSurfelNeighbours == static_cast<int>(kChunk), "the k nearest are one vector");
+    using I8 = int32_t __attribute__((vector_size(4 * kChunk)));
+    const V8 below_all = V8{} - std::numeric_limits<float>::infinity();
+    V8 best = V8{} + h2;
+    float kth = h2;
     for (int o = 0; o < nb.count; ++o) {
       const int jn = nb.by_distance[o];
-      // Every candidate of this cell, and of the cells after it, is at least this far.
-      if (nb.gap[jn] * kShrink >= best[kSurfelNeighbours - 1]) break;
+      // Every candidate of this cell is at least this far.
+      if (nb.gap[jn] * kShrink >= kth) continue;
       const uint32_t at = nb.cell[jn];
-      if (point_gap2(p, cand_box[at]) * kShrink >= best[kSurfelNeighbours - 1]) continue;
+      if (point_gap2(p, cand_box[at]) * kShrink >= kth) continue;
       for (uint32_t jb = cell_begin[at]; jb < cand_end[at]; jb += kChunk) {
         // The squared distances of kChunk candidates as one vector (lanes past the end unused).
         const uint32_t len = std::min(kChunk, cand_end[at] - jb);
         V8 dx, dy, dz, dw;
         offsets8(dx, s0 + jb, x), offsets8(dy, s1 + jb, y), offsets8(dz, s2 + jb, z), offsets8(dw, s3 + jb, w);
         const V8 d2 = ((dx * dx + dy * dy) + dz * dz) + dw * dw;
-        unsigned bits = below(d2, best[kSurfelNeighbours - 1]);
+        unsigned bits = below(d2, kth);
         bits &= (1u << len) - 1u;
         if (i >= jb && i < jb + len) bits &= ~(1u << (i - jb));
         for (; bits; bits &= bits - 1u) {
           const float v = d2[std::countr_zero(bits)];
-          if (v >= best[kSurfelNeighbours - 1]) continue;
-          int k = kSurfelNeighbours - 1;
-          while (k > 0 && best[k - 1] > v) {
-            best[k] = best[k - 1];
-            --k;
-          }
-          best[k] = v;
+          if (!(v < kth)) continue;
+          const V8 vv = V8{} + v;
+          V8 shifted = __builtin_shuffle(best, below_all, I8{8, 0, 1, 2, 3, 4, 5, 6});
+          shifted = shifted > vv ? shifted : vv;
+          best = best < shifted ? best : shifted;
+          kth = best[kSurfelNeighbours - 1];
         }
       }
     }
-    return std::sqrt(best[kSurfelNeighbours - 1]) * inv_sqrt_k;
+    return std::sqrt(kth) * inv_sqrt_k;
   };
 
   // (1) Every cell's neighbourhood, and the radius at its sites.
@@ -643,7 +673,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   struct Scratch {
     std::vector<float> radius, inv;
     std::vector<float> cx, gx;  // the cell's list and a run's, four planes of `room` each
-    std::vector<uint32_t> parts, merged, lanes;
+    std::vector<uint32_t> lanes;
   };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 64), [&](const tbb::blocked_range<std::size_t>& r) {
     Scratch sc;
@@ -692,17 +722,11 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
         const float* const src[4] = {s0 + cell_begin[at], s1 + cell_begin[at], s2 + cell_begin[at], s3 + cell_begin[at]};
         nc = keep_near(src, cell_begin[at + 1] - cell_begin[at], box, inv_min, limit, list_at, nc);
       }
-      // The cell's points in the Morton order (its sites, candidates and the rest merged), so that
-      // each run of kChunk lanes is a small patch with a small box: the list filtered to that box
-      // is about half as long.
-      // (Each of its three parts is in the Morton order already: two merges.)
-      const auto by_code = [&](uint32_t a, uint32_t b) { return order[a] < order[b]; };
-      const uint32_t sites = site_end[c] - b0, cands = cand_end[c] - b0;
-      sc.parts.resize(len), sc.merged.resize(cands), sc.lanes.resize(len);
-      for (uint32_t t = 0; t < len; ++t) sc.parts[t] = b0 + t;
-      std::merge(sc.parts.begin(), sc.parts.begin() + sites, sc.parts.begin() + sites, sc.parts.begin() + cands,
-                 sc.merged.begin(), by_code);
-      std::merge(sc.merged.begin(), sc.merged.end(), sc.parts.begin() + cands, sc.parts.end(), sc.lanes.begin(), by_code);
+      // The cell's points in the Morton order (their ranks in it, kept by the partition above), so
+      // that each run of kChunk lanes is a small patch with a small box: the list filtered to that
+      // box is about half as long.
+      sc.lanes.resize(len);
+      for (uint32_t t = 0; t < len; ++t) sc.lanes[order[b0 + t].kind] = b0 + t;
       float* const group_at[4] = {sc.gx.data(), sc.gx.data() + room, sc.gx.data() + 2 * room, sc.gx.data() + 3 * room};
       const float* const list_src[4] = {list_at[0], list_at[1], list_at[2], list_at[3]};
       for (uint32_t g = 0; g < len; g += kChunk) {
