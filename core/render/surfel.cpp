@@ -329,8 +329,12 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   auto finite = [&](std::size_t i) {
     return std::isfinite(pl[0][i]) && std::isfinite(pl[1][i]) && std::isfinite(pl[2][i]) && std::isfinite(pl[3][i]);
   };
-  std::fill(out, out + n, 0.0f);
-  if (weight) std::fill(weight, weight + n, 1.0f);
+  // Every finite point's radius and density are written below; the others (and every point
+  // where the estimate stops early) keep these.
+  auto defaults = [&] {
+    std::fill(out, out + n, 0.0f);
+    if (weight) std::fill(weight, weight + n, 1.0f);
+  };
   const Bounds b = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, n, 1 << 14), Bounds{},
       [&](const tbb::blocked_range<std::size_t>& r, Bounds acc) {
@@ -346,10 +350,11 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
         x.finite += y.finite;
         return x;
       });
-  if (b.finite < 2) return;
+  if (b.finite < 2) return defaults();
+  if (b.finite < n) defaults();
   double side = 0;
   for (int k = 0; k < 4; ++k) side = std::max(side, double(b.hi[k]) - double(b.lo[k]));
-  if (!(side > 0) || !std::isfinite(side)) return;
+  if (!(side > 0) || !std::isfinite(side)) return defaults();
 
   // Quantise to 16 bits per axis of the cube [lo, lo + side] and sort by Morton code: a cell of
   // level j (side side/2^j) is then a run of equal code prefixes.
@@ -496,7 +501,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
         return acc;
       },
       std::plus<>());
-  if (total_candidates <= static_cast<std::size_t>(kSurfelNeighbours)) return;
+  if (total_candidates <= static_cast<std::size_t>(kSurfelNeighbours)) return defaults();
   const float fraction = static_cast<float>(double(total_candidates) / double(m));
   // Positions in sorted order, relative to lo (cells' neighbours are then near in memory).
   float* const s[4] = {s_store.data(), s_store.data() + plane, s_store.data() + 2 * plane, s_store.data() + 3 * plane};
@@ -782,10 +787,14 @@ SurfelInputs surfel_inputs(const SplatPoints& P) {
     sum += in.weight[i];
   }
   const double to_mean = sum > 0 ? double(n) / sum : 1.0;
-  for (std::size_t i = 0; i < n; ++i) in.weight[i] = static_cast<float>(in.weight[i] * to_mean);
   if (!P.radius.empty()) std::copy(P.radius.data(), P.radius.data() + n, in.radius.begin());
-  else if (scaled)
-    for (std::size_t i = 0; i < n; ++i) in.radius[i] *= P.radius_scale[i];
+  if (scaled)
+    for (std::size_t i = 0; i < n; ++i) {
+      in.weight[i] = static_cast<float>(in.weight[i] * to_mean);
+      in.radius[i] *= P.radius_scale[i];
+    }
+  else
+    for (std::size_t i = 0; i < n; ++i) in.weight[i] = static_cast<float>(in.weight[i] * to_mean);
   return in;
 }
 
