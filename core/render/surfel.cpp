@@ -505,22 +505,23 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   const float fraction = static_cast<float>(double(total_candidates) / double(m));
   // Positions in sorted order, relative to lo (cells' neighbours are then near in memory).
   float* const s[4] = {s_store.data(), s_store.data() + plane, s_store.data() + 2 * plane, s_store.data() + 3 * plane};
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i)
-      for (int k = 0; k < 4; ++k) s[k][i] = pl[k][order[i].second] - b.lo[k];
-  });
   for (int k = 0; k < 4; ++k) std::fill(s[k] + m, s[k] + plane, 0.0f);
   // Each cell's bounding boxes (in the sorted positions' coordinates) of its sites, its
   // candidates and all its points: a cell whose box lies at least the current k-th distance (or
   // 2σ, or the nearest site so far) away from a point holds nothing that point's search would
-  // take, and is skipped.
+  // take, and is skipped. (Made cell by cell as the positions are written.)
   std::vector<CellBox> site_box(cells), cand_box(cells), all_box(cells);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 256), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
       CellBox sb, cb, ab;
       for (uint32_t i = cell_begin[c]; i < cell_begin[c + 1]; ++i) {
         CellBox& bx = i < site_end[c] ? sb : i < cand_end[c] ? cb : ab;
-        for (int k = 0; k < 4; ++k) bx.lo[k] = std::min(bx.lo[k], s[k][i]), bx.hi[k] = std::max(bx.hi[k], s[k][i]);
+        const uint32_t at = order[i].second;
+        for (int k = 0; k < 4; ++k) {
+          const float v = pl[k][at] - b.lo[k];
+          s[k][i] = v;
+          bx.lo[k] = std::min(bx.lo[k], v), bx.hi[k] = std::max(bx.hi[k], v);
+        }
       }
       for (int k = 0; k < 4; ++k) {
         cb.lo[k] = std::min(cb.lo[k], sb.lo[k]), cb.hi[k] = std::max(cb.hi[k], sb.hi[k]);
