@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -465,7 +466,26 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   });
   for (std::size_t bl = 0; bl < sorted_blocks; ++bl) starts_at[bl + 1] += starts_at[bl];
   const std::size_t cells = starts_at[sorted_blocks];
-  std::vector<uint32_t> cell_begin(cells + 1);
+  // The per-cell arrays are slices of one block (huge pages, reused from the store): as a dozen
+  // vectors of tens to hundreds of KiB each they faulted in about a thousand fresh 4 KiB pages
+  // in a one-shot render. Each array's elements are all written before they are read.
+  // The near lists have room for all 3^4 cells of every cell; only what they use is touched.
+  const std::size_t cell_bytes = (cells + 1) * (5 * sizeof(uint32_t) + sizeof(float) + sizeof(uint8_t) + 3 * sizeof(CellBox)) +
+                                 81 * cells * (sizeof(uint32_t) + sizeof(float)) + 16 * 64;
+  BigArray<std::byte> cell_store(cell_bytes);
+  std::size_t cell_used = 0;
+  const auto slice = [&]<typename T>(T*& out, std::size_t count) {
+    out = reinterpret_cast<T*>(cell_store.data() + cell_used);
+    cell_used += (count * sizeof(T) + 63) / 64 * 64;
+  };
+  uint32_t *cell_begin, *site_end, *cand_end, *near_at, *near_cell;
+  float *site_sum, *near_gap;
+  uint8_t* near_count;
+  CellBox *site_box, *cand_box, *all_box;
+  slice(cell_begin, cells + 1), slice(site_end, cells), slice(cand_end, cells), slice(near_at, cells);
+  slice(site_sum, cells), slice(near_count, cells);
+  slice(site_box, cells), slice(cand_box, cells), slice(all_box, cells);
+  slice(near_cell, 81 * cells), slice(near_gap, 81 * cells);
   tbb::parallel_for(std::size_t{0}, sorted_blocks, [&](std::size_t bl) {
     std::size_t at = starts_at[bl];
     for (std::size_t i = bl * kBlock; i < std::min(m, (bl + 1) * kBlock); ++i)
@@ -474,7 +494,6 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   cell_begin[cells] = static_cast<uint32_t>(m);
   // Within each cell, the sites first, then the other candidates, then the rest (each part in
   // the Morton order).
-  std::vector<uint32_t> site_end(cells), cand_end(cells);
   const std::size_t total_candidates = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, cells, 256), std::size_t{0},
       [&](const tbb::blocked_range<std::size_t>& r, std::size_t acc) {
@@ -510,7 +529,6 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   // candidates and all its points: a cell whose box lies at least the current k-th distance (or
   // 2σ, or the nearest site so far) away from a point holds nothing that point's search would
   // take, and is skipped. (Made cell by cell as the positions are written.)
-  std::vector<CellBox> site_box(cells), cand_box(cells), all_box(cells);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 256), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
       CellBox sb, cb, ab;
@@ -539,17 +557,16 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   const float* const s3 = s[3];
 
   // Each cell's occupied cells among its 3^4, in the order of the offsets (the order of the
-  // density sums), with the squared gap between the two cells' boxes: one list per run of
-  // kRun cells, each cell's part at near_at[c] in its run's list, near_count[c] long.
+  // density sums), with the squared gap between the two cells' boxes: gathered per run of kRun
+  // cells, then copied to near_cell and near_gap at near_at[c], near_count[c] long (the runs'
+  // places there depend on the threads' timing, their contents do not).
   constexpr std::size_t kRun = 128;
   const std::size_t runs = (cells + kRun - 1) / kRun;
   struct NearList {
     std::vector<uint32_t> cell;
     std::vector<float> gap;
   };
-  std::vector<NearList> lists(runs);
-  std::vector<uint32_t> near_at(cells);
-  std::vector<uint8_t> near_count(cells);
+  std::atomic<std::size_t> near_used{0};
   auto gather = [&](std::size_t c, NearList& list, const auto& table) {
     // The cell's integer coordinates, from its first point's code, and the Morton bits of each
     // coordinate's three neighbours (below, at, above; all ones outside the grid).
@@ -592,10 +609,9 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
     uint8_t by_distance[81];
   };
   auto near_of = [&](std::size_t c) {
-    const NearList& list = lists[c / kRun];
     Near nb;
-    nb.cell = list.cell.data() + near_at[c];
-    nb.gap = list.gap.data() + near_at[c];
+    nb.cell = near_cell + near_at[c];
+    nb.gap = near_gap + near_at[c];
     nb.count = near_count[c];
     int at = 1;
     nb.by_distance[0] = 0;
@@ -646,14 +662,18 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   };
 
   // (1) Every cell's neighbourhood, and the radius at its sites.
-  std::vector<float> site_sum(cells, 0.0f);  // the sum of each cell's site radii
+  // site_sum: the sum of each cell's site radii.
   auto neighbourhoods = [&](auto&& table) {
     for (std::size_t c = 0; c < cells; ++c) table.insert(cell_of(order[cell_begin[c]].first), static_cast<uint32_t>(c));
     tbb::parallel_for(std::size_t{0}, runs, [&](std::size_t run) {
-      NearList& list = lists[run];
+      NearList list;
       const std::size_t end = std::min(cells, (run + 1) * kRun);
       list.cell.reserve(24 * kRun), list.gap.reserve(24 * kRun);
       for (std::size_t c = run * kRun; c < end; ++c) gather(c, list, table);
+      const std::size_t at = near_used.fetch_add(list.cell.size());
+      std::copy(list.cell.begin(), list.cell.end(), near_cell + at);
+      std::copy(list.gap.begin(), list.gap.end(), near_gap + at);
+      for (std::size_t c = run * kRun; c < end; ++c) near_at[c] += static_cast<uint32_t>(at);
     });
   };
   // A level-j prefix has 4j bits: 32-bit keys (all ones is the empty slot) up to level 7.
@@ -662,6 +682,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   tbb::parallel_for(std::size_t{0}, runs, [&](std::size_t run) {
     const std::size_t end = std::min(cells, (run + 1) * kRun);
     for (std::size_t c = run * kRun; c < end; ++c) {
+      site_sum[c] = 0;
       if (site_end[c] == cell_begin[c]) continue;
       const Near nb = near_of(c);
       float sum = 0;
@@ -684,9 +705,8 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells, 64), [&](const tbb::blocked_range<std::size_t>& r) {
     Scratch sc;
     for (std::size_t c = r.begin(); c != r.end(); ++c) {
-      const NearList& list = lists[c / kRun];
-      const uint32_t* const ncell = list.cell.data() + near_at[c];
-      const float* const ngap = list.gap.data() + near_at[c];
+      const uint32_t* const ncell = near_cell + near_at[c];
+      const float* const ngap = near_gap + near_at[c];
       const int ncount = near_count[c];
       double sum = site_sum[c];
       std::size_t count = site_end[c] - cell_begin[c];
