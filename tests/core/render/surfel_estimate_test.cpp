@@ -288,6 +288,45 @@ TEST(SurfelEstimate, IndependentOfPointOrderAndThreadCount) {
   EXPECT_GT(positive, n * 9 / 10);
 }
 
+// A set whose points are all finite takes the estimate's shorter path (no index map of the
+// finite points): many points, several blocks of every pass, one thread and many give the same,
+// and the same set with a non-finite point appended (the other path) gives its finite points
+// the same radii and densities bit for bit, and the appended point radius 0 and density 1.
+TEST(SurfelEstimate, AllFinitePointsTakeTheSameResultsAsWithANonFiniteOne) {
+  const std::size_t n = 120000;
+  PointSet ps = noisy_torus(n, 23);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 4; ++k)
+      if (!std::isfinite(ps.point(i)[k])) ps.point(i)[k] = 0.5f;
+  const SplatPoints P = make_splat_points(ps, {}, {});
+  ASSERT_EQ(P.count, n);
+  std::vector<float> radius(n), density(n), radius1(n), density1(n);
+  estimate_surfel_radii(P, radius.data(), density.data());
+  tbb::task_arena one(1);
+  one.execute([&] { estimate_surfel_radii(P, radius1.data(), density1.data()); });
+  std::size_t positive = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_EQ(radius1[i], radius[i]) << i;
+    ASSERT_EQ(density1[i], density[i]) << i;
+    positive += radius[i] > 0 && density[i] >= shade::surf4_surfel_profile(0.0f);
+  }
+  EXPECT_GT(positive, n * 9 / 10);
+
+  PointSet more = ps;
+  more.data.resize((n + 1) * 12, 0.0f);
+  more.point(n)[0] = std::numeric_limits<float>::infinity();
+  const SplatPoints Q = make_splat_points(more, {}, {});
+  ASSERT_EQ(Q.count, n + 1);
+  std::vector<float> radius2(n + 1, -1.0f), density2(n + 1, -1.0f);
+  estimate_surfel_radii(Q, radius2.data(), density2.data());
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_EQ(radius2[i], radius[i]) << i;
+    ASSERT_EQ(density2[i], density[i]) << i;
+  }
+  EXPECT_EQ(radius2[n], 0.0f);
+  EXPECT_EQ(density2[n], 1.0f);
+}
+
 // Two tight clusters at opposite corners of the box, one of them exact duplicates at its top
 // corner: the finest level (16), where that corner's cell key is all ones (the hash table's
 // empty mark; its cell was lost, and its points had no neighbours). The corner's points are no
