@@ -37,8 +37,9 @@ inline constexpr int kSurfelNeighbours = 8;
 // leaf-scale mottling that the random density otherwise leaves where sheets overlap under mean.
 // It is computed at every point (a shared value, a site's, would leave its noise in a patch of
 // points: the grain of a 256² image doubled). Each point's sum runs over its cell's near cells in
-// the order of the 3⁴ offsets, each cell's points in their sorted order (the Morton order, ties by
-// index); the terms that are exactly 0 (beyond 2σ) are skipped, which changes nothing. So it is
+// the order of the 3⁴ offsets, each cell's points in their stored order (its sites, its other
+// candidates, the rest, each part in the Morton order, ties by index); the terms that are exactly
+// 0 (beyond 2σ) are skipped, which changes nothing. So it is
 // independent of the thread count bit for bit, and of the point order up to float rounding.
 // `footprint_radius` (if given, one per point) replaces the estimate as the radius_i of σ, and
 // otherwise the estimate is multiplied by `footprint_scale[i]` (if given) there: the radii the
