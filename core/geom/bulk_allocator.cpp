@@ -10,7 +10,6 @@
 
 #include <algorithm>
 #include <array>
-
 #include <cstdint>
 #include <cstdlib>
 #include <iterator>
