@@ -10,12 +10,13 @@
 //     (mean gradient magnitude over the interior, ratio: below 1 is blurrier), as a Markdown
 //     table; the last column counts only the level of detail's holes where a render at 4× the
 //     size covers the pixel (up to 512²).
-//   surfel_bench speed [--frames N] [--cache DIR] [--cell PX] [--footprint F]
+//   surfel_bench speed [--frames N] [--cache DIR] [--cell PX] [--footprint F] [--sizes 1024,2048]
+//                      [--variants point,full,lod]
 //     preset a (1.72 M points) at 1024² and 2048², 2 threads: min and median ms per warm frame of
-//     point+over, surfel+mean of every point, and surfel+mean of the level of detail's points
-//     (as `surf4 render` draws it: thinned once per image size, outside the timed frames;
-//     thinning's own cost and the kept set's radius estimate are printed once), alternating
-//     A/B rounds.
+//     point+over, surfel+mean of every point ("full"), and surfel+mean of the level of detail's
+//     points ("lod", as `surf4 render` draws it: thinned once per image size, outside the timed
+//     frames; thinning's own cost and the kept set's radius estimate are printed once),
+//     alternating A/B rounds. --sizes and --variants pick a subset (to profile one of them).
 //   surfel_bench lod [--runs N] [--cache DIR]
 //     the level of detail's stages alone on preset a at 1024²: the cell side, the selection, the
 //     whole thinning (medians).
@@ -122,6 +123,8 @@ int main(int argc, char** argv) {
   std::string command = argc > 1 ? argv[1] : "quality";
   std::vector<std::string> presets;
   std::vector<int> sizes = {256, 1024, 2048};
+  bool sizes_given = false;
+  std::vector<std::string> variant_names = {"point", "full", "lod"};
   float scale = kDefaultSurfelScale;
   std::string png, cache;
   int frames = 15, runs = 7;
@@ -132,6 +135,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--presets")) presets = split(next());
     else if (!std::strcmp(argv[i], "--sizes")) {
       sizes.clear();
+      sizes_given = true;
       for (const auto& s : split(next())) sizes.push_back(std::stoi(s));
     } else if (!std::strcmp(argv[i], "--scale")) scale = std::stof(next());
     else if (!std::strcmp(argv[i], "--png")) png = next();
@@ -142,6 +146,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--cell")) cell = std::stod(next());
     else if (!std::strcmp(argv[i], "--footprint")) footprint = std::stod(next());
     else if (!std::strcmp(argv[i], "--per-cell")) per_cell = std::stod(next());
+    else if (!std::strcmp(argv[i], "--variants")) variant_names = split(next());
   }
   if (presets.empty())
     for (const PresetLook& l : preset_looks()) presets.emplace_back(l.preset);
@@ -252,7 +257,17 @@ int main(int argc, char** argv) {
     const Variant variants[] = {{SplatMode::Point, Composite::Over, false},
                                 {SplatMode::Surfel, Composite::Mean, false},
                                 {SplatMode::Surfel, Composite::Mean, true}};
-    for (int size : {1024, 2048}) {
+    bool on[3] = {false, false, false};
+    for (const std::string& name : variant_names) {
+      const int v = name == "point" ? 0 : name == "full" ? 1 : name == "lod" ? 2 : -1;
+      if (v < 0) {
+        std::fprintf(stderr, "surfel_bench speed: unknown variant '%s' (point, full, lod)\n", name.c_str());
+        return 2;
+      }
+      on[v] = true;
+    }
+    if (!sizes_given) sizes = {1024, 2048};
+    for (int size : sizes) {
       const View view = scene_view(look_scene(look, size), ps);
       const FrameUniforms u = prep.uniforms(view);
       // What `surf4 render` draws at this size: the thinned set, made once per image size.
@@ -271,12 +286,14 @@ int main(int argc, char** argv) {
         return st;
       };
       for (int v = 0; v < 3; ++v) {
+        if (!on[v]) continue;
         SplatStats stats;
         renderers[v]->render_into(variants[v].lod ? lod : prep.points, u, settings(v), im[v], &stats);  // warm-up
         if (variants[v].lod) ms_inputs = stats.ms_surfel_inputs;
       }
       for (int f = 0; f < frames; ++f)
         for (int v = 0; v < 3; ++v) {
+          if (!on[v]) continue;
           const double c0 = cpu_ms();
           t0 = std::chrono::steady_clock::now();
           renderers[v]->render_into(variants[v].lod ? lod : prep.points, u, settings(v), im[v]);
@@ -284,6 +301,7 @@ int main(int argc, char** argv) {
           cpu[v].push_back(cpu_ms() - c0);
         }
       for (int v = 0; v < 3; ++v) {
+        if (!on[v]) continue;
         std::sort(ms[v].begin(), ms[v].end());
         std::sort(cpu[v].begin(), cpu[v].end());
         std::printf("| %d | %zu | %s | %s%s | %.2f | %.2f | %.2f |\n", size, variants[v].lod ? lod.count : prep.points.count,
@@ -295,6 +313,7 @@ int main(int argc, char** argv) {
                   "%.1f ms (once per image size)\n\n",
                   size, side / world_per_pixel(view), ms_thin, ms_inputs);
     }
+    if (!on[1]) return 0;
     // The one-time radius estimate of every point.
     SplatPoints fresh = make_splat_points(ps, {}, {});
     const auto t0 = std::chrono::steady_clock::now();

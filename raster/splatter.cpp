@@ -380,35 +380,44 @@ struct SurfelChunk {
 }
 
 // Files one chunk's visible surfels into per-band buckets of indices (a surfel goes to every band
-// its box touches), in point order. offsets[b]..offsets[b+1] delimit band b in sc.index.
-// Returns the visible count.
+// its box touches), in point order. offsets[b]..offsets[b+1] delimit band b in sc.index (the
+// hidden surfels fill the bucket past the last band, which nothing replays). Returns the visible
+// count. Most surfels touch one band or two: first and last band are filed without a branch, the
+// loop over the bands between runs only for a surfel taller than a band (small images).
 std::size_t bucket_surfels(SurfelChunk& sc, std::size_t n, const Bands& bands, uint32_t* offsets) {
   const int nb = bands.count;
   std::fill(offsets, offsets + nb + 2, 0u);
   uint32_t* count = offsets + 1;
-  std::size_t visible = 0;
   const int16_t *__restrict x0 = sc.x0.data(), *__restrict x1 = sc.x1.data();
   const int16_t *__restrict y0 = sc.y0.data(), *__restrict y1 = sc.y1.data();
-  // Most surfels lie in one band: that band first, the loop over the others only when there are.
+  const int shift = bands.shift;
+  auto span = [&](std::size_t k, int& b0, int& b1) {
+    const bool hidden = x0[k] > x1[k];
+    b0 = hidden ? nb : y0[k] >> shift;
+    b1 = hidden ? nb : y1[k] >> shift;
+  };
   for (std::size_t k = 0; k < n; ++k) {
-    if (x0[k] > x1[k]) continue;
-    ++visible;
-    const int b0 = y0[k] >> bands.shift, b1 = y1[k] >> bands.shift;
+    int b0, b1;
+    span(k, b0, b1);
     ++count[b0];
-    for (int b = b0 + 1; b <= b1; ++b) ++count[b];
+    count[b1] += b1 != b0;
+    for (int b = b0 + 1; b < b1; ++b) ++count[b];
   }
   for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
-  sc.index.resize(offsets[nb]);
+  sc.index.resize(offsets[nb + 1]);
   uint16_t* __restrict out = sc.index.data();
   uint32_t cursor[1026];
   std::copy(offsets, offsets + nb + 1, cursor);
   for (std::size_t k = 0; k < n; ++k) {
-    if (x0[k] > x1[k]) continue;
-    const int b0 = y0[k] >> bands.shift, b1 = y1[k] >> bands.shift;
+    int b0, b1;
+    span(k, b0, b1);
+    // The last band first: where b1 == b0 the second store writes the same slot again.
+    out[cursor[b1]] = static_cast<uint16_t>(k);
+    cursor[b1] += b1 != b0;
     out[cursor[b0]++] = static_cast<uint16_t>(k);
-    for (int b = b0 + 1; b <= b1; ++b) out[cursor[b]++] = static_cast<uint16_t>(k);
+    for (int b = b0 + 1; b < b1; ++b) out[cursor[b]++] = static_cast<uint16_t>(k);
   }
-  return visible;
+  return n - (offsets[nb + 1] - offsets[nb]);
 }
 
 // Rasterises one surfel into a band's RGBA32F accumulation `band` (rows [row_lo, row_hi) of the
@@ -522,6 +531,36 @@ inline void raster_small(const SurfelEntry& e, const vec4& conic, v16f colour, i
   }
 }
 
+// A box within kG column groups of 4 (up to 16 columns, most footprints at 2048²): its rows in
+// the band, 4 at a time, as kG 4 × 4 blocks with no branch but the loop over the rows: the rows
+// of the last blocks past the box (yb and below) get weight 0 and are loaded and stored
+// unchanged (the band's kBandTail scratch rows take those past its last row). A branch per row
+// or per block (measured) costs more than the idle updates it spares.
+template <Composite kMode, int kG>
+inline void raster_columns(const SurfelEntry& e, const vec4& conic, v16f colour, int xs, int ya, int yb,
+                           float* __restrict band, int row_lo, std::size_t stride) {
+  constexpr v16i row_of_lane = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
+  float* p = band + 4 * (static_cast<std::size_t>(ya - row_lo) * stride + xs);
+  for (int by = ya; by < yb; by += 4, p += 16 * stride) {
+    const v16f dyv = (static_cast<float>(by) + kCentreY<4>) - e.cy;
+    const auto in_box = by + row_of_lane < yb;
+#pragma GCC unroll 4
+    for (int g = 0; g < kG; ++g) {
+      const v16f dxv = (static_cast<float>(xs + 4 * g) + kCentreX<4>) - e.cx;
+      alignas(64) float w[16];
+#pragma GCC ivdep
+      for (int i = 0; i < 16; ++i) w[i] = shade::surf4_surfel_weight(vec2(dxv[i], dyv[i]), conic);
+      const v16f wv = in_box ? load16(w) : v16f{};
+#pragma GCC unroll 4
+      for (int r = 0; r < 4; ++r) {
+        const int l = 4 * r;
+        const v16i spread = {l, l, l, l, l + 1, l + 1, l + 1, l + 1, l + 2, l + 2, l + 2, l + 2, l + 3, l + 3, l + 3, l + 3};
+        update_pixels<kMode>(p + 4 * static_cast<std::size_t>(r) * stride + 16 * g, __builtin_shuffle(wv, spread), colour);
+      }
+    }
+  }
+}
+
 template <Composite kMode>
 inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* __restrict band, std::size_t stride) {
   const vec4 conic(e.a, e.b2, e.c, e.area);
@@ -535,6 +574,13 @@ inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* _
     if (ny <= 2) return raster_small<kMode, 1>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
     if (ny <= 4) return raster_small<kMode, 2>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
     return raster_small<kMode, 3>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+  }
+  switch ((nx + 3) >> 2) {
+    case 1: return raster_columns<kMode, 1>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    case 2: return raster_columns<kMode, 2>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    case 3: return raster_columns<kMode, 3>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    case 4: return raster_columns<kMode, 4>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    default: break;
   }
   // Larger boxes: the box's rows inside the band, tiled by 4 × 4 or 8 × 2 blocks, whichever
   // needs fewer.
