@@ -301,9 +301,19 @@ struct SurfelChunk {
   static_assert(kChunk <= 65536, "bucket indices are 16 bits");
   static constexpr std::size_t kBytes = kChunk * (9 * sizeof(float) + 4 * sizeof(int16_t));
   // Points the arrays at `store`, kBytes of it (64-byte aligned: kChunk is a multiple of 32).
-  void bind(char* store) {
-    for (auto* v : {&cx, &cy, &a, &b2, &c, &area, &r, &g, &b}) v->p = reinterpret_cast<float*>(store), store += kChunk * sizeof(float);
-    for (auto* v : {&x0, &x1, &y0, &y1}) v->p = reinterpret_cast<int16_t*>(store), store += kChunk * sizeof(int16_t);
+  // Field j's array starts at float_offset(j) (cx, cy, a, b2, c, area, r, g, b) or
+  // int16_offset(j) (x0, x1, y0, y1) bytes into the slice: the replay reads them so.
+  static constexpr std::size_t float_offset(int j) { return static_cast<std::size_t>(j) * kChunk * sizeof(float); }
+  static constexpr std::size_t int16_offset(int j) {
+    return float_offset(9) + static_cast<std::size_t>(j) * kChunk * sizeof(int16_t);
+  }
+  const char* store = nullptr;
+  void bind(char* slice) {
+    store = slice;
+    int j = 0;
+    for (auto* v : {&cx, &cy, &a, &b2, &c, &area, &r, &g, &b}) v->p = reinterpret_cast<float*>(slice + float_offset(j++));
+    j = 0;
+    for (auto* v : {&x0, &x1, &y0, &y1}) v->p = reinterpret_cast<int16_t*>(slice + int16_offset(j++));
   }
 };
 
@@ -592,21 +602,29 @@ inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* _
       for (int bx = xs; bx <= e.x1; bx += 8) raster_block<kMode, 8>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
   }
 }
-// One chunk's bucket entries [k0, k1) for a band, in order. The arrays' pointers are read once:
-// the band's stores could otherwise alias them, and the compiler would reload all thirteen per
-// surfel.
+// One chunk's bucket entries [k0, k1) for a band, in order. The thirteen arrays are read from
+// one pointer, the chunk's slice of the store, at constant offsets (SurfelChunk::bind's layout):
+// with a pointer per array they did not all stay in registers beside the raster's, and their
+// reloads from the stack took an eighth of the replay at 2048².
 template <Composite kMode>
 [[gnu::noinline]] void replay_bucket(const SurfelChunk& ch, uint32_t k0, uint32_t k1, int row_lo, int row_hi,
                                      float* __restrict band, std::size_t stride) {
   const uint16_t* __restrict index = ch.index.data();
-  const float *__restrict cx = ch.cx.data(), *__restrict cy = ch.cy.data(), *__restrict a = ch.a.data();
-  const float *__restrict b2 = ch.b2.data(), *__restrict c = ch.c.data(), *__restrict area = ch.area.data();
-  const float *__restrict r = ch.r.data(), *__restrict g = ch.g.data(), *__restrict b = ch.b.data();
-  const int16_t *__restrict x0 = ch.x0.data(), *__restrict x1 = ch.x1.data();
-  const int16_t *__restrict y0 = ch.y0.data(), *__restrict y1 = ch.y1.data();
+  const char* __restrict store = ch.store;
+  auto f = [store](int field, uint32_t i) {
+    float v;
+    std::memcpy(&v, store + SurfelChunk::float_offset(field) + sizeof(float) * i, sizeof v);
+    return v;
+  };
+  auto s16 = [store](int field, uint32_t i) {
+    int16_t v;
+    std::memcpy(&v, store + SurfelChunk::int16_offset(field) + sizeof(int16_t) * i, sizeof v);
+    return v;
+  };
   for (uint32_t k = k0; k < k1; ++k) {
     const uint32_t i = index[k];
-    const SurfelEntry e{cx[i], cy[i], a[i], b2[i], c[i], area[i], r[i], g[i], b[i], x0[i], x1[i], y0[i], y1[i]};
+    const SurfelEntry e{f(0, i), f(1, i), f(2, i), f(3, i), f(4, i), f(5, i), f(6, i), f(7, i), f(8, i),
+                        s16(0, i), s16(1, i), s16(2, i), s16(3, i)};
     raster_surfel<kMode>(e, row_lo, row_hi, band, stride);
   }
 }
