@@ -571,6 +571,30 @@ inline void raster_columns(const SurfelEntry& e, const vec4& conic, v16f colour,
   }
 }
 
+// A box of 9 to 16 columns (3 or 4 column groups of 4, most footprints at 2048²): one row at a
+// time, its 16 weights one vector (kCentreX<16>: lane i is column xs + i), each of its kG groups
+// one update. Exactly the box's rows: no row past the box is updated (4 × 4 blocks update up to
+// 3 idle rows per column group and compute their weights).
+template <Composite kMode, int kG>
+inline void raster_rows(const SurfelEntry& e, const vec4& conic, v16f colour, int xs, int ya, int yb,
+                        float* __restrict band, int row_lo, std::size_t stride) {
+  const v16f dxv = (static_cast<float>(xs) + kCentreX<16>) - e.cx;
+  float* p = band + 4 * (static_cast<std::size_t>(ya - row_lo) * stride + xs);
+  for (int y = ya; y < yb; ++y, p += 4 * stride) {
+    const v16f dyv = (static_cast<float>(y) + kCentreY<16>) - e.cy;
+    alignas(64) float w[16];
+#pragma GCC ivdep
+    for (int i = 0; i < 16; ++i) w[i] = shade::surf4_surfel_weight(vec2(dxv[i], dyv[i]), conic);
+    const v16f wv = load16(w);
+#pragma GCC unroll 4
+    for (int g = 0; g < kG; ++g) {
+      const int l = 4 * g;
+      const v16i spread = {l, l, l, l, l + 1, l + 1, l + 1, l + 1, l + 2, l + 2, l + 2, l + 2, l + 3, l + 3, l + 3, l + 3};
+      update_pixels<kMode>(p + 16 * g, __builtin_shuffle(wv, spread), colour);
+    }
+  }
+}
+
 template <Composite kMode>
 inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* __restrict band, std::size_t stride) {
   const vec4 conic(e.a, e.b2, e.c, e.area);
@@ -588,8 +612,8 @@ inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* _
   switch ((nx + 3) >> 2) {
     case 1: return raster_columns<kMode, 1>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
     case 2: return raster_columns<kMode, 2>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
-    case 3: return raster_columns<kMode, 3>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
-    case 4: return raster_columns<kMode, 4>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    case 3: return raster_rows<kMode, 3>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    case 4: return raster_rows<kMode, 4>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
     default: break;
   }
   // Larger boxes: the box's rows inside the band, tiled by 4 × 4 or 8 × 2 blocks, whichever
