@@ -5,8 +5,45 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <cstring>
+
 namespace surf4::render {
 namespace {
+
+// Mean into 8 bits, 4 pixels (one vector of 16 floats) at a time: the arithmetic of
+// resolve_pixels<false, true, true> below, lane by lane (each pixel's divisor repeated in its 4
+// lanes), so the bytes are the same; the pixels past the last multiple of 4 are left to it.
+// The scalar loop did not vectorise well on the interleaved channels (a tenth of a 2048² surfel
+// frame).
+using v16f = float __attribute__((vector_size(64)));
+using v16i = int __attribute__((vector_size(64)));
+using v16b = uint8_t __attribute__((vector_size(16)));
+
+std::size_t resolve_mean8_by_4(const float* __restrict a, std::size_t begin, std::size_t end, const float* bg,
+                               uint8_t* __restrict out8) {
+  const v16f background = {bg[0], bg[1], bg[2], bg[3], bg[0], bg[1], bg[2], bg[3],
+                           bg[0], bg[1], bg[2], bg[3], bg[0], bg[1], bg[2], bg[3]};
+  constexpr v16i alpha_of = {3, 3, 3, 3, 7, 7, 7, 7, 11, 11, 11, 11, 15, 15, 15, 15};
+  constexpr v16i is_alpha = {0, 0, 0, -1, 0, 0, 0, -1, 0, 0, 0, -1, 0, 0, 0, -1};
+  const v16f one = v16f{} + 1.0f, zero = v16f{};
+  std::size_t p = begin;
+  for (; p + 4 <= end; p += 4) {
+    v16f x;
+    std::memcpy(&x, a + 4 * p, sizeof x);
+    const v16f alpha = __builtin_shuffle(x, alpha_of);
+    const v16i covered = alpha > 0.0f;
+    const v16f inv = one / (covered ? alpha : one);
+    const v16f v = is_alpha ? one : x * inv;
+    const v16f o = covered ? v : background;
+    // unorm8: clamp to [0, 1] (NaN to 0), then round half up.
+    const v16f lo = o > 0.0f ? o : zero;
+    const v16f c = lo < 1.0f ? lo : one;
+    const v16i q = __builtin_convertvector(c * 255.0f + 0.5f, v16i);
+    const v16b bytes = __builtin_convertvector(q, v16b);
+    std::memcpy(out8 + 4 * p, &bytes, sizeof bytes);
+  }
+  return p;
+}
 
 template <bool kAdd, bool k8, bool kMean = false>
 void resolve_pixels(const float* __restrict a, std::size_t begin, std::size_t end, float k2, const float* bg,
@@ -39,7 +76,7 @@ void resolve_any(const float* a, std::size_t begin, std::size_t end, Composite m
   const bool add = mode == Composite::Add, out8 = o8 != nullptr;
   const bool mean = mode == Composite::Mean;
   if (mean && out8)
-    resolve_pixels<false, true, true>(a, begin, end, k2, bg, o8, of);
+    resolve_pixels<false, true, true>(a, resolve_mean8_by_4(a, begin, end, bg, o8), end, k2, bg, o8, of);
   else if (mean)
     resolve_pixels<false, false, true>(a, begin, end, k2, bg, o8, of);
   else if (add && out8)
