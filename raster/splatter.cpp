@@ -508,68 +508,10 @@ inline void raster_block(const SurfelEntry& e, const vec4& conic, v16f colour, i
   }
 }
 
-// The common footprint (at 1024², most of them): a box within 8 columns from a multiple of 4
-// and 2, 4 or 6 rows of the band, drawn as kPairs 8 × 2 blocks with no branch: the rows past
-// the box (yb and below) get weight 0 and are loaded and stored unchanged, which is why the band
-// buffer has kBandTail scratch rows past its last. (A box within 4 × 4 is one 4 × 4 block.)
+// The paths below update whole blocks or pairs of rows without a branch per row: the rows of the
+// last one past the box (yb and below) get weight 0 and are loaded and stored unchanged, which
+// is why the band buffer has kBandTail scratch rows past its last (3 would do).
 constexpr int kBandTail = 6;
-
-template <Composite kMode, int kPairs>
-inline void raster_small(const SurfelEntry& e, const vec4& conic, v16f colour, int xs, int ya, int yb,
-                         float* __restrict band, int row_lo, std::size_t stride) {
-  const v16f dxv = (static_cast<float>(xs) + kCentreX<8>) - e.cx;
-  constexpr v16i row_of_lane = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1};
-  float* p = band + 4 * (static_cast<std::size_t>(ya - row_lo) * stride + xs);
-#pragma GCC unroll 3
-  for (int pair = 0; pair < kPairs; ++pair) {
-    const int by = ya + 2 * pair;
-    const v16f dyv = (static_cast<float>(by) + kCentreY<8>) - e.cy;
-    alignas(64) float w[16];
-#pragma GCC ivdep
-    for (int i = 0; i < 16; ++i) w[i] = shade::surf4_surfel_weight(vec2(dxv[i], dyv[i]), conic);
-    const v16f wv = by + row_of_lane < yb ? load16(w) : v16f{};
-#pragma GCC unroll 2
-    for (int r = 0; r < 2; ++r) {
-#pragma GCC unroll 2
-      for (int h = 0; h < 2; ++h) {
-        const int g = 4 * (2 * r + h);
-        const v16i spread = {g, g, g, g, g + 1, g + 1, g + 1, g + 1, g + 2, g + 2, g + 2, g + 2, g + 3, g + 3, g + 3, g + 3};
-        update_pixels<kMode>(p + 4 * static_cast<std::size_t>(2 * pair + r) * stride + 16 * h, __builtin_shuffle(wv, spread),
-                             colour);
-      }
-    }
-  }
-}
-
-// A box within kG column groups of 4 (up to 16 columns, most footprints at 2048²): its rows in
-// the band, 4 at a time, as kG 4 × 4 blocks with no branch but the loop over the rows: the rows
-// of the last blocks past the box (yb and below) get weight 0 and are loaded and stored
-// unchanged (the band's kBandTail scratch rows take those past its last row). A branch per row
-// or per block (measured) costs more than the idle updates it spares.
-template <Composite kMode, int kG>
-inline void raster_columns(const SurfelEntry& e, const vec4& conic, v16f colour, int xs, int ya, int yb,
-                           float* __restrict band, int row_lo, std::size_t stride) {
-  constexpr v16i row_of_lane = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
-  float* p = band + 4 * (static_cast<std::size_t>(ya - row_lo) * stride + xs);
-  for (int by = ya; by < yb; by += 4, p += 16 * stride) {
-    const v16f dyv = (static_cast<float>(by) + kCentreY<4>) - e.cy;
-    const auto in_box = by + row_of_lane < yb;
-#pragma GCC unroll 4
-    for (int g = 0; g < kG; ++g) {
-      const v16f dxv = (static_cast<float>(xs + 4 * g) + kCentreX<4>) - e.cx;
-      alignas(64) float w[16];
-#pragma GCC ivdep
-      for (int i = 0; i < 16; ++i) w[i] = shade::surf4_surfel_weight(vec2(dxv[i], dyv[i]), conic);
-      const v16f wv = in_box ? load16(w) : v16f{};
-#pragma GCC unroll 4
-      for (int r = 0; r < 4; ++r) {
-        const int l = 4 * r;
-        const v16i spread = {l, l, l, l, l + 1, l + 1, l + 1, l + 1, l + 2, l + 2, l + 2, l + 2, l + 3, l + 3, l + 3, l + 3};
-        update_pixels<kMode>(p + 4 * static_cast<std::size_t>(r) * stride + 16 * g, __builtin_shuffle(wv, spread), colour);
-      }
-    }
-  }
-}
 
 // A box of 9 to 16 columns (3 or 4 column groups of 4, most footprints at 2048²): one row at a
 // time, its 16 weights one vector (kCentreX<16>: lane i is column xs + i), each of its kG groups
@@ -595,6 +537,32 @@ inline void raster_rows(const SurfelEntry& e, const vec4& conic, v16f colour, in
   }
 }
 
+// A box within 8 columns from a multiple of 4: 8 × 2 blocks down its rows (one vector of weights
+// per pair of rows), the row past an odd box weighing 0 (a band tail row at the band's end).
+template <Composite kMode>
+inline void raster_pairs(const SurfelEntry& e, const vec4& conic, v16f colour, int xs, int ya, int yb,
+                         float* __restrict band, int row_lo, std::size_t stride) {
+  const v16f dxv = (static_cast<float>(xs) + kCentreX<8>) - e.cx;
+  constexpr v16i row_of_lane = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1};
+  float* p = band + 4 * (static_cast<std::size_t>(ya - row_lo) * stride + xs);
+  for (int by = ya; by < yb; by += 2, p += 8 * stride) {
+    const v16f dyv = (static_cast<float>(by) + kCentreY<8>) - e.cy;
+    alignas(64) float w[16];
+#pragma GCC ivdep
+    for (int i = 0; i < 16; ++i) w[i] = shade::surf4_surfel_weight(vec2(dxv[i], dyv[i]), conic);
+    const v16f wv = by + row_of_lane < yb ? load16(w) : v16f{};
+#pragma GCC unroll 2
+    for (int r = 0; r < 2; ++r) {
+#pragma GCC unroll 2
+      for (int h = 0; h < 2; ++h) {
+        const int g = 4 * (2 * r + h);
+        const v16i spread = {g, g, g, g, g + 1, g + 1, g + 1, g + 1, g + 2, g + 2, g + 2, g + 2, g + 3, g + 3, g + 3, g + 3};
+        update_pixels<kMode>(p + 4 * static_cast<std::size_t>(r) * stride + 16 * h, __builtin_shuffle(wv, spread), colour);
+      }
+    }
+  }
+}
+
 template <Composite kMode>
 inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* __restrict band, std::size_t stride) {
   const vec4 conic(e.a, e.b2, e.c, e.area);
@@ -604,14 +572,8 @@ inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* _
   const int nx = e.x1 - xs + 1, ny = yb - ya;
   if (ny <= 0) return;
   if (nx <= 4 && ny <= 4) return raster_block<kMode, 4>(e, conic, colour, xs, ya, ya, yb, band, row_lo, stride);
-  if (nx <= 8 && ny <= 6) {
-    if (ny <= 2) return raster_small<kMode, 1>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
-    if (ny <= 4) return raster_small<kMode, 2>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
-    return raster_small<kMode, 3>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
-  }
+  if (nx <= 8) return raster_pairs<kMode>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
   switch ((nx + 3) >> 2) {
-    case 1: return raster_columns<kMode, 1>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
-    case 2: return raster_columns<kMode, 2>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
     case 3: return raster_rows<kMode, 3>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
     case 4: return raster_rows<kMode, 4>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
     default: break;
