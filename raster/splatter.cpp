@@ -406,19 +406,27 @@ std::size_t bucket_surfels(SurfelChunk& sc, std::size_t n, const Bands& bands, u
     b0 = hidden ? nb : y0[k] >> shift;
     b1 = hidden ? nb : y1[k] >> shift;
   };
-  for (std::size_t k = 0; k < n; ++k) {
+  // Four interleaved histograms: consecutive surfels mostly share their bands (the sampler's
+  // order is spatially coherent), and one counter would chain them on a store's forwarding.
+  uint32_t sub[4][1026] = {};
+  auto tally = [&](uint32_t* h, std::size_t k) {
     int b0, b1;
     span(k, b0, b1);
-    ++count[b0];
-    count[b1] += b1 != b0;
-    for (int b = b0 + 1; b < b1; ++b) ++count[b];
-  }
+    ++h[b0];
+    h[b1] += b1 != b0;
+    for (int b = b0 + 1; b < b1; ++b) ++h[b];
+  };
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4)
+    for (int j = 0; j < 4; ++j) tally(sub[j], k + j);
+  for (; k < n; ++k) tally(sub[0], k);
+  for (int b = 0; b <= nb; ++b) count[b] = sub[0][b] + sub[1][b] + sub[2][b] + sub[3][b];
   for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
   sc.index.resize(offsets[nb + 1]);
   uint16_t* __restrict out = sc.index.data();
   uint32_t cursor[1026];
   std::copy(offsets, offsets + nb + 1, cursor);
-  for (std::size_t k = 0; k < n; ++k) {
+  for (k = 0; k < n; ++k) {
     int b0, b1;
     span(k, b0, b1);
     // The last band first: where b1 == b0 the second store writes the same slot again.
