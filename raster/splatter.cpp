@@ -301,9 +301,19 @@ struct SurfelChunk {
   static_assert(kChunk <= 65536, "bucket indices are 16 bits");
   static constexpr std::size_t kBytes = kChunk * (9 * sizeof(float) + 4 * sizeof(int16_t));
   // Points the arrays at `store`, kBytes of it (64-byte aligned: kChunk is a multiple of 32).
-  void bind(char* store) {
-    for (auto* v : {&cx, &cy, &a, &b2, &c, &area, &r, &g, &b}) v->p = reinterpret_cast<float*>(store), store += kChunk * sizeof(float);
-    for (auto* v : {&x0, &x1, &y0, &y1}) v->p = reinterpret_cast<int16_t*>(store), store += kChunk * sizeof(int16_t);
+  // Field j's array starts at float_offset(j) (cx, cy, a, b2, c, area, r, g, b) or
+  // int16_offset(j) (x0, x1, y0, y1) bytes into the slice: the replay reads them so.
+  static constexpr std::size_t float_offset(int j) { return static_cast<std::size_t>(j) * kChunk * sizeof(float); }
+  static constexpr std::size_t int16_offset(int j) {
+    return float_offset(9) + static_cast<std::size_t>(j) * kChunk * sizeof(int16_t);
+  }
+  const char* store = nullptr;
+  void bind(char* slice) {
+    store = slice;
+    int j = 0;
+    for (auto* v : {&cx, &cy, &a, &b2, &c, &area, &r, &g, &b}) v->p = reinterpret_cast<float*>(slice + float_offset(j++));
+    j = 0;
+    for (auto* v : {&x0, &x1, &y0, &y1}) v->p = reinterpret_cast<int16_t*>(slice + int16_offset(j++));
   }
 };
 
@@ -380,35 +390,52 @@ struct SurfelChunk {
 }
 
 // Files one chunk's visible surfels into per-band buckets of indices (a surfel goes to every band
-// its box touches), in point order. offsets[b]..offsets[b+1] delimit band b in sc.index.
-// Returns the visible count.
+// its box touches), in point order. offsets[b]..offsets[b+1] delimit band b in sc.index (the
+// hidden surfels fill the bucket past the last band, which nothing replays). Returns the visible
+// count. Most surfels touch one band or two: first and last band are filed without a branch, the
+// loop over the bands between runs only for a surfel taller than a band (small images).
 std::size_t bucket_surfels(SurfelChunk& sc, std::size_t n, const Bands& bands, uint32_t* offsets) {
   const int nb = bands.count;
   std::fill(offsets, offsets + nb + 2, 0u);
   uint32_t* count = offsets + 1;
-  std::size_t visible = 0;
   const int16_t *__restrict x0 = sc.x0.data(), *__restrict x1 = sc.x1.data();
   const int16_t *__restrict y0 = sc.y0.data(), *__restrict y1 = sc.y1.data();
-  // Most surfels lie in one band: that band first, the loop over the others only when there are.
-  for (std::size_t k = 0; k < n; ++k) {
-    if (x0[k] > x1[k]) continue;
-    ++visible;
-    const int b0 = y0[k] >> bands.shift, b1 = y1[k] >> bands.shift;
-    ++count[b0];
-    for (int b = b0 + 1; b <= b1; ++b) ++count[b];
-  }
+  const int shift = bands.shift;
+  auto span = [&](std::size_t k, int& b0, int& b1) {
+    const bool hidden = x0[k] > x1[k];
+    b0 = hidden ? nb : y0[k] >> shift;
+    b1 = hidden ? nb : y1[k] >> shift;
+  };
+  // Four interleaved histograms: consecutive surfels mostly share their bands (the sampler's
+  // order is spatially coherent), and one counter would chain them on a store's forwarding.
+  uint32_t sub[4][1026] = {};
+  auto tally = [&](uint32_t* h, std::size_t k) {
+    int b0, b1;
+    span(k, b0, b1);
+    ++h[b0];
+    h[b1] += b1 != b0;
+    for (int b = b0 + 1; b < b1; ++b) ++h[b];
+  };
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4)
+    for (int j = 0; j < 4; ++j) tally(sub[j], k + j);
+  for (; k < n; ++k) tally(sub[0], k);
+  for (int b = 0; b <= nb; ++b) count[b] = sub[0][b] + sub[1][b] + sub[2][b] + sub[3][b];
   for (int b = 0; b <= nb; ++b) offsets[b + 1] += offsets[b];
-  sc.index.resize(offsets[nb]);
+  sc.index.resize(offsets[nb + 1]);
   uint16_t* __restrict out = sc.index.data();
   uint32_t cursor[1026];
   std::copy(offsets, offsets + nb + 1, cursor);
-  for (std::size_t k = 0; k < n; ++k) {
-    if (x0[k] > x1[k]) continue;
-    const int b0 = y0[k] >> bands.shift, b1 = y1[k] >> bands.shift;
+  for (k = 0; k < n; ++k) {
+    int b0, b1;
+    span(k, b0, b1);
+    // The last band first: where b1 == b0 the second store writes the same slot again.
+    out[cursor[b1]] = static_cast<uint16_t>(k);
+    cursor[b1] += b1 != b0;
     out[cursor[b0]++] = static_cast<uint16_t>(k);
-    for (int b = b0 + 1; b <= b1; ++b) out[cursor[b]++] = static_cast<uint16_t>(k);
+    for (int b = b0 + 1; b < b1; ++b) out[cursor[b]++] = static_cast<uint16_t>(k);
   }
-  return visible;
+  return n - (offsets[nb + 1] - offsets[nb]);
 }
 
 // Rasterises one surfel into a band's RGBA32F accumulation `band` (rows [row_lo, row_hi) of the
@@ -489,21 +516,44 @@ inline void raster_block(const SurfelEntry& e, const vec4& conic, v16f colour, i
   }
 }
 
-// The common footprint (at 1024², most of them): a box within 8 columns from a multiple of 4
-// and 2, 4 or 6 rows of the band, drawn as kPairs 8 × 2 blocks with no branch: the rows past
-// the box (yb and below) get weight 0 and are loaded and stored unchanged, which is why the band
-// buffer has kBandTail scratch rows past its last. (A box within 4 × 4 is one 4 × 4 block.)
+// The paths below update whole blocks or pairs of rows without a branch per row: the rows of the
+// last one past the box (yb and below) get weight 0 and are loaded and stored unchanged, which
+// is why the band buffer has kBandTail scratch rows past its last (3 would do).
 constexpr int kBandTail = 6;
 
-template <Composite kMode, int kPairs>
-inline void raster_small(const SurfelEntry& e, const vec4& conic, v16f colour, int xs, int ya, int yb,
+// A box of 9 to 16 columns (3 or 4 column groups of 4, most footprints at 2048²): one row at a
+// time, its 16 weights one vector (kCentreX<16>: lane i is column xs + i), each of its kG groups
+// one update. Exactly the box's rows: no row past the box is updated (4 × 4 blocks update up to
+// 3 idle rows per column group and compute their weights).
+template <Composite kMode, int kG>
+inline void raster_rows(const SurfelEntry& e, const vec4& conic, v16f colour, int xs, int ya, int yb,
+                        float* __restrict band, int row_lo, std::size_t stride) {
+  const v16f dxv = (static_cast<float>(xs) + kCentreX<16>) - e.cx;
+  float* p = band + 4 * (static_cast<std::size_t>(ya - row_lo) * stride + xs);
+  for (int y = ya; y < yb; ++y, p += 4 * stride) {
+    const v16f dyv = (static_cast<float>(y) + kCentreY<16>) - e.cy;
+    alignas(64) float w[16];
+#pragma GCC ivdep
+    for (int i = 0; i < 16; ++i) w[i] = shade::surf4_surfel_weight(vec2(dxv[i], dyv[i]), conic);
+    const v16f wv = load16(w);
+#pragma GCC unroll 4
+    for (int g = 0; g < kG; ++g) {
+      const int l = 4 * g;
+      const v16i spread = {l, l, l, l, l + 1, l + 1, l + 1, l + 1, l + 2, l + 2, l + 2, l + 2, l + 3, l + 3, l + 3, l + 3};
+      update_pixels<kMode>(p + 16 * g, __builtin_shuffle(wv, spread), colour);
+    }
+  }
+}
+
+// A box within 8 columns from a multiple of 4: 8 × 2 blocks down its rows (one vector of weights
+// per pair of rows), the row past an odd box weighing 0 (a band tail row at the band's end).
+template <Composite kMode>
+inline void raster_pairs(const SurfelEntry& e, const vec4& conic, v16f colour, int xs, int ya, int yb,
                          float* __restrict band, int row_lo, std::size_t stride) {
   const v16f dxv = (static_cast<float>(xs) + kCentreX<8>) - e.cx;
   constexpr v16i row_of_lane = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1};
   float* p = band + 4 * (static_cast<std::size_t>(ya - row_lo) * stride + xs);
-#pragma GCC unroll 3
-  for (int pair = 0; pair < kPairs; ++pair) {
-    const int by = ya + 2 * pair;
+  for (int by = ya; by < yb; by += 2, p += 8 * stride) {
     const v16f dyv = (static_cast<float>(by) + kCentreY<8>) - e.cy;
     alignas(64) float w[16];
 #pragma GCC ivdep
@@ -515,8 +565,7 @@ inline void raster_small(const SurfelEntry& e, const vec4& conic, v16f colour, i
       for (int h = 0; h < 2; ++h) {
         const int g = 4 * (2 * r + h);
         const v16i spread = {g, g, g, g, g + 1, g + 1, g + 1, g + 1, g + 2, g + 2, g + 2, g + 2, g + 3, g + 3, g + 3, g + 3};
-        update_pixels<kMode>(p + 4 * static_cast<std::size_t>(2 * pair + r) * stride + 16 * h, __builtin_shuffle(wv, spread),
-                             colour);
+        update_pixels<kMode>(p + 4 * static_cast<std::size_t>(r) * stride + 16 * h, __builtin_shuffle(wv, spread), colour);
       }
     }
   }
@@ -531,10 +580,11 @@ inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* _
   const int nx = e.x1 - xs + 1, ny = yb - ya;
   if (ny <= 0) return;
   if (nx <= 4 && ny <= 4) return raster_block<kMode, 4>(e, conic, colour, xs, ya, ya, yb, band, row_lo, stride);
-  if (nx <= 8 && ny <= 6) {
-    if (ny <= 2) return raster_small<kMode, 1>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
-    if (ny <= 4) return raster_small<kMode, 2>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
-    return raster_small<kMode, 3>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+  if (nx <= 8) return raster_pairs<kMode>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+  switch ((nx + 3) >> 2) {
+    case 3: return raster_rows<kMode, 3>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    case 4: return raster_rows<kMode, 4>(e, conic, colour, xs, ya, yb, band, row_lo, stride);
+    default: break;
   }
   // Larger boxes: the box's rows inside the band, tiled by 4 × 4 or 8 × 2 blocks, whichever
   // needs fewer.
@@ -546,21 +596,29 @@ inline void raster_surfel(const SurfelEntry& e, int row_lo, int row_hi, float* _
       for (int bx = xs; bx <= e.x1; bx += 8) raster_block<kMode, 8>(e, conic, colour, bx, by, ya, yb, band, row_lo, stride);
   }
 }
-// One chunk's bucket entries [k0, k1) for a band, in order. The arrays' pointers are read once:
-// the band's stores could otherwise alias them, and the compiler would reload all thirteen per
-// surfel.
+// One chunk's bucket entries [k0, k1) for a band, in order. The thirteen arrays are read from
+// one pointer, the chunk's slice of the store, at constant offsets (SurfelChunk::bind's layout):
+// with a pointer per array they did not all stay in registers beside the raster's, and their
+// reloads from the stack took an eighth of the replay at 2048².
 template <Composite kMode>
 [[gnu::noinline]] void replay_bucket(const SurfelChunk& ch, uint32_t k0, uint32_t k1, int row_lo, int row_hi,
                                      float* __restrict band, std::size_t stride) {
   const uint16_t* __restrict index = ch.index.data();
-  const float *__restrict cx = ch.cx.data(), *__restrict cy = ch.cy.data(), *__restrict a = ch.a.data();
-  const float *__restrict b2 = ch.b2.data(), *__restrict c = ch.c.data(), *__restrict area = ch.area.data();
-  const float *__restrict r = ch.r.data(), *__restrict g = ch.g.data(), *__restrict b = ch.b.data();
-  const int16_t *__restrict x0 = ch.x0.data(), *__restrict x1 = ch.x1.data();
-  const int16_t *__restrict y0 = ch.y0.data(), *__restrict y1 = ch.y1.data();
+  const char* __restrict store = ch.store;
+  auto f = [store](int field, uint32_t i) {
+    float v;
+    std::memcpy(&v, store + SurfelChunk::float_offset(field) + sizeof(float) * i, sizeof v);
+    return v;
+  };
+  auto s16 = [store](int field, uint32_t i) {
+    int16_t v;
+    std::memcpy(&v, store + SurfelChunk::int16_offset(field) + sizeof(int16_t) * i, sizeof v);
+    return v;
+  };
   for (uint32_t k = k0; k < k1; ++k) {
     const uint32_t i = index[k];
-    const SurfelEntry e{cx[i], cy[i], a[i], b2[i], c[i], area[i], r[i], g[i], b[i], x0[i], x1[i], y0[i], y1[i]};
+    const SurfelEntry e{f(0, i), f(1, i), f(2, i), f(3, i), f(4, i), f(5, i), f(6, i), f(7, i), f(8, i),
+                        s16(0, i), s16(1, i), s16(2, i), s16(3, i)};
     raster_surfel<kMode>(e, row_lo, row_hi, band, stride);
   }
 }
