@@ -888,8 +888,9 @@ void Viewer::load_points() {
 }
 
 void Viewer::apply_prepared(std::unique_ptr<Prepared> p) {
-  prepared_ = std::move(p);
+  // The full frame in flight draws the old points: it ends before they are freed.
   full_.wait();
+  prepared_ = std::move(p);
   renderer_->upload(prepared_->scene.points);
   if (full_renderer_) full_renderer_->upload(prepared_->scene.points);
   sync_prepared();

@@ -21,17 +21,8 @@ namespace surf4 {
 namespace {
 
 constexpr std::size_t kHugePage = std::size_t{2} << 20;
-// Free ranges beyond this many bytes go back to the system (largest first): a long-lived
-// process (the viewer, Python) keeps no more than this mapped for reuse.
-constexpr std::size_t kMaxFreeBytes = std::size_t{1} << 30;
 
 std::size_t rounded(std::size_t bytes) { return (bytes + kHugePage - 1) / kHugePage * kHugePage; }
-
-struct Store {
-  std::mutex mutex;
-  std::map<std::uintptr_t, std::size_t> free;  // address -> bytes; no two adjacent
-  std::size_t free_bytes = 0;
-};
 
 // bulk_new's blocks and their sizes: a fixed table under its own mutex, which allocates nothing
 // (operator delete consults it, and may be called from inside the store, which holds its own
@@ -51,6 +42,17 @@ Sized& sized() {
   return *s;
 }
 
+#ifndef SURF4_BULK_SANITIZED
+// Free ranges beyond this many bytes go back to the system (largest first): a long-lived
+// process (the viewer, Python) keeps no more than this mapped for reuse.
+constexpr std::size_t kMaxFreeBytes = std::size_t{1} << 30;
+
+struct Store {
+  std::mutex mutex;
+  std::map<std::uintptr_t, std::size_t> free;  // address -> bytes; no two adjacent
+  std::size_t free_bytes = 0;
+};
+
 // Never destroyed: a PointSet in static storage (a test's or a program's cache of samples) is
 // freed by its destructor at exit, which may run after this store's would have (the store is
 // made by the first allocation, after such a static). What it holds at exit the process releases.
@@ -59,7 +61,6 @@ Store& store() {
   return *s;
 }
 
-#ifndef SURF4_BULK_SANITIZED
 // `bytes` (a multiple of kHugePage) of fresh memory at a 2 MB boundary.
 void* map_fresh(std::size_t bytes) {
   void* raw = mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);

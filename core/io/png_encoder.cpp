@@ -3,7 +3,9 @@
 // and OpenImageIO choose, so files come out about as small as OpenImageIO's.
 #include "core/io/detail/png_encoder.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -159,13 +161,23 @@ std::vector<uint8_t> encode_png(const Image& image, const std::string& path, con
   const std::size_t strips = (h + kStripRows - 1) / kStripRows;
   std::vector<std::vector<uint8_t>> parts(strips);
   std::atomic<bool> failed{false};
-  tbb::parallel_for(std::size_t{0}, strips, [&](std::size_t i) {
-    try {
-      parts[i] = deflate_strip(image, i * kStripRows, std::min(h, (i + 1) * kStripRows), i + 1 == strips, kLevel);
-    } catch (...) {
-      failed = true;
-    }
-  });
+  // In a context of its own: an encoder called from a task whose group is being cancelled (an
+  // animation's pipeline after another frame failed to write) would otherwise skip strips and
+  // leave them empty.
+  tbb::task_group_context own(tbb::task_group_context::isolated);
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, strips, 1),
+      [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          try {
+            parts[i] = deflate_strip(image, i * kStripRows, std::min(h, (i + 1) * kStripRows), i + 1 == strips, kLevel);
+          } catch (...) {
+            failed = true;
+          }
+        }
+      },
+      own);
+  for (const auto& part : parts) failed = failed || part.size() < 8;  // (a strip not encoded)
   if (failed) throw ImageFileError("cannot encode image '" + path + "': zlib failed");
   // One zlib stream: header, the strips' deflate data, the Adler-32 of all the rows.
   std::vector<uint8_t> zdata = {0x78, 0x5e};  // deflate, 32 KB window, "fast" level; 0x785e % 31 == 0
