@@ -53,8 +53,8 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
   BoundaryMode mode = s.boundary_distance;
   // A point file carries no map, and Embree's boundary needs F on the facets of Ω.
   if (mode == BoundaryMode::Embree && !s.points.empty()) mode = BoundaryMode::Box;
-  // (The boundary's index is built first: the work of its build's threads is then long done
-  // when the frame runs.)
+  // The boundary's index is built here; its distances are computed below, once it is known
+  // which points need them.
   std::optional<BoundaryDistance> bd;
   double ms_build = 0;
   if (mode == BoundaryMode::Embree) {
