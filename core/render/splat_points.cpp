@@ -4,11 +4,13 @@
 #include <tbb/blocked_range.h>
 #include <sys/mman.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <vector>
@@ -16,31 +18,37 @@
 namespace surf4 {
 namespace {
 
-// Gram–Schmidt: v1 = a/|a|, v2 = the part of b orthogonal to v1, normalised; zeros when the
-// frame is degenerate or not finite. Two reciprocals instead of eight divisions, and no
-// branches, so the loop over points vectorises (the stores go to 12 separate planes).
+// Gram–Schmidt of L frames at once, lane l of each array being frame l: v1 = a/|a|, v2 = the
+// part of b orthogonal to v1, normalised; zeros when the frame is degenerate or not finite. Two
+// reciprocals instead of eight divisions, no branches, and each step a loop over the lanes, so
+// that the lanes vectorise (L = 8) or a loop over points does (L = 1).
+template <int L>
+inline void orthonormal_frames(const double (&a)[4][L], const double (&b)[4][L], double (&v1)[4][L], double (&v2)[4][L]) {
+  double na[L] = {}, nb2_in[L] = {}, ab[L] = {}, nb2[L] = {}, inv_a[L];
+  for (int k = 0; k < 4; ++k)
+    for (int l = 0; l < L; ++l) na[l] += a[k][l] * a[k][l], nb2_in[l] += b[k][l] * b[k][l];
+  for (int l = 0; l < L; ++l) {
+    na[l] = std::sqrt(na[l]);
+    inv_a[l] = na[l] > 1e-30 ? 1.0 / na[l] : 0.0;
+  }
+  for (int k = 0; k < 4; ++k)
+    for (int l = 0; l < L; ++l) v1[k][l] = a[k][l] * inv_a[l], ab[l] += v1[k][l] * b[k][l];
+  for (int k = 0; k < 4; ++k)
+    for (int l = 0; l < L; ++l) v2[k][l] = b[k][l] - ab[l] * v1[k][l], nb2[l] += v2[k][l] * v2[k][l];
+  for (int l = 0; l < L; ++l) {
+    const double nb = std::sqrt(nb2[l]);
+    const bool ok = std::isfinite(na[l]) && std::isfinite(nb) && na[l] > 1e-30 && nb > 1e-6 * std::sqrt(nb2_in[l]);
+    const double inv_b = ok ? 1.0 / nb : 0.0, keep_a = ok ? 1.0 : 0.0;
+    for (int k = 0; k < 4; ++k) v2[k][l] *= inv_b, v1[k][l] *= keep_a;
+  }
+}
+
+// One frame, from the record's two tangent vectors.
 inline void orthonormal_frame(const float* a, const float* b, double* v1, double* v2) {
-  double na2 = 0.0, nb2_in = 0.0;
-  for (int k = 0; k < 4; ++k) na2 += double(a[k]) * a[k], nb2_in += double(b[k]) * b[k];
-  const double na = std::sqrt(na2);
-  const double inv_a = na > 1e-30 ? 1.0 / na : 0.0;
-  double ab = 0.0;
-  for (int k = 0; k < 4; ++k) {
-    v1[k] = a[k] * inv_a;
-    ab += v1[k] * b[k];
-  }
-  double nb2 = 0.0;
-  for (int k = 0; k < 4; ++k) {
-    v2[k] = b[k] - ab * v1[k];
-    nb2 += v2[k] * v2[k];
-  }
-  const double nb = std::sqrt(nb2);
-  const bool ok = std::isfinite(na) && std::isfinite(nb) && na > 1e-30 && nb > 1e-6 * std::sqrt(nb2_in);
-  const double inv_b = ok ? 1.0 / nb : 0.0, keep_a = ok ? 1.0 : 0.0;
-  for (int k = 0; k < 4; ++k) {
-    v2[k] *= inv_b;
-    v1[k] *= keep_a;
-  }
+  double A[4][1], B[4][1], V1[4][1], V2[4][1];
+  for (int k = 0; k < 4; ++k) A[k][0] = a[k], B[k][0] = b[k];
+  orthonormal_frames<1>(A, B, V1, V2);
+  for (int k = 0; k < 4; ++k) v1[k] = V1[k][0], v2[k] = V2[k][0];
 }
 
 std::atomic<uint64_t> next_id{1};
@@ -117,9 +125,8 @@ struct PlaneWriter {
     if (rp) rp[j] = rr[i];
   }
   // Points idx[0..n) (n <= kLanes) into slots j, j + 1, ...: the records gathered into lanes,
-  // then orthonormal_frame's arithmetic lane by lane in loops over the lanes (which vectorise:
-  // the same operations in the same order as the scalar writer, so the same bits), then the
-  // planes written.
+  // their frames orthonormalised together (orthonormal_frames: the same operations as one
+  // frame's, so the same bits), then the planes written.
   static constexpr int kLanes = 8;
   void lanes(const uint32_t* idx, std::size_t j, int n) const {
     double a[4][kLanes] = {}, b[4][kLanes] = {};
@@ -130,29 +137,13 @@ struct PlaneWriter {
       t[l] = tr ? tr[idx[l]] : 0.0f;
       d[l] = dr ? dr[idx[l]] : std::numeric_limits<float>::infinity();
     }
-    double na2[kLanes] = {}, nb2_in[kLanes] = {}, ab[kLanes] = {}, nb2[kLanes] = {};
-    double v1[4][kLanes], v2[4][kLanes], inv_a[kLanes], inv_b[kLanes], keep_a[kLanes];
-    for (int k = 0; k < 4; ++k)
-      for (int l = 0; l < kLanes; ++l) na2[l] += a[k][l] * a[k][l], nb2_in[l] += b[k][l] * b[k][l];
-    for (int l = 0; l < kLanes; ++l) {
-      const double na = std::sqrt(na2[l]);
-      inv_a[l] = na > 1e-30 ? 1.0 / na : 0.0;
-      na2[l] = na;
-    }
-    for (int k = 0; k < 4; ++k)
-      for (int l = 0; l < kLanes; ++l) v1[k][l] = a[k][l] * inv_a[l], ab[l] += v1[k][l] * b[k][l];
-    for (int k = 0; k < 4; ++k)
-      for (int l = 0; l < kLanes; ++l) v2[k][l] = b[k][l] - ab[l] * v1[k][l], nb2[l] += v2[k][l] * v2[k][l];
-    for (int l = 0; l < kLanes; ++l) {
-      const double na = na2[l], nb = std::sqrt(nb2[l]);
-      const bool ok = std::isfinite(na) && std::isfinite(nb) && na > 1e-30 && nb > 1e-6 * std::sqrt(nb2_in[l]);
-      inv_b[l] = ok ? 1.0 / nb : 0.0, keep_a[l] = ok ? 1.0 : 0.0;
-    }
+    double v1[4][kLanes], v2[4][kLanes];
+    orthonormal_frames<kLanes>(a, b, v1, v2);
     for (int k = 0; k < 4; ++k)
       for (int l = 0; l < n; ++l) {
         pl[k][j + l] = pos[k][l];
-        pl[4 + k][j + l] = static_cast<float>(v1[k][l] * keep_a[l]);
-        pl[8 + k][j + l] = static_cast<float>(v2[k][l] * inv_b[l]);
+        pl[4 + k][j + l] = static_cast<float>(v1[k][l]);
+        pl[8 + k][j + l] = static_cast<float>(v2[k][l]);
       }
     for (int l = 0; l < n; ++l) {
       tp[j + l] = std::isnan(t[l]) ? -std::numeric_limits<float>::infinity() : t[l];
@@ -210,6 +201,60 @@ void fill_blocks(std::size_t blocks, const Fill& fill, const float* src0, PointS
 }  // namespace
 
 uint64_t next_splat_points_id() { return next_id++; }
+
+FiniteBounds finite_bounds(const SplatPoints& P) {
+  const std::size_t n = P.count;
+  const float* const pl[4] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data()};
+  using V8 = float __attribute__((vector_size(32)));
+  using I8 = int __attribute__((vector_size(32)));
+  struct Box8 {
+    V8 lo[4], hi[4];
+    I8 count;  // minus the finite points, per lane (a true comparison is -1)
+  };
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  Box8 none{};
+  for (int k = 0; k < 4; ++k) none.lo[k] = V8{} + kInf, none.hi[k] = V8{} - kInf;
+  const Box8 b = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, (n + 7) / 8, kBlock / 8), none,
+      [&](const tbb::blocked_range<std::size_t>& r, Box8 acc) {
+        for (std::size_t c = r.begin(); c != r.end(); ++c) {
+          const std::size_t i = 8 * c;
+          V8 v[4];
+          if (i + 8 <= n) {
+            for (int k = 0; k < 4; ++k) std::memcpy(&v[k], pl[k] + i, sizeof v[k]);
+          } else {
+            for (int k = 0; k < 4; ++k) {
+              v[k] = V8{} + std::numeric_limits<float>::quiet_NaN();
+              for (std::size_t t = 0; i + t < n; ++t) v[k][t] = pl[k][i + t];
+            }
+          }
+          // A lane is finite when x − x is 0 on every axis (NaN for a NaN or an infinity).
+          auto fin = (v[0] - v[0]) == 0;
+          for (int k = 1; k < 4; ++k) fin &= (v[k] - v[k]) == 0;
+          acc.count += fin;
+          for (int k = 0; k < 4; ++k) {
+            acc.lo[k] = fin && v[k] < acc.lo[k] ? v[k] : acc.lo[k];
+            acc.hi[k] = fin && v[k] > acc.hi[k] ? v[k] : acc.hi[k];
+          }
+        }
+        return acc;
+      },
+      [](Box8 a, const Box8& o) {
+        for (int k = 0; k < 4; ++k) {
+          a.lo[k] = o.lo[k] < a.lo[k] ? o.lo[k] : a.lo[k];
+          a.hi[k] = o.hi[k] > a.hi[k] ? o.hi[k] : a.hi[k];
+        }
+        a.count += o.count;
+        return a;
+      });
+  FiniteBounds out;
+  for (int k = 0; k < 4; ++k) {
+    out.lo[k] = kInf, out.hi[k] = -kInf;
+    for (int t = 0; t < 8; ++t) out.lo[k] = std::min(out.lo[k], b.lo[k][t]), out.hi[k] = std::max(out.hi[k], b.hi[k][t]);
+  }
+  for (int t = 0; t < 8; ++t) out.finite += static_cast<std::size_t>(-static_cast<long long>(b.count[t]));
+  return out;
+}
 
 SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer,
                               std::span<const float> distance, const Box* keep_inside, PointSet* consume) {

@@ -33,6 +33,15 @@ struct SplatPoints {
 // A new SplatPoints::id (for a point set made otherwise than by make_splat_points).
 uint64_t next_splat_points_id();
 
+// The box of the points whose four coordinates are all finite, and how many they are (lo > hi
+// when none is). Exact (min and max round nothing), so independent of the thread count;
+// 8 points at a time, in parallel.
+struct FiniteBounds {
+  float lo[4], hi[4];
+  std::size_t finite = 0;
+};
+FiniteBounds finite_bounds(const SplatPoints& points);
+
 // `points` must be a surface in R4 (dim 4, tangent_dim 2). `transfer` and `distance` hold
 // one value per point or are empty (t = 0, D = none). Throws std::invalid_argument otherwise.
 // Frames are orthonormalised in double (the shading's cos²α = ⟨r,v1⟩² + ⟨r,v2⟩² needs it; the

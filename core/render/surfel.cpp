@@ -64,14 +64,6 @@ inline uint64_t morton4(uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
   return spread4(a) | (spread4(b) << 1) | (spread4(c) << 2) | (spread4(d) << 3);
 }
 
-struct Bounds {
-  std::array<float, 4> lo{std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
-                          std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity()};
-  std::array<float, 4> hi{-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
-                          -std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()};
-  std::size_t finite = 0;
-};
-
 // The 16 bits of x at every fourth bit moved back together (the inverse of spread4).
 inline uint32_t compact4(uint64_t x) {
 #if defined(__BMI2__)
@@ -336,21 +328,7 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
     std::fill(out, out + n, 0.0f);
     if (weight) std::fill(weight, weight + n, 1.0f);
   };
-  const Bounds b = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, n, 1 << 14), Bounds{},
-      [&](const tbb::blocked_range<std::size_t>& r, Bounds acc) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i) {
-          if (!finite(i)) continue;
-          ++acc.finite;
-          for (int k = 0; k < 4; ++k) acc.lo[k] = std::min(acc.lo[k], pl[k][i]), acc.hi[k] = std::max(acc.hi[k], pl[k][i]);
-        }
-        return acc;
-      },
-      [](Bounds x, const Bounds& y) {
-        for (int k = 0; k < 4; ++k) x.lo[k] = std::min(x.lo[k], y.lo[k]), x.hi[k] = std::max(x.hi[k], y.hi[k]);
-        x.finite += y.finite;
-        return x;
-      });
+  const FiniteBounds b = finite_bounds(P);
   if (b.finite < 2) return defaults();
   if (b.finite < n) defaults();
   double side = 0;

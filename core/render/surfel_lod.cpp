@@ -126,51 +126,12 @@ struct Bucketed {
   std::vector<std::size_t> bucket_at;  // bucket k: order[bucket_at[k], bucket_at[k + 1])
 };
 
-// The finite points' extent, in float (exact: min and max round nothing), 8 points at a time.
+// The finite points' extent (finite_bounds), in double.
 Extent finite_extent(const SplatPoints& P) {
-  const std::size_t n = P.count;
-  const float* const pl[4] = {P.px.data(), P.py.data(), P.pz.data(), P.pw.data()};
-  using V8 = float __attribute__((vector_size(32)));
-  struct Box8 {
-    V8 lo[4], hi[4];
-  };
-  constexpr float kInf = std::numeric_limits<float>::infinity();
-  Box8 none;
-  for (int k = 0; k < 4; ++k) none.lo[k] = V8{} + kInf, none.hi[k] = V8{} - kInf;
-  const Box8 b = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, (n + 7) / 8, kBlock / 8), none,
-      [&](const tbb::blocked_range<std::size_t>& r, Box8 acc) {
-        for (std::size_t c = r.begin(); c != r.end(); ++c) {
-          const std::size_t i = 8 * c;
-          V8 v[4];
-          if (i + 8 <= n) {
-            for (int k = 0; k < 4; ++k) std::memcpy(&v[k], pl[k] + i, sizeof v[k]);
-          } else {
-            for (int k = 0; k < 4; ++k) {
-              v[k] = V8{} + std::numeric_limits<float>::quiet_NaN();
-              for (std::size_t t = 0; i + t < n; ++t) v[k][t] = pl[k][i + t];
-            }
-          }
-          // A lane is finite when x − x is 0 on every axis (NaN for a NaN or an infinity).
-          auto fin = (v[0] - v[0]) == 0;
-          for (int k = 1; k < 4; ++k) fin &= (v[k] - v[k]) == 0;
-          for (int k = 0; k < 4; ++k) {
-            acc.lo[k] = fin && v[k] < acc.lo[k] ? v[k] : acc.lo[k];
-            acc.hi[k] = fin && v[k] > acc.hi[k] ? v[k] : acc.hi[k];
-          }
-        }
-        return acc;
-      },
-      [](Box8 a, const Box8& o) {
-        for (int k = 0; k < 4; ++k) {
-          a.lo[k] = o.lo[k] < a.lo[k] ? o.lo[k] : a.lo[k];
-          a.hi[k] = o.hi[k] > a.hi[k] ? o.hi[k] : a.hi[k];
-        }
-        return a;
-      });
+  const FiniteBounds b = finite_bounds(P);
   Extent e;
-  for (int k = 0; k < 4; ++k)
-    for (int t = 0; t < 8; ++t) e.lo[k] = std::min(e.lo[k], double(b.lo[k][t])), e.hi[k] = std::max(e.hi[k], double(b.hi[k][t]));
+  if (b.finite == 0) return e;
+  for (int k = 0; k < 4; ++k) e.lo[k] = b.lo[k], e.hi[k] = b.hi[k];
   return e;
 }
 
