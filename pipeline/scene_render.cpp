@@ -178,9 +178,12 @@ Image render_prepared(const Scene& s, const PointSet& points, PointSet* owned, c
   t.ms_view += ms_view + elapsed_ms(t0);
   if (owned) {
     *owned = PointSet{};
-    // The freed blocks back to the system: the frame's own arrays are then fresh, which measured
-    // a little faster than reusing them (bench/RESULTS.md), and the resident set shrinks.
-    bulk_block_release_cache();
+    // With a level of detail the records' pages are still faulted in (make_splat_points of a
+    // subset keeps them): the store keeps them for the frame's arrays, which then fault 84 MB
+    // fewer fresh pages for preset a. Without one the records were released as the planes read
+    // them, and the freed blocks go back to the system: the frame's arrays are fresh, and the
+    // peak is 13 MB lower than with the store's fragments reused (bench/RESULTS.md).
+    if (t.lod_points == 0) bulk_block_release_cache();
   }
 
   const std::unique_ptr<Renderer> renderer = make_renderer(s.backend, gl_context, s.threads);

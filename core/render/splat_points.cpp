@@ -172,14 +172,19 @@ PlaneWriter planes_for(SplatPoints& s, std::size_t m, const PointSet& points, st
   return w;
 }
 
-// fill(b) for every block b in [0, blocks), in parallel; with `consume`, slab by slab (the
-// blocks of one slab in parallel), each slab's whole huge pages of the point records released
-// once it is read (records_read(b1): the records blocks [0, b1) have read, all of them before
-// that index): the records are read in order, so what lies before is done with.
+// fill(b) for every block b in [0, blocks), in parallel; with `consume`, the point set is
+// emptied afterwards (its block goes back to the store, core/geom/bulk_allocator.h). With
+// `release_as_read` too, slab by slab (the blocks of one slab in parallel), each slab's whole
+// huge pages of the point records released once it is read (records_read(b1): the records
+// blocks [0, b1) have read, all of them before that index): the records are read in order, so
+// what lies before is done with, and planes as large as the records are never resident with
+// them. Without it the records' pages stay faulted in, for the next arrays to reuse.
 template <typename Fill, typename RecordsRead>
-void fill_blocks(std::size_t blocks, const Fill& fill, const float* src0, PointSet* consume, const RecordsRead& records_read) {
-  if (!consume) {
+void fill_blocks(std::size_t blocks, const Fill& fill, const float* src0, PointSet* consume, bool release_as_read,
+                 const RecordsRead& records_read) {
+  if (!consume || !release_as_read) {
     tbb::parallel_for(std::size_t{0}, blocks, fill);
+    if (consume) *consume = PointSet{};
     return;
   }
   constexpr std::size_t kSlab = 8;  // blocks per slab: 6 MB of records
@@ -279,7 +284,7 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
     for (std::size_t i = b * kBlock; i < end; ++i)
       if (inside_box(src0, i, lo, hi)) put(i, j), put.radius(i, j), ++j;
   };
-  fill_blocks(blocks, fill, src0, consume, [&](std::size_t b1) { return std::min(n, b1 * kBlock); });
+  fill_blocks(blocks, fill, src0, consume, true, [&](std::size_t b1) { return std::min(n, b1 * kBlock); });
   return s;
 }
 
@@ -298,7 +303,10 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
     for (std::size_t j = b * kBlock; j < end; j += PlaneWriter::kLanes)
       put.lanes(only.data() + j, j, static_cast<int>(std::min<std::size_t>(PlaneWriter::kLanes, end - j)));
   };
-  fill_blocks(blocks, fill, points.data.data(), consume, [&](std::size_t b1) {
+  // The records' pages are not released as they are read: the planes of a subset are smaller
+  // than the records, and a surfel frame's arrays, made next, reuse the faulted pages (a
+  // one-shot render of preset a faults 84 MB fewer fresh pages; bench/RESULTS.md).
+  fill_blocks(blocks, fill, points.data.data(), consume, false, [&](std::size_t b1) {
     const std::size_t j = std::min(m, b1 * kBlock);
     return j == 0 ? std::size_t{0} : std::size_t{only[j - 1]} + 1;
   });

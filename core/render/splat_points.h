@@ -62,6 +62,8 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
 // The planes of the points `only` (increasing indices into `points`; the others are left out),
 // in that order, otherwise as above: the surfels' level of detail makes the planes of the points
 // it keeps only (pipeline/scene_render.h). `transfer` and `distance` are indexed as `points`.
+// With `consume`, the set is left empty once the planes are made, its memory (faulted in)
+// kept by the block store for the arrays that come next (core/geom/bulk_allocator.h).
 SplatPoints make_splat_points(const PointSet& points, std::span<const float> transfer, std::span<const float> distance,
                               std::span<const uint32_t> only, PointSet* consume = nullptr);
 
