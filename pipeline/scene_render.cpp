@@ -96,7 +96,7 @@ PreparedScene prepare_scene(const Scene& s, const PointSet& points, const SceneS
     double ms_planes = 0;
     LodSelection sel;
     {
-      std::vector<uint32_t> source;
+      BulkVector<uint32_t> source;
       const SplatPoints positions = make_position_planes(points, clip ? &domain : nullptr, clip ? &source : nullptr);
       ms_planes = elapsed_ms(t0);
       const auto t1 = std::chrono::steady_clock::now();

@@ -313,7 +313,7 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
   return s;
 }
 
-SplatPoints make_position_planes(const PointSet& points, const Box* keep_inside, std::vector<uint32_t>* source) {
+SplatPoints make_position_planes(const PointSet& points, const Box* keep_inside, BulkVector<uint32_t>* source) {
   check_inputs(points, {}, {}, keep_inside, nullptr);
   const std::size_t n = points.size();
   const float* src0 = points.data.data();

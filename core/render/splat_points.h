@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/geom/box.h"
+#include "core/geom/bulk_vector.h"
 #include "core/geom/point_set.h"
 #include "core/render/big_array.h"
 
@@ -70,8 +71,8 @@ SplatPoints make_splat_points(const PointSet& points, std::span<const float> tra
 // The positions alone (px..pw, and the radii where the points have them; no frames, t or D) of
 // the points inside `keep_inside` (all of them without it), in their order, for a selection that
 // reads nothing else (core/render/surfel_lod.h); `source` (if given) receives each one's index in
-// `points`.
+// `points` (written in parallel, without a serial zero-fill first: 7 MB for 1.7 M points).
 SplatPoints make_position_planes(const PointSet& points, const Box* keep_inside = nullptr,
-                                 std::vector<uint32_t>* source = nullptr);
+                                 BulkVector<uint32_t>* source = nullptr);
 
 }  // namespace surf4

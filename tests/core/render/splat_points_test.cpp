@@ -134,7 +134,7 @@ TEST(SplatPoints, ChosenPointsAndPositionsAloneAreThoseOfTheWholePlanes) {
 
   const Box omega = Box::cube(4, -2, 2);
   const surf4::SplatPoints clipped = surf4::make_splat_points(ps, t, {}, &omega);
-  std::vector<uint32_t> source;
+  surf4::BulkVector<uint32_t> source;
   const surf4::SplatPoints pos = surf4::make_position_planes(ps, &omega, &source);
   ASSERT_EQ(pos.count, clipped.count);
   ASSERT_EQ(source.size(), pos.count);
