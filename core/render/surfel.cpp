@@ -778,22 +778,30 @@ SurfelInputs surfel_inputs(const SplatPoints& P) {
   // below that (the neighbour search found no cell for a sparse, lattice-like sample, such as
   // preset d at depth 8, whose every weight was 0 and whose image was background) is the point
   // alone.
+  // The per-point passes run in parallel; the sum stays one serial pass in point order (the
+  // same double, whatever the thread count).
   const float kSelf = shade::surf4_surfel_profile(0.0f);
-  double sum = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const float d = in.weight[i];
-    in.weight[i] = 1.0f / (std::isfinite(d) && d >= kSelf ? d : kSelf);
-    sum += in.weight[i];
-  }
-  const double to_mean = sum > 0 ? double(n) / sum : 1.0;
-  if (!P.radius.empty()) std::copy(P.radius.data(), P.radius.data() + n, in.radius.begin());
-  if (scaled)
-    for (std::size_t i = 0; i < n; ++i) {
-      in.weight[i] = static_cast<float>(in.weight[i] * to_mean);
-      in.radius[i] *= P.radius_scale[i];
+  float* const w = in.weight.data();
+  float* const r = in.radius.data();
+  constexpr std::size_t kGrain = std::size_t{1} << 14;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& b) {
+    for (std::size_t i = b.begin(); i != b.end(); ++i) {
+      const float d = w[i];
+      w[i] = 1.0f / (std::isfinite(d) && d >= kSelf ? d : kSelf);
     }
-  else
-    for (std::size_t i = 0; i < n; ++i) in.weight[i] = static_cast<float>(in.weight[i] * to_mean);
+  });
+  double sum = 0;
+  for (std::size_t i = 0; i < n; ++i) sum += w[i];
+  const double to_mean = sum > 0 ? double(n) / sum : 1.0;
+  const float* const own = P.radius.empty() ? nullptr : P.radius.data();
+  const float* const factor = scaled ? P.radius_scale.data() : nullptr;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& b) {
+    for (std::size_t i = b.begin(); i != b.end(); ++i) {
+      w[i] = static_cast<float>(w[i] * to_mean);
+      if (own) r[i] = own[i];
+      if (factor) r[i] *= factor[i];
+    }
+  });
   return in;
 }
 

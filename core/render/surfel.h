@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "core/geom/bulk_vector.h"
 #include "core/render/frame.h"
 #include "core/render/splat_points.h"
 
@@ -52,7 +53,7 @@ void estimate_surfel_radii(const SplatPoints& points, float* out, float* weight 
 // else estimated, times SplatPoints::radius_scale) and the weight (always estimated, for that
 // radius), from estimate_surfel_radii.
 struct SurfelInputs {
-  std::vector<float> radius, weight;
+  BulkVector<float> radius, weight;  // (made without a serial zero-fill)
 };
 SurfelInputs surfel_inputs(const SplatPoints& points);
 

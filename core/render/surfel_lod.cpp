@@ -458,18 +458,22 @@ void set_lod_footprints(SplatPoints& s, const LodSelection& sel, bool own_radii,
   // points on average, 1/√n of the kept set's radius, so that its σ is the sample's own (3 r of
   // the points it stands for: no blur), but at least `footprint` (what the more regular kept set
   // needs to close its gaps and blend without grain).
-  std::vector<float> factor(m);
-  for (std::size_t j = 0; j < m; ++j)
-    factor[j] = static_cast<float>(std::max(footprint, 1.0 / std::sqrt(double(sel.counts[j]))));
+  auto factor = [&](std::size_t j) { return static_cast<float>(std::max(footprint, 1.0 / std::sqrt(double(sel.counts[j])))); };
   if (!own_radii) {
     // The kept set's own area-share radius is estimated by the backends (surfel_inputs), times this.
     s.radius = BigArray<float>();
     s.radius_scale.allocate(m);
-    std::copy(factor.begin(), factor.end(), s.radius_scale.data());
+    float* const out = s.radius_scale.data();
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, kBlock), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t j = r.begin(); j != r.end(); ++j) out[j] = factor(j);
+    });
   } else {
     // A point file's radii: the kept point stands for its cell's points, √(Σ r²).
     s.radius.allocate(m);
-    for (std::size_t j = 0; j < m; ++j) s.radius[j] = factor[j] * sel.merged[j];
+    float* const out = s.radius.data();
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, kBlock), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t j = r.begin(); j != r.end(); ++j) out[j] = factor(j) * sel.merged[j];
+    });
   }
 }
 
