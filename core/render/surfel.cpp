@@ -236,7 +236,7 @@ constexpr uint32_t kChunk = 8;
 // kChunk floats, one vector (GCC's vector extension: lane by lane the scalar operations, same
 // rounding).
 using V8 = float __attribute__((vector_size(4 * kChunk)));
-constexpr V8 kFour = {4, 4, 4, 4, 4, 4, 4, 4};
+constexpr V8 kOne = {1, 1, 1, 1, 1, 1, 1, 1};
 
 // The offsets p[0..kChunk) − x of one coordinate (through references: a vector argument or
 // result would depend on the target's vector ABI).
@@ -751,13 +751,15 @@ void estimate_surfel_radii(const SplatPoints& P, float* out, float* weight, cons
         const float* const cy = group_at[1];
         const float* const cz = group_at[2];
         const float* const cw = group_at[3];
+        // t = q/4 directly: d²·(1/(4σ²)) is d²/σ² times 1/4 bit for bit.
+        const V8 inv4 = inv * 0.25f;
         V8 acc = {};
         for (std::size_t j = 0; j < ng; ++j) {
           const V8 dx = cx[j] - qx, dy = cy[j] - qy, dz = cz[j] - qz, dw = cw[j] - qw;
-          const V8 qq = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv;
-          // The footprint's own profile (core/shade/shading.glsl); clamped to 4, where it is
-          // exactly 0.
-          acc += shade::surf4_surfel_profile(qq < kFour ? qq : kFour);
+          const V8 t = (((dx * dx + dy * dy) + dz * dz) + dw * dw) * inv4;
+          // The footprint's own profile (core/shade/shading.glsl); clamped to t = 1 (q = 4),
+          // where it is exactly 0.
+          acc += shade::surf4_surfel_profile_t(t < kOne ? t : kOne);
         }
         for (uint32_t t = 0; t < glen; ++t) density[order[sc.lanes[g + t]].second] = acc[t];
       }

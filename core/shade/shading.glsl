@@ -344,21 +344,29 @@ SURF4_FN vec4 surf4_surfel_conic(vec4 cov, float weight) {
 // point exactly when w > 0 (q < 4 and weight > 0). surf4_surfel_profile(q) is that bracket alone
 // (meaningful for 0 <= q < 4); the density of the surfel estimate (core/render/surfel.cpp) uses
 // it too, so the weights it normalises are the footprints' own profile.
-// In C++ it is a template, so that the estimate can run it on 8 lanes at once (GCC's vector
-// types), with the same operations in the same order.
+// In C++ they are templates, so that the estimate can run them on 8 lanes at once (GCC's vector
+// types), with the same operations in the same order. surf4_surfel_profile_t(t) is the bracket
+// at t = q/4 (for 0 <= t < 1): the estimate scales its 1/σ² by 1/4 instead of each q (the same
+// t bit for bit, a power of two), one multiplication fewer in its innermost loop.
 #ifdef __cplusplus
 #define SURF4_PROFILE_SCALAR Scalar
 template <typename Scalar>
 #else
 #define SURF4_PROFILE_SCALAR float
 #endif
-SURF4_FN SURF4_PROFILE_SCALAR surf4_surfel_profile(SURF4_PROFILE_SCALAR q) {
-  SURF4_PRECISE SURF4_PROFILE_SCALAR t = q * 0.25f;
+SURF4_FN SURF4_PROFILE_SCALAR surf4_surfel_profile_t(SURF4_PROFILE_SCALAR t) {
   SURF4_PRECISE SURF4_PROFILE_SCALAR p = -0.253784964f * t + 0.777212566f;
   p = p * t - 1.12382713f;
   p = p * t + 0.864439162f;
   SURF4_PRECISE SURF4_PROFILE_SCALAR bracket = (1.0f - t) * p;
   return bracket;
+}
+#ifdef __cplusplus
+template <typename Scalar>
+#endif
+SURF4_FN SURF4_PROFILE_SCALAR surf4_surfel_profile(SURF4_PROFILE_SCALAR q) {
+  SURF4_PRECISE SURF4_PROFILE_SCALAR t = q * 0.25f;
+  return surf4_surfel_profile_t(t);
 }
 #undef SURF4_PROFILE_SCALAR
 
