@@ -256,8 +256,8 @@ inline uint64_t ancestor(uint64_t key, int levels) {
 // lod_select, with the mean points per occupied cell of each kept point's parent cell into
 // `counts` (if given) and, with `radius` (one per point), its √(Σ r²) over its cell into
 // `merged`.
-std::vector<uint32_t> select_cells(const SplatPoints& P, double side, const float* radius, std::vector<float>* merged,
-                                   std::vector<float>* counts) {
+BulkVector<uint32_t> select_cells(const SplatPoints& P, double side, const float* radius, BulkVector<float>* merged,
+                                  BulkVector<float>* counts) {
   const std::size_t n = P.count;
   if (n == 0) return {};
   Bucketed bu = bucket_points(P, finite_extent(P), side, true);
@@ -362,7 +362,8 @@ std::vector<uint32_t> select_cells(const SplatPoints& P, double side, const floa
     block_at[b + 1] = c;
   });
   for (std::size_t b = 0; b < blocks; ++b) block_at[b + 1] += block_at[b];
-  std::vector<uint32_t> kept(block_at[blocks]);
+  // (Made without a serial zero-fill: every element is written below, in parallel.)
+  BulkVector<uint32_t> kept(block_at[blocks]);
   if (radius) merged->resize(kept.size());
   if (counts) counts->resize(kept.size());
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
@@ -441,7 +442,10 @@ double lod_cell_side(const SplatPoints& P, double pixel, double per_cell) {
   return bu.side * 8.0;
 }
 
-std::vector<uint32_t> lod_select(const SplatPoints& P, double side) { return select_cells(P, side, nullptr, nullptr, nullptr); }
+std::vector<uint32_t> lod_select(const SplatPoints& P, double side) {
+  const BulkVector<uint32_t> kept = select_cells(P, side, nullptr, nullptr, nullptr);
+  return std::vector<uint32_t>(kept.begin(), kept.end());
+}
 
 LodSelection lod_selection(const SplatPoints& P, double side) {
   if (!P.radius.empty() && P.radius.size() != P.count) throw std::invalid_argument("surfel radii: one per point expected");
@@ -480,7 +484,7 @@ void set_lod_footprints(SplatPoints& s, const LodSelection& sel, bool own_radii,
 SplatPoints thin_surfels(const SplatPoints& P, double side, double footprint) {
   if (!(footprint > 0) || !std::isfinite(footprint)) throw std::invalid_argument("the level of detail's footprint must be positive");
   const LodSelection sel = lod_selection(P, side);
-  const std::vector<uint32_t>& kept = sel.kept;
+  const BulkVector<uint32_t>& kept = sel.kept;
   const std::size_t m = kept.size();
   SplatPoints s;
   s.count = m;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/geom/bulk_vector.h"
 #include "core/render/splat_points.h"
 #include "core/view/view.h"
 
@@ -60,9 +61,9 @@ SplatPoints thin_surfels(const SplatPoints& points, double side, double footprin
 // returns the kept indices with what their footprints need; set_lod_footprints gives the kept
 // set (`kept_set`, made of those points in that order) the footprint factors thin_surfels gives.
 struct LodSelection {
-  std::vector<uint32_t> kept;   // lod_select's indices
-  std::vector<float> counts;    // per kept point: the mean points per occupied cell around it
-  std::vector<float> merged;    // with radii: √(Σ r²) over its cell
+  BulkVector<uint32_t> kept;  // lod_select's indices
+  BulkVector<float> counts;   // per kept point: the mean points per occupied cell around it
+  BulkVector<float> merged;   // with radii: √(Σ r²) over its cell
 };
 LodSelection lod_selection(const SplatPoints& positions, double side);
 void set_lod_footprints(SplatPoints& kept_set, const LodSelection& selection, bool own_radii,
