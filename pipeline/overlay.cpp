@@ -2,15 +2,14 @@
 // either pixel format), lines, filled rectangles and FreeType text on it.
 #include "pipeline/overlay.h"
 
-#include <ft2build.h>
-#include FT_FREETYPE_H
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <memory>
+
+#include "pipeline/detail/freetype_api.h"
 
 namespace surf4 {
 namespace {
@@ -60,12 +59,14 @@ class Canvas {
   OverlayBox box_;
 };
 
+// FreeType's functions come from detail::freetype_api(), loaded the first time text is set.
 struct FtLibrary {
+  const detail::FreetypeApi& ft = detail::freetype_api();
   FT_Library lib = nullptr;
   FT_Face face = nullptr;
   ~FtLibrary() {
-    if (face) FT_Done_Face(face);
-    if (lib) FT_Done_FreeType(lib);
+    if (face) ft.Done_Face(face);
+    if (lib) ft.Done_FreeType(lib);
   }
 };
 
@@ -73,22 +74,22 @@ struct FtLibrary {
 class TextSetter {
  public:
   TextSetter(const std::string& font, int pixels) {
-    if (FT_Init_FreeType(&ft_.lib) != 0) throw OverlayFontError("FreeType could not start");
-    if (FT_New_Face(ft_.lib, font.c_str(), 0, &ft_.face) != 0)
+    if (ft_.ft.Init_FreeType(&ft_.lib) != 0) throw OverlayFontError("FreeType could not start");
+    if (ft_.ft.New_Face(ft_.lib, font.c_str(), 0, &ft_.face) != 0)
       throw OverlayFontError("font '" + font + "': FreeType cannot read it as a font (set SURF4_FONT to a TrueType file)");
-    FT_Set_Pixel_Sizes(ft_.face, 0, static_cast<FT_UInt>(pixels));
+    ft_.ft.Set_Pixel_Sizes(ft_.face, 0, static_cast<FT_UInt>(pixels));
   }
   int ascent() const { return static_cast<int>(ft_.face->size->metrics.ascender >> 6); }
   int descent() const { return static_cast<int>(-(ft_.face->size->metrics.descender >> 6)); }
   int width(const std::string& text) const {
     int w = 0;
     for (const unsigned char ch : text)
-      if (FT_Load_Char(ft_.face, ch, FT_LOAD_DEFAULT) == 0) w += static_cast<int>(ft_.face->glyph->advance.x >> 6);
+      if (ft_.ft.Load_Char(ft_.face, ch, FT_LOAD_DEFAULT) == 0) w += static_cast<int>(ft_.face->glyph->advance.x >> 6);
     return w;
   }
   void draw(Canvas& canvas, int x, int baseline, const std::string& text, const Rgb& c) const {
     for (const unsigned char ch : text) {
-      if (FT_Load_Char(ft_.face, ch, FT_LOAD_RENDER) != 0) continue;
+      if (ft_.ft.Load_Char(ft_.face, ch, FT_LOAD_RENDER) != 0) continue;
       const FT_GlyphSlot g = ft_.face->glyph;
       const FT_Bitmap& bm = g->bitmap;
       for (unsigned r = 0; r < bm.rows; ++r)
