@@ -1,5 +1,6 @@
-// `surf4 view`'s window: GLFW for the window and input, Dear ImGui (Debian's library, with the
-// GLFW and OpenGL 3 backends it ships) for the panel, an OpenGL 4.5 (or 3.3) core context.
+// `surf4 view`'s window, the module surf4_window.so (detail/window_module.h): GLFW for the
+// window and input, Dear ImGui (Debian's library, with the GLFW and OpenGL 3 backends it ships)
+// for the panel, an OpenGL 4.5 (or 3.3) core context.
 // Frames are drawn from the Scene that is the window's state by the CPU splatter, shown as a
 // texture, or by the GL mirror in the window's own context, blitted from its framebuffer.
 #define GLFW_INCLUDE_NONE
@@ -31,6 +32,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/view/detail/window_module.h"
 #include "app/view/rotation.h"
 #include "app/view/viewer.h"
 #include "core/eval/point_evaluator.h"
@@ -64,9 +66,6 @@ void keep_gl_driver_loaded() {
 }  // namespace
 
 namespace surf4::viewer {
-
-bool viewer_available() { return true; }
-
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -1549,11 +1548,17 @@ void Viewer::run() {
   }
 }
 
-}  // namespace
-
-void run_viewer(const Scene& scene, const ViewerOptions& options, const ViewerHooks& hooks) {
+void run_window(const Scene& scene, const ViewerOptions& options, const ViewerHooks& hooks) {
   Viewer viewer(scene, options, hooks);
   viewer.run();
 }
 
+}  // namespace
 }  // namespace surf4::viewer
+
+extern "C" __attribute__((visibility("default"))) const surf4::viewer::WindowModule* surf4_window_module() {
+  using namespace surf4::viewer;
+  static const WindowModule module{kWindowModuleAbi, sizeof(surf4::Scene), sizeof(ViewerOptions), sizeof(ViewerHooks),
+                                   &run_window};
+  return &module;
+}
