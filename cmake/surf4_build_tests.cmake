@@ -18,11 +18,13 @@ add_test(NAME LayeringCheck.AcceptsAModulesOwnPrivateHeader
 set_tests_properties(LayeringCheck.AcceptsAModulesOwnPrivateHeader PROPERTIES LABELS core)
 
 # `cmake --install` into a scratch prefix, moved elsewhere: the moved surf4 renders a PNG with
-# its own OpenImageIO module; then a program outside the tree builds against the moved
+# its own OpenImageIO module (and `surf4 view` loads its own window module); then a program
+# outside the tree builds against the moved
 # package (find_package(surf4)) and runs.
 set(surf4_install_work ${CMAKE_BINARY_DIR}/install_test)
 add_test(NAME Install.RelocatedPrefixRenders
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DWORK=${surf4_install_work} -DCONFIG=$<CONFIG>
+                 -DWINDOW_MODULE=$<AND:$<BOOL:${SURF4_VIEWER_WINDOW}>,$<NOT:$<BOOL:${SURF4_SANITIZE}>>>
                  -P ${PROJECT_SOURCE_DIR}/cmake/install_test/test_install.cmake)
 set_tests_properties(Install.RelocatedPrefixRenders PROPERTIES LABELS install FIXTURES_SETUP surf4_installed
   TIMEOUT 120)

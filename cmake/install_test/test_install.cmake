@@ -79,4 +79,22 @@ execute_process(COMMAND ${CMAKE_COMMAND} -E env SURF4_OIIO_MODULE=${WORK}/nonexi
 if(rc EQUAL 0 OR NOT err MATCHES "${WORK}/nonexistent/libsurf4_oiio.so")
   message(FATAL_ERROR "SURF4_OIIO_MODULE did not take priority (status ${rc}):\n${err}")
 endif()
+# The window module (where the build has one): `surf4 view` without a display loads the moved
+# prefix's lib/surf4/surf4_window.so, which then says there is no display.
+if(WINDOW_MODULE)
+  if(NOT EXISTS ${WORK}/moved/lib/surf4/surf4_window.so)
+    message(FATAL_ERROR "cmake --install did not install lib/surf4/surf4_window.so")
+  endif()
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=DISPLAY --unset=WAYLAND_DISPLAY --unset=SURF4_WINDOW_MODULE
+                          LD_DEBUG=files ${surf4} view --preset a --depth 16
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  string(REGEX MATCHALL "file=/[^ \t\n]*surf4_window[^ \t\n]*" window "${err}")
+  list(REMOVE_DUPLICATES window)
+  list(LENGTH window n)
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "no display" OR NOT n EQUAL 1
+     OR NOT window MATCHES "/moved/bin/\\.\\./lib/surf4/surf4_window\\.so$")
+    message(FATAL_ERROR "the moved surf4 view (status ${rc}) loaded '${window}', not its own lib/surf4/surf4_window.so")
+  endif()
+  set(loaded "${loaded} ${window}")
+endif()
 message(STATUS "installed, moved, rendered ${png} (${size} bytes) with ${loaded}")
