@@ -37,8 +37,17 @@ surf4_module(eval DIR core/eval DEPS expr ops util)
 surf4_module(sample DIR core/sample DEPS geom eval expr util)
 surf4_module(view DIR core/view DEPS geom util)
 surf4_module(shade DIR core/shade DEPS view geom eval expr util LIBS glm::glm)
-# Embree answers the boundary-distance queries; it stays private to the module.
-surf4_module(boundary DIR core/boundary DEPS sample geom eval expr util PRIVATE_LIBS embree)
+# Embree answers the boundary-distance queries; it stays private to the module, which loads it
+# with dlopen when the first index is built (core/boundary/detail/embree_api.h): its headers
+# only are used here, so that commands without a boundary distance do not load it.
+surf4_module(boundary DIR core/boundary DEPS sample geom eval expr util PRIVATE_LIBS ${CMAKE_DL_LIBS})
+target_include_directories(surf4_boundary SYSTEM PRIVATE $<TARGET_PROPERTY:embree,INTERFACE_INCLUDE_DIRECTORIES>)
+if(SURF4_SANITIZE)
+  # Embree has thread-local storage: as with the OpenImageIO module below, sanitizer builds link it.
+  target_link_libraries(surf4_boundary PRIVATE embree)
+  set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/boundary/embree_api.cpp APPEND PROPERTY
+    COMPILE_DEFINITIONS SURF4_EMBREE_LINKED)
+endif()
 find_package(ZLIB REQUIRED)
 surf4_module(io DIR core/io DEPS geom os util PRIVATE_LIBS ${CMAKE_DL_LIBS} ZLIB::ZLIB)
 # Below both backends (raster/, gl/), so that neither includes the other for the contract.

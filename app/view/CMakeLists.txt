@@ -71,7 +71,7 @@ function(surf4_viewer_link_tests)
   if(TARGET surf4_app_tests)
     target_link_libraries(surf4_app_tests PRIVATE surf4_viewer)
     target_compile_definitions(surf4_app_tests PRIVATE SURF4_VIEWER_WINDOW=$<BOOL:${SURF4_VIEWER_WINDOW}>
-      SURF4_WINDOW_LINKED=$<BOOL:${SURF4_SANITIZE}>)
+      SURF4_MODULES_LINKED=$<BOOL:${SURF4_SANITIZE}>)
   endif()
 endfunction()
 cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL surf4_viewer_link_tests)

@@ -1,14 +1,15 @@
 // Embree behind NearestPointIndex: segments as user geometry (bounds callback only, no ray
 // tracing), one scene per set, rtcPointQuery callbacks that shrink the radius or collect.
+// Embree's functions come from detail::embree_api(), loaded when the first index is built.
 #include "core/boundary/nearest_point_index.h"
-
-#include <embree3/rtcore.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "core/boundary/detail/embree_api.h"
 
 namespace surf4 {
 
@@ -36,8 +37,8 @@ const char* error_name(RTCError e) {
   }
 }
 
-void check(RTCDevice device, const char* what) {
-  const RTCError e = rtcGetDeviceError(device);
+void check(const detail::EmbreeApi& rtc, RTCDevice device, const char* what) {
+  const RTCError e = rtc.rtcGetDeviceError(device);
   if (e != RTC_ERROR_NONE) throw std::runtime_error(std::string("Embree: ") + what + ": " + error_name(e));
 }
 
@@ -103,6 +104,7 @@ struct NearestPointIndex::Impl {
     std::vector<Segment3> segments;
     RTCScene scene = nullptr;
   };
+  const detail::EmbreeApi* rtc = nullptr;  // loaded with the device
   RTCDevice device = nullptr;
   std::vector<Set> sets;
 
@@ -111,8 +113,8 @@ struct NearestPointIndex::Impl {
   Impl& operator=(const Impl&) = delete;
   ~Impl() {
     for (Set& s : sets)
-      if (s.scene) rtcReleaseScene(s.scene);
-    if (device) rtcReleaseDevice(device);
+      if (s.scene) rtc->rtcReleaseScene(s.scene);
+    if (device) rtc->rtcReleaseDevice(device);
   }
 };
 
@@ -124,27 +126,30 @@ NearestPointIndex::NearestPointIndex(std::vector<std::vector<Segment3>> sets) : 
   for (std::size_t i = 0; i < sets.size(); ++i) im.sets[i].segments = std::move(sets[i]);
   const bool any = std::any_of(im.sets.begin(), im.sets.end(), [](const Impl::Set& s) { return !s.segments.empty(); });
   if (!any) return;  // nothing to index: no device needed
-  im.device = rtcNewDevice(nullptr);
-  if (!im.device) throw std::runtime_error(std::string("Embree: cannot create a device: ") + error_name(rtcGetDeviceError(nullptr)));
+  im.rtc = &detail::embree_api();
+  const detail::EmbreeApi& rtc = *im.rtc;
+  im.device = rtc.rtcNewDevice(nullptr);
+  if (!im.device)
+    throw std::runtime_error(std::string("Embree: cannot create a device: ") + error_name(rtc.rtcGetDeviceError(nullptr)));
   for (Impl::Set& s : im.sets) {
     if (s.segments.empty()) continue;
     if (s.segments.size() > std::numeric_limits<unsigned>::max()) throw std::runtime_error("Embree: too many segments in one set");
-    s.scene = rtcNewScene(im.device);
-    check(im.device, "rtcNewScene");
+    s.scene = rtc.rtcNewScene(im.device);
+    check(rtc, im.device, "rtcNewScene");
     // Built once, queried millions of times: spend on quality.
-    rtcSetSceneBuildQuality(s.scene, RTC_BUILD_QUALITY_HIGH);
-    RTCGeometry g = rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_USER);
-    check(im.device, "rtcNewGeometry");
-    rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(s.segments.size()));
-    rtcSetGeometryUserData(g, s.segments.data());
-    rtcSetGeometryBoundsFunction(g, segment_bounds, nullptr);
-    rtcSetGeometryIntersectFunction(g, no_intersect);
-    rtcSetGeometryOccludedFunction(g, no_occluded);
-    rtcCommitGeometry(g);
-    rtcAttachGeometry(s.scene, g);
-    rtcReleaseGeometry(g);  // the scene holds it now
-    rtcCommitScene(s.scene);
-    check(im.device, "building the BVH");
+    rtc.rtcSetSceneBuildQuality(s.scene, RTC_BUILD_QUALITY_HIGH);
+    RTCGeometry g = rtc.rtcNewGeometry(im.device, RTC_GEOMETRY_TYPE_USER);
+    check(rtc, im.device, "rtcNewGeometry");
+    rtc.rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(s.segments.size()));
+    rtc.rtcSetGeometryUserData(g, s.segments.data());
+    rtc.rtcSetGeometryBoundsFunction(g, segment_bounds, nullptr);
+    rtc.rtcSetGeometryIntersectFunction(g, no_intersect);
+    rtc.rtcSetGeometryOccludedFunction(g, no_occluded);
+    rtc.rtcCommitGeometry(g);
+    rtc.rtcAttachGeometry(s.scene, g);
+    rtc.rtcReleaseGeometry(g);  // the scene holds it now
+    rtc.rtcCommitScene(s.scene);
+    check(rtc, im.device, "building the BVH");
   }
 }
 
@@ -174,7 +179,7 @@ bool NearestPointIndex::nearest(int set, const float q[3], Nearest& best) const 
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
   QueryState st{s.segments.data(), best.d2, 0, false};
-  rtcPointQuery(s.scene, &query, &context, closest_segment, &st);
+  impl_->rtc->rtcPointQuery(s.scene, &query, &context, closest_segment, &st);
   if (!st.found) return false;
   best.d2 = st.d2;
   best.index = st.index;
@@ -194,7 +199,7 @@ void NearestPointIndex::gather(int set, const float q[3], float d2, std::vector<
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
   GatherState st{s.segments.data(), d2, &out};
-  rtcPointQuery(s.scene, &query, &context, collect_segment, &st);
+  impl_->rtc->rtcPointQuery(s.scene, &query, &context, collect_segment, &st);
 }
 
 }  // namespace surf4

@@ -1,8 +1,9 @@
-// What the program loads, and when: `surf4 --version` and a render without overlays load neither
-// GLFW (nor X11) nor FreeType; a render with --colorbar loads FreeType (pipeline/detail/
+// What the program loads, and when: `surf4 --version` loads neither GLFW (nor X11), FreeType nor
+// Embree; a render without overlays loads Embree for its boundary distance (core/boundary/
+// detail/embree_api.h) but not FreeType, which a render with --colorbar loads (pipeline/detail/
 // freetype_api.h); `surf4 view` loads the window module and GLFW (app/view/detail/
 // window_module.h). The program's ELF needs none of them, and the window module holds no
-// copy of surf4's libraries. Either library missing is a usage error that names the file.
+// copy of surf4's libraries. Any of them missing is a usage error that names the file.
 // The dynamic loader's own account (LD_DEBUG=files) says what a run opened.
 #include <elf.h>
 #include <gtest/gtest.h>
@@ -20,8 +21,8 @@
 #ifndef SURF4_VIEWER_WINDOW
 #define SURF4_VIEWER_WINDOW 0
 #endif
-#ifndef SURF4_WINDOW_LINKED
-#define SURF4_WINDOW_LINKED 0
+#ifndef SURF4_MODULES_LINKED
+#define SURF4_MODULES_LINKED 0
 #endif
 
 namespace {
@@ -30,11 +31,11 @@ namespace fs = std::filesystem;
 using surf4::test::CliResult;
 using surf4::test::run_cli;
 
-// Sanitizer builds link the window and the OpenImageIO module into the program (the sanitizers'
-// leak checker and dlopen'd libraries with thread-local storage do not mix): nothing is lazy there.
+// Sanitizer builds link the window, Embree and the OpenImageIO module into the program (the
+// sanitizers' leak checker and dlopen'd libraries with thread-local storage do not mix).
 #define SKIP_WHEN_LINKED()                                                                           \
   do {                                                                                               \
-    if (SURF4_WINDOW_LINKED) GTEST_SKIP() << "sanitizer builds link the window module into the program"; \
+    if (SURF4_MODULES_LINKED) GTEST_SKIP() << "sanitizer builds link these libraries into the program"; \
   } while (0)
 
 // The libraries the loader opened during a run (LD_DEBUG=files on stderr: "file=NAME [0];  ...").
@@ -125,6 +126,7 @@ TEST(LibraryLoading, TheProgramNeedsNeitherGlfwNorFreetype) {
     EXPECT_EQ(n.find("libX11"), std::string::npos) << n;
     EXPECT_EQ(n.find("libfreetype"), std::string::npos) << n;
     EXPECT_EQ(n.find("libimgui"), std::string::npos) << n;
+    EXPECT_EQ(n.find("libembree"), std::string::npos) << n;
   }
   EXPECT_NE(all.find("libtbb"), std::string::npos) << all;
 }
@@ -139,9 +141,20 @@ TEST(LibraryLoading, VersionLoadsNeitherGlfwNorFreetype) {
   EXPECT_FALSE(any_starts_with(files, "libX11")) << listed(files);
   EXPECT_FALSE(any_starts_with(files, "libfreetype")) << listed(files);
   EXPECT_FALSE(any_starts_with(files, "surf4_window")) << listed(files);
+  EXPECT_FALSE(any_starts_with(files, "libembree")) << listed(files);
 }
 
-TEST(LibraryLoading, ARenderWithoutOverlaysLoadsNeither) {
+TEST(LibraryLoading, SamplingLoadsNoEmbree) {
+  SKIP_WHEN_LINKED();
+  const std::string dir = surf4::test::fresh_folder("loading", "sample");
+  const CliResult r = run_traced("sample --preset a --depth 12 --refine 0 -o " + dir + "/a.csv");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto files = opened(r);
+  expect_traced(files);
+  EXPECT_FALSE(any_starts_with(files, "libembree")) << listed(files);
+}
+
+TEST(LibraryLoading, ARenderWithoutOverlaysLoadsEmbreeButNeitherFreetypeNorGlfw) {
   SKIP_WHEN_LINKED();
   const std::string dir = surf4::test::fresh_folder("loading", "plain");
   const CliResult r = run_traced("render --preset a --depth 16 --size 64x64 -o " + dir + "/a.png");
@@ -151,6 +164,25 @@ TEST(LibraryLoading, ARenderWithoutOverlaysLoadsNeither) {
   expect_traced(files);
   EXPECT_FALSE(any_starts_with(files, "libglfw")) << listed(files);
   EXPECT_FALSE(any_starts_with(files, "libfreetype")) << listed(files);
+  EXPECT_TRUE(any_starts_with(files, "libembree3.so.3")) << listed(files);
+}
+
+TEST(LibraryLoading, AnEmbreeThatCannotBeLoadedIsAUsageErrorNamingItAndWritesNothing) {
+  const std::string dir = surf4::test::fresh_folder("loading", "noembree");
+  const std::string missing = dir + "/nowhere/libembree3.so.3";
+  const CliResult r = run_cli("render --preset a --depth 16 --size 64x64 -o " + dir + "/a.png", "env SURF4_EMBREE=" + missing);
+  if (SURF4_MODULES_LINKED) {  // (sanitizer builds link Embree: the setting is not read)
+    EXPECT_EQ(r.status, 0) << r.err;
+    return;
+  }
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("needs Embree, which cannot be loaded from '" + missing + "'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cannot open shared object file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/a.png"));
+  // The box distance, or none, needs no Embree.
+  const CliResult box =
+      run_cli("render --preset a --depth 16 --size 64x64 --boundary-distance box -o " + dir + "/b.png", "env SURF4_EMBREE=" + missing);
+  EXPECT_EQ(box.status, 0) << box.err;
 }
 
 TEST(LibraryLoading, ARenderWithAColorbarLoadsFreetypeButNotGlfw) {
