@@ -35,12 +35,9 @@ void load() {
     fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(handle, name));
     if (!fn) missing = name;
   };
-  need("FT_Init_FreeType", api.Init_FreeType);
-  need("FT_New_Face", api.New_Face);
-  need("FT_Set_Pixel_Sizes", api.Set_Pixel_Sizes);
-  need("FT_Load_Char", api.Load_Char);
-  need("FT_Done_Face", api.Done_Face);
-  need("FT_Done_FreeType", api.Done_FreeType);
+#define SURF4_FREETYPE_RESOLVE(name) need(#name, api.name);
+  SURF4_FREETYPE_FUNCTIONS(SURF4_FREETYPE_RESOLVE)
+#undef SURF4_FREETYPE_RESOLVE
   if (missing) {
     const char* why = dlerror();
     g_failure = new std::string("--colorbar/--axes draw text with FreeType, but '" + path + "' has no " + missing + ": " +

@@ -65,8 +65,8 @@ struct FtLibrary {
   FT_Library lib = nullptr;
   FT_Face face = nullptr;
   ~FtLibrary() {
-    if (face) ft.Done_Face(face);
-    if (lib) ft.Done_FreeType(lib);
+    if (face) ft.FT_Done_Face(face);
+    if (lib) ft.FT_Done_FreeType(lib);
   }
 };
 
@@ -74,22 +74,22 @@ struct FtLibrary {
 class TextSetter {
  public:
   TextSetter(const std::string& font, int pixels) {
-    if (ft_.ft.Init_FreeType(&ft_.lib) != 0) throw OverlayFontError("FreeType could not start");
-    if (ft_.ft.New_Face(ft_.lib, font.c_str(), 0, &ft_.face) != 0)
+    if (ft_.ft.FT_Init_FreeType(&ft_.lib) != 0) throw OverlayFontError("FreeType could not start");
+    if (ft_.ft.FT_New_Face(ft_.lib, font.c_str(), 0, &ft_.face) != 0)
       throw OverlayFontError("font '" + font + "': FreeType cannot read it as a font (set SURF4_FONT to a TrueType file)");
-    ft_.ft.Set_Pixel_Sizes(ft_.face, 0, static_cast<FT_UInt>(pixels));
+    ft_.ft.FT_Set_Pixel_Sizes(ft_.face, 0, static_cast<FT_UInt>(pixels));
   }
   int ascent() const { return static_cast<int>(ft_.face->size->metrics.ascender >> 6); }
   int descent() const { return static_cast<int>(-(ft_.face->size->metrics.descender >> 6)); }
   int width(const std::string& text) const {
     int w = 0;
     for (const unsigned char ch : text)
-      if (ft_.ft.Load_Char(ft_.face, ch, FT_LOAD_DEFAULT) == 0) w += static_cast<int>(ft_.face->glyph->advance.x >> 6);
+      if (ft_.ft.FT_Load_Char(ft_.face, ch, FT_LOAD_DEFAULT) == 0) w += static_cast<int>(ft_.face->glyph->advance.x >> 6);
     return w;
   }
   void draw(Canvas& canvas, int x, int baseline, const std::string& text, const Rgb& c) const {
     for (const unsigned char ch : text) {
-      if (ft_.ft.Load_Char(ft_.face, ch, FT_LOAD_RENDER) != 0) continue;
+      if (ft_.ft.FT_Load_Char(ft_.face, ch, FT_LOAD_RENDER) != 0) continue;
       const FT_GlyphSlot g = ft_.face->glyph;
       const FT_Bitmap& bm = g->bitmap;
       for (unsigned r = 0; r < bm.rows; ++r)

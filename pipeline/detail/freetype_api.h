@@ -8,13 +8,19 @@
 
 namespace surf4::detail {
 
+// Each function once: its name, and its type taken from FreeType's declaration.
+#define SURF4_FREETYPE_FUNCTIONS(X) \
+  X(FT_Init_FreeType)               \
+  X(FT_New_Face)                    \
+  X(FT_Set_Pixel_Sizes)             \
+  X(FT_Load_Char)                   \
+  X(FT_Done_Face)                   \
+  X(FT_Done_FreeType)
+
 struct FreetypeApi {
-  FT_Error (*Init_FreeType)(FT_Library*);
-  FT_Error (*New_Face)(FT_Library, const char*, FT_Long, FT_Face*);
-  FT_Error (*Set_Pixel_Sizes)(FT_Face, FT_UInt, FT_UInt);
-  FT_Error (*Load_Char)(FT_Face, FT_ULong, FT_Int32);
-  FT_Error (*Done_Face)(FT_Face);
-  FT_Error (*Done_FreeType)(FT_Library);
+#define SURF4_FREETYPE_MEMBER(name) decltype(&::name) name = nullptr;
+  SURF4_FREETYPE_FUNCTIONS(SURF4_FREETYPE_MEMBER)
+#undef SURF4_FREETYPE_MEMBER
 };
 
 // The library, loaded once (thread-safe) from $SURF4_FREETYPE when set, else libfreetype.so.6
