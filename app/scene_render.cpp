@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "app/command.h"
+#include "core/boundary/nearest_point_index.h"
 #include "core/expr/compile.h"
 #include "core/expr/presets.h"
 #include "core/os/atomic_file.h"
@@ -80,6 +81,8 @@ PointSet scene_points(const Scene& s, SampleStats* stats, const std::function<vo
   const SamplingArgs a = SamplingArgs::of(s);
   SampleOptions opt = a.options();
   if (progress) opt.progress = progress;
+  // The boundary distance will need Embree once the points exist: it loads while they are sampled.
+  if (s.boundary_distance == BoundaryMode::Embree) preload_nearest_point_index();
   return sample(a.tape(), a.box(), opt, stats);
 }
 

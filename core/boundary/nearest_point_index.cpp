@@ -153,6 +153,8 @@ NearestPointIndex::NearestPointIndex(std::vector<std::vector<Segment3>> sets) : 
   }
 }
 
+void preload_nearest_point_index() { detail::preload_embree_api(); }
+
 NearestPointIndex::~NearestPointIndex() = default;
 NearestPointIndex::NearestPointIndex(NearestPointIndex&&) noexcept = default;
 NearestPointIndex& NearestPointIndex::operator=(NearestPointIndex&&) noexcept = default;

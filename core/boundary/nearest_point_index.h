@@ -55,4 +55,8 @@ class NearestPointIndex {
   std::unique_ptr<Impl> impl_;
 };
 
+// Starts loading Embree (which the first index needs) on a background thread, so that a command
+// that will build an index can sample meanwhile. Errors are left to the first index to report.
+void preload_nearest_point_index();
+
 }  // namespace surf4

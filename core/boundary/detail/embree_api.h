@@ -39,4 +39,9 @@ struct EmbreeApi {
 // when it cannot be loaded or lacks a function.
 const EmbreeApi& embree_api();
 
+// Starts loading the library on a background thread (once; later calls do nothing), so that a
+// command can sample while it loads; embree_api() then waits for it. The thread is joined at
+// exit. oneTBB's runtime is started first (core/util/thread_count.h says why).
+void preload_embree_api();
+
 }  // namespace surf4::detail
