@@ -1,5 +1,5 @@
 // process_start(): the kernel's start time of the process (/proc/self/stat, in clock ticks
-// since boot), carried onto the steady clock during static initialisation.
+// since boot), carried onto the steady clock the first time it is asked for.
 #include "app/process_clock.h"
 
 #include <time.h>
@@ -35,12 +35,16 @@ double seconds_since_exec() {
   return s > 0 && s < 60 ? s : 0;
 }
 
-const std::chrono::steady_clock::time_point g_start =
-    std::chrono::steady_clock::now() -
-    std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds_since_exec()));
-
 }  // namespace
 
-std::chrono::steady_clock::time_point process_start() { return g_start; }
+// Read on first use, not during static initialisation (where reading /proc cost every command's
+// start, --version's included): the kernel's record of the exec does not change, so the start
+// comes out the same whenever it is carried over.
+std::chrono::steady_clock::time_point process_start() {
+  static const std::chrono::steady_clock::time_point start =
+      std::chrono::steady_clock::now() -
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds_since_exec()));
+  return start;
+}
 
 }  // namespace surf4::app
