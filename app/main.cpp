@@ -48,9 +48,9 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): setup b
   std::sort(commands.begin(), commands.end(),
             [](const CommandSpec& a, const CommandSpec& b) { return a.order < b.order; });
   // Only the command the line names builds its options: render, animate, diff and view each add
-  // the whole scene schema, and building every command's tree cost each start ~1.5 ms
-  // (bench/RESULTS.md, "Process start"). `surf4 --help` lists names and summaries, which need no
-  // options; --help-all shows every command's options, so it builds them all.
+  // the whole scene schema, and building every command's tree cost each start 85 page faults,
+  // ~2 ms (bench/RESULTS.md, "Process start"). `surf4 --help` lists names and summaries, which
+  // need no options; --help-all shows every command's options, so it builds them all.
   const std::string named = argc >= 2 ? argv[1] : "";
   bool build_all = false;
   for (int i = 1; i < argc; ++i) build_all = build_all || std::strcmp(argv[i], "--help-all") == 0;
