@@ -50,13 +50,11 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): setup b
   // Only the command the line names builds its options: render, animate, diff and view each add
   // the whole scene schema, and building every command's tree cost each start 85 page faults,
   // ~2 ms (bench/RESULTS.md, "Process start"). `surf4 --help` lists names and summaries, which
-  // need no options; --help-all shows every command's options, so it builds them all.
+  // need no options. (A CLI11 --help-all flag, which surf4 does not set up, would need them all.)
   const std::string named = argc >= 2 ? argv[1] : "";
-  bool build_all = false;
-  for (int i = 1; i < argc; ++i) build_all = build_all || std::strcmp(argv[i], "--help-all") == 0;
   for (const CommandSpec& c : commands) {
     CLI::App* sub = app.add_subcommand(c.name, c.summary);
-    if (!build_all && c.name != named) continue;
+    if (c.name != named) continue;
     c.setup(*sub);
     // `surf4 --help` lists the one-line summaries; a command's own --help ends with its
     // longer description and examples.
