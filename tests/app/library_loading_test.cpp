@@ -33,9 +33,9 @@ using surf4::test::run_cli;
 
 // Sanitizer builds link the window, Embree and the OpenImageIO module into the program (the
 // sanitizers' leak checker and dlopen'd libraries with thread-local storage do not mix).
-#define SKIP_WHEN_LINKED()                                                                           \
-  do {                                                                                               \
-    if (SURF4_MODULES_LINKED) GTEST_SKIP() << "sanitizer builds link these libraries into the program"; \
+#define SKIP_WHEN_LINKED()                                                                    \
+  do {                                                                                        \
+    if (SURF4_MODULES_LINKED) GTEST_SKIP() << "sanitizer builds link these into the program"; \
   } while (0)
 
 // The libraries the loader opened during a run (LD_DEBUG=files on stderr: "file=NAME [0];  ...").
