@@ -47,8 +47,14 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): setup b
   auto& commands = registry();
   std::sort(commands.begin(), commands.end(),
             [](const CommandSpec& a, const CommandSpec& b) { return a.order < b.order; });
+  // Only the command the line names builds its options: render, animate, diff and view each add
+  // the whole scene schema, and building every command's tree cost each start 85 page faults,
+  // ~2 ms (bench/RESULTS.md, "Process start"). `surf4 --help` lists names and summaries, which
+  // need no options. (A CLI11 --help-all flag, which surf4 does not set up, would need them all.)
+  const std::string named = argc >= 2 ? argv[1] : "";
   for (const CommandSpec& c : commands) {
     CLI::App* sub = app.add_subcommand(c.name, c.summary);
+    if (c.name != named) continue;
     c.setup(*sub);
     // `surf4 --help` lists the one-line summaries; a command's own --help ends with its
     // longer description and examples.
