@@ -6,12 +6,10 @@
 #include <cstdlib>
 #include <mutex>
 #include <string>
-#include <system_error>
-#include <thread>
 #include <type_traits>
 
+#include "core/util/background_once.h"
 #include "core/util/error.h"
-#include "core/util/thread_count.h"
 
 namespace surf4::detail {
 namespace {
@@ -61,15 +59,6 @@ void load() {
 #endif
 }
 
-// Joins the preload thread at exit (a dlopen cut short by exit could crash in the middle of
-// Embree's static initialisers).
-struct Preloader {
-  std::thread thread;
-  ~Preloader() {
-    if (thread.joinable()) thread.join();
-  }
-};
-
 }  // namespace
 
 const EmbreeApi& embree_api() {
@@ -79,22 +68,8 @@ const EmbreeApi& embree_api() {
 }
 
 void preload_embree_api() {
-  static Preloader preloader;
-  static std::once_flag started;
-  std::call_once(started, [] {
-    start_thread_runtime();
-    try {
-      preloader.thread = std::thread([] {
-        try {
-          std::call_once(g_once, load);
-        } catch (...) {
-          // (Out of memory, say.) The flag stays unset: the first real use loads, or reports.
-        }
-      });
-    } catch (const std::system_error&) {
-      // No thread: the library loads on first use instead.
-    }
-  });
+  static BackgroundOnce preload;
+  preload.start(g_once, load);
 }
 
 }  // namespace surf4::detail

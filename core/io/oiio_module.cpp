@@ -9,10 +9,8 @@
 #include <cstdlib>
 #include <mutex>
 #include <string>
-#include <system_error>
-#include <thread>
 
-#include "core/util/thread_count.h"
+#include "core/util/background_once.h"
 #include "core/util/timing.h"
 
 #ifndef SURF4_OIIO_MODULE_PATH
@@ -90,15 +88,6 @@ void load_module() {
   g_module = m;  // the handle stays open for the life of the process
 }
 
-// Joins the preload thread at exit (a dlopen cut short by exit could crash in the middle of
-// another library's static initialisers).
-struct Preloader {
-  std::thread thread;
-  ~Preloader() {
-    if (thread.joinable()) thread.join();
-  }
-};
-
 }  // namespace
 
 const OiioModule& oiio_module() {
@@ -110,24 +99,10 @@ const OiioModule& oiio_module() {
 }
 
 void preload_oiio_module() {
-  static Preloader preloader;
-  static std::once_flag started;
-  std::call_once(started, [] {
-    start_thread_runtime();
-    try {
-      preloader.thread = std::thread([] {
-        try {
-          std::call_once(g_once, [] {
-            g_background.store(true);
-            load();
-          });
-        } catch (...) {
-          // (Out of memory, say.) The flag stays unset: the first real use loads, or reports.
-        }
-      });
-    } catch (const std::system_error&) {
-      // No thread: the module loads on first use instead.
-    }
+  static BackgroundOnce preload;
+  preload.start(g_once, [] {
+    g_background.store(true);
+    load();
   });
 }
 
