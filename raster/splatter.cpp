@@ -76,9 +76,19 @@ struct Scratch {
 inline void compute_colours(const float* __restrict t, const shade::Surf4Shading& sh, const float* table,
                             std::size_t begin, std::size_t end, float* __restrict r, float* __restrict g,
                             float* __restrict b) {
+  // surf4_point_colour computes both colourings and selects one by the uniform; here the
+  // uniform picks the loop, and each loop computes only what is selected (the same values).
+  if (sh.domain_colouring > 0.5f) {
+#pragma GCC ivdep
+    for (std::size_t i = begin; i < end; ++i) {
+      const vec4 c = shade::surf4_domain_colour(t[i], sh.domain_colouring - 1.0f, table);
+      r[i - begin] = c.x, g[i - begin] = c.y, b[i - begin] = c.z;
+    }
+    return;
+  }
 #pragma GCC ivdep
   for (std::size_t i = begin; i < end; ++i) {
-    const vec4 c = shade::surf4_point_colour(t[i], sh, table);
+    const vec4 c = shade::surf4_colormap(t[i], sh, table);
     r[i - begin] = c.x, g[i - begin] = c.y, b[i - begin] = c.z;
   }
 }
@@ -632,7 +642,7 @@ struct Splatter::Impl {
   BigArray<EntryF> entriesf;
   std::vector<uint32_t> offsets;  // per chunk: bands.count + 1
   std::vector<std::size_t> visible;
-  BigArray<float> accum;          // RGBA32F accumulation for add and max
+  BigArray<float> accum;          // RGBA32F accumulation of the whole image for add
   BigArray<float> cr, cg, cb;     // T(p) per point for colour_key (from a second frame on)
   struct ColourKey {
     uint64_t points = 0;
@@ -788,7 +798,11 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
 
   if (image.width != W || image.height != H || image.format != settings.format) image = Image::make(W, H, settings.format);
   const auto bg = settings.background;
-  if (accumulate && settings.splat == SplatMode::Point) m.accum.allocate(4 * image.pixels());
+  // Add resolves with the whole image's exposure, so it accumulates the whole image; mean and
+  // max resolve each band from the thread's band buffer (in cache, and no fresh 16 bytes a
+  // pixel for a one-shot frame).
+  const bool whole = mode == Composite::Add;
+  if (whole && settings.splat == SplatMode::Point) m.accum.allocate(4 * image.pixels());
 
   // (0) The points' colours T(p) = g(t): kept as planes from a point set's second frame with
   // one colormap and range on (BaseColours), so a one-shot render computes them per chunk.
@@ -846,9 +860,7 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
         tbb::simple_partitioner());
 
     // (2) Replay band by band; within a band, chunk by chunk, each bucket in point order.
-    if (accumulate) {
-      m.band_exposure.assign(bands.count, render::ExposureSum{});
-    }
+    if (whole) m.band_exposure.assign(bands.count, render::ExposureSum{});
     tbb::parallel_for(
         tbb::blocked_range<int>(0, bands.count, 1),
         [&](const tbb::blocked_range<int>& range) {
@@ -875,7 +887,13 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
                 }
               }
             } else {
-              float* dst = accumulate ? m.accum.data() : image.rgbaf.data();
+              // dst[4 p] is pixel p's accumulator; a band buffer holds the band's rows only.
+              float* dst = whole ? m.accum.data() : image.rgbaf.data();
+              if (accumulate && !whole) {
+                thread_local BigArray<float> local;
+                local.allocate(4 * (p_hi - p_lo));
+                dst = local.data() - 4 * p_lo;
+              }
               for (std::size_t p = p_lo; p < p_hi; ++p)
                 for (int c = 0; c < 4; ++c) dst[4 * p + c] = accumulate ? 0.0f : bg[c];
               for (std::size_t c = 0; c < chunks; ++c) {
@@ -900,19 +918,20 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
                     for_block(en.key, s, W, row_lo, row_hi, write);
                 }
               }
-              if (mode == Composite::Add) m.band_exposure[b] = render::exposure_sum(dst, p_lo, p_hi);
+              if (whole) m.band_exposure[b] = render::exposure_sum(dst, p_lo, p_hi);
+              else if (accumulate)
+                for (int y = row_lo; y < row_hi; ++y)
+                  render::resolve_row(dst + 4 * static_cast<std::size_t>(y) * W, y, mode, settings.exposure, bg, image);
             }
           }
         },
         tbb::simple_partitioner());
 
-    // (3) Add and max: resolve the accumulation into the output (tone map, background).
-    if (accumulate) {
+    // (3) Add: resolve the accumulation into the output (tone map, background).
+    if (whole) {
       render::ExposureSum exposure;
-      if (mode == Composite::Add)
-        for (int b = 0; b < bands.count; ++b) exposure += m.band_exposure[b];
-      const float k = mode == Composite::Add ? render::add_exposure(settings.exposure, exposure) : settings.exposure;
-      render::resolve_accumulation(m.accum.data(), mode, k, bg, image);
+      for (int b = 0; b < bands.count; ++b) exposure += m.band_exposure[b];
+      render::resolve_accumulation(m.accum.data(), mode, render::add_exposure(settings.exposure, exposure), bg, image);
     }
   });
 
