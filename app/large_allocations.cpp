@@ -11,6 +11,8 @@
 // freed ranges (a freshly mapped page costs its fault; a reused one does not); operator delete
 // returns a block there and anything else to free(). Not built with the sanitizers, whose own
 // operator new checks every allocation.
+#include <malloc.h>
+
 #include <cstddef>
 #include <cstdlib>
 #include <new>
@@ -20,6 +22,17 @@
 namespace {
 
 constexpr std::size_t kHugePage = std::size_t{2} << 20;
+
+// Below 2 MB, malloc's own heaps, kept: glibc maps every request of 128 KiB or more (its
+// threshold rises only after such a block is freed) freshly and unmaps it at free, so a PNG's
+// strips, its zlib buffers and the file's bytes each faulted in new 4 KiB pages. With the
+// threshold at 2 MB and no trimming below 64 MB, freed memory stays in the heaps for the next
+// request.
+[[maybe_unused]] const bool kMallocTuned = [] {
+  mallopt(M_MMAP_THRESHOLD, static_cast<int>(kHugePage));
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
+  return true;
+}();
 
 void* allocate(std::size_t n) {
   if (n >= kHugePage) return surf4::bulk_new(n);  // (throws std::bad_alloc)

@@ -13,7 +13,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
+#include <vector>
 
 namespace surf4::detail {
 namespace {
@@ -102,12 +104,22 @@ const uint8_t* row8(const Image& image, std::size_t y, std::vector<uint8_t>& buf
   return buf.data();
 }
 
+// One strip's deflate data and the Adler-32 and length of the filtered rows it deflates.
+struct Strip {
+  std::unique_ptr<uint8_t[]> data;  // uninitialised: a std::vector would zero it first
+  std::size_t size = 0;
+  uLong adler = 1L;
+  std::size_t raw = 0;
+};
+
 // Rows [r0, r1) of the file (top first), filtered and deflated as a raw stream that ends on a
 // byte boundary (Z_SYNC_FLUSH) or, for the last strip, with the final block: strips deflated
 // apart concatenate into one stream (the technique of pigz).
-std::vector<uint8_t> deflate_strip(const Image& image, std::size_t r0, std::size_t r1, bool last, int level) {
+Strip deflate_strip(const Image& image, std::size_t r0, std::size_t r1, bool last, int level) {
   const std::size_t h = static_cast<std::size_t>(image.height), row_bytes = 4 * static_cast<std::size_t>(image.width);
-  std::vector<uint8_t> raw, trial[5], cur_buf, prev_buf, zeros;
+  // The filtered rows and the trial filters, reused by the thread's next strip.
+  thread_local std::vector<uint8_t> raw, trial[5], cur_buf, prev_buf, zeros;
+  raw.clear();
   raw.reserve((r1 - r0) * (row_bytes + 1));
   for (auto& t : trial) t.resize(row_bytes);
   for (std::size_t r = r0; r < r1; ++r) {
@@ -126,25 +138,28 @@ std::vector<uint8_t> deflate_strip(const Image& image, std::size_t r0, std::size
   // general matches, and as fast (bench/RESULTS.md).
   z_stream z{};
   if (deflateInit2(&z, level, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK) throw std::bad_alloc();
-  // The output buffer uninitialised (a std::vector would zero its quarter megabyte first).
+  // Deflated into the thread's buffer of the bound's size, kept as the strip's own exact size
+  // (the strips wait for each other, and most of the bound stays unused).
+  thread_local std::unique_ptr<uint8_t[]> buffer;
+  thread_local std::size_t buffer_size = 0;
   const std::size_t bound = deflateBound(&z, static_cast<uLong>(raw.size())) + 64;
-  const std::unique_ptr<uint8_t[]> out(new uint8_t[bound]);
+  if (buffer_size < bound) buffer.reset(new uint8_t[bound]), buffer_size = bound;
   z.next_in = raw.data();
   z.avail_in = static_cast<uInt>(raw.size());
-  z.next_out = out.get();
+  z.next_out = buffer.get();
   z.avail_out = static_cast<uInt>(bound);
   const int rc = deflate(&z, last ? Z_FINISH : Z_SYNC_FLUSH);
   const std::size_t used = bound - z.avail_out;
   deflateEnd(&z);
   if (rc != (last ? Z_STREAM_END : Z_OK) || z.avail_in != 0) throw std::runtime_error("zlib could not deflate a strip");
-  std::vector<uint8_t> packed;
-  packed.reserve(used + 8);
-  packed.insert(packed.end(), out.get(), out.get() + used);
+  Strip strip;
+  strip.data.reset(new uint8_t[used ? used : 1]);
+  std::memcpy(strip.data.get(), buffer.get(), used);
+  strip.size = used;
   // The strip's Adler-32 is of its unfiltered-by-zlib input: the filtered rows.
-  const uLong adler = adler32(1L, raw.data(), static_cast<uInt>(raw.size()));
-  put32(packed, static_cast<uint32_t>(adler));
-  put32(packed, static_cast<uint32_t>(raw.size()));
-  return packed;
+  strip.adler = adler32(1L, raw.data(), static_cast<uInt>(raw.size()));
+  strip.raw = raw.size();
+  return strip;
 }
 
 }  // namespace
@@ -159,7 +174,7 @@ std::vector<uint8_t> encode_png(const Image& image, const std::string& path, con
   constexpr int kLevel = 1;
   constexpr std::size_t kStripRows = 64;
   const std::size_t strips = (h + kStripRows - 1) / kStripRows;
-  std::vector<std::vector<uint8_t>> parts(strips);
+  std::vector<Strip> parts(strips);
   std::atomic<bool> failed{false};
   // In a context of its own: an encoder called from a task whose group is being cancelled (an
   // animation's pipeline after another frame failed to write) would otherwise skip strips and
@@ -177,22 +192,9 @@ std::vector<uint8_t> encode_png(const Image& image, const std::string& path, con
         }
       },
       own);
-  for (const auto& part : parts) failed = failed || part.size() < 8;  // (a strip not encoded)
+  for (const auto& part : parts) failed = failed || !part.data;  // (a strip not encoded)
   if (failed) throw ImageFileError("cannot encode image '" + path + "': zlib failed");
-  // One zlib stream: header, the strips' deflate data, the Adler-32 of all the rows.
-  std::vector<uint8_t> zdata = {0x78, 0x5e};  // deflate, 32 KB window, "fast" level; 0x785e % 31 == 0
-  uLong adler = 1L;
-  for (const auto& part : parts) {
-    const std::size_t n = part.size() - 8;
-    zdata.insert(zdata.end(), part.begin(), part.begin() + static_cast<std::ptrdiff_t>(n));
-    const uint8_t* tail = part.data() + n;
-    const uLong a = (uLong{tail[0]} << 24) | (uLong{tail[1]} << 16) | (uLong{tail[2]} << 8) | tail[3];
-    const z_off_t len = static_cast<z_off_t>((uLong{tail[4]} << 24) | (uLong{tail[5]} << 16) | (uLong{tail[6]} << 8) | tail[7]);
-    adler = adler32_combine(adler, a, len);
-  }
-  put32(zdata, static_cast<uint32_t>(adler));
   std::vector<uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  out.reserve(zdata.size() + 4096);
   std::vector<uint8_t> ihdr;
   put32(ihdr, static_cast<uint32_t>(w));
   put32(ihdr, static_cast<uint32_t>(h));
@@ -201,7 +203,23 @@ std::vector<uint8_t> encode_png(const Image& image, const std::string& path, con
   text_chunk(out, "Software", "surf4 0.1.0", path);
   if (!meta.command_line.empty()) text_chunk(out, "Description", meta.command_line, path);
   for (const auto& [name, value] : meta.parameters) text_chunk(out, "surf4:" + name, value, path);
-  chunk(out, "IDAT", zdata.data(), zdata.size());
+  // IDAT: one zlib stream, written in place: header, the strips' deflate data, the Adler-32 of
+  // all the rows; the chunk's CRC over its type and data.
+  std::size_t zsize = 2 + 4;
+  for (const auto& part : parts) zsize += part.size;
+  if (zsize > 0x7FFFFFFFu) throw ImageFileError("cannot write image '" + path + "': its PNG data exceeds 2 GB");
+  out.reserve(out.size() + 12 + zsize + 12);
+  put32(out, static_cast<uint32_t>(zsize));
+  const std::size_t type_at = out.size();
+  const uint8_t idat[] = {'I', 'D', 'A', 'T', 0x78, 0x5e};  // deflate, 32 KB window, "fast" level; 0x785e % 31 == 0
+  out.insert(out.end(), idat, idat + sizeof idat);
+  uLong adler = 1L;
+  for (const auto& part : parts) {
+    out.insert(out.end(), part.data.get(), part.data.get() + part.size);
+    adler = adler32_combine(adler, part.adler, static_cast<z_off_t>(part.raw));
+  }
+  put32(out, static_cast<uint32_t>(adler));
+  put32(out, static_cast<uint32_t>(crc32(0L, out.data() + type_at, static_cast<uInt>(4 + zsize))));
   chunk(out, "IEND", nullptr, 0);
   return out;
 }
