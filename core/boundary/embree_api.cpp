@@ -1,14 +1,12 @@
 // Loading Embree with dlopen, once, for the boundary distance (core/boundary/detail/embree_api.h).
 #include "core/boundary/detail/embree_api.h"
 
-#include <dlfcn.h>
-
 #include <cstdlib>
 #include <mutex>
 #include <string>
-#include <type_traits>
 
 #include "core/util/background_once.h"
+#include "core/util/dynamic_library.h"
 #include "core/util/error.h"
 
 namespace surf4::detail {
@@ -31,31 +29,13 @@ void load() {
   const std::string advice =
       " (Debian: apt-get install libembree3-3, or set SURF4_EMBREE to libembree3.so.3; --boundary-distance box or off "
       "needs no Embree)";
-  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (!handle) {
-    const char* why = dlerror();
-    g_failure = new std::string("the boundary distance needs Embree, which cannot be loaded from '" + path +
-                                "': " + (why ? why : "unknown error") + advice);
-    return;
-  }
-  EmbreeApi api{};
-  const char* missing = nullptr;
-  auto need = [&](const char* name, auto& fn) {
-    if (missing) return;
-    fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(handle, name));
-    if (!fn) missing = name;
-  };
+  const std::string failure =
+      open_library_functions(path, "the boundary distance needs Embree", advice, g_api, [](EmbreeApi& api, auto& need) {
 #define SURF4_EMBREE_RESOLVE(name) need(#name, api.name);
-  SURF4_EMBREE_FUNCTIONS(SURF4_EMBREE_RESOLVE)
+        SURF4_EMBREE_FUNCTIONS(SURF4_EMBREE_RESOLVE)
 #undef SURF4_EMBREE_RESOLVE
-  if (missing) {
-    const char* why = dlerror();
-    g_failure = new std::string("the boundary distance needs Embree, but '" + path + "' has no " + missing + ": " +
-                                (why ? why : "unknown error") + advice);
-    dlclose(handle);
-    return;
-  }
-  g_api = api;  // the handle stays open for the life of the process
+      });
+  if (!failure.empty()) g_failure = new std::string(failure);
 #endif
 }
 
