@@ -65,8 +65,9 @@ int main(int argc, char** argv) {
   }
   const std::vector<double> millions = quick ? std::vector<double>{1.5, 3.0} : std::vector<double>{0.25, 1.0, 1.5, 3.0};
   const std::vector<int> thread_counts = {1, 2};
-  const std::vector<Composite> modes = quick ? std::vector<Composite>{Composite::Over}
-                                             : std::vector<Composite>{Composite::Over, Composite::Add, Composite::Max};
+  const std::vector<Composite> modes =
+      quick ? std::vector<Composite>{Composite::Over}
+            : std::vector<Composite>{Composite::Over, Composite::Mean, Composite::Add, Composite::Max};
   const std::vector<int> sizes = quick ? std::vector<int>{1} : std::vector<int>{1, 3};
 
   ViewSpec spec;
