@@ -12,6 +12,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -70,12 +71,34 @@ struct Scratch {
   }
 };
 
-// The vectorised loop: window position, GL's point rule, visibility, shading. kFloat selects
-// float colours (add, max, float output) over packed RGBA8.
+// The colormap as one table per channel of neighbouring entries, (g[i], g[min(i + 1, 255)]) in
+// one 64-bit word: surf4_colormap's two fetches of a channel are then one gather of 8-byte
+// words, half the gathered elements of one gather per fetch (its cost: a point set's first
+// frame computes a colour for every point).
+struct ColourPairs {
+  uint64_t channel[3][256];
+  explicit ColourPairs(const float* table) {
+    for (int c = 0; c < 3; ++c)
+      for (int i = 0; i < 256; ++i) {
+        uint32_t lo, hi;
+        std::memcpy(&lo, &table[4 * i + c], 4);
+        std::memcpy(&hi, &table[4 * std::min(i + 1, 255) + c], 4);
+        channel[c][i] = lo | (static_cast<uint64_t>(hi) << 32);
+      }
+  }
+};
+
+// c0 + (c1 − c0)·f, surf4_colormap's blend, of a channel's pair of entries.
+inline float blend_pair(uint64_t pair, float f) {
+  const float c0 = std::bit_cast<float>(static_cast<uint32_t>(pair));
+  const float c1 = std::bit_cast<float>(static_cast<uint32_t>(pair >> 32));
+  return c0 + (c1 - c0) * f;
+}
+
 // T(p) = g(t) of points i in [begin, end), into r, g, b at i - begin.
 inline void compute_colours(const float* __restrict t, const shade::Surf4Shading& sh, const float* table,
-                            std::size_t begin, std::size_t end, float* __restrict r, float* __restrict g,
-                            float* __restrict b) {
+                            const ColourPairs& pairs, std::size_t begin, std::size_t end, float* __restrict r,
+                            float* __restrict g, float* __restrict b) {
   // surf4_point_colour computes both colourings and selects one by the uniform; here the
   // uniform picks the loop, and each loop computes only what is selected (the same values).
   if (sh.domain_colouring > 0.5f) {
@@ -86,10 +109,20 @@ inline void compute_colours(const float* __restrict t, const shade::Surf4Shading
     }
     return;
   }
+  // surf4_colormap's arithmetic, its fetches from the pairs (the same values bit for bit).
+  const float lo = sh.range_lo, scale = sh.range_scale;
+  const uint64_t* __restrict pr = pairs.channel[0];
+  const uint64_t* __restrict pg = pairs.channel[1];
+  const uint64_t* __restrict pb = pairs.channel[2];
 #pragma GCC ivdep
   for (std::size_t i = begin; i < end; ++i) {
-    const vec4 c = shade::surf4_colormap(t[i], sh, table);
-    r[i - begin] = c.x, g[i - begin] = c.y, b[i - begin] = c.z;
+    const float u = shade::surf4_clamp01((t[i] - lo) * scale);
+    const float x = u * 255.0f;
+    const int i0 = static_cast<int>(x);
+    const float f = x - static_cast<float>(i0);
+    r[i - begin] = blend_pair(pr[i0], f);
+    g[i - begin] = blend_pair(pg[i0], f);
+    b[i - begin] = blend_pair(pb[i0], f);
   }
 }
 
@@ -102,6 +135,7 @@ struct BaseColours {
   const float* t = nullptr;  // for the chunks: the transfer values, shading and colormap
   shade::Surf4Shading sh{};
   const float* table = nullptr;
+  const ColourPairs* pairs = nullptr;  // of `table`
 
   // The colours of points [begin, begin + n) (n <= kChunk), as arrays indexed from 0.
   void chunk(std::size_t begin, std::size_t n, const float*& cr, const float*& cg, const float*& cb) const {
@@ -111,11 +145,13 @@ struct BaseColours {
     }
     thread_local std::vector<float> sr, sg, sb;
     sr.resize(kChunk), sg.resize(kChunk), sb.resize(kChunk);
-    compute_colours(t, sh, table, begin, begin + n, sr.data(), sg.data(), sb.data());
+    compute_colours(t, sh, table, *pairs, begin, begin + n, sr.data(), sg.data(), sb.data());
     cr = sr.data(), cg = sg.data(), cb = sb.data();
   }
 };
 
+// The vectorised loop: window position, GL's point rule, visibility, shading. kFloat selects
+// float colours (add, max, float output) over packed RGBA8.
 template <bool kFloat>
 [[gnu::noinline]] void shade_chunk(const SplatPoints& P, const BaseColours& base, std::size_t begin, std::size_t n,
                                    const FrameUniforms& U, int point_size, Scratch& out) {
@@ -808,13 +844,14 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
   // one colormap and range on (BaseColours), so a one-shot render computes them per chunk.
   const Impl::ColourKey key{P.id, U.colormap, U.shading.range_lo, U.shading.range_scale, U.shading.domain_colouring};
   BaseColours base;
-  base.t = P.t.data(), base.sh = U.shading, base.table = U.colormap;
+  const ColourPairs pairs(U.colormap);
+  base.t = P.t.data(), base.sh = U.shading, base.table = U.colormap, base.pairs = &pairs;
   const bool kept = P.id != 0 && key == m.colour_key;
   if (!kept && P.id != 0 && key == m.colour_seen) {
     m.cr.allocate(n), m.cg.allocate(n), m.cb.allocate(n);
     m.arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunk), [&](const tbb::blocked_range<std::size_t>& r) {
-        compute_colours(P.t.data(), U.shading, U.colormap, r.begin(), r.end(), m.cr.data() + r.begin(),
+        compute_colours(P.t.data(), U.shading, U.colormap, pairs, r.begin(), r.end(), m.cr.data() + r.begin(),
                         m.cg.data() + r.begin(), m.cb.data() + r.begin());
       });
     });
