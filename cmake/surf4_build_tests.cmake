@@ -24,7 +24,7 @@ set_tests_properties(LayeringCheck.AcceptsAModulesOwnPrivateHeader PROPERTIES LA
 set(surf4_install_work ${CMAKE_BINARY_DIR}/install_test)
 add_test(NAME Install.RelocatedPrefixRenders
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DWORK=${surf4_install_work} -DCONFIG=$<CONFIG>
-                 -DWINDOW_MODULE=$<AND:$<BOOL:${SURF4_VIEWER_WINDOW}>,$<NOT:$<BOOL:${SURF4_SANITIZE}>>>
+                 -DWINDOW_MODULE=$<BOOL:${SURF4_VIEWER_WINDOW}>
                  -P ${PROJECT_SOURCE_DIR}/cmake/install_test/test_install.cmake)
 set_tests_properties(Install.RelocatedPrefixRenders PROPERTIES LABELS install FIXTURES_SETUP surf4_installed
   TIMEOUT 120)

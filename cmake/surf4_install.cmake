@@ -13,13 +13,6 @@
 include(CMakePackageConfigHelpers)
 
 install(TARGETS surf4 RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-if(SURF4_SANITIZE)
-  # Sanitizer builds link the module (core/CMakeLists.txt): the program finds it by RUNPATH.
-  cmake_path(SET surf4_bin NORMALIZE "/${CMAKE_INSTALL_BINDIR}")
-  cmake_path(SET surf4_moddir NORMALIZE "/${SURF4_INSTALL_MODULEDIR}")
-  cmake_path(RELATIVE_PATH surf4_moddir BASE_DIRECTORY "${surf4_bin}" OUTPUT_VARIABLE surf4_module_rel)
-  set_target_properties(surf4 PROPERTIES INSTALL_RPATH "$ORIGIN/${surf4_module_rel}")
-endif()
 
 get_property(surf4_modules GLOBAL PROPERTY SURF4_LIBRARY_MODULES)
 set(surf4_targets surf4_core surf4_oiio)

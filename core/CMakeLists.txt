@@ -42,12 +42,6 @@ surf4_module(shade DIR core/shade DEPS view geom eval expr util LIBS glm::glm)
 # only are used here, so that commands without a boundary distance do not load it.
 surf4_module(boundary DIR core/boundary DEPS sample geom eval expr util PRIVATE_LIBS ${CMAKE_DL_LIBS})
 target_include_directories(surf4_boundary SYSTEM PRIVATE $<TARGET_PROPERTY:embree,INTERFACE_INCLUDE_DIRECTORIES>)
-if(SURF4_SANITIZE)
-  # Embree has thread-local storage: as with the OpenImageIO module below, sanitizer builds link it.
-  target_link_libraries(surf4_boundary PRIVATE embree)
-  set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/boundary/embree_api.cpp APPEND PROPERTY
-    COMPILE_DEFINITIONS SURF4_EMBREE_LINKED)
-endif()
 find_package(ZLIB REQUIRED)
 surf4_module(io DIR core/io DEPS geom os util PRIVATE_LIBS ${CMAKE_DL_LIBS} ZLIB::ZLIB)
 # Below both backends (raster/, gl/), so that neither includes the other for the contract.
@@ -78,14 +72,6 @@ cmake_path(RELATIVE_PATH surf4_moddir BASE_DIRECTORY "${surf4_bin}" OUTPUT_VARIA
 set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/io/oiio_module.cpp APPEND PROPERTY
   COMPILE_DEFINITIONS SURF4_OIIO_MODULE_PATH="$<TARGET_FILE:surf4_oiio>"
   SURF4_OIIO_MODULE_RELPATH="${surf4_module_rel}/$<TARGET_FILE_NAME:surf4_oiio>")
-if(SURF4_SANITIZE)
-  # GCC 12's LeakSanitizer crashes at exit ("Tracer caught signal 11", a stale DTLS entry) in
-  # processes that dlopen a library with thread-local storage, as OpenImageIO has: sanitizer
-  # builds link the module instead, so it loads at start-up (SURF4_OIIO_MODULE still works).
-  target_link_libraries(surf4_io PUBLIC surf4_oiio)
-  set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/io/oiio_module.cpp APPEND PROPERTY
-    COMPILE_DEFINITIONS SURF4_OIIO_LINKED)
-endif()
 # Point files record the version that wrote them.
 set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/io/point_io.cpp APPEND PROPERTY
   COMPILE_DEFINITIONS SURF4_VERSION="${PROJECT_VERSION}")

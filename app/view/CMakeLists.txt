@@ -23,38 +23,29 @@ if(SURF4_GLFW_FOUND AND SURF4_IMGUI_FOUND AND EXISTS "${SURF4_IMGUI_INCLUDEDIR}/
   cmake_path(RELATIVE_PATH surf4_moddir BASE_DIRECTORY "${surf4_bin}" OUTPUT_VARIABLE surf4_window_rel)
   set_property(SOURCE viewer_module.cpp APPEND PROPERTY COMPILE_DEFINITIONS
     SURF4_WINDOW_MODULE_NAME="${surf4_window_name}" SURF4_WINDOW_MODULE_RELPATH="${surf4_window_rel}/${surf4_window_name}")
-  if(SURF4_SANITIZE)
-    # As with the OpenImageIO module (core/CMakeLists.txt): LeakSanitizer and dlopen'd libraries
-    # with thread-local storage do not mix, so sanitizer builds link the window into the program
-    # (SURF4_WINDOW_MODULE still loads a module).
-    target_sources(surf4_viewer PRIVATE viewer_window.cpp)
-    target_link_libraries(surf4_viewer PRIVATE PkgConfig::SURF4_IMGUI PkgConfig::SURF4_GLFW)
-    set_property(SOURCE viewer_module.cpp APPEND PROPERTY COMPILE_DEFINITIONS SURF4_WINDOW_LINKED)
-  else()
-    add_library(surf4_window MODULE viewer_window.cpp)
-    # Default visibility on purpose: the module's references to surf4's inline functions and
-    # templates must stay preemptible, to bind to the program's definitions. Dear ImGui's
-    # (static) symbols stay inside the module.
-    set_target_properties(surf4_window PROPERTIES PREFIX "" OUTPUT_NAME surf4_window SUFFIX .so
-      LIBRARY_OUTPUT_DIRECTORY "$<TARGET_FILE_DIR:surf4>")
-    target_include_directories(surf4_window PRIVATE ${PROJECT_SOURCE_DIR})
-    target_link_libraries(surf4_window PRIVATE PkgConfig::SURF4_IMGUI PkgConfig::SURF4_GLFW ${CMAKE_DL_LIBS})
-    target_link_options(surf4_window PRIVATE -Wl,--exclude-libs,ALL)
-    install(TARGETS surf4_window LIBRARY DESTINATION ${SURF4_INSTALL_MODULEDIR})
-    # What the program exports for the module and pulls in from its static libraries for it.
-    set(exports ${CMAKE_CURRENT_BINARY_DIR}/surf4_window.dynamic-list)
-    set(undefined ${CMAKE_CURRENT_BINARY_DIR}/surf4_window.undefined.rsp)
-    set(stamp ${CMAKE_CURRENT_BINARY_DIR}/surf4_window.exports.stamp)
-    add_custom_command(OUTPUT ${stamp} BYPRODUCTS ${exports} ${undefined}
-      COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DMODULE=$<TARGET_FILE:surf4_window> -DDYNAMIC_LIST=${exports}
-              -DUNDEFINED=${undefined} -DSTAMP=${stamp} -P ${PROJECT_SOURCE_DIR}/cmake/module_exports.cmake
-      DEPENDS surf4_window ${PROJECT_SOURCE_DIR}/cmake/module_exports.cmake
-      COMMENT "Listing what surf4 exports for surf4_window.so" VERBATIM)
-    add_custom_target(surf4_window_exports DEPENDS ${stamp})
-    add_dependencies(surf4 surf4_window_exports)
-    target_link_options(surf4 PRIVATE "LINKER:--dynamic-list=${exports}" "LINKER:@${undefined}")
-    set_property(TARGET surf4 APPEND PROPERTY LINK_DEPENDS ${exports} ${undefined})
-  endif()
+  add_library(surf4_window MODULE viewer_window.cpp)
+  # Default visibility on purpose: the module's references to surf4's inline functions and
+  # templates must stay preemptible, to bind to the program's definitions. Dear ImGui's
+  # (static) symbols stay inside the module.
+  set_target_properties(surf4_window PROPERTIES PREFIX "" OUTPUT_NAME surf4_window SUFFIX .so
+    LIBRARY_OUTPUT_DIRECTORY "$<TARGET_FILE_DIR:surf4>")
+  target_include_directories(surf4_window PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(surf4_window PRIVATE PkgConfig::SURF4_IMGUI PkgConfig::SURF4_GLFW ${CMAKE_DL_LIBS})
+  target_link_options(surf4_window PRIVATE -Wl,--exclude-libs,ALL)
+  install(TARGETS surf4_window LIBRARY DESTINATION ${SURF4_INSTALL_MODULEDIR})
+  # What the program exports for the module and pulls in from its static libraries for it.
+  set(exports ${CMAKE_CURRENT_BINARY_DIR}/surf4_window.dynamic-list)
+  set(undefined ${CMAKE_CURRENT_BINARY_DIR}/surf4_window.undefined.rsp)
+  set(stamp ${CMAKE_CURRENT_BINARY_DIR}/surf4_window.exports.stamp)
+  add_custom_command(OUTPUT ${stamp} BYPRODUCTS ${exports} ${undefined}
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DMODULE=$<TARGET_FILE:surf4_window> -DDYNAMIC_LIST=${exports}
+            -DUNDEFINED=${undefined} -DSTAMP=${stamp} -P ${PROJECT_SOURCE_DIR}/cmake/module_exports.cmake
+    DEPENDS surf4_window ${PROJECT_SOURCE_DIR}/cmake/module_exports.cmake
+    COMMENT "Listing what surf4 exports for surf4_window.so" VERBATIM)
+  add_custom_target(surf4_window_exports DEPENDS ${stamp})
+  add_dependencies(surf4 surf4_window_exports)
+  target_link_options(surf4 PRIVATE "LINKER:--dynamic-list=${exports}" "LINKER:@${undefined}")
+  set_property(TARGET surf4 APPEND PROPERTY LINK_DEPENDS ${exports} ${undefined})
   message(STATUS "surf4 view: with the window (GLFW ${SURF4_GLFW_VERSION}, Dear ImGui ${SURF4_IMGUI_VERSION})")
 else()
   set(window OFF)
@@ -71,7 +62,7 @@ function(surf4_viewer_link_tests)
   if(TARGET surf4_app_tests)
     target_link_libraries(surf4_app_tests PRIVATE surf4_viewer)
     target_compile_definitions(surf4_app_tests PRIVATE SURF4_VIEWER_WINDOW=$<BOOL:${SURF4_VIEWER_WINDOW}>
-      SURF4_MODULES_LINKED=$<BOOL:${SURF4_SANITIZE}>)
+)
   endif()
 endfunction()
 cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL surf4_viewer_link_tests)

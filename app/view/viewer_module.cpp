@@ -47,11 +47,6 @@ std::string module_path() {
 }
 
 const WindowModule& load_window_module() {
-#ifdef SURF4_WINDOW_LINKED
-  // Sanitizer builds link the window into the program (app/view/CMakeLists.txt says why).
-  const char* env = std::getenv("SURF4_WINDOW_MODULE");
-  if (!(env && *env)) return *surf4_window_module();
-#endif
   const std::string path = module_path();
   // RTLD_NOW: a symbol the module needs and the program lacks is reported here, not mid-frame.
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);

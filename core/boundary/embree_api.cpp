@@ -17,13 +17,6 @@ EmbreeApi g_api{};
 std::string* g_failure = nullptr;  // leaked: read by any thread until exit
 
 void load() {
-#ifdef SURF4_EMBREE_LINKED
-  // Sanitizer builds link Embree (core/CMakeLists.txt says why): its functions are the linked ones.
-#define SURF4_EMBREE_LINK(name) g_api.name = &::name;
-  SURF4_EMBREE_FUNCTIONS(SURF4_EMBREE_LINK)
-#undef SURF4_EMBREE_LINK
-  return;
-#else
   const char* env = std::getenv("SURF4_EMBREE");
   const std::string path = env && *env ? env : "libembree3.so.3";
   const std::string advice =
@@ -36,7 +29,6 @@ void load() {
 #undef SURF4_EMBREE_RESOLVE
       });
   if (!failure.empty()) g_failure = new std::string(failure);
-#endif
 }
 
 }  // namespace

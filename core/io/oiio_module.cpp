@@ -56,14 +56,6 @@ void load() {
 
 void load_module() {
   const char* env = std::getenv("SURF4_OIIO_MODULE");
-#ifdef SURF4_OIIO_LINKED
-  // Sanitizer builds link the module (core/CMakeLists.txt says why); an explicit path is
-  // still loaded, so that the failure path behaves as in other builds.
-  if (!(env && *env)) {
-    g_module = surf4_oiio_module();
-    return;
-  }
-#endif
   std::string path;
   if (env && *env) {
     path = env;

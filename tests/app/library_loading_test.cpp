@@ -21,22 +21,12 @@
 #ifndef SURF4_VIEWER_WINDOW
 #define SURF4_VIEWER_WINDOW 0
 #endif
-#ifndef SURF4_MODULES_LINKED
-#define SURF4_MODULES_LINKED 0
-#endif
 
 namespace {
 
 namespace fs = std::filesystem;
 using surf4::test::CliResult;
 using surf4::test::run_cli;
-
-// Sanitizer builds link the window, Embree and the OpenImageIO module into the program (the
-// sanitizers' leak checker and dlopen'd libraries with thread-local storage do not mix).
-#define SKIP_WHEN_LINKED()                                                                    \
-  do {                                                                                        \
-    if (SURF4_MODULES_LINKED) GTEST_SKIP() << "sanitizer builds link these into the program"; \
-  } while (0)
 
 // The libraries the loader opened during a run (LD_DEBUG=files on stderr: "file=NAME [0];  ...").
 std::set<std::string> opened(const CliResult& r) {
@@ -116,7 +106,6 @@ ElfDynamic read_elf(const fs::path& path) {
 }
 
 TEST(LibraryLoading, TheProgramNeedsNeitherGlfwNorFreetype) {
-  SKIP_WHEN_LINKED();
   const ElfDynamic elf = read_elf(SURF4_BINARY);
   ASSERT_FALSE(elf.needed.empty()) << SURF4_BINARY << ": no DT_NEEDED entries read";
   std::string all;
@@ -132,7 +121,6 @@ TEST(LibraryLoading, TheProgramNeedsNeitherGlfwNorFreetype) {
 }
 
 TEST(LibraryLoading, VersionLoadsNeitherGlfwNorFreetype) {
-  SKIP_WHEN_LINKED();
   const CliResult r = run_traced("--version");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto files = opened(r);
@@ -145,7 +133,6 @@ TEST(LibraryLoading, VersionLoadsNeitherGlfwNorFreetype) {
 }
 
 TEST(LibraryLoading, SamplingLoadsNoEmbree) {
-  SKIP_WHEN_LINKED();
   const std::string dir = surf4::test::fresh_folder("loading", "sample");
   const CliResult r = run_traced("sample --preset a --depth 12 --refine 0 -o " + dir + "/a.csv");
   ASSERT_EQ(r.status, 0) << r.err;
@@ -155,7 +142,6 @@ TEST(LibraryLoading, SamplingLoadsNoEmbree) {
 }
 
 TEST(LibraryLoading, ARenderWithoutOverlaysLoadsEmbreeButNeitherFreetypeNorGlfw) {
-  SKIP_WHEN_LINKED();
   const std::string dir = surf4::test::fresh_folder("loading", "plain");
   const CliResult r = run_traced("render --preset a --depth 16 --size 64x64 -o " + dir + "/a.png");
   ASSERT_EQ(r.status, 0) << r.err;
@@ -171,10 +157,6 @@ TEST(LibraryLoading, AnEmbreeThatCannotBeLoadedIsAUsageErrorNamingItAndWritesNot
   const std::string dir = surf4::test::fresh_folder("loading", "noembree");
   const std::string missing = dir + "/nowhere/libembree3.so.3";
   const CliResult r = run_cli("render --preset a --depth 16 --size 64x64 -o " + dir + "/a.png", "env SURF4_EMBREE=" + missing);
-  if (SURF4_MODULES_LINKED) {  // (sanitizer builds link Embree: the setting is not read)
-    EXPECT_EQ(r.status, 0) << r.err;
-    return;
-  }
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("needs Embree, which cannot be loaded from '" + missing + "'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("cannot open shared object file"), std::string::npos) << r.err;
@@ -186,7 +168,6 @@ TEST(LibraryLoading, AnEmbreeThatCannotBeLoadedIsAUsageErrorNamingItAndWritesNot
 }
 
 TEST(LibraryLoading, ARenderWithAColorbarLoadsFreetypeButNotGlfw) {
-  SKIP_WHEN_LINKED();
   const std::string dir = surf4::test::fresh_folder("loading", "colorbar");
   const CliResult r = run_traced("render --preset a --depth 16 --size 64x64 --colorbar -o " + dir + "/a.png");
   ASSERT_EQ(r.status, 0) << r.err;
@@ -212,7 +193,6 @@ TEST(LibraryLoading, AFreetypeThatCannotBeLoadedIsAUsageErrorNamingItAndWritesNo
 
 TEST(LibraryLoading, ViewLoadsTheWindowModuleAndGlfw) {
   if (!SURF4_VIEWER_WINDOW) GTEST_SKIP() << "surf4 was built without the viewer's window (GLFW, Dear ImGui)";
-  SKIP_WHEN_LINKED();
   // Without a display the module is loaded (every symbol resolved: RTLD_NOW) and says so.
   const CliResult r = run_traced("view --preset a --depth 16", "-u DISPLAY -u WAYLAND_DISPLAY");
   EXPECT_EQ(r.status, 2) << r.err;
@@ -243,7 +223,6 @@ TEST(LibraryLoading, AWindowModuleThatCannotBeLoadedIsAUsageErrorNamingIt) {
 
 TEST(LibraryLoading, TheWindowModuleHoldsNoCopyOfSurf4sLibraries) {
   if (!SURF4_VIEWER_WINDOW) GTEST_SKIP() << "surf4 was built without the viewer's window (GLFW, Dear ImGui)";
-  SKIP_WHEN_LINKED();
   const fs::path module = fs::path(SURF4_BINARY).parent_path() / "surf4_window.so";
   ASSERT_TRUE(fs::exists(module)) << module;
   const ElfDynamic elf = read_elf(module);
