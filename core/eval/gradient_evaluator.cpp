@@ -277,6 +277,15 @@ SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& 
 // points, or zeros), so that loops run over whole vectors of 16 floats / 8 doubles.
 constexpr int kLaneGranule = 16;
 
+// Copies mc <= kChunk lanes. A full chunk has a constant size, which the compiler expands into
+// a few vector moves; std::copy of a run-time count is a libc call, and the projector's
+// Newton loop makes some forty such copies of 64 lanes per step.
+template <int kChunk, typename T>
+SURF4_LANE_INLINE void copy_lanes(const T* src, int mc, T* dst) {
+  if (mc == kChunk) __builtin_memcpy(dst, src, kChunk * sizeof(T));
+  else std::copy(src, src + mc, dst);
+}
+
 void check_vars(const Tape& tape) {
   if (tape.num_vars > PointProgram::kMaxMaskVars)
     throw std::invalid_argument("gradient evaluation supports at most 64 variables");
@@ -341,16 +350,16 @@ void BatchGradientEvaluator<T>::eval(int count, const T* const* x, T* const* val
   for (int start = 0; start < count; start += kChunk) {
     const int mc = std::min(kChunk, count - start);
     const int m = std::min(kChunk, (mc + kLaneGranule - 1) / kLaneGranule * kLaneGranule);
-    for (int v = 0; v < n; ++v) std::copy(x[v] + start, x[v] + start + mc, R(v, 0));
+    for (int v = 0; v < n; ++v) copy_lanes<kChunk>(x[v] + start, mc, R(v, 0));
     run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk,
                         {math_ == PointMath::Vector});
     for (size_t k = 0; k < program_.outputs.size(); ++k) {
       const uint32_t r = program_.outputs[k];
-      std::copy(R(r, 0), R(r, 0) + mc, value[k] + start);
+      copy_lanes<kChunk>(R(r, 0), mc, value[k] + start);
       for (int j = 0; j < n; ++j) {
         T* dst = jac[k * n + j] + start;
         if ((program_.output_masks[k] >> j) & 1)
-          std::copy(R(r, 1 + j), R(r, 1 + j) + mc, dst);
+          copy_lanes<kChunk>(R(r, 1 + j), mc, dst);
         else
           std::fill_n(dst, mc, T(0));
       }

@@ -124,19 +124,31 @@ class ProjectorNM final : public Projector {
       const V stepd = splat(step), last = splat(step == max_steps_ ? 1.0 : 0.0);
       V remaining = zero;
       for (int a0 = 0; a0 < padded; a0 += W) {
+        V done = load(&done_[a0]);
+        // A vector whose lanes are all frozen has nothing to do (padding, or lanes that
+        // converged together); its state stays as it is.
+        if (!any(done == 0.0)) continue;
         V f[M], J[M * N], x[N];
         for (int k = 0; k < M; ++k) f[k] = load(&val_[k][a0]);
         for (int e = 0; e < M * N; ++e) J[e] = load(&jac_[e][a0]);
         for (int j = 0; j < N; ++j) x[j] = load(&xa_[j][a0]);
-        V done = load(&done_[a0]), stalled = load(&stalled_[a0]);
-        V f2 = zero;
-        for (int k = 0; k < M; ++k) f2 += f[k] * f[k];
+        const V stalled = load(&stalled_[a0]);
+        // Sums of squares start at their first term (0 + x*x is x*x, bit for bit).
+        V f2 = f[0] * f[0];
+        for (int k = 1; k < M; ++k) f2 += f[k] * f[k];
         // Converged now: freeze (x stays, so the later evaluations give this J again).
         const Mask now = (done == 0.0) & ((f2 < tol) | (stalled != 0.0));
-        store(&conv_[a0], select(now, one, load(&conv_[a0])));
-        store(&steps_[a0], select(now, stepd, load(&steps_[a0])));
-        done = select(now, one, done);
+        if (any(now)) {
+          store(&conv_[a0], select(now, one, load(&conv_[a0])));
+          store(&steps_[a0], select(now, stepd, load(&steps_[a0])));
+          done = select(now, one, done);
+        }
         done = select((done == 0.0) & ((last != 0.0) | !(f2 <= 1e300)), one, done);
+        const Mask live = done == 0.0;
+        if (!any(live)) {
+          store(&done_[a0], done);
+          continue;
+        }
         // The normal equations A y = F, A = J J^T (lower triangle).
         V A[M][M], y[M];
         for (int k = 0; k < M; ++k) {
@@ -162,22 +174,29 @@ class ProjectorNM final : public Projector {
           for (int c = k + 1; c < M; ++c) y[k] -= A[c][k] * y[c];
           y[k] *= inv[k];
         }
-        V d2 = zero, move2 = zero, scale2 = zero, jac2 = zero;
-        for (int e = 0; e < M * N; ++e) jac2 += J[e] * J[e];
+        V d2 = zero, move2 = zero, scale2 = zero;
         for (int j = 0; j < N; ++j) {
           V dx = zero;
           for (int k = 0; k < M; ++k) dx += J[k * N + j] * y[k];
           const V xn = x[j] - dx;
           const V off = xn - load(&x0_[j][a0]);
-          d2 += off * off;
-          move2 += dx * dx;
-          scale2 += xn * xn;
+          d2 = j ? d2 + off * off : off * off;
+          move2 = j ? move2 + dx * dx : dx * dx;
+          scale2 = j ? scale2 + xn * xn : xn * xn;
           x[j] = xn;
         }
-        done = select((done == 0.0) & !(good & (d2 <= maxd)), one, done);
+        done = select(live & !(good & (d2 <= maxd)), one, done);
         // A step at the rounding level of x cannot make F smaller in double: accept the
-        // point at the next evaluation if F is then small for its own scale.
-        store(&stalled_[a0], to_double((move2 <= 1e-28 * (1.0 + scale2)) & (f2 < stall_limit(tol, scale2, jac2))));
+        // point at the next evaluation if F is then small for its own scale. Such steps are
+        // rare (never near the origin), so the test on F waits until some lane takes one.
+        const Mask tiny = move2 <= 1e-28 * (1.0 + scale2);
+        V stall = zero;
+        if (any(tiny)) {
+          V jac2 = J[0] * J[0];
+          for (int e = 1; e < M * N; ++e) jac2 += J[e] * J[e];
+          stall = to_double(tiny & (f2 < stall_limit(tol, scale2, jac2)));
+        }
+        store(&stalled_[a0], stall);
         for (int j = 0; j < N; ++j) store(&xa_[j][a0], select(done != 0.0, load(&xa_[j][a0]), x[j]));
         store(&done_[a0], done);
         remaining += select(done == 0.0, one, zero);

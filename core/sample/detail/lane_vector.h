@@ -39,5 +39,11 @@ inline V copysign(V m, V s) {
   return (V)bits;
 }
 inline V to_double(Mask m) { return select(m, splat(1.0), splat(0.0)); }
+// Whether any lane of m is set (lets a loop skip the work no lane needs).
+inline bool any(Mask m) {
+  long long r = 0;
+  for (int e = 0; e < W; ++e) r |= m[e];
+  return r != 0;
+}
 
 }  // namespace surf4::lanes

@@ -76,14 +76,15 @@ struct TangentFrameBatch {
         for (int j = 0; j < N; ++j) a[k][j] = load(&in[k * N + j][i0]);
       V good = splat(1.0);
       for (int k = 0; k < M; ++k) {
-        V norm2 = splat(0.0);
-        for (int j = k; j < N; ++j) norm2 += a[k][j] * a[k][j];
+        // Sums of squares start at their first term: 0 + x*x is x*x, bit for bit (never -0).
+        V norm2 = a[k][k] * a[k][k];
+        for (int j = k + 1; j < N; ++j) norm2 += a[k][j] * a[k][j];
         const V norm = sqrt(norm2);
         good = select(norm > 0, good, splat(0.0));
         for (int j = 0; j < N; ++j) v[k][j] = j < k ? splat(0.0) : a[k][j];
         v[k][k] += copysign(norm, a[k][k]);  // v = a - alpha e_k, alpha = -sign(a_kk)|a|
-        V vn2 = splat(0.0);
-        for (int j = k; j < N; ++j) vn2 += v[k][j] * v[k][j];
+        V vn2 = v[k][k] * v[k][k];
+        for (int j = k + 1; j < N; ++j) vn2 += v[k][j] * v[k][j];
         good = select((vn2 > 0) & (vn2 <= 1e300), good, splat(0.0));
         const V inv = select(vn2 > 0, 1.0 / sqrt(vn2), splat(0.0));
         for (int j = k; j < N; ++j) v[k][j] *= inv;
@@ -94,12 +95,22 @@ struct TangentFrameBatch {
         }
       }
       store(&okv[i0], good);
+      // Q e_i, i = M + t, with the products by the zeros and the one of e_i left out where
+      // that gives the same bits (v is finite wherever the frame is good): before reflection k,
+      // q_j = +0 for j <= k, and each such term v_kj * q_j (= ±0) leaves the sum at +0; under
+      // the last reflection q = e_i, so its sum is +0 + v_ki.
       for (int t = 0; t < N - M; ++t) {
+        const int i = M + t;
         V q[N];
-        for (int j = 0; j < N; ++j) q[j] = splat(j == M + t ? 1.0 : 0.0);
-        for (int k = M - 1; k >= 0; --k) {
+        {
+          constexpr int k = M - 1;
+          const V d = splat(0.0) + v[k][i];
+          for (int j = 0; j < N; ++j) q[j] = splat(j == i ? 1.0 : 0.0);
+          for (int j = k; j < N; ++j) q[j] -= 2 * d * v[k][j];
+        }
+        for (int k = M - 2; k >= 0; --k) {
           V d = splat(0.0);
-          for (int j = k; j < N; ++j) d += v[k][j] * q[j];
+          for (int j = k + 1; j < N; ++j) d += v[k][j] * q[j];
           for (int j = k; j < N; ++j) q[j] -= 2 * d * v[k][j];
         }
         for (int j = 0; j < N; ++j) store(&tangents[t * N + j][i0], q[j]);
