@@ -333,7 +333,8 @@ BatchGradientEvaluator<T>::BatchGradientEvaluator(const Tape& tape, PointMath ma
     : tape_(&tape), math_(math), program_((check_vars(tape), PointProgram::build(tape))) {
   static_assert(kChunk % kLaneGranule == 0);
   const size_t width = size_t(program_.num_vars) + 1;
-  slots_.assign((program_.num_registers * width + 3) * kChunk, T(0));
+  // Registers, three rows of scratch, then a row of zeros (eval_chunk's structural zeros).
+  slots_.assign((program_.num_registers * width + 4) * kChunk, T(0));
   Registers<T> R{slots_.data(), width * kChunk, kChunk};
   for (int v = 0; v < program_.num_vars; ++v) std::fill_n(R(v, 1 + v), kChunk, T(1));
   for (size_t k = 0; k < program_.constants.size(); ++k)
@@ -364,6 +365,24 @@ void BatchGradientEvaluator<T>::eval(int count, const T* const* x, T* const* val
           std::fill_n(dst, mc, T(0));
       }
     }
+  }
+}
+
+template <typename T>
+void BatchGradientEvaluator<T>::eval_chunk(int count, const T* const* x, const T** value, const T** jac) {
+  if (count > kChunk) throw std::invalid_argument("BatchGradientEvaluator::eval_chunk: more than a chunk");
+  const int n = program_.num_vars;
+  const size_t width = size_t(n) + 1;
+  Registers<T> R{slots_.data(), width * kChunk, kChunk};
+  T* s = slots_.data() + program_.num_registers * width * kChunk;
+  const T* zeros = s + 3 * kChunk;
+  const int m = std::min(kChunk, (count + kLaneGranule - 1) / kLaneGranule * kLaneGranule);
+  for (int v = 0; v < n; ++v) copy_lanes<kChunk>(x[v], count, R(v, 0));
+  run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk, {math_ == PointMath::Vector});
+  for (size_t k = 0; k < program_.outputs.size(); ++k) {
+    const uint32_t r = program_.outputs[k];
+    value[k] = R(r, 0);
+    for (int j = 0; j < n; ++j) jac[k * n + j] = (program_.output_masks[k] >> j) & 1 ? R(r, 1 + j) : zeros;
   }
 }
 

@@ -38,10 +38,16 @@ class BatchGradientEvaluator {
   // (larger counts are accepted too).
   void eval(int count, const T* const* x, T* const* value, T* const* jac);
 
- private:
   // Points are evaluated kChunk at a time, so that the live registers of even a long tape
   // (value and n partials each) stay in L1.
   static constexpr int kChunk = 64;
+  // One chunk without the copies out, for a caller that uses each chunk's results at once:
+  // evaluates count <= kChunk points x[v][i] and points value[k] and jac[k*n + j] at the
+  // evaluator's own rows of results (a row of zeros where dF_k/dx_j is structurally zero),
+  // valid until the next call. The values are those eval() writes, bit for bit.
+  void eval_chunk(int count, const T* const* x, const T** value, const T** jac);
+
+ private:
   const Tape* tape_;
   PointMath math_;
   PointProgram program_;

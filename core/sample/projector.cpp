@@ -47,8 +47,8 @@ class ProjectorNM final : public Projector {
 
     if (cfg_.kind == ProjectorKind::Newton) newton_iterations(n, tol2, maxd2);
     else paper_iterations(n, tol2, maxd2);
-    // Done lanes never move and every step starts with an evaluation of all lanes, so at the
-    // end jac_ holds each lane's Jacobian at its final position: the frame's J.
+    // jac_ holds each converged lane's Jacobian at its final position: the frame's J (the
+    // paper projector evaluates every lane at every step; newton keeps J as a lane converges).
     frames_.run(n, jac_, tangents, frame_ok_);
     // Local sums: ok is a byte pointer, which may alias stats, so accumulate in registers.
     double converged = 0, steps = 0;
@@ -119,91 +119,108 @@ class ProjectorNM final : public Projector {
       done_[a] = 1.0, conv_[a] = stalled_[a] = steps_[a] = 0.0;
     }
     const V tol = splat(tol2), maxd = splat(maxd2), zero = splat(0.0), one = splat(1.0);
+    // The batch is iterated one evaluator chunk at a time: F and J are read from the
+    // evaluator's own registers while they are in L1, and a chunk whose lanes are all frozen
+    // is neither evaluated nor visited again.
+    constexpr int C = decltype(grad_)::kChunk;
+    bool chunk_live[(B + C - 1) / C];
+    for (int c0 = 0; c0 < padded; c0 += C) chunk_live[c0 / C] = c0 < n;
     for (int step = 0; step <= max_steps_; ++step) {
-      evaluate(padded);
       const V stepd = splat(step), last = splat(step == max_steps_ ? 1.0 : 0.0);
-      V remaining = zero;
-      for (int a0 = 0; a0 < padded; a0 += W) {
-        V done = load(&done_[a0]);
-        // A vector whose lanes are all frozen has nothing to do (padding, or lanes that
-        // converged together); its state stays as it is.
-        if (!any(done == 0.0)) continue;
-        V f[M], J[M * N], x[N];
-        for (int k = 0; k < M; ++k) f[k] = load(&val_[k][a0]);
-        for (int e = 0; e < M * N; ++e) J[e] = load(&jac_[e][a0]);
-        for (int j = 0; j < N; ++j) x[j] = load(&xa_[j][a0]);
-        const V stalled = load(&stalled_[a0]);
-        // Sums of squares start at their first term (0 + x*x is x*x, bit for bit).
-        V f2 = f[0] * f[0];
-        for (int k = 1; k < M; ++k) f2 += f[k] * f[k];
-        // Converged now: freeze (x stays, so the later evaluations give this J again).
-        const Mask now = (done == 0.0) & ((f2 < tol) | (stalled != 0.0));
-        if (any(now)) {
-          store(&conv_[a0], select(now, one, load(&conv_[a0])));
-          store(&steps_[a0], select(now, stepd, load(&steps_[a0])));
-          done = select(now, one, done);
-        }
-        done = select((done == 0.0) & ((last != 0.0) | !(f2 <= 1e300)), one, done);
-        const Mask live = done == 0.0;
-        if (!any(live)) {
+      bool any_left = false;
+      for (int c0 = 0; c0 < padded; c0 += C) {
+        if (!chunk_live[c0 / C]) continue;
+        const int cn = std::min(C, padded - c0);
+        const double* xp[N];
+        const double* fp[M];
+        const double* jp[M * N];
+        for (int j = 0; j < N; ++j) xp[j] = xa_[j] + c0;
+        grad_.eval_chunk(cn, xp, fp, jp);
+        Mask left = (zero != zero);  // NOLINT(misc-redundant-expression): an all-false lane mask
+        for (int a0 = c0; a0 < c0 + cn; a0 += W) {
+          const int i0 = a0 - c0;
+          V done = load(&done_[a0]);
+          // A vector whose lanes are all frozen has nothing to do (padding, or lanes that
+          // converged together); its state stays as it is.
+          if (!any(done == 0.0)) continue;
+          V f[M], J[M * N], x[N];
+          for (int k = 0; k < M; ++k) f[k] = load(fp[k] + i0);
+          for (int e = 0; e < M * N; ++e) J[e] = load(jp[e] + i0);
+          for (int j = 0; j < N; ++j) x[j] = load(&xa_[j][a0]);
+          const V stalled = load(&stalled_[a0]);
+          // Sums of squares start at their first term (0 + x*x is x*x, bit for bit).
+          V f2 = f[0] * f[0];
+          for (int k = 1; k < M; ++k) f2 += f[k] * f[k];
+          // Converged now: freeze, and keep this J, the one at the final position, for the frame.
+          const Mask now = (done == 0.0) & ((f2 < tol) | (stalled != 0.0));
+          if (any(now)) {
+            store(&conv_[a0], select(now, one, load(&conv_[a0])));
+            store(&steps_[a0], select(now, stepd, load(&steps_[a0])));
+            for (int e = 0; e < M * N; ++e) store(&jac_[e][a0], select(now, J[e], load(&jac_[e][a0])));
+            done = select(now, one, done);
+          }
+          done = select((done == 0.0) & ((last != 0.0) | !(f2 <= 1e300)), one, done);
+          const Mask live = done == 0.0;
+          if (!any(live)) {
+            store(&done_[a0], done);
+            continue;
+          }
+          // The normal equations A y = F, A = J J^T (lower triangle).
+          V A[M][M], y[M];
+          for (int k = 0; k < M; ++k) {
+            y[k] = f[k];
+            for (int l = 0; l <= k; ++l) {
+              V acc = zero;
+              for (int j = 0; j < N; ++j) acc += J[k * N + j] * J[l * N + j];
+              A[k][l] = acc;
+            }
+          }
+          Mask good = (zero == zero);  // NOLINT(misc-redundant-expression): an all-true lane mask
+          V inv[M];
+          for (int k = 0; k < M; ++k) {
+            good &= A[k][k] > 0;
+            inv[k] = select(A[k][k] > 0, 1.0 / A[k][k], zero);
+            for (int r = k + 1; r < M; ++r) {
+              const V l = A[r][k] * inv[k];
+              for (int c = r; c < M; ++c) A[c][r] -= l * A[c][k];
+              y[r] -= l * y[k];
+            }
+          }
+          for (int k = M - 1; k >= 0; --k) {
+            for (int c = k + 1; c < M; ++c) y[k] -= A[c][k] * y[c];
+            y[k] *= inv[k];
+          }
+          V d2 = zero, move2 = zero, scale2 = zero;
+          for (int j = 0; j < N; ++j) {
+            V dx = zero;
+            for (int k = 0; k < M; ++k) dx += J[k * N + j] * y[k];
+            const V xn = x[j] - dx;
+            const V off = xn - load(&x0_[j][a0]);
+            d2 = j ? d2 + off * off : off * off;
+            move2 = j ? move2 + dx * dx : dx * dx;
+            scale2 = j ? scale2 + xn * xn : xn * xn;
+            x[j] = xn;
+          }
+          done = select(live & !(good & (d2 <= maxd)), one, done);
+          // A step at the rounding level of x cannot make F smaller in double: accept the
+          // point at the next evaluation if F is then small for its own scale. Such steps are
+          // rare (never near the origin), so the test on F waits until some lane takes one.
+          const Mask tiny = move2 <= 1e-28 * (1.0 + scale2);
+          V stall = zero;
+          if (any(tiny)) {
+            V jac2 = J[0] * J[0];
+            for (int e = 1; e < M * N; ++e) jac2 += J[e] * J[e];
+            stall = to_double(tiny & (f2 < stall_limit(tol, scale2, jac2)));
+          }
+          store(&stalled_[a0], stall);
+          for (int j = 0; j < N; ++j) store(&xa_[j][a0], select(done != 0.0, load(&xa_[j][a0]), x[j]));
           store(&done_[a0], done);
-          continue;
+          left |= done == 0.0;
         }
-        // The normal equations A y = F, A = J J^T (lower triangle).
-        V A[M][M], y[M];
-        for (int k = 0; k < M; ++k) {
-          y[k] = f[k];
-          for (int l = 0; l <= k; ++l) {
-            V acc = zero;
-            for (int j = 0; j < N; ++j) acc += J[k * N + j] * J[l * N + j];
-            A[k][l] = acc;
-          }
-        }
-        Mask good = (zero == zero);  // NOLINT(misc-redundant-expression): an all-true lane mask
-        V inv[M];
-        for (int k = 0; k < M; ++k) {
-          good &= A[k][k] > 0;
-          inv[k] = select(A[k][k] > 0, 1.0 / A[k][k], zero);
-          for (int r = k + 1; r < M; ++r) {
-            const V l = A[r][k] * inv[k];
-            for (int c = r; c < M; ++c) A[c][r] -= l * A[c][k];
-            y[r] -= l * y[k];
-          }
-        }
-        for (int k = M - 1; k >= 0; --k) {
-          for (int c = k + 1; c < M; ++c) y[k] -= A[c][k] * y[c];
-          y[k] *= inv[k];
-        }
-        V d2 = zero, move2 = zero, scale2 = zero;
-        for (int j = 0; j < N; ++j) {
-          V dx = zero;
-          for (int k = 0; k < M; ++k) dx += J[k * N + j] * y[k];
-          const V xn = x[j] - dx;
-          const V off = xn - load(&x0_[j][a0]);
-          d2 = j ? d2 + off * off : off * off;
-          move2 = j ? move2 + dx * dx : dx * dx;
-          scale2 = j ? scale2 + xn * xn : xn * xn;
-          x[j] = xn;
-        }
-        done = select(live & !(good & (d2 <= maxd)), one, done);
-        // A step at the rounding level of x cannot make F smaller in double: accept the
-        // point at the next evaluation if F is then small for its own scale. Such steps are
-        // rare (never near the origin), so the test on F waits until some lane takes one.
-        const Mask tiny = move2 <= 1e-28 * (1.0 + scale2);
-        V stall = zero;
-        if (any(tiny)) {
-          V jac2 = J[0] * J[0];
-          for (int e = 1; e < M * N; ++e) jac2 += J[e] * J[e];
-          stall = to_double(tiny & (f2 < stall_limit(tol, scale2, jac2)));
-        }
-        store(&stalled_[a0], stall);
-        for (int j = 0; j < N; ++j) store(&xa_[j][a0], select(done != 0.0, load(&xa_[j][a0]), x[j]));
-        store(&done_[a0], done);
-        remaining += select(done == 0.0, one, zero);
+        chunk_live[c0 / C] = any(left);
+        any_left |= chunk_live[c0 / C];
       }
-      double left = 0;
-      for (int e = 0; e < W; ++e) left += remaining[e];
-      if (left == 0) break;
+      if (!any_left) break;
     }
   }
 

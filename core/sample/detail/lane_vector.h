@@ -4,6 +4,10 @@
 
 #include <cmath>
 
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
+
 namespace surf4::lanes {
 
 #if defined(__AVX512F__)
@@ -40,10 +44,17 @@ inline V copysign(V m, V s) {
 }
 inline V to_double(Mask m) { return select(m, splat(1.0), splat(0.0)); }
 // Whether any lane of m is set (lets a loop skip the work no lane needs).
+// One test instruction where the target has it (a lane-by-lane OR extracts every lane).
 inline bool any(Mask m) {
+#if defined(__AVX512F__)
+  return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) != 0;
+#elif defined(__AVX__)
+  return _mm256_movemask_pd((__m256d)m) != 0;
+#else
   long long r = 0;
   for (int e = 0; e < W; ++e) r |= m[e];
   return r != 0;
+#endif
 }
 
 }  // namespace surf4::lanes
