@@ -38,8 +38,10 @@ class ProjectorNM final : public Projector {
                ProjectionStats& stats) override {
     if (count > kMaxBatch) throw std::invalid_argument("Projector::project: batch too large");
     const int n = count;
+    // The points move in the caller's arrays; x0_ keeps where they started.
+    for (int j = 0; j < N; ++j) xa_[j] = x[j];
     for (int j = 0; j < N; ++j)
-      for (int a = 0; a < n; ++a) xa_[j][a] = x0_[j][a] = x[j][a];
+      for (int a = 0; a < n; ++a) x0_[j][a] = x[j][a];
     for (int a = 0; a < n; ++a) done_[a] = conv_[a] = stalled_[a] = 0.0, steps_[a] = 0.0;
     stats.attempted += static_cast<uint64_t>(count);
     const double tol2 = cfg_.tolerance * cfg_.tolerance;
@@ -60,8 +62,6 @@ class ProjectorNM final : public Projector {
     }
     stats.converged += static_cast<uint64_t>(converged);
     stats.steps += static_cast<uint64_t>(steps);
-    for (int j = 0; j < N; ++j)
-      for (int a = 0; a < n; ++a) x[j][a] = xa_[j][a];
   }
 
  private:
@@ -287,7 +287,8 @@ class ProjectorNM final : public Projector {
   // Per-lane state as doubles (0/1 flags) so masks and data share one vector width.
   double done_[B], conv_[B], stalled_[B], steps_[B], good_[B], frame_ok_[B];
   double f2_[B], d2_[B], move2_[B], scale2_[B];
-  double xa_[N][B], x0_[N][B], xn_[N][B];
+  double* xa_[N];  // the caller's arrays, moved in place
+  double x0_[N][B], xn_[N][B];
   double val_[M][B];
   double jac_[M * N][B];
   TangentFrameBatch<N, M, B> frames_;

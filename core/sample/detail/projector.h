@@ -43,8 +43,8 @@ class Projector {
 
   // count <= kMaxBatch points, x[j][i] = coordinate j of point i (n arrays), moved in place.
   // On return ok[i] = 1 for converged points, whose orthonormal tangent frame is written to
-  // tangents[t*n + j][i] (t < n - m). Non-converged points are left undefined. The tangent
-  // arrays must hold kMaxBatch lanes: frames are written in whole vectors past count.
+  // tangents[t*n + j][i] (t < n - m). Non-converged points are left undefined. The x and
+  // tangent arrays must hold kMaxBatch lanes: both are worked on in whole vectors past count.
   virtual void project(int count, double* const* x, double* const* tangents, uint8_t* ok,
                        ProjectionStats& stats) = 0;
 };
