@@ -10,6 +10,10 @@
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -191,6 +195,59 @@ struct Batch {
     }
   }
 
+  // Writes the lanes < lanes with ok set, in lane order, as consecutive records from rec (and
+  // double positions from pos64 when given); returns how many. Surfaces in R4 store eight
+  // converged lanes at a time as whole vectors: twelve rows converted to float, transposed
+  // four components at a time, each point's three quads stored; the same floats as store().
+  std::size_t store_converged(int lanes, int n, int k, float* rec, double* pos64) const {
+    const std::size_t stride = static_cast<std::size_t>(n) * (1 + k);
+    std::size_t stored = 0;
+    int lane = 0;
+#if defined(__AVX512F__)
+    if (n == 4 && k == 2 && !pos64) {
+      for (; lane + 8 <= lanes; lane += 8) {
+        uint64_t flags;
+        std::memcpy(&flags, ok + lane, sizeof flags);
+        if (flags != 0x0101010101010101ull) {
+          for (int i = lane; i < lane + 8; ++i)
+            if (ok[i]) store_fixed<4, 2>(i, rec + stored++ * stride);
+          continue;
+        }
+        float* out = rec + stored * stride;
+        for (int g = 0; g < 3; ++g) {
+          const double* row[4];
+          for (int c = 0; c < 4; ++c) row[c] = g == 0 ? x[c] : t[4 * (g - 1) + c];
+          // Row c holds component 4g + c of lanes 0..7: [l0 l1 l2 l3 | l4 l5 l6 l7].
+          __m256 r[4];
+          for (int c = 0; c < 4; ++c) {
+            typedef double D8 __attribute__((vector_size(64), aligned(8), may_alias));
+            typedef float F8 __attribute__((vector_size(32)));
+            r[c] = (__m256)__builtin_convertvector(*reinterpret_cast<const D8*>(row[c] + lane), F8);
+          }
+          const __m256 a = _mm256_unpacklo_ps(r[0], r[1]), b = _mm256_unpackhi_ps(r[0], r[1]);
+          const __m256 c = _mm256_unpacklo_ps(r[2], r[3]), d = _mm256_unpackhi_ps(r[2], r[3]);
+          __m256 q[4];  // q[i] = [lane i's quad | lane 4+i's quad]
+          q[0] = _mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(a), _mm256_castps_pd(c)));
+          q[1] = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(a), _mm256_castps_pd(c)));
+          q[2] = _mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(b), _mm256_castps_pd(d)));
+          q[3] = _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(b), _mm256_castps_pd(d)));
+          for (int i = 0; i < 4; ++i) {
+            _mm_storeu_ps(out + i * stride + 4 * g, _mm256_castps256_ps128(q[i]));
+            _mm_storeu_ps(out + (i + 4) * stride + 4 * g, _mm256_extractf128_ps(q[i], 1));
+          }
+        }
+        stored += 8;
+      }
+    }
+#endif
+    for (; lane < lanes; ++lane)
+      if (ok[lane]) {
+        store(lane, n, k, rec + stored * stride, pos64 ? pos64 + stored * n : nullptr);
+        ++stored;
+      }
+    return stored;
+  }
+
   template <int N, int K>
   void store_fixed(int i, float* rec, int n = N, int k = K) const {
     if constexpr (N > 0) n = N, k = K;
@@ -368,14 +425,8 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
           if (g + 1 == o.refine && !o.refine_keep) {
             // The last generation, the common case: converged lanes in lane order (parent
             // order, then orthant order) straight to the output's next slots.
-            float* dst = out.rec + out_n * stride;
-            double* dpos = out.pos64 ? out.pos64 + out_n * n : nullptr;
-            std::size_t stored = 0;
-            for (int lane = 0; lane < m * orthants; ++lane) {
-              if (!w.batch.ok[lane]) continue;
-              w.batch.store(lane, n, k, dst + stored * stride, dpos ? dpos + stored * n : nullptr);
-              ++stored;
-            }
+            const std::size_t stored = w.batch.store_converged(m * orthants, n, k, out.rec + out_n * stride,
+                                                               out.pos64 ? out.pos64 + out_n * n : nullptr);
             out_n += stored;
             w.made[g + 1] += stored;
             continue;
@@ -389,12 +440,12 @@ PointSet sample(const Tape& F, const Box& domain, const SampleOptions& o, Sample
               if (keep64) G.pos64.resize(inner * n);
             }
             const std::size_t before = G.size;
-            for (int lane = 0; lane < m * orthants; ++lane) {
-              if (!w.batch.ok[lane]) continue;
-              w.batch.store(lane, n, k, G.rec.data() + G.size * stride, keep64 ? G.pos64.data() + G.size * n : nullptr);
-              G.ids[G.size] = pid[lane >> k] * static_cast<uint64_t>(per_parent) + static_cast<uint64_t>(lane & (orthants - 1));
-              ++G.size;
-            }
+            G.size += w.batch.store_converged(m * orthants, n, k, G.rec.data() + before * stride,
+                                              keep64 ? G.pos64.data() + before * n : nullptr);
+            std::size_t id = before;
+            for (int lane = 0; lane < m * orthants; ++lane)
+              if (w.batch.ok[lane])
+                G.ids[id++] = pid[lane >> k] * static_cast<uint64_t>(per_parent) + static_cast<uint64_t>(lane & (orthants - 1));
             w.made[g + 1] += G.size - before;
             continue;
           }
