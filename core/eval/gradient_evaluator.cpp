@@ -352,8 +352,10 @@ void BatchGradientEvaluator<T>::eval(int count, const T* const* x, T* const* val
     const int mc = std::min(kChunk, count - start);
     const int m = std::min(kChunk, (mc + kLaneGranule - 1) / kLaneGranule * kLaneGranule);
     for (int v = 0; v < n; ++v) copy_lanes<kChunk>(x[v] + start, mc, R(v, 0));
-    run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk,
-                        {math_ == PointMath::Vector});
+    if (m == kChunk)  // the lane count fixed at compile time (see eval_chunk)
+      run_gradients<T, kChunk>(program_, R, m, s, s + kChunk, s + 2 * kChunk, {math_ == PointMath::Vector});
+    else
+      run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk, {math_ == PointMath::Vector});
     for (size_t k = 0; k < program_.outputs.size(); ++k) {
       const uint32_t r = program_.outputs[k];
       copy_lanes<kChunk>(R(r, 0), mc, value[k] + start);
@@ -378,7 +380,10 @@ void BatchGradientEvaluator<T>::eval_chunk(int count, const T* const* x, const T
   const T* zeros = s + 3 * kChunk;
   const int m = std::min(kChunk, (count + kLaneGranule - 1) / kLaneGranule * kLaneGranule);
   for (int v = 0; v < n; ++v) copy_lanes<kChunk>(x[v], count, R(v, 0));
-  run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk, {math_ == PointMath::Vector});
+  // A whole chunk with its lane count fixed at compile time: every loop of the kernel is a
+  // fixed run of vector operations (the projector's chunks are nearly all whole).
+  if (m == kChunk) run_gradients<T, kChunk>(program_, R, m, s, s + kChunk, s + 2 * kChunk, {math_ == PointMath::Vector});
+  else run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk, {math_ == PointMath::Vector});
   for (size_t k = 0; k < program_.outputs.size(); ++k) {
     const uint32_t r = program_.outputs[k];
     value[k] = R(r, 0);
