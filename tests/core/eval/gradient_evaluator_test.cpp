@@ -5,9 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <stdexcept>
 
 #include "core/eval/point_evaluator.h"
 #include "tests/support/eval_backends.h"
@@ -192,6 +194,31 @@ void check_batch_equals_single(const Tape& tape, PointMath math = PointMath::Lib
         ASSERT_TRUE(same(jac[e], jacs[e][i]))
             << "count " << count << " point " << i << " entry " << e;
     }
+    // eval_chunk, a chunk at a time (whole chunks and the partial last one), reads the same
+    // bits from the evaluator's own rows, structural zeros included.
+    constexpr int C = BatchGradientEvaluator<T>::kChunk;
+    for (int start = 0; start < count; start += C) {
+      const int cn = std::min(C, count - start);
+      std::vector<const T*> cx;
+      for (int v = 0; v < n; ++v) cx.push_back(xs[v].data() + start);
+      std::vector<const T*> cv(m), cj(size_t(m) * n);
+      batch.eval_chunk(cn, cx.data(), cv.data(), cj.data());
+      for (int i = 0; i < cn; ++i) {
+        for (int k = 0; k < m; ++k)
+          ASSERT_TRUE(same(cv[k][i], vals[k][start + i])) << "chunk of count " << count << " point " << start + i;
+        for (size_t e = 0; e < cj.size(); ++e)
+          ASSERT_TRUE(same(cj[e][i], jacs[e][start + i]))
+              << "chunk of count " << count << " point " << start + i << " entry " << e;
+      }
+    }
+  }
+  if (n > 0) {
+    std::vector<T> x(size_t(n) * (BatchGradientEvaluator<T>::kChunk + 1), T(0));
+    std::vector<const T*> xp;
+    for (int v = 0; v < n; ++v) xp.push_back(x.data() + size_t(v) * (BatchGradientEvaluator<T>::kChunk + 1));
+    std::vector<const T*> cv(m), cj(size_t(m) * n);
+    EXPECT_THROW(batch.eval_chunk(BatchGradientEvaluator<T>::kChunk + 1, xp.data(), cv.data(), cj.data()),
+                 std::invalid_argument);
   }
 }
 

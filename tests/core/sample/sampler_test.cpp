@@ -426,6 +426,14 @@ TEST(Sampler, PointsArePinnedBitForBit) {
   keep.refine_keep = true;
   keep.double_positions = false;
   EXPECT_EQ(digest(sample(b, Box::cube(4, -2, 2), keep).data), 1569547778141855420ull);
+  // Candidates that do not converge (preset g, `surf4 sample --preset g --depth 14`): the
+  // stores of the converged lanes skip them, eight lanes at a time or one by one.
+  const Tape g = compile_map(find_preset("g")->map);
+  SampleOptions og = opts(14, 2, 2);
+  og.double_positions = false;
+  const PointSet pg = sample(g, Box::cube(4, -2, 2), og);
+  EXPECT_EQ(pg.size(), 40940u);
+  EXPECT_EQ(digest(pg.data), 5221157349185412469ull);
 }
 
 }  // namespace
