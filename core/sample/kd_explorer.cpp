@@ -36,6 +36,31 @@ void reserve_level(std::vector<Cell, BulkAllocator<Cell>>& v, size_t need) {
   v.reserve(need <= kSmall ? need : std::max(2 * need, kHuge));
 }
 
+// The faces lo + k*h and lo + (k+1)*h (hi for the last cell) of cells k = index[b] on one
+// axis, as cell_coordinate computes them. k < 2^32, so k and k + 1 are exact as doubles and
+// the conversion from 32 bits and a select let the loop vectorise.
+void face_rows(const uint32_t* __restrict index, int count, double lo, double hi, double h, uint64_t cells_on_axis,
+               double* __restrict face_lo, double* __restrict face_hi) {
+  const double last = static_cast<double>(cells_on_axis);
+  if (cells_on_axis > (uint64_t{1} << 31)) {  // beyond the depths sample() allows
+    for (int b = 0; b < count; ++b) {
+      const uint64_t k = index[b];
+      face_lo[b] = lo + static_cast<double>(k) * h;
+      face_hi[b] = k + 1 >= cells_on_axis ? hi : lo + static_cast<double>(k + 1) * h;
+    }
+    return;
+  }
+  for (int b = 0; b < count; ++b) {
+    // Below 2^31 cells on an axis, a signed conversion, which every vector unit has, gives
+    // the same double.
+    const double k = static_cast<double>(static_cast<int32_t>(index[b]));
+    const double k1 = k + 1.0;
+    const double up = lo + k1 * h;
+    face_lo[b] = lo + k * h;
+    face_hi[b] = k1 >= last ? hi : up;
+  }
+}
+
 }  // namespace
 
 double cell_coordinate(const Box& domain, int axis, uint64_t k, int splits) {
@@ -60,6 +85,9 @@ Box KdExplorer::cell_box(const Cell& c) const {
 }
 
 void KdExplorer::cell_centres(const Cell* cells, int count, double* const* centre) const {
+  constexpr int kRun = 256;
+  uint32_t index[kRun];
+  double face_lo[kRun], face_hi[kRun];
   for (int i = 0; i < domain_.dim; ++i) {
     // cell_coordinate, unrolled as in LevelTester::test: the same lo + k*h for both faces.
     const int s = splits_before(depth_, i, domain_.dim);
@@ -67,11 +95,11 @@ void KdExplorer::cell_centres(const Cell* cells, int count, double* const* centr
     const double lo = domain_.lo[i], hi = domain_.hi[i];
     const double h = std::ldexp(hi - lo, -s);
     double* out = centre[i];
-    for (int b = 0; b < count; ++b) {
-      const uint64_t k = cells[b].index[i];
-      const double face_lo = lo + static_cast<double>(k) * h;
-      const double face_hi = k + 1 >= cells_on_axis ? hi : lo + static_cast<double>(k + 1) * h;
-      out[b] = 0.5 * (face_lo + face_hi);
+    for (int b0 = 0; b0 < count; b0 += kRun) {
+      const int run = std::min(kRun, count - b0);
+      for (int b = 0; b < run; ++b) index[b] = cells[b0 + b].index[i];
+      face_rows(index, run, lo, hi, h, cells_on_axis, face_lo, face_hi);
+      for (int b = 0; b < run; ++b) out[b0 + b] = 0.5 * (face_lo[b] + face_hi[b]);
     }
   }
 }
@@ -107,11 +135,7 @@ class LevelTester {
       // computed in a loop the compiler vectorises.
       uint32_t index[B];
       for (int b = 0; b < count; ++b) index[b] = cells[b].index[i];
-      for (int b = 0; b < count; ++b) {
-        const uint64_t k = index[b];
-        lo_[i][b] = lo + static_cast<double>(k) * h;
-        hi_[i][b] = k + 1 >= cells_on_axis ? hi : lo + static_cast<double>(k + 1) * h;
-      }
+      face_rows(index, count, lo, hi, h, cells_on_axis, lo_[i], hi_[i]);
       lo_ptr[i] = lo_[i];
       hi_ptr[i] = hi_[i];
     }
