@@ -125,17 +125,20 @@ class LevelTester {
     const int n = domain_.dim;
     const double* lo_ptr[kMaxDim];
     const double* hi_ptr[kMaxDim];
+    // The indices gathered first, every axis of a cell at once (cells are 24 bytes apart; one
+    // axis at a time the compiler assembles each vector of indices through the stack), so
+    // that the faces are computed in loops that vectorise.
+    for (int b = 0; b < count; ++b) {
+      const Cell c = cells[b];
+      for (int i = 0; i < kMaxDim; ++i) index_[i][b] = c.index[i];
+    }
     for (int i = 0; i < n; ++i) {
       // cell_coordinate, unrolled: the same lo + k*h (h = (hi-lo)/2^s, exact) in a loop.
       const int s = splits_before(level, i, n);
       const uint64_t cells_on_axis = uint64_t{1} << s;
       const double lo = domain_.lo[i], hi = domain_.hi[i];
       const double h = std::ldexp(hi - lo, -s);
-      // The axis's indices gathered first (cells are 24 bytes apart), so that the faces are
-      // computed in a loop the compiler vectorises.
-      uint32_t index[B];
-      for (int b = 0; b < count; ++b) index[b] = cells[b].index[i];
-      face_rows(index, count, lo, hi, h, cells_on_axis, lo_[i], hi_[i]);
+      face_rows(index_[i], count, lo, hi, h, cells_on_axis, lo_[i], hi_[i]);
       lo_ptr[i] = lo_[i];
       hi_ptr[i] = hi_[i];
     }
@@ -155,6 +158,7 @@ class LevelTester {
   BatchIntervalEvaluator eval_;
   Box domain_;
   int m_;
+  uint32_t index_[kMaxDim][B];
   double lo_[kMaxDim][B], hi_[kMaxDim][B];
   double out_lo_[kMaxOutputs][B], out_hi_[kMaxOutputs][B];
 };
