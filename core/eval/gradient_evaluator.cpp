@@ -277,6 +277,15 @@ SURF4_LANE_INLINE void run_gradients(const PointProgram& p, const Registers<T>& 
 // points, or zeros), so that loops run over whole vectors of 16 floats / 8 doubles.
 constexpr int kLaneGranule = 16;
 
+// Copies mc <= kChunk lanes. A full chunk has a constant size, which the compiler expands into
+// a few vector moves; std::copy of a run-time count is a libc call, and the projector's
+// Newton loop makes some forty such copies of 64 lanes per step.
+template <int kChunk, typename T>
+SURF4_LANE_INLINE void copy_lanes(const T* src, int mc, T* dst) {
+  if (mc == kChunk) __builtin_memcpy(dst, src, kChunk * sizeof(T));
+  else std::copy(src, src + mc, dst);
+}
+
 void check_vars(const Tape& tape) {
   if (tape.num_vars > PointProgram::kMaxMaskVars)
     throw std::invalid_argument("gradient evaluation supports at most 64 variables");
@@ -324,7 +333,8 @@ BatchGradientEvaluator<T>::BatchGradientEvaluator(const Tape& tape, PointMath ma
     : tape_(&tape), math_(math), program_((check_vars(tape), PointProgram::build(tape))) {
   static_assert(kChunk % kLaneGranule == 0);
   const size_t width = size_t(program_.num_vars) + 1;
-  slots_.assign((program_.num_registers * width + 3) * kChunk, T(0));
+  // Registers, three rows of scratch, then a row of zeros (eval_chunk's structural zeros).
+  slots_.assign((program_.num_registers * width + 4) * kChunk, T(0));
   Registers<T> R{slots_.data(), width * kChunk, kChunk};
   for (int v = 0; v < program_.num_vars; ++v) std::fill_n(R(v, 1 + v), kChunk, T(1));
   for (size_t k = 0; k < program_.constants.size(); ++k)
@@ -341,20 +351,43 @@ void BatchGradientEvaluator<T>::eval(int count, const T* const* x, T* const* val
   for (int start = 0; start < count; start += kChunk) {
     const int mc = std::min(kChunk, count - start);
     const int m = std::min(kChunk, (mc + kLaneGranule - 1) / kLaneGranule * kLaneGranule);
-    for (int v = 0; v < n; ++v) std::copy(x[v] + start, x[v] + start + mc, R(v, 0));
-    run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk,
-                        {math_ == PointMath::Vector});
+    for (int v = 0; v < n; ++v) copy_lanes<kChunk>(x[v] + start, mc, R(v, 0));
+    if (m == kChunk)  // the lane count fixed at compile time (see eval_chunk)
+      run_gradients<T, kChunk>(program_, R, m, s, s + kChunk, s + 2 * kChunk, {math_ == PointMath::Vector});
+    else
+      run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk, {math_ == PointMath::Vector});
     for (size_t k = 0; k < program_.outputs.size(); ++k) {
       const uint32_t r = program_.outputs[k];
-      std::copy(R(r, 0), R(r, 0) + mc, value[k] + start);
+      copy_lanes<kChunk>(R(r, 0), mc, value[k] + start);
       for (int j = 0; j < n; ++j) {
         T* dst = jac[k * n + j] + start;
         if ((program_.output_masks[k] >> j) & 1)
-          std::copy(R(r, 1 + j), R(r, 1 + j) + mc, dst);
+          copy_lanes<kChunk>(R(r, 1 + j), mc, dst);
         else
           std::fill_n(dst, mc, T(0));
       }
     }
+  }
+}
+
+template <typename T>
+void BatchGradientEvaluator<T>::eval_chunk(int count, const T* const* x, const T** value, const T** jac) {
+  if (count > kChunk) throw std::invalid_argument("BatchGradientEvaluator::eval_chunk: more than a chunk");
+  const int n = program_.num_vars;
+  const size_t width = size_t(n) + 1;
+  Registers<T> R{slots_.data(), width * kChunk, kChunk};
+  T* s = slots_.data() + program_.num_registers * width * kChunk;
+  const T* zeros = s + 3 * kChunk;
+  const int m = std::min(kChunk, (count + kLaneGranule - 1) / kLaneGranule * kLaneGranule);
+  for (int v = 0; v < n; ++v) copy_lanes<kChunk>(x[v], count, R(v, 0));
+  // A whole chunk with its lane count fixed at compile time: every loop of the kernel is a
+  // fixed run of vector operations (the projector's chunks are nearly all whole).
+  if (m == kChunk) run_gradients<T, kChunk>(program_, R, m, s, s + kChunk, s + 2 * kChunk, {math_ == PointMath::Vector});
+  else run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk, {math_ == PointMath::Vector});
+  for (size_t k = 0; k < program_.outputs.size(); ++k) {
+    const uint32_t r = program_.outputs[k];
+    value[k] = R(r, 0);
+    for (int j = 0; j < n; ++j) jac[k * n + j] = (program_.output_masks[k] >> j) & 1 ? R(r, 1 + j) : zeros;
   }
 }
 
