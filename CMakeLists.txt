@@ -54,6 +54,12 @@ if(SURF4_WERROR)
 endif()
 if(SURF4_NATIVE)
   add_compile_options(-march=native)
+else()
+  # Without -march=native the lane types (GCC vectors of 32 and 64 bytes: the sampler's, the
+  # splatter's and the surfel code's) are wider than the target's registers, and GCC warns that
+  # passing them by value changes the ABI. Every such function is internal and built with the
+  # same flags, so no ABI is crossed.
+  add_compile_options(-Wno-psabi)
 endif()
 if(SURF4_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
