@@ -9,6 +9,7 @@
 
 #include "app/view/detail/window_module.h"
 #include "app/view/viewer.h"
+#include "core/os/process.h"
 
 #ifndef SURF4_WINDOW_MODULE_NAME
 #error "SURF4_WINDOW_MODULE_NAME (the window module's file name, beside the program in the build tree) must be defined"
@@ -19,16 +20,6 @@
 
 namespace surf4::viewer {
 namespace {
-
-// The folder of the running program, with its trailing slash; empty when unknown.
-std::string program_folder() {
-  std::string exe(4096, '\0');
-  const ssize_t n = readlink("/proc/self/exe", exe.data(), exe.size());
-  if (n <= 0 || static_cast<std::size_t>(n) >= exe.size()) return {};
-  exe.resize(static_cast<std::size_t>(n));
-  const std::size_t slash = exe.rfind('/');
-  return slash == std::string::npos ? std::string() : exe.substr(0, slash + 1);
-}
 
 const char* const kAdvice = " (rebuild surf4, or point SURF4_WINDOW_MODULE at " SURF4_WINDOW_MODULE_NAME ")";
 

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <string>
 
+#include "core/os/process.h"
 #include "core/util/background_once.h"
 #include "core/util/timing.h"
 
@@ -36,13 +37,9 @@ std::atomic<bool> g_background{false};
 // build tree, or one that links surf4's libraries elsewhere). So an installed surf4 finds its
 // module wherever its prefix is moved.
 std::string installed_module_path() {
-  std::string exe(4096, '\0');
-  const ssize_t n = readlink("/proc/self/exe", exe.data(), exe.size());
-  if (n <= 0 || static_cast<std::size_t>(n) >= exe.size()) return {};
-  exe.resize(static_cast<std::size_t>(n));
-  const std::size_t slash = exe.rfind('/');
-  if (slash == std::string::npos) return {};
-  std::string path = exe.substr(0, slash + 1) + SURF4_OIIO_MODULE_RELPATH;
+  const std::string folder = program_folder();
+  if (folder.empty()) return {};
+  std::string path = folder + SURF4_OIIO_MODULE_RELPATH;
   return access(path.c_str(), F_OK) == 0 ? path : std::string();
 }
 

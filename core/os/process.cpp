@@ -16,6 +16,15 @@ extern char** environ;
 
 namespace surf4 {
 
+std::string program_folder() {
+  std::string exe(4096, '\0');
+  const ssize_t n = readlink("/proc/self/exe", exe.data(), exe.size());
+  if (n <= 0 || static_cast<std::size_t>(n) >= exe.size()) return {};
+  exe.resize(static_cast<std::size_t>(n));
+  const std::size_t slash = exe.rfind('/');
+  return slash == std::string::npos ? std::string() : exe.substr(0, slash + 1);
+}
+
 std::string find_program(const std::string& name) {
   const char* path = std::getenv("PATH");
   if (!path) return {};

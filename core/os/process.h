@@ -10,6 +10,10 @@
 
 namespace surf4 {
 
+// The folder of the running program (from /proc/self/exe), with its trailing slash; "" when
+// it cannot be read.
+std::string program_folder();
+
 // The path of the executable regular file `name` in the folders of PATH (an empty entry is the
 // current folder), or "" when there is none.
 std::string find_program(const std::string& name);
