@@ -924,22 +924,24 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
                 }
               }
             } else {
-              // dst[4 p] is pixel p's accumulator; a band buffer holds the band's rows only.
+              // Pixel p's accumulator is dst[4 (p - origin)]: the whole image's (origin 0), or the
+              // thread's band buffer, which holds the band's rows only (origin p_lo).
               float* dst = whole ? m.accum.data() : image.rgbaf.data();
+              std::size_t origin = 0;
               if (accumulate && !whole) {
                 thread_local BigArray<float> local;
                 local.allocate(4 * (p_hi - p_lo));
-                dst = local.data() - 4 * p_lo;
+                dst = local.data(), origin = p_lo;
               }
               for (std::size_t p = p_lo; p < p_hi; ++p)
-                for (int c = 0; c < 4; ++c) dst[4 * p + c] = accumulate ? 0.0f : bg[c];
+                for (int c = 0; c < 4; ++c) dst[4 * (p - origin) + c] = accumulate ? 0.0f : bg[c];
               for (std::size_t c = 0; c < chunks; ++c) {
                 const uint32_t* off = m.offsets.data() + c * stride;
                 const EntryF* e = m.entriesf.data() + c * cap;
                 for (uint32_t k = off[b]; k < off[b + 1]; ++k) {
                   const EntryF& en = e[k];
                   auto write = [&](std::size_t p) {
-                    float* px = dst + 4 * p;
+                    float* px = dst + 4 * (p - origin);
                     if (mode == Composite::Over) {
                       px[0] = en.r, px[1] = en.g, px[2] = en.b, px[3] = 1.0f;
                     } else if (mode == Composite::Add || mode == Composite::Mean) {
@@ -958,7 +960,8 @@ void Splatter::render_into(const SplatPoints& P, const FrameUniforms& U, const S
               if (whole) m.band_exposure[b] = render::exposure_sum(dst, p_lo, p_hi);
               else if (accumulate)
                 for (int y = row_lo; y < row_hi; ++y)
-                  render::resolve_row(dst + 4 * static_cast<std::size_t>(y) * W, y, mode, settings.exposure, bg, image);
+                  render::resolve_row(dst + 4 * (static_cast<std::size_t>(y) * W - origin), y, mode, settings.exposure, bg,
+                                      image);
             }
           }
         },
