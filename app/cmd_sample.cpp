@@ -57,9 +57,13 @@ void run_sample(SampleArgs& a) {
     for (char& c : tail) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     return tail == e;
   };
-  if (!ends_with(".ply") && !ends_with(".csv"))
+  // Without -o, --stats alone samples and reports (a timing or a count needs no 80 MB file).
+  const bool write = !out.empty();
+  if (!write && !a.stats)
+    throw UsageError("nothing to do: give -o points.ply (or .csv) to write the points, or --stats to print counts and timings");
+  if (write && !ends_with(".ply") && !ends_with(".csv"))
     throw UsageError("-o must name a .ply or .csv file, got '" + out + "'");
-  check_paths({}, {{"-o", out}});
+  if (write) check_paths({}, {{"-o", out}});
   Tape tape = sampling.tape();
   Box box = sampling.box();
   SampleOptions opt = sampling.options();
@@ -72,8 +76,8 @@ void run_sample(SampleArgs& a) {
   bar.finish();
   // The name was checked above: what fails now is the machine (OutputFileError, exit 1).
   const auto t_write = std::chrono::steady_clock::now();
-  write_points(ps, out, a.command_line);
-  times.ms_write = ms_since(t_write);
+  if (write) write_points(ps, out, a.command_line);
+  times.ms_write = write ? ms_since(t_write) : 0.0;
   times.ms_total = ms_since(process_start());
   if (a.stats) {
     std::printf("%s\n", stats_json(st, times, opt.certify).c_str());
@@ -100,9 +104,11 @@ const CommandRegistration kSample{{
           "leaf centres projected onto S, then --refine tangent-plane refinement steps.\n"
           "  surf4 sample --preset a -o a.ply --stats\n"
           "  surf4 sample --f \"x^2 + y^2 - 1, z^2 + w^2 - 1\" --depth 24 -o torus.csv\n"
-          "  surf4 sample --vars 3 --f \"x^2 + y^2 + z^2 - 1\" --domain -1.5,1.5 -o sphere.ply");
+          "  surf4 sample --vars 3 --f \"x^2 + y^2 + z^2 - 1\" --domain -1.5,1.5 -o sphere.ply\n"
+          "  surf4 sample --preset a --stats        (counts and timings only: no file)");
       a->sampling_cli.add_to(cmd);
-      cmd.add_option("-o,--output", a->output, "output file: points.ply (binary) or points.csv")->required();
+      cmd.add_option("-o,--output", a->output,
+                     "output file: points.ply (binary) or points.csv (may be left out with --stats)");
       cmd.add_flag("--stats", a->stats, "print one JSON object of counts and timings on stdout");
       cmd.callback([a] {
         a->command_line = command_line();

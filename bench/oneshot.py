@@ -7,7 +7,15 @@ machine's load falls on all of them alike), min and median of each.
 
 Wall time is measured around the process (fork to exit, as hyperfine does), peak RSS from
 wait4(). `hyperfine --runs 5 'surf4 render --preset a -o a.png'` gives the same wall figures.
+
+A one-shot command's first touch of each page of fresh memory is part of its cost, and on a
+virtual machine that price is the host's: where the guest hands freed memory back (a balloon's
+free page reporting) it moves from a tenth of a millisecond to over a millisecond per MB from
+one minute to the next. So the script also measures it, before and after the runs (first
+touch of 64 MB of fresh anonymous memory, on huge pages and on 4 KiB pages, less the same
+loop over the pages once mapped), and prints it beside the figures it explains.
 """
+import mmap
 import argparse
 import json
 import os
@@ -43,6 +51,36 @@ def run(cmd):
     return wall, usage.ru_maxrss / 1024.0, out.decode()
 
 
+def fresh_memory_ms_per_mb(mb=64, huge=True):
+    """ms per MB of the first write to each 4 KiB page of `mb` MB of fresh anonymous memory
+    (madvise'd for transparent huge pages when `huge`), less the same loop's cost once the
+    pages are mapped."""
+    size = mb << 20
+    m = mmap.mmap(-1, size, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS)
+    try:
+        if huge and hasattr(mmap, "MADV_HUGEPAGE"):
+            m.madvise(mmap.MADV_HUGEPAGE)
+        elif not huge and hasattr(mmap, "MADV_NOHUGEPAGE"):
+            m.madvise(mmap.MADV_NOHUGEPAGE)
+        offsets = range(0, size, 4096)
+        t0 = time.perf_counter()
+        for off in offsets:
+            m[off] = 1
+        first = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        for off in offsets:
+            m[off] = 2
+        again = time.perf_counter() - t0
+    finally:
+        m.close()
+    return max(0.0, first - again) * 1e3 / mb
+
+
+def fresh_memory_line():
+    return (f"huge pages {fresh_memory_ms_per_mb(huge=True):.2f} ms/MB, "
+            f"4 KiB pages {fresh_memory_ms_per_mb(huge=False):.2f} ms/MB")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--surf4", default="build/release/app/surf4")
@@ -68,14 +106,17 @@ def main():
         commands = {k: v for k, v in commands.items() if any(x in k for x in keep)}
     with open("/proc/loadavg") as f:
         load_before = " ".join(f.read().split()[:3])
+    memory_before = fresh_memory_line()
     results = {k: [] for k in commands}
     for _ in range(a.runs):
         for name, cmd in commands.items():
             results[name].append(run(cmd))
+    memory_after = fresh_memory_line()
     with open("/proc/loadavg") as f:
         load_after = " ".join(f.read().split()[:3])
     print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, nproc {os.cpu_count()}, {cpu_model()}, "
           f"load average {load_before} before, {load_after} after; {a.runs} alternated runs; {s}")
+    print(f"fresh memory, first touch: {memory_before} before; {memory_after} after")
     keys = ["ms_setup", "ms_sample", "ms_transfer", "ms_boundary", "ms_view", "ms_lod", "ms_surfel", "ms_render", "ms_other",
             "ms_load", "ms_write", "ms_total"]
     print()

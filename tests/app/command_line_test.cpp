@@ -131,6 +131,36 @@ TEST(SampleCommand, BadInputExitsTwoAndWritesNothing) {
   Result ext = run("sample --preset a --depth 12 -o " + tmp("x.txt"));
   EXPECT_EQ(ext.status, 2);
   EXPECT_FALSE(fs::exists(tmp("x.txt")));
+  // Neither a file nor --stats: nothing to do, said so.
+  Result idle = run("sample --preset a --depth 12");
+  EXPECT_EQ(idle.status, 2) << idle.err;
+  EXPECT_NE(idle.err.find("nothing to do"), std::string::npos) << idle.err;
+}
+
+// --stats without -o samples and reports, and writes no file: the same counts as with one.
+TEST(SampleCommand, StatsAloneWritesNoFile) {
+  const std::string folder = tmp("stats_only");
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const fs::path before = fs::current_path();
+  fs::current_path(folder);
+  Result r = run("sample --preset a --depth 16 --refine 1 --stats");
+  fs::current_path(before);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::is_empty(folder)) << "sample --stats without -o wrote a file";
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("\"points\": ([0-9]+)"))) << r.out;
+  const std::string points = m[1];
+  EXPECT_NE(points, "0");
+  EXPECT_NE(r.out.find("\"ms_write\": 0,"), std::string::npos) << r.out;
+  const std::string out = tmp("stats_only.ply");
+  Result w = run("sample --preset a --depth 16 --refine 1 --stats -o " + out);
+  ASSERT_EQ(w.status, 0) << w.err;
+  ASSERT_TRUE(std::regex_search(w.out, m, std::regex("\"points\": ([0-9]+)"))) << w.out;
+  EXPECT_EQ(m[1], points);
+  EXPECT_EQ(surf4::read_points(out).size(), std::stoull(points));
+  fs::remove(out);
+  fs::remove_all(folder);
 }
 
 // OpenImageIO lives in a module loaded on first use (core/io/oiio_module.h): commands without

@@ -58,6 +58,7 @@ TEST(StatsTiming, SampleStagesAddUpToTheWallTime) {
   const std::string dir = surf4::test::fresh_folder("stats_timing", "sample");
   const char* const stages[] = {"ms_setup", "ms_sample", "ms_write"};
   expect_stages_add_up("sample --preset a --depth 20 -o " + dir + "/a.ply", stages, std::size(stages));
+  expect_stages_add_up("sample --preset a --depth 20", stages, std::size(stages));  // --stats alone: no file
 }
 
 }  // namespace
