@@ -24,7 +24,7 @@ struct SampleArgs {
 // The stages of the command, in the order they run: they add up to ms_total.
 struct CommandTimes {
   double ms_setup = 0;  // from the program's start: arguments, the map's compilation, checks
-  double ms_write = 0;  // the point file, encoded and written (fsync'ed)
+  double ms_write = 0;  // the point file, encoded and written (fsync'ed); 0 without -o
   double ms_total = 0;  // wall time of the command (app/process_clock.h)
 };
 

@@ -15,9 +15,9 @@ one minute to the next. So the script also measures it, before and after the run
 touch of 64 MB of fresh anonymous memory, on huge pages and on 4 KiB pages, less the same
 loop over the pages once mapped), and prints it beside the figures it explains.
 """
-import mmap
 import argparse
 import json
+import mmap
 import os
 import platform
 import statistics
