@@ -335,6 +335,7 @@ BatchGradientEvaluator<T>::BatchGradientEvaluator(const Tape& tape, PointMath ma
   const size_t width = size_t(program_.num_vars) + 1;
   // Registers, three rows of scratch, then a row of zeros (eval_chunk's structural zeros).
   slots_.assign((program_.num_registers * width + 4) * kChunk, T(0));
+  rows_.resize(program_.outputs.size() * width);
   Registers<T> R{slots_.data(), width * kChunk, kChunk};
   for (int v = 0; v < program_.num_vars; ++v) std::fill_n(R(v, 1 + v), kChunk, T(1));
   for (size_t k = 0; k < program_.constants.size(); ++k)
@@ -344,28 +345,18 @@ BatchGradientEvaluator<T>::BatchGradientEvaluator(const Tape& tape, PointMath ma
 template <typename T>
 void BatchGradientEvaluator<T>::eval(int count, const T* const* x, T* const* value, T* const* jac) {
   const int n = program_.num_vars;
-  const size_t width = size_t(n) + 1;
-  Registers<T> R{slots_.data(), width * kChunk, kChunk};
-  T* s = slots_.data() + program_.num_registers * width * kChunk;
-  // Any count is accepted; kChunk points at a time.
+  const size_t outputs = program_.outputs.size();
+  const T** vrow = rows_.data();
+  const T** jrow = rows_.data() + outputs;
+  // Any count is accepted; kChunk points at a time, each copied out of eval_chunk's rows.
   for (int start = 0; start < count; start += kChunk) {
     const int mc = std::min(kChunk, count - start);
-    const int m = std::min(kChunk, (mc + kLaneGranule - 1) / kLaneGranule * kLaneGranule);
-    for (int v = 0; v < n; ++v) copy_lanes<kChunk>(x[v] + start, mc, R(v, 0));
-    if (m == kChunk)  // the lane count fixed at compile time (see eval_chunk)
-      run_gradients<T, kChunk>(program_, R, m, s, s + kChunk, s + 2 * kChunk, {math_ == PointMath::Vector});
-    else
-      run_gradients<T, 0>(program_, R, m, s, s + kChunk, s + 2 * kChunk, {math_ == PointMath::Vector});
-    for (size_t k = 0; k < program_.outputs.size(); ++k) {
-      const uint32_t r = program_.outputs[k];
-      copy_lanes<kChunk>(R(r, 0), mc, value[k] + start);
-      for (int j = 0; j < n; ++j) {
-        T* dst = jac[k * n + j] + start;
-        if ((program_.output_masks[k] >> j) & 1)
-          copy_lanes<kChunk>(R(r, 1 + j), mc, dst);
-        else
-          std::fill_n(dst, mc, T(0));
-      }
+    const T* xs[PointProgram::kMaxMaskVars];
+    for (int v = 0; v < n; ++v) xs[v] = x[v] + start;
+    eval_chunk(mc, xs, vrow, jrow);
+    for (size_t k = 0; k < outputs; ++k) {
+      copy_lanes<kChunk>(vrow[k], mc, value[k] + start);
+      for (int j = 0; j < n; ++j) copy_lanes<kChunk>(jrow[k * n + j], mc, jac[k * n + j] + start);
     }
   }
 }

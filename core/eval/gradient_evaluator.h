@@ -52,6 +52,7 @@ class BatchGradientEvaluator {
   PointMath math_;
   PointProgram program_;
   AlignedVector<T> slots_;  // registers x (1 + n) x kChunk, then scratch lanes
+  std::vector<const T*> rows_;  // eval's view of each chunk's results (eval_chunk's value, jac)
 };
 
 extern template class GradientEvaluator<double>;
